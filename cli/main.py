@@ -1,0 +1,50 @@
+"""The `toon25d` command line: one subcommand per module, each a thin wrapper
+that validates its arguments and makes one library call.
+
+Errors the user can fix are printed as ``toon25d COMMAND: message`` (no
+traceback) and exit with status 1; bad arguments exit with status 2.
+"""
+import argparse
+import importlib
+import sys
+
+from . import __version__
+
+# Each module defines `add_parser(subparsers)` and `run(args) -> int`.
+COMMANDS = [
+    "toon25d.cmd_validate",
+    # "toon25d.cmd_solve",
+]
+
+
+class UserError(Exception):
+    """An error caused by the input or the environment, shown without a traceback."""
+
+
+def build_parser():
+    parser = argparse.ArgumentParser(prog="toon25d", description=__doc__.split("\n\n")[0])
+    parser.add_argument("--version", action="version", version=f"toon25d {__version__}")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND")
+    sub.required = True
+    for name in COMMANDS:
+        importlib.import_module(name).add_parser(sub)
+    return parser
+
+
+def main(argv=None):
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    try:
+        return int(args.run(args) or 0)
+    except UserError as e:
+        print(f"toon25d {args.command}: {e}", file=sys.stderr)
+        return 1
+    except KeyboardInterrupt:
+        print(f"toon25d {args.command}: interrupted", file=sys.stderr)
+        return 130
+    except BrokenPipeError:
+        return 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())
