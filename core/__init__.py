@@ -7,3 +7,11 @@ from .model import KeyView, Model, Part, Pose
 from .read_model import parse_model, read_model, validate_model
 from .rotation import NAMED_VIEWS, euler_to_matrix, matrix_to_euler, rotation_error, snap_rotation, wrap_degrees
 from .tol import tol
+from .anchors import anchor_depths, anchor_distortions, blend_anchors, estimate_anchors_3d
+from .arap_blend import ArapBlend, ArapSystem, arap_blend_precompute, arap_system_precompute
+from .comparison_weights import koyama_weights, rademacher_weights, rivers_weights
+from .mesh_geometry import area_centroid, triangle_adjacency, triangle_signed_areas, vertex_components
+from .polar_2x2 import polar_2x2, rotation_2x2, sym_exp_2x2, sym_log_2x2
+from .solve import ModelSolver, PoseSolver, SolveOptions, ViewSolution, model_precompute
+from .unwrap_angles import unwrap_triangle_angles
+from .view_weights import view_weights

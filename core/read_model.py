@@ -343,13 +343,13 @@ class _Checker:
                     self.fail(_join(path, "name"), f"duplicate pose name {name!r}")
                 times.append(time)
                 view_list = self.list(p["views"], _join(path, "views"))
-                views = self.views(view_list, _join(path, "views"), parts, base_view)
+                views = self.views(view_list, _join(path, "views"), parts, base_view, first_pose=(i == 0))
                 poses.append(None if views is None else Pose(name=name, time=time, views=views))
             except _Invalid:
                 poses.append(None)
         return None if any(p is None for p in poses) else poses
 
-    def views(self, view_list, vpath, parts, base_view):
+    def views(self, view_list, vpath, parts, base_view, first_pose=True):
         names = [v.get("name") for v in view_list if isinstance(v, dict)]
         if isinstance(base_view, str) and base_view not in names:
             # Reported once at top level for the explicit case; here for poses.
@@ -396,7 +396,8 @@ class _Checker:
             for i, part in enumerate(parts):
                 epath = _join(path, f"parts.{part.name}")
                 try:
-                    got = self.entry(entries[part.name], epath, part, base_anchor[i], is_base=(j == base_index))
+                    got = self.entry(entries[part.name], epath, part, base_anchor[i],
+                                     is_base=first_pose and j == base_index)
                 except _Invalid:
                     ok = False
                     continue
@@ -436,8 +437,9 @@ class _Checker:
             shape = self.transform(entry["transform"], _join(path, "transform"), part.vertices, base_anchor)
         else:
             shape = part.vertices.copy()
-        if is_base and "vertices" in entry and not np.array_equal(shape, part.vertices):
-            self.fail(_join(path, "vertices"), "the base view's shape is the part's mesh; leave 'vertices' out here")
+        if is_base and not np.array_equal(shape, part.vertices):
+            where = _join(path, "vertices" if "vertices" in entry else "transform")
+            self.fail(where, "the base view's shape is the part's mesh (parts[].mesh); leave this out")
         if not is_base:
             areas = triangle_signed_areas(shape, part.triangles)
             for k in np.flatnonzero(areas <= 0)[:1]:

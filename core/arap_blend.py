@@ -1,0 +1,239 @@
+"""As-rigid-as-possible n-way shape blending, eq. (5), factored once per part.
+
+Design notes
+------------
+* Local step (Kaji's map, Baxter's n-way blend): each key triangle's map from
+  the rest triangle is split as ``M_fj = R(theta_fj) S_fj``; a view blends
+  ``A_f = R(sum_j w_j theta_fj) expm(sum_j w_j logm S_fj)``. The angles are
+  unwrapped over the mesh once, at precompute; the blends are two matrix
+  products ``(N, K) @ (K, F)``.
+* Global step: ``P = argmin sum_f area_f ||J_f(P) - A_f||_F^2``. The normal
+  matrix ``L = G^T W G`` depends only on the rest mesh. With one vertex per
+  connected piece pinned it is SPD: we factor it once (dense Cholesky below
+  `DENSE_LIMIT` vertices, sparse LU above) and solve all views' right-hand
+  sides in one call. Each piece is then moved so that its vertex mean is the
+  weighted mean of the key shapes' means: at a key view that returns the key
+  shape exactly, since its maps are then reproduced with zero energy.
+* Timings: see benchmarks/bench_solve.py and the figures at its top.
+"""
+from dataclasses import dataclass
+
+import numpy as np
+import scipy.linalg
+import scipy.sparse
+import scipy.sparse.linalg
+
+from .mesh_geometry import triangle_signed_areas, vertex_components
+from .polar_2x2 import polar_2x2, rotation_2x2, sym_exp_2x2, sym_log_2x2
+from .unwrap_angles import unwrap_triangle_angles
+
+# Above this many free vertices the dense factor (n^2 doubles) gives way to sparse LU.
+DENSE_LIMIT = 3000
+
+
+@dataclass
+class ArapSystem:
+    """The factored global step of one rest mesh (shared by every pose of a part).
+
+    Attributes
+    ----------
+    rest : (n, 2) array
+    triangles : (F, 3) int array
+    gradient : (2F, n) sparse matrix
+        Row 2f+c gives column c of J_f(P) = [p1-p0, p2-p0] E_f^-1 from P.
+    weighted_gradient_t : (n, 2F) sparse matrix
+        ``G^T W``, W the triangle areas.
+    labels : (n,) int array
+        Connected piece of each vertex.
+    pinned : (C,) int array
+        First vertex of each piece, held at 0 in the solve.
+    free : (m,) int array
+    factor : callable
+        Solves ``L_free X = B`` for B of shape (m, k).
+    """
+
+    rest: np.ndarray
+    triangles: np.ndarray
+    gradient: object
+    weighted_gradient_t: object
+    labels: np.ndarray
+    pinned: np.ndarray
+    free: np.ndarray
+    factor: object
+    method: str
+
+    @property
+    def n_pieces(self):
+        return len(self.pinned)
+
+    def solve(self, maps, piece_means):
+        """Vertices whose triangle maps best fit `maps` (least squares, area weighted).
+
+        Parameters
+        ----------
+        maps : (N, F, 2, 2) array
+            Target map A_f per view and triangle.
+        piece_means : (N, C, 2) array
+            Wanted vertex mean of each connected piece.
+
+        Returns
+        -------
+        P : (N, n, 2) array
+        """
+        N, F = maps.shape[:2]
+        n = len(self.rest)
+        # B[(f, c), (view, r)] = A_f[r, c]
+        B = np.ascontiguousarray(np.transpose(maps, (1, 3, 0, 2))).reshape(2 * F, 2 * N)
+        rhs = self.weighted_gradient_t @ B
+        X = np.zeros((n, 2 * N))
+        X[self.free] = self.factor(rhs[self.free])
+        P = X.reshape(n, N, 2).transpose(1, 0, 2)
+        # Move each piece so its vertex mean is the target.
+        counts = np.bincount(self.labels, minlength=self.n_pieces).astype(float)
+        sums = np.zeros((N, self.n_pieces, 2))
+        for c in range(self.n_pieces):
+            sums[:, c] = P[:, self.labels == c].sum(axis=1)
+        shift = piece_means - sums / counts[None, :, None]
+        return P + shift[:, self.labels]
+
+
+def arap_system_precompute(rest, triangles, method="auto"):
+    """Factor the global step of eq. (5) for one rest mesh.
+
+    Parameters
+    ----------
+    rest : (n, 2) array
+        Rest vertices (counter-clockwise triangles).
+    triangles : (F, 3) int array
+    method : {"auto", "dense", "sparse"}
+        Dense Cholesky or sparse LU; "auto" picks by size (`DENSE_LIMIT`).
+
+    Returns
+    -------
+    system : ArapSystem
+    """
+    rest = np.asarray(rest, dtype=float)
+    triangles = np.asarray(triangles)
+    n, F = len(rest), len(triangles)
+    x0, x1, x2 = (rest[triangles[:, k]] for k in range(3))
+    E = np.stack([x1 - x0, x2 - x0], axis=-1)  # (F, 2, 2), columns are edges
+    E_inv = np.linalg.inv(E)
+    D = np.array([[-1.0, -1.0], [1.0, 0.0], [0.0, 1.0]])
+    Gl = D @ E_inv  # (F, 3, 2): J_f[r, c] = sum_k p_k[r] Gl[f, k, c]
+    rows = (2 * np.arange(F)[:, None, None] + np.arange(2)[None, None, :]).repeat(3, axis=1)
+    cols = np.broadcast_to(triangles[:, :, None], (F, 3, 2))
+    G = scipy.sparse.csr_matrix((Gl.ravel(), (rows.ravel(), cols.ravel())), shape=(2 * F, n))
+    area = np.abs(triangle_signed_areas(rest, triangles))
+    W = scipy.sparse.diags(np.repeat(area, 2))
+    GtW = (G.T @ W).tocsr()
+    L = (GtW @ G).tocsc()
+
+    labels, count = vertex_components(n, triangles)
+    pinned = np.array([np.flatnonzero(labels == c)[0] for c in range(count)])
+    free = np.setdiff1d(np.arange(n), pinned)
+    L_free = L[free][:, free]
+    if method == "auto":
+        method = "dense" if len(free) <= DENSE_LIMIT else "sparse"
+    if method == "dense":
+        cho = scipy.linalg.cho_factor(L_free.toarray(), lower=True, check_finite=False)
+        factor = lambda b: scipy.linalg.cho_solve(cho, b, check_finite=False)
+    elif method == "sparse":
+        lu = scipy.sparse.linalg.splu(L_free.tocsc())
+        factor = lu.solve
+    else:
+        raise ValueError(f"arap_system_precompute: method must be 'auto', 'dense' or 'sparse', got {method!r}")
+    return ArapSystem(rest=rest, triangles=triangles, gradient=G, weighted_gradient_t=GtW,
+                      labels=labels, pinned=pinned, free=free, factor=factor, method=method)
+
+
+@dataclass
+class ArapBlend:
+    """Key shapes of one part in one pose, ready to blend for any weights.
+
+    Attributes
+    ----------
+    system : ArapSystem
+    key_shapes : (K, n, 2) array
+    theta : (K, F) array
+        Unwrapped rotation angle of each key triangle's map.
+    log_stretch : (K, F, 3) array
+        logm of each key triangle's stretch, as (L00, L01, L11).
+    piece_means : (K, C, 2) array
+        Vertex mean of each connected piece in each key shape.
+    """
+
+    system: ArapSystem
+    key_shapes: np.ndarray
+    theta: np.ndarray
+    log_stretch: np.ndarray
+    piece_means: np.ndarray
+
+    def blend_maps(self, weights):
+        """The local step: A_f for every view, (N, K) -> (N, F, 2, 2)."""
+        angle = weights @ self.theta
+        K, F = self.theta.shape
+        log_s = (weights @ self.log_stretch.reshape(K, F * 3)).reshape(-1, F, 3)
+        S = sym_exp_2x2(log_s)
+        S = np.stack([np.stack([S[..., 0], S[..., 1]], -1), np.stack([S[..., 1], S[..., 2]], -1)], -2)
+        return rotation_2x2(angle) @ S
+
+    def solve(self, weights):
+        """Blended shapes for every view.
+
+        Parameters
+        ----------
+        weights : (N, K) array
+            View weights, rows summing to 1.
+
+        Returns
+        -------
+        P : (N, n, 2) array
+        """
+        weights = np.atleast_2d(np.asarray(weights, dtype=float))
+        means = np.einsum("nk,kcd->ncd", weights, self.piece_means)
+        return self.system.solve(self.blend_maps(weights), means)
+
+    def solve_linear(self, weights):
+        """Linear vertex blending, ``sum_j w_j P_j`` (Rivers et al., Live2D): (N, K) -> (N, n, 2)."""
+        weights = np.atleast_2d(np.asarray(weights, dtype=float))
+        return np.einsum("nk,kvd->nvd", weights, self.key_shapes)
+
+
+def arap_blend_precompute(system, key_shapes):
+    """Polar-decompose every key triangle's map from the rest shape.
+
+    Parameters
+    ----------
+    system : ArapSystem
+        From `arap_system_precompute` on the rest shape.
+    key_shapes : (K, n, 2) array
+        The key shapes, in the same frame as the rest shape. One of them may
+        be the rest shape itself: it contributes theta = 0 and log S = 0.
+
+    Returns
+    -------
+    blend : ArapBlend
+
+    Raises
+    ------
+    ValueError
+        If a key triangle is flipped or degenerate (det M <= 0).
+    """
+    key_shapes = np.asarray(key_shapes, dtype=float)
+    tri = system.triangles
+    rest = system.rest
+    E = np.stack([rest[tri[:, 1]] - rest[tri[:, 0]], rest[tri[:, 2]] - rest[tri[:, 0]]], axis=-1)
+    Q = np.stack([key_shapes[:, tri[:, 1]] - key_shapes[:, tri[:, 0]],
+                  key_shapes[:, tri[:, 2]] - key_shapes[:, tri[:, 0]]], axis=-1)  # (K, F, 2, 2)
+    M = Q @ np.linalg.inv(E)[None]
+    det = np.linalg.det(M)
+    if np.any(det <= 0):
+        j, f = np.argwhere(det <= 0)[0]
+        raise ValueError(f"arap_blend_precompute: triangle {f} is flipped in key shape {j} (det {det[j, f]:.3g})")
+    theta, S = polar_2x2(M)
+    theta = unwrap_triangle_angles(theta, tri)
+    log_stretch = sym_log_2x2(S)
+    C = system.n_pieces
+    piece_means = np.stack([key_shapes[:, system.labels == c].mean(axis=1) for c in range(C)], axis=1)
+    return ArapBlend(system=system, key_shapes=key_shapes, theta=theta, log_stretch=log_stretch,
+                     piece_means=piece_means)

@@ -1,0 +1,93 @@
+"""Closed-form 2x2 polar decomposition and symmetric log/exp, vectorized.
+
+Closed forms instead of scipy.linalg.logm/expm: the bake evaluates them for
+every (view, triangle) pair, up to ~2e8 of them, and these are exact to
+rounding for 2x2 symmetric matrices.
+"""
+import numpy as np
+
+
+def polar_2x2(M):
+    """Polar decomposition ``M = R(theta) @ S`` of 2x2 matrices with det > 0.
+
+    Parameters
+    ----------
+    M : (..., 2, 2) array
+
+    Returns
+    -------
+    theta : (...) array
+        Rotation angle in radians, in [-pi, pi].
+    S : (..., 3) array
+        The symmetric positive-definite factor as (S00, S01, S11).
+    """
+    a, b, c, d = M[..., 0, 0], M[..., 0, 1], M[..., 1, 0], M[..., 1, 1]
+    # R(theta)^T M is symmetric exactly when tan(theta) = (c - b) / (a + d).
+    theta = np.arctan2(c - b, a + d)
+    co, si = np.cos(theta), np.sin(theta)
+    s00 = co * a + si * c
+    s11 = -si * b + co * d
+    s01 = 0.5 * ((co * b + si * d) + (-si * a + co * c))
+    return theta, np.stack([s00, s01, s11], axis=-1)
+
+
+def _eig_parts(X):
+    p, q, r = X[..., 0], X[..., 1], X[..., 2]
+    m = 0.5 * (p + r)
+    s = np.sqrt((0.5 * (p - r)) ** 2 + q * q)
+    return p, q, r, m, s
+
+
+def sym_log_2x2(S):
+    """Matrix logarithm of symmetric positive-definite 2x2 matrices.
+
+    Parameters
+    ----------
+    S : (..., 3) array
+        (S00, S01, S11), positive definite.
+
+    Returns
+    -------
+    L : (..., 3) array
+        log(S) as (L00, L01, L11).
+    """
+    p, q, r, m, s = _eig_parts(S)
+    # Eigenvalues m +- s; log S = alpha I + beta (S - m I) with
+    # alpha = log(det S) / 2 and beta = atanh(s/m) / s (-> 1/m as s -> 0).
+    x = s / m
+    small = x < 1e-6
+    xs = np.where(small, 0.5, x)
+    ratio = np.where(small, 1.0 + x * x / 3.0, np.arctanh(xs) / xs)
+    beta = ratio / m
+    alpha = 0.5 * np.log(m * m - s * s)
+    return np.stack([alpha + beta * (p - m), beta * q, alpha + beta * (r - m)], axis=-1)
+
+
+def sym_exp_2x2(L):
+    """Matrix exponential of symmetric 2x2 matrices.
+
+    Parameters
+    ----------
+    L : (..., 3) array
+        (L00, L01, L11).
+
+    Returns
+    -------
+    S : (..., 3) array
+        exp(L) as (S00, S01, S11).
+    """
+    p, q, r, m, s = _eig_parts(L)
+    # exp(L) = e^m (cosh(s) I + sinh(s)/s (L - m I)).
+    small = s < 1e-8
+    ss = np.where(small, 1.0, s)
+    sinhc = np.where(small, 1.0 + s * s / 6.0, np.sinh(ss) / ss)
+    em = np.exp(m)
+    ch = em * np.cosh(s)
+    k = em * sinhc
+    return np.stack([ch + k * (p - m), k * q, ch + k * (r - m)], axis=-1)
+
+
+def rotation_2x2(theta):
+    """2x2 rotation matrices for angles in radians: (...) -> (..., 2, 2)."""
+    c, s = np.cos(theta), np.sin(theta)
+    return np.stack([np.stack([c, -s], axis=-1), np.stack([s, c], axis=-1)], axis=-2)

@@ -1,0 +1,284 @@
+"""The whole view-dependent model for many views at once (DESIGN section 5).
+
+`model_precompute` does everything that does not depend on the view: eq. (1)
+and (2), the roll-compensated key shapes, their polar decompositions, and the
+factored ARAP system of every part. `ModelSolver.evaluate` then takes an array
+of view rotations (thousands for a bake) and returns every part's anchor,
+depth, color and shape, in chunks so memory stays bounded.
+"""
+from dataclasses import dataclass, field
+from functools import cached_property
+
+import numpy as np
+
+from .anchors import anchor_depths, anchor_distortions, blend_anchors, estimate_anchors_3d
+from .arap_blend import arap_blend_precompute, arap_system_precompute
+from .comparison_weights import koyama_weights, rademacher_weights, rivers_weights
+from .polar_2x2 import rotation_2x2
+from .rotation import matrix_to_euler
+from .view_weights import view_weights
+
+WEIGHT_METHODS = ("frobenius", "rivers", "rademacher", "koyama")
+ANCHOR_METHODS = ("distorted", "3d", "2d")
+SHAPE_METHODS = ("arap", "linear")
+
+
+@dataclass(frozen=True)
+class SolveOptions:
+    """How to evaluate the model; the defaults are the paper's method.
+
+    Attributes
+    ----------
+    weights : {"frobenius", "rivers", "rademacher", "koyama"}
+        Eq. (3) or one of the schemes the paper compares against.
+    anchors : {"distorted", "3d", "2d"}
+        Eq. (4), 3D anchors without distortion, or eq. (8).
+    shapes : {"arap", "linear"}
+        Eq. (5) or linear vertex blending.
+    arap_method : {"auto", "dense", "sparse"}
+        How the ARAP global step is factored.
+    chunk : int
+        Views evaluated together; bounds memory at about
+        ``chunk * triangles * 200`` bytes.
+    """
+
+    weights: str = "frobenius"
+    anchors: str = "distorted"
+    shapes: str = "arap"
+    arap_method: str = "auto"
+    chunk: int = 512
+
+    def __post_init__(self):
+        for name, allowed in (("weights", WEIGHT_METHODS), ("anchors", ANCHOR_METHODS),
+                              ("shapes", SHAPE_METHODS), ("arap_method", ("auto", "dense", "sparse"))):
+            if getattr(self, name) not in allowed:
+                raise ValueError(f"SolveOptions: {name} must be one of {', '.join(allowed)}; got {getattr(self, name)!r}")
+        if not (isinstance(self.chunk, int) and self.chunk >= 1):
+            raise ValueError(f"SolveOptions: chunk must be a positive integer, got {self.chunk!r}")
+
+
+@dataclass
+class PoseSolver:
+    """Everything view-independent about one pose.
+
+    Attributes
+    ----------
+    name : str
+    time : float
+    key_names : list of str
+    key_rotations : (K, 3, 3) array
+    key_rolls : (K,) array
+        Degrees.
+    key_anchors : (K, P, 2) array
+    key_colors : (K, P, 4) array
+    key_depths : (K, P) array
+        NaN where a part gives no per-view depth.
+    anchors_3d : (P, 3) array
+        Eq. (1).
+    distortions : (K, P, 2) array
+        Eq. (2).
+    blends : list of P ArapBlend
+        Roll-compensated key shapes relative to their anchors, decomposed.
+    """
+
+    name: str
+    time: float
+    key_names: list
+    key_rotations: np.ndarray
+    key_rolls: np.ndarray
+    key_anchors: np.ndarray
+    key_colors: np.ndarray
+    key_depths: np.ndarray
+    anchors_3d: np.ndarray
+    distortions: np.ndarray
+    blends: list
+
+
+@dataclass
+class ViewSolution:
+    """The model in N views.
+
+    Attributes
+    ----------
+    rotations : (N, 3, 3) array
+    weights : (N, K) array
+        Weights of every key view of every pose, in model order (pose by
+        pose); a time between two poses scales each pose's by its share.
+    anchors : (N, P, 2) array
+    depths : (N, P) array
+        Larger is nearer the viewer (drawn on top). Includes depth_bias.
+    colors : (N, P, 4) array
+        sRGB, straight alpha.
+    rolls : (N,) array
+        The current view's roll in degrees: the in-plane rotation applied to
+        every blended shape.
+    local_shapes : list of P (N, n_i, 2) arrays
+        Blended shapes relative to their anchors, before the roll: the frame
+        the morph targets live in.
+    """
+
+    rotations: np.ndarray
+    weights: np.ndarray
+    anchors: np.ndarray
+    depths: np.ndarray
+    colors: np.ndarray
+    rolls: np.ndarray
+    local_shapes: list
+
+    @cached_property
+    def shapes(self):
+        """Every part's vertices in model units, placed: list of P (N, n_i, 2) arrays."""
+        rot = rotation_2x2(np.radians(self.rolls))  # (N, 2, 2)
+        return [self.anchors[:, i, None, :] + local @ np.swapaxes(rot, -1, -2)
+                for i, local in enumerate(self.local_shapes)]
+
+
+@dataclass
+class ModelSolver:
+    """A model with its view-independent work done; see `model_precompute`."""
+
+    model: object
+    options: SolveOptions
+    poses: list
+    rest_shapes: list = field(repr=False)
+
+    @property
+    def key_names(self):
+        """Names of every key view, pose by pose, in weight-column order."""
+        return [name for pose in self.poses for name in pose.key_names]
+
+    def pose_shares(self, time):
+        """Which poses a time blends, and how much: list of (pose index, share)."""
+        m = self.model
+        times = np.array([p.time for p in self.poses])
+        if len(times) == 1:
+            return [(0, 1.0)]
+        t = float(time)
+        if m.loop:
+            t = times[0] + np.mod(t - times[0], m.duration)
+            if t >= times[-1]:
+                u = (t - times[-1]) / (times[0] + m.duration - times[-1])
+                return [(len(times) - 1, 1.0 - u), (0, u)]
+        if t <= times[0]:
+            return [(0, 1.0)]
+        if t >= times[-1]:
+            return [(len(times) - 1, 1.0)]
+        k = int(np.searchsorted(times, t, side="right")) - 1
+        u = (t - times[k]) / (times[k + 1] - times[k])
+        return [(k, 1.0 - u), (k + 1, u)]
+
+    def evaluate(self, R, time=0.0):
+        """Evaluate the model in many views.
+
+        Parameters
+        ----------
+        R : (N, 3, 3) or (3, 3) array
+            View rotations, model to camera.
+        time : float
+            For posed models; ignored otherwise.
+
+        Returns
+        -------
+        solution : ViewSolution
+        """
+        R = np.asarray(R, dtype=float).reshape(-1, 3, 3)
+        if not np.all(np.isfinite(R)):
+            raise ValueError("evaluate: rotations must be finite")
+        shares = self.pose_shares(time)
+        chunks = [self._evaluate_chunk(R[s:s + self.options.chunk], shares)
+                  for s in range(0, len(R), self.options.chunk)]
+        if len(chunks) == 1:
+            return chunks[0]
+        cat = lambda name: np.concatenate([getattr(c, name) for c in chunks])
+        return ViewSolution(
+            rotations=R, weights=cat("weights"), anchors=cat("anchors"), depths=cat("depths"),
+            colors=cat("colors"), rolls=cat("rolls"),
+            local_shapes=[np.concatenate([c.local_shapes[i] for c in chunks]) for i in range(len(self.rest_shapes))])
+
+    def _evaluate_chunk(self, R, shares):
+        N = len(R)
+        P = len(self.rest_shapes)
+        K_total = sum(len(p.key_names) for p in self.poses)
+        weights = np.zeros((N, K_total))
+        anchors = np.zeros((N, P, 2))
+        depths = np.zeros((N, P))
+        colors = np.zeros((N, P, 4))
+        local = [np.zeros((N,) + rest.shape) for rest in self.rest_shapes]
+        offsets = np.cumsum([0] + [len(p.key_names) for p in self.poses])
+        for k, share in shares:
+            if share == 0.0:
+                continue
+            pose = self.poses[k]
+            w = self._weights(R, pose)
+            weights[:, offsets[k]:offsets[k + 1]] += share * w
+            anchors += share * blend_anchors(R, w, pose.anchors_3d, pose.distortions, pose.key_rotations,
+                                             pose.key_anchors, method=self.options.anchors)
+            # Per-view depths where a part gives them, else the 3D anchor's depth.
+            given = ~np.isnan(pose.key_depths[0])
+            d = anchor_depths(R, pose.anchors_3d)
+            if given.any():
+                d[:, given] = w @ pose.key_depths[:, given]
+            depths += share * d
+            colors += share * (w @ pose.key_colors.reshape(len(w[0]), -1)).reshape(N, P, 4)
+            for i, blend in enumerate(pose.blends):
+                shape = blend.solve(w) if self.options.shapes == "arap" else blend.solve_linear(w)
+                local[i] += share * shape
+        depths += np.array([p.depth_bias for p in self.model.parts])[None]
+        _, _, rolls = matrix_to_euler(R)
+        return ViewSolution(rotations=R, weights=weights, anchors=anchors, depths=depths, colors=colors,
+                            rolls=np.atleast_1d(rolls), local_shapes=local)
+
+    def _weights(self, R, pose):
+        method = self.options.weights
+        if method == "frobenius":
+            return view_weights(R, pose.key_rotations, self.model.alpha)
+        if method == "rivers":
+            return rivers_weights(R, pose.key_rotations)
+        if method == "rademacher":
+            return rademacher_weights(R, pose.key_rotations)
+        return koyama_weights(R, pose.key_rotations, self.model.alpha)
+
+
+def _unroll(points, center, roll_degrees):
+    """Rotate points by -roll about center, returning them relative to center."""
+    rot = rotation_2x2(np.radians(-roll_degrees))
+    return (points - center) @ rot.T
+
+
+def model_precompute(model, options=None):
+    """Do all view-independent work of the method for a model.
+
+    Parameters
+    ----------
+    model : Model
+    options : SolveOptions, optional
+
+    Returns
+    -------
+    solver : ModelSolver
+    """
+    options = SolveOptions() if options is None else options
+    base_pose = model.poses[0]
+    base_index = [v.name for v in base_pose.views].index(model.base_view) if model.base_view else 0
+    base = base_pose.views[base_index]
+    # Rest shapes: the base view's drawing, roll-compensated, relative to its anchor.
+    rest_shapes = [_unroll(part.vertices, base.anchors[i], base.roll) for i, part in enumerate(model.parts)]
+    systems = [arap_system_precompute(rest, part.triangles, method=options.arap_method)
+               for rest, part in zip(rest_shapes, model.parts)]
+    poses = []
+    for pose in model.poses:
+        views = pose.views
+        key_rotations = np.stack([v.rotation for v in views])
+        key_anchors = np.stack([v.anchors for v in views])
+        anchors_3d = estimate_anchors_3d(key_rotations, key_anchors)
+        blends = []
+        for i, part in enumerate(model.parts):
+            key_local = np.stack([_unroll(v.shapes[i], v.anchors[i], v.roll) for v in views])
+            blends.append(arap_blend_precompute(systems[i], key_local))
+        poses.append(PoseSolver(
+            name=pose.name, time=pose.time, key_names=[v.name for v in views],
+            key_rotations=key_rotations, key_rolls=np.array([v.roll for v in views]),
+            key_anchors=key_anchors, key_colors=np.stack([v.colors for v in views]),
+            key_depths=np.stack([v.depths for v in views]), anchors_3d=anchors_3d,
+            distortions=anchor_distortions(key_rotations, key_anchors, anchors_3d), blends=blends))
+    return ModelSolver(model=model, options=options, poses=poses, rest_shapes=rest_shapes)
