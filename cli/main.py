@@ -13,7 +13,7 @@ from . import __version__
 # Each module defines `add_parser(subparsers)` and `run(args) -> int`.
 COMMANDS = [
     "toon25d.cmd_validate",
-    # "toon25d.cmd_solve",
+    "toon25d.cmd_solve",
 ]
 
 
