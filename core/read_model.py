@@ -174,7 +174,7 @@ class _Checker:
             self.fail(path, "expected exactly one of {'preset': NAME}, {'yaw', 'pitch', 'roll'} or {'matrix': 3x3}")
         if "preset" in value:
             name = value["preset"]
-            if name not in NAMED_VIEWS:
+            if not isinstance(name, str) or name not in NAMED_VIEWS:
                 self.fail(_join(path, "preset"), f"unknown preset {name!r} (expected one of: {', '.join(NAMED_VIEWS)})")
             return euler_to_matrix(*NAMED_VIEWS[name])
         if "matrix" in value:
@@ -255,10 +255,6 @@ class _Checker:
                 duration = span + (span / (len(times) - 1) if len(times) > 1 else 1.0)
             else:
                 duration = times[-1] - times[0]
-        if isinstance(base_view, str) and "base_view" in data:
-            names = [v.name for v in poses[0].views] if poses else []
-            if base_view not in names:
-                self.note("base_view", f"no view named {base_view!r} (views: {', '.join(names)})")
         if self.problems:
             return None
         return Model(name=name, alpha=alpha, parts=parts, poses=poses, base_view=base_view,
@@ -288,8 +284,10 @@ class _Checker:
                 if name in seen:
                     self.fail(_join(path, "name"), f"duplicate part name {name!r}")
                 seen.add(name)
-                color = self.color(p.get("color", "#ffffffff"), _join(path, "color"))
-                bias = self.number(p.get("depth_bias", 0.0), _join(path, "depth_bias"))
+                # Color and bias problems are recorded but do not stop the views' checks.
+                color = self._try(self.color, p.get("color", "#ffffffff"), _join(path, "color"))
+                color = np.ones(4) if color is None else color
+                bias = self._try(self.number, p.get("depth_bias", 0.0), _join(path, "depth_bias")) or 0.0
                 mpath = _join(path, "mesh")
                 self.obj(p["mesh"], mpath, _MESH_FIELDS, required=("vertices", "triangles"))
                 vertices = self.points(p["mesh"]["vertices"], _join(mpath, "vertices"))
@@ -351,10 +349,9 @@ class _Checker:
 
     def views(self, view_list, vpath, parts, base_view, first_pose=True):
         names = [v.get("name") for v in view_list if isinstance(v, dict)]
-        if isinstance(base_view, str) and base_view not in names:
-            # Reported once at top level for the explicit case; here for poses.
-            if vpath != "views":
-                self.note(vpath, f"no view named {base_view!r} (the base view)")
+        if base_view is not None and base_view not in names:
+            where = "base_view" if vpath == "views" else vpath
+            self.note(where, f"no view named {base_view!r} (views: {', '.join(map(str, names))})")
             return None
         raw, seen = [], set()
         for j, v in enumerate(view_list):

@@ -61,3 +61,12 @@ def two_view_doc():
 
 def copy_doc(doc):
     return copy.deepcopy(doc)
+
+
+def walk_doc_for_validation():
+    """Two poses of `two_view_doc`'s views, 0.5 apart, looping."""
+    doc = two_view_doc()
+    views = doc.pop("views")
+    doc["poses"] = [{"name": "a", "time": 0.0, "views": views}, {"name": "b", "time": 0.5, "views": copy.deepcopy(views)}]
+    doc["loop"] = True
+    return doc
