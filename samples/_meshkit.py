@@ -1,0 +1,754 @@
+"""Mesh building and smooth warps for the sample characters.
+
+A part's base mesh is built once: an outline polygon (a closed spline, an
+ellipse, a tube around a curve), resampled evenly, triangulated with
+``mapbox_earcut``, then refined into a constrained Delaunay mesh with interior
+Steiner points on a hexagonal grid, so the triangles are close to equilateral.
+Every key view's shape is then made from that same mesh by smooth warps, so
+all views share one vertex order and one triangulation.
+
+Everything here is deterministic arithmetic: the same call gives the same
+arrays, bit for bit, every run.
+"""
+import math
+
+import mapbox_earcut
+import numpy as np
+from scipy.interpolate import CubicSpline
+
+
+# ---------------------------------------------------------------------------
+# Outlines: closed polygons, counter-clockwise, no repeated last point.
+# ---------------------------------------------------------------------------
+
+def polygon_area(outline):
+    """Signed area of a closed polygon (positive when counter-clockwise).
+
+    Parameters
+    ----------
+    outline : (m, 2) array
+
+    Returns
+    -------
+    area : float
+    """
+    x, y = outline[:, 0], outline[:, 1]
+    return 0.5 * float(np.sum(x * np.roll(y, -1) - np.roll(x, -1) * y))
+
+
+def counter_clockwise(outline):
+    """The outline, reversed if needed so that it runs counter-clockwise.
+
+    Parameters
+    ----------
+    outline : (m, 2) array
+
+    Returns
+    -------
+    outline : (m, 2) array
+    """
+    outline = np.asarray(outline, dtype=float)
+    return outline if polygon_area(outline) > 0 else outline[::-1].copy()
+
+
+def resample_closed(outline, count):
+    """Points evenly spaced by arc length along a closed polyline.
+
+    Parameters
+    ----------
+    outline : (m, 2) array
+        Dense closed polyline.
+    count : int
+        Number of points wanted.
+
+    Returns
+    -------
+    points : (count, 2) array
+        Starting at ``outline[0]``, in the same direction.
+    """
+    closed = np.vstack([outline, outline[:1]])
+    seg = np.linalg.norm(np.diff(closed, axis=0), axis=1)
+    s = np.concatenate([[0.0], np.cumsum(seg)])
+    targets = np.arange(count) * (s[-1] / count)
+    x = np.interp(targets, s, closed[:, 0])
+    y = np.interp(targets, s, closed[:, 1])
+    return np.stack([x, y], axis=1)
+
+
+def spline_outline(control_points, count=400):
+    """A smooth closed curve through control points (periodic cubic spline).
+
+    Parameters
+    ----------
+    control_points : (k, 2) array-like
+        At least 3 points, in order around the shape (either direction).
+    count : int
+        Points of the dense result.
+
+    Returns
+    -------
+    outline : (count, 2) array
+        Counter-clockwise, evenly spaced by arc length.
+    """
+    p = np.asarray(control_points, dtype=float)
+    closed = np.vstack([p, p[:1]])
+    chord = np.linalg.norm(np.diff(closed, axis=0), axis=1)
+    t = np.concatenate([[0.0], np.cumsum(np.sqrt(chord))])  # centripetal
+    spline = CubicSpline(t, closed, bc_type="periodic")
+    dense = spline(np.linspace(0.0, t[-1], 8 * count, endpoint=False))
+    return resample_closed(counter_clockwise(dense), count)
+
+
+def ellipse_outline(rx, ry, count=400, center=(0.0, 0.0), start_angle=-90.0):
+    """An axis-aligned ellipse.
+
+    Parameters
+    ----------
+    rx, ry : float
+        Semi-axes.
+    count : int
+    center : (2,) array-like
+    start_angle : float
+        Degrees; where the first point lies (default: the bottom).
+
+    Returns
+    -------
+    outline : (count, 2) array
+        Counter-clockwise.
+    """
+    a = np.radians(start_angle) + np.linspace(0.0, 2 * np.pi, 8 * count, endpoint=False)
+    dense = np.stack([center[0] + rx * np.cos(a), center[1] + ry * np.sin(a)], axis=1)
+    return resample_closed(dense, count)
+
+
+def superellipse_outline(rx, ry, exponent, count=400, center=(0.0, 0.0)):
+    """A superellipse |x/rx|^e + |y/ry|^e = 1 (e > 2 is boxier than an ellipse).
+
+    Returns
+    -------
+    outline : (count, 2) array
+        Counter-clockwise, starting at the bottom.
+    """
+    a = -np.pi / 2 + np.linspace(0.0, 2 * np.pi, 8 * count, endpoint=False)
+    c, s = np.cos(a), np.sin(a)
+    x = rx * np.sign(c) * np.abs(c) ** (2.0 / exponent)
+    y = ry * np.sign(s) * np.abs(s) ** (2.0 / exponent)
+    dense = np.stack([center[0] + x, center[1] + y], axis=1)
+    return resample_closed(dense, count)
+
+
+def tube_outline(centerline, radii, count=400):
+    """The outline of a rounded tube of varying radius around an open curve.
+
+    Parameters
+    ----------
+    centerline : (k, 2) array-like
+        At least 2 points; a smooth curve is fitted through them.
+    radii : (k,) array-like
+        Half widths at those points (interpolated in between); the ends get
+        round caps of the end radii.
+    count : int
+
+    Returns
+    -------
+    outline : (count, 2) array
+        Counter-clockwise. The curve must bend gently next to its width
+        (curvature radius over the local half width), or the sides cross.
+    """
+    c = np.asarray(centerline, dtype=float)
+    r = np.asarray(radii, dtype=float)
+    chord = np.linalg.norm(np.diff(c, axis=0), axis=1)
+    t = np.concatenate([[0.0], np.cumsum(chord)])
+    kind = "natural" if len(c) > 2 else "not-a-knot"
+    spline = CubicSpline(t, c, bc_type=kind) if len(c) > 2 else None
+    s = np.linspace(0.0, t[-1], 4 * count)
+    if spline is None:
+        line = c[0] + (s / t[-1])[:, None] * (c[1] - c[0])
+        tangent = np.tile((c[1] - c[0]) / t[-1], (len(s), 1))
+    else:
+        line = spline(s)
+        tangent = spline(s, 1)
+        tangent /= np.linalg.norm(tangent, axis=1, keepdims=True)
+    radius = np.interp(s, t, r)
+    normal = np.stack([-tangent[:, 1], tangent[:, 0]], axis=1)
+    left = line + radius[:, None] * normal
+    right = line - radius[:, None] * normal
+    cap_angles = np.linspace(0.0, np.pi, 64)[1:-1]
+
+    def cap(center, direction, rad, sign):
+        n = np.array([-direction[1], direction[0]])
+        return np.array([center + rad * (sign * math.cos(a) * n + math.sin(a) * direction) for a in cap_angles])
+
+    end_cap = cap(line[-1], tangent[-1], radius[-1], -1.0)
+    start_cap = cap(line[0], -tangent[0], radius[0], -1.0)
+    dense = np.vstack([right, end_cap, left[::-1], start_cap])
+    return resample_closed(counter_clockwise(dense), count)
+
+
+def rounded_polygon(corners, radius, count=400):
+    """A polygon with circular-arc rounded corners.
+
+    Parameters
+    ----------
+    corners : (k, 2) array-like
+        Corner points, in order.
+    radius : float or (k,) array-like
+        Rounding radius per corner (clipped to fit the sides).
+    count : int
+
+    Returns
+    -------
+    outline : (count, 2) array
+        Counter-clockwise.
+    """
+    p = counter_clockwise(np.asarray(corners, dtype=float))
+    k = len(p)
+    rad = np.broadcast_to(np.asarray(radius, dtype=float), (k,))
+    dense = []
+    for i in range(k):
+        prev, here, nxt = p[i - 1], p[i], p[(i + 1) % k]
+        a = prev - here
+        b = nxt - here
+        la, lb = np.linalg.norm(a), np.linalg.norm(b)
+        a, b = a / la, b / lb
+        half = math.acos(float(np.clip(a @ b, -1.0, 1.0))) / 2
+        dist = min(rad[i] / math.tan(half), 0.45 * la, 0.45 * lb)
+        r = dist * math.tan(half)
+        start = here + a * dist
+        end = here + b * dist
+        bis = (a + b) / np.linalg.norm(a + b)
+        center = here + bis * (r / math.sin(half))
+        a0 = math.atan2(*(start - center)[::-1])
+        a1 = math.atan2(*(end - center)[::-1])
+        turn = (a1 - a0 + math.pi) % (2 * math.pi) - math.pi
+        for u in np.linspace(0.0, 1.0, 24):
+            ang = a0 + u * turn
+            dense.append(center + r * np.array([math.cos(ang), math.sin(ang)]))
+    return resample_closed(counter_clockwise(np.array(dense)), count)
+
+
+def mirror_x(points):
+    """Points mirrored left-right (x -> -x), order reversed to stay counter-clockwise.
+
+    Parameters
+    ----------
+    points : (m, 2) array
+
+    Returns
+    -------
+    points : (m, 2) array
+    """
+    out = np.asarray(points, dtype=float) * np.array([-1.0, 1.0])
+    return out[::-1].copy()
+
+
+# ---------------------------------------------------------------------------
+# Triangulation: earcut, then Steiner points and Lawson flips (a constrained
+# Delaunay triangulation of the outline), then a little smoothing.
+# ---------------------------------------------------------------------------
+
+class Mesh:
+    """A 2D triangle mesh.
+
+    Attributes
+    ----------
+    vertices : (n, 2) float array
+        The boundary points first (in outline order), then interior points.
+    triangles : (F, 3) int array
+        Counter-clockwise.
+    boundary : int
+        How many of the first vertices are on the outline.
+    """
+
+    def __init__(self, vertices, triangles, boundary):
+        self.vertices = np.asarray(vertices, dtype=float)
+        self.triangles = np.asarray(triangles, dtype=np.int64)
+        self.boundary = int(boundary)
+
+    def moved(self, offset=(0.0, 0.0), scale=1.0):
+        """A copy scaled about the origin, then translated."""
+        return Mesh(self.vertices * scale + np.asarray(offset, dtype=float), self.triangles, self.boundary)
+
+    @property
+    def centroid(self):
+        """(2,) area-weighted centroid."""
+        return area_centroid(self.vertices, self.triangles)
+
+
+def signed_areas(vertices, triangles):
+    """Signed triangle areas, positive for counter-clockwise.
+
+    Parameters
+    ----------
+    vertices : (n, 2) array
+    triangles : (F, 3) int array
+
+    Returns
+    -------
+    areas : (F,) array
+    """
+    a, b, c = (vertices[triangles[:, k]] for k in range(3))
+    e1, e2 = b - a, c - a
+    return 0.5 * (e1[:, 0] * e2[:, 1] - e1[:, 1] * e2[:, 0])
+
+
+def area_centroid(vertices, triangles):
+    """Area-weighted centroid (the solver's default 2D anchor).
+
+    Parameters
+    ----------
+    vertices : (n, 2) array
+    triangles : (F, 3) int array
+
+    Returns
+    -------
+    centroid : (2,) array
+    """
+    areas = signed_areas(vertices, triangles)
+    centers = vertices[triangles].mean(axis=1)
+    return (areas[:, None] * centers).sum(axis=0) / areas.sum()
+
+
+def min_angles(vertices, triangles):
+    """Smallest interior angle of every triangle, degrees.
+
+    Returns
+    -------
+    angles : (F,) array
+    """
+    p = vertices[triangles]
+    out = np.full(len(triangles), 180.0)
+    for k in range(3):
+        u = p[:, (k + 1) % 3] - p[:, k]
+        v = p[:, (k + 2) % 3] - p[:, k]
+        cos = (u * v).sum(1) / (np.linalg.norm(u, axis=1) * np.linalg.norm(v, axis=1))
+        out = np.minimum(out, np.degrees(np.arccos(np.clip(cos, -1, 1))))
+    return out
+
+
+def _point_segment_distance(points, outline):
+    """Distance from each point to a closed polyline.
+
+    Parameters
+    ----------
+    points : (q, 2) array
+    outline : (m, 2) array
+
+    Returns
+    -------
+    distance : (q,) array
+    """
+    a = outline
+    b = np.roll(outline, -1, axis=0)
+    ab = b - a
+    ap = points[:, None, :] - a[None]
+    t = np.clip((ap * ab).sum(-1) / (ab * ab).sum(-1), 0.0, 1.0)
+    nearest = a[None] + t[..., None] * ab[None]
+    return np.linalg.norm(points[:, None, :] - nearest, axis=-1).min(axis=1)
+
+
+def _inside(points, outline):
+    """Even-odd point-in-polygon test.
+
+    Parameters
+    ----------
+    points : (q, 2) array
+    outline : (m, 2) array
+
+    Returns
+    -------
+    inside : (q,) bool array
+    """
+    x, y = points[:, 0:1], points[:, 1:2]
+    ax, ay = outline[:, 0], outline[:, 1]
+    bx, by = np.roll(ax, -1), np.roll(ay, -1)
+    crosses = (ay > y) != (by > y)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        xcross = ax + (y - ay) * (bx - ax) / (by - ay)
+    return (crosses & (x < xcross)).sum(axis=1) % 2 == 1
+
+
+def _hex_grid(outline, spacing):
+    """Interior Steiner points on a hexagonal grid, away from the outline.
+
+    Returns
+    -------
+    points : (q, 2) array
+        Row by row, bottom to top, left to right.
+    """
+    lo, hi = outline.min(axis=0), outline.max(axis=0)
+    center = 0.5 * (lo + hi)
+    dy = spacing * math.sqrt(3) / 2
+    rows = int(math.ceil((hi[1] - lo[1]) / dy / 2)) + 1
+    cols = int(math.ceil((hi[0] - lo[0]) / spacing / 2)) + 1
+    pts = []
+    for r in range(-rows, rows + 1):
+        shift = 0.5 * spacing if r % 2 else 0.0
+        for c in range(-cols, cols + 1):
+            pts.append((center[0] + c * spacing + shift, center[1] + r * dy))
+    pts = np.array(pts)
+    keep = _inside(pts, outline)
+    pts = pts[keep]
+    if len(pts):
+        pts = pts[_point_segment_distance(pts, outline) > 0.55 * spacing]
+    return pts
+
+
+def _incircle(a, b, c, d):
+    """Positive when d is inside the circle through the counter-clockwise a, b, c."""
+    m = np.array([[a[0] - d[0], a[1] - d[1]], [b[0] - d[0], b[1] - d[1]], [c[0] - d[0], c[1] - d[1]]])
+    sq = (m ** 2).sum(axis=1)
+    return (m[0, 0] * (m[1, 1] * sq[2] - sq[1] * m[2, 1])
+            - m[0, 1] * (m[1, 0] * sq[2] - sq[1] * m[2, 0])
+            + sq[0] * (m[1, 0] * m[2, 1] - m[1, 1] * m[2, 0]))
+
+
+class _Triangulation:
+    """A mutable triangle set with directed-edge lookup, for insertion and flips."""
+
+    def __init__(self, points, triangles):
+        self.p = points
+        self.tris = [list(t) for t in triangles]
+        self.edge = {}
+        for k, t in enumerate(self.tris):
+            self._register(k)
+
+    def _register(self, k):
+        a, b, c = self.tris[k]
+        self.edge[(a, b)] = k
+        self.edge[(b, c)] = k
+        self.edge[(c, a)] = k
+
+    def _unregister(self, k):
+        a, b, c = self.tris[k]
+        for e in ((a, b), (b, c), (c, a)):
+            if self.edge.get(e) == k:
+                del self.edge[e]
+
+    def insert(self, index):
+        """Split the triangle that strictly contains point `index` into three."""
+        q = self.p[index]
+        tri = np.array(self.tris)
+        a, b, c = (self.p[tri[:, k]] for k in range(3))
+
+        def side(u, v):
+            return (v[:, 0] - u[:, 0]) * (q[1] - u[:, 1]) - (v[:, 1] - u[:, 1]) * (q[0] - u[:, 0])
+
+        area2 = side(a, b) + side(b, c) + side(c, a)
+        s = np.stack([side(b, c), side(c, a), side(a, b)], axis=1) / area2[:, None]
+        inside = np.all(s > 1e-6, axis=1)
+        if not inside.any():
+            return False
+        k = int(np.flatnonzero(inside)[0])
+        a, b, c = self.tris[k]
+        self._unregister(k)
+        self.tris[k] = [a, b, index]
+        self.tris.append([b, c, index])
+        self.tris.append([c, a, index])
+        for t in (k, len(self.tris) - 2, len(self.tris) - 1):
+            self._register(t)
+        return True
+
+    def flip_to_delaunay(self):
+        """Lawson flips until every interior edge is locally Delaunay."""
+        scale = float(np.ptp(self.p, axis=0).max()) ** 4
+        stack = sorted(self.edge)
+        while stack:
+            u, v = stack.pop()
+            k = self.edge.get((u, v))
+            m = self.edge.get((v, u))
+            if k is None or m is None:
+                continue
+            t, s = self.tris[k], self.tris[m]
+            w = t[(t.index(u) + 2) % 3]
+            x = s[(s.index(v) + 2) % 3]
+            if _incircle(self.p[u], self.p[v], self.p[w], self.p[x]) <= 1e-12 * scale:
+                continue
+            self._unregister(k)
+            self._unregister(m)
+            self.tris[k] = [u, x, w]
+            self.tris[m] = [x, v, w]
+            self._register(k)
+            self._register(m)
+            stack.extend([(u, x), (x, v), (v, w), (w, u)])
+
+    def array(self):
+        """(F, 3) int array, each row rotated to start at its smallest index, rows sorted."""
+        tri = np.array(self.tris, dtype=np.int64)
+        shift = np.argmin(tri, axis=1)
+        tri = np.stack([np.roll(row, -s) for row, s in zip(tri, shift)])
+        return tri[np.lexsort((tri[:, 2], tri[:, 1], tri[:, 0]))]
+
+
+def polygon_mesh(outline, triangles=200, smoothing=4):
+    """A well-shaped triangle mesh of the inside of a closed outline.
+
+    Parameters
+    ----------
+    outline : (m, 2) array
+        Dense counter-clockwise simple polygon (e.g. from `spline_outline`).
+    triangles : int
+        Roughly how many triangles to make.
+    smoothing : int
+        Laplacian smoothing rounds for the interior points (each followed by
+        Delaunay flips).
+
+    Returns
+    -------
+    mesh : Mesh
+    """
+    outline = counter_clockwise(outline)
+    area = polygon_area(outline)
+    perimeter = float(np.linalg.norm(np.diff(np.vstack([outline, outline[:1]]), axis=0), axis=1).sum())
+    # F ~ 2 * interior + boundary points; interior ~ area / (0.866 h^2): solve for the spacing h.
+    a, b, c = triangles, -perimeter, -2 * area / 0.866
+    spacing = (-b + math.sqrt(b * b - 4 * a * c)) / (2 * a)
+    mesh = None
+    for _ in range(3):
+        mesh = _mesh_with_spacing(outline, spacing, smoothing)
+        got = len(mesh.triangles)
+        if abs(got - triangles) <= 0.08 * triangles:
+            break
+        spacing *= math.sqrt(got / triangles)
+    return mesh
+
+
+def _mesh_with_spacing(outline, spacing, smoothing):
+    perimeter = float(np.linalg.norm(np.diff(np.vstack([outline, outline[:1]]), axis=0), axis=1).sum())
+    boundary = resample_closed(outline, max(8, int(round(perimeter / spacing))))
+    interior = _hex_grid(boundary, spacing)
+    points = np.vstack([boundary, interior])
+    first = mapbox_earcut.triangulate_float64(boundary, np.array([len(boundary)], dtype=np.uint32))
+    first = first.reshape(-1, 3).astype(np.int64)
+    # earcut's winding follows the input; make sure they are counter-clockwise.
+    if signed_areas(boundary, first).sum() < 0:
+        first = first[:, ::-1]
+    tri = _Triangulation(points, first)
+    used = np.zeros(len(points), dtype=bool)
+    used[: len(boundary)] = True
+    for k in range(len(boundary), len(points)):
+        used[k] = tri.insert(k)
+    tri.flip_to_delaunay()
+    faces = tri.array()
+    points, faces = _drop_unused(points, faces, used)
+    nb = len(boundary)
+    for _ in range(smoothing):
+        points = _smooth_interior(points, faces, nb)
+        tri = _Triangulation(points, faces)
+        tri.flip_to_delaunay()
+        faces = tri.array()
+    return Mesh(points, faces, nb)
+
+
+def _drop_unused(points, faces, used):
+    remap = np.cumsum(used) - 1
+    return points[used], remap[faces]
+
+
+def _smooth_interior(points, faces, n_boundary):
+    """One Laplacian step for interior points; kept only if no triangle degenerates."""
+    n = len(points)
+    total = np.zeros_like(points)
+    count = np.zeros(n)
+    for i, j in ((0, 1), (1, 2), (2, 0), (1, 0), (2, 1), (0, 2)):
+        np.add.at(total, faces[:, i], points[faces[:, j]])
+        np.add.at(count, faces[:, i], 1.0)
+    moved = points.copy()
+    moved[n_boundary:] = total[n_boundary:] / count[n_boundary:, None]
+    before = signed_areas(points, faces)
+    after = signed_areas(moved, faces)
+    if np.all(after > 0.25 * before):
+        return moved
+    return points
+
+
+# ---------------------------------------------------------------------------
+# Smooth warps: (n, 2) points -> (n, 2) points, orientation preserving when
+# used within the limits each states.
+# ---------------------------------------------------------------------------
+
+def smoothstep(edge0, edge1, x):
+    """0 below edge0, 1 above edge1, a C1 cubic in between (edges may be in either order)."""
+    t = np.clip((np.asarray(x, dtype=float) - edge0) / (edge1 - edge0), 0.0, 1.0)
+    return t * t * (3.0 - 2.0 * t)
+
+
+def rotation_2d(degrees):
+    """(2, 2) counter-clockwise rotation matrix."""
+    a = math.radians(degrees)
+    return np.array([[math.cos(a), -math.sin(a)], [math.sin(a), math.cos(a)]])
+
+
+def rotate(points, degrees, pivot=(0.0, 0.0)):
+    """Points rotated counter-clockwise about a pivot.
+
+    Parameters
+    ----------
+    points : (n, 2) array
+    degrees : float
+    pivot : (2,) array-like
+
+    Returns
+    -------
+    points : (n, 2) array
+    """
+    pivot = np.asarray(pivot, dtype=float)
+    return pivot + (points - pivot) @ rotation_2d(degrees).T
+
+
+def bump(points, center, radius, offset):
+    """Move points near `center` by `offset`, fading out with a Gaussian.
+
+    ``p + offset * exp(-|p - center|^2 / radius^2)``. Orientation preserving
+    when ``|offset| < 1.1 * radius`` (the largest gradient of the Gaussian is
+    ``sqrt(2/e) / radius``).
+
+    Parameters
+    ----------
+    points : (n, 2) array
+    center : (2,) array-like
+    radius : float
+    offset : (2,) array-like
+
+    Returns
+    -------
+    points : (n, 2) array
+    """
+    d2 = ((points - np.asarray(center, dtype=float)) ** 2).sum(axis=1)
+    g = np.exp(-d2 / radius ** 2)
+    return points + g[:, None] * np.asarray(offset, dtype=float)
+
+
+def shear_below(points, y_start, y_end, dx):
+    """Shift x by ``dx * smoothstep`` from ``y_start`` (no shift) to ``y_end`` (full shift).
+
+    A pure shear in x as a function of y: the Jacobian has determinant 1, so it
+    can never flip a triangle.
+
+    Returns
+    -------
+    points : (n, 2) array
+    """
+    out = points.copy()
+    out[:, 0] += dx * smoothstep(y_start, y_end, points[:, 1])
+    return out
+
+
+def stretch_y_below(points, y_start, y_end, factor):
+    """Scale y distances below ``y_start`` progressively (a smooth squash or stretch).
+
+    Maps y to ``y_start + integral of (1 + (factor - 1) * s(y))``, with s the
+    smoothstep from y_start to y_end; the derivative stays between 1 and
+    `factor`, so for factor > 0 nothing flips.
+
+    Returns
+    -------
+    points : (n, 2) array
+    """
+    out = points.copy()
+    y = points[:, 1]
+    grid = np.linspace(min(y.min(), y_end), y_start, 512)
+    rate = 1.0 + (factor - 1.0) * smoothstep(y_start, y_end, grid)
+    # cumulative integral from y_start downwards
+    cum = np.concatenate([[0.0], np.cumsum(0.5 * (rate[1:] + rate[:-1]) * np.diff(grid))])
+    cum = cum - cum[-1]
+    below = y < y_start
+    out[below, 1] = y_start + np.interp(y[below], grid, cum)
+    return out
+
+
+def flare_below(points, y_start, y_end, factor, x_center=0.0):
+    """Scale x about `x_center` by 1 -> `factor` going from y_start to y_end.
+
+    Jacobian determinant ``1 + (factor - 1) * s(y)``: positive for factor > 0.
+
+    Returns
+    -------
+    points : (n, 2) array
+    """
+    out = points.copy()
+    s = smoothstep(y_start, y_end, points[:, 1])
+    out[:, 0] = x_center + (points[:, 0] - x_center) * (1.0 + (factor - 1.0) * s)
+    return out
+
+
+def soft_rotate(points, pivot, degrees, axis, ramp):
+    """Bend a limb: rotate about `pivot`, by an angle that ramps up along `axis`.
+
+    A point at distance ``u = (p - pivot) . axis`` along the limb turns by
+    ``degrees * smoothstep(ramp[0], ramp[1], u)``: the root stays put and the
+    far end turns fully, with a smooth bend in between. Keep the bend gentle
+    next to the limb's width (a turn of under ~60 degrees over a ramp longer
+    than the width) so no triangle flips.
+
+    Parameters
+    ----------
+    points : (n, 2) array
+    pivot : (2,) array-like
+    degrees : float
+    axis : (2,) array-like
+        Direction along the limb from the pivot (normalized here).
+    ramp : (2,) floats
+        Distances along the axis where the turn starts and ends.
+
+    Returns
+    -------
+    points : (n, 2) array
+    """
+    pivot = np.asarray(pivot, dtype=float)
+    axis = np.asarray(axis, dtype=float)
+    axis = axis / np.linalg.norm(axis)
+    rel = points - pivot
+    u = rel @ axis
+    a = np.radians(degrees) * smoothstep(ramp[0], ramp[1], u)
+    c, s = np.cos(a), np.sin(a)
+    return pivot + np.stack([c * rel[:, 0] - s * rel[:, 1], s * rel[:, 0] + c * rel[:, 1]], axis=1)
+
+
+def radial_morph(points, center, target_radius, amount=1.0):
+    """Morph a star-shaped part's outline toward another star-shaped outline.
+
+    Each point is scaled about `center` by ``(target_radius(theta) / r_outline(theta)) ** amount``,
+    with ``r_outline`` the part's own outline radius at that angle. A radial
+    scale by a smooth positive function of the angle has Jacobian determinant
+    ``scale^2 > 0``: it cannot flip a triangle.
+
+    Parameters
+    ----------
+    points : (n, 2) array
+    center : (2,) array-like
+    target_radius : callable
+        ``(k,) angles in radians -> (k,) radii``.
+    amount : float
+        0 keeps the shape, 1 reaches the target outline.
+
+    Returns
+    -------
+    points : (n, 2) array
+    """
+    center = np.asarray(center, dtype=float)
+    rel = points - center
+    r = np.linalg.norm(rel, axis=1)
+    theta = np.arctan2(rel[:, 1], rel[:, 0])
+    # The part's own outline radius as a smooth function of the angle: the
+    # largest radius in each angular bin, smoothed around the circle.
+    bins = 180
+    idx = ((theta + np.pi) / (2 * np.pi) * bins).astype(int) % bins
+    outer = np.zeros(bins)
+    np.maximum.at(outer, idx, r)
+    grid = -np.pi + (np.arange(bins) + 0.5) * 2 * np.pi / bins
+    filled = outer > 0
+    outer = np.interp(grid, grid[filled], outer[filled], period=2 * np.pi)
+    kernel = np.exp(-0.5 * (np.arange(-6, 7) / 2.5) ** 2)
+    kernel /= kernel.sum()
+    outer = np.convolve(np.concatenate([outer[-6:], outer, outer[:6]]), kernel, mode="valid")
+    own = np.interp(theta, grid, outer, period=2 * np.pi)
+    scale = (np.asarray(target_radius(theta), dtype=float) / own) ** amount
+    return center + rel * scale[:, None]
+
+
+def ellipse_radius(rx, ry):
+    """``theta -> radius`` of an axis-aligned ellipse, for `radial_morph`."""
+    def radius(theta):
+        return 1.0 / np.sqrt((np.cos(theta) / rx) ** 2 + (np.sin(theta) / ry) ** 2)
+    return radius
