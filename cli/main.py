@@ -9,16 +9,13 @@ import importlib
 import sys
 
 from . import __version__
+from .errors import UserError  # noqa: F401  (re-exported for commands)
 
 # Each module defines `add_parser(subparsers)` and `run(args) -> int`.
 COMMANDS = [
     "toon25d.cmd_validate",
     "toon25d.cmd_solve",
 ]
-
-
-class UserError(Exception):
-    """An error caused by the input or the environment, shown without a traceback."""
 
 
 def build_parser():

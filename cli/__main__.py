@@ -1,0 +1,5 @@
+import sys
+
+from toon25d.main import main
+
+sys.exit(main())
