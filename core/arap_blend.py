@@ -24,7 +24,7 @@ import scipy.sparse
 import scipy.sparse.linalg
 
 from .mesh_geometry import triangle_signed_areas, vertex_components
-from .polar_2x2 import polar_2x2, rotation_2x2, sym_exp_2x2, sym_log_2x2
+from .polar_2x2 import polar_2x2, sym_exp_2x2_planes, sym_log_2x2
 from .unwrap_angles import unwrap_triangle_angles
 
 # Above this many free vertices the dense factor (n^2 doubles) gives way to sparse LU.
@@ -66,13 +66,13 @@ class ArapSystem:
     def n_pieces(self):
         return len(self.pinned)
 
-    def solve(self, maps, piece_means):
-        """Vertices whose triangle maps best fit `maps` (least squares, area weighted).
+    def solve(self, rhs_maps, piece_means):
+        """Vertices whose triangle maps best fit the target maps (least squares, area weighted).
 
         Parameters
         ----------
-        maps : (N, F, 2, 2) array
-            Target map A_f per view and triangle.
+        rhs_maps : (F, 2, N, 2) array
+            Target maps in solve layout: ``rhs_maps[f, c, n, r] = A_f[r, c]`` of view n.
         piece_means : (N, C, 2) array
             Wanted vertex mean of each connected piece.
 
@@ -80,20 +80,19 @@ class ArapSystem:
         -------
         P : (N, n, 2) array
         """
-        N, F = maps.shape[:2]
+        F, _, N, _ = rhs_maps.shape
         n = len(self.rest)
-        # B[(f, c), (view, r)] = A_f[r, c]
-        B = np.ascontiguousarray(np.transpose(maps, (1, 3, 0, 2))).reshape(2 * F, 2 * N)
-        rhs = self.weighted_gradient_t @ B
+        rhs = self.weighted_gradient_t @ rhs_maps.reshape(2 * F, 2 * N)
         X = np.zeros((n, 2 * N))
         X[self.free] = self.factor(rhs[self.free])
         P = X.reshape(n, N, 2).transpose(1, 0, 2)
         # Move each piece so its vertex mean is the target.
         counts = np.bincount(self.labels, minlength=self.n_pieces).astype(float)
-        sums = np.zeros((N, self.n_pieces, 2))
-        for c in range(self.n_pieces):
-            sums[:, c] = P[:, self.labels == c].sum(axis=1)
-        shift = piece_means - sums / counts[None, :, None]
+        if self.n_pieces == 1:
+            shift = piece_means - P.mean(axis=1, keepdims=True)
+        else:
+            sums = np.stack([P[:, self.labels == c].sum(axis=1) for c in range(self.n_pieces)], axis=1)
+            shift = piece_means - sums / counts[None, :, None]
         return P + shift[:, self.labels]
 
 
@@ -135,8 +134,12 @@ def arap_system_precompute(rest, triangles, method="auto"):
     if method == "auto":
         method = "dense" if len(free) <= DENSE_LIMIT else "sparse"
     if method == "dense":
+        # The explicit inverse turns every solve into one GEMM, ~3x faster
+        # than two triangular solves for the bake's thousands of columns; L is
+        # SPD and well conditioned (a pinned mesh Laplacian), so nothing is lost.
         cho = scipy.linalg.cho_factor(L_free.toarray(), lower=True, check_finite=False)
-        factor = lambda b: scipy.linalg.cho_solve(cho, b, check_finite=False)
+        L_inv = scipy.linalg.cho_solve(cho, np.eye(len(free)), check_finite=False)
+        factor = lambda b: L_inv @ b
     elif method == "sparse":
         lu = scipy.sparse.linalg.splu(L_free.tocsc())
         factor = lu.solve
@@ -169,13 +172,32 @@ class ArapBlend:
     piece_means: np.ndarray
 
     def blend_maps(self, weights):
-        """The local step: A_f for every view, (N, K) -> (N, F, 2, 2)."""
-        angle = weights @ self.theta
+        """The local step: A_f for every view, in the global step's layout.
+
+        Parameters
+        ----------
+        weights : (N, K) array
+
+        Returns
+        -------
+        maps : (F, 2, N, 2) array
+            ``maps[f, c, n, r] = A_f[r, c]`` of view n, with
+            ``A_f = R(sum_j w_j theta_fj) expm(sum_j w_j logm S_fj)``.
+        """
         K, F = self.theta.shape
-        log_s = (weights @ self.log_stretch.reshape(K, F * 3)).reshape(-1, F, 3)
-        S = sym_exp_2x2(log_s)
-        S = np.stack([np.stack([S[..., 0], S[..., 1]], -1), np.stack([S[..., 1], S[..., 2]], -1)], -2)
-        return rotation_2x2(angle) @ S
+        N = len(weights)
+        # (F, K) @ (K, N): everything below is in (F, N) layout, contiguous.
+        angle = self.theta.T @ weights.T
+        log_s = self.log_stretch.transpose(2, 1, 0).reshape(3 * F, K) @ weights.T
+        s00, s01, s11 = sym_exp_2x2_planes(log_s[:F], log_s[F:2 * F], log_s[2 * F:])
+        co, si = np.cos(angle), np.sin(angle)
+        maps = np.empty((F, 2, N, 2))
+        # A = R(angle) @ S, written out: rows r, columns c.
+        maps[:, 0, :, 0] = co * s00 - si * s01
+        maps[:, 0, :, 1] = si * s00 + co * s01
+        maps[:, 1, :, 0] = co * s01 - si * s11
+        maps[:, 1, :, 1] = si * s01 + co * s11
+        return maps
 
     def solve(self, weights):
         """Blended shapes for every view.

@@ -76,15 +76,34 @@ def sym_exp_2x2(L):
     S : (..., 3) array
         exp(L) as (S00, S01, S11).
     """
-    p, q, r, m, s = _eig_parts(L)
-    # exp(L) = e^m (cosh(s) I + sinh(s)/s (L - m I)).
-    small = s < 1e-8
-    ss = np.where(small, 1.0, s)
-    sinhc = np.where(small, 1.0 + s * s / 6.0, np.sinh(ss) / ss)
-    em = np.exp(m)
-    ch = em * np.cosh(s)
-    k = em * sinhc
-    return np.stack([ch + k * (p - m), k * q, ch + k * (r - m)], axis=-1)
+    return np.stack(sym_exp_2x2_planes(L[..., 0], L[..., 1], L[..., 2]), axis=-1)
+
+
+def sym_exp_2x2_planes(p, q, r):
+    """`sym_exp_2x2` on separate component arrays (the bake's layout).
+
+    Parameters
+    ----------
+    p, q, r : (...) arrays
+        L00, L01, L11.
+
+    Returns
+    -------
+    s00, s01, s11 : (...) arrays
+    """
+    m = 0.5 * (p + r)
+    h = 0.5 * (p - r)
+    s = np.sqrt(h * h + q * q)
+    # Eigenvalues e^(m+s), e^(m-s): exp(L) = c I + k (L - m I) with
+    # c = (l1 + l2) / 2 and k = (l1 - l2) / (2 s) = e^m sinh(s) / s.
+    # Two exps instead of exp, cosh and sinh: the bake spends its time here.
+    l1 = np.exp(m + s)
+    l2 = np.exp(m - s)
+    c = 0.5 * (l1 + l2)
+    small = s < 1e-4
+    # Below 1e-4 the difference cancels; the series' next term is s^4/120 < 1e-18.
+    k = np.where(small, np.sqrt(l1 * l2) * (1.0 + s * s / 6.0), (l1 - l2) / (2.0 * np.where(small, 1.0, s)))
+    return c + k * h, k * q, c - k * h
 
 
 def rotation_2x2(theta):
