@@ -3,7 +3,8 @@
 #
 #   bash tools/setup.sh          # the package and the player (.venv)
 #   bash tools/setup.sh --test   # also what the tests need: Node + the glTF
-#                                # validator, Xvfb and xdotool for window tests
+#                                # validator, Xvfb and xdotool for window tests,
+#                                # Godot 3 (server) for the engine tests
 #
 # Idempotent: it installs only what is missing. Debian packages need root
 # (or sudo); everything Python goes into ./.venv.
@@ -28,6 +29,8 @@ if [ "$want_test" = 1 ]; then
   command -v Xvfb >/dev/null || apt_missing+=(xvfb)
   command -v xdotool >/dev/null || apt_missing+=(xdotool)
   have_lib 'libGLU.so.1' || apt_missing+=(libglu1-mesa)
+  # Godot 3.2 (headless server build): imports exported files in the Godot tests.
+  command -v godot3-server >/dev/null || apt_missing+=(godot3-server)
 fi
 
 if [ "${#apt_missing[@]}" -gt 0 ]; then
