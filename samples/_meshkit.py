@@ -137,16 +137,57 @@ def superellipse_outline(rx, ry, exponent, count=400, center=(0.0, 0.0)):
     return resample_closed(dense, count)
 
 
-def tube_outline(centerline, radii, count=400):
-    """The outline of a rounded tube of varying radius around an open curve.
+def smooth_path(control_points, count=400):
+    """A smooth open curve through control points (natural cubic spline, centripetal).
 
     Parameters
     ----------
-    centerline : (k, 2) array-like
-        At least 2 points; a smooth curve is fitted through them.
-    radii : (k,) array-like
-        Half widths at those points (interpolated in between); the ends get
-        round caps of the end radii.
+    control_points : (k, d) array-like
+        At least 2 points, in 2D or 3D.
+    count : int
+
+    Returns
+    -------
+    curve : (count, d) array
+        Sampled at evenly spaced spline parameters from the first point to the last.
+    """
+    p = np.asarray(control_points, dtype=float)
+    if len(p) == 2:
+        u = np.linspace(0.0, 1.0, count)[:, None]
+        return p[0] + u * (p[1] - p[0])
+    chord = np.linalg.norm(np.diff(p, axis=0), axis=1)
+    t = np.concatenate([[0.0], np.cumsum(np.sqrt(chord))])
+    spline = CubicSpline(t / t[-1], p, bc_type="natural")
+    return spline(np.linspace(0.0, 1.0, count))
+
+
+def curve_frames(curve):
+    """Unit tangents and left normals of a dense 2D polyline.
+
+    Parameters
+    ----------
+    curve : (m, 2) array
+
+    Returns
+    -------
+    tangent, normal : (m, 2) arrays
+        ``normal`` is the tangent turned 90 degrees counter-clockwise.
+    """
+    tangent = np.gradient(curve, axis=0)
+    tangent /= np.maximum(np.linalg.norm(tangent, axis=1, keepdims=True), 1e-12)
+    normal = np.stack([-tangent[:, 1], tangent[:, 0]], axis=1)
+    return tangent, normal
+
+
+def tube_outline_dense(curve, radius, count=400):
+    """The outline of a rounded tube around a dense 2D curve.
+
+    Parameters
+    ----------
+    curve : (m, 2) array
+        Dense centerline.
+    radius : (m,) array
+        Half width at each curve point; the ends get round caps.
     count : int
 
     Returns
@@ -155,34 +196,135 @@ def tube_outline(centerline, radii, count=400):
         Counter-clockwise. The curve must bend gently next to its width
         (curvature radius over the local half width), or the sides cross.
     """
-    c = np.asarray(centerline, dtype=float)
-    r = np.asarray(radii, dtype=float)
-    chord = np.linalg.norm(np.diff(c, axis=0), axis=1)
-    t = np.concatenate([[0.0], np.cumsum(chord)])
-    kind = "natural" if len(c) > 2 else "not-a-knot"
-    spline = CubicSpline(t, c, bc_type=kind) if len(c) > 2 else None
-    s = np.linspace(0.0, t[-1], 4 * count)
-    if spline is None:
-        line = c[0] + (s / t[-1])[:, None] * (c[1] - c[0])
-        tangent = np.tile((c[1] - c[0]) / t[-1], (len(s), 1))
-    else:
-        line = spline(s)
-        tangent = spline(s, 1)
-        tangent /= np.linalg.norm(tangent, axis=1, keepdims=True)
-    radius = np.interp(s, t, r)
-    normal = np.stack([-tangent[:, 1], tangent[:, 0]], axis=1)
-    left = line + radius[:, None] * normal
-    right = line - radius[:, None] * normal
-    cap_angles = np.linspace(0.0, np.pi, 64)[1:-1]
+    tangent, normal = curve_frames(curve)
+    left = curve + radius[:, None] * normal
+    right = curve - radius[:, None] * normal
+    angles = np.linspace(0.0, np.pi, 64)[1:-1]
 
-    def cap(center, direction, rad, sign):
+    def cap(center, direction, rad):
+        # From the right side (-normal) round the tip to the left side (+normal).
         n = np.array([-direction[1], direction[0]])
-        return np.array([center + rad * (sign * math.cos(a) * n + math.sin(a) * direction) for a in cap_angles])
+        return center + rad * (-np.cos(angles)[:, None] * n + np.sin(angles)[:, None] * direction)
 
-    end_cap = cap(line[-1], tangent[-1], radius[-1], -1.0)
-    start_cap = cap(line[0], -tangent[0], radius[0], -1.0)
+    end_cap = cap(curve[-1], tangent[-1], radius[-1])
+    start_cap = cap(curve[0], -tangent[0], radius[0])
     dense = np.vstack([right, end_cap, left[::-1], start_cap])
     return resample_closed(counter_clockwise(dense), count)
+
+
+def tube_outline(centerline, radii, count=400):
+    """The outline of a rounded tube of varying radius around a smooth open curve.
+
+    Parameters
+    ----------
+    centerline : (k, 2) array-like
+        At least 2 control points.
+    radii : (k,) array-like
+        Half widths at the control points (interpolated in between).
+    count : int
+
+    Returns
+    -------
+    outline : (count, 2) array
+        Counter-clockwise.
+    """
+    curve = smooth_path(centerline, 4 * count)
+    k = len(np.asarray(radii))
+    radius = np.interp(np.linspace(0.0, 1.0, len(curve)), np.linspace(0.0, 1.0, k), np.asarray(radii, dtype=float))
+    return tube_outline_dense(curve, radius, count)
+
+
+class Tube:
+    """A limb or tail: a round tube along a 3D curve, drawable from any view.
+
+    The base mesh is the tube around the curve's front projection (x, y).
+    Every vertex keeps tube coordinates (u, along, across): the curve
+    parameter of its nearest centerline point, and its offsets along the
+    tangent and the normal there. In another view the same coordinates are
+    laid on that view's projection of the curve: a smooth map that keeps the
+    tube's width and round caps, and flips nothing as long as the projected
+    curve bends more gently than the tube is wide and does not stop short.
+
+    Parameters
+    ----------
+    path : (k, 3) array-like
+        Control points of the centerline, model space.
+    radii : (k,) array-like
+        Half widths at the control points.
+    triangles : int
+        Roughly how many triangles the mesh gets.
+    """
+
+    SAMPLES = 600
+
+    def __init__(self, path, radii, triangles=150):
+        self.path = np.asarray(path, dtype=float)
+        self.curve = smooth_path(self.path, self.SAMPLES)  # (m, 3)
+        k = len(self.path)
+        u = np.linspace(0.0, 1.0, self.SAMPLES)
+        self.radius = np.interp(u, np.linspace(0.0, 1.0, k), np.asarray(radii, dtype=float))
+        front = self.curve[:, :2]
+        self.mesh = polygon_mesh(tube_outline_dense(front, self.radius), triangles)
+        self.coords = tube_coordinates(self.mesh.vertices, front)
+
+    def shape(self, R, motion=None):
+        """The tube's vertices seen through a view rotation.
+
+        Parameters
+        ----------
+        R : (3, 3) array
+            Model to camera.
+        motion : callable, optional
+            ``(m, 3) -> (m, 3)`` moving the centerline first (a pose).
+
+        Returns
+        -------
+        vertices : (n, 2) array
+            Model units, placed (not relative to an anchor).
+        """
+        curve = self.curve if motion is None else motion(self.curve)
+        return lay_on_curve(self.coords, (curve @ R.T)[:, :2])
+
+
+def tube_coordinates(points, curve):
+    """Tube coordinates of points around a dense 2D curve.
+
+    Parameters
+    ----------
+    points : (n, 2) array
+    curve : (m, 2) array
+
+    Returns
+    -------
+    coords : (n, 3) array
+        (index of the nearest curve point, offset along its tangent, offset
+        along its normal).
+    """
+    tangent, normal = curve_frames(curve)
+    d2 = ((points[:, None, :] - curve[None]) ** 2).sum(-1)
+    nearest = np.argmin(d2, axis=1)
+    rel = points - curve[nearest]
+    along = (rel * tangent[nearest]).sum(1)
+    across = (rel * normal[nearest]).sum(1)
+    return np.stack([nearest.astype(float), along, across], axis=1)
+
+
+def lay_on_curve(coords, curve):
+    """Points with tube coordinates `coords`, laid on another dense curve of the same sampling.
+
+    Parameters
+    ----------
+    coords : (n, 3) array
+        From `tube_coordinates`.
+    curve : (m, 2) array
+
+    Returns
+    -------
+    points : (n, 2) array
+    """
+    tangent, normal = curve_frames(curve)
+    k = coords[:, 0].astype(int)
+    return curve[k] + coords[:, 1:2] * tangent[k] + coords[:, 2:3] * normal[k]
 
 
 def rounded_polygon(corners, radius, count=400):

@@ -1,0 +1,63 @@
+"""`toon25d sheet MODEL -o sheet.png [--size N] [--columns C]`: a contact sheet of the exact solver."""
+import os
+import sys
+import tempfile
+
+from toon25d.core import ModelError, read_model
+from toon25d.main import UserError
+
+
+def add_parser(sub):
+    p = sub.add_parser("sheet", help="draw a model in the named, key and a few oblique views into one PNG")
+    p.add_argument("model", metavar="MODEL")
+    p.add_argument("-o", "--output", required=True, metavar="PNG", help="image to write (PNG)")
+    p.add_argument("--size", type=int, default=256, metavar="N", help="pixels per view, width and height (default 256)")
+    p.add_argument("--columns", type=int, default=6, metavar="C", help="views per row (default 6)")
+    p.set_defaults(run=run)
+
+
+def run(args):
+    from toon25d.sheet import render_sheet
+
+    if not 32 <= args.size <= 4096:
+        raise UserError(f"--size must be between 32 and 4096 pixels, got {args.size}")
+    if args.columns < 1:
+        raise UserError(f"--columns must be at least 1, got {args.columns}")
+    folder = os.path.dirname(os.path.abspath(args.output))
+    if not os.path.isdir(folder):
+        raise UserError(f"cannot write {args.output}: no folder {folder}")
+    try:
+        model = read_model(args.model)
+    except ModelError as e:
+        raise UserError("\n".join(f"{args.model}: {p}" for p in e.problems)) from None
+    image = render_sheet(model, size=args.size, columns=args.columns)
+    write_png_atomically(image, args.output)
+    print(f"{args.output}: {image.width}x{image.height}", file=sys.stderr)
+    return 0
+
+
+def write_png_atomically(image, path):
+    """Save a PIL image as PNG through a temporary file in the same folder, then rename."""
+    folder = os.path.dirname(os.path.abspath(path))
+    try:
+        fd, tmp = tempfile.mkstemp(dir=folder, prefix=".sheet.", suffix=".png.tmp")
+    except OSError as e:
+        raise UserError(f"cannot write {path}: {e.strerror or e}") from None
+    try:
+        with os.fdopen(fd, "wb") as f:
+            image.save(f, format="PNG", optimize=True)
+        os.chmod(tmp, 0o644)
+        os.replace(tmp, path)
+    except OSError as e:
+        _remove(tmp)
+        raise UserError(f"cannot write {path}: {e.strerror or e}") from None
+    except BaseException:
+        _remove(tmp)
+        raise
+
+
+def _remove(path):
+    try:
+        os.remove(path)
+    except OSError:
+        pass
