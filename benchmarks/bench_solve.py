@@ -95,7 +95,9 @@ def main():
     t_pre, solver = timed(lambda: model_precompute(model))
     default, full = grid_rotations(), grid_rotations(roll=True)
     t_default, _ = timed(lambda: solver.evaluate(default))
-    t_full, _ = timed(lambda: solver.evaluate(full), repeat=1)
+    # The full grid streams chunk by chunk, as the bake consumes it: held whole
+    # it would be ~1.5 GB of shapes for the largest model.
+    t_full, _ = timed(lambda: sum(len(s.rotations) for _, s in solver.iter_evaluate(full)), repeat=1)
     sample = default[:: max(1, len(default) // 50)]
     t_loop, _ = timed(lambda: [solver.evaluate(R) for R in sample], repeat=1)
     per_view_loop = t_loop / len(sample)

@@ -71,8 +71,8 @@ class ArapSystem:
 
         Parameters
         ----------
-        rhs_maps : (F, 2, N, 2) array
-            Target maps in solve layout: ``rhs_maps[f, c, n, r] = A_f[r, c]`` of view n.
+        rhs_maps : (F, 2, 2, N) array
+            Target maps in solve layout: ``rhs_maps[f, c, r, n] = A_f[r, c]`` of view n.
         piece_means : (N, C, 2) array
             Wanted vertex mean of each connected piece.
 
@@ -80,12 +80,12 @@ class ArapSystem:
         -------
         P : (N, n, 2) array
         """
-        F, _, N, _ = rhs_maps.shape
+        F, _, _, N = rhs_maps.shape
         n = len(self.rest)
         rhs = self.weighted_gradient_t @ rhs_maps.reshape(2 * F, 2 * N)
         X = np.zeros((n, 2 * N))
         X[self.free] = self.factor(rhs[self.free])
-        P = X.reshape(n, N, 2).transpose(1, 0, 2)
+        P = X.reshape(n, 2, N).transpose(2, 0, 1)
         # Move each piece so its vertex mean is the target.
         counts = np.bincount(self.labels, minlength=self.n_pieces).astype(float)
         if self.n_pieces == 1:
@@ -180,8 +180,8 @@ class ArapBlend:
 
         Returns
         -------
-        maps : (F, 2, N, 2) array
-            ``maps[f, c, n, r] = A_f[r, c]`` of view n, with
+        maps : (F, 2, 2, N) array
+            ``maps[f, c, r, n] = A_f[r, c]`` of view n, with
             ``A_f = R(sum_j w_j theta_fj) expm(sum_j w_j logm S_fj)``.
         """
         K, F = self.theta.shape
@@ -191,12 +191,12 @@ class ArapBlend:
         log_s = self.log_stretch.transpose(2, 1, 0).reshape(3 * F, K) @ weights.T
         s00, s01, s11 = sym_exp_2x2_planes(log_s[:F], log_s[F:2 * F], log_s[2 * F:])
         co, si = np.cos(angle), np.sin(angle)
-        maps = np.empty((F, 2, N, 2))
-        # A = R(angle) @ S, written out: rows r, columns c.
-        maps[:, 0, :, 0] = co * s00 - si * s01
-        maps[:, 0, :, 1] = si * s00 + co * s01
-        maps[:, 1, :, 0] = co * s01 - si * s11
-        maps[:, 1, :, 1] = si * s01 + co * s11
+        maps = np.empty((F, 2, 2, N))
+        # A = R(angle) @ S, written out: rows r, columns c; each a contiguous (F, N) block.
+        np.subtract(co * s00, si * s01, out=maps[:, 0, 0])
+        np.add(si * s00, co * s01, out=maps[:, 0, 1])
+        np.subtract(co * s01, si * s11, out=maps[:, 1, 0])
+        np.add(si * s01, co * s11, out=maps[:, 1, 1])
         return maps
 
     def solve(self, weights):

@@ -46,7 +46,7 @@ class SolveOptions:
     anchors: str = "distorted"
     shapes: str = "arap"
     arap_method: str = "auto"
-    chunk: int = 512
+    chunk: int = 256
 
     def __post_init__(self):
         for name, allowed in (("weights", WEIGHT_METHODS), ("anchors", ANCHOR_METHODS),
@@ -181,12 +181,8 @@ class ModelSolver:
         -------
         solution : ViewSolution
         """
-        R = np.asarray(R, dtype=float).reshape(-1, 3, 3)
-        if not np.all(np.isfinite(R)):
-            raise ValueError("evaluate: rotations must be finite")
-        shares = self.pose_shares(time)
-        chunks = [self._evaluate_chunk(R[s:s + self.options.chunk], shares)
-                  for s in range(0, len(R), self.options.chunk)]
+        R = self._check_rotations(R)
+        chunks = [sol for _, sol in self.iter_evaluate(R, time)]
         if len(chunks) == 1:
             return chunks[0]
         cat = lambda name: np.concatenate([getattr(c, name) for c in chunks])
@@ -194,6 +190,36 @@ class ModelSolver:
             rotations=R, weights=cat("weights"), anchors=cat("anchors"), depths=cat("depths"),
             colors=cat("colors"), rolls=cat("rolls"),
             local_shapes=[np.concatenate([c.local_shapes[i] for c in chunks]) for i in range(len(self.rest_shapes))])
+
+    def iter_evaluate(self, R, time=0.0):
+        """Evaluate the model chunk by chunk, for consumers that stream (the bake).
+
+        A full three-axis grid of a large model is over a gigabyte of shapes;
+        streaming keeps memory at one chunk (`SolveOptions.chunk` views).
+
+        Parameters
+        ----------
+        R : (N, 3, 3) array
+        time : float
+
+        Yields
+        ------
+        start : int
+            Index of the chunk's first view in `R`.
+        solution : ViewSolution
+            For views ``start : start + len(solution.rotations)``.
+        """
+        R = self._check_rotations(R)
+        shares = self.pose_shares(time)
+        for start in range(0, len(R), self.options.chunk):
+            yield start, self._evaluate_chunk(R[start:start + self.options.chunk], shares)
+
+    @staticmethod
+    def _check_rotations(R):
+        R = np.asarray(R, dtype=float).reshape(-1, 3, 3)
+        if not np.all(np.isfinite(R)):
+            raise ValueError("evaluate: rotations must be finite")
+        return R
 
     def _evaluate_chunk(self, R, shares):
         N = len(R)
@@ -203,7 +229,7 @@ class ModelSolver:
         anchors = np.zeros((N, P, 2))
         depths = np.zeros((N, P))
         colors = np.zeros((N, P, 4))
-        local = [np.zeros((N,) + rest.shape) for rest in self.rest_shapes]
+        local = [np.zeros((N,) + rest.shape) if len(shares) > 1 else None for rest in self.rest_shapes]
         offsets = np.cumsum([0] + [len(p.key_names) for p in self.poses])
         for k, share in shares:
             if share == 0.0:
@@ -222,7 +248,10 @@ class ModelSolver:
             colors += share * (w @ pose.key_colors.reshape(len(w[0]), -1)).reshape(N, P, 4)
             for i, blend in enumerate(pose.blends):
                 shape = blend.solve(w) if self.options.shapes == "arap" else blend.solve_linear(w)
-                local[i] += share * shape
+                if share == 1.0:
+                    local[i] = shape  # one pose: no blend, no copy
+                else:
+                    local[i] += share * shape
         depths += np.array([p.depth_bias for p in self.model.parts])[None]
         _, _, rolls = matrix_to_euler(R)
         return ViewSolution(rotations=R, weights=weights, anchors=anchors, depths=depths, colors=colors,
