@@ -126,3 +126,16 @@ def test_flipped_key_triangle_is_rejected():
     bad = v * [-1.0, 1.0]  # mirrored: every triangle clockwise
     with pytest.raises(ValueError, match="flipped"):
         arap_blend_precompute(arap_system_precompute(v, t), np.stack([v, bad]))
+
+
+def test_arap_keeps_orientation_where_linear_blending_flips():
+    # Key shape: turned by 170 degrees and stretched (2, 0.5). Linear blending's
+    # per-triangle map (1-w) I + w R S has det < 0 for w around 1/2 (at 180
+    # degrees exactly diag(1 - 3w, 1 - 1.5w)); ARAP blends angle and stretch
+    # separately, so det stays > 0.
+    v, t = disc_mesh(2, 12)
+    keys = np.stack([v, rotated(v * [2.0, 0.5], 170.0)])
+    blend = arap_blend_precompute(arap_system_precompute(v, t), keys)
+    w = np.column_stack([1 - np.linspace(0, 1, 41), np.linspace(0, 1, 41)])
+    assert triangle_signed_areas(blend.solve(w), t).min() > 0
+    assert triangle_signed_areas(blend.solve_linear(w), t).min() < 0
