@@ -1,0 +1,353 @@
+"""bake: every grid cell of a model solved and turned into what the file stores (DESIGN 6).
+
+What a bake holds, per pose and cell: every part's anchor (scene units), layer z,
+roll quaternion, visibility, RGBA (sRGB) and morph weights; per part: the rest
+shape, the morph targets (key views, then correctives) and the fidelity figures
+(vertex error of the reconstructed file values against the exact solver). All
+arrays the writer packs are already float32 here, and the fidelity is measured on
+those very float32 values.
+
+Design notes and measurements
+-----------------------------
+Everything runs on the whole grid at once: the solver evaluates chunks of cells
+(`BakeOptions.chunk` rows), and each chunk's exact shapes go straight into every
+part's `PartBasisFit` (which keeps only the float32 remainder the key targets
+cannot explain), so memory is bounded by that remainder, not by all shapes.
+
+Attempts, on the synthetic 27-part / 8-view / 7,776-triangle model of
+`tests/export_models.big_doc` (2-core machine shared with other jobs, so each
+figure is the best of 3; default 684-cell grid unless said):
+
+1. core ``ModelSolver.evaluate`` (commit 2624e00) on all cells: 2.24 s for the
+   solve alone, over the 1 s goal by itself; one cell at a time 4.7 ms a cell
+   (3.2 s). Profile: ``ArapBlend.blend_maps`` 65% (batched 2x2 ``np.matmul`` on
+   (N, F, 2, 2) stacks and ``np.stack``), ``cho_solve`` 25%.
+2. An exporter-side stand-in for ``ArapBlend`` (elementwise 2x2 algebra, the
+   factored matrix inverted once and applied as one GEMM): 0.34 s, equal to
+   core to 2e-15. Reported to the lead with the profile.
+3. core c471ecf (the lead's rewrite along the same lines, plus ``iter_evaluate``
+   for streaming): 0.32-0.39 s, the same as (2), so (2) was dropped and the bake
+   calls core directly. Chunk 256 vs 512 cells: within noise.
+4. Two threads over halves of the cells (numpy releases the GIL in ufuncs): no
+   gain on this machine (0.27 vs 0.24 s of elementwise work), dropped.
+5. Fidelity: per-vertex rotations with ``einsum`` took 0.54 s; the shape error
+   is rotation-invariant, so it is now measured in the part frame plus two
+   bounded float32 terms (anchor, quaternion): 0.02-0.2 s.
+
+Figures for the whole export are in `benchmarks/bench_export.py`'s docstring.
+"""
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from toon25d.core import SolveOptions, model_precompute
+
+from .colors import srgb_to_linear
+from .layering import LayeringOptions, layer_z
+from .morph_basis import MorphBasisOptions, PartBasisFit
+from .view_grid import GridOptions, view_grid
+
+# A part whose alpha is at most this is hidden (scale 0): 8-bit targets round it to 0.
+HIDDEN_ALPHA = 0.5 / 255.0
+# A part's color "varies" (gets a color channel) when some cell differs from another by more
+# than this in linear RGBA: under float32 and 8-bit output resolution both.
+COLOR_VARIES = 1e-6
+
+
+@dataclass(frozen=True)
+class BakeOptions:
+    """How to bake a model; every field has the documented default.
+
+    Attributes
+    ----------
+    grid : GridOptions
+    basis : MorphBasisOptions
+    layering : LayeringOptions
+    scale : float or None
+        Scene units per model unit; None makes the base-view height 1.0.
+    hidden_alpha : float
+        At or under this alpha a part is hidden in a cell (node scale 0).
+    chunk : int
+        Cells solved together (bounds the solver's memory).
+    """
+
+    grid: GridOptions = field(default_factory=GridOptions)
+    basis: MorphBasisOptions = field(default_factory=MorphBasisOptions)
+    layering: LayeringOptions = field(default_factory=LayeringOptions)
+    scale: float = None
+    hidden_alpha: float = HIDDEN_ALPHA
+    chunk: int = 256
+
+    def __post_init__(self):
+        if self.scale is not None and not (isinstance(self.scale, (int, float)) and np.isfinite(self.scale) and self.scale > 0):
+            raise ValueError(f"bake: scale must be a positive number, got {self.scale!r}")
+        if isinstance(self.chunk, bool) or not isinstance(self.chunk, int) or self.chunk < 1:
+            raise ValueError(f"bake: chunk must be a positive integer, got {self.chunk!r}")
+
+
+@dataclass
+class KeyViewInfo:
+    name: str
+    pose: int
+    yaw: float
+    pitch: float
+    roll: float
+    target: int
+
+
+@dataclass
+class PoseBake:
+    """One pose's cells. Scene units; float32 where the file stores it.
+
+    Attributes
+    ----------
+    translation : (N, P, 3) float32
+        Anchor x, y and layer z.
+    rotation : (N, 4) float32
+        The cell's roll about +Z as a quaternion (x, y, z, w); the same for every part.
+    visible : (N, P) bool
+    colors : (N, P, 4) float32
+        sRGB, straight alpha (the color table).
+    view_weights : (N, K_pose) float32
+    depths : (N, P) float64
+        The solver's depths (model units), before layering.
+    rolls : (N,) float64
+        Degrees.
+    """
+
+    name: str
+    time: float
+    translation: np.ndarray
+    rotation: np.ndarray
+    visible: np.ndarray
+    colors: np.ndarray
+    view_weights: np.ndarray
+    depths: np.ndarray
+    rolls: np.ndarray
+
+
+@dataclass
+class PartBake:
+    """One part's mesh, targets and per-cell weights. Scene units, float32.
+
+    Attributes
+    ----------
+    rest : (n, 2) float32
+    triangles : (F, 3) int array
+    targets : (T, n, 2) float32
+        Key views (K of them), then correctives.
+    target_names : list of str
+    weights : list, per pose, of (N, T) float32
+    base_weights : (T,) float32
+    fidelity : dict
+        maxError, meanError, keyOnlyMaxError (fractions of the model height), met.
+    """
+
+    name: str
+    rest: np.ndarray
+    triangles: np.ndarray
+    targets: np.ndarray
+    target_names: list
+    key_targets: int
+    correctives: int
+    weights: list
+    base_weights: np.ndarray
+    color_varies: bool
+    translucent: bool
+    depth_bias: float
+    anchors3d: list
+    distortions: list
+    fidelity: dict
+    radius: float = 0.0
+
+
+@dataclass
+class Bake:
+    """Everything the writer needs; see the module notes."""
+
+    model: object
+    grid: object
+    options: BakeOptions
+    scale: float
+    height: float
+    key_views: list
+    poses: list
+    parts: list
+    base: dict
+    fidelity: dict
+    timings: dict
+
+
+def _quaternions(rolls):
+    half = np.radians(np.asarray(rolls, dtype=float)) / 2.0
+    q = np.zeros((len(half), 4))
+    q[:, 2], q[:, 3] = np.sin(half), np.cos(half)
+    return q.astype(np.float32)
+
+
+def _rot_from_quaternions(q):
+    """(N, 2, 2) in-plane rotations from float32 Z quaternions, as an engine would build them."""
+    z, w = q[:, 2].astype(float), q[:, 3].astype(float)
+    c, s = w * w - z * z, 2.0 * w * z
+    return np.stack([np.stack([c, -s], -1), np.stack([s, c], -1)], -2)
+
+
+def _rot_2x2(rolls_degrees):
+    a = np.radians(np.asarray(rolls_degrees, dtype=float))
+    c, s = np.cos(a), np.sin(a)
+    return np.stack([np.stack([c, -s], -1), np.stack([s, c], -1)], -2)
+
+
+def bake(model, options=None, progress=None):
+    """Solve every cell of the view grid and fit the morph bases.
+
+    Parameters
+    ----------
+    model : toon25d.core.Model
+    options : BakeOptions, optional
+    progress : callable, optional
+        Called with a number of cells each time that many are solved.
+
+    Returns
+    -------
+    bake : Bake
+    """
+    options = BakeOptions() if options is None else options
+    timings = {}
+    t0 = time.perf_counter()
+    grid = view_grid(model, options.grid)
+    solver = model_precompute(model, SolveOptions(chunk=options.chunk))
+    timings["precompute"] = time.perf_counter() - t0
+
+    height = model.height
+    scale = float(options.scale) if options.scale is not None else (1.0 / height if height > 0 else 1.0)
+    P = len(model.parts)
+    n_poses = len(solver.poses)
+    N = grid.count
+    R = grid.rotations()
+
+    # Key targets of every part, every pose's key views in order (the morph-target order).
+    key_views, offsets = [], [0]
+    for p, (pose, source) in enumerate(zip(solver.poses, model.poses)):
+        for j, v in enumerate(source.views):
+            key_views.append(KeyViewInfo(name=v.name if not model.posed else f"{pose.name}/{v.name}", pose=p,
+                                         yaw=v.yaw, pitch=v.pitch, roll=v.roll, target=len(key_views)))
+        offsets.append(len(key_views))
+    tol_abs = options.basis.tolerance * height
+    fits = []
+    for i, rest in enumerate(solver.rest_shapes):
+        keys = np.concatenate([pose.blends[i].key_shapes for pose in solver.poses]) - rest[None]
+        fits.append(PartBasisFit(rest, keys, N * n_poses, tol_abs, options.basis))
+
+    # Solve every cell of every pose, chunk by chunk.
+    t1 = time.perf_counter()
+    raw = []
+    for p, pose in enumerate(solver.poses):
+        anchors = np.zeros((N, P, 2))
+        depths = np.zeros((N, P))
+        colors = np.zeros((N, P, 4))
+        rolls = np.zeros(N)
+        view_w = np.zeros((N, offsets[p + 1] - offsets[p]))
+        for s, sol in solver.iter_evaluate(R, time=pose.time):
+            e = s + len(sol.rolls)
+            anchors[s:e], depths[s:e], colors[s:e], rolls[s:e] = sol.anchors, sol.depths, sol.colors, sol.rolls
+            view_w[s:e] = sol.weights[:, offsets[p]:offsets[p + 1]]
+            for i, fit in enumerate(fits):
+                fit.add(p * N + s, sol.local_shapes[i])
+            if progress is not None:
+                progress(e - s)
+        raw.append((anchors, depths, colors, rolls, view_w))
+    timings["solve"] = time.perf_counter() - t1
+
+    # The base view (pose 0): the nodes' and meshes' defaults.
+    base_pose = model.poses[0]
+    names = [v.name for v in base_pose.views]
+    base_view = base_pose.views[names.index(model.base_view) if model.base_view in names else 0]
+    base_sol = solver.evaluate(base_view.rotation, time=solver.poses[0].time)
+
+    t2 = time.perf_counter()
+    bases = [fit.finish() for fit in fits]
+    timings["basis"] = time.perf_counter() - t2
+
+    # File values (float32, scene units) and the fidelity measured on them.
+    t3 = time.perf_counter()
+    poses = []
+    for p, (anchors, depths, colors, rolls, view_w) in enumerate(raw):
+        z = layer_z(depths, height, options.layering)
+        translation = np.concatenate([anchors * scale, z[..., None]], axis=-1).astype(np.float32)
+        poses.append(PoseBake(
+            name=solver.poses[p].name, time=float(solver.poses[p].time), translation=translation,
+            rotation=_quaternions(rolls), visible=colors[..., 3] > options.hidden_alpha,
+            colors=colors.astype(np.float32), view_weights=view_w.astype(np.float32), depths=depths, rolls=rolls))
+
+    parts = []
+    total_max, total_sum, total_count = 0.0, 0.0, 0
+    for i, (part, fit, basis) in enumerate(zip(model.parts, fits, bases)):
+        rest32 = (fit.rest * scale).astype(np.float32)
+        targets32 = (basis.targets * scale).astype(np.float32)
+        T, n = len(targets32), len(rest32)
+        flat_targets = targets32.reshape(T, -1).astype(float)
+        weights32 = []
+        part_max, part_sum, part_radius = 0.0, 0.0, 0.0
+        for p, pose in enumerate(poses):
+            w32 = basis.weights[p * N:(p + 1) * N].astype(np.float32)
+            weights32.append(w32)
+            # err_v <= |local32_v - s L_v| + |t32 - s a| + |R32 - R| |local32_v|: the shape error is
+            # rotation-invariant, and the float32 anchor and quaternion add at most the two
+            # small terms (~1e-7 of the height); no per-vertex rotations needed.
+            anchor_err = np.linalg.norm(pose.translation[:, i, :2].astype(float) - raw[p][0][:, i] * scale, axis=-1)
+            rot_err = np.linalg.norm(_rot_from_quaternions(pose.rotation) - _rot_2x2(raw[p][3]), ord=2, axis=(1, 2))
+            rest_err = rest32.astype(float).ravel() - scale * fit.rest.ravel()
+            for s in range(0, N, 4096):
+                e = min(N, s + 4096)
+                rows = slice(p * N + s, p * N + e)
+                w = w32[s:e].astype(float)
+                local32 = rest32.astype(float).ravel()[None] + w @ flat_targets
+                # local32 - s * exact, where exact = rest + C T + E (what the fit was given).
+                diff = rest_err[None] + w @ flat_targets - scale * (fit.key_weights[rows] @ fit.T) - scale * fit.residual[rows]
+                d = np.sqrt(diff[:, 0::2] ** 2 + diff[:, 1::2] ** 2)
+                radius = np.sqrt(local32[:, 0::2] ** 2 + local32[:, 1::2] ** 2)
+                err = d + anchor_err[s:e, None] + rot_err[s:e, None] * radius
+                part_max = max(part_max, float(err.max()))
+                part_sum += float(err.sum())
+                part_radius = max(part_radius, float(radius.max()))
+        part_max /= scale
+        part_sum /= scale
+        count = N * n_poses * n
+        total_max, total_sum, total_count = max(total_max, part_max), total_sum + part_sum, total_count + count
+        base_delta = (base_sol.local_shapes[i] - fit.rest[None])
+        base_weights = basis.coefficients(base_delta)[0].astype(np.float32)
+        lin = srgb_to_linear(np.concatenate([r[2][:, i] for r in raw] + [base_sol.colors[:, i]]))
+        kv = key_views
+        pose_solvers = solver.poses
+        parts.append(PartBake(
+            name=part.name, rest=rest32, triangles=np.asarray(part.triangles), targets=targets32,
+            target_names=[k.name for k in kv] + [f"corrective.{m}" for m in range(len(basis.correctives))],
+            key_targets=len(basis.key_targets), correctives=len(basis.correctives), weights=weights32,
+            base_weights=base_weights,
+            color_varies=bool(np.ptp(lin, axis=0).max() > COLOR_VARIES),
+            translucent=bool(lin[:, 3].min() < 1.0 - COLOR_VARIES),
+            depth_bias=float(part.depth_bias) * scale,
+            anchors3d=[(ps.anchors_3d[i] * scale).tolist() for ps in pose_solvers],
+            distortions=[(ps.distortions[j, i] * scale).tolist() for ps in pose_solvers for j in range(len(ps.key_names))],
+            fidelity={"maxError": part_max / height, "meanError": part_sum / count / height,
+                      "keyOnlyMaxError": basis.key_only_max / height, "met": bool(part_max <= tol_abs)},
+            radius=part_radius))
+    timings["fidelity"] = time.perf_counter() - t3
+
+    base_z = layer_z(base_sol.depths, height, options.layering)[0]
+    base = {
+        "translation": np.concatenate([base_sol.anchors[0] * scale, base_z[:, None]], axis=-1).astype(np.float32),
+        "rotation": _quaternions(base_sol.rolls)[0],
+        "visible": base_sol.colors[0, :, 3] > options.hidden_alpha,
+        "colors": base_sol.colors[0].astype(np.float32),
+        "name": base_view.name,
+    }
+    fidelity = {"tolerance": options.basis.tolerance, "maxError": total_max / height,
+                "meanError": total_sum / max(total_count, 1) / height, "cells": N * n_poses,
+                "met": bool(total_max <= tol_abs)}
+    timings["total"] = time.perf_counter() - t0
+    return Bake(model=model, grid=grid, options=options, scale=scale, height=height * scale, key_views=key_views,
+                poses=poses, parts=parts, base=base, fidelity=fidelity, timings=timings)
+

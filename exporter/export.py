@@ -1,0 +1,123 @@
+"""export: a source model to a `.glb` file: read, bake, lay out, write atomically.
+
+`export_model` is what `toon25d export` calls once per model (in a worker
+process with ``-j``). It returns an `ExportReport`; a model that fails validation
+raises `toon25d.core.ModelError` before anything is written.
+"""
+import os
+import time
+from dataclasses import dataclass, field
+
+from toon25d.core import Model, read_model
+
+from .atomic_write import write_atomic
+from .bake import BakeOptions, bake
+from .write_glb import GlbOptions, build_gltf, glb_bytes
+
+
+@dataclass(frozen=True)
+class ExportOptions:
+    """Everything about one export; each part has full defaults.
+
+    Attributes
+    ----------
+    bake : BakeOptions
+    glb : GlbOptions
+    """
+
+    bake: BakeOptions = field(default_factory=BakeOptions)
+    glb: GlbOptions = field(default_factory=GlbOptions)
+
+
+@dataclass
+class ExportReport:
+    """What one export did (errors as fractions of the model height)."""
+
+    source: str
+    output: str
+    model: str
+    cells: int
+    poses: int
+    parts: int
+    key_targets: int
+    correctives: int
+    max_error: float
+    mean_error: float
+    tolerance: float
+    met: bool
+    size: int
+    seconds: float
+    roll_mode: str
+    timings: dict
+
+    @property
+    def morph_targets(self):
+        """All morph targets in the file: every part's key-view targets, plus the correctives."""
+        return self.key_targets * self.parts + self.correctives
+
+    def summary(self):
+        """One line: cells, parts, morph targets, error, size, time."""
+        cells = f"{self.cells} cells" + (f" x {self.poses} poses" if self.poses > 1 else "")
+        flag = "" if self.met else f" (over the {100 * self.tolerance:.3g}% tolerance)"
+        return (f"{self.source} -> {self.output}: {cells}, {self.parts} parts, "
+                f"{self.morph_targets} morph targets ({self.key_targets} key views x {self.parts} parts"
+                f" + {self.correctives} correctives), "
+                f"error max {100 * self.max_error:.4f}% mean {100 * self.mean_error:.4f}% of height{flag}, "
+                f"{self.size / 1e6:.2f} MB, {self.seconds:.2f} s")
+
+    def as_json(self):
+        d = {k: getattr(self, k) for k in self.__dataclass_fields__}
+        d["morph_targets"] = self.morph_targets
+        return d
+
+
+def export_bytes(model, options=None, progress=None):
+    """Bake a model and lay it out: returns ``(glb bytes, bake)``; nothing is written."""
+    options = ExportOptions() if options is None else options
+    b = bake(model, options.bake, progress=progress)
+    t = time.perf_counter()
+    data = glb_bytes(build_gltf(b, options.glb))
+    b.timings["write"] = time.perf_counter() - t
+    return data, b
+
+
+def export_model(source, output, options=None, progress=None):
+    """Export one model to one `.glb`.
+
+    Parameters
+    ----------
+    source : str, os.PathLike or toon25d.core.Model
+    output : str or os.PathLike
+        The `.glb` path; its folder must exist. Written atomically.
+    options : ExportOptions, optional
+    progress : callable, optional
+        Called with a number of cells each time that many are solved.
+
+    Returns
+    -------
+    report : ExportReport
+
+    Raises
+    ------
+    toon25d.core.ModelError
+        The model is invalid (nothing is written).
+    toon25d.exporter.atomic_write.WriteError
+        The output cannot be written.
+    """
+    t0 = time.perf_counter()
+    model = source if isinstance(source, Model) else read_model(source)
+    folder = os.path.dirname(os.path.abspath(os.fspath(output)))
+    if not os.path.isdir(folder):
+        # Checked before the bake: a long bake should not end in "no such folder".
+        from .atomic_write import WriteError
+        raise WriteError(f"export: output folder {folder} does not exist")
+    data, b = export_bytes(model, options, progress)
+    write_atomic(output, data)
+    seconds = time.perf_counter() - t0
+    src = model.source if isinstance(source, Model) else os.fspath(source)
+    return ExportReport(
+        source=src or model.name, output=os.fspath(output), model=model.name, cells=b.grid.count, poses=len(b.poses),
+        parts=len(b.parts), key_targets=len(b.key_views), correctives=sum(p.correctives for p in b.parts),
+        max_error=b.fidelity["maxError"], mean_error=b.fidelity["meanError"], tolerance=b.fidelity["tolerance"],
+        met=b.fidelity["met"], size=len(data), seconds=seconds, roll_mode=b.grid.roll_mode,
+        timings={k: round(v, 4) for k, v in b.timings.items()})

@@ -1,0 +1,132 @@
+"""view_grid: the baked grid of view rotations (DESIGN section 6).
+
+Axes: yaw over [-180, 180) (wraps), pitch over [-90, 90], and roll over
+[-180, 180) (wraps) when rolls are baked, else roll held at 0. Cell index
+``k = (i_yaw * n_pitch + i_pitch) * n_roll + i_roll``; the rotation of a cell is
+``euler_to_matrix(yaw, pitch, roll)``.
+"""
+from dataclasses import dataclass
+
+import numpy as np
+
+from toon25d.core import euler_to_matrix, matrix_to_euler
+
+ROLL_CHOICES = ("auto", "on", "off")
+
+
+@dataclass(frozen=True)
+class GridOptions:
+    """How to lay out the view grid.
+
+    Attributes
+    ----------
+    step : float
+        Degrees between cells on every axis; must divide 180 (10: the paper's
+        limited-style camera).
+    roll : {"auto", "on", "off"}
+        "on" bakes a roll axis, "off" holds roll at 0 (the runtime rotates the
+        character in-plane), "auto" bakes it when any key view has a nonzero roll.
+    """
+
+    step: float = 10.0
+    roll: str = "auto"
+
+    def __post_init__(self):
+        if self.roll not in ROLL_CHOICES:
+            raise ValueError(f"view_grid: roll must be one of {', '.join(ROLL_CHOICES)}, got {self.roll!r}")
+        step = self.step
+        if isinstance(step, bool) or not isinstance(step, (int, float)) or not np.isfinite(step):
+            raise ValueError(f"view_grid: step must be a number of degrees, got {step!r}")
+        if not 0 < step <= 90:
+            raise ValueError(f"view_grid: step must be over 0 and at most 90 degrees, got {step:g}")
+        count = 180.0 / step
+        if abs(count - round(count)) > 1e-9 * count:
+            raise ValueError(f"view_grid: step must divide 180 degrees evenly (e.g. 5, 10, 15, 30), got {step:g}")
+
+
+@dataclass(frozen=True)
+class Axis:
+    """One axis of the grid: cell i is at ``start + i * step`` degrees."""
+
+    name: str
+    start: float
+    step: float
+    count: int
+    wrap: bool
+
+    @property
+    def values(self):
+        return self.start + self.step * np.arange(self.count)
+
+    def as_json(self):
+        return {"start": float(self.start), "step": float(self.step), "count": int(self.count), "wrap": bool(self.wrap)}
+
+    def nearest(self, angle):
+        """Index of the nearest cell (wrapping or clamping): array-friendly."""
+        i = np.round((np.asarray(angle, dtype=float) - self.start) / self.step).astype(np.int64)
+        return np.mod(i, self.count) if self.wrap else np.clip(i, 0, self.count - 1)
+
+
+@dataclass(frozen=True)
+class ViewGrid:
+    """The grid's axes; cell order yaw, pitch, roll (roll fastest)."""
+
+    yaw: Axis
+    pitch: Axis
+    roll: Axis
+    roll_mode: str  # "baked" or "inPlane"
+
+    @property
+    def axes(self):
+        return (self.yaw, self.pitch, self.roll)
+
+    @property
+    def count(self):
+        return self.yaw.count * self.pitch.count * self.roll.count
+
+    def index(self, i_yaw, i_pitch, i_roll=0):
+        return (np.asarray(i_yaw) * self.pitch.count + np.asarray(i_pitch)) * self.roll.count + np.asarray(i_roll)
+
+    def angles(self):
+        """(count, 3) array of every cell's (yaw, pitch, roll), in cell order."""
+        Y, P, R = np.meshgrid(self.yaw.values, self.pitch.values, self.roll.values, indexing="ij")
+        return np.column_stack([Y.ravel(), P.ravel(), R.ravel()])
+
+    def rotations(self):
+        """(count, 3, 3) array of every cell's view rotation, in cell order."""
+        a = self.angles()
+        return euler_to_matrix(a[:, 0], a[:, 1], a[:, 2])
+
+    def nearest_cell(self, R):
+        """Limited mode: the cell nearest a view rotation (3x3 or (N, 3, 3)); roll ignored in inPlane mode."""
+        yaw, pitch, roll = matrix_to_euler(R)
+        i_roll = self.roll.nearest(roll) if self.roll_mode == "baked" else 0
+        return self.index(self.yaw.nearest(yaw), self.pitch.nearest(pitch), i_roll)
+
+
+def key_views_roll(model):
+    """Whether any key view of any pose has a nonzero roll (beyond printed-digit noise)."""
+    return any(abs(v.roll) > 1e-6 for pose in model.poses for v in pose.views)
+
+
+def view_grid(model, options=None):
+    """The grid for a model.
+
+    Parameters
+    ----------
+    model : toon25d.core.Model
+    options : GridOptions, optional
+
+    Returns
+    -------
+    grid : ViewGrid
+    """
+    options = GridOptions() if options is None else options
+    step = float(options.step)
+    n_yaw = int(round(360.0 / step))
+    n_pitch = int(round(180.0 / step)) + 1
+    baked = options.roll == "on" or (options.roll == "auto" and key_views_roll(model))
+    yaw = Axis("yaw", -180.0, step, n_yaw, True)
+    pitch = Axis("pitch", -90.0, step, n_pitch, False)
+    roll = Axis("roll", -180.0, step, n_yaw, True) if baked else Axis("roll", 0.0, step, 1, False)
+    return ViewGrid(yaw=yaw, pitch=pitch, roll=roll, roll_mode="baked" if baked else "inPlane")
