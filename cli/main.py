@@ -15,6 +15,8 @@ from .errors import UserError  # noqa: F401  (re-exported for commands)
 COMMANDS = [
     "toon25d.cmd_validate",
     "toon25d.cmd_solve",
+    "toon25d.cmd_export",
+    "toon25d.cmd_inspect",
     "toon25d.cmd_sheet",
 ]
 

@@ -1,0 +1,192 @@
+"""`toon25d export MODEL... -o OUT`: bake models into glTF 2.0 `.glb` files (DESIGN 6 and 7).
+
+OUT is a `.glb` path for one model, or an existing folder for any number (each
+model becomes ``OUT/<name>.glb``, the name being the source file's without
+``.toon.json``). Every model is validated before anything is baked: if one is
+invalid its located problems are printed, nothing is written and the exit status
+is 1. Files are written atomically. One summary line per model on stdout; a
+progress bar on stderr when it is a terminal.
+"""
+import argparse
+import math
+import multiprocessing
+import os
+import sys
+from concurrent.futures import ProcessPoolExecutor
+
+from toon25d.core import ModelError, read_model
+from toon25d.errors import UserError
+
+
+def _step(text):
+    from toon25d.exporter import GridOptions
+    try:
+        value = float(text)
+        GridOptions(step=value)
+    except ValueError as e:
+        raise argparse.ArgumentTypeError(str(e).replace("view_grid: ", "")) from None
+    return value
+
+
+def _fraction(text):
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a number, got {text!r}") from None
+    if not (math.isfinite(value) and value > 0):
+        raise argparse.ArgumentTypeError(f"expected a positive number, got {text!r}")
+    return value
+
+
+def _count(text):
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a whole number, got {text!r}") from None
+    if value < 0:
+        raise argparse.ArgumentTypeError(f"expected 0 or more, got {value}")
+    return value
+
+
+def _jobs(text):
+    value = _count(text)
+    if value < 1:
+        raise argparse.ArgumentTypeError("expected 1 or more")
+    return value
+
+
+def add_parser(sub):
+    p = sub.add_parser("export", help="bake models into glTF 2.0 .glb files for players and game engines",
+                       description=__doc__.split("\n\n")[1].replace("\n", " "))
+    p.add_argument("models", nargs="+", metavar="MODEL", help="source models (*.toon.json)")
+    p.add_argument("-o", "--output", required=True, metavar="OUT",
+                   help="a .glb file (one model) or an existing folder")
+    p.add_argument("--step", type=_step, default=10.0, metavar="DEG",
+                   help="degrees between grid cells on every axis; must divide 180 (default 10)")
+    p.add_argument("--roll", choices=("auto", "on", "off"), default="auto",
+                   help="bake a roll axis: auto = when a key view has a nonzero roll (default auto)")
+    p.add_argument("--tolerance", type=_fraction, default=1e-3, metavar="FRACTION",
+                   help="fidelity target for every vertex at every cell, as a fraction of the model height (default 0.001)")
+    p.add_argument("--max-correctives", type=_count, default=8, metavar="N",
+                   help="cap on corrective morph targets per part (default 8)")
+    p.add_argument("--scale", type=_fraction, default=None,
+                   help="scene units per model unit (default: the base-view height becomes 1.0)")
+    p.add_argument("--no-color-channels", action="store_true",
+                   help="leave out the KHR_animation_pointer color channels (the color table stays)")
+    p.add_argument("-j", "--jobs", type=_jobs, default=1, metavar="N", help="models exported in parallel (default 1)")
+    p.set_defaults(run=run)
+
+
+def export_options(args):
+    """The library options for parsed arguments."""
+    from toon25d.exporter import BakeOptions, ExportOptions, GlbOptions, GridOptions, MorphBasisOptions
+    return ExportOptions(
+        bake=BakeOptions(grid=GridOptions(step=args.step, roll=args.roll),
+                         basis=MorphBasisOptions(tolerance=args.tolerance, max_correctives=args.max_correctives),
+                         scale=args.scale),
+        glb=GlbOptions(color_channels=not args.no_color_channels))
+
+
+def output_name(path):
+    """``samples/mouse.toon.json`` -> ``mouse.glb``."""
+    base = os.path.basename(path)
+    for suffix in (".toon.json", ".json"):
+        if base.endswith(suffix) and len(base) > len(suffix):
+            return base[: -len(suffix)] + ".glb"
+    return base + ".glb"
+
+
+def plan_outputs(models, output):
+    """Where each model goes; raises UserError for an unusable OUT."""
+    if output.lower().endswith(".glb") and not os.path.isdir(output):
+        if len(models) != 1:
+            raise UserError(f"-o {output} is one file but there are {len(models)} models: give an existing folder")
+        folder = os.path.dirname(os.path.abspath(output))
+        if not os.path.isdir(folder):
+            raise UserError(f"output folder {folder} does not exist")
+        _check_writable(folder)
+        return [output]
+    if not os.path.isdir(output):
+        if os.path.exists(output):
+            raise UserError(f"-o {output} is not a folder (give a .glb name for one model, or a folder)")
+        raise UserError(f"output folder {output} does not exist")
+    _check_writable(output)
+    outs = [os.path.join(output, output_name(m)) for m in models]
+    seen = {}
+    for m, o in zip(models, outs):
+        if o in seen:
+            raise UserError(f"{seen[o]} and {m} would both be written to {o}")
+        seen[o] = m
+    return outs
+
+
+def _check_writable(folder):
+    if not os.access(folder, os.W_OK | os.X_OK):
+        raise UserError(f"output folder {folder} is not writable")
+
+
+def _export_one(job):
+    """Worker: export one model; returns ('ok', report dict) or ('error', message)."""
+    from toon25d.exporter import WriteError, export_model
+    source, output, options = job
+    try:
+        report = export_model(source, output, options)
+    except WriteError as e:
+        return "error", str(e).replace("write_atomic: ", "").replace("export: ", "")
+    except ModelError as e:
+        return "error", "\n".join(f"{source}: {p}" for p in e.problems)
+    return "ok", report.summary()
+
+
+def run(args):
+    from tqdm import tqdm
+
+    from toon25d.exporter import WriteError, export_model
+
+    outputs = plan_outputs(args.models, args.output)
+    options = export_options(args)
+    # Validate everything first: an invalid model means nothing is written at all.
+    models, bad = [], 0
+    for path in args.models:
+        try:
+            models.append(read_model(path))
+        except ModelError as e:
+            bad += 1
+            for problem in e.problems:
+                print(f"{path}: {problem}")
+    if bad:
+        print(f"toon25d export: {bad} invalid model{'s' if bad > 1 else ''}; nothing written", file=sys.stderr)
+        return 1
+
+    quiet = not sys.stderr.isatty()
+    failed = 0
+    if args.jobs == 1 or len(models) == 1:
+        for model, path, out in zip(models, args.models, outputs):
+            from toon25d.exporter import view_grid
+            cells = view_grid(model, options.bake.grid).count * len(model.poses)
+            with tqdm(total=cells, unit="cell", desc=os.path.basename(path), disable=quiet, leave=False,
+                      file=sys.stderr) as bar:
+                try:
+                    report = export_model(model, out, options, progress=bar.update)
+                except WriteError as e:
+                    raise UserError(str(e).replace("write_atomic: ", "").replace("export: ", "")) from None
+            report.source = path
+            print(report.summary(), flush=True)
+        return 0
+
+    ctx = multiprocessing.get_context("spawn")
+    jobs = [(path, out, options) for path, out in zip(args.models, outputs)]
+    with ProcessPoolExecutor(max_workers=min(args.jobs, len(jobs)), mp_context=ctx) as pool, \
+            tqdm(total=len(jobs), unit="model", disable=quiet, file=sys.stderr) as bar:
+        futures = [pool.submit(_export_one, job) for job in jobs]
+        for future in futures:
+            future.add_done_callback(lambda _: bar.update(1))
+        # Summaries in input order (deterministic logs), each as soon as its model and those before are done.
+        for future in futures:
+            status, text = future.result()
+            if status == "ok":
+                bar.write(text, file=sys.stdout)
+            else:
+                failed += 1
+                bar.write(f"toon25d export: {text}", file=sys.stderr)
+    return 1 if failed else 0

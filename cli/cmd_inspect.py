@@ -1,0 +1,132 @@
+"""`toon25d inspect FILE.glb [--json]`: what an exported file holds, read through its format.
+
+Reads the file as an engine would (standard glTF plus the TOON25D_view_grid
+extension; docs/file-format.md), never through the solver: model, grid, parts,
+morph targets, poses, fidelity, size, and the Khronos glTF-Validator's verdict
+when Node and the validator are installed.
+"""
+import json
+import os
+
+from toon25d.errors import UserError
+
+
+def add_parser(sub):
+    p = sub.add_parser("inspect", help="describe an exported .glb (grid, parts, targets, poses, fidelity, validator)")
+    p.add_argument("file", metavar="FILE.glb")
+    p.add_argument("--json", action="store_true", help="print one JSON object")
+    p.add_argument("--no-validator", action="store_true", help="skip the glTF-Validator")
+    p.set_defaults(run=run)
+
+
+def describe(path, validator=True):
+    """The JSON-ready description that `toon25d inspect --json` prints."""
+    from toon25d.exporter import GlbFormatError, ValidatorUnavailable, read_glb, validate_glb
+
+    try:
+        f = read_glb(path)
+    except FileNotFoundError:
+        raise UserError(f"{path}: no such file") from None
+    except IsADirectoryError:
+        raise UserError(f"{path}: is a folder") from None
+    except GlbFormatError as e:
+        raise UserError(str(e)) from None
+    ext = f.extension
+    gltf = f.gltf
+    out = {
+        "file": os.fspath(path),
+        "size": f.size,
+        "format": {"extension": "TOON25D_view_grid", "version": ext["version"], "generator": ext.get("generator")},
+        "model": ext["model"],
+        "modelScale": ext["modelScale"],
+        "height": ext["height"],
+        "grid": {"axes": ext["axes"], "cellOrder": ext["cellOrder"], "cellCount": ext["cellCount"],
+                 "cellDuration": ext["cellDuration"], "sampleOffset": ext["sampleOffset"], "rollMode": ext["rollMode"],
+                 "eulerOrder": ext["eulerOrder"], "alpha": ext["alpha"], "layering": ext["layering"]},
+        "keyViews": ext["keyViews"],
+        "poses": [{"name": p["name"], "time": p["time"], "animation": p["animation"],
+                   "animationName": gltf.animations[p["animation"]].name} for p in ext["poses"]],
+        "loop": ext["loop"],
+        "duration": ext["duration"],
+        "parts": [{
+            "name": part.name,
+            "vertices": int(len(part.rest)),
+            "triangles": int(len(part.triangles)),
+            "keyTargets": part.info["keyTargets"],
+            "correctives": part.info["correctives"],
+            "targetNames": part.target_names,
+            "alphaMode": part.alpha_mode,
+            "colorAnimated": part.info["colorAnimated"],
+            "fidelity": part.info["fidelity"],
+        } for part in f.parts],
+        "morphTargets": int(sum(len(p.targets) for p in f.parts)),
+        "triangles": int(sum(len(p.triangles) for p in f.parts)),
+        "fidelity": ext["fidelity"],
+        "extensionsUsed": list(gltf.extensionsUsed or []),
+        "extensionsRequired": list(gltf.extensionsRequired or []),
+    }
+    if validator:
+        try:
+            report = validate_glb(path)
+            issues = report.get("issues", {})
+            out["validator"] = {"available": True, "version": report.get("validatorVersion"),
+                                "errors": issues.get("numErrors"), "warnings": issues.get("numWarnings"),
+                                "infos": issues.get("numInfos"), "hints": issues.get("numHints"),
+                                "messages": [m for m in issues.get("messages", []) if m.get("severity", 3) <= 1]}
+        except (ValidatorUnavailable, RuntimeError) as e:
+            out["validator"] = {"available": False, "reason": str(e)}
+    return out
+
+
+def _axis_text(name, a):
+    if a["count"] == 1:
+        return f"{name} held at {a['start']:g}"
+    end = a["start"] + a["step"] * (a["count"] - 1)
+    return f"{name} {a['start']:g}..{end:g} step {a['step']:g} ({a['count']}{', wraps' if a['wrap'] else ''})"
+
+
+def text_lines(d):
+    """The human-readable form of `describe`'s dict."""
+    g = d["grid"]
+    lines = [f"{d['file']}: toon25d view grid v{d['format']['version']} ({d['format']['generator']}), "
+             f"model {d['model']!r}, {d['size'] / 1e6:.2f} MB, {len(d['parts'])} parts, {d['triangles']} triangles"]
+    axes = " x ".join(_axis_text(n, g["axes"][n]) for n in g["cellOrder"])
+    lines.append(f"grid: {axes}: {g['cellCount']} cells, roll mode {g['rollMode']}, "
+                 f"cell {g['cellDuration']:g} s (sample at (k + {d['grid']['sampleOffset']:g}) s), "
+                 f"layering {g['layering']['mode']} x {g['layering']['spacing']:g}")
+    keys = ", ".join(f"{k['name']} ({k['yaw']:g}, {k['pitch']:g}, {k['roll']:g})" for k in d["keyViews"])
+    lines.append(f"key views ({len(d['keyViews'])}): {keys}")
+    poses = ", ".join(f"{p['name']} t={p['time']:g} -> animation {p['animation']} {p['animationName']!r}" for p in d["poses"])
+    lines.append(f"poses ({len(d['poses'])}{', loop' if d['loop'] else ''}"
+                 f"{', duration %g' % d['duration'] if len(d['poses']) > 1 else ''}): {poses}")
+    lines.append(f"morph targets: {d['morphTargets']} in all")
+    width = max(len(p["name"]) for p in d["parts"])
+    lines.append(f"  {'part':<{width}}  verts  tris  targets        alpha   color   max err")
+    for p in d["parts"]:
+        lines.append(f"  {p['name']:<{width}}  {p['vertices']:5d} {p['triangles']:5d}  "
+                     f"{p['keyTargets']:2d} + {p['correctives']} corr  {p['alphaMode']:<6s}  "
+                     f"{'varies' if p['colorAnimated'] else 'fixed ':6s}  {100 * p['fidelity']['maxError']:.4f}%")
+    fid = d["fidelity"]
+    lines.append(f"fidelity: max {100 * fid['maxError']:.4f}% mean {100 * fid['meanError']:.4f}% of height over "
+                 f"{fid['cells']} cells (tolerance {100 * fid['tolerance']:.3g}%)")
+    lines.append(f"extensions used: {', '.join(d['extensionsUsed'])}; required: {', '.join(d['extensionsRequired']) or 'none'}")
+    v = d.get("validator")
+    if v is not None:
+        if v["available"]:
+            lines.append(f"glTF-Validator {v['version']}: {v['errors']} errors, {v['warnings']} warnings, "
+                         f"{v['infos']} infos, {v['hints']} hints")
+            for m in v["messages"]:
+                lines.append(f"  {m.get('code')}: {m.get('message')} at {m.get('pointer')}")
+        else:
+            lines.append(f"glTF-Validator: not run ({v['reason']})")
+    return lines
+
+
+def run(args):
+    d = describe(args.file, validator=not args.no_validator)
+    if args.json:
+        print(json.dumps(d, indent=2))
+    else:
+        print("\n".join(text_lines(d)))
+    v = d.get("validator")
+    return 1 if v and v.get("available") and (v["errors"] or 0) > 0 else 0
