@@ -1,0 +1,125 @@
+"""glb_container: the GLB binary container, parsed and checked (glTF 2.0, section 4.4).
+
+A GLB is a 12-byte header (magic ``glTF``, version 2, total length), a JSON
+chunk, and optionally a BIN chunk. Every length is checked against what is
+really there before anything is read, the JSON must be UTF-8 with an object at
+the top, and sizes are capped so that a hostile file cannot make the loader
+allocate without bound.
+"""
+import json
+import struct
+
+from .errors import LoadError
+
+MAGIC = 0x46546C67  # b"glTF"
+CHUNK_JSON = 0x4E4F534A  # b"JSON"
+CHUNK_BIN = 0x004E4942  # b"BIN\0"
+
+MAX_FILE_BYTES = 512 * 2**20
+MAX_JSON_BYTES = 64 * 2**20
+
+
+def _reject_constant(name):
+    raise ValueError(f"{name} is not valid JSON")
+
+
+def parse_json(data, where="JSON chunk"):
+    """The glTF JSON object from bytes.
+
+    Parameters
+    ----------
+    data : bytes
+    where : str
+        Location for errors.
+
+    Returns
+    -------
+    doc : dict
+
+    Raises
+    ------
+    LoadError
+        Not UTF-8, not JSON (NaN and Infinity included), nested too deeply, or
+        not an object at the top.
+    """
+    try:
+        text = bytes(data).decode("utf-8")
+    except UnicodeDecodeError as e:
+        raise LoadError(where, f"not UTF-8 text (byte {e.start})") from None
+    text = text.rstrip(" \t\r\n\x00")  # the spec pads the chunk with spaces
+    try:
+        doc = json.loads(text, parse_constant=_reject_constant)
+    except json.JSONDecodeError as e:
+        raise LoadError(where, f"not valid JSON: {e.msg} at line {e.lineno} column {e.colno}") from None
+    except ValueError as e:
+        raise LoadError(where, str(e)) from None
+    except RecursionError:
+        raise LoadError(where, "JSON nested too deeply") from None
+    if not isinstance(doc, dict):
+        raise LoadError(where, f"the top level must be a JSON object, got {type(doc).__name__}")
+    return doc
+
+
+def parse_glb(data):
+    """Split a GLB into its JSON document and BIN chunk.
+
+    Parameters
+    ----------
+    data : bytes or memoryview
+        The whole file.
+
+    Returns
+    -------
+    doc : dict
+        The glTF JSON.
+    bin_chunk : memoryview or None
+        The BIN chunk's bytes (with its padding), if there is one.
+
+    Raises
+    ------
+    LoadError
+        Located at ``header``, ``JSON chunk``, ``chunk N``.
+    """
+    view = memoryview(data).cast("B")
+    size = len(view)
+    if size > MAX_FILE_BYTES:
+        raise LoadError("header", f"file is {size} bytes, over the {MAX_FILE_BYTES}-byte limit")
+    if size < 12:
+        raise LoadError("header", f"file is {size} bytes, too short for a GLB header (12 bytes)")
+    magic, version, length = struct.unpack_from("<III", view, 0)
+    if magic != MAGIC:
+        raise LoadError("header", f"not a GLB file (magic {bytes(view[:4])!r}, expected b'glTF')")
+    if version != 2:
+        raise LoadError("header", f"GLB version {version}, only version 2 is supported")
+    if length != size:
+        what = "truncated" if length > size else "has trailing bytes"
+        raise LoadError("header", f"length field says {length} bytes but the file has {size} ({what})")
+    chunks = []
+    offset = 12
+    while offset < size:
+        n = len(chunks)
+        if size - offset < 8:
+            raise LoadError(f"chunk {n}", f"header at byte {offset} cut off ({size - offset} bytes left, need 8)")
+        chunk_length, chunk_type = struct.unpack_from("<II", view, offset)
+        start = offset + 8
+        if chunk_length > size - start:
+            raise LoadError(f"chunk {n}", f"length {chunk_length} at byte {offset} runs past the end of the file "
+                                          f"({size - start} bytes left)")
+        chunks.append((chunk_type, view[start:start + chunk_length]))
+        offset = start + chunk_length
+    if not chunks or chunks[0][0] != CHUNK_JSON:
+        raise LoadError("JSON chunk", "the first chunk must be the JSON chunk")
+    json_bytes = chunks[0][1]
+    if len(json_bytes) > MAX_JSON_BYTES:
+        raise LoadError("JSON chunk", f"{len(json_bytes)} bytes, over the {MAX_JSON_BYTES}-byte limit")
+    doc = parse_json(json_bytes)
+    bin_chunk = None
+    for n, (chunk_type, payload) in enumerate(chunks[1:], start=1):
+        if chunk_type == CHUNK_JSON:
+            raise LoadError(f"chunk {n}", "a second JSON chunk")
+        if chunk_type == CHUNK_BIN:
+            if n != 1:
+                raise LoadError(f"chunk {n}", "the BIN chunk must come right after the JSON chunk")
+            bin_chunk = payload
+        # Chunks of other types are ignored, as the spec says.
+    return doc, bin_chunk

@@ -1,0 +1,147 @@
+"""json_at: typed, located reads of an untrusted JSON document.
+
+Every value read from the glTF JSON goes through `At`, which knows where the
+value sits (``accessors[12].count``) and raises a `LoadError` naming that place
+when the value is missing or of the wrong kind. Nothing else in the loader
+indexes the raw JSON.
+"""
+import math
+
+from .errors import LoadError
+
+_MISSING = object()
+
+
+def _kind(value):
+    if value is None:
+        return "null"
+    if isinstance(value, bool):
+        return "a boolean"
+    if isinstance(value, int):
+        return "an integer"
+    if isinstance(value, float):
+        return "a number"
+    if isinstance(value, str):
+        return "a string"
+    if isinstance(value, list):
+        return "a list"
+    if isinstance(value, dict):
+        return "an object"
+    return type(value).__name__
+
+
+class At:
+    """A JSON value and its location.
+
+    Parameters
+    ----------
+    value : object
+        A value from `json.loads`.
+    where : str
+        Its path from the document root ("" for the root).
+    """
+
+    __slots__ = ("value", "where")
+
+    def __init__(self, value, where=""):
+        self.value = value
+        self.where = where
+
+    def error(self, message):
+        """A `LoadError` at this location."""
+        return LoadError(self.where or "glTF", message)
+
+    # ---- navigation -------------------------------------------------------
+    def _child_where(self, name):
+        return f"{self.where}.{name}" if self.where else str(name)
+
+    def has(self, name):
+        return isinstance(self.value, dict) and name in self.value
+
+    def key(self, name, default=_MISSING):
+        """The member `name` of this object (`default` wrapped if absent and given)."""
+        obj = self.as_dict()
+        where = self._child_where(name)
+        if name not in obj:
+            if default is _MISSING:
+                raise LoadError(self.where or "glTF", f"missing required field {name!r}")
+            return At(default, where)
+        return At(obj[name], where)
+
+    def item(self, index, what=None):
+        """Element `index` of this list; `what` names the thing for the error ("accessor")."""
+        items = self.as_list()
+        if isinstance(index, bool) or not isinstance(index, int) or not 0 <= index < len(items):
+            name = what or "element"
+            raise LoadError(self.where or "glTF", f"no {name} {index!r} (there are {len(items)})")
+        return At(items[index], f"{self.where}[{index}]")
+
+    def items(self, min_len=0, max_len=None):
+        """Every element of this list, located."""
+        items = self.as_list(min_len, max_len)
+        return [At(v, f"{self.where}[{i}]") for i, v in enumerate(items)]
+
+    # ---- typed values -----------------------------------------------------
+    def as_dict(self):
+        if not isinstance(self.value, dict):
+            raise self.error(f"expected an object, got {_kind(self.value)}")
+        return self.value
+
+    def as_list(self, min_len=0, max_len=None):
+        if not isinstance(self.value, list):
+            raise self.error(f"expected a list, got {_kind(self.value)}")
+        n = len(self.value)
+        if n < min_len:
+            raise self.error(f"expected at least {min_len} elements, got {n}")
+        if max_len is not None and n > max_len:
+            raise self.error(f"expected at most {max_len} elements, got {n}")
+        return self.value
+
+    def as_int(self, lo=None, hi=None):
+        v = self.value
+        if isinstance(v, float) and v.is_integer() and abs(v) < 2**53:
+            v = int(v)  # JSON writers may print 3 as 3.0
+        if isinstance(v, bool) or not isinstance(v, int):
+            raise self.error(f"expected an integer, got {_kind(self.value)}")
+        if lo is not None and v < lo:
+            raise self.error(f"must be at least {lo}, got {v}")
+        if hi is not None and v > hi:
+            raise self.error(f"must be at most {hi}, got {v}")
+        return v
+
+    def as_index(self, table, doc):
+        """An index into the top-level list `table` of `doc` (an `At` of the root)."""
+        i = self.as_int(lo=0)
+        items = doc.key(table, []).as_list()
+        if i >= len(items):
+            raise self.error(f"{table} index {i} out of range (the file has {len(items)} {table})")
+        return i
+
+    def as_number(self, lo=None, hi=None):
+        v = self.value
+        if isinstance(v, bool) or not isinstance(v, (int, float)):
+            raise self.error(f"expected a number, got {_kind(v)}")
+        v = float(v)
+        if not math.isfinite(v):
+            raise self.error(f"expected a finite number, got {v}")
+        if lo is not None and v < lo:
+            raise self.error(f"must be at least {lo:g}, got {v:g}")
+        if hi is not None and v > hi:
+            raise self.error(f"must be at most {hi:g}, got {v:g}")
+        return v
+
+    def as_numbers(self, n):
+        """A list of exactly `n` finite numbers."""
+        return [a.as_number() for a in self.items(n, n)]
+
+    def as_str(self, choices=None):
+        if not isinstance(self.value, str):
+            raise self.error(f"expected a string, got {_kind(self.value)}")
+        if choices is not None and self.value not in choices:
+            raise self.error(f"expected one of {', '.join(map(repr, choices))}, got {self.value!r}")
+        return self.value
+
+    def as_bool(self):
+        if not isinstance(self.value, bool):
+            raise self.error(f"expected true or false, got {_kind(self.value)}")
+        return self.value

@@ -1,0 +1,448 @@
+"""load: a toon25d `.glb` into a `Character` (numpy arrays), trusting nothing.
+
+Reads the GLB container (`glb_container`), the glTF JSON through located,
+typed reads (`json_at`), the binary data through bounds-checked accessors
+(`gltf_data`), and the root extension ``TOON25D_view_grid`` as
+docs/file-format.md describes it. Any problem is one `LoadError` naming where
+it is; no other exception escapes `load_character` (a last-resort guard turns
+an unexpected one into a `LoadError` too, so a hostile file never shows a
+traceback).
+"""
+import math
+import os
+
+import numpy as np
+
+from .character import Camera, Character, KeyView, PartMesh, PoseTables
+from .errors import LoadError
+from .glb_container import MAX_FILE_BYTES, parse_glb
+from .gltf_data import FLOAT, INDEX_TYPES, GltfData
+from .json_at import At
+from .view_cells import Axis, GridAxes
+
+EXTENSION = "TOON25D_view_grid"
+FORMAT_MAJOR = 1
+FRACTIONS = (FLOAT, 5121, 5123)  # float, or normalized unsigned byte / short (the color table is 16-bit)
+SUPPORTED_REQUIRED = {"KHR_materials_unlit"}  # extensions we can honour if a file requires them
+
+# Caps on what one file may ask the player to hold.
+MAX_PARTS = 4096
+MAX_TARGETS = 256
+MAX_VERTICES = 2**21
+MAX_CELLS = 2**20
+MAX_TABLE_FLOATS = 2**27  # all poses' per-cell tables together (512 MiB as float32)
+
+
+def load_character(path):
+    """Load a `.glb` file.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+
+    Returns
+    -------
+    character : Character
+
+    Raises
+    ------
+    LoadError
+        The file cannot be read or is not a valid toon25d file; the message
+        names the file and the place (``accessors[12]: ...``).
+    """
+    path = os.fspath(path)
+    try:
+        size = os.path.getsize(path)
+        if size > MAX_FILE_BYTES:
+            raise LoadError("header", f"file is {size} bytes, over the {MAX_FILE_BYTES}-byte limit")
+        with open(path, "rb") as f:
+            data = f.read(MAX_FILE_BYTES + 1)
+    except LoadError as e:
+        raise e.located(path) from None
+    except OSError as e:
+        raise LoadError("", f"cannot read the file: {e.strerror or e}", path) from None
+    try:
+        return load_bytes(data, base_dir=os.path.dirname(os.path.abspath(path)))
+    except LoadError as e:
+        raise e.located(path) from None
+
+
+def load_bytes(data, base_dir=None):
+    """Load a `.glb` from bytes (external buffers only if `base_dir` is given).
+
+    Returns
+    -------
+    character : Character
+
+    Raises
+    ------
+    LoadError
+    """
+    try:
+        doc_json, bin_chunk = parse_glb(data)
+        return _Reader(At(doc_json), GltfData(At(doc_json), bin_chunk, base_dir)).character()
+    except LoadError:
+        raise
+    except (MemoryError, RecursionError) as e:
+        raise LoadError("glTF", f"the file asks for more than the player can hold ({type(e).__name__})") from None
+    except Exception as e:  # noqa: BLE001  the guard the module docstring promises
+        raise LoadError("glTF", f"unreadable file ({type(e).__name__}: {e})") from None
+
+
+def _node_matrix(node):
+    """(4, 4) local matrix of a node (``matrix`` or TRS)."""
+    if node.has("matrix"):
+        m = np.array(node.key("matrix").as_numbers(16)).reshape(4, 4).T  # glTF matrices are column-major
+        return m
+    t = node.key("translation", [0.0, 0.0, 0.0]).as_numbers(3)
+    q = node.key("rotation", [0.0, 0.0, 0.0, 1.0]).as_numbers(4)
+    s = node.key("scale", [1.0, 1.0, 1.0]).as_numbers(3)
+    return _trs(t, q, s, node)
+
+
+def _quat_matrix(q, at=None):
+    x, y, z, w = q
+    n = math.sqrt(x * x + y * y + z * z + w * w)
+    if not 0.99 < n < 1.01:
+        if at is not None:
+            raise at.error(f"rotation quaternion is not unit length (norm {n:.6g})")
+        n = n or 1.0
+    x, y, z, w = x / n, y / n, z / n, w / n
+    return np.array([
+        [1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
+        [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
+        [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)],
+    ])
+
+
+def _trs(t, q, s, at=None):
+    m = np.eye(4)
+    m[:3, :3] = _quat_matrix(q, at) * np.asarray(s, dtype=float)[None, :]
+    m[:3, 3] = t
+    return m
+
+
+class _Reader:
+    """One pass over a document; every method returns checked values or raises LoadError."""
+
+    def __init__(self, doc, data):
+        self.doc = doc
+        self.data = data
+
+    # ---- top level --------------------------------------------------------
+    def character(self):
+        doc = self.doc
+        asset = doc.key("asset")
+        version = asset.key("version").as_str()
+        if version.split(".")[0] != "2":
+            raise asset.key("version").error(f"glTF version {version!r}, only 2.x is supported")
+        required = [a.as_str() for a in doc.key("extensionsRequired", []).items()]
+        unknown = [r for r in required if r not in SUPPORTED_REQUIRED]
+        if unknown:
+            raise doc.key("extensionsRequired").error(f"requires {', '.join(unknown)}, which the player does not support")
+        exts = doc.key("extensions", {})
+        if not exts.has(EXTENSION):
+            raise exts.error(f"no {EXTENSION} extension: not a toon25d view-grid file (export it with toon25d export)")
+        ext = exts.key(EXTENSION)
+        self.ext = ext
+        major = ext.key("version").as_number()
+        if math.floor(major) != FORMAT_MAJOR:
+            raise ext.key("version").error(f"format version {major:g}, this player reads version {FORMAT_MAJOR}")
+
+        grid = self.grid(ext)
+        self.cells = grid.count
+        parts_at = ext.key("parts").items(1, MAX_PARTS)
+        self.part_count = len(parts_at)
+        root = ext.key("root").as_index("nodes", doc)
+        root_node = doc.key("nodes").item(root, "node")
+        children = [c.as_int() for c in root_node.key("children", []).items()]
+        key_views = self.key_views(ext)
+        n_poses = len(ext.key("poses").as_list(1))
+        for k in key_views:
+            if k.pose >= n_poses:
+                raise ext.key("keyViews").error(f"key view {k.name!r} names pose {k.pose}, the file has {n_poses}")
+
+        parts, meta = [], []
+        total_vertices = 0
+        for i, p in enumerate(parts_at):
+            info = self.part_info(p, children)
+            mesh = self.part_mesh(info, p)
+            total_vertices += len(mesh.rest)
+            if total_vertices > MAX_VERTICES:
+                raise p.error(f"the parts' meshes add up to over {MAX_VERTICES} vertices")
+            parts.append(mesh)
+            meta.append(info)
+        nodes = [m["node"] for m in meta]
+        if len(set(nodes)) != len(nodes):
+            raise ext.key("parts").error("two parts share a node")
+        max_targets = max(len(m.targets) for m in parts)
+        per_cell = self.part_count * (10 + max_targets)
+        if per_cell * self.cells * n_poses > MAX_TABLE_FLOATS:
+            raise ext.error(f"{n_poses} poses x {self.cells} cells x {self.part_count} parts is more table than "
+                            f"the player will hold")
+        poses = self.poses(ext, meta, parts, key_views, max_targets)
+        loop = ext.key("loop", False).as_bool()
+        duration = ext.key("duration", 0.0).as_number(lo=0.0)
+        if loop and len(poses) > 1 and not duration > poses[-1].time - poses[0].time:
+            raise ext.key("duration").error(f"{duration:g} must be longer than the poses' span "
+                                            f"({poses[-1].time - poses[0].time:g}) for a loop")
+
+        root_t = np.array(root_node.key("translation", [0.0, 0.0, 0.0]).as_numbers(3))
+        root_s = np.array(root_node.key("scale", [1.0, 1.0, 1.0]).as_numbers(3))
+        if root_node.has("matrix"):
+            m = _node_matrix(root_node)
+            if not np.allclose(m[:3, :3], np.diag(np.diag(m[:3, :3]))):
+                raise root_node.error("the root node's matrix must be a translation and scale (the player sets its rotation)")
+            root_t, root_s = m[:3, 3].copy(), np.diag(m[:3, :3]).copy()
+        camera = self.camera(ext)
+        height = ext.key("height").as_number(lo=0.0)
+        if not height > 0:
+            raise ext.key("height").error("must be positive")
+        fidelity = ext.key("fidelity", {})
+        fidelity.as_dict()
+        return Character(
+            name=ext.key("model", root_node.key("name", "character").value).as_str(),
+            height=height, model_scale=ext.key("modelScale", 1.0).as_number(),
+            grid=grid, cell_count=self.cells,
+            hidden_alpha=ext.key("hiddenAlpha", 1.0 / 510).as_number(lo=0.0, hi=1.0),
+            layer_spacing=ext.key("layering", {}).key("spacing", 0.0).as_number(lo=0.0),
+            parts=parts, key_views=key_views, poses=poses, loop=loop, duration=duration,
+            root_translation=root_t, root_scale=root_s, camera=camera, max_targets=max_targets,
+            fidelity=dict(fidelity.value), extension={k: v for k, v in ext.value.items() if k != "parts"})
+
+    # ---- the grid ---------------------------------------------------------
+    def grid(self, ext):
+        order = [a.as_str() for a in ext.key("cellOrder", ["yaw", "pitch", "roll"]).items()]
+        if order != ["yaw", "pitch", "roll"]:
+            raise ext.key("cellOrder").error(f"expected [\"yaw\", \"pitch\", \"roll\"], got {order}")
+        euler = ext.key("eulerOrder", "Rz*Rx*Ry").as_str()
+        if euler != "Rz*Rx*Ry":
+            raise ext.key("eulerOrder").error(f"expected \"Rz*Rx*Ry\", got {euler!r}")
+        color_space = ext.key("colorSpace", "sRGB").as_str()
+        if color_space != "sRGB":
+            raise ext.key("colorSpace").error(f"expected \"sRGB\", got {color_space!r}")
+        mode = ext.key("rollMode").as_str(("baked", "inPlane"))
+        axes = ext.key("axes")
+        out = {}
+        for name, wrap_needed in (("yaw", True), ("pitch", False), ("roll", None)):
+            a = axes.key(name)
+            step = a.key("step").as_number()
+            if not 0.1 <= step <= 360:
+                raise a.key("step").error(f"step {step:g} degrees is out of range (0.1 to 360)")
+            count = a.key("count").as_int(lo=1, hi=3601)
+            axis = Axis(a.key("start").as_number(-360, 360), step, count, a.key("wrap").as_bool())
+            if wrap_needed is not None and axis.wrap != wrap_needed:
+                raise a.key("wrap").error(f"the {name} axis must {'' if wrap_needed else 'not '}wrap")
+            if axis.wrap and abs(count * step - 360.0) > 1e-6:
+                raise a.error(f"a wrapping axis must cover 360 degrees, {count} x {step:g} does not")
+            out[name] = axis
+        if mode == "inPlane" and (out["roll"].count != 1 or out["roll"].start != 0.0):
+            raise axes.key("roll").error("in inPlane roll mode the roll axis must be the single value 0")
+        if mode == "baked" and not out["roll"].wrap:
+            raise axes.key("roll").error("in baked roll mode the roll axis must wrap")
+        grid = GridAxes(out["yaw"], out["pitch"], out["roll"], mode)
+        if grid.count > MAX_CELLS:
+            raise axes.error(f"{grid.count} cells is over the {MAX_CELLS}-cell limit")
+        count = ext.key("cellCount").as_int(lo=1)
+        if count != grid.count:
+            raise ext.key("cellCount").error(f"{count}, but the axes make {grid.count} cells")
+        duration = ext.key("cellDuration", 1.0).as_number()
+        if not duration > 0:
+            raise ext.key("cellDuration").error("must be positive")
+        self.cell_duration = duration
+        return grid
+
+    def key_views(self, ext):
+        out = []
+        for kv in ext.key("keyViews").items(1, MAX_TARGETS):
+            out.append(KeyView(kv.key("name").as_str(), kv.key("pose", 0).as_int(lo=0),
+                               kv.key("yaw").as_number(), kv.key("pitch").as_number(),
+                               kv.key("roll", 0.0).as_number(), kv.key("target").as_int(lo=0, hi=MAX_TARGETS - 1)))
+        return out
+
+    # ---- parts ------------------------------------------------------------
+    def part_info(self, p, root_children):
+        doc = self.doc
+        info = {"name": p.key("name").as_str(), "node": p.key("node").as_index("nodes", doc),
+                "mesh": p.key("mesh").as_index("meshes", doc)}
+        if info["node"] not in root_children:
+            raise p.key("node").error(f"node {info['node']} is not a child of the root node")
+        node = doc.key("nodes").item(info["node"], "node")
+        if node.key("mesh", None).value != info["mesh"]:
+            raise p.key("mesh").error(f"node {info['node']} does not have mesh {info['mesh']}")
+        info["material"] = p.key("material").as_index("materials", doc) if p.has("material") else None
+        return info
+
+    def part_mesh(self, info, p):
+        mesh = self.doc.key("meshes").item(info["mesh"], "mesh")
+        prim = mesh.key("primitives").items(1, 1)[0]
+        mode = prim.key("mode", 4).as_int()
+        if mode != 4:
+            raise prim.key("mode").error(f"only TRIANGLES (4) are supported, got {mode}")
+        attrs = prim.key("attributes")
+        where = f"{mesh.where}.primitives[0]"
+        pos = self.data.accessor(attrs.key("POSITION").as_int(lo=0), ("VEC3",), used_as=f"{where}.attributes.POSITION")
+        n = len(pos)
+        if n > MAX_VERTICES:
+            raise attrs.key("POSITION").error(f"{n} vertices is over the {MAX_VERTICES}-vertex limit")
+        if prim.has("indices"):
+            idx = self.data.accessor(prim.key("indices").as_int(lo=0), ("SCALAR",), INDEX_TYPES,
+                                     used_as=f"{where}.indices", dtype=np.int64)[:, 0]
+        else:
+            idx = np.arange(n, dtype=np.int64)
+        if len(idx) % 3 or len(idx) == 0:
+            raise prim.error(f"{len(idx)} indices is not a positive multiple of 3 (triangles)")
+        if idx.max() >= n:
+            raise prim.key("indices", None).error(f"index {int(idx.max())} is out of range for {n} vertices")
+        targets_at = prim.key("targets", []).items(0, MAX_TARGETS)
+        targets = np.zeros((len(targets_at), n, 2))
+        for t, tg in enumerate(targets_at):
+            a = tg.key("POSITION").as_int(lo=0)
+            targets[t] = self.data.accessor(a, ("VEC3",), count=n, used_as=f"{tg.where}.POSITION")[:, :2]
+        key_targets = p.key("keyTargets", None)
+        correctives = p.key("correctives", None)
+        if key_targets.value is not None and correctives.value is not None:
+            want = key_targets.as_int(lo=0) + correctives.as_int(lo=0)
+            if want != len(targets_at):
+                raise p.error(f"keyTargets + correctives = {want}, but mesh {info['mesh']} has {len(targets_at)} targets")
+        names = mesh.key("extras", {}).key("targetNames", None)
+        target_names = [f"target.{t}" for t in range(len(targets_at))]
+        if isinstance(names.value, list) and len(names.value) == len(targets_at):
+            target_names = [a.as_str() for a in names.items()]
+        translucent = False
+        if info["material"] is not None:
+            mat = self.doc.key("materials").item(info["material"], "material")
+            translucent = mat.key("alphaMode", "OPAQUE").as_str(("OPAQUE", "BLEND", "MASK")) == "BLEND"
+        return PartMesh(info["name"], pos[:, :2].copy(), idx.reshape(-1, 3), targets, target_names, translucent)
+
+    # ---- poses and their tables ---------------------------------------------
+    def poses(self, ext, meta, parts, key_views, max_targets):
+        out = []
+        last_time = -math.inf
+        for p, pose in enumerate(ext.key("poses").items(1)):
+            time = pose.key("time", 0.0).as_number()
+            if time <= last_time:
+                raise pose.key("time").error(f"pose times must increase ({time:g} after {last_time:g})")
+            last_time = time
+            mine = [j for j, k in enumerate(key_views) if k.pose == p]
+            anim_index = pose.key("animation").as_index("animations", self.doc)
+            tables = self.animation(anim_index, meta, parts, max_targets)
+            C, P = self.cells, self.part_count
+            vw = self.data.accessor(pose.key("viewWeights").as_int(lo=0), ("SCALAR",), FRACTIONS, count=C * len(mine),
+                                    used_as=f"{pose.where}.viewWeights", allow_normalized=True) if mine else np.zeros((0, 1))
+            colors = self.data.accessor(pose.key("colors").as_int(lo=0), ("VEC4",), FRACTIONS, count=C * P,
+                                        used_as=f"{pose.where}.colors", allow_normalized=True).reshape(C, P, 4)
+            if colors.min() < -1e-6 or colors.max() > 1 + 1e-6:
+                raise pose.key("colors").error("colors must lie in 0..1")
+            out.append(PoseTables(
+                name=pose.key("name", f"pose{p}").as_str(), time=time, translation=tables["translation"],
+                roll=tables["roll"], visible=tables["visible"], weights=tables["weights"],
+                colors=np.clip(colors, 0.0, 1.0), view_weights=vw.reshape(C, len(mine)), key_views=mine))
+        return out
+
+    def animation(self, index, meta, parts, max_targets):
+        anim = self.doc.key("animations").item(index, "animation")
+        samplers = anim.key("samplers").items(1)
+        C, P = self.cells, self.part_count
+        by_node = {m["node"]: i for i, m in enumerate(meta)}
+        found = {}
+        for ch in anim.key("channels").items(1):
+            target = ch.key("target")
+            if not target.has("node"):
+                continue  # KHR_animation_pointer channels (material colors): the color table has them
+            node = target.key("node").as_int(lo=0)
+            path = target.key("path").as_str()
+            if node not in by_node or path not in ("translation", "rotation", "scale", "weights"):
+                continue
+            i = by_node[node]
+            if (i, path) in found:
+                raise ch.error(f"a second {path} channel for part {meta[i]['name']!r}")
+            found[(i, path)] = (ch, anim.key("samplers").item(ch.key("sampler").as_int(lo=0), "sampler"))
+        translation = np.zeros((C, P, 3))
+        roll = np.zeros((C, P))
+        visible = np.ones((C, P), dtype=bool)
+        weights = np.zeros((C, P, max_targets))
+        times_checked = set()
+        for i, m in enumerate(meta):
+            for path in ("translation", "rotation", "scale", "weights"):
+                if (i, path) not in found:
+                    raise anim.key("channels").error(f"no {path} channel for part {m['name']!r} (node {m['node']})")
+                ch, sampler = found[(i, path)]
+                interp = sampler.key("interpolation", "LINEAR").as_str()
+                if interp != "STEP":
+                    raise sampler.key("interpolation").error(f"view-grid samplers must be STEP, got {interp}")
+                inp = sampler.key("input").as_int(lo=0)
+                if inp not in times_checked:
+                    self.check_times(inp, sampler.key("input"))
+                    times_checked.add(inp)
+                out = sampler.key("output").as_int(lo=0)
+                used = f"{sampler.where}.output ({path} of part {m['name']!r})"
+                if path == "translation":
+                    translation[:, i] = self.data.accessor(out, ("VEC3",), count=C + 1, used_as=used)[:C]
+                elif path == "rotation":
+                    q = self.data.accessor(out, ("VEC4",), (FLOAT, 5120, 5122), count=C + 1, used_as=used,
+                                           allow_normalized=True)[:C]
+                    if np.abs(q[:, :2]).max() > 1e-4:
+                        raise sampler.key("output").error(f"rotations of part {m['name']!r} must be about +Z only")
+                    norm = np.hypot(q[:, 2], q[:, 3])
+                    if norm.min() < 0.9 or norm.max() > 1.1:
+                        raise sampler.key("output").error(f"rotations of part {m['name']!r} are not unit quaternions")
+                    roll[:, i] = 2.0 * np.arctan2(q[:, 2], q[:, 3])
+                elif path == "scale":
+                    s = self.data.accessor(out, ("VEC3",), count=C + 1, used_as=used)[:C]
+                    visible[:, i] = s.max(axis=1) > 0.5
+                else:
+                    T = len(parts[i].targets)
+                    if T:
+                        w = self.data.accessor(out, ("SCALAR",), count=(C + 1) * T, used_as=used)
+                        weights[:, i, :T] = w[:C * T, 0].reshape(C, T)
+        if np.abs(translation).max() > 1e6 or np.abs(weights).max() > 1e6:
+            raise anim.error("translations or weights of absurd size (over 1e6)")
+        return {"translation": translation, "roll": roll, "visible": visible, "weights": weights}
+
+    def check_times(self, index, at):
+        t = self.data.accessor(index, ("SCALAR",), count=self.cells + 1, used_as=f"{at.where} (key times)")[:, 0]
+        expect = np.arange(self.cells + 1) * self.cell_duration
+        if np.abs(t - expect).max() > 1e-3 * self.cell_duration:
+            k = int(np.argmax(np.abs(t - expect)))
+            raise at.error(f"key {k} is at time {t[k]:g}, expected {expect[k]:g} (k * cellDuration)")
+
+    # ---- camera -------------------------------------------------------------
+    def camera(self, ext):
+        doc = self.doc
+        node_index = ext.key("camera").as_index("nodes", doc)
+        node = doc.key("nodes").item(node_index, "node")
+        cam = doc.key("cameras").item(node.key("camera").as_int(lo=0), "camera")
+        if cam.key("type").as_str() != "orthographic":
+            raise cam.key("type").error("the player needs an orthographic camera")
+        o = cam.key("orthographic")
+        xmag, ymag = o.key("xmag").as_number(), o.key("ymag").as_number()
+        znear, zfar = o.key("znear").as_number(lo=0.0), o.key("zfar").as_number()
+        if not (xmag > 0 and ymag > 0 and zfar > znear):
+            raise o.error(f"need xmag, ymag > 0 and zfar > znear, got {xmag:g}, {ymag:g}, {znear:g}, {zfar:g}")
+        world = self.world_matrix(node_index)
+        if np.abs(world[:3, :3] - np.eye(3) * np.cbrt(np.linalg.det(world[:3, :3]))).max() > 1e-4:
+            raise node.error("the camera must look straight down -Z (no rotation)")
+        return Camera(xmag, ymag, znear, zfar, world)
+
+    def world_matrix(self, node_index):
+        nodes = self.doc.key("nodes").items()
+        parent = {}
+        for i, n in enumerate(nodes):
+            for c in n.key("children", []).items():
+                ci = c.as_int(lo=0)
+                if ci >= len(nodes):
+                    raise c.error(f"child {ci} out of range (the file has {len(nodes)} nodes)")
+                if ci in parent and parent[ci] != i:
+                    raise c.error(f"node {ci} has two parents")
+                parent[ci] = i
+        m = np.eye(4)
+        seen = set()
+        i = node_index
+        while i is not None:
+            if i in seen:
+                raise nodes[i].error("the node hierarchy has a cycle")
+            seen.add(i)
+            m = _node_matrix(nodes[i]) @ m
+            i = parent.get(i)
+        return m

@@ -1,0 +1,95 @@
+"""view_cells: which baked cells a view reads, and with what weights (file-format.md 2.2, 2.3).
+
+Pure Python over floats: a frame calls this once, so it avoids numpy's
+per-call overhead. `GridAxes` is the grid description from the file.
+"""
+import math
+from dataclasses import dataclass
+
+
+@dataclass(frozen=True)
+class Axis:
+    """One grid axis: cell i is at ``start + i * step`` degrees."""
+
+    start: float
+    step: float
+    count: int
+    wrap: bool
+
+    def value(self, i):
+        return self.start + i * self.step
+
+    def nearest(self, angle):
+        """Index of the nearest cell: wraps, or clamps into [0, count - 1]."""
+        i = math.floor((angle - self.start) / self.step + 0.5)
+        return i % self.count if self.wrap else min(max(i, 0), self.count - 1)
+
+    def neighbours(self, angle):
+        """((i0, 1 - t), (i1, t)): the two cells around `angle` and their linear weights."""
+        f = (angle - self.start) / self.step
+        i0 = math.floor(f)
+        t = f - i0
+        if self.wrap:
+            return (i0 % self.count, 1.0 - t), ((i0 + 1) % self.count, t)
+        if i0 < 0:
+            return (0, 1.0), (0, 0.0)
+        if i0 >= self.count - 1:
+            return (self.count - 1, 1.0), (self.count - 1, 0.0)
+        return (i0, 1.0 - t), (i0 + 1, t)
+
+
+@dataclass(frozen=True)
+class GridAxes:
+    """The view grid: three axes, cell order yaw, pitch, roll (roll fastest).
+
+    Attributes
+    ----------
+    yaw, pitch, roll : Axis
+    roll_mode : str
+        "baked" (roll is a grid axis) or "inPlane" (roll 0 only; the player
+        turns the whole character by the roll).
+    """
+
+    yaw: Axis
+    pitch: Axis
+    roll: Axis
+    roll_mode: str
+
+    @property
+    def count(self):
+        return self.yaw.count * self.pitch.count * self.roll.count
+
+    def index(self, i_yaw, i_pitch, i_roll=0):
+        return (i_yaw * self.pitch.count + i_pitch) * self.roll.count + i_roll
+
+    def cell_angles(self, k):
+        """(yaw, pitch, roll) of cell k, degrees."""
+        i_roll = k % self.roll.count
+        rest = k // self.roll.count
+        return self.yaw.value(rest // self.pitch.count), self.pitch.value(rest % self.pitch.count), \
+            self.roll.value(i_roll)
+
+    def limited(self, yaw, pitch, roll):
+        """Limited mode: [(k, 1.0)], the nearest cell to canonical angles."""
+        i_roll = self.roll.nearest(roll) if self.roll_mode == "baked" else 0
+        return [(self.index(self.yaw.nearest(yaw), self.pitch.nearest(pitch), i_roll), 1.0)]
+
+    def smooth(self, yaw, pitch, roll):
+        """Smooth mode: the 4 (8 with a baked roll) surrounding cells and their multilinear weights.
+
+        Returns
+        -------
+        cells : list of (int, float)
+            Cell indices and weights (summing to 1); zero weights are kept, so
+            the list always has 4 or 8 entries.
+        """
+        n_pitch, n_roll = self.pitch.count, self.roll.count
+        rolls = self.roll.neighbours(roll) if self.roll_mode == "baked" else ((0, 1.0),)
+        out = []
+        for iy, wy in self.yaw.neighbours(yaw):
+            for ip, wp in self.pitch.neighbours(pitch):
+                base = (iy * n_pitch + ip) * n_roll
+                w = wy * wp
+                for ir, wr in rolls:
+                    out.append((base + ir, w * wr))
+        return out
