@@ -18,6 +18,7 @@ COMMANDS = [
     "toon25d.cmd_export",
     "toon25d.cmd_inspect",
     "toon25d.cmd_sheet",
+    "toon25d.cmd_paper",
 ]
 
 
