@@ -3,6 +3,10 @@
 Every builder returns a plain JSON-ready document (what a ``*.toon.json`` holds), so
 tests can write it to disk and run the CLI on it, or corrupt it on purpose.
 """
+import glob
+import json
+import pathlib
+
 import numpy as np
 
 from factory import disc_mesh, two_view_doc  # noqa: F401  (re-exported for the tests)
@@ -120,3 +124,28 @@ def fading_doc():
     doc["parts"][1]["color"] = "#22222280"
     doc["views"][1]["parts"]["ear"]["hidden"] = True
     return doc
+
+
+# -- helpers shared by tests/test_export*.py ---------------------------------------------------
+
+REPO = pathlib.Path(__file__).resolve().parent.parent
+SAMPLES = sorted(glob.glob(str(REPO / "samples" / "*.toon.json")))
+
+# Every model the file tests run on, built in code (samples come on top, from samples/).
+BUILT = {"twoview": two_view_doc, "walker": posed_doc, "ghostlike": roll_doc, "flat": single_view_doc,
+         "fading": fading_doc}
+
+
+def write_doc(folder, doc, name=None):
+    """Write a model document as ``<name>.toon.json`` in `folder`; returns the path."""
+    path = pathlib.Path(folder) / f"{name or doc['name']}.toon.json"
+    path.write_text(json.dumps(doc))
+    return path
+
+
+def export_doc(folder, doc, options=None, name=None):
+    """Write and export a document; returns (glb path, report)."""
+    from toon25d.exporter import export_model
+    src = write_doc(folder, doc, name)
+    out = pathlib.Path(folder) / (src.name[: -len(".toon.json")] + ".glb")
+    return out, export_model(src, out, options)
