@@ -256,6 +256,10 @@ class Tube:
     """
 
     SAMPLES = 600
+    # Seen nearly end-on, a tube's projected centerline would shrink to a
+    # point and crush its triangles; it is kept at least this fraction of the
+    # curve's 3D length (see `shape`).
+    MIN_LENGTH = 0.4
 
     def __init__(self, path, radii, triangles=150):
         self.path = np.asarray(path, dtype=float)
@@ -283,7 +287,36 @@ class Tube:
             Model units, placed (not relative to an anchor).
         """
         curve = self.curve if motion is None else motion(self.curve)
-        return lay_on_curve(self.coords, (curve @ R.T)[:, :2])
+        seen = (curve @ R.T)[:, :2]
+        need = self.MIN_LENGTH * _length(curve)
+        got = _length(seen)
+        if got < need:
+            # Nearly end-on: straighten the short projected curve toward its
+            # chord (a short curve bends too tightly for the tube's width),
+            # then lengthen it along the front drawing's chord, turned with
+            # the view's roll, up to the minimum length.
+            u = _arc_fraction(curve)[:, None]
+            straightness = min(1.0, 2.0 * (1.0 - got / need))
+            line = seen[0] + u * (seen[-1] - seen[0])
+            seen = (1.0 - straightness) * seen + straightness * line
+            roll = math.atan2(R[1, 0] - R[0, 1], R[0, 0] + R[1, 1])
+            c, s = math.cos(roll), math.sin(roll)
+            chord = np.array([[c, -s], [s, c]]) @ (curve[-1, :2] - curve[0, :2])
+            chord /= max(float(np.linalg.norm(chord)), 1e-9)
+            seen = seen + u * chord * max(0.0, need - _length(seen))
+        return lay_on_curve(self.coords, seen)
+
+
+def _length(curve):
+    """Length of a polyline (m, d)."""
+    return float(np.linalg.norm(np.diff(curve, axis=0), axis=1).sum())
+
+
+def _arc_fraction(curve):
+    """(m,) arc length from the start of a polyline, as a fraction of its length."""
+    seg = np.linalg.norm(np.diff(curve, axis=0), axis=1)
+    s = np.concatenate([[0.0], np.cumsum(seg)])
+    return s / max(s[-1], 1e-12)
 
 
 def tube_coordinates(points, curve):
@@ -577,8 +610,9 @@ class _Triangulation:
             return (v[:, 0] - u[:, 0]) * (q[1] - u[:, 1]) - (v[:, 1] - u[:, 1]) * (q[0] - u[:, 0])
 
         area2 = side(a, b) + side(b, c) + side(c, a)
-        s = np.stack([side(b, c), side(c, a), side(a, b)], axis=1) / area2[:, None]
-        inside = np.all(s > 1e-6, axis=1)
+        flat = np.abs(area2) < 1e-12
+        s = np.stack([side(b, c), side(c, a), side(a, b)], axis=1) / np.where(flat, 1.0, area2)[:, None]
+        inside = np.all(s > 1e-6, axis=1) & ~flat
         if not inside.any():
             return False
         k = int(np.flatnonzero(inside)[0])
@@ -613,6 +647,35 @@ class _Triangulation:
             self._register(k)
             self._register(m)
             stack.extend([(u, x), (x, v), (v, w), (w, u)])
+
+    def flip_degenerate(self):
+        """Flip the long edge of every zero-area triangle (three collinear outline points from earcut).
+
+        The long edge of such a triangle is interior, and the triangle beyond
+        it has its apex strictly off the line, so the flip leaves two proper
+        triangles.
+        """
+        scale = float(np.ptp(self.p, axis=0).max()) ** 2
+        for k in range(len(self.tris)):
+            a, b, c = self.tris[k]
+            pa, pb, pc = self.p[a], self.p[b], self.p[c]
+            area2 = (pb[0] - pa[0]) * (pc[1] - pa[1]) - (pb[1] - pa[1]) * (pc[0] - pa[0])
+            if abs(area2) > 1e-9 * scale:
+                continue
+            edges = [(a, b), (b, c), (c, a)]
+            u, v = max(edges, key=lambda e: float(np.sum((self.p[e[0]] - self.p[e[1]]) ** 2)))
+            m = self.edge.get((v, u))
+            if m is None:
+                continue
+            t, s = self.tris[k], self.tris[m]
+            w = t[(t.index(u) + 2) % 3]
+            x = s[(s.index(v) + 2) % 3]
+            self._unregister(k)
+            self._unregister(m)
+            self.tris[k] = [u, x, w]
+            self.tris[m] = [x, v, w]
+            self._register(k)
+            self._register(m)
 
     def array(self):
         """(F, 3) int array, each row rotated to start at its smallest index, rows sorted."""
@@ -666,6 +729,7 @@ def _mesh_with_spacing(outline, spacing, smoothing):
     if signed_areas(boundary, first).sum() < 0:
         first = first[:, ::-1]
     tri = _Triangulation(points, first)
+    tri.flip_degenerate()
     used = np.zeros(len(points), dtype=bool)
     used[: len(boundary)] = True
     for k in range(len(boundary), len(points)):
@@ -679,6 +743,9 @@ def _mesh_with_spacing(outline, spacing, smoothing):
         tri = _Triangulation(points, faces)
         tri.flip_to_delaunay()
         faces = tri.array()
+    areas = signed_areas(points, faces)
+    if not np.all(areas > 1e-6 * spacing * spacing):
+        raise ValueError(f"polygon_mesh: a degenerate triangle survived (area {areas.min():.3g})")
     return Mesh(points, faces, nb)
 
 
@@ -847,20 +914,24 @@ def soft_rotate(points, pivot, degrees, axis, ramp):
     return pivot + np.stack([c * rel[:, 0] - s * rel[:, 1], s * rel[:, 0] + c * rel[:, 1]], axis=1)
 
 
-def radial_morph(points, center, target_radius, amount=1.0):
+def radial_morph(points, center, target_radius, outline, amount=1.0):
     """Morph a star-shaped part's outline toward another star-shaped outline.
 
     Each point is scaled about `center` by ``(target_radius(theta) / r_outline(theta)) ** amount``,
-    with ``r_outline`` the part's own outline radius at that angle. A radial
-    scale by a smooth positive function of the angle has Jacobian determinant
-    ``scale^2 > 0``: it cannot flip a triangle.
+    with ``r_outline`` where the ray from `center` at that angle leaves the
+    part's own outline. A radial scale by a smooth positive function of the
+    angle has Jacobian determinant ``scale^2 > 0``: it cannot flip a triangle.
 
     Parameters
     ----------
     points : (n, 2) array
     center : (2,) array-like
+        Must see the whole outline (the part is star-shaped about it).
     target_radius : callable
         ``(k,) angles in radians -> (k,) radii``.
+    outline : (m, 2) array
+        The part's boundary polygon, in order (for a `Mesh`, its first
+        ``boundary`` vertices, moved like `points`).
     amount : float
         0 keeps the shape, 1 reaches the target outline.
 
@@ -870,23 +941,37 @@ def radial_morph(points, center, target_radius, amount=1.0):
     """
     center = np.asarray(center, dtype=float)
     rel = points - center
-    r = np.linalg.norm(rel, axis=1)
     theta = np.arctan2(rel[:, 1], rel[:, 0])
-    # The part's own outline radius as a smooth function of the angle: the
-    # largest radius in each angular bin, smoothed around the circle.
-    bins = 180
-    idx = ((theta + np.pi) / (2 * np.pi) * bins).astype(int) % bins
-    outer = np.zeros(bins)
-    np.maximum.at(outer, idx, r)
-    grid = -np.pi + (np.arange(bins) + 0.5) * 2 * np.pi / bins
-    filled = outer > 0
-    outer = np.interp(grid, grid[filled], outer[filled], period=2 * np.pi)
-    kernel = np.exp(-0.5 * (np.arange(-6, 7) / 2.5) ** 2)
-    kernel /= kernel.sum()
-    outer = np.convolve(np.concatenate([outer[-6:], outer, outer[:6]]), kernel, mode="valid")
-    own = np.interp(theta, grid, outer, period=2 * np.pi)
+    own = _ray_exit_radius(np.asarray(outline, dtype=float) - center, theta)
     scale = (np.asarray(target_radius(theta), dtype=float) / own) ** amount
     return center + rel * scale[:, None]
+
+
+def _ray_exit_radius(outline, theta):
+    """Distance from the origin along each angle to a closed polygon around it.
+
+    Parameters
+    ----------
+    outline : (m, 2) array
+        Star-shaped about the origin.
+    theta : (k,) array
+
+    Returns
+    -------
+    radius : (k,) array
+        The farthest crossing (the polygon's boundary in that direction).
+    """
+    a = outline
+    b = np.roll(outline, -1, axis=0)
+    d = np.stack([np.cos(theta), np.sin(theta)], axis=1)  # (k, 2)
+    e = b - a  # (m, 2)
+    # Solve t * d = a + s * e for t (along the ray) and s in [0, 1] (along the edge).
+    den = d[:, None, 0] * e[None, :, 1] - d[:, None, 1] * e[None, :, 0]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        t = (a[None, :, 0] * e[None, :, 1] - a[None, :, 1] * e[None, :, 0]) / den
+        s = (a[None, :, 0] * d[:, None, 1] - a[None, :, 1] * d[:, None, 0]) / den
+    hit = (np.abs(den) > 1e-12) & (s >= -1e-9) & (s <= 1 + 1e-9) & (t > 0)
+    return np.where(hit, t, 0.0).max(axis=1)
 
 
 def ellipse_radius(rx, ry):

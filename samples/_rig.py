@@ -16,8 +16,8 @@ viewer (cartoon mouse ears). For every key view the rig then
 * applies the character's own smooth warps, before or after that map.
 
 Poses (a walking cycle) move parts rigidly in 3D about a joint. The base view
-keeps every part's mesh unchanged (the file format says so): in it a pose may
-only move a part.
+shows every part's mesh unchanged in every pose (the reader holds it to
+that), so poses differ in the other key views.
 
 The result is a plain dict in the source format, checked by the project's own
 reader before anything is written.
@@ -130,11 +130,17 @@ class View:
         return {"yaw": self.yaw, "pitch": self.pitch, "roll": self.roll}
 
 
-def limb(name, tube, color, depth_bias=0.0):
+def limb(name, tube, color, depth_bias=0.0, anchor_at_root=False):
     """A part drawn as a tube along a 3D curve (arms, legs, tails).
 
-    Its 3D point is the base anchor with the mean depth of the curve.
+    Its 3D point is the base anchor with the mean depth of the curve; with
+    `anchor_at_root` the anchor is given instead, at the curve's first point
+    (written as ``"anchor"`` in every view).
     """
+    if anchor_at_root:
+        root = tube.curve[0]
+        return Part(name=name, mesh=tube.mesh, color=color, z=float(root[2]), depth_bias=depth_bias,
+                    tube=tube, pivot=(float(root[0]), float(root[1])))
     z = float(tube.curve[:, 2].mean())
     return Part(name=name, mesh=tube.mesh, color=color, z=z, depth_bias=depth_bias, tube=tube)
 
@@ -338,15 +344,18 @@ def part_in_view(part, view, is_base, motion, look):
     anchor = anchor + np.asarray(look.shift, dtype=float)
     local = part.mesh.vertices - part.base_anchor
     if is_base:
-        if look.warp is not None or look.after is not None or look.linear is not None:
-            raise ValueError(f"{part.name}: the base view may only move a part, not reshape it")
-        return anchor + local, anchor
+        # The reader holds the base view of every pose to the mesh itself.
+        if any(x is not None for x in (look.warp, look.after, look.linear, look.at)) or any(look.shift):
+            raise ValueError(f"{part.name}: the base view's drawing is the mesh; it cannot be moved or reshaped")
+        return part.mesh.vertices.copy(), part.base_anchor
     if part.tube is not None:
         shape = part.tube.shape(R, None if motion is None else motion.apply)
         if look.after is not None:
             center = mk.area_centroid(shape, part.mesh.triangles)
             shape = center + look.after(shape - center)
         shape = shape + np.asarray(look.shift, dtype=float)
+        if part.pivot is not None:
+            return shape, anchor
         return shape, mk.area_centroid(shape, part.mesh.triangles)
     if look.warp is not None:
         local = look.warp(local)
@@ -402,11 +411,11 @@ def _entry(part, shape, anchor, is_base, look):
     entry = {}
     base = part.mesh.vertices
     transform = _similarity(base, shape, part.base_anchor)
-    if transform is not None:
+    if is_base:
+        pass  # the mesh itself
+    elif transform is not None:
         if transform:
             entry["transform"] = transform
-    elif is_base:
-        raise ValueError(f"{part.name}: the base view's shape must be the mesh, moved at most")
     else:
         entry["vertices"] = shape
     if part.pivot is not None:
@@ -427,9 +436,9 @@ def build_document(character):
     -------
     document : dict
     stats : dict
-        ``{"min_area_ratio": float}``: the smallest ratio of a triangle's area
-        in any view to its base area (a measure of how close a key view comes
-        to collapsing a triangle).
+        ``"min_area_ratio"``: the smallest ratio of a triangle's area in any
+        view to its base area (how close a key view comes to collapsing a
+        triangle); ``"worst"``: which part and view that is.
     """
     base_view = character.base_view
     min_ratio = math.inf
@@ -444,7 +453,8 @@ def build_document(character):
                 motion = pose.motions.get(part.name)
                 shape, anchor = part_in_view(part, view, j == base_index, motion, look)
                 ratio = mk.signed_areas(shape, part.mesh.triangles) / mk.signed_areas(part.mesh.vertices, part.mesh.triangles)
-                min_ratio = min(min_ratio, float(ratio.min()))
+                if ratio.min() < min_ratio:
+                    min_ratio, worst = float(ratio.min()), f"{part.name} in {pose.name}/{view.name}"
                 entries[part.name] = _entry(part, shape, anchor, j == base_index, look)
             views.append({"name": view.name, "rotation": view.spec(), "parts": entries})
         pose_docs.append(views)
@@ -464,7 +474,7 @@ def build_document(character):
         doc["loop"] = bool(character.loop)
     else:
         doc["views"] = pose_docs[0]
-    return doc, {"min_area_ratio": min_ratio}
+    return doc, {"min_area_ratio": min_ratio, "worst": worst}
 
 
 def _plain(value):
@@ -532,7 +542,7 @@ def render(character):
     """
     doc, stats = build_document(character)
     if stats["min_area_ratio"] < 0.03:
-        raise ValueError(f"{character.name}: a triangle shrinks to {stats['min_area_ratio']:.3f} of its base area in some view")
+        raise ValueError(f"{character.name}: a triangle of {stats['worst']} shrinks to {stats['min_area_ratio']:.3f} of its base area")
     text = dumps(_plain(doc))
     parse_model(json.loads(text), source=character.name)
     return text, stats
