@@ -65,7 +65,7 @@ class Frame:
     @property
     def weights(self):
         """(P, T): morph weights (zero past each part's own targets)."""
-        return self.values[:, pt.W0:].astype(float)
+        return self.values[:, pt.W0:pt.W0 + self._player.character.max_targets].astype(float)
 
     @property
     def color_srgb(self):

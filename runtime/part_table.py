@@ -12,7 +12,8 @@ column value
 9..    morph weights, T of them (zero past the part's own)
 ====== =====================================================
 
-so a frame is one weighted sum of a few rows (`numpy.dot`), and the result is
+padded with zeros to a multiple of 4 (the renderer reads a part's values as
+RGBA texels), so a frame is one weighted sum of a few rows (`numpy.dot`), and the result is
 exactly what the renderer uploads: the vertex shader reads a part's values
 from the same layout.
 """
@@ -23,8 +24,8 @@ FIXED = 9  # columns before the weights
 
 
 def row_width(max_targets):
-    """F: floats per part in a row."""
-    return FIXED + max_targets
+    """F: floats per part in a row (9 + T rounded up to a multiple of 4)."""
+    return -(-(FIXED + max_targets) // 4) * 4
 
 
 def pack_tables(character, dtype=np.float32):
@@ -49,5 +50,5 @@ def pack_tables(character, dtype=np.float32):
         t[..., SIN] = np.sin(pose.roll)
         t[..., R:A + 1] = pose.colors
         t[..., A] *= pose.visible
-        t[..., W0:] = pose.weights
+        t[..., W0:W0 + T] = pose.weights
     return table.reshape(len(character.poses) * C, P * F)

@@ -1,0 +1,113 @@
+# toon25d: a view (from view_table.gd) applied to an imported character's nodes.
+#
+# bind() finds the part nodes of an imported character (under its model root, the
+# node made from the file's root node), gives every part its own copy of its
+# material (so two instances of one character can show different colors), and
+# caches the blend-shape properties; apply() sets, per part, the node's
+# translation and roll (its transform), its visibility (hidden parts are made
+# invisible rather than scaled to 0, which engines dislike), its morph weights
+# and its material color, and the root's in-plane roll when the file does not
+# bake roll.
+#
+# Like view_table.gd it has no `extends` and parses in Godot 3 and Godot 4: it
+# only uses node API that both engines have under the same names (transform,
+# visible, material_override, the "blend_shapes/<name>" properties, Basis,
+# Vector3, Color). The Godot 3 tests run it on imported files.
+
+const Z_AXIS = Vector3(0.0, 0.0, 1.0)
+
+
+# The binding of tables to the nodes under model_root, or {"error": "..."}.
+# The part nodes are found at tables["part_paths"] (written at import time) or,
+# failing that, as children named after the parts.
+static func bind(model_root, tables: Dictionary, own_materials: bool) -> Dictionary:
+	if model_root == null:
+		return {"error": "no model root node"}
+	var names: Array = tables["part_names"]
+	var counts: Array = tables["target_counts"]
+	var paths: Array = tables.get("part_paths", [])
+	var parts: Array = []
+	var shapes: Array = []
+	var set_by_index: Array = []
+	var materials: Array = []
+	for i in range(names.size()):
+		var node = null
+		if i < paths.size():
+			node = model_root.get_node_or_null(NodePath(str(paths[i])))
+		if node == null:
+			node = model_root.get_node_or_null(NodePath(str(names[i])))
+		if node == null:
+			return {
+				"error": "part %s: no such node under %s" % [str(names[i]), str(model_root.name)]
+			}
+		var mesh = node.get("mesh")
+		var props: Array = []
+		var n_targets: int = int(counts[i])
+		if n_targets > 0:
+			var have: int = 0
+			if mesh != null:
+				have = mesh.get_blend_shape_count()
+			if have != n_targets:
+				var msg: String = "part %s: its mesh has %d blend shapes, the file %d"
+				return {"error": msg % [str(names[i]), have, n_targets]}
+			for t in range(n_targets):
+				props.append("blend_shapes/" + str(mesh.get_blend_shape_name(t)))
+		var material = null
+		if mesh != null:
+			material = node.get("material_override")
+			if material == null and mesh.get_surface_count() > 0:
+				material = mesh.surface_get_material(0)
+			if material != null and typeof(material.get("albedo_color")) != TYPE_COLOR:
+				material = null
+			if material != null and own_materials:
+				material = material.duplicate()
+				node.set("material_override", material)
+		parts.append(node)
+		shapes.append(props)
+		set_by_index.append(node.has_method("set_blend_shape_value"))
+		materials.append(material)
+	return {
+		"root": model_root,
+		"root_transform": model_root.transform,
+		"roll_baked": tables["roll_baked"],
+		"parts": parts,
+		"shapes": shapes,
+		"set_by_index": set_by_index,
+		"materials": materials,
+	}
+
+
+# Sets every part from a view (view_table.evaluate's Dictionary).
+static func apply(binding: Dictionary, view: Dictionary, colors: bool) -> void:
+	if not binding["roll_baked"]:
+		var root = binding["root"]
+		var rt = binding["root_transform"]
+		rt.basis = Basis(Z_AXIS, float(view["root_roll"]) * PI / 180.0) * rt.basis
+		root.transform = rt
+	var parts: Array = binding["parts"]
+	var translation: Array = view["translation"]
+	var rolls: Array = view["roll_deg"]
+	var visible: Array = view["visible"]
+	var weights: Array = view["weights"]
+	var color: Array = view["color"]
+	for i in range(parts.size()):
+		var node = parts[i]
+		var p: Array = translation[i]
+		var xf = node.transform
+		xf.basis = Basis(Z_AXIS, float(rolls[i]) * PI / 180.0)
+		xf.origin = Vector3(p[0], p[1], p[2])
+		node.transform = xf
+		node.visible = visible[i]
+		var w: Array = weights[i]
+		if binding["set_by_index"][i]:
+			for t in range(w.size()):
+				node.set_blend_shape_value(t, w[t])
+		else:
+			var props: Array = binding["shapes"][i]
+			for t in range(w.size()):
+				node.set(props[t], w[t])
+		var material = binding["materials"][i]
+		if colors and material != null:
+			var c: Array = color[i]
+			# Godot materials take sRGB albedo (the importer converts the file's linear factor).
+			material.albedo_color = Color(c[0], c[1], c[2], c[3])

@@ -1,0 +1,136 @@
+"""renderer: a character drawn with moderngl, morphing on the GPU, in two multi-draw calls.
+
+Upload once (`gpu_layout`): one vertex buffer and one index buffer for every
+part, the morph deltas in an RG32F texture. Per frame: the blended part values
+(`Frame.values`, the `part_table` layout) go into a uniform buffer (one block
+of vec4s per part) and the frame's draw order into an indirect-command buffer;
+then
+
+1. opaque parts, nearest first, depth test and depth writes on, no blending
+   (hidden fragments are rejected early): one ``glMultiDrawElementsIndirect``;
+2. translucent parts, farthest first, depth test on (an opaque part in front
+   still covers them), depth writes off, blending with premultiplied alpha
+   ``(ONE, ONE_MINUS_SRC_ALPHA)``: a second multi-draw.
+
+The order inside each multi-draw is the order of its commands (GL draws them
+as if issued one by one), so translucent parts composite back to front. Hidden
+parts are left out. The vertex shader does the morph, the roll, the placement
+and the color; see ``shaders/part.vert.glsl``.
+
+Color: the color table is sRGB; the shader decodes it to linear (the material
+factor of the file), then encodes the unlit result to sRGB for an ordinary
+8-bit framebuffer and composites in sRGB, like a 2D drawing program and like
+the reference rasterizer (`toon25d.sheet.rasterize_view`).
+"""
+import numpy as np
+
+from . import part_table as pt
+from .gl_context import RenderError, check_version
+from .gpu_layout import DELTA_WIDTH, pack_meshes
+from .shaders import source
+
+OPAQUE_ALPHA = 1.0 - 0.5 / 255  # at or over this a part is drawn opaque (no visible difference in 8 bits)
+
+
+class Renderer:
+    """Draws frames of one character into the current framebuffer.
+
+    Parameters
+    ----------
+    ctx : moderngl.Context
+    character : Character
+    """
+
+    RING = 3
+
+    def __init__(self, ctx, character):
+        import moderngl
+
+        check_version(ctx)
+        self.ctx = ctx
+        self.character = character
+        self.meshes = pack_meshes(character)
+        m = self.meshes
+        P, F = character.part_count, pt.row_width(character.max_targets)
+        block = P * F * 4
+        limit = int(ctx.info.get("GL_MAX_UNIFORM_BLOCK_SIZE", 16384))
+        if block > limit:
+            raise RenderError(f"{P} parts x {F} values do not fit one uniform block ({block} bytes, this "
+                              f"OpenGL allows {limit})")
+        defines = {"PART_COUNT": P, "PART_VEC4S": F // 4, "DELTA_WIDTH": DELTA_WIDTH}
+        self.program = ctx.program(vertex_shader=source("part.vert.glsl", defines),
+                                   fragment_shader=source("part.frag.glsl"))
+        self.vbo = ctx.buffer(m.vertices.tobytes())
+        self.ibo = ctx.buffer(m.indices.astype(np.uint32).tobytes())
+        self.vao = ctx.vertex_array(self.program, [(self.vbo, "2f 4i", "a_rest", "a_info")], self.ibo, index_element_size=4)
+        h, w, _ = m.deltas.shape
+        self.delta_texture = ctx.texture((w, h), 4, m.deltas.tobytes(), dtype="f4")
+        self.delta_texture.filter = (moderngl.NEAREST, moderngl.NEAREST)
+        self.delta_texture.repeat_x = self.delta_texture.repeat_y = False
+        if "u_deltas" in self.program:  # optimized away when no part has a target
+            self.program["u_deltas"].value = 0
+        self.program["Parts"].binding = 0
+        # Per-frame data rotates through a few buffers, so that writing this frame's values
+        # never waits for the GPU to finish reading last frame's.
+        self.part_buffers = [ctx.buffer(reserve=block, dynamic=True) for _ in range(self.RING)]
+        self.indirects = [ctx.buffer(reserve=max(1, P) * 20, dynamic=True) for _ in range(self.RING)]
+        self.slot = 0
+        self.commands = m.commands
+        self._cmd = np.zeros((P, 5), dtype=np.uint32)
+        self.mvp = self.program["u_mvp"]
+        self.last_counts = (0, 0)
+
+    def draw(self, frame, mvp_bytes):
+        """Draw one frame into the bound framebuffer (which must have a depth buffer).
+
+        Parameters
+        ----------
+        frame : Frame
+        mvp_bytes : bytes
+            `ViewCamera.mvp_bytes` for the frame's root roll.
+
+        Returns
+        -------
+        counts : (int, int)
+            Opaque and translucent parts drawn.
+        """
+        import moderngl
+
+        ctx = self.ctx
+        v = frame.values
+        self.slot = (self.slot + 1) % self.RING
+        part_buffer, indirect = self.part_buffers[self.slot], self.indirects[self.slot]
+        part_buffer.write(v)
+        order = np.argsort(v[:, pt.Z], kind="stable")  # farthest first; ties: later part on top
+        alpha = v[order, pt.A]
+        opaque = order[alpha >= OPAQUE_ALPHA][::-1]  # nearest first
+        translucent = order[(alpha > self.character.hidden_alpha) & (alpha < OPAQUE_ALPHA)]
+        n_o, n_t = len(opaque), len(translucent)
+        cmd = self._cmd
+        cmd[:n_o] = self.commands[opaque]
+        cmd[n_o:n_o + n_t] = self.commands[translucent]
+        if n_o + n_t:
+            indirect.write(cmd[:n_o + n_t])
+        self.mvp.write(mvp_bytes)
+        part_buffer.bind_to_uniform_block(0)
+        self.delta_texture.use(0)
+        ctx.enable(moderngl.DEPTH_TEST)
+        fbo = ctx.fbo
+        if n_o:
+            ctx.disable(moderngl.BLEND)
+            ctx.depth_func = "<"
+            fbo.depth_mask = True
+            self.vao.render_indirect(indirect, moderngl.TRIANGLES, count=n_o, first=0)
+        if n_t:
+            ctx.enable(moderngl.BLEND)
+            ctx.blend_func = moderngl.ONE, moderngl.ONE_MINUS_SRC_ALPHA
+            ctx.depth_func = "<="
+            fbo.depth_mask = False
+            self.vao.render_indirect(indirect, moderngl.TRIANGLES, count=n_t, first=n_o)
+            fbo.depth_mask = True
+        self.last_counts = (n_o, n_t)
+        return self.last_counts
+
+    def release(self):
+        for obj in [self.vao, self.vbo, self.ibo, self.delta_texture, self.program] + self.part_buffers + self.indirects:
+            obj.release()
