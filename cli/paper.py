@@ -77,6 +77,8 @@ class PaperSettings:
         Degrees between views of the roll sweeps.
     bake_step : float
         Degrees between cells of the exporter's grid for Table 1 (10 is the default grid).
+    bake_repeats : int
+        Exports per sample; Table 1 gives the fastest (the machine is shared).
     """
 
     quick: bool = False
@@ -86,12 +88,13 @@ class PaperSettings:
     field_step: float = 2.0
     roll_step: float = 1.0
     bake_step: float = 10.0
+    bake_repeats: int = 2
 
     @classmethod
     def make(cls, quick):
         if quick:
             return cls(quick=True, panel=120, supersample=1, grid_step=30.0, field_step=10.0, roll_step=5.0,
-                       bake_step=45.0)
+                       bake_step=45.0, bake_repeats=1)
         return cls()
 
 
@@ -431,7 +434,7 @@ def weights_section(ghost, settings, out_dir, written):
                for j in range(K)]
         results[option] = {"label": label, "weights": at.weights[0].copy(), "sol": at, "curve": curve,
                            "key_error_pct": [100.0 * e / h for e in err],
-                           "distinct_rows": int(len(np.unique(np.round(curve, 9), axis=0)))}
+                           "distinct_rows": int(len(np.unique(np.round(curve[sweep < 360.0], 9), axis=0)))}
     ours = results["frobenius"]["weights"]
     closed = _closed_form_roll_weights(key_rolls, GHOST_ROLL, model.alpha)
 
@@ -498,7 +501,7 @@ def weights_section(ghost, settings, out_dir, written):
         "{{fig:" + name + "}}",
         "",
         f"| method | weights at roll {GHOST_ROLL:.0f} ({', '.join(k.name for k in keys)}) | different weight rows over "
-        f"a full turn of roll ({len(sweep)} views) | worst vertex error at the key views "
+        f"a full turn of roll ({int((sweep < 360.0).sum())} views) | worst vertex error at the key views "
         f"({', '.join(k.name for k in keys)}), % of model height |",
         "| --- | --- | --- | --- |",
     ]
@@ -606,6 +609,8 @@ def anchor_key_views_section(sample, settings, out_dir, written):
         cell = lambda m, idx: _pct(100 * errors[m][j, idx].max() / h) if len(idx) else "n/a"
         lines.append(f"| `{k.name}` | {cell('3d', marked)} | {cell('3d', list(range(len(model.parts))))} | "
                      f"{cell('distorted', marked)} | {cell('distorted', list(range(len(model.parts))))} |")
+    undistorted = _undistorted_parts(sample.solver, h)
+    worst_undistorted = float(errors["3d"][:, undistorted].max()) / h * 100 if undistorted else 0.0
     worst3d = float(errors["3d"].max()) / h * 100
     worst_ours = float(errors["distorted"].max()) / h * 100
     worst_marked = float(errors["3d"][:, marked].max()) / h * 100 if marked else 0.0
@@ -615,7 +620,8 @@ def anchor_key_views_section(sample, settings, out_dir, written):
         f"the height ({_pct(worst_marked)} % for the marked parts); with them every key view's anchors come back "
         f"(worst {_pct(worst_ours)} %, rounding).",
         "- The 3D anchor is eq. (1)'s least-squares point, so without distortion the error is spread over the key "
-        "views; a part that really sits at a 3D point (the undistorted ones) has no error either way.",
+        "views" + (f"; the {len(undistorted)} parts that really sit at a 3D point (distortions under 0.1 % of the "
+                   f"height) are within {_pct(worst_undistorted)} % either way." if undistorted else "."),
     ]
     numbers = {"worst_3d_pct": worst3d, "worst_ours_pct": worst_ours, "worst_marked_3d_pct": worst_marked,
                "marked": [model.parts[i].name for i in marked]}
@@ -774,20 +780,31 @@ def _stats_views(model, settings):
     return R[keep], [lab for lab, k in zip(labels, keep) if k]
 
 
-def _spread_worst(scores, R, count, min_angle=30.0):
-    """Indices of up to `count` views with the lowest scores, pairwise at least `min_angle` degrees apart."""
+def _spread_worst(scores, R, count, groups=None, below=np.inf, min_angle=30.0):
+    """Indices of up to `count` views with the lowest scores, pairwise at least `min_angle` degrees apart.
+
+    With `groups` (one label per view, the part holding the worst triangle, say), views with a score
+    under `below` of a group not shown yet come first.
+    """
     chosen = []
-    for n in np.argsort(scores, kind="stable"):
-        ok = True
+
+    def far(n):
         for c in chosen:
             cos = (np.trace(R[c].T @ R[n]) - 1.0) / 2.0
             if np.degrees(np.arccos(np.clip(cos, -1.0, 1.0))) < min_angle:
-                ok = False
-                break
-        if ok:
+                return False
+        return True
+
+    order = np.argsort(scores, kind="stable")
+    for new_group_only in ((True, False) if groups is not None else (False,)):
+        for n in order:
+            if len(chosen) == count:
+                return chosen
+            if int(n) in chosen or not far(n):
+                continue
+            if new_group_only and (scores[n] >= below or any(groups[c] == groups[n] for c in chosen)):
+                continue
             chosen.append(int(n))
-        if len(chosen) == count:
-            break
     return chosen
 
 
@@ -800,8 +817,10 @@ def shape_stats(sample, settings):
     for key, solver in (("linear", lin_solver), ("arap", sample.solver)):
         ratios = _area_ratios(solver.evaluate(R).local_shapes, sample.solver.rest_shapes, model)
         flipped = ratios <= 0
+        bounds = np.cumsum([len(p.triangles) for p in model.parts])
         out[key] = {"min": float(ratios.min()), "mean": float(ratios.mean()), "flipped": int(flipped.sum()),
-                    "views_with_flip": int(flipped.any(axis=1).sum()), "view_min": ratios.min(axis=1)}
+                    "views_with_flip": int(flipped.any(axis=1).sum()), "view_min": ratios.min(axis=1),
+                    "view_worst_part": np.searchsorted(bounds, ratios.argmin(axis=1), side="right")}
     key_local = [np.stack([b.key_shapes[j] for j in range(len(model.key_views))]) for b in sample.solver.poses[0].blends]
     kr = _area_ratios(key_local, sample.solver.rest_shapes, model)
     out["keys"] = {"min": float(kr.min()), "max": float(kr.max())}
@@ -832,53 +851,50 @@ def shapes_section(samples, settings, out_dir, written):
     if not usable:
         return Section(title, "No sample has two key views; section skipped.\n")
     stats = {s.name: shape_stats(s, settings) for s in usable}
-    # The figure: the sample where linear blending flips most (then: shrinks most), at the
-    # in-between views where it shrinks most, spread apart.
-    sample = min(usable, key=lambda s: (-stats[s.name]["linear"]["flipped"], stats[s.name]["linear"]["min"], s.name))
-    model = sample.model
-    R_all, labels = _stats_views(model, settings)
-    order = _spread_worst(stats[sample.name]["linear"]["view_min"], R_all, 4)
-    if not order:
-        return Section(title, "No in-between view to show.\n")
-    R_fig = R_all[order]
-    lin = sample.solver_with(shapes="linear").evaluate(R_fig)
-    arap = sample.solver.evaluate(R_fig)
-    rest = sample.solver.rest_shapes
+    # The figure: one column per sample where linear blending shrinks a triangle beyond anything its key
+    # drawings have, worst first, each at its in-between view where it shrinks one most.
+    shown = sorted((s for s in usable if stats[s.name]["linear"]["min"] < stats[s.name]["keys"]["min"] - 1e-6),
+                   key=lambda s: (stats[s.name]["linear"]["min"], s.name))[:5]
+    if not shown:
+        shown = [min(usable, key=lambda s: (stats[s.name]["linear"]["min"], s.name))]
     _matplotlib()
     import matplotlib as mpl
     from matplotlib.colors import Normalize
 
     norm = Normalize(-2.0, 2.0)
     cmap = mpl.colormaps["RdBu_r"]
-    cols = len(order)
+    cols = len(shown)
     fig = _new_figure(2.5 * cols + 0.9, 10.4)
     axes = fig.subplots(4, cols, squeeze=False)
-    shown = []
-    for c in range(cols):
-        yaw, pitch, roll = matrix_to_euler(R_fig[c])
-        frame = frame_for([[s[c] for s in sol.shapes] for sol in (lin, arap)])
+    for c, sample in enumerate(shown):
+        model = sample.model
+        R_all, labels = _stats_views(model, settings)
+        n = int(np.argmin(stats[sample.name]["linear"]["view_min"]))
+        R_fig = R_all[n:n + 1]
+        lin = sample.solver_with(shapes="linear").evaluate(R_fig)
+        arap = sample.solver.evaluate(R_fig)
+        rest = sample.solver.rest_shapes
+        yaw, pitch, roll = matrix_to_euler(R_fig[0])
+        frame = frame_for([[s[0] for s in sol.shapes] for sol in (lin, arap)])
         # Zoom on the part holding linear blending's worst triangle.
-        lin_r = _area_ratios([s[c:c + 1] for s in lin.local_shapes], rest, model)[0]
-        bounds = np.cumsum([0] + [len(p.triangles) for p in model.parts])
-        worst_part = int(np.searchsorted(bounds, int(np.argmin(lin_r)), side="right") - 1)
-        zoom = frame_for([[lin.shapes[worst_part][c]], [arap.shapes[worst_part][c]]], margin=0.1)
+        worst_part = int(stats[sample.name]["linear"]["view_worst_part"][n])
         part = model.parts[worst_part]
-        shown.append((labels[order[c]], _view_label(yaw, pitch, roll), part.name))
+        zoom = frame_for([[lin.shapes[worst_part][0]], [arap.shapes[worst_part][0]]], margin=0.1)
         for r, (sol, label) in enumerate(((lin, "linear"), (arap, "ARAP, ours"))):
-            shapes, colors, depths = _sol_view(sol, c)
+            shapes, colors, depths = _sol_view(sol, 0)
             draw_character(axes[2 * r, c], model, shapes, colors, depths, frame, settings,
-                           title=f"{label}\n{labels[order[c]]}\n{_view_label(yaw, pitch, roll)}")
-            ratios = _area_ratios([s[c:c + 1] for s in sol.local_shapes], rest, model)[0]
-            part_r = ratios[bounds[worst_part]:bounds[worst_part + 1]]
+                           title=f"{model.name}, {label}\n{labels[n]}\n{_view_label(yaw, pitch, roll)}")
+            ratio = (triangle_signed_areas(sol.local_shapes[worst_part][0], part.triangles)
+                     / triangle_signed_areas(rest[worst_part], part.triangles))
             _ratio_panel(axes[2 * r + 1, c], part, shapes[worst_part], rest[worst_part], zoom,
-                         f"{label}, {part.name}:\nmin ratio {part_r.min():.3f}, {int((part_r <= 0).sum())} flipped",
+                         f"{label}, {part.name}:\nmin ratio {ratio.min():.3f}, {int((ratio <= 0).sum())} flipped",
                          norm, cmap)
     sm = mpl.cm.ScalarMappable(norm=norm, cmap=cmap)
     cb = fig.colorbar(sm, ax=axes[:, -1].tolist(), shrink=0.5, label="log2(area / rest area); black: flipped")
     cb.set_ticks([-2, -1, 0, 1, 2])
-    fig.suptitle(f"{model.name}: in-between views where linear blending shrinks triangles most; rows 2 and 4 zoom "
-                 "on the part with the worst triangle", fontsize=9)
-    name = f"fig3-shapes-{sample.name}.png"
+    fig.suptitle("Each sample at the in-between view where linear blending shrinks a triangle most; rows 2 and 4 "
+                 "zoom on that triangle's part", fontsize=9)
+    name = "fig3-shapes.png"
     _save_figure(fig, out_dir, name, written)
 
     lines = [
@@ -920,7 +936,7 @@ def shapes_section(samples, settings, out_dir, written):
         "- Both methods here start from the roll-compensated key shapes (our departure, below); without it linear "
         "blending of roll-only key views collapses (see the roll compensation figure).",
     ]
-    return Section(title, "\n".join(lines) + "\n", {"stats": stats, "figure_sample": sample.name}, [name])
+    return Section(title, "\n".join(lines) + "\n", {"stats": stats, "figure_samples": [x.name for x in shown]}, [name])
 
 
 # --------------------------------------------------------------------------- 4. weight fields
@@ -1095,9 +1111,12 @@ def bake_and_bench(sample, settings, work_dir, export_fn, bench):
         return row
     glb = Path(work_dir) / f"{sample.name}.glb"
     try:
-        t0 = time.perf_counter()
-        report = export_fn(sample.model, glb, settings.bake_step)
-        row["bake_s"] = time.perf_counter() - t0
+        times = []
+        for _ in range(settings.bake_repeats):
+            t0 = time.perf_counter()
+            report = export_fn(sample.model, glb, settings.bake_step)
+            times.append(time.perf_counter() - t0)
+        row["bake_s"] = min(times)
         row["glb_bytes"] = int(glb.stat().st_size)
         row["cells"] = int(getattr(report, "cells", 0)) or MISSING
         row["correctives"] = getattr(report, "correctives", MISSING)
@@ -1140,7 +1159,7 @@ def table_section(samples, skipped, settings, out_dir, bench=True):
         f"Ours, on this machine: **{m['cpu']}, {m['cores']} cores** ({m['usable_cores']} usable by this process), "
         f"{m['os']}, Python {m['python']}. Bake time and GLB size: the exporter's library call (`export_model`) on "
         f"its view grid at a {settings.bake_step:g} degree step (the roll axis is baked for models with rolled key "
-        "views), wall-clock time of the whole export; fidelity: its worst vertex error against the exact solver over "
+        f"views), wall-clock time of the whole export, fastest of {settings.bake_repeats}; fidelity: its worst vertex error against the exact solver over "
         "the grid. FPS: the player's benchmark (`toon25d bench FILE --json`).",
         "",
         "| sample | parts | key views | poses | triangles | grid cells | bake time | GLB size | corrective targets "
@@ -1200,6 +1219,79 @@ def roll_compensation_figure(ghost, settings, out_dir, written):
     return name, stats, len(rolls)
 
 
+def _correctives_paragraph(sections):
+    """The exporter's corrective morph targets, with this run's numbers where the exporter ran."""
+    try:
+        from toon25d.exporter import MorphBasisOptions
+
+        mb = MorphBasisOptions()
+        limits = (f"every vertex at every cell within {100 * mb.tolerance:g} % of the model height of the exact "
+                  f"solver, at most {mb.max_correctives} per part")
+    except ImportError:
+        limits = "a tolerance on every vertex at every cell, with a cap"
+    text = ("**Corrective morph targets (exporter).** The paper solves eq. (5) for every frame; we bake. Each part's "
+            "mesh gets one morph target per key view (the key shape minus the rest shape, roll-compensated), then "
+            "corrective targets from a principal component analysis of what the key-view targets cannot reproduce of "
+            f"the exact ARAP shapes over the whole view grid, as few as meet the tolerance ({limits}); a cell's morph "
+            "weights are least-squares coefficients. The player shows the exact solver's result up to that tolerance, "
+            "never the solver itself.")
+    table = next((sec for sec in sections if sec.title.startswith("5.")), None)
+    rows = [] if table is None else [r for r in table.numbers.get("rows", [])
+                                     if isinstance(r.get("error_pct"), float) and isinstance(r.get("correctives"), int)]
+    if rows:
+        worst = max(rows, key=lambda r: r["error_pct"])
+        text += (" In this run the samples needed " + ", ".join(f"{r['correctives']} (`{r['name']}`)" for r in rows)
+                 + f" corrective targets in all parts together, and the worst baked vertex is {_pct(worst['error_pct'])} "
+                 f"% of the height from the exact solver (`{worst['name']}`; Table 1).")
+    return text
+
+
+def _inplane_roll_paragraph(samples, settings, rolls=(30.0, 90.0)):
+    """How far the runtime's in-plane roll (roll-0 cells turned) is from eq. (3) at the rolled view."""
+    flat = [s for s in samples if not any(abs(v.roll) > 1e-9 for p in s.model.poses for v in p.views)]
+    text = ("**Roll in the baked files.** Eq. (3) sees the roll: rolling the camera changes the weights, so the "
+            "rolled view is not the roll-0 view turned. A file baked without a roll axis (models whose key views "
+            "all have roll 0) plays the roll as an in-plane turn of the whole character, an approximation of the "
+            "paper's method (DESIGN section 6); models with rolled key views (the ghost) get a roll axis.")
+    if not flat:
+        return text
+    step = settings.grid_step * 3
+    grid, _, _ = _grid(step)
+    parts, worst = [], None
+    for s in flat:
+        base = s.solver.evaluate(_views(grid))
+        per_roll = []
+        for r in rolls:
+            rolled = grid.copy()
+            rolled[:, 2] = r
+            exact = s.solver.evaluate(_views(rolled))
+            c, si = np.cos(np.radians(r)), np.sin(np.radians(r))
+            turn = np.array([[c, -si], [si, c]])
+            e = np.max([np.abs(exact.shapes[i] - base.shapes[i] @ turn.T).max(axis=(1, 2))
+                        for i in range(len(s.model.parts))], axis=0) * 100 / _height(s.model)  # (N,)
+            n = int(np.argmax(e))
+            per_roll.append(float(e[n]))
+            if worst is None or e[n] > worst["pct"]:
+                j = int(np.argmax(exact.weights[n, :len(s.model.key_views)]))
+                key = s.model.key_views[j]
+                cos = (np.trace(key.rotation.T @ exact.rotations[n]) - 1.0) / 2.0
+                worst = {"pct": float(e[n]), "sample": s.name, "view": rolled[n], "key": key.name,
+                         "angle": float(np.degrees(np.arccos(np.clip(cos, -1.0, 1.0)))),
+                         "w_exact": float(exact.weights[n, j]), "w_base": float(base.weights[n, j])}
+        parts.append(f"`{s.name}` " + " / ".join(_pct(w) for w in per_roll))
+    text += (f" Worst vertex distance between the two over a {step:g} degree yaw x pitch grid, at roll "
+             f"{' / '.join(f'{r:g}' for r in rolls)}, in % of the height: " + "; ".join(parts) + ".")
+    if worst is not None:
+        text += (f" The worst, {_pct(worst['pct'])} % (`{worst['sample']}` at "
+                 f"{_view_label(*worst['view'])}), is {worst['angle']:.0f} degrees from its `{worst['key']}` key view: "
+                 f"eq. (3) gives that key view weight {worst['w_exact']:.3f} there, while the roll-0 cell that the "
+                 f"in-plane mode turns gives it {worst['w_base']:.3f}. Near a top or bottom key view a roll is "
+                 "almost a yaw, so approached with a roll such a key drawing comes back with eq. (3) but not with "
+                 "the in-plane mode; away from key views the in-plane mode is what a real 3D object would do (only "
+                 "turn), and eq. (3) also changes the drawing.")
+    return text
+
+
 def departures_section(samples, ghost, sections, settings, out_dir, written):
     """Where we depart from the paper, with the evidence we can compute."""
     title = "6. Where we depart from the paper"
@@ -1254,12 +1346,7 @@ def departures_section(samples, ghost, sections, settings, out_dir, written):
         "assumes connected parts. Parts with several pieces in our samples: "
         + (", ".join(multi) if multi else "none") + ".",
         "",
-        "**Corrective morph targets (exporter).** The paper solves eq. (5) at every frame. We bake: each part's "
-        "mesh gets one morph target per key view (the key shape minus the rest shape, roll-compensated) and then "
-        "corrective targets from a principal component analysis of what the key-view targets cannot reproduce of "
-        "the exact ARAP shapes over the whole view grid, as few as meet the tolerance (every vertex at every cell "
-        "within 0.1 % of the model height), capped; a cell's morph weights are least-squares coefficients. The "
-        "player therefore shows the exact solver's result up to that tolerance, not the solver itself.",
+        _correctives_paragraph(sections),
         "",
         "**Anchor distortion lifted with z = 0.** Eq. (4) adds (R_cur R_j^-1) d_j with a 2D d_j; we lift d_j to 3D "
         "with z = 0 in key view j's camera frame. Eq. (1) is solved as a minimum-norm least-squares problem, so "
@@ -1271,6 +1358,8 @@ def departures_section(samples, ghost, sections, settings, out_dir, written):
         "paper mentions (\"if the user sets the depth values ... the system can similarly blend them\").",
         "",
         "**Eq. (3) at a key view.** phi_j is infinite at R = R_j; within ||R - R_j||_F < 1e-6 the weights are one-hot.",
+        "",
+        _inplane_roll_paragraph(samples, settings),
         "",
         "**Comparison methods.** Rivers et al.'s weights are barycentric in a Delaunay triangulation of the key "
         "views' (yaw, pitch); outside it we use the nearest point of its edges, and coincident key views give all "
