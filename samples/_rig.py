@@ -229,6 +229,9 @@ class Character:
         One pose without a name for models with plain ``"views"``.
     loop : bool or None
         Written only for posed models.
+    scale : float
+        Everything is drawn in the units the script uses, then scaled by this
+        when written (so a flat character can still be a few hundred units tall).
     """
 
     name: str
@@ -236,20 +239,22 @@ class Character:
     poses: list
     loop: bool = None
     posed: bool = False
+    scale: float = 1.0
 
     @property
     def base_view(self):
         return self.poses[0].views[0].name
 
 
-def still(name, parts, views, looks=None):
+def still(name, parts, views, looks=None, scale=1.0):
     """A character with one set of key views (no animation)."""
-    return Character(name=name, parts=parts, poses=[Pose(name="default", time=0.0, views=views, looks=looks or {})])
+    return Character(name=name, parts=parts, poses=[Pose(name="default", time=0.0, views=views, looks=looks or {})],
+                     scale=scale)
 
 
-def animated(name, parts, poses, loop=True):
+def animated(name, parts, poses, loop=True, scale=1.0):
     """A character with poses over time."""
-    return Character(name=name, parts=parts, poses=poses, loop=loop, posed=True)
+    return Character(name=name, parts=parts, poses=poses, loop=loop, posed=True, scale=scale)
 
 
 # ---------------------------------------------------------------------------
@@ -407,10 +412,12 @@ def _similarity(base, shape, pivot):
     return out
 
 
-def _entry(part, shape, anchor, is_base, look):
+def _entry(part, shape, anchor, is_base, look, scale):
     entry = {}
-    base = part.mesh.vertices
-    transform = _similarity(base, shape, part.base_anchor)
+    base = part.mesh.vertices * scale
+    shape = shape * scale
+    anchor = anchor * scale
+    transform = _similarity(base, shape, part.base_anchor * scale)
     if is_base:
         pass  # the mesh itself
     elif transform is not None:
@@ -421,7 +428,7 @@ def _entry(part, shape, anchor, is_base, look):
     if part.pivot is not None:
         entry["anchor"] = anchor
     if part.layer is not None:
-        entry["depth"] = float(part.layer)
+        entry["depth"] = float(part.layer) * scale
     if look.color is not None and look.color != part.color:
         entry["color"] = look.color
     if look.hidden:
@@ -455,7 +462,7 @@ def build_document(character):
                 ratio = mk.signed_areas(shape, part.mesh.triangles) / mk.signed_areas(part.mesh.vertices, part.mesh.triangles)
                 if ratio.min() < min_ratio:
                     min_ratio, worst = float(ratio.min()), f"{part.name} in {pose.name}/{view.name}"
-                entries[part.name] = _entry(part, shape, anchor, j == base_index, look)
+                entries[part.name] = _entry(part, shape, anchor, j == base_index, look, character.scale)
             views.append({"name": view.name, "rotation": view.spec(), "parts": entries})
         pose_docs.append(views)
     doc = {
@@ -464,8 +471,8 @@ def build_document(character):
         "name": character.name,
         "base_view": base_view,
         "alpha": -4,
-        "parts": [{"name": p.name, "color": p.color, "depth_bias": float(p.depth_bias),
-                   "mesh": {"vertices": p.mesh.vertices, "triangles": p.mesh.triangles}}
+        "parts": [{"name": p.name, "color": p.color, "depth_bias": float(p.depth_bias) * character.scale,
+                   "mesh": {"vertices": p.mesh.vertices * character.scale, "triangles": p.mesh.triangles}}
                   for p in character.parts],
     }
     if character.posed:

@@ -84,7 +84,7 @@ def readme_block(folder=HERE):
     -------
     block : str
     """
-    sheets = " ".join(f"![{n}](docs/sheets/{n}.png)" for n in SHOWN_SHEETS)
+    sheets = "\n\n".join(f"![{n} contact sheet](docs/sheets/{n}.png)" for n in SHOWN_SHEETS)
     return "\n".join([
         "",
         "Source models in `samples/`, each made by its `samples/make_<name>.py`"

@@ -50,7 +50,7 @@ def head_parts():
         # Slit pupils on the eyes: depth_bias keeps them on top where their
         # 3D points are about as deep as the eyes'.
         parts.append(_rig.Part(f"pupil_{side}", mk.polygon_mesh(pupil, triangles=40).moved((sign * 23, 54)),
-                               INK, z=45, thickness=2, facing=(sign * 26, 8), depth_bias=12.0))
+                               INK, z=45, thickness=2, facing=(sign * 26, 8), depth_bias=13.0))
     return parts
 
 

@@ -47,7 +47,7 @@ def build():
         # In profile the beak is drawn longer and pointier than its bulk gives.
         ("beak", "right"): _rig.Look(after=lambda p: p * [1.25, 0.9], shift=(3.0, 0.0)),
     }
-    return _rig.still("chick", parts, views, looks)
+    return _rig.still("chick", parts, views, looks, scale=1.3)
 
 
 if __name__ == "__main__":

@@ -52,7 +52,7 @@ def face_parts():
         # depth_bias keeps each pupil above its eye: in profile their 3D points
         # are nearly as deep as each other.
         parts.append(_rig.Part(f"pupil_{side}", mk.polygon_mesh(pupil, triangles=30).moved((sign * 17, 59)),
-                               INK, z=47, thickness=2, facing=(sign * 22, 12), depth_bias=12.0))
+                               INK, z=47, thickness=2, facing=(sign * 22, 12), depth_bias=15.0))
     return parts
 
 

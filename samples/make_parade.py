@@ -1,4 +1,4 @@
-"""Bruno the bandleader bear: the largest sample (27 parts, 8 key views).
+"""Bruno the bandleader bear: the largest sample, with every kind of distortion (27 parts, 8 key views).
 
 Every performance figure of the project is measured on this model. It has all
 six named key views plus two oblique ones, realistic meshes (100 to 400
@@ -38,7 +38,7 @@ def head_parts():
     """Head, ears and face."""
     head = mk.spline_outline([(0, -6), (-42, 0), (-62, 26), (-62, 66), (-44, 96), (0, 106),
                               (44, 96), (62, 66), (62, 26), (42, 0)])
-    parts = [_rig.Part("head", mk.polygon_mesh(head, triangles=400), FUR, thickness=56, depth_bias=4.0)]
+    parts = [_rig.Part("head", mk.polygon_mesh(head, triangles=380), FUR, thickness=56, depth_bias=4.0)]
     ear = mk.ellipse_outline(19, 18)
     inner = mk.ellipse_outline(10.5, 10)
     for side, sign in (("l", 1.0), ("r", -1.0)):
@@ -65,7 +65,7 @@ def head_parts():
     for side, sign in (("l", 1.0), ("r", -1.0)):
         # Pupils sit on the eyes at nearly the same 3D point: depth_bias keeps them on top.
         parts.append(_rig.Part(f"pupil_{side}", mk.polygon_mesh(pupil, triangles=100).moved((sign * 20.5, 60.5)),
-                               INK, z=51, thickness=2, facing=(sign * 24, 10), depth_bias=12.0))
+                               INK, z=51, thickness=2, facing=(sign * 24, 10), depth_bias=14.0))
     return parts
 
 
@@ -73,7 +73,7 @@ def hat_parts():
     """The shako: crown, visor and a plume anchored at its root."""
     crown = mk.rounded_polygon([(-38, 90), (38, 90), (33, 182), (-33, 182)], [4, 4, 10, 10])
     visor = mk.spline_outline([(-40, 92), (0, 86), (40, 92), (36, 98), (0, 95), (-36, 98)])
-    plume = mk.spline_outline([(0, 176), (-11, 184), (-15, 201), (-9, 219), (0, 230), (9, 219), (15, 201), (11, 184)])
+    plume = mk.spline_outline([(0, 176), (-10, 183), (-14, 198), (-9, 213), (0, 222), (9, 213), (14, 198), (10, 183)])
     return [
         # The hat covers the top of the head and the ears' roots in every view.
         _rig.Part("hat", mk.polygon_mesh(crown, triangles=380), NAVY, z=0, thickness=35, depth_bias=14.0),
@@ -89,7 +89,7 @@ def body_parts():
                                 (30, -100), (50, -84), (52, -50), (54, -12), (36, 2)])
     belt = mk.rounded_polygon([(-53, -70), (53, -70), (53, -55), (-53, -55)], 3)
     parts = [
-        _rig.Part("body", mk.polygon_mesh(jacket, triangles=400), JACKET, thickness=42),
+        _rig.Part("body", mk.polygon_mesh(jacket, triangles=380), JACKET, thickness=42),
         _rig.Part("belt", mk.polygon_mesh(belt, triangles=200), GOLD, thickness=44, depth_bias=2.0),
     ]
     # The right arm (screen left in the front view) raises the baton; the left hangs.

@@ -65,7 +65,7 @@ def head_parts():
                                z=146, thickness=3, facing=(sign * 28, 20), depth_bias=1.0))
     for side, sign in (("l", 1.0), ("r", -1.0)):
         parts.append(_rig.Part(f"pupil_{side}", mk.polygon_mesh(pupil, triangles=30).moved((sign * 11, 19)), INK,
-                               z=148, thickness=2, facing=(sign * 28, 20), depth_bias=3.0))
+                               z=148, thickness=2, facing=(sign * 28, 20), depth_bias=6.0))
     parts.append(_rig.Part("mouth", mk.polygon_mesh(smile, triangles=30).moved((0, 6)), "#2f5a2a", z=148,
                            thickness=2, facing=(0, -10), depth_bias=2.0))
     return parts
@@ -104,7 +104,8 @@ def build():
     for name in ("eye_l", "eye_r", "pupil_l", "pupil_r", "mouth"):
         looks[(name, "back")] = look(hidden=True)
         looks[(name, "bottom")] = look(hidden=True)
-    return _rig.still("turtle", parts, views, looks)
+    # Drawn about 95 units tall (the turtle is flat); written 2.2 times larger.
+    return _rig.still("turtle", parts, views, looks, scale=2.2)
 
 
 if __name__ == "__main__":
