@@ -15,6 +15,7 @@ Drawing: character panels come from `toon25d.sheet.rasterize_view` (Pillow), lai
 annotated with matplotlib's Agg backend and its bundled DejaVu Sans font at fixed sizes, and
 saved without a timestamp: the same input gives the same pictures.
 """
+import functools
 import io
 import json
 import os
@@ -153,21 +154,38 @@ def _write_atomically(path, data):
         raise
 
 
+STYLE = {
+    "font.family": "DejaVu Sans", "font.size": 9, "axes.titlesize": 9, "axes.labelsize": 8,
+    "xtick.labelsize": 7, "ytick.labelsize": 7, "legend.fontsize": 7, "figure.dpi": DPI,
+    "savefig.dpi": DPI, "path.simplify": False, "image.interpolation": "nearest",
+}
+
+
 def _matplotlib():
     import matplotlib
 
-    matplotlib.use("Agg", force=True)
-    matplotlib.rcdefaults()
-    matplotlib.rcParams.update({
-        "font.family": "DejaVu Sans", "font.size": 9, "axes.titlesize": 9, "axes.labelsize": 8,
-        "xtick.labelsize": 7, "ytick.labelsize": 7, "legend.fontsize": 7, "figure.dpi": DPI,
-        "savefig.dpi": DPI, "path.simplify": False, "image.interpolation": "nearest",
-    })
     return matplotlib
 
 
+def _styled(fn):
+    """Run a figure-making function under matplotlib's defaults plus `STYLE`, whatever the user's matplotlibrc.
+
+    The settings are restored afterwards; no pyplot and no backend switch (figures are
+    `matplotlib.figure.Figure` objects saved through Agg).
+    """
+    @functools.wraps(fn)
+    def wrapper(*args, **kwargs):
+        import matplotlib
+
+        with matplotlib.rc_context():
+            matplotlib.rcdefaults()
+            matplotlib.rcParams.update(STYLE)
+            return fn(*args, **kwargs)
+
+    return wrapper
+
+
 def _new_figure(width, height):
-    _matplotlib()
     from matplotlib.figure import Figure
 
     return Figure(figsize=(width, height), dpi=DPI, layout="constrained")
@@ -196,15 +214,6 @@ def _pct(x):
     if abs(x) < 1e-3:
         return f"{x:.1e}"
     return f"{x:.3g}"
-
-
-def _num(x, digits=3):
-    x = float(x)
-    if x == 0:
-        return "0"
-    if abs(x) < 10 ** -digits:
-        return f"{x:.1e}"
-    return f"{x:.{digits}f}"
 
 
 def _round_half_up(x, places):
@@ -364,9 +373,14 @@ def pick_ghost(samples):
     return None
 
 
+def _is_ear(name):
+    """``ear``, ``ear_l``, ``left_ear``, ``ears``: not ``gear`` or ``heart``."""
+    return re.search(r"(^|[_\-\s])ears?($|[_\-\s])", name.lower()) is not None
+
+
 def marked_parts(model, solver):
     """Indices of the parts the anchor figures mark: the ears, else the two most distorted parts."""
-    ears = [i for i, p in enumerate(model.parts) if "ear" in p.name.lower()]
+    ears = [i for i, p in enumerate(model.parts) if _is_ear(p.name)]
     if ears:
         return ears, "parts named *ear*"
     d = np.linalg.norm(solver.poses[0].distortions, axis=-1).max(axis=0)
@@ -385,7 +399,7 @@ def pick_anchor_sample(samples):
     for s in usable:
         if s.name.startswith("mouse"):
             return s
-    eared = [s for s in usable if any("ear" in p.name.lower() for p in s.model.parts)]
+    eared = [s for s in usable if any(_is_ear(p.name) for p in s.model.parts)]
     pool = eared or usable
     # Single-pose models first (the figures show the first pose); ties: the first by name.
     return max(pool, key=lambda s: (not s.model.posed, distortion(s)))
@@ -408,6 +422,7 @@ def _closed_form_roll_weights(key_rolls, roll, alpha):
     return phi / phi.sum()
 
 
+@_styled
 def weights_section(ghost, settings, out_dir, written):
     """The paper's weight-comparison figure: roll-only key views, a view at roll 135."""
     title = "1. Weight computation: key views that differ only by roll"
@@ -551,6 +566,7 @@ def weights_section(ghost, settings, out_dir, written):
 
 # --------------------------------------------------------------------------- 2. anchors
 
+@_styled
 def anchor_key_views_section(sample, settings, out_dir, written):
     """3D anchors without distortion vs ours, at the key views, the ears marked."""
     title = "2a. Anchors at the key views: 3D anchors without distortion vs ours"
@@ -633,6 +649,7 @@ def _undistorted_parts(solver, height):
     return [int(i) for i in np.nonzero(d < 1e-3 * height)[0]]
 
 
+@_styled
 def anchor_oblique_section(sample, settings, out_dir, written):
     """Eq. (8) (pure 2D interpolation) vs ours at oblique views; anchor paths over a turn."""
     title = "2b. Anchors at oblique views: 2D interpolation, eq. (8), vs ours"
@@ -780,34 +797,6 @@ def _stats_views(model, settings):
     return R[keep], [lab for lab, k in zip(labels, keep) if k]
 
 
-def _spread_worst(scores, R, count, groups=None, below=np.inf, min_angle=30.0):
-    """Indices of up to `count` views with the lowest scores, pairwise at least `min_angle` degrees apart.
-
-    With `groups` (one label per view, the part holding the worst triangle, say), views with a score
-    under `below` of a group not shown yet come first.
-    """
-    chosen = []
-
-    def far(n):
-        for c in chosen:
-            cos = (np.trace(R[c].T @ R[n]) - 1.0) / 2.0
-            if np.degrees(np.arccos(np.clip(cos, -1.0, 1.0))) < min_angle:
-                return False
-        return True
-
-    order = np.argsort(scores, kind="stable")
-    for new_group_only in ((True, False) if groups is not None else (False,)):
-        for n in order:
-            if len(chosen) == count:
-                return chosen
-            if int(n) in chosen or not far(n):
-                continue
-            if new_group_only and (scores[n] >= below or any(groups[c] == groups[n] for c in chosen)):
-                continue
-            chosen.append(int(n))
-    return chosen
-
-
 def shape_stats(sample, settings):
     """Area ratios of linear blending and ARAP at in-between views."""
     model = sample.model
@@ -844,6 +833,7 @@ def _ratio_panel(ax, part, shape, rest, frame, title, norm, cmap):
     ax.set_title(title)
 
 
+@_styled
 def shapes_section(samples, settings, out_dir, written):
     """Linear vertex blending vs ARAP at views between key views, with measured distortion."""
     title = "3. Shapes: linear vertex blending vs ARAP, eq. (5)"
@@ -857,7 +847,6 @@ def shapes_section(samples, settings, out_dir, written):
                    key=lambda s: (stats[s.name]["linear"]["min"], s.name))[:5]
     if not shown:
         shown = [min(usable, key=lambda s: (stats[s.name]["linear"]["min"], s.name))]
-    _matplotlib()
     import matplotlib as mpl
     from matplotlib.colors import Normalize
 
@@ -941,6 +930,7 @@ def shapes_section(samples, settings, out_dir, written):
 
 # --------------------------------------------------------------------------- 4. weight fields
 
+@_styled
 def weight_fields_section(sample, settings, out_dir, written):
     """Heat maps of every key view's eq. (3) weight over yaw and pitch, and the dominant key view."""
     title = "4. Weight fields of eq. (3)"
@@ -959,7 +949,6 @@ def weight_fields_section(sample, settings, out_dir, written):
     share_r = [float(area[dom_r == j].sum() / area.sum()) for j in range(K)]
     top = w.max(axis=-1)
 
-    _matplotlib()
     from matplotlib.colors import ListedColormap
     from matplotlib.patches import Patch
 
@@ -1022,9 +1011,10 @@ def weight_fields_section(sample, settings, out_dir, written):
         "",
         f"- At every sampled view the largest weight is at least {top.min():.3f}: views far from every key view "
         "mix several; each key view has weight 1 at itself and the fields vary smoothly.",
-        "- Rivers et al.'s weights are barycentric in the yaw/pitch plane: piecewise linear, blind to the roll, "
-        "and yaw 180 and -180 are different places to them; eq. (3) wraps around and sees the roll (at pitch +-90 "
-        "a change of yaw is a roll of the top or bottom view, so eq. (3) varies along those rows).",
+        "- Rivers et al.'s weights are barycentric in the yaw/pitch plane: piecewise linear and blind to the roll; "
+        "our implementation triangulates the plane without wrapping it, so yaw 180 and -180 are different places "
+        "to it (hence the large regions of the key views nearest the seam). Eq. (3) wraps around and sees the roll "
+        "(at pitch +-90 a change of yaw is a roll of the top or bottom view, so eq. (3) varies along those rows).",
     ]
     numbers = {"share": share, "share_rivers": share_r, "min_top": float(top.min())}
     return Section(title, "\n".join(lines) + "\n", numbers, [name])
@@ -1183,6 +1173,7 @@ def table_section(samples, skipped, settings, out_dir, bench=True):
 
 # --------------------------------------------------------------------------- departures
 
+@_styled
 def roll_compensation_figure(ghost, settings, out_dir, written):
     """Linear blending of the raw roll-only key drawings vs roll-compensated linear vs ARAP."""
     if ghost is None:
