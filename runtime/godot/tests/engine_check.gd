@@ -202,6 +202,11 @@ func _scene_values(scene, model_root, tables: Dictionary, gltf: Dictionary, cell
 	for pose in ext["poses"]:
 		var anim_name: String = str(gltf["animations"][int(pose["animation"])].get("name", ""))
 		var per_cell: Array = []
+		if player != null and not player.has_animation(anim_name):
+			# Godot drops the characters node names cannot hold (": . @ / \" %") from
+			# animation names: "view_grid:walk" is imported as "view_gridwalk".
+			for bad in [":", ".", "@", "/", "\"", "%"]:
+				anim_name = anim_name.replace(bad, "")
 		if player == null or not player.has_animation(anim_name):
 			poses.append({"animation": anim_name, "missing": true})
 			continue

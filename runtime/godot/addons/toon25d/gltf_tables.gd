@@ -189,11 +189,15 @@ static func decode_accessor(gltf: Dictionary, bin, index: int):
 			elif ctype == 5122:
 				v = float(spb.get_16())
 				if normalized:
-					v = max(v / 32767.0, -1.0)
+					v = v / 32767.0
+					if v < -1.0:
+						v = -1.0
 			elif ctype == 5120:
 				v = float(spb.get_8())
 				if normalized:
-					v = max(v / 127.0, -1.0)
+					v = v / 127.0
+					if v < -1.0:
+						v = -1.0
 			else:
 				v = float(spb.get_u32())
 			out[o] = v

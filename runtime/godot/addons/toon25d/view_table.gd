@@ -10,6 +10,8 @@
 # ints, Arrays and Dictionaries, and only built-in functions that Godot 3 and
 # Godot 4 share under the same names. It parses and runs in both; the Godot 3
 # tests run it in the engine against the Python reference. Angles are degrees.
+# Godot 3's clamp(), min() and max() return 32-bit floats, so clamp_double() below
+# stands in for them: everything here is computed in double precision.
 #
 # The tables (a Dictionary) come from gltf_tables.gd:
 #   axes: [yaw, pitch, roll], each {"start", "step", "count", "wrap"}
@@ -26,6 +28,15 @@ const DEG2RAD = PI / 180.0
 const RAD2DEG = 180.0 / PI
 # |R[2][1]| this close to 1 is gimbal lock (pitch +-90): roll is folded into yaw.
 const GIMBAL = 1e-9
+
+
+# x clamped into [lo, hi] (in double precision, unlike Godot 3's clamp).
+static func clamp_double(x: float, lo: float, hi: float) -> float:
+	if x < lo:
+		return lo
+	if x > hi:
+		return hi
+	return x
 
 
 # Rotation matrix (rows) R = Rz(roll) @ Rx(pitch) @ Ry(yaw), degrees.
@@ -49,7 +60,7 @@ static func euler_to_matrix(yaw: float, pitch: float, roll: float) -> Array:
 # Canonical [yaw, pitch, roll] (degrees) of a rotation given as rows:
 # yaw and roll in (-180, 180], pitch in [-90, 90].
 static func matrix_to_angles(m: Array) -> Array:
-	var s: float = clamp(float(m[2][1]), -1.0, 1.0)
+	var s: float = clamp_double(float(m[2][1]), -1.0, 1.0)
 	var pitch: float = asin(s) * RAD2DEG
 	if abs(abs(s) - 1.0) < GIMBAL:
 		return [atan2(float(m[0][2]), float(m[0][0])) * RAD2DEG, pitch, 0.0]
@@ -86,7 +97,11 @@ static func axis_nearest(axis: Dictionary, angle: float) -> int:
 	var i: int = int(floor((angle - float(axis["start"])) / float(axis["step"]) + 0.5))
 	if axis["wrap"]:
 		return posmod(i, n)
-	return int(clamp(i, 0, n - 1))
+	if i < 0:
+		return 0
+	if i > n - 1:
+		return n - 1
+	return i
 
 
 # Smooth mode on one axis: [[i0, 1 - t], [i1, t]].
@@ -164,20 +179,35 @@ static func pose_shares(times: Array, loop: bool, duration: float, t: float) -> 
 
 # sRGB to linear on one channel (alpha is not converted).
 static func srgb_to_linear(c: float) -> float:
-	c = clamp(c, 0.0, 1.0)
+	c = clamp_double(c, 0.0, 1.0)
 	if c <= 0.04045:
 		return c / 12.92
 	return pow((c + 0.055) / 1.055, 2.4)
 
 
-# Everything a frame needs, from canonical angles, a pose time and a mode.
+# Everything a frame needs, from any yaw, pitch, roll (brought to canonical
+# angles first), a pose time and a mode (smooth or limited).
+static func evaluate(
+	tables: Dictionary, yaw: float, pitch: float, roll: float, time: float, smooth: bool
+) -> Dictionary:
+	var a: Array = canonical_angles(yaw, pitch, roll)
+	return evaluate_canonical(tables, float(a[0]), float(a[1]), float(a[2]), time, smooth)
+
+
+# evaluate() from a rotation matrix (rows, character to camera).
+static func evaluate_matrix(tables: Dictionary, m: Array, time: float, smooth: bool) -> Dictionary:
+	var a: Array = matrix_to_angles(m)
+	return evaluate_canonical(tables, float(a[0]), float(a[1]), float(a[2]), time, smooth)
+
+
+# evaluate() from canonical angles (matrix_to_angles'), a pose time and a mode.
 # Returns a Dictionary (game code may edit it before it is applied):
 #   yaw, pitch, roll: the canonical angles used; root_roll: the in-plane roll of
 #   the root (degrees; 0 when the roll is baked; snapped in limited mode);
 #   cells, poses: what was blended;
 #   translation: P arrays [x, y, z]; roll_deg: P floats; visible: P bools;
 #   weights: P arrays; color: P arrays (sRGB RGBA); color_linear: P arrays.
-static func evaluate(
+static func evaluate_canonical(
 	tables: Dictionary, yaw: float, pitch: float, roll: float, time: float, smooth: bool
 ) -> Dictionary:
 	var baked: bool = tables["roll_baked"]
@@ -261,9 +291,3 @@ static func evaluate(
 		"color": color,
 		"color_linear": color_linear,
 	}
-
-
-# evaluate() from a rotation matrix (rows, character to camera).
-static func evaluate_matrix(tables: Dictionary, m: Array, time: float, smooth: bool) -> Dictionary:
-	var a: Array = matrix_to_angles(m)
-	return evaluate(tables, float(a[0]), float(a[1]), float(a[2]), time, smooth)
