@@ -31,8 +31,9 @@ figure is the best of 3; default 684-cell grid unless said):
 4. Two threads over halves of the cells (numpy releases the GIL in ufuncs): no
    gain on this machine (0.27 vs 0.24 s of elementwise work), dropped.
 5. Fidelity: per-vertex rotations with ``einsum`` took 0.54 s; the shape error
-   is rotation-invariant, so it is now measured in the part frame plus two
-   bounded float32 terms (anchor, quaternion): 0.02-0.2 s.
+   is rotation-invariant, so `fidelity.part_errors` measures it in the part frame
+   (one GEMM per chunk) plus two bounded float32 terms (anchor, quaternion):
+   0.02-0.08 s on the default grid.
 
 Figures for the whole export are in `benchmarks/bench_export.py`'s docstring.
 """
@@ -44,6 +45,7 @@ import numpy as np
 from toon25d.core import SolveOptions, model_precompute
 
 from .colors import srgb_to_linear
+from .fidelity import part_errors, part_radius as part_radius_of
 from .layering import LayeringOptions, layer_z
 from .morph_basis import MorphBasisOptions, PartBasisFit
 from .view_grid import GridOptions, view_grid
@@ -286,34 +288,19 @@ def bake(model, options=None, progress=None):
     for i, (part, fit, basis) in enumerate(zip(model.parts, fits, bases)):
         rest32 = (fit.rest * scale).astype(np.float32)
         targets32 = (basis.targets * scale).astype(np.float32)
-        T, n = len(targets32), len(rest32)
-        flat_targets = targets32.reshape(T, -1).astype(float)
+        n = len(rest32)
         weights32 = []
         part_max, part_sum, part_radius = 0.0, 0.0, 0.0
         for p, pose in enumerate(poses):
             w32 = basis.weights[p * N:(p + 1) * N].astype(np.float32)
             weights32.append(w32)
-            # err_v <= |local32_v - s L_v| + |t32 - s a| + |R32 - R| |local32_v|: the shape error is
-            # rotation-invariant, and the float32 anchor and quaternion add at most the two
-            # small terms (~1e-7 of the height); no per-vertex rotations needed.
-            anchor_err = np.linalg.norm(pose.translation[:, i, :2].astype(float) - raw[p][0][:, i] * scale, axis=-1)
+            # Float32 rounding of the anchor (model units) and of the roll quaternion, per cell.
+            anchor_err = np.linalg.norm(pose.translation[:, i, :2].astype(float) / scale - raw[p][0][:, i], axis=-1)
             rot_err = np.linalg.norm(_rot_from_quaternions(pose.rotation) - _rot_2x2(raw[p][3]), ord=2, axis=(1, 2))
-            rest_err = rest32.astype(float).ravel() - scale * fit.rest.ravel()
-            for s in range(0, N, 4096):
-                e = min(N, s + 4096)
-                rows = slice(p * N + s, p * N + e)
-                w = w32[s:e].astype(float)
-                local32 = rest32.astype(float).ravel()[None] + w @ flat_targets
-                # local32 - s * exact, where exact = rest + C T + E (what the fit was given).
-                diff = rest_err[None] + w @ flat_targets - scale * (fit.key_weights[rows] @ fit.T) - scale * fit.residual[rows]
-                d = np.sqrt(diff[:, 0::2] ** 2 + diff[:, 1::2] ** 2)
-                radius = np.sqrt(local32[:, 0::2] ** 2 + local32[:, 1::2] ** 2)
-                err = d + anchor_err[s:e, None] + rot_err[s:e, None] * radius
-                part_max = max(part_max, float(err.max()))
-                part_sum += float(err.sum())
-                part_radius = max(part_radius, float(radius.max()))
-        part_max /= scale
-        part_sum /= scale
+            worst, total = part_errors(fit, basis, rest32, targets32, w32, scale, anchor_err, rot_err,
+                                       slice(p * N, (p + 1) * N))
+            part_max, part_sum = max(part_max, worst), part_sum + total
+            part_radius = max(part_radius, part_radius_of(rest32, targets32, w32))
         count = N * n_poses * n
         total_max, total_sum, total_count = max(total_max, part_max), total_sum + part_sum, total_count + count
         base_delta = (base_sol.local_shapes[i] - fit.rest[None])

@@ -187,9 +187,9 @@ def _max_vertex_error(E):
         return 0.0
     out = 0.0
     for s in range(0, len(E), 4096):
-        block = E[s:s + 4096]
-        d2 = block[:, 0::2].astype(float) ** 2 + block[:, 1::2].astype(float) ** 2
-        out = max(out, float(np.sqrt(d2.max())))
+        block = E[s:s + 4096].reshape(-1, E.shape[1] // 2, 2)
+        # float32 is plenty to find the largest (relative rounding 1e-7 of the error itself).
+        out = max(out, float(np.sqrt(np.einsum("cvk,cvk->cv", block, block).max())))
     return out
 
 

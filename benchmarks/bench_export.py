@@ -1,0 +1,132 @@
+"""Benchmark: the exporter on the largest model (DESIGN section 9's exporter and size bars).
+
+Run:  .venv/bin/python benchmarks/bench_export.py [MODEL.toon.json] [--repeat 3] [--no-full] [--json]
+
+Without a model it takes the sample with the most triangles in samples/ (or, when
+there is none, the synthetic 27-part / 8-view model of tests/export_models.big_doc).
+It measures, best of --repeat runs each:
+
+* the default-grid bake (yaw x pitch, 684 cells): `toon25d.exporter.bake`, and the
+  whole export to bytes (bake + glTF layout); goal under 1 s;
+* the full three-axis grid (24,624 cells, ``--roll on``); goal under 30 s;
+* the default-grid GLB's size; goal under 2 MB (2,000,000 bytes);
+* the ratio of the vectorized bake's solve against solving the cells one at a time
+  (``ModelSolver.evaluate`` per cell, timed on every 10th cell and scaled up);
+* where the time goes (precompute, solve, basis, fidelity, write) and the fidelity.
+
+Figures (2-core machine shared with other jobs; best of 3):
+
+  parade (27 parts, 8 key views, 5,811 triangles, 3,482 vertices):
+    default-grid bake     0.50 s   export to bytes 0.55 s       goal < 1 s    ok
+    full three-axis grid  13.9 s   (24,624 cells)               goal < 30 s   ok
+    default-grid GLB      1.73 MB                               goal < 2 MB   ok
+    one cell at a time    2.06 s for 684 cells: 6.0x the vectorized solve
+    fidelity              max 0.095% mean 0.0016% of height; 10 correctives
+  synthetic big_doc (27 parts, 8 key views, 7,776 triangles, 4,347 vertices):
+    default-grid bake     0.62 s;  full grid 17.2 s;  GLB 1.95 MB; 0 correctives
+"""
+import argparse
+import glob
+import json
+import os
+import sys
+import time
+
+import numpy as np
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+sys.path.insert(0, os.path.join(HERE, "..", "tests"))
+
+from toon25d.core import model_precompute, parse_model, read_model  # noqa: E402
+from toon25d.exporter import BakeOptions, ExportOptions, GridOptions, bake, export_bytes, view_grid  # noqa: E402
+
+
+def largest_sample():
+    best, best_tris = None, -1
+    for path in sorted(glob.glob(os.path.join(HERE, "..", "samples", "*.toon.json"))):
+        model = read_model(path)
+        tris = sum(len(p.triangles) for p in model.parts)
+        if tris > best_tris:
+            best, best_tris = model, tris
+    return best
+
+
+def best_of(repeat, fn):
+    times, result = [], None
+    for _ in range(repeat):
+        t = time.perf_counter()
+        result = fn()
+        times.append(time.perf_counter() - t)
+    return min(times), result
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("model", nargs="?")
+    ap.add_argument("--repeat", type=int, default=3)
+    ap.add_argument("--no-full", action="store_true", help="skip the 24,624-cell grid")
+    ap.add_argument("--json", action="store_true")
+    args = ap.parse_args()
+    if args.model:
+        model = read_model(args.model)
+    else:
+        model = largest_sample()
+        if model is None:
+            from export_models import big_doc
+            model = parse_model(big_doc())
+    out = {"model": model.name, "parts": len(model.parts),
+           "key_views": sum(len(p.views) for p in model.poses), "poses": len(model.poses),
+           "triangles": int(sum(len(p.triangles) for p in model.parts)),
+           "vertices": int(sum(len(p.vertices) for p in model.parts))}
+
+    t_bake, b = best_of(args.repeat, lambda: bake(model))
+    t_export, (data, _) = best_of(args.repeat, lambda: export_bytes(model))
+    out["default"] = {"cells": b.grid.count, "bake_s": t_bake, "export_s": t_export, "size_bytes": len(data),
+                      "timings": b.timings, "max_error": b.fidelity["maxError"], "mean_error": b.fidelity["meanError"],
+                      "correctives": sum(p.correctives for p in b.parts)}
+
+    # One cell at a time: every 10th cell of the default grid, scaled to all of them.
+    solver = model_precompute(model)
+    R = view_grid(model).rotations()
+    subset = R[::10]
+    t_one, _ = best_of(1, lambda: [solver.evaluate(r) for r in subset])
+    t_vec, _ = best_of(args.repeat, lambda: solver.evaluate(R))
+    per_cell = t_one / len(subset) * len(R)
+    out["one_at_a_time"] = {"cells": len(R), "one_at_a_time_s": per_cell, "vectorized_solve_s": t_vec,
+                            "ratio": per_cell / t_vec}
+
+    if not args.no_full:
+        full_options = BakeOptions(grid=GridOptions(roll="on"))
+        t_full, bf = best_of(1, lambda: bake(model, full_options))
+        out["full"] = {"cells": bf.grid.count, "bake_s": t_full, "timings": bf.timings,
+                       "max_error": bf.fidelity["maxError"], "correctives": sum(p.correctives for p in bf.parts)}
+        t_full_export, (full_data, _) = best_of(1, lambda: export_bytes(model, ExportOptions(bake=full_options)))
+        out["full"].update(export_s=t_full_export, size_bytes=len(full_data))
+
+    if args.json:
+        print(json.dumps(out, indent=2))
+        return
+    d = out["default"]
+    ok = lambda good: "ok" if good else "MISSED"
+    print(f"{out['model']}: {out['parts']} parts, {out['key_views']} key views, {out['poses']} poses, "
+          f"{out['triangles']} triangles, {out['vertices']} vertices")
+    print(f"  default grid ({d['cells']} cells): bake {d['bake_s']:.3f} s, export to bytes {d['export_s']:.3f} s "
+          f"(goal < 1 s: {ok(d['bake_s'] < 1.0)})")
+    print("    " + ", ".join(f"{k} {v:.3f} s" for k, v in d["timings"].items()))
+    print(f"  GLB size {d['size_bytes'] / 1e6:.3f} MB (goal < 2 MB: {ok(d['size_bytes'] < 2e6)})")
+    print(f"  fidelity max {100 * d['max_error']:.4f}% mean {100 * d['mean_error']:.4f}% of height, "
+          f"{d['correctives']} correctives")
+    o = out["one_at_a_time"]
+    print(f"  one cell at a time: {o['one_at_a_time_s']:.2f} s for {o['cells']} cells vs vectorized solve "
+          f"{o['vectorized_solve_s']:.3f} s: {o['ratio']:.1f}x")
+    if "full" in out:
+        f = out["full"]
+        print(f"  full grid ({f['cells']} cells): bake {f['bake_s']:.2f} s (goal < 30 s: {ok(f['bake_s'] < 30)}), "
+              f"export {f['export_s']:.2f} s, {f['size_bytes'] / 1e6:.2f} MB, {f['correctives']} correctives, "
+              f"max error {100 * f['max_error']:.4f}%")
+        print("    " + ", ".join(f"{k} {v:.3f} s" for k, v in f["timings"].items()))
+
+
+if __name__ == "__main__":
+    np.seterr(all="ignore")
+    main()
