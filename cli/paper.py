@@ -1283,6 +1283,39 @@ def _inplane_roll_paragraph(samples, settings, rolls=(30.0, 90.0)):
     return text
 
 
+POLE_VIEWS = ((90.0, 89.0, 0.0), (0.0, 89.0, 90.0))
+
+
+def _pole_paragraph(samples):
+    """Roll compensation turns by the Euler roll, which is singular at pitch +-90: measure two nearby views."""
+    R1, R2 = _views(POLE_VIEWS)
+    apart = float(np.degrees(np.arccos(np.clip((np.trace(R1.T @ R2) - 1.0) / 2.0, -1.0, 1.0))))
+    rows = []
+    for s in samples:
+        sol = s.solver.evaluate(np.stack([R1, R2]))
+        h = _height(s.model)
+        shape = max(float(np.abs(sh[0] - sh[1]).max()) for sh in sol.shapes) * 100 / h
+        anchor = float(np.abs(sol.anchors[0] - sol.anchors[1]).max()) * 100 / h
+        rows.append((s.name, shape, anchor, float(np.abs(sol.weights[0] - sol.weights[1]).max()),
+                     tuple(float(r) for r in sol.rolls)))
+    worst = max(rows, key=lambda r: r[1])
+    jump = worst[1] > 1.0
+    text = (f"**Roll compensation near the poles.** The views {_view_label(*POLE_VIEWS[0])} and "
+            f"{_view_label(*POLE_VIEWS[1])} are {apart:.2f} degrees apart; their weights differ by at most "
+            f"{max(r[3] for r in rows):.4f} and their anchors by at most {_pct(max(r[2] for r in rows))} % of the "
+            f"height, but the turn applied to the blended shapes is the Euler roll, {worst[4][0]:g} and "
+            f"{worst[4][1]:g} degrees, so their shapes differ by " + ", ".join(f"{_pct(r[1])} % (`{r[0]}`)" for r in rows)
+            + ". ")
+    if jump:
+        text += ("Near pitch +-90 the split of a rotation into yaw and roll is arbitrary, so the shapes jump "
+                 "while everything else is continuous: an open issue of our roll compensation (the paper's eq. (5) "
+                 "has no roll term; its shapes turn only through the weights), reported to the core. It affects "
+                 "the views near pitch +-90, in the exact solver and in the baked files, which use the same split.")
+    else:
+        text += "The turn is continuous there: roll compensation has no pole problem."
+    return text
+
+
 def departures_section(samples, ghost, sections, settings, out_dir, written):
     """Where we depart from the paper, with the evidence we can compute."""
     title = "6. Where we depart from the paper"
@@ -1305,6 +1338,7 @@ def departures_section(samples, ghost, sections, settings, out_dir, written):
             "{{fig:" + name + "}}",
             "",
         ]
+    lines += [_pole_paragraph(samples), ""]
     # Key-view exactness of eq. (5) as we read it, over every sample.
     worst, where = 0.0, None
     for s in samples:
