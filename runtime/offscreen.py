@@ -18,14 +18,18 @@ class Offscreen:
         Multisampling (clamped to what the context offers; 0 or 1 for none).
     ctx : moderngl.Context, optional
         Reuse a context (default: a new headless EGL one).
+    renderer : Renderer, optional
+        Reuse a renderer of `ctx` (the viewer's screenshots); it is not
+        released with this object.
     """
 
-    def __init__(self, character, size=(512, 512), samples=4, ctx=None):
-        self.ctx = ctx or headless_context()
+    def __init__(self, character, size=(512, 512), samples=4, ctx=None, renderer=None):
+        self.ctx = ctx or (renderer.ctx if renderer else headless_context())
         self.character = character
         self.size = (int(size[0]), int(size[1]))
         self.samples = max(0, min(int(samples), self.ctx.max_samples)) if samples and samples > 1 else 0
-        self.renderer = Renderer(self.ctx, character)
+        self.own_renderer = renderer is None
+        self.renderer = Renderer(self.ctx, character) if renderer is None else renderer
         ctx = self.ctx
         self.fbo = ctx.framebuffer(color_attachments=[ctx.renderbuffer(self.size, 4, samples=self.samples)],
                                    depth_attachment=ctx.depth_renderbuffer(self.size, samples=self.samples))
@@ -59,8 +63,13 @@ class Offscreen:
         return to_image(self.read(), opaque=background[3] >= 1.0)
 
     def release(self):
-        self.renderer.release()
+        if self.own_renderer:
+            self.renderer.release()
         for f in {self.fbo, self.resolved}:
+            for a in f.color_attachments:
+                a.release()
+            if f.depth_attachment is not None:
+                f.depth_attachment.release()
             f.release()
 
 

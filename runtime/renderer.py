@@ -29,6 +29,8 @@ from .gl_context import RenderError, check_version
 from .gpu_layout import DELTA_WIDTH, pack_meshes
 from .shaders import source
 
+# Uniform-block binding point of the part values: not 0, which pyglet's window block uses.
+PARTS_BINDING = 7
 OPAQUE_ALPHA = 1.0 - 0.5 / 255  # at or over this a part is drawn opaque (no visible difference in 8 bits)
 
 
@@ -69,7 +71,7 @@ class Renderer:
         self.delta_texture.repeat_x = self.delta_texture.repeat_y = False
         if "u_deltas" in self.program:  # optimized away when no part has a target
             self.program["u_deltas"].value = 0
-        self.program["Parts"].binding = 0
+        self.program["Parts"].binding = PARTS_BINDING
         # Per-frame data rotates through a few buffers, so that writing this frame's values
         # never waits for the GPU to finish reading last frame's.
         self.part_buffers = [ctx.buffer(reserve=block, dynamic=True) for _ in range(self.RING)]
@@ -112,7 +114,7 @@ class Renderer:
         if n_o + n_t:
             indirect.write(cmd[:n_o + n_t])
         self.mvp.write(mvp_bytes)
-        part_buffer.bind_to_uniform_block(0)
+        part_buffer.bind_to_uniform_block(PARTS_BINDING)
         self.delta_texture.use(0)
         ctx.enable(moderngl.DEPTH_TEST)
         fbo = ctx.fbo

@@ -1,0 +1,166 @@
+"""`toon25d render FILE --view Y,P,R -o out.png`: headless renders of a `.glb` (or a source model).
+
+One view to a PNG (``-o``), or a full yaw turn (``--turntable``) to an animated
+GIF (``out.gif``) or a PNG sequence (a name with a ``%d`` field,
+``turn_%03d.png``). Rendered offscreen through EGL, framed by the file's
+orthographic camera (``--fit`` frames the view's parts instead). Every file is
+written atomically.
+"""
+import argparse
+import math
+import re
+
+from toon25d.errors import UserError
+
+
+def parse_view(text):
+    """``"Y,P,R"`` (or ``"Y,P"``) degrees -> (yaw, pitch, roll)."""
+    parts = text.split(",")
+    try:
+        values = [float(v) for v in parts]
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected YAW,PITCH,ROLL in degrees, got {text!r}") from None
+    if len(values) == 2:
+        values.append(0.0)
+    if len(values) != 3 or not all(math.isfinite(v) for v in values):
+        raise argparse.ArgumentTypeError(f"expected YAW,PITCH,ROLL in degrees, got {text!r}")
+    return tuple(values)
+
+
+def parse_size(text):
+    """``"WxH"`` or ``"N"`` -> (w, h) pixels, 1 to 8192."""
+    m = re.fullmatch(r"\s*(\d+)\s*(?:[xX]\s*(\d+)\s*)?", text)
+    if not m:
+        raise argparse.ArgumentTypeError(f"expected WIDTHxHEIGHT in pixels, got {text!r}")
+    w = int(m.group(1))
+    h = int(m.group(2) or w)
+    if not (1 <= w <= 8192 and 1 <= h <= 8192):
+        raise argparse.ArgumentTypeError(f"size must be 1 to 8192 pixels a side, got {w}x{h}")
+    return w, h
+
+
+def parse_color(text):
+    """``transparent``, ``#rrggbb``, ``#rrggbbaa`` -> straight sRGB RGBA 0..1."""
+    if text.lower() in ("none", "transparent"):
+        return (0.0, 0.0, 0.0, 0.0)
+    m = re.fullmatch(r"#?([0-9a-fA-F]{6})([0-9a-fA-F]{2})?", text)
+    if not m:
+        raise argparse.ArgumentTypeError(f"expected #rrggbb, #rrggbbaa or transparent, got {text!r}")
+    h = m.group(1) + (m.group(2) or "ff")
+    return tuple(int(h[i:i + 2], 16) / 255.0 for i in range(0, 8, 2))
+
+
+def _number(text, lo=None, what="a number"):
+    try:
+        v = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected {what}, got {text!r}") from None
+    if not math.isfinite(v) or (lo is not None and v <= lo):
+        raise argparse.ArgumentTypeError(f"expected {what}, got {text!r}")
+    return v
+
+
+def _positive(text):
+    return _number(text, 0.0, "a positive number")
+
+
+def _frames(text):
+    try:
+        v = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a whole number, got {text!r}") from None
+    if not 1 <= v <= 3600:
+        raise argparse.ArgumentTypeError(f"expected 1 to 3600 frames, got {v}")
+    return v
+
+
+def add_common(p):
+    """Options shared by render and view: time, mode, size."""
+    p.add_argument("--time", type=_number, default=0.0, metavar="T", help="animation time in seconds (poses)")
+    mode = p.add_mutually_exclusive_group()
+    mode.add_argument("--limited", dest="mode", action="store_const", const="limited",
+                      help="limited-style camera: the nearest baked cell (10 degree steps by default)")
+    mode.add_argument("--smooth", dest="mode", action="store_const", const="smooth",
+                      help="blend the surrounding cells (the default)")
+    p.set_defaults(mode="smooth")
+
+
+def add_parser(sub):
+    p = sub.add_parser("render", help="render a .glb (or a source model) to a PNG, a turntable GIF or PNG frames",
+                       description=__doc__.split("\n\n")[1].replace("\n", " "))
+    p.add_argument("file", metavar="FILE", help="a .glb from toon25d export, or a source model (*.toon.json)")
+    p.add_argument("--view", type=parse_view, default=(0.0, 0.0, 0.0), metavar="Y,P,R",
+                   help="yaw,pitch,roll in degrees (default 0,0,0; a negative yaw needs --view=-90,0,0)")
+    add_common(p)
+    p.add_argument("--size", type=parse_size, default=(512, 512), metavar="WxH", help="pixels (default 512x512)")
+    p.add_argument("--samples", type=int, default=4, metavar="N", help="multisampling, 0 for none (default 4)")
+    p.add_argument("--background", type=parse_color, default=None, metavar="COLOR",
+                   help="#rrggbb[aa] or transparent (default: transparent PNG, #f6f4ef GIF)")
+    p.add_argument("--fit", action="store_true", help="frame this view's parts instead of using the file's camera")
+    p.add_argument("--zoom", type=_positive, default=1.0, help="magnify the file's camera (default 1)")
+    out = p.add_mutually_exclusive_group(required=True)
+    out.add_argument("-o", "--output", metavar="OUT.png", help="one view as a PNG")
+    out.add_argument("--turntable", metavar="OUT", help="a full yaw turn: OUT.gif, or OUT_%%03d.png for PNG frames")
+    p.add_argument("--frames", type=_frames, default=36, help="turntable frames (default 36)")
+    p.add_argument("--fps", type=_positive, default=12.0, help="turntable frame rate (default 12)")
+    p.add_argument("--play", action="store_true", help="turntable: play the poses over the turn (time moves 1/fps a frame)")
+    p.set_defaults(run=run)
+
+
+def _check_output(args):
+    if args.output is not None:
+        if not args.output.lower().endswith(".png"):
+            raise UserError(f"-o {args.output}: the output must be a .png")
+        return "png"
+    t = args.turntable
+    if t.lower().endswith(".gif"):
+        return "gif"
+    if t.lower().endswith(".png"):
+        try:
+            t % 0
+        except (TypeError, ValueError):
+            raise UserError(f"--turntable {t}: a PNG sequence needs one %d field, e.g. turn_%03d.png") from None
+        if (t % 0) == (t % 1):
+            raise UserError(f"--turntable {t}: a PNG sequence needs one %d field, e.g. turn_%03d.png")
+        return "pngs"
+    raise UserError(f"--turntable {t}: give a .gif, or a .png name with a %d field")
+
+
+def run(args):
+    from toon25d.cmd_view import open_character
+    from toon25d.runtime import RenderError, RenderOptions
+    from toon25d.runtime.atomic_files import WriteError, save_gif, save_png, save_png_sequence
+    from toon25d.runtime.images import ImageRenderer
+
+    kind = _check_output(args)
+    background = args.background
+    if background is None:
+        background = (0.965, 0.957, 0.937, 1.0) if kind == "gif" else (0.0, 0.0, 0.0, 0.0)
+    if args.samples < 0:
+        raise UserError(f"--samples {args.samples}: must be 0 or more")
+    with open_character(args.file) as character:
+        options = RenderOptions(size=args.size, mode=args.mode, samples=args.samples, background=background,
+                                fit=args.fit, zoom=args.zoom)
+        try:
+            renderer = ImageRenderer(character, options)
+        except RenderError as e:
+            raise UserError(str(e)) from None
+        y, p, r = args.view
+        try:
+            if kind == "png":
+                save_png(renderer.render(y, p, r, args.time), args.output)
+                print(args.output)
+            else:
+                images = renderer.turntable(args.frames, pitch=p, roll=r, start_yaw=y, time=args.time,
+                                            fps=args.fps if args.play else None)
+                if kind == "gif":
+                    save_gif(images, args.turntable, fps=args.fps)
+                    print(args.turntable)
+                else:
+                    paths = save_png_sequence(images, args.turntable)
+                    print(f"{paths[0]} ... {paths[-1]} ({len(paths)} frames)")
+        except WriteError as e:
+            raise UserError(str(e)) from None
+        finally:
+            renderer.release()
+    return 0
