@@ -68,6 +68,11 @@ def interleaved_rates(steps, finish, frames=60, bursts=12, warmup=10):
     return {name: {"best": max(r), "median": float(np.median(r)), "rates": r} for name, r in rates.items()}
 
 
+def paired_ratio(rates, a, b):
+    """Median over bursts of rate a / rate b, each pair measured back to back (robust to load drift)."""
+    return float(np.median(np.array(rates[a]["rates"]) / np.array(rates[b]["rates"])))
+
+
 def player_step(offscreen, player, views, mode="smooth"):
     """A frame function: update to view ``k % len(views)`` and draw (no readback)."""
     bg = (1.0, 1.0, 1.0, 1.0)

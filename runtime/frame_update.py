@@ -51,6 +51,11 @@ class Frame:
         self.yaw, self.pitch, self.roll, self.root_roll = yaw, pitch, roll, root_roll
         self.mode, self.time, self.cells, self.poses, self.values = mode, time, cells, poses, values
 
+    def copy(self):
+        """A frame that keeps its values (not overwritten by the next update)."""
+        return Frame(self._player, self.yaw, self.pitch, self.roll, self.root_roll, self.mode, self.time,
+                     list(self.cells), list(self.poses), self.values.copy())
+
     # The engine-facing values (file-format.md section 3), decoded from `values`.
     @property
     def translation(self):
