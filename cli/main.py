@@ -19,6 +19,9 @@ COMMANDS = [
     "toon25d.cmd_inspect",
     "toon25d.cmd_sheet",
     "toon25d.cmd_paper",
+    "toon25d.cmd_view",
+    "toon25d.cmd_render",
+    "toon25d.cmd_bench",
 ]
 
 
