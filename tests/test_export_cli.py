@@ -256,3 +256,19 @@ def test_main_in_process(tmp_path, model_file, capsys):
     assert main(["inspect", str(tmp_path / "m.glb"), "--no-validator"]) == 0
     out = capsys.readouterr().out
     assert "684 cells" in out and "glTF-Validator" not in out
+
+
+def test_inspect_without_validator_says_why(tmp_path, model_file):
+    out = tmp_path / "m.glb"
+    assert cli("export", model_file, "-o", out).returncode == 0
+    env = dict(os.environ, TOON25D_NODE="/nonexistent/node")
+    done = subprocess.run(TOON25D + ["inspect", str(out)], capture_output=True, text=True, timeout=120, env=env)
+    assert done.returncode == 0
+    assert "glTF-Validator: not run (gltf_validator: node is not installed" in done.stdout
+
+
+def test_validate_glb_reports_missing_node(tmp_path, monkeypatch):
+    from toon25d.exporter import ValidatorUnavailable, validate_glb
+    monkeypatch.setenv("TOON25D_NODE", "/nonexistent/node")
+    with pytest.raises(ValidatorUnavailable, match="node is not installed"):
+        validate_glb(tmp_path / "x.glb")
