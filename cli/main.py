@@ -21,6 +21,7 @@ COMMANDS = [
     "toon25d.cmd_paper",
     "toon25d.cmd_view",
     "toon25d.cmd_render",
+    "toon25d.cmd_godot_addon",
     "toon25d.cmd_bench",
 ]
 
