@@ -35,7 +35,7 @@ def build():
                   facing=(24, 12), depth_bias=3.0),
         _rig.Part("eye_r", mk.polygon_mesh(eye, triangles=40).moved((-22, 30)), "#212529", z=51, thickness=3,
                   facing=(-24, 12), depth_bias=3.0),
-        _rig.Part("beak", mk.polygon_mesh(beak, triangles=50).moved((0, 4)), ORANGE, z=62, thickness=14,
+        _rig.Part("beak", mk.polygon_mesh(beak, triangles=50).moved((0, 4)), ORANGE, z=60, thickness=9,
                   depth_bias=4.0),
     ]
     for side, sign in (("l", 1.0), ("r", -1.0)):
@@ -45,7 +45,7 @@ def build():
     looks = {
         ("eye_l", "right"): _rig.Look(hidden=True),
         # In profile the beak is drawn longer and pointier than its bulk gives.
-        ("beak", "right"): _rig.Look(after=lambda p: p * [1.25, 0.9], shift=(3.0, 0.0)),
+        ("beak", "right"): _rig.Look(after=lambda p: p * [1.2, 0.9], shift=(2.0, 0.0)),
     }
     return _rig.still("chick", parts, views, looks, scale=1.3)
 

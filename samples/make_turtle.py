@@ -72,11 +72,15 @@ def head_parts():
 
 
 def leg_parts():
-    leg = mk.spline_outline([(0, -18), (-15, -14), (-18, 2), (-12, 17), (0, 20), (12, 17), (18, 2), (15, -14)])
-    mesh = mk.polygon_mesh(leg, triangles=70)
+    leg = mk.spline_outline([(0, -26), (-15, -22), (-18, -4), (-16, 14), (-10, 24), (0, 26), (10, 24), (16, 14),
+                             (18, -4), (15, -22)])
+    mesh = mk.polygon_mesh(leg, triangles=80)
     out = []
     for name, x, z in (("leg_fl", 80, 62), ("leg_fr", -80, 62), ("leg_bl", 78, -62), ("leg_br", -78, -62)):
-        out.append(_rig.Part(name, mesh.moved((x, -20)), SKIN, z=z, thickness=16, depth_bias=-3.0))
+        # Legs reach up under the shell and are drawn below it and its rim in
+        # every view (a bias beyond the depth of their points, |(x, z)| ~ 101):
+        # where the shell is drawn thin, between key views, they still look attached.
+        out.append(_rig.Part(name, mesh.moved((x, -12)), SKIN, z=z, thickness=16, depth_bias=-110.0))
     tail = mk.rounded_polygon([(-9, -8), (9, -8), (0, -24)], 3)
     out.append(_rig.Part("tail", mk.polygon_mesh(tail, triangles=30), SKIN, z=-104, thickness=16, depth_bias=-3.0))
     return out
