@@ -7,6 +7,12 @@ class WriteError(OSError):
     """An output that cannot be written; the message names the path."""
 
 
+def _umask():
+    mask = os.umask(0)
+    os.umask(mask)
+    return mask
+
+
 def write_atomic(path, write):
     """Call ``write(file_object)`` on a temporary file next to `path`, then rename it to `path`.
 
@@ -27,6 +33,7 @@ def write_atomic(path, write):
     try:
         with os.fdopen(fd, "wb") as f:
             write(f)
+        os.chmod(tmp, 0o666 & ~_umask())  # mkstemp makes 0600; give the file the usual permissions
         os.replace(tmp, path)
     except BaseException as e:
         try:
