@@ -21,6 +21,16 @@ def cli(*args, timeout=300):
     return subprocess.run(TOON25D + [str(a) for a in args], capture_output=True, text=True, timeout=timeout)
 
 
+def cpu_seconds(pid):
+    """User + system CPU time of a running process (Linux /proc), 0 once it is gone."""
+    try:
+        with open(f"/proc/{pid}/stat") as f:
+            fields = f.read().rsplit(")", 1)[1].split()
+    except OSError:
+        return 0.0
+    return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
+
+
 def files_in(folder):
     return sorted(os.listdir(folder))
 
@@ -242,7 +252,11 @@ def test_sigint_during_cli_export(tmp_path):
     out.mkdir()
     proc = subprocess.Popen(TOON25D + ["export", str(src), "-o", str(out), "--roll", "on"],
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-    time.sleep(4.0)  # imports and part of the bake (the full 24,624-cell grid takes far longer)
+    # Wait until it is well into the bake: 3 s of CPU is past the imports (~1 s) and the reading,
+    # and far from the end (the full 24,624-cell grid of this model takes over 15 s of CPU).
+    deadline = time.monotonic() + 120
+    while cpu_seconds(proc.pid) < 3.0 and proc.poll() is None and time.monotonic() < deadline:
+        time.sleep(0.1)
     assert proc.poll() is None, "the export finished before the signal: make the model bigger"
     proc.send_signal(signal.SIGINT)
     stdout, stderr = proc.communicate(timeout=120)
