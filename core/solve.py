@@ -253,6 +253,8 @@ class ModelSolver:
                 else:
                     local[i] += share * shape
         depths += np.array([p.depth_bias for p in self.model.parts])[None]
+        # Convex weights keep colors in 0..1 but for rounding (~2e-16): clip it away.
+        np.clip(colors, 0.0, 1.0, out=colors)
         _, _, rolls = matrix_to_euler(R)
         return ViewSolution(rotations=R, weights=weights, anchors=anchors, depths=depths, colors=colors,
                             rolls=np.atleast_1d(rolls), local_shapes=local)
