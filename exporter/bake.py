@@ -37,6 +37,7 @@ figure is the best of 3; default 684-cell grid unless said):
 
 Figures for the whole export are in `benchmarks/bench_export.py`'s docstring.
 """
+import logging
 import time
 from dataclasses import dataclass, field
 
@@ -49,6 +50,8 @@ from .fidelity import part_errors, part_radius as part_radius_of
 from .layering import LayeringOptions, layer_z
 from .morph_basis import MorphBasisOptions, PartBasisFit
 from .view_grid import GridOptions, view_grid
+
+log = logging.getLogger(__name__)
 
 # A part whose alpha is at most this is hidden (scale 0): 8-bit targets round it to 0.
 HIDDEN_ALPHA = 0.5 / 255.0
@@ -301,6 +304,11 @@ def bake(model, options=None, progress=None):
                                        slice(p * N, (p + 1) * N))
             part_max, part_sum = max(part_max, worst), part_sum + total
             part_radius = max(part_radius, part_radius_of(rest32, targets32, w32))
+        fit.residual = None  # the largest array of the bake: free it part by part
+        if part_max > tol_abs:
+            log.warning("bake: %s: part %s is %.4f%% of the height off with %d correctives (cap %d), over the %.4g%% tolerance",
+                        model.name, part.name, 100 * part_max / height, len(basis.correctives),
+                        options.basis.max_correctives, 100 * options.basis.tolerance)
         count = N * n_poses * n
         total_max, total_sum, total_count = max(total_max, part_max), total_sum + part_sum, total_count + count
         base_delta = (base_sol.local_shapes[i] - fit.rest[None])
