@@ -1,0 +1,318 @@
+"""The loader trusts nothing: a corpus of broken files made from a real export, and a fuzzer.
+
+Every broken file must give exactly one `LoadError` naming the place (and the CLI one line, exit
+status 1, no traceback); any mutation the fuzzer makes must either load into finite, in-range
+tables or raise `LoadError`, never anything else. Also: the runtime never imports the solver.
+"""
+import ast
+import base64
+import copy
+import json
+import os
+import struct
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+from test_runtime_exports import REPO, pack_glb, sample_glb, split_glb
+from toon25d.runtime import LoadError, Player, load_bytes, load_character
+from toon25d.runtime.gpu_layout import pack_meshes
+
+EXT = "TOON25D_view_grid"
+
+
+@pytest.fixture(scope="module")
+def good():
+    """(bytes, JSON dict, BIN) of a real export (the chick: 9 parts, 2 key views)."""
+    data = open(sample_glb("chick"), "rb").read()
+    doc, bin_chunk = split_glb(data)
+    return data, doc, bin_chunk
+
+
+def first(doc, kind, pred):
+    return next(i for i, a in enumerate(doc[kind]) if pred(a))
+
+
+# ---- the runtime reads only the file ------------------------------------------------------------
+
+def test_runtime_never_imports_the_solver():
+    code = ("import sys, toon25d.runtime, toon25d.runtime.viewer_window, toon25d.runtime.bench, "
+            "toon25d.runtime.images\n"
+            "from toon25d.runtime import Player, load_character, Offscreen\n"
+            f"c = load_character({sample_glb('chick')!r}); Player(c).update(10, 20, 0)\n"
+            "bad = sorted(m for m in sys.modules if m.startswith(('toon25d.core', 'toon25d.exporter')))\n"
+            "print(','.join(bad))")
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
+    assert done.returncode == 0, done.stderr
+    assert done.stdout.strip() == "", f"the runtime imported {done.stdout.strip()}"
+
+
+def test_runtime_source_has_no_solver_imports():
+    folder = os.path.join(REPO, "runtime")
+    files = [os.path.join(d, f) for d, _, fs in os.walk(folder) for f in fs if f.endswith(".py")]
+    assert len(files) > 10
+    for path in files:
+        tree = ast.parse(open(path, encoding="utf-8").read(), path)
+        for node in ast.walk(tree):
+            names = []
+            if isinstance(node, ast.Import):
+                names = [a.name for a in node.names]
+            elif isinstance(node, ast.ImportFrom):
+                names = [("." * node.level) + (node.module or "")]
+            for n in names:
+                assert not n.startswith(("toon25d.core", "toon25d.exporter", "..core", "..exporter")), (path, n)
+
+
+# ---- the corpus ------------------------------------------------------------------------------------
+
+def corpus(good):
+    """(name, file bytes, expected location) of every broken file."""
+    data, doc, bin_chunk = good
+    out = []
+
+    def json_case(name, change, where, bin_override=None):
+        d = copy.deepcopy(doc)
+        change(d)
+        out.append((name, pack_glb(d, bin_chunk if bin_override is None else bin_override), where))
+
+    # The container.
+    for cut in (0, 5, 11, 12, 19, 20 + 40, len(data) // 2, len(data) - 1):
+        out.append((f"truncated at {cut}", data[:cut], "header"))
+    out.append(("bad magic", b"glTf" + data[4:], "header: not a GLB"))
+    out.append(("GLB version 1", data[:4] + struct.pack("<I", 1) + data[8:], "header: GLB version 1"))
+    out.append(("trailing bytes", data + b"\0\0\0\0", "header: length field"))
+    big = bytearray(data)
+    struct.pack_into("<I", big, 12, len(data))  # JSON chunk length past the end
+    out.append(("JSON chunk length past the end", bytes(big), "chunk 0: length"))
+    out.append(("JSON not JSON", pack_glb(None, bin_chunk, json_bytes=b"{\"asset\": [1, 2"), "JSON chunk: not valid JSON"))
+    out.append(("JSON a list", pack_glb(None, bin_chunk, json_bytes=b"[1, 2, 3]"), "JSON chunk: the top level"))
+    out.append(("JSON NaN", pack_glb(None, bin_chunk, json_bytes=b"{\"asset\": NaN}"), "JSON chunk: NaN"))
+    out.append(("JSON not UTF-8", pack_glb(None, bin_chunk, json_bytes=b"{\"a\": \"\xff\xfe\"}"), "JSON chunk: not UTF-8"))
+    out.append(("JSON nested", pack_glb(None, bin_chunk, json_bytes=b"[" * 100000 + b"]" * 100000), "JSON chunk"))
+    out.append(("no BIN chunk", pack_glb(doc, b""), "buffers[0]"))
+
+    # Accessors, buffer views, buffers.
+    pos = doc["meshes"][0]["primitives"][0]["attributes"]["POSITION"]
+    bv = doc["accessors"][pos]["bufferView"]
+    json_case("accessor byteOffset past its buffer view",
+              lambda d: d["accessors"][pos].update(byteOffset=10**6), f"accessors[{pos}].byteOffset: 1000000 is past the end of bufferView {bv}")
+    json_case("accessor runs past its buffer view",
+              lambda d: d["accessors"][pos].update(count=d["accessors"][pos]["count"] + 1), f"accessors[{pos}]")
+    json_case("absurd accessor count", lambda d: d["accessors"][pos].update(count=10**12), f"accessors[{pos}].count")
+    json_case("negative count", lambda d: d["accessors"][pos].update(count=-3), f"accessors[{pos}].count")
+    json_case("count is a string", lambda d: d["accessors"][pos].update(count="12"), f"accessors[{pos}].count: expected an integer")
+    json_case("wrong component type", lambda d: d["accessors"][pos].update(componentType=5123), f"accessors[{pos}]: componentType")
+    json_case("unknown component type", lambda d: d["accessors"][pos].update(componentType=1), f"accessors[{pos}]: componentType")
+    json_case("wrong type", lambda d: d["accessors"][pos].update(type="VEC2"), f"accessors[{pos}]: type VEC2")
+    json_case("sparse accessor", lambda d: d["accessors"][pos].update(sparse={"count": 1}), f"accessors[{pos}]: sparse")
+    json_case("buffer view past its buffer", lambda d: d["bufferViews"][bv].update(byteOffset=len(bin_chunk)),
+              f"bufferViews[{bv}]")
+    json_case("buffer view index out of range", lambda d: d["accessors"][pos].update(bufferView=10**6),
+              "bufferViews: no bufferView 1000000")
+    json_case("buffer longer than the BIN chunk", lambda d: d["buffers"][0].update(byteLength=len(bin_chunk) + 64),
+              "buffers[0]: byteLength")
+    json_case("absurd buffer", lambda d: d["buffers"][0].update(byteLength=2**40), "buffers[0]: byteLength")
+    json_case("byteStride not a multiple of 4", lambda d: d["bufferViews"][bv].update(byteStride=13),
+              f"bufferViews[{bv}].byteStride")
+    json_case("mesh index out of range", lambda d: d["extensions"][EXT]["parts"][0].update(mesh=999),
+              f"extensions.{EXT}.parts[0].mesh: meshes index 999 out of range")
+
+    # External buffers.
+    def external(uri):
+        def change(d):
+            d["buffers"].append({"uri": uri, "byteLength": 16})
+            d["bufferViews"][bv]["buffer"] = len(d["buffers"]) - 1
+        return change
+    n = len(doc["buffers"])
+    for uri in ("../x.bin", "sub/../../x.bin", "http://example.com/x.bin", "https://example.com/x.bin",
+                "//example.com/x.bin", "file:///etc/passwd", "/etc/passwd", "C:/x.bin", "%2e%2e/x.bin"):
+        json_case(f"external uri {uri}", external(uri), f"buffers[{n}].uri: refusing")
+    json_case("missing external file", external("missing.bin"), f"buffers[{n}].uri: cannot read")
+    json_case("bad data URI", external("data:application/octet-stream;base64,@@@@"), f"buffers[{n}].uri: data URI is not valid base64")
+
+    # The glTF and the extension.
+    json_case("glTF 3", lambda d: d["asset"].update(version="3.0"), "asset.version")
+    json_case("required extension", lambda d: d.update(extensionsRequired=["KHR_draco_mesh_compression"]),
+              "extensionsRequired: requires KHR_draco_mesh_compression")
+    json_case("no extension", lambda d: d["extensions"].pop(EXT), f"extensions: no {EXT}")
+    json_case("extension version 2", lambda d: d["extensions"][EXT].update(version=2), f"extensions.{EXT}.version")
+    json_case("cell count mismatch", lambda d: d["extensions"][EXT].update(cellCount=685), f"extensions.{EXT}.cellCount")
+    def absurd_grid(d):
+        d["extensions"][EXT]["axes"]["yaw"].update(count=3600, step=0.1)
+        d["extensions"][EXT]["axes"]["pitch"].update(count=1801, step=0.1)
+        d["extensions"][EXT]["cellCount"] = 3600 * 1801
+    json_case("absurd grid", absurd_grid, f"extensions.{EXT}.axes: 6483600 cells is over")
+    json_case("yaw axis that does not wrap", lambda d: d["extensions"][EXT]["axes"]["yaw"].update(wrap=False),
+              f"extensions.{EXT}.axes.yaw.wrap")
+    json_case("unknown roll mode", lambda d: d["extensions"][EXT].update(rollMode="spin"), f"extensions.{EXT}.rollMode")
+    json_case("parts not a list", lambda d: d["extensions"][EXT].update(parts={"a": 1}), f"extensions.{EXT}.parts: expected a list")
+    json_case("LINEAR sampler", lambda d: d["animations"][0]["samplers"][0].update(interpolation="LINEAR"),
+              "animations[0].samplers[0].interpolation")
+    json_case("missing channel", lambda d: d["animations"][0].update(channels=d["animations"][0]["channels"][1:]),
+              "animations[0].channels: no translation channel")
+    json_case("camera with a cycle", lambda d: d["nodes"][d["extensions"][EXT]["camera"]].update(
+        children=[d["extensions"][EXT]["camera"]]), "cycle")
+    json_case("perspective camera", lambda d: d["cameras"][0].update(type="perspective"), "cameras[0].type")
+
+    # The binary data.
+    idx = doc["meshes"][0]["primitives"][0]["indices"]
+    ibv = doc["bufferViews"][doc["accessors"][idx]["bufferView"]]
+    bad = bytearray(bin_chunk)
+    struct.pack_into("<H", bad, ibv.get("byteOffset", 0), 65535)
+    out.append(("index out of range", pack_glb(doc, bytes(bad)), "meshes[0].primitives[0].indices: index 65535 is out of range"))
+    bad = bytearray(bin_chunk)
+    pbv = doc["bufferViews"][bv]
+    struct.pack_into("<f", bad, pbv.get("byteOffset", 0), float("nan"))
+    out.append(("NaN vertex", pack_glb(doc, bytes(bad)), f"accessors[{pos}]: holds NaN"))
+    return out
+
+
+def test_every_broken_file_gives_one_located_error(good, tmp_path):
+    cases = corpus(good)
+    assert len(cases) > 50
+    for name, data, where in cases:
+        path = tmp_path / "broken.glb"
+        path.write_bytes(data)
+        with pytest.raises(LoadError) as e:
+            load_character(path)
+        message = str(e.value)
+        assert message.startswith(f"{path}: "), (name, message)
+        assert where in message, f"{name}: expected {where!r} in {message!r}"
+        assert "\n" not in message, name
+
+
+def test_cli_prints_one_line_without_a_traceback(good, tmp_path):
+    _, doc, bin_chunk = good
+    d = copy.deepcopy(doc)
+    d["accessors"][0]["byteOffset"] = 10**6
+    path = tmp_path / "broken.glb"
+    path.write_bytes(pack_glb(d, bin_chunk))
+    for args in (["render", str(path), "-o", str(tmp_path / "x.png")], ["bench", str(path)]):
+        done = subprocess.run([sys.executable, "-m", "toon25d", *args], capture_output=True, text=True, timeout=120)
+        assert done.returncode == 1, done.stderr
+        assert "Traceback" not in done.stderr
+        lines = done.stderr.strip().splitlines()
+        assert len(lines) == 1 and lines[0].startswith(f"toon25d {args[0]}: {path}: accessors[0]"), lines
+        assert not (tmp_path / "x.png").exists()
+
+
+def test_buffers_in_data_uris_and_side_files_load(good, tmp_path):
+    """The checks refuse what is unsafe, not every external buffer."""
+    _, doc, bin_chunk = good
+    ref = load_bytes(pack_glb(doc, bin_chunk))
+    d = copy.deepcopy(doc)
+    d["buffers"][0]["uri"] = "data:application/octet-stream;base64," + base64.b64encode(bin_chunk).decode()
+    a = load_bytes(pack_glb(d))
+    d["buffers"][0]["uri"] = "side%20car.bin"
+    (tmp_path / "side car.bin").write_bytes(bin_chunk)
+    (tmp_path / "char.glb").write_bytes(pack_glb(d))
+    b = load_character(tmp_path / "char.glb")
+    for c in (a, b):
+        np.testing.assert_array_equal(c.poses[0].translation, ref.poses[0].translation)
+    with pytest.raises(LoadError, match="need the file's folder"):
+        load_bytes(pack_glb(d))
+    os.symlink("/etc/hostname", tmp_path / "link.bin")
+    d["buffers"][0]["uri"] = "link.bin"
+    (tmp_path / "char.glb").write_bytes(pack_glb(d))
+    with pytest.raises(LoadError, match="outside the file's folder"):
+        load_character(tmp_path / "char.glb")
+
+
+# ---- fuzzing -----------------------------------------------------------------------------------
+
+def check_loaded(ch):
+    """A file that loads must be usable: finite tables, indices in range, a frame evaluates."""
+    assert ch.part_count >= 1 and ch.cell_count == ch.grid.count
+    for p in ch.parts:
+        assert np.all(np.isfinite(p.rest)) and np.all(np.isfinite(p.targets))
+        assert p.triangles.min() >= 0 and p.triangles.max() < len(p.rest)
+    for pose in ch.poses:
+        for a in (pose.translation, pose.roll, pose.weights, pose.colors, pose.view_weights):
+            assert np.all(np.isfinite(a))
+    pack_meshes(ch)
+    f = Player(ch).update(37.0, -12.0, 5.0, 0.3)
+    assert np.all(np.isfinite(f.values))
+
+
+def load_or_error(data):
+    try:
+        ch = load_bytes(data)
+    except LoadError as e:
+        assert str(e) and "\n" not in str(e)
+        # The last-resort guard of load_bytes must never be what catches a bad file: every
+        # problem should be found by a check that names its place.
+        assert "unreadable file" not in str(e), str(e)
+        return
+    check_loaded(ch)
+
+
+FUZZ = settings(max_examples=120, deadline=None, suppress_health_check=[HealthCheck.too_slow,
+                                                                        HealthCheck.function_scoped_fixture])
+
+
+@FUZZ
+@given(data=st.data())
+def test_fuzz_bytes(good, data):
+    raw, _, _ = good
+    b = bytearray(raw)
+    edits = data.draw(st.lists(st.tuples(st.integers(0, len(b) - 1), st.integers(0, 255)), min_size=1, max_size=8))
+    for i, v in edits:
+        b[i] = v
+    if data.draw(st.booleans()):
+        b = b[:data.draw(st.integers(0, len(b)))]
+    load_or_error(bytes(b))
+
+
+def _paths(node, prefix=()):
+    yield prefix
+    if isinstance(node, dict):
+        for k, v in node.items():
+            yield from _paths(v, prefix + (k,))
+    elif isinstance(node, list):
+        for i, v in enumerate(node[:6]):  # the first few elements of long lists are enough
+            yield from _paths(v, prefix + (i,))
+
+
+JSON_VALUES = st.recursive(
+    st.none() | st.booleans() | st.integers(-2**40, 2**40) | st.floats(allow_nan=False, allow_infinity=False)
+    | st.sampled_from([0, 1, -1, 2**31, 2**32 + 1, 10**9, 0.5, "", "VEC3", "STEP", "../x.bin", "http://x/y"]),
+    lambda inner: st.lists(inner, max_size=4) | st.dictionaries(st.text(max_size=8), inner, max_size=4),
+    max_leaves=8)
+
+
+@FUZZ
+@given(data=st.data())
+def test_fuzz_json(good, data):
+    _, doc, bin_chunk = good
+    d = copy.deepcopy(doc)
+    paths = [p for p in _paths(d) if p]
+    for _ in range(data.draw(st.integers(1, 3))):
+        path = data.draw(st.sampled_from(paths))
+        parent = d
+        try:
+            for key in path[:-1]:
+                parent = parent[key]
+            if data.draw(st.booleans()) or not isinstance(parent, dict):
+                parent[path[-1]] = data.draw(JSON_VALUES)
+            else:
+                parent.pop(path[-1], None)
+        except (KeyError, IndexError, TypeError):
+            continue
+    load_or_error(pack_glb(d, bin_chunk))
+
+
+@FUZZ
+@given(data=st.data())
+def test_fuzz_binary_data(good, data):
+    """Garbage in the BIN chunk (floats, indices, times): the numbers themselves must be checked."""
+    _, doc, bin_chunk = good
+    b = bytearray(bin_chunk)
+    for _ in range(data.draw(st.integers(1, 20))):
+        i = data.draw(st.integers(0, len(b) - 4)) & ~3
+        struct.pack_into("<I", b, i, data.draw(st.sampled_from([0xFFFFFFFF, 0x7FC00000, 0x7F800000, 0, 0xFFFF,
+                                                                 0x4E6E6B28, data.draw(st.integers(0, 2**32 - 1))])))
+    load_or_error(pack_glb(doc, bytes(b)))
