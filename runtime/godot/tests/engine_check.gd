@@ -117,8 +117,25 @@ func _check_file(f: Dictionary) -> Dictionary:
 		ViewApply.apply(binding, view, true)
 		views.append({"view": view, "applied": _node_values(binding, tables)})
 	result["views"] = views
+	result["timing"] = _timing(tables, binding, int(f.get("timing_runs", 200)))
 	scene.queue_free()
 	return result
+
+
+# Microseconds per evaluate (smooth and limited) and per apply, averaged over runs.
+func _timing(tables: Dictionary, binding: Dictionary, runs: int) -> Dictionary:
+	var out: Dictionary = {"runs": runs}
+	for smooth in [true, false]:
+		var t0: int = OS.get_ticks_usec()
+		for n in range(runs):
+			ViewTable.evaluate(tables, 37.0 + n, 12.5, 3.0, 0.01 * n, smooth)
+		out["evaluate_smooth_us" if smooth else "evaluate_limited_us"] = float(OS.get_ticks_usec() - t0) / runs
+	var view: Dictionary = ViewTable.evaluate(tables, 37.0, 12.5, 3.0, 0.0, true)
+	var t1: int = OS.get_ticks_usec()
+	for n in range(runs):
+		ViewApply.apply(binding, view, true)
+	out["apply_us"] = float(OS.get_ticks_usec() - t1) / runs
+	return out
 
 
 func _table_summary(tables: Dictionary, cells: Array) -> Dictionary:
