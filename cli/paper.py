@@ -1066,24 +1066,25 @@ def _bench_available():
 MISSING = "n/a (component missing)"
 
 
-def _bench_fps(glb):
-    """FPS from ``toon25d bench FILE --json``: a number, or a string saying why not."""
+def _bench(glb, quick):
+    """The player's benchmark, ``toon25d bench FILE --json``: its JSON object, or a string saying why not."""
     cmd = [sys.executable, "-m", "toon25d", "bench", str(glb), "--json"]
+    if quick:
+        cmd += ["--bursts", "3", "--frames", "20"]
     try:
         res = subprocess.run(cmd, capture_output=True, text=True, timeout=600)
     except (subprocess.TimeoutExpired, OSError) as e:
         return f"n/a (bench failed: {type(e).__name__})"
     if res.returncode != 0:
-        return f"n/a (bench exit {res.returncode})"
+        last = (res.stderr.strip().splitlines() or [""])[-1][:80].replace("|", "/")
+        return f"n/a (bench exit {res.returncode}: {last})" if last else f"n/a (bench exit {res.returncode})"
     try:
         data = json.loads(res.stdout)
     except ValueError:
         return "n/a (bench printed no JSON)"
-    for key in ("fps", "smooth_fps", "limited_fps"):
-        value = data.get(key) if isinstance(data, dict) else None
-        if isinstance(value, (int, float)):
-            return float(value)
-    return "n/a (bench JSON has no fps)"
+    if not isinstance(data, dict) or not isinstance(data.get("fps"), (int, float)):
+        return "n/a (bench JSON has no fps)"
+    return data
 
 
 def bake_and_bench(sample, settings, work_dir, export_fn, bench):
@@ -1092,11 +1093,11 @@ def bake_and_bench(sample, settings, work_dir, export_fn, bench):
     Returns
     -------
     row : dict
-        ``bake_s``, ``glb_bytes``, ``cells``, ``correctives``, ``error_pct``, ``fps``: numbers, or strings
-        saying why not.
+        ``bake_s``, ``glb_bytes``, ``cells``, ``correctives``, ``error_pct``, ``fps``, ``fps_median``,
+        ``update_us``: numbers, or strings saying why not; ``bench``: the benchmark's whole JSON or None.
     """
     row = {"bake_s": MISSING, "glb_bytes": MISSING, "cells": MISSING, "correctives": MISSING,
-           "error_pct": MISSING, "fps": MISSING}
+           "error_pct": MISSING, "fps": MISSING, "fps_median": MISSING, "update_us": MISSING, "bench": None}
     if export_fn is None:
         return row
     glb = Path(work_dir) / f"{sample.name}.glb"
@@ -1115,7 +1116,18 @@ def bake_and_bench(sample, settings, work_dir, export_fn, bench):
     except Exception as e:  # the exporter is another component: say so in the table, do not fail
         reason = f"n/a (export failed: {type(e).__name__})"
         return {k: reason for k in row}
-    row["fps"] = _bench_fps(glb) if bench else ("n/a (skipped: --no-bench)" if bench is None else MISSING)
+    if not bench:
+        why = "n/a (skipped: --no-bench)" if bench is None else MISSING
+        row.update(fps=why, fps_median=why, update_us=why)
+        return row
+    data = _bench(glb, settings.quick)
+    if isinstance(data, str):
+        row.update(fps=data, fps_median=data, update_us=data)
+        return row
+    row["bench"] = data
+    row["fps"] = float(data["fps"])
+    for key in ("fps_median", "update_us"):
+        row[key] = float(data[key]) if isinstance(data.get(key), (int, float)) else "n/a"
     return row
 
 
@@ -1138,6 +1150,19 @@ def table_section(samples, skipped, settings, out_dir, bench=True):
     def cell(v, fmt):
         return fmt(v) if isinstance(v, (int, float)) and not isinstance(v, bool) else str(v)
 
+    benched = [r["bench"] for r in rows if r.get("bench")]
+    if benched:
+        b0 = benched[0]
+        size = "x".join(str(v) for v in b0.get("size", []))
+        player = (f"FPS: the player's benchmark (`toon25d bench FILE --json`), offscreen at {size} on "
+                  f"{b0.get('renderer', 'an unnamed renderer')}, each frame a new view of a turntable in smooth "
+                  "mode (update, upload, draws), timed in bursts alternating with a static draw of the same "
+                  "triangles: best burst / median burst; per-frame update: the view-to-part-values step alone. Load "
+                  "average when the benchmark of each sample ran: " + ", ".join(
+                      f"{r['name']} {r['bench']['load_average'][0]:.1f}" for r in rows
+                      if r.get("bench") and r["bench"].get("load_average")) + ".")
+    else:
+        player = "FPS: the player's benchmark (`toon25d bench FILE --json`)."
     lines = [
         "> **Paper (Table 1):** parts, key views and FPS of its models on \"" + PAPER_MACHINE + "\"; "
         "every model runs at 60+ FPS.",
@@ -1149,16 +1174,18 @@ def table_section(samples, skipped, settings, out_dir, bench=True):
         f"Ours, on this machine: **{m['cpu']}, {m['cores']} cores** ({m['usable_cores']} usable by this process), "
         f"{m['os']}, Python {m['python']}. Bake time and GLB size: the exporter's library call (`export_model`) on "
         f"its view grid at a {settings.bake_step:g} degree step (the roll axis is baked for models with rolled key "
-        f"views), wall-clock time of the whole export, fastest of {settings.bake_repeats}; fidelity: its worst vertex error against the exact solver over "
-        "the grid. FPS: the player's benchmark (`toon25d bench FILE --json`).",
+        f"views), wall-clock time of the whole export, fastest of {settings.bake_repeats}; baked error: the "
+        "exporter's worst vertex error against the exact solver over the grid. " + player,
         "",
         "| sample | parts | key views | poses | triangles | grid cells | bake time | GLB size | corrective targets "
-        "| baked error | player FPS |",
-        "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |",
+        "| baked error | player FPS, best / median | per-frame update |",
+        "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |",
     ] + [f"| `{r['name']}` | {r['parts']} | {r['keys']} | {r['poses']} | {r['triangles']} | {cell(r['cells'], str)} | "
          f"{cell(r['bake_s'], lambda v: f'{v:.2f} s')} | {cell(r['glb_bytes'], lambda v: f'{v / 1024:.1f} KiB')} | "
          f"{cell(r['correctives'], str)} | {cell(r['error_pct'], lambda v: _pct(v) + ' %')} | "
-         f"{cell(r['fps'], lambda v: f'{v:.0f}')} |" for r in rows]
+         + (f"{r['fps']:.0f} / {cell(r['fps_median'], lambda v: f'{v:.0f}')}" if isinstance(r["fps"], float)
+            else str(r["fps"]))
+         + f" | {cell(r['update_us'], lambda v: f'{v:.1f} us')} |" for r in rows]
     if skipped:
         lines += ["", "Skipped (not a valid model when the command ran): "
                   + "; ".join(f"`{n}`: {why}" for n, why in skipped) + "."]
@@ -1309,7 +1336,7 @@ def _pole_paragraph(samples):
     if jump:
         text += ("Near pitch +-90 the split of a rotation into yaw and roll is arbitrary, so the shapes jump "
                  "while everything else is continuous: an open issue of our roll compensation (the paper's eq. (5) "
-                 "has no roll term; its shapes turn only through the weights), reported to the core. It affects "
+                 "has no roll term; its shapes turn only through the weights), reported for a fix in core. It affects "
                  "the views near pitch +-90, in the exact solver and in the baked files, which use the same split.")
     else:
         text += "The turn is continuous there: roll compensation has no pole problem."
@@ -1328,7 +1355,9 @@ def departures_section(samples, ghost, sections, settings, out_dir, written):
         lines += [
             "**Roll compensation.** Each key shape is turned by minus its key view's roll about its anchor before the "
             "blend, and the blended shape is turned by the current roll. Key views that differ only by roll (the "
-            "ghost) then blend without the 180 degree ambiguity of polar angles, and a pure change of roll is exact. "
+            "ghost) then blend without the 180 degree ambiguity of polar angles, and for given weights a turn of the "
+            "camera about its viewing axis turns the blended shapes exactly (the weights of eq. (3) still change "
+            "with the roll: see *Roll in the baked files*). "
             f"Over a full turn of roll ({n} views) of `{ghost.name}`, the smallest area ratio (blended / rest) is "
             f"{stats['raw linear']['min']:.3f} for linear blending of the drawings as drawn "
             f"({stats['raw linear']['flipped']} flipped triangle-views), {stats['linear']['min']:.3f} for linear "

@@ -101,7 +101,7 @@ def test_table_1_rows_and_the_machine(run):
     text = run["copy"].read_text()
     for name, parts, keys, poses in (("ghost", 6, "3", 1), ("twoview", 2, "2", 1), ("walk", 2, "2 + 2", 2)):
         line = next(l for l in text.splitlines() if l.startswith(f"| `{name}` | {parts} | {keys} | {poses} |"))
-        assert line.rstrip().endswith("| n/a (skipped: --no-bench) |")
+        assert line.rstrip().endswith("| n/a (skipped: --no-bench) | n/a (skipped: --no-bench) |")
     cpu = paper.machine()["cpu"]
     assert f"**{cpu}, " in text
 
@@ -114,7 +114,7 @@ def test_missing_components_say_so(tmp_path, monkeypatch):
     s, _ = paper.load_samples(samples)
     section = paper.table_section(s, [], paper.PaperSettings.make(True), tmp_path, bench=True)
     row = section.numbers["rows"][0]
-    assert row["bake_s"] == row["glb_bytes"] == row["fps"] == paper.MISSING
+    assert row["bake_s"] == row["glb_bytes"] == row["fps"] == row["update_us"] == paper.MISSING
     assert "| n/a (component missing) | n/a (component missing) |" in section.markdown
 
 
@@ -169,3 +169,31 @@ def test_user_errors(tmp_path, capsys):
     assert main(["paper", str(tmp_path / "out"), "--samples", str(empty)]) == 1
     assert "no *.toon.json" in capsys.readouterr().err
     assert not (tmp_path / "out").exists()
+
+
+def test_bench_numbers_go_into_the_table(tmp_path, monkeypatch):
+    if paper._exporter() is None:
+        pytest.skip("exporter not installed")
+    samples = tmp_path / "s"
+    samples.mkdir()
+    (samples / "twoview.toon.json").write_text(json.dumps(two_view_doc()))
+    fake = {"fps": 1234.4, "fps_median": 1100.2, "update_us": 7.25, "size": [512, 512], "renderer": "FakeGL",
+            "load_average": [0.5, 0.5, 0.5]}
+    monkeypatch.setattr(paper, "_bench_available", lambda: True)
+    monkeypatch.setattr(paper, "_bench", lambda glb, quick: dict(fake, file=str(glb)))
+    s, _ = paper.load_samples(samples)
+    section = paper.table_section(s, [], paper.PaperSettings.make(True), tmp_path, bench=True)
+    line = next(l for l in section.markdown.splitlines() if l.startswith("| `twoview` |"))
+    assert line.endswith("| 1234 / 1100 | 7.2 us |")
+    assert "512x512 on FakeGL" in section.markdown
+
+
+def test_the_real_bench_runs_on_an_exported_file(tmp_path):
+    if paper._exporter() is None or not paper._bench_available():
+        pytest.skip("exporter or player benchmark not installed")
+    s, _ = paper.load_samples(_samples(tmp_path / "s"))
+    glb = tmp_path / "twoview.glb"
+    paper._exporter()(next(x for x in s if x.name == "twoview").model, glb, 45.0)
+    data = paper._bench(glb, quick=True)
+    assert isinstance(data, dict), data
+    assert data["fps"] > 0
