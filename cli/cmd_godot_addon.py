@@ -7,11 +7,11 @@ own in that folder are left alone. ``--enable`` also turns the plugin on in
 ``project.godot`` (it must be on before the ``.glb`` files are imported, or they
 must be reimported).
 """
+import importlib.util
 import os
 import re
 import sys
 import tempfile
-from importlib import resources
 from pathlib import Path
 
 from .errors import UserError
@@ -21,12 +21,17 @@ PLUGIN_CFG = f"res://addons/{ADDON}/plugin.cfg"
 
 
 def addon_source():
-    """The addon folder shipped with this toon25d (a Traversable: a folder in the source
-    tree or an installed package; files only, no subfolders)."""
-    src = resources.files("toon25d.runtime").joinpath("godot", "addons", ADDON)
-    if not src.is_dir() or not src.joinpath("plugin.cfg").is_file():
-        raise UserError(f"this toon25d installation has no Godot addon (looked in {src})")
-    return src
+    """The addon folder shipped with this toon25d: ``runtime/godot/addons/toon25d`` of the
+    source tree (editable installs) or of the installed ``toon25d.runtime`` package. Found
+    without importing the runtime (which needs numpy); files only, no subfolders."""
+    spec = importlib.util.find_spec("toon25d.runtime")
+    places = list(spec.submodule_search_locations or []) if spec is not None else []
+    for place in places:
+        src = Path(place) / "godot" / "addons" / ADDON
+        if (src / "plugin.cfg").is_file():
+            return src
+    raise UserError(f"this toon25d installation has no Godot addon (looked in {', '.join(places) or 'nothing'}: "
+                    f"godot/addons/{ADDON}/plugin.cfg)")
 
 
 def addon_files():

@@ -86,6 +86,8 @@ var _binding: Dictionary = {}
 func _ready() -> void:
 	_load()
 	_sync_processing()
+	if update_mode != UpdateMode.MANUAL:
+		update_view()
 
 
 func _process(delta: float) -> void:
