@@ -547,14 +547,18 @@ def weights_section(ghost, settings, out_dir, written):
         "give all the weight to the first of the coincident key views instead of failing, so (a) and (b) draw the "
         f"`{keys[0].name}` drawing turned by the roll, and miss the other key drawings by up to "
         f"{_pct(max(rv['key_error_pct']))} % of the model height at their own key views.")
+    ko_hit = sum(e < 1e-6 for e in ko["key_error_pct"])
     lines.append(
         f"- *Koyama et al. blends them equally:* {_fmt_w(ko['weights'])} at roll {GHOST_ROLL:.0f} and at every "
         f"other roll ({ko['distinct_rows']} weight row{'s' if ko['distinct_rows'] != 1 else ''}), so it reproduces "
-        f"none of the key views (worst error {_pct(max(ko['key_error_pct']))} % of the height), as the paper says.")
+        + ("none" if ko_hit == 0 else f"only {ko_hit}") + f" of the {K} key views (its smallest error there is "
+        f"{_pct(min(ko['key_error_pct']))} %, its largest {_pct(max(ko['key_error_pct']))} % of the height), as the "
+        "paper says.")
     lines.append(
         f"- *Eq. (3) separates them:* the weights follow the roll ({results['frobenius']['distinct_rows']} "
-        f"different rows), and every key view comes back (worst error "
-        f"{_pct(max(results['frobenius']['key_error_pct']))} % of the height).")
+        f"different rows), and " + ("every key view comes back" if max(results['frobenius']['key_error_pct']) < 1e-6
+                                    else "yet *not every key view comes back*")
+        + f" (worst error {_pct(max(results['frobenius']['key_error_pct']))} % of the height).")
     lines.append(
         "- Unlike the paper's figure, (a) to (c) here are turned by the current roll: our roll compensation "
         "(see the departures below) rotates every blended shape by the view's roll, whatever the weights.")
@@ -633,8 +637,9 @@ def anchor_key_views_section(sample, settings, out_dir, written):
     lines += [
         "",
         f"- *Matches the paper:* without the distortions the anchors miss the input by up to {_pct(worst3d)} % of "
-        f"the height ({_pct(worst_marked)} % for the marked parts); with them every key view's anchors come back "
-        f"(worst {_pct(worst_ours)} %, rounding).",
+        f"the height ({_pct(worst_marked)} % for the marked parts); with them "
+        + (f"every key view's anchors come back (worst {_pct(worst_ours)} %, rounding)." if worst_ours < 1e-6 else
+           f"the anchors still miss by up to {_pct(worst_ours)} %: *this does not match the paper*."),
         "- The 3D anchor is eq. (1)'s least-squares point, so without distortion the error is spread over the key "
         "views" + (f"; the {len(undistorted)} parts that really sit at a 3D point (distortions under 0.1 % of the "
                    f"height) are within {_pct(worst_undistorted)} % either way." if undistorted else "."),
@@ -1384,8 +1389,9 @@ def departures_section(samples, ghost, sections, settings, out_dir, written):
         "where the sum goes. We read it as Kaji's local map with Baxter's n-way blend, "
         "A_f = R(sum_j w_j theta_fj) expm(sum_j w_j logm S_fj), with the angles unwrapped over the mesh so that "
         "neighbours differ by less than pi, and the base view contributing theta = 0, log S = 0. The global step is "
-        "area weighted. At every key view of every sample the key drawing comes back: worst vertex error "
-        f"{_pct(worst)} % of the model height" + (f" ({where})." if where else "."),
+        "area weighted. " + ("At every key view of every sample the key drawing comes back" if worst < 1e-6 else
+                             "*Not every key drawing comes back at its key view*")
+        + f": worst vertex error {_pct(worst)} % of the model height" + (f" ({where})." if where else "."),
         "",
     ]
     multi = []
