@@ -478,7 +478,9 @@ def weights_section(ghost, settings, out_dir, written):
         r = results[option]
         ax = fig.add_subplot(gs[2, c])
         for j, k in enumerate(keys):
-            ax.plot(sweep, r["curve"][:, j], color=KEY_COLORS[j % len(KEY_COLORS)], lw=1.4, label=k.name)
+            # Dashes of their own, so that curves lying on each other stay visible.
+            ax.plot(sweep, r["curve"][:, j], color=KEY_COLORS[j % len(KEY_COLORS)], lw=1.4, label=k.name,
+                    ls=("-", (0, (5, 3)), (0, (1, 2)))[j % 3])
         ax.axvline(GHOST_ROLL, color="0.4", lw=0.8, ls="--")
         for kr in key_rolls:
             ax.axvline(kr % 360, color="0.8", lw=0.6)
