@@ -97,8 +97,10 @@ def main():
 
     if not args.no_full:
         full_options = BakeOptions(grid=GridOptions(roll="on"))
+        cpu = time.process_time()
         t_full, bf = best_of(1, lambda: bake(model, full_options))
-        out["full"] = {"cells": bf.grid.count, "bake_s": t_full, "timings": bf.timings,
+        cpu = time.process_time() - cpu
+        out["full"] = {"cells": bf.grid.count, "bake_s": t_full, "bake_cpu_s": cpu, "timings": bf.timings,
                        "max_error": bf.fidelity["maxError"], "correctives": sum(p.correctives for p in bf.parts)}
         t_full_export, (full_data, _) = best_of(1, lambda: export_bytes(model, ExportOptions(bake=full_options)))
         out["full"].update(export_s=t_full_export, size_bytes=len(full_data))
@@ -121,7 +123,8 @@ def main():
           f"{o['vectorized_solve_s']:.3f} s: {o['ratio']:.1f}x")
     if "full" in out:
         f = out["full"]
-        print(f"  full grid ({f['cells']} cells): bake {f['bake_s']:.2f} s (goal < 30 s: {ok(f['bake_s'] < 30)}), "
+        print(f"  full grid ({f['cells']} cells): bake {f['bake_s']:.2f} s, {f['bake_cpu_s']:.1f} s of CPU "
+              f"(goal < 30 s: {ok(f['bake_s'] < 30)}), "
               f"export {f['export_s']:.2f} s, {f['size_bytes'] / 1e6:.2f} MB, {f['correctives']} correctives, "
               f"max error {100 * f['max_error']:.4f}%")
         print("    " + ", ".join(f"{k} {v:.3f} s" for k, v in f["timings"].items()))
