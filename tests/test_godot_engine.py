@@ -173,6 +173,20 @@ def euler_to_matrix_np(yaw, pitch, roll):
 
 
 # --- fixtures ------------------------------------------------------------------------
+# (camera position, camera up, character turn about +Y in degrees, expected (yaw, pitch, roll)),
+# the character at the origin facing +Z: DESIGN 3's named views seen from real engine nodes.
+NAMED_PLACEMENTS = [
+    ([0, 0, 5], [0, 1, 0], 0, (0, 0, 0)),  # front
+    ([5, 0, 0], [0, 1, 0], 0, (-90, 0, 0)),  # camera on the character's left: its left side
+    ([-5, 0, 0], [0, 1, 0], 0, (90, 0, 0)),  # its right side
+    ([0, 0, -5], [0, 1, 0], 0, (180, 0, 0)),  # back
+    ([0, 5, 0], [0, 0, -1], 0, (0, 90, 0)),  # above, screen-up toward its back: top
+    ([0, -5, 0], [0, 0, 1], 0, (0, -90, 0)),  # bottom
+    ([0, 0, 5], [0, 1, 0], 90, (90, 0, 0)),  # the character turned to its left shows its right side
+    ([0, 0, 5], [1, 0, 0], 0, (0, 0, 90)),  # the camera rolled: screen-up is the character's +X
+]
+
+
 @pytest.fixture(scope="session")
 def exported(tmp_path_factory):
     """Every sample exported with the defaults: {name: path}."""
@@ -306,7 +320,15 @@ def job(exported, characters):
                         for t in list(rng.uniform(-2, 3, 12)) + [0.0, 0.5, 0.9, 1.0, 1.7]],
         "srgb": list(np.linspace(-0.1, 1.1, 25)) + [0.04045, 0.04046],
     }
-    return {"files": files, "functions": functions}
+    # Camera and character placements: the named views, then random ones.
+    bases = [dict(eye=eye, up=up, axis=[0, 1, 0], angle=angle, origin=[0, 0, 0], expect=expect)
+             for eye, up, angle, expect in NAMED_PLACEMENTS]
+    for _ in range(12):
+        origin = rng.uniform(-3, 3, 3)
+        eye = origin + rng.normal(size=3) * 4
+        bases.append(dict(eye=eye.tolist(), up=[0, 1, 0], axis=rng.normal(size=3).tolist(),
+                          angle=float(rng.uniform(-180, 180)), origin=origin.tolist(), expect=None))
+    return {"files": files, "functions": functions, "bases": bases}
 
 
 @pytest.fixture(scope="session")
@@ -518,3 +540,39 @@ def test_timing_is_reported(report, characters, capsys):
                      f"apply {t['apply_us']:6.0f} us")
     with capsys.disabled():
         print("\nGodot 3.2 GDScript per frame:\n" + "\n".join(lines))
+
+
+def look_at_basis(eye, target, up):
+    """Godot's look_at: -Z toward the target, X = up x Z, Y = Z x X (columns)."""
+    z = np.asarray(eye, float) - target
+    z /= np.linalg.norm(z)
+    x = np.cross(up, z)
+    x /= np.linalg.norm(x)
+    return np.column_stack([x, np.cross(z, x), z])
+
+
+def axis_angle(axis, degrees):
+    a = np.asarray(axis, float) / np.linalg.norm(axis)
+    K = np.array([[0, -a[2], a[1]], [a[2], 0, -a[0]], [-a[1], a[0], 0]])
+    t = math.radians(degrees)
+    return np.eye(3) + math.sin(t) * K + (1 - math.cos(t)) * K @ K
+
+
+def test_view_rotation_from_engine_nodes(report, job):
+    """relative_rotation on real Camera and Spatial nodes gives R = C^T M with DESIGN 3's conventions:
+    the named views come out where the design says (the camera looks down its -Z, +Y up)."""
+    assert len(report["bases"]) == len(job["bases"])
+    for case, got in zip(job["bases"], report["bases"]):
+        M = axis_angle(case["axis"], case["angle"])
+        C = look_at_basis(case["eye"], np.asarray(case["origin"], float), case["up"])
+        R = C.T @ M
+        # float32 node transforms: the engine's bases are good to ~1e-6
+        np.testing.assert_allclose(got["rows"], R, rtol=0, atol=2e-6, err_msg=str(case))
+        if case["expect"] is not None:
+            # The named view's rotation (at the poles the angles themselves are ill-posed:
+            # yaw and roll fold together), and its angles away from the poles.
+            np.testing.assert_allclose(euler_to_matrix_np(*got["angles"]), euler_to_matrix_np(*case["expect"]),
+                                       rtol=0, atol=1e-5, err_msg=str(case))
+            if abs(case["expect"][1]) < 89:
+                d = [wrap_deg(a - e) for a, e in zip(got["angles"], case["expect"])]
+                assert max(map(abs, d)) < 1e-3, (case, got["angles"])

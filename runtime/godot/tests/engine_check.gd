@@ -30,6 +30,7 @@ func _init():
 	for f in job["files"]:
 		report["files"].append(_check_file(f))
 	report["functions"] = _check_functions(job.get("functions", {}))
+	report["bases"] = _check_bases(job.get("bases", []))
 	var out := File.new()
 	out.open(job["out"], File.WRITE)
 	out.store_string(JSON.print(_enc(report)))
@@ -297,3 +298,37 @@ func _check_functions(fn: Dictionary) -> Dictionary:
 		lin.append(ViewTable.srgb_to_linear(float(c)))
 	out["srgb_to_linear"] = lin
 	return out
+
+
+# The view rotation from real engine nodes, as the Godot 4 node computes it: a Camera
+# placed with look_at_from_position and a Spatial turned about an axis; the axes are
+# the global bases' columns (Basis.x, .y, .z), the same in Godot 3 and 4.
+func _check_bases(cases: Array) -> Array:
+	var out: Array = []
+	for c in cases:
+		var character := Spatial.new()
+		var camera := Camera.new()
+		get_root().add_child(character)
+		get_root().add_child(camera)
+		var ax: Array = c["axis"]
+		character.transform = Transform(
+			Basis(Vector3(ax[0], ax[1], ax[2]).normalized(), float(c["angle"]) * PI / 180.0),
+			Vector3(c["origin"][0], c["origin"][1], c["origin"][2])
+		)
+		var eye: Array = c["eye"]
+		var up: Array = c["up"]
+		camera.look_at_from_position(
+			Vector3(eye[0], eye[1], eye[2]), character.global_transform.origin, Vector3(up[0], up[1], up[2])
+		)
+		var rows: Array = ViewTable.relative_rotation(
+			_axes(camera.global_transform.basis.orthonormalized()),
+			_axes(character.global_transform.basis.orthonormalized())
+		)
+		out.append({"rows": rows, "angles": ViewTable.matrix_to_angles(rows)})
+		character.queue_free()
+		camera.queue_free()
+	return out
+
+
+func _axes(b: Basis) -> Array:
+	return [[b.x.x, b.x.y, b.x.z], [b.y.x, b.y.y, b.y.z], [b.z.x, b.z.y, b.z.z]]
