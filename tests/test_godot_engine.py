@@ -29,6 +29,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from toon25d.runtime import part_table as pt
 from toon25d.runtime.angles import euler_to_matrix as ref_euler_to_matrix
 from toon25d.runtime.angles import matrix_angles as ref_matrix_angles
 from toon25d.runtime.colors import srgb_to_linear as ref_srgb_to_linear
@@ -460,7 +461,6 @@ def _compare_view(c, player, v, view, where):
         np.testing.assert_allclose(view["weights"][i], W[i, :T], rtol=0, atol=BLEND_RTOL * max(1.0, np.abs(W).max()),
                                    err_msg=f"{where} part {part.name}")
         # The roll on the circle: skip parts whose cells' rolls nearly cancel (ill-posed).
-        from toon25d.runtime import part_table as pt
         norm = math.hypot(ref.values[i, pt.COS], ref.values[i, pt.SIN])
         if norm > 1e-3:
             d = wrap_deg(view["roll_deg"][i] - ref.part_roll[i])
