@@ -279,7 +279,7 @@ def bake(model, options=None, progress=None):
     t3 = time.perf_counter()
     poses = []
     for p, (anchors, depths, colors, rolls, view_w) in enumerate(raw):
-        z = layer_z(depths, height, options.layering)
+        z = layer_z(depths, height, options.layering, scale)
         translation = np.concatenate([anchors * scale, z[..., None]], axis=-1).astype(np.float32)
         poses.append(PoseBake(
             name=solver.poses[p].name, time=float(solver.poses[p].time), translation=translation,
@@ -331,7 +331,7 @@ def bake(model, options=None, progress=None):
             radius=part_radius))
     timings["fidelity"] = time.perf_counter() - t3
 
-    base_z = layer_z(base_sol.depths, height, options.layering)[0]
+    base_z = layer_z(base_sol.depths, height, options.layering, scale)[0]
     base = {
         "translation": np.concatenate([base_sol.anchors[0] * scale, base_z[:, None]], axis=-1).astype(np.float32),
         "rotation": _quaternions(base_sol.rolls)[0],

@@ -53,7 +53,7 @@ def grid_extension(bake, indices):
         "alpha": _num(model.alpha),
         "weighting": "frobenius",
         "hiddenAlpha": _num(bake.options.hidden_alpha),
-        "layering": {"mode": "rank", "spacing": _num(bake.options.layering.spacing)},
+        "layering": {"mode": "rank", "spacing": _num(bake.options.layering.spacing * bake.height)},
         "colorSpace": "sRGB",
         "root": indices["root"],
         "camera": indices["camera"],

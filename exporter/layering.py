@@ -1,7 +1,8 @@
 """layering: a part's depth in a cell mapped to its node's z in a thin slab (DESIGN 7).
 
 Mapping: rank. In every cell the parts are ranked by depth (larger is nearer), rank
-0 the farthest, and ``z = rank * spacing``. Ties (depths equal to `tie` of the
+0 the farthest, and ``z = rank * spacing`` with the spacing a fixed fraction of
+the model's base-view height (so ``--scale`` does not change the layering's shape). Ties (depths equal to `tie` of the
 model height, e.g. every part of a one-view model at depth 0) go by source order,
 a later part nearer: the layered-drawing convention.
 
@@ -25,8 +26,8 @@ class LayeringOptions:
     Attributes
     ----------
     spacing : float
-        Scene units between neighbouring layers (0.002: 1/500 of the default
-        base-view height of 1.0, so 27 parts make a slab 0.052 thick).
+        Distance between neighbouring layers as a fraction of the base-view
+        height (0.002: 1/500, so 27 parts make a slab 5.2% of the height thick).
     tie : float
         Depths closer than this fraction of the model height are equal.
     """
@@ -36,7 +37,7 @@ class LayeringOptions:
 
     def __post_init__(self):
         if not (isinstance(self.spacing, (int, float)) and np.isfinite(self.spacing) and self.spacing > 0):
-            raise ValueError(f"layering: spacing must be a positive number of scene units, got {self.spacing!r}")
+            raise ValueError(f"layering: spacing must be a positive fraction of the height, got {self.spacing!r}")
 
 
 def depth_ranks(depths, tie):
@@ -58,7 +59,17 @@ def depth_ranks(depths, tie):
     return ranks
 
 
-def layer_z(depths, height, options=None):
-    """Node z of every part in every cell: (N, P) depths (model units) -> (N, P) scene z."""
+def layer_z(depths, height, options=None, scale=1.0):
+    """Node z of every part in every cell: (N, P) depths (model units) -> (N, P) scene z.
+
+    Parameters
+    ----------
+    depths : (N, P) array
+    height : float
+        The model's base-view height (model units).
+    options : LayeringOptions, optional
+    scale : float
+        Scene units per model unit.
+    """
     options = LayeringOptions() if options is None else options
-    return depth_ranks(depths, options.tie * height) * options.spacing
+    return depth_ranks(depths, options.tie * height) * (options.spacing * height * scale)

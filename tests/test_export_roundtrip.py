@@ -220,6 +220,10 @@ def test_scale_option(tmp_path):
     assert f.extension["modelScale"] == 2.0
     assert f.extension["height"] == pytest.approx(2.0 * model.height)
     assert f.parts[0].rest.max() == pytest.approx(2.0 * np.abs(model_precompute(model).rest_shapes[0]).max(), rel=1e-6)
+    # The layer spacing is a fraction of the height: it scales with the model.
+    assert f.extension["layering"]["spacing"] == pytest.approx(0.002 * f.extension["height"])
+    z = f.poses[0].translation[..., 2]
+    assert z.max() == pytest.approx(f.extension["layering"]["spacing"] * (len(f.parts) - 1))
 
 
 def test_tolerance_and_cap_drive_correctives(tmp_path):
