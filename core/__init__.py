@@ -15,4 +15,3 @@ from .polar_2x2 import polar_2x2, rotation_2x2, sym_exp_2x2, sym_log_2x2
 from .solve import ModelSolver, PoseSolver, SolveOptions, ViewSolution, model_precompute
 from .unwrap_angles import unwrap_triangle_angles
 from .view_weights import view_weights
-from .view_turns import view_turns

@@ -15,7 +15,7 @@ from .anchors import anchor_depths, anchor_distortions, blend_anchors, estimate_
 from .arap_blend import arap_blend_precompute, arap_system_precompute
 from .comparison_weights import koyama_weights, rademacher_weights, rivers_weights
 from .polar_2x2 import rotation_2x2
-from .view_turns import view_turns
+from .rotation import matrix_to_euler
 from .view_weights import view_weights
 
 WEIGHT_METHODS = ("frobenius", "rivers", "rademacher", "koyama")
@@ -110,11 +110,8 @@ class ViewSolution:
     colors : (N, P, 4) array
         sRGB, straight alpha.
     rolls : (N,) array
-        Degrees: the in-plane turn applied to every blended shape. For pure
-        roll changes it is the current roll; in general the weighted circular
-        mean of each key view's roll plus the image-plane turn from that key
-        view to this one (`view_turns`: continuous at the poles, where the
-        Euler roll is not).
+        The current view's roll in degrees: the in-plane rotation applied to
+        every blended shape.
     local_shapes : list of P (N, n_i, 2) arrays
         Blended shapes relative to their anchors, before the roll: the frame
         the morph targets live in.
@@ -136,7 +133,7 @@ class ViewSolution:
                 for i, local in enumerate(self.local_shapes)]
 
 
-@dataclass(eq=False)
+@dataclass
 class ModelSolver:
     """A model with its view-independent work done; see `model_precompute`."""
 
@@ -258,17 +255,9 @@ class ModelSolver:
         depths += np.array([p.depth_bias for p in self.model.parts])[None]
         # Convex weights keep colors in 0..1 but for rounding (~2e-16): clip it away.
         np.clip(colors, 0.0, 1.0, out=colors)
-        rolls = view_turns(R, self._all_key_rotations, self._all_key_rolls, weights)
+        _, _, rolls = matrix_to_euler(R)
         return ViewSolution(rotations=R, weights=weights, anchors=anchors, depths=depths, colors=colors,
-                            rolls=rolls, local_shapes=local)
-
-    @cached_property
-    def _all_key_rotations(self):
-        return np.concatenate([p.key_rotations for p in self.poses])
-
-    @cached_property
-    def _all_key_rolls(self):
-        return np.concatenate([p.key_rolls for p in self.poses])
+                            rolls=np.atleast_1d(rolls), local_shapes=local)
 
     def _weights(self, R, pose):
         method = self.options.weights

@@ -173,36 +173,3 @@ def test_comparison_options_run_and_differ():
         assert moved > 1e-6, opts
     with pytest.raises(ValueError, match="weights must be one of"):
         SolveOptions(weights="nearest")
-
-
-def test_shapes_are_continuous_through_the_poles():
-    # Near pitch 90, (90, 89, 0) and (0, 89, 90) are 1.4 degrees apart but their
-    # Euler rolls differ by 90: the shapes' turn must follow the rotation, not the roll.
-    from conftest import REPO
-    from toon25d.core import read_model
-    model = read_model(REPO / "samples" / "turtle.toon.json")
-    solver = model_precompute(model)
-    a = solver.evaluate(euler_to_matrix(90.0, 89.0, 0.0))
-    b = solver.evaluate(euler_to_matrix(0.0, 89.0, 90.0))
-    angle = np.degrees(np.arccos((np.trace(a.rotations[0].T @ b.rotations[0]) - 1) / 2))
-    worst = max(np.abs(a.shapes[i] - b.shapes[i]).max() for i in range(len(model.parts))) / model.height
-    # A rigid 3D object moves at most ~angle (radians) x its size: allow 2x that.
-    assert worst < 2 * np.radians(angle), (worst, angle)
-    # And across the gimbal-lock threshold itself.
-    c = solver.evaluate(euler_to_matrix(0.0, 89.997, 30.0))
-    d = solver.evaluate(euler_to_matrix(0.0, 89.998, 30.0))
-    assert max(np.abs(c.shapes[i] - d.shapes[i]).max() for i in range(len(model.parts))) / model.height < 1e-3
-
-
-def test_turn_is_the_roll_for_pure_roll_and_the_key_roll_at_keys():
-    from toon25d.core import view_turns
-    keys = euler_to_matrix([0.0, 90.0, 30.0], [0.0, 0.0, 40.0], [0.0, 0.0, 25.0])
-    key_rolls = np.array([0.0, 0.0, 25.0])
-    np.testing.assert_allclose(view_turns(keys, keys, key_rolls, np.eye(3)), key_rolls, atol=1e-9)
-    rng = np.random.default_rng(17)
-    w = rng.dirichlet(np.ones(3), size=20)
-    rolls = rng.uniform(-170, 170, 20)
-    # Views that differ from key view j by roll only: the turn is the view's roll for any weights.
-    same = euler_to_matrix(0.0, 0.0, rolls)
-    front_keys = euler_to_matrix(0.0, 0.0, [0.0, 90.0, 180.0])
-    np.testing.assert_allclose(view_turns(same, front_keys, [0.0, 90.0, 180.0], w), rolls, atol=1e-9)
