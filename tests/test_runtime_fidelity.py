@@ -60,6 +60,26 @@ def test_limited_mode_matches_the_solver_at_cells(name):
             np.testing.assert_allclose(f.color_srgb, expect, atol=1.0 / 65535 + 1e-6)
 
 
+def turn_gap(ch, frame, i):
+    """max |sum_k w_k (Rz(roll) - Rz(roll_k)) shape_k| over part i's vertices (scene units): how far
+    turning the blended shape by the blended roll is from blending the shapes turned by each cell's."""
+    mesh = ch.parts[i]
+    T = len(mesh.targets)
+    a = math.radians(frame.part_roll[i])
+    total = np.zeros_like(mesh.rest)
+    for p, u in frame.poses:
+        pose = ch.poses[p]
+        for k, c in frame.cells:
+            if u * c == 0:
+                continue
+            shape = mesh.rest + (np.tensordot(pose.weights[k, i, :T], mesh.targets, axes=1) if T else 0)
+            b = pose.roll[k, i]
+            d = np.array([[math.cos(a) - math.cos(b), -(math.sin(a) - math.sin(b))],
+                          [math.sin(a) - math.sin(b), math.cos(a) - math.cos(b)]])
+            total += u * c * shape @ d.T
+    return float(np.linalg.norm(total, axis=1).max())
+
+
 def between_cells(ch, n, seed, pole=90):
     """n random views well inside grid cells (2 to 8 degrees from the cell lines; roll 0 in inPlane
     files), with |pitch| under `pole`."""
@@ -86,11 +106,6 @@ def test_smooth_mode_is_the_multilinear_blend_of_exact_cells(name):
     m = len(frames[0].cells)
     H = ch.height / ch.model_scale
     tol = ch.fidelity["maxError"] * 1.001 + F32
-    # In a baked-roll file the contract blends the roll on the circle and turns the blended shape; the
-    # blend of the exact cells averages shapes turned by rolls a step apart, which shrinks them by up
-    # to 1 - cos(step / 2) of their radius about the anchor. The player is the better of the two;
-    # allow that gap.
-    shrink = 1 - math.cos(math.radians(ch.grid.roll.step / 2)) if ch.grid.roll_mode == "baked" else 0.0
     for n, f in enumerate(frames):
         w = np.array([c for _, c in f.cells])
         rows = slice(m * n, m * n + m)
@@ -99,9 +114,13 @@ def test_smooth_mode_is_the_multilinear_blend_of_exact_cells(name):
                 continue
             ideal = np.tensordot(w, corners.shapes[i][rows], axes=1)
             mine = f.placed_in_view(i) / ch.model_scale
-            radius = np.linalg.norm(f.placed(i) - f.values[i, :2], axis=1).max() / ch.height
+            # The contract blends a part's roll on the circle and turns the blended shape, where the
+            # blend of exact cells averages shapes each turned by its own cell's roll. Where the cells'
+            # rolls differ the two part by exactly sum_k w_k (Rz(roll) - Rz(roll_k)) shape_k, computed
+            # here from the file's cells; the rest of the gap is the file's error at cells.
             err = np.abs(mine - ideal).max() / H
-            assert err <= tol + shrink * radius, (name, views[n], ch.parts[i].name, err)
+            gap = turn_gap(ch, f, i) / ch.height
+            assert err <= tol + gap, (name, views[n], ch.parts[i].name, err, gap)
         # Colors blend the same way (in the table's sRGB; a cell at or under hiddenAlpha has alpha 0).
         corner_colors = corners.colors[rows].copy()
         corner_colors[corner_colors[..., 3] <= ch.hidden_alpha, 3] = 0.0
