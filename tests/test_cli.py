@@ -150,5 +150,9 @@ def test_wheel_installs_under_toon25d_only(tmp_path):
     names = zipfile.ZipFile(wheel).namelist()
     assert "toon25d/core/solve.py" in names and "toon25d/main.py" in names
     assert "toon25d/exporter/__init__.py" in names and "toon25d/runtime/__init__.py" in names
+    # Package data: the extension's schema, the shaders and the Godot addon.
+    assert "toon25d/exporter/TOON25D_view_grid.schema.json" in names
+    assert any(n.startswith("toon25d/runtime/shaders/") and n.endswith(".glsl") for n in names)
+    assert "toon25d/runtime/godot/addons/toon25d/plugin.cfg" in names
     top = {n.split("/")[0] for n in names}
     assert top <= {"toon25d", next(n.split("/")[0] for n in names if ".dist-info/" in n)}, top
