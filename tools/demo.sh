@@ -1,15 +1,26 @@
 #!/usr/bin/env bash
-# Set up, then run the main job on the samples.
+# Set up, then run the main job on the samples: validate them, bake each into a
+# .glb (checked by nothing but the file's own data afterwards), inspect one, and
+# render a view and a turntable GIF of each through the player, headless.
+#   bash tools/demo.sh [OUT_DIR]      (default: out/)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash tools/setup.sh
+out="${1:-out}"
+mkdir -p "$out"
 shopt -s nullglob
 models=(samples/*.toon.json)
 if [ "${#models[@]}" -eq 0 ]; then
   echo "demo: no samples in samples/" >&2
   exit 1
 fi
-.venv/bin/toon25d validate "${models[@]}"
+t=.venv/bin/toon25d
+$t validate "${models[@]}"
+$t export "${models[@]}" -o "$out" -j 2
+$t inspect "$out/parade.glb" --no-validator
 for m in "${models[@]}"; do
-  .venv/bin/toon25d solve "$m" --view 30,15,0
+  name=$(basename "$m" .toon.json)
+  $t render "$out/$name.glb" --view 30,15,0 -o "$out/$name.png"
+  $t render "$out/$name.glb" --turntable "$out/$name.gif" --frames 36 --size 256x256 --play
 done
+echo "demo: files in $out/: one .glb, .png and turntable .gif per sample" >&2
