@@ -227,3 +227,11 @@ def test_random_corruption_gives_model_errors_only(edits):
         parse_model(doc)
     except ModelError as e:
         assert e.problems and all(isinstance(str(p), str) for p in e.problems)
+
+
+def test_the_source_format_page_example_is_valid():
+    from conftest import REPO
+    text = (REPO / "docs" / "source-format.md").read_text()
+    block = text.split("```json\n", 1)[1].split("```", 1)[0]
+    model = parse_model(json.loads(block))
+    assert [v.name for v in model.key_views] == ["front", "side"]
