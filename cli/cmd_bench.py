@@ -13,7 +13,6 @@ the median of the back-to-back pairs.
 FILE is a `.glb` or a source model (``*.toon.json``, exported first). The
 solver comparison needs the source model: FILE itself, or ``--model``.
 """
-import argparse
 import json
 import os
 import sys

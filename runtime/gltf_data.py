@@ -14,9 +14,6 @@ import urllib.parse
 
 import numpy as np
 
-from .errors import LoadError
-from .json_at import At
-
 COMPONENTS = {  # componentType: (numpy dtype, bytes, name)
     5120: (np.int8, 1, "BYTE"),
     5121: (np.uint8, 1, "UNSIGNED_BYTE"),

@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 
 from test_runtime_exports import doc_glb, sample_glb, sample_model
-from toon25d.core import euler_to_matrix, model_precompute, parse_model, read_model
+from toon25d.core import euler_to_matrix, model_precompute, read_model
 from toon25d.runtime import Player, load_character
 
 F32 = 2e-6  # float32 tables and blending, as a fraction of the height

@@ -7,7 +7,6 @@ tables or raise `LoadError`, never anything else. Also: the runtime never import
 import ast
 import base64
 import copy
-import json
 import os
 import struct
 import subprocess

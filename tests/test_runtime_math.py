@@ -10,7 +10,6 @@ from test_runtime_exports import doc_glb, sample_glb
 from toon25d.core import euler_to_matrix as core_euler
 from toon25d.core import matrix_to_euler as core_angles
 from toon25d.runtime import Player, load_character
-from toon25d.runtime import part_table as pt
 from toon25d.runtime.angles import canonical_angles, euler_to_matrix, matrix_angles, wrap180
 from toon25d.runtime.gpu_layout import DELTA_WIDTH, pack_meshes
 from toon25d.runtime.pose_timeline import pose_shares
