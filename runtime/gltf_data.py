@@ -27,7 +27,8 @@ INDEX_TYPES = (5121, 5123, 5125)
 TYPES = {"SCALAR": 1, "VEC2": 2, "VEC3": 3, "VEC4": 4}
 
 MAX_BUFFER_BYTES = 512 * 2**20  # one buffer
-MAX_ELEMENTS = 2**26  # components in one accessor (256 MiB as float32)
+MAX_ELEMENTS = 2**25  # components in one accessor (256 MiB as float64)
+MAX_TOTAL_ELEMENTS = 2**26  # components of all accessors read from one file
 _SCHEME = re.compile(r"^[A-Za-z][A-Za-z0-9+.\-]*:")
 
 
@@ -131,7 +132,7 @@ class GltfData:
         return self.doc.key("accessors").item(index, "accessor")
 
     def accessor(self, index, types, components=(FLOAT,), count=None, used_as="", allow_normalized=False,
-                 dtype=np.float64):
+                 dtype=np.float64, max_count=None):
         """Read accessor `index` as an array, checking it fits its use.
 
         Parameters
@@ -143,6 +144,8 @@ class GltfData:
             Allowed ``componentType`` values.
         count : int, optional
             Required element count.
+        max_count : int, optional
+            Largest element count accepted (checked before anything is allocated).
         used_as : str
             What it is used for, for errors ("meshes[0].primitives[0].indices").
         allow_normalized : bool
@@ -174,10 +177,12 @@ class GltfData:
         n = acc.key("count").as_int(lo=1)
         if n * ncomp > MAX_ELEMENTS:
             raise acc.key("count").error(f"{n} elements is over the {MAX_ELEMENTS // ncomp}-element limit")
+        if max_count is not None and n > max_count:
+            raise acc.key("count").error(f"{n} elements is over the {max_count}-element limit{suffix}")
         if count is not None and n != count:
             raise acc.key("count").error(f"expected {count} elements, got {n}{suffix}")
         self.elements_read += n * ncomp
-        if self.elements_read > 4 * MAX_ELEMENTS:
+        if self.elements_read > MAX_TOTAL_ELEMENTS:
             raise acc.error("the file's accessors add up to more data than the player will read")
         np_type, size, _ = COMPONENTS[comp]
         if not acc.has("bufferView"):

@@ -29,8 +29,9 @@ SUPPORTED_REQUIRED = {"KHR_materials_unlit"}  # extensions we can honour if a fi
 MAX_PARTS = 4096
 MAX_TARGETS = 256
 MAX_VERTICES = 2**21
+MAX_TRIANGLES = 2**22
 MAX_CELLS = 2**20
-MAX_TABLE_FLOATS = 2**27  # all poses' per-cell tables together (512 MiB as float32)
+MAX_TABLE_FLOATS = 2**26  # all poses' per-cell tables together (256 MiB as float32)
 
 
 def load_character(path):
@@ -281,13 +282,12 @@ class _Reader:
             raise prim.key("mode").error(f"only TRIANGLES (4) are supported, got {mode}")
         attrs = prim.key("attributes")
         where = f"{mesh.where}.primitives[0]"
-        pos = self.data.accessor(attrs.key("POSITION").as_int(lo=0), ("VEC3",), used_as=f"{where}.attributes.POSITION")
+        pos = self.data.accessor(attrs.key("POSITION").as_int(lo=0), ("VEC3",), used_as=f"{where}.attributes.POSITION",
+                                 max_count=MAX_VERTICES)
         n = len(pos)
-        if n > MAX_VERTICES:
-            raise attrs.key("POSITION").error(f"{n} vertices is over the {MAX_VERTICES}-vertex limit")
         if prim.has("indices"):
             idx = self.data.accessor(prim.key("indices").as_int(lo=0), ("SCALAR",), INDEX_TYPES,
-                                     used_as=f"{where}.indices", dtype=np.int64)[:, 0]
+                                     used_as=f"{where}.indices", dtype=np.int64, max_count=3 * MAX_TRIANGLES)[:, 0]
         else:
             idx = np.arange(n, dtype=np.int64)
         if len(idx) % 3 or len(idx) == 0:
