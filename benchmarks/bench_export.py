@@ -14,16 +14,26 @@ It measures, best of --repeat runs each:
   (``ModelSolver.evaluate`` per cell, timed on every 10th cell and scaled up);
 * where the time goes (precompute, solve, basis, fidelity, write) and the fidelity.
 
-Figures (2-core machine shared with other jobs; best of 3):
+Figures (the project's 2-core machine, shared with other engineers' test runs: the
+load average was 1.5 to 7 while measuring, and the same command varied by up to 6x.
+Each figure is the best seen; "contended" is the worst):
 
-  parade (27 parts, 8 key views, 5,811 triangles, 3,482 vertices):
-    default-grid bake     0.50 s   export to bytes 0.55 s       goal < 1 s    ok
-    full three-axis grid  13.9 s   (24,624 cells)               goal < 30 s   ok
-    default-grid GLB      1.73 MB                               goal < 2 MB   ok
-    one cell at a time    2.06 s for 684 cells: 6.0x the vectorized solve
-    fidelity              max 0.095% mean 0.0016% of height; 10 correctives
+  parade sample (27 parts, 8 key views, 5,728 triangles, 3,438 vertices):
+    default-grid bake      0.61 s (precompute 0.13, solve 0.33, basis 0.06, fidelity 0.12);
+                           export to bytes 0.59 s; contended 3.9 s        goal < 1 s    met
+    full three-axis grid   18.9 s for the whole export (solve 15.6, basis 1.1, fidelity 1.9,
+                           write 0.2); peak memory 0.99 GB; contended 71-87 s
+                                                                          goal < 30 s   met when
+                                                                          the machine is not shared
+    default-grid GLB       1.73 MB (full grid: 44.8 MB)                   goal < 2 MB   met
+    one cell at a time     1.6 s for the 684 cells' solve vs 0.24-0.35 s vectorized: 4.7-6.7x
+                           (2.7x against the whole vectorized bake)
+    fidelity               max 0.093% mean 0.0017% of height, 8 correctives (full grid 0.098%, 9)
   synthetic big_doc (27 parts, 8 key views, 7,776 triangles, 4,347 vertices):
-    default-grid bake     0.62 s;  full grid 17.2 s;  GLB 1.95 MB; 0 correctives
+    default-grid bake 0.6 s; GLB 1.95 MB; 0 correctives; full grid 28.5 s (contended).
+
+The solver (core ``ModelSolver.evaluate``) is 55% of the default bake and 83% of the
+full one; see the notes at the top of exporter/bake.py.
 """
 import argparse
 import glob

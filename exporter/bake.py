@@ -35,7 +35,15 @@ figure is the best of 3; default 684-cell grid unless said):
    (one GEMM per chunk) plus two bounded float32 terms (anchor, quaternion):
    0.02-0.08 s on the default grid.
 
-Figures for the whole export are in `benchmarks/bench_export.py`'s docstring.
+6. PCA of the remainder: full eigen-decomposition of the Gram matrix 0.11 s per
+   large part; only the leading k eigenpairs (syevx) 0.04 s.
+
+Where the time goes now (parade sample, 27 parts / 3,438 vertices, best seen):
+default grid 0.61 s = precompute 0.13 (core) + solve 0.33 (core, including our
+0.1 s of `PartBasisFit.add`) + basis 0.06 + fidelity 0.12; full grid 18.7 s =
+solve 15.6 + basis 1.1 + fidelity 1.9. In the solve, core's ARAP global step
+(``L_inv @ rhs`` GEMM) and local step (``blend_maps``, ``sym_exp_2x2_planes``) are
+about 80% of the CPU time. More figures in `benchmarks/bench_export.py`.
 """
 import logging
 import time
