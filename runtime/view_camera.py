@@ -68,14 +68,18 @@ class ViewCamera:
         world[0, 3] += pan[0]
         world[1, 3] += pan[1]
         self.projection_view = ortho(self.xmag, self.ymag, cam.znear, cam.zfar) @ np.linalg.inv(world)
+        self._cached = None
 
     def mvp(self, roll_degrees=0.0):
         """(4, 4) projection @ view @ root (with the in-plane roll)."""
         return self.projection_view @ root_matrix(self.character, roll_degrees)
 
     def mvp_bytes(self, roll_degrees=0.0):
-        """`mvp` as 64 bytes, column-major float32 (a GLSL mat4 uniform)."""
-        return self.mvp(roll_degrees).T.astype(np.float32).tobytes()
+        """`mvp` as 64 bytes, column-major float32 (a GLSL mat4 uniform); the last one is cached
+        (the roll rarely changes from frame to frame)."""
+        if self._cached is None or self._cached[0] != roll_degrees:
+            self._cached = (roll_degrees, self.mvp(roll_degrees).T.astype(np.float32).tobytes())
+        return self._cached[1]
 
     def to_pixels(self, points, roll_degrees=0.0, z=0.0):
         """(n, 2) points in the root node's frame -> (n, 2) pixel coordinates (x right, y down)."""
