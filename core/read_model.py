@@ -24,6 +24,8 @@ _VIEW_FIELDS = {"name", "rotation", "parts"}
 _ENTRY_FIELDS = {"vertices", "transform", "anchor", "color", "depth", "hidden"}
 _TRANSFORM_FIELDS = {"translate", "rotate", "scale"}
 _POSE_FIELDS = {"name", "time", "views"}
+# Coordinates past this (model units) would overflow the areas and 2x2 maps of eq. (5).
+MAX_COORDINATE = 1e9
 
 
 def read_model(path):
@@ -150,6 +152,8 @@ class _Checker:
             if not isinstance(p, list) or len(p) != 2:
                 self.fail(f"{path}[{k}]", f"expected [x, y], got {_kind(p)}")
             out[k] = [self.number(p[0], f"{path}[{k}][0]"), self.number(p[1], f"{path}[{k}][1]")]
+            if np.abs(out[k]).max() > MAX_COORDINATE:
+                self.fail(f"{path}[{k}]", f"coordinate too large (over {MAX_COORDINATE:g} in magnitude): {p}")
         return out
 
     def color(self, value, path):

@@ -235,3 +235,8 @@ def test_the_source_format_page_example_is_valid():
     block = text.split("```json\n", 1)[1].split("```", 1)[0]
     model = parse_model(json.loads(block))
     assert [v.name for v in model.key_views] == ["front", "side"]
+
+
+def test_huge_coordinates_are_rejected_not_overflowed():
+    doc = mutate(lambda d: d["parts"][0]["mesh"]["vertices"][2].__setitem__(1, 1e300))
+    assert_problem(doc, "parts[0].mesh.vertices[2]", "coordinate too large")
