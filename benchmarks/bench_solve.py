@@ -7,6 +7,21 @@ there is none, a synthetic 27-part, 8-key-view model of ~7,000 triangles). It
 times `model_precompute`, then `ModelSolver.evaluate` on the default grid
 (yaw x pitch at 10 degrees: 36 x 19 = 684 views) and on the full three-axis
 grid (36 x 19 x 36 = 24,624 views), and one view at a time for the ratio.
+
+Figures (the project's 2-core Xeon, quiet, parade sample: 27 parts, 8 key
+views, 5,728 triangles):
+
+    precompute 101 ms; default grid 0.36 s (526 us/view); full grid 11.5 s
+    (467 us/view, streamed); one view at a time 2.54 ms/view (5x slower).
+
+History, on a synthetic 27-part / 8-view / 7,128-triangle model: the first
+version took 1.8 s and 72 s (batched 2x2 np.matmul and np.stack were 65%);
+writing the local step out on contiguous (F, N) planes, exp(L) with two exps
+instead of exp + cosh + sinh, and the explicit inverse of the factored normal
+matrix (one GEMM per chunk instead of two triangular solves) brought it to
+0.34 s and about 18 s; streaming the full grid (`iter_evaluate`) instead of
+concatenating 1.5 GB of shapes saved a further 10-20 s. Two threads over the
+parts gained nothing (numpy's BLAS already uses both cores).
 """
 import argparse
 import glob

@@ -19,17 +19,12 @@ def camera_directions(R):
 
 
 def _dedupe(points, scale):
-    """Indices of the first of each group of coincident points, and each point's group."""
-    keep, group = [], np.empty(len(points), dtype=int)
+    """Indices of the first of each group of points closer than `scale` to each other."""
+    keep = []
     for i, p in enumerate(points):
-        for g, k in enumerate(keep):
-            if np.linalg.norm(points[k] - p) < scale:
-                group[i] = g
-                break
-        else:
-            group[i] = len(keep)
+        if not any(np.linalg.norm(points[k] - p) < scale for k in keep):
             keep.append(i)
-    return np.array(keep), group
+    return np.array(keep)
 
 
 def _barycentric_in_simplices(points, simplices, queries):
@@ -93,7 +88,7 @@ def rivers_weights(R, key_rotations):
 
 
 def _planar_scheme(keys, queries, scale):
-    keep, group = _dedupe(keys, scale)
+    keep = _dedupe(keys, scale)
     pts = keys[keep]
     if len(pts) == 1:
         wk = np.ones((len(queries), 1))
@@ -134,7 +129,7 @@ def rademacher_weights(R, key_rotations):
     R = np.asarray(R, dtype=float).reshape(-1, 3, 3)
     keys = camera_directions(np.asarray(key_rotations).reshape(-1, 3, 3))
     dirs = camera_directions(R)
-    keep, group = _dedupe(keys, 1e-6)
+    keep = _dedupe(keys, 1e-6)
     pts = keys[keep]
     Q = len(dirs)
     wk = np.full((Q, len(pts)), np.nan)
