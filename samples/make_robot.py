@@ -4,8 +4,9 @@ Two poses, each with two key views (front and right): in "left_step" the
 left leg and right arm swing forward, in "right_step" the other two. The
 poses loop (``"loop": true``), so time runs left_step, right_step, left_step...
 and between them everything is blended linearly in time. Limbs swing rigidly
-about the hip and shoulder in 3D; the front view (the base view)
-keeps every part's drawing in every pose (the reader holds it to the mesh),
+about the hip and shoulder in 3D; the front view (the base view) keeps
+every part's drawing in both poses (the limbs swing along its line of sight;
+later poses' base views may move, only the first pose's is held to the mesh),
 so the stride shows in profile, where the far arm and leg are drawn a shade
 darker (a color that changes with the view) so the swap of legs reads.
 """
