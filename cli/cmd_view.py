@@ -1,6 +1,6 @@
 """`toon25d view FILE`: the interactive viewer (a pyglet window).
 
-FILE is a `.glb` from ``toon25d export``, or a source model (``*.toon.json``),
+FILE is a `.glb` from ``toon25d export``, a source model (``*.toon.json``) or an SVG drawing,
 which is exported to a temporary file first (the player itself only ever reads
 the `.glb`). Drag to turn, shift-drag to roll, 1-6 for the six named views,
 K for the key views, L for limited / smooth, space to play poses, T for a
@@ -12,32 +12,31 @@ import sys
 import tempfile
 
 from toon25d.errors import UserError
+from toon25d.inputs import is_source, read_source
 
 
 def is_source_model(path):
-    """Whether a path names a source model (exported before playing) rather than a `.glb`."""
-    return path.lower().endswith(".json")
+    """Whether a path names a source model or a drawing (exported before playing) rather than a `.glb`."""
+    return is_source(path)
 
 
 @contextlib.contextmanager
 def open_glb(path, quiet=False):
-    """Yield the path of a `.glb` for FILE: FILE itself, or a temporary export of a source model."""
+    """Yield the path of a `.glb` for FILE: FILE itself, or a temporary export of a source model or drawing."""
     if not os.path.exists(path):
         raise UserError(f"{path}: no such file")
-    if not is_source_model(path):
+    if not is_source(path):
         yield path
         return
-    from toon25d.core import ModelError
     from toon25d.exporter import WriteError, export_model
 
+    model = read_source(path)
     with tempfile.TemporaryDirectory(prefix="toon25d-view-") as folder:
         out = os.path.join(folder, os.path.basename(path).rsplit(".", 2)[0] + ".glb")
         if not quiet:
             print(f"exporting {path} ...", file=sys.stderr, flush=True)
         try:
-            export_model(path, out)
-        except ModelError as e:
-            raise UserError("\n".join(f"{path}: {p}" for p in e.problems)) from None
+            export_model(model, out)
         except WriteError as e:
             raise UserError(str(e)) from None
         yield out
@@ -45,7 +44,7 @@ def open_glb(path, quiet=False):
 
 @contextlib.contextmanager
 def open_character(path, quiet=False):
-    """Yield the loaded `Character` of FILE (a `.glb` or a source model); errors become UserError."""
+    """Yield the loaded `Character` of FILE (a `.glb`, a source model or a drawing); errors become UserError."""
     from toon25d.runtime import LoadError, load_character
 
     with open_glb(path, quiet) as glb:
