@@ -1,0 +1,124 @@
+"""Constrained Delaunay refinement by edge flips: insert Steiner points, then Lawson flips.
+
+Boundary edges have one triangle only, so they are never flipped: the result is
+a constrained Delaunay triangulation of whatever outline (holes included) the
+starting triangulation covers. Everything is plain arithmetic in a fixed order,
+so the same input gives the same triangles, bit for bit.
+"""
+import numpy as np
+
+
+def _incircle(a, b, c, d):
+    """Positive when d is inside the circle through the counter-clockwise a, b, c."""
+    m = np.array([[a[0] - d[0], a[1] - d[1]], [b[0] - d[0], b[1] - d[1]], [c[0] - d[0], c[1] - d[1]]])
+    sq = (m ** 2).sum(axis=1)
+    return (m[0, 0] * (m[1, 1] * sq[2] - sq[1] * m[2, 1])
+            - m[0, 1] * (m[1, 0] * sq[2] - sq[1] * m[2, 0])
+            + sq[0] * (m[1, 0] * m[2, 1] - m[1, 1] * m[2, 0]))
+
+
+class FlipTriangulation:
+    """A mutable triangle set with directed-edge lookup, for insertion and flips."""
+
+    def __init__(self, points, triangles):
+        self.p = points
+        self.tris = [list(t) for t in triangles]
+        self.edge = {}
+        for k, t in enumerate(self.tris):
+            self._register(k)
+
+    def _register(self, k):
+        a, b, c = self.tris[k]
+        self.edge[(a, b)] = k
+        self.edge[(b, c)] = k
+        self.edge[(c, a)] = k
+
+    def _unregister(self, k):
+        a, b, c = self.tris[k]
+        for e in ((a, b), (b, c), (c, a)):
+            if self.edge.get(e) == k:
+                del self.edge[e]
+
+    def insert(self, index):
+        """Split the triangle that strictly contains point `index` into three."""
+        q = self.p[index]
+        tri = np.array(self.tris)
+        a, b, c = (self.p[tri[:, k]] for k in range(3))
+
+        def side(u, v):
+            return (v[:, 0] - u[:, 0]) * (q[1] - u[:, 1]) - (v[:, 1] - u[:, 1]) * (q[0] - u[:, 0])
+
+        area2 = side(a, b) + side(b, c) + side(c, a)
+        flat = np.abs(area2) < 1e-12
+        s = np.stack([side(b, c), side(c, a), side(a, b)], axis=1) / np.where(flat, 1.0, area2)[:, None]
+        inside = np.all(s > 1e-6, axis=1) & ~flat
+        if not inside.any():
+            return False
+        k = int(np.flatnonzero(inside)[0])
+        a, b, c = self.tris[k]
+        self._unregister(k)
+        self.tris[k] = [a, b, index]
+        self.tris.append([b, c, index])
+        self.tris.append([c, a, index])
+        for t in (k, len(self.tris) - 2, len(self.tris) - 1):
+            self._register(t)
+        return True
+
+    def flip_to_delaunay(self):
+        """Lawson flips until every interior edge is locally Delaunay."""
+        scale = float(np.ptp(self.p, axis=0).max()) ** 4
+        stack = sorted(self.edge)
+        while stack:
+            u, v = stack.pop()
+            k = self.edge.get((u, v))
+            m = self.edge.get((v, u))
+            if k is None or m is None:
+                continue
+            t, s = self.tris[k], self.tris[m]
+            w = t[(t.index(u) + 2) % 3]
+            x = s[(s.index(v) + 2) % 3]
+            if _incircle(self.p[u], self.p[v], self.p[w], self.p[x]) <= 1e-12 * scale:
+                continue
+            self._unregister(k)
+            self._unregister(m)
+            self.tris[k] = [u, x, w]
+            self.tris[m] = [x, v, w]
+            self._register(k)
+            self._register(m)
+            stack.extend([(u, x), (x, v), (v, w), (w, u)])
+
+    def flip_degenerate(self):
+        """Flip the long edge of every zero-area triangle (three collinear outline points from earcut).
+
+        The long edge of such a triangle is interior, and the triangle beyond
+        it has its apex strictly off the line, so the flip leaves two proper
+        triangles.
+        """
+        scale = float(np.ptp(self.p, axis=0).max()) ** 2
+        for k in range(len(self.tris)):
+            a, b, c = self.tris[k]
+            pa, pb, pc = self.p[a], self.p[b], self.p[c]
+            area2 = (pb[0] - pa[0]) * (pc[1] - pa[1]) - (pb[1] - pa[1]) * (pc[0] - pa[0])
+            if abs(area2) > 1e-9 * scale:
+                continue
+            edges = [(a, b), (b, c), (c, a)]
+            u, v = max(edges, key=lambda e: float(np.sum((self.p[e[0]] - self.p[e[1]]) ** 2)))
+            m = self.edge.get((v, u))
+            if m is None:
+                continue
+            t, s = self.tris[k], self.tris[m]
+            w = t[(t.index(u) + 2) % 3]
+            x = s[(s.index(v) + 2) % 3]
+            self._unregister(k)
+            self._unregister(m)
+            self.tris[k] = [u, x, w]
+            self.tris[m] = [x, v, w]
+            self._register(k)
+            self._register(m)
+
+    def array(self):
+        """(F, 3) int array, each row rotated to start at its smallest index, rows sorted."""
+        tri = np.array(self.tris, dtype=np.int64)
+        shift = np.argmin(tri, axis=1)
+        tri = np.stack([np.roll(row, -s) for row, s in zip(tri, shift)])
+        return tri[np.lexsort((tri[:, 2], tri[:, 1], tri[:, 0]))]
