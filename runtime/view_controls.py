@@ -79,14 +79,31 @@ class ViewControls:
     """
 
     def __init__(self, character, start=(0.0, 0.0, 0.0), mode="smooth", time=0.0):
-        self.character = character
         self.start = tuple(float(a) for a in start)
         self.start_mode, self.start_time = mode, float(time)
-        self.step = character.grid.yaw.step
         self.state = ViewState(mode=mode, time=float(time))
+        self._use(character)
         self.set_view(*self.start)
+
+    def _use(self, character):
+        self.character = character
+        self.step = character.grid.yaw.step
         times = [p.time for p in character.poses]
         self.time_span = (times[0], character.duration if character.loop else times[-1] - times[0])
+
+    def set_character(self, character):
+        """Show another character (a live reload) and keep the view, mode, time and toggles.
+
+        The key view last jumped to stays selected if the new character has one of the
+        same name in the same pose; otherwise none is.
+        """
+        s = self.state
+        old = self.character.key_views[s.key_index] if s.key_index is not None else None
+        self._use(character)
+        s.key_index = None
+        if old is not None:
+            s.key_index = next((j for j, kv in enumerate(character.key_views)
+                                if kv.name == old.name and kv.pose == old.pose), None)
 
     # ---- the view -----------------------------------------------------------
     def set_view(self, yaw, pitch, roll):

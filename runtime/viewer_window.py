@@ -9,6 +9,13 @@ the view directly), the current view as a red dot.
 
 ``--trace FILE`` writes one JSON line per change of the view state (and every
 second), which is how the tests watch a real window under Xvfb.
+
+Live reload (``toon25d view FILE --watch``): the window takes a ``reload``
+object and calls its ``poll()`` four times a second; it returns None (nothing
+new), a new `Character` (shown in place of the old one, the view kept) or an
+error message (shown in red under the HUD, the last good character kept on
+screen). The window knows nothing about files or models: the command line
+builds the object (`toon25d.cmd_view.SourceWatcher`).
 """
 import json
 import math
@@ -16,6 +23,7 @@ import os
 import time
 
 from .frame_update import Player
+from .gl_context import RenderError
 from .renderer import Renderer
 from .view_camera import ViewCamera
 from .view_controls import HELP, NAMED_ORDER, ViewControls
@@ -23,6 +31,9 @@ from .view_controls import HELP, NAMED_ORDER, ViewControls
 BACKGROUND = (0.965, 0.957, 0.937)
 PANEL = (240, 120)  # view panel size, pixels
 HUD_COLOR = (40, 40, 48, 255)
+ERROR_COLOR = (200, 24, 24, 255)
+RELOAD_INTERVAL = 0.25  # seconds between two reload.poll() calls
+ERROR_LINES = 2  # lines of a reload error shown in the window (all of them go to the terminal)
 
 
 class _Button:
@@ -47,7 +58,7 @@ class _Button:
 
 
 def open_window(character, size=(800, 800), start=(0.0, 0.0, 0.0), mode="smooth", time=0.0, trace=None,
-                screenshot_dir=".", max_frames=None, max_fps=60.0, samples=4):
+                screenshot_dir=".", max_frames=None, max_fps=60.0, samples=4, reload=None):
     """Open the viewer and run pyglet's event loop until the window closes.
 
     Parameters
@@ -67,6 +78,13 @@ def open_window(character, size=(800, 800), start=(0.0, 0.0, 0.0), mode="smooth"
         Redraw rate cap (0: as fast as possible).
     samples : int
         Multisampling of the window, where the display offers it.
+    reload : object, optional
+        Live reload: an object with ``poll() -> None | Character | str``, called
+        every `RELOAD_INTERVAL` seconds from pyglet's clock (so it must not block:
+        do slow work elsewhere and hand the result over on a later call). A
+        `Character` replaces the one on screen, keeping the view, mode, time and
+        toggles; a string is an error, shown in the window until the next
+        character. An optional ``close()`` is called when the window closes.
 
     Returns
     -------
@@ -76,7 +94,7 @@ def open_window(character, size=(800, 800), start=(0.0, 0.0, 0.0), mode="smooth"
     import pyglet
 
     pyglet.options["debug_gl"] = False  # no glGetError after every call (before pyglet.gl is imported)
-    window = ViewerWindow(character, size, start, mode, time, trace, screenshot_dir, max_frames, samples)
+    window = ViewerWindow(character, size, start, mode, time, trace, screenshot_dir, max_frames, samples, reload)
     pyglet.app.run(1.0 / max_fps if max_fps and max_fps > 0 else 0)
     return window.frames
 
@@ -93,7 +111,8 @@ def _config(samples):
 class ViewerWindow:
     """A pyglet window showing one character (see `open_window`)."""
 
-    def __init__(self, character, size, start, mode, time0, trace, screenshot_dir, max_frames, samples):
+    def __init__(self, character, size, start, mode, time0, trace, screenshot_dir, max_frames, samples,
+                 reload=None):
         import moderngl
         import pyglet
 
@@ -127,12 +146,17 @@ class ViewerWindow:
         self._last_trace_time = 0.0
         self._drag_mode = None
         self._hud_text = None
+        self.reload = reload
+        self.reloads = 0
+        self.error = None
         self._build_overlay()
         self._resize(*window.get_framebuffer_size())
         window.push_handlers(on_draw=self.on_draw, on_resize=self.on_resize, on_key_press=self.on_key_press,
                              on_mouse_press=self.on_mouse_press, on_mouse_drag=self.on_mouse_drag,
                              on_mouse_release=self.on_mouse_release, on_close=self.on_close)
         pyglet.clock.schedule(self.tick)
+        if reload is not None:
+            pyglet.clock.schedule_interval(self._poll_reload, RELOAD_INTERVAL)
 
     # ---- overlay ------------------------------------------------------------
     def _build_overlay(self):
@@ -153,11 +177,27 @@ class ViewerWindow:
         self.panel = pyglet.shapes.Rectangle(0, 0, *PANEL, color=(60, 64, 76, 200), batch=self.batch, group=bg)
         self.panel_axes = [pyglet.shapes.Line(0, 0, 1, 1, color=(110, 114, 126, 255), batch=self.batch, group=fg)
                            for _ in range(2)]
+        self.key_dots, self.key_labels = [], []
+        self._build_key_dots()
+        self.cursor = pyglet.shapes.Circle(0, 0, 5, color=(235, 70, 60, 255), batch=self.batch, group=top)
+        # A reload error: its own batch, drawn even with the HUD hidden.
+        self.error_batch = pyglet.graphics.Batch()
+        self.error_box = pyglet.shapes.Rectangle(0, 0, 1, 1, color=(255, 255, 255, 225), batch=self.error_batch,
+                                                 group=bg)
+        self.error_label = pyglet.text.Label("", x=10, y=0, anchor_y="top", multiline=True, width=400, font_size=10,
+                                             color=ERROR_COLOR, batch=self.error_batch, group=fg)
+
+    def _build_key_dots(self):
+        """The view panel's dots and names, one per key view of the character (again after a reload)."""
+        pyglet = self.pyglet
+        for shape in self.key_dots + self.key_labels:
+            shape.delete()
+        fg = self.groups[1]
         self.key_dots = [pyglet.shapes.Circle(0, 0, 4, color=(255, 255, 255, 255), batch=self.batch, group=fg)
                          for _ in self.character.key_views]
         self.key_labels = [pyglet.text.Label(kv.name, x=0, y=0, font_size=7, color=(230, 230, 235, 255),
                                              batch=self.batch, group=fg) for kv in self.character.key_views]
-        self.cursor = pyglet.shapes.Circle(0, 0, 5, color=(235, 70, 60, 255), batch=self.batch, group=top)
+        self._panel_pose = None  # the next HUD update shows the dots of the pose on screen
 
     def _resize(self, fw, fh):
         self.fb_size = (max(1, fw), max(1, fh))
@@ -183,6 +223,7 @@ class ViewerWindow:
             dx, dy = self._panel_xy(kv.yaw, kv.pitch)
             dot.position = (dx, dy)
             label.position = (dx + 6, dy + 2, 0)
+        self.error_label.width = max(100, w - 24)
 
     def _panel_xy(self, yaw, pitch):
         px, py = self.panel_origin
@@ -256,11 +297,75 @@ class ViewerWindow:
             self.trace.close()
             self.trace = None
         self.pyglet.clock.unschedule(self.tick)
+        if self.reload is not None:
+            self.pyglet.clock.unschedule(self._poll_reload)
+            close = getattr(self.reload, "close", None)
+            if close is not None:
+                close()
         window, self.window = self.window, None
         window.close()
 
     def tick(self, dt):
         self.controls.tick(min(dt, 0.25))
+
+    # ---- live reload --------------------------------------------------------
+    def _poll_reload(self, dt):
+        if self.window is None:
+            return
+        result = self.reload.poll()
+        if result is None:
+            return
+        if isinstance(result, str):
+            self.set_error(result)
+            return
+        try:
+            self.set_character(result)
+        except RenderError as e:  # e.g. more parts than a uniform block holds: keep the old one
+            self.set_error(f"{result.name}: {e}")
+            return
+        self.reloads += 1
+        self.set_error(None)
+
+    def set_character(self, character):
+        """Show another character in place of the current one, keeping the view state.
+
+        The new renderer is made first (if that fails, the old one stays, and the
+        error propagates); then the old one's GL objects are released.
+        """
+        renderer = Renderer(self.ctx, character)
+        old, self.renderer = self.renderer, renderer
+        old.release()
+        self.character = character
+        self.player = Player(character)
+        self.controls.set_character(character)
+        self._build_key_dots()
+        self._hud_text = None
+        self._resize(*self.window.get_framebuffer_size())
+        self.window.set_caption(f"toon25d view: {character.name}")
+
+    def set_error(self, message):
+        """Show a reload error (its first `ERROR_LINES` lines) under the HUD, or clear it (None)."""
+        self.error = message
+        if message is None:
+            self.error_label.text = ""
+            return
+        lines = [line for line in message.splitlines() if line.strip()] or ["(no message)"]
+        shown = lines[:ERROR_LINES]
+        if len(lines) > ERROR_LINES:
+            shown.append(f"... and {len(lines) - ERROR_LINES} more (see the terminal)")
+        self.error_label.text = "\n".join(["Not reloaded; showing the last good model:"] + shown)
+
+    def _draw_error(self):
+        label = self.error_label
+        hud = self.hud
+        top = hud.y - hud.content_height - 10 if self.controls.state.hud else self.window.height - 8
+        w, h = label.content_width, label.content_height
+        if (top, w, h) != getattr(self, "_error_place", None):
+            self._error_place = (top, w, h)
+            label.y = top
+            self.error_box.position = (label.x - 5, top - h - 4)
+            self.error_box.width, self.error_box.height = w + 10, h + 8
+        self.error_batch.draw()
 
     def _handle_events(self):
         for ev in self.controls.pop_events():
@@ -307,6 +412,8 @@ class ViewerWindow:
         if self.controls.state.hud:
             self._update_hud(frame)
             self.batch.draw()
+        if self.error is not None:
+            self._draw_error()
 
     def _count_fps(self):
         t0, n0 = self._fps_clock
@@ -392,7 +499,9 @@ class ViewerWindow:
         record = {"yaw": round(s.yaw, 4), "pitch": round(s.pitch, 4), "roll": round(s.roll, 4),
                   "time": round(s.time, 4), "mode": s.mode, "playing": s.playing, "turntable": s.turntable,
                   "hud": s.hud, "key": None if s.key_index is None else self.character.key_views[s.key_index].name,
-                  "nearest": self.player.nearest_key_view(frame)}
+                  "nearest": self.player.nearest_key_view(frame),
+                  "model": self.character.name, "parts": self.character.part_count, "reloads": self.reloads,
+                  "error": self.error}
         now = time.perf_counter()
         same = self._last_trace is not None and all(record[k] == self._last_trace[k] for k in record if k != "time")
         if same and shot is None and now - self._last_trace_time < (0.5 if record["time"] != self._last_trace["time"] else 1.0):

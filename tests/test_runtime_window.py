@@ -212,3 +212,237 @@ def test_view_of_a_source_model_opens(display, tmp_path):
                           env=dict(os.environ, DISPLAY=display), capture_output=True, text=True, timeout=TIMEOUT * 2)
     assert done.returncode == 0, done.stderr
     assert json.loads(trace.read_text().splitlines()[0])["frame"] == 1
+
+
+# ---- live reload: toon25d view FILE --watch --------------------------------------------------------
+
+SAMPLES = os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "samples")
+GREEN = (0, 192, 0)
+
+
+def chick_doc(**colors):
+    """The chick sample as a JSON document, with some parts' colors changed."""
+    with open(os.path.join(SAMPLES, "chick.toon.json"), encoding="utf-8") as f:
+        doc = json.load(f)
+    for part in doc["parts"]:
+        part["color"] = colors.get(part["name"], part["color"])
+    return doc
+
+
+_saves = [0]
+
+
+def save(path, text):
+    """Write a file as an editor would, with a modification time no earlier save had."""
+    path.write_text(text if isinstance(text, str) else json.dumps(text))
+    _saves[0] += 1
+    t = time.time_ns() + _saves[0] * 10_000_000
+    os.utime(path, ns=(t, t))
+
+
+def wait_line(v, pred, what, since=0, timeout=TIMEOUT):
+    """The first trace line after line `since` that satisfies pred (not only the last one)."""
+    deadline = time.time() + timeout
+    while time.time() < deadline:
+        for s in v.states()[since:]:
+            if pred(s):
+                return s
+        if v.proc.poll() is not None:
+            break
+        time.sleep(0.1)
+    v.log.flush()
+    raise AssertionError(f"viewer: no {what} (exit {v.proc.poll()}); last state {v.states()[-1:]}; log:\n"
+                         f"{open(v.log.name).read()[-2000:]}")
+
+
+def screenshot_green(v):
+    """Press S; the fraction of the saved screenshot's pixels that are GREEN."""
+    n = len(v.states())
+    v.key("s")
+    s = wait_line(v, lambda s: "screenshot" in s, "screenshot", since=n)
+    img = np.asarray(Image.open(s["screenshot"]).convert("RGB")).astype(int)
+    return float((np.abs(img - GREEN).max(axis=-1) < 40).mean())
+
+
+def test_watch_reloads_a_source_model_on_save(display, tmp_path):
+    """--watch: a good save reloads (the view kept), a bad one keeps the last good model and shows the error."""
+    src = tmp_path / "chick.toon.json"
+    save(src, chick_doc())
+    v = Viewer(display, src, tmp_path, "--watch")
+    try:
+        s = v.wait_for(lambda s: s["frame"] >= 1, "frame")
+        assert (s["model"], s["parts"], s["reloads"], s["error"]) == ("chick", 9, 0, None)
+        assert screenshot_green(v) < 0.001
+        v.key("2")
+        v.key("l")
+        v.wait_for(lambda s: close(s["yaw"], 90) and s["mode"] == "limited", "the right view, limited")
+
+        # (1) A changed color: reloaded, the view and mode kept, the new color on screen.
+        save(src, chick_doc(body="#00c000"))
+        s = v.wait_for(lambda s: s["reloads"] == 1, "a reload")
+        assert s["error"] is None and s["parts"] == 9
+        assert close(s["yaw"], 90) and s["pitch"] == 0 and s["roll"] == 0 and s["mode"] == "limited"
+        assert screenshot_green(v) > 0.05
+
+        # (2) Invalid JSON, then an invalid model: the error is shown, the last good model stays.
+        save(src, '{"format": "toon25d/model", "parts": [')
+        s = v.wait_for(lambda s: s["error"] is not None, "the JSON error")
+        assert s["error"].startswith("chick.toon.json: ") and "invalid JSON" in s["error"] and s["reloads"] == 1
+        frame = s["frame"]
+        v.wait_for(lambda s: s["frame"] >= frame + 10, "frames after the error")  # it keeps drawing
+        assert v.proc.poll() is None
+        assert screenshot_green(v) > 0.05  # still the green chick
+        save(src, chick_doc(body="#zz", beak="#yy"))
+        s = v.wait_for(lambda s: s["error"] and "'#zz'" in s["error"], "the model error")
+        assert "'#yy'" in s["error"] and s["reloads"] == 1 and s["model"] == "chick"
+        v.key("shift+s")  # the window as shown, the error included (kept in tmp_path for a look)
+        wait_line(v, lambda s: "screenshot" in s and s["error"], "a screenshot of the error")
+
+        # (3) A good save again: the error is cleared, the original colors back, the view still kept.
+        save(src, chick_doc())
+        s = v.wait_for(lambda s: s["reloads"] == 2 and s["error"] is None, "the second reload")
+        assert close(s["yaw"], 90) and s["mode"] == "limited"
+        assert screenshot_green(v) < 0.001
+
+        v.key("Escape")
+        assert v.proc.wait(TIMEOUT) == 0
+        log = open(v.log.name).read()
+        assert log.count(f"reloaded {src} (9 parts)") == 2, log
+        lines = log.splitlines()
+        assert any(line.startswith(f"{src}: ") and "invalid JSON" in line for line in lines), log
+        assert any(line.startswith(f"{src}: parts[") and "'#yy'" in line for line in lines), log
+        assert "Traceback" not in log
+    finally:
+        v.close()
+
+
+def test_watch_reloads_a_glb_replaced_by_rename(display, tmp_path):
+    """--watch on a .glb: a new file renamed over it (as Inkscape and many editors save) is loaded."""
+    glb = tmp_path / "model.glb"
+    shutil.copy(sample_glb("chick"), glb)
+    v = Viewer(display, glb, tmp_path, "--watch", "--view=30,10,0")
+    try:
+        v.wait_for(lambda s: s["model"] == "chick", "the chick")
+        part = tmp_path / "model.glb.part"
+        shutil.copy(sample_glb("robot"), part)
+        os.replace(part, glb)
+        s = v.wait_for(lambda s: s["reloads"] == 1, "a reload")
+        assert (s["model"], s["parts"], s["error"]) == ("robot", load_character(sample_glb("robot")).part_count, None)
+        assert close(s["yaw"], 30) and abs(s["pitch"] - 10) < 1e-6
+        save(glb, "not a glb")
+        s = v.wait_for(lambda s: s["error"] is not None, "the load error")
+        assert s["error"].startswith("model.glb: ") and s["model"] == "robot"
+        v.key("Escape")
+        assert v.proc.wait(TIMEOUT) == 0
+    finally:
+        v.close()
+
+
+def test_source_watcher_polls_debounces_and_reports(tmp_path):
+    """The CLI's reload object without a window: stat polling, the 0.2 s debounce, errors as messages."""
+    import io
+
+    from toon25d.cmd_view import SourceWatcher, load_file
+    from toon25d.errors import UserError
+    from toon25d.runtime import Character
+
+    path = tmp_path / "chick.toon.json"
+    save(path, chick_doc())
+    now = [100.0]
+    calls = []
+
+    def load(p):
+        calls.append(p)
+        return load_file(p)
+
+    def later(dt):
+        now[0] += dt
+        return w.poll()
+
+    log = io.StringIO()
+    w = SourceWatcher(str(path), load=load, clock=lambda: now[0], background=False, log=log)
+    assert w.load_now().part_count == 9 and len(calls) == 1
+    assert w.poll() is None and later(5.0) is None and len(calls) == 1  # nothing saved, nothing read
+
+    # A save in two steps 0.1 s apart: only the finished file is read, once it held still for 0.2 s.
+    good = json.dumps(chick_doc(body="#00c000"))
+    save(path, good[:200])
+    assert later(0.0) is None and later(0.1) is None
+    save(path, good)
+    assert later(0.1) is None and later(0.1) is None and len(calls) == 1
+    character = later(0.15)
+    assert isinstance(character, Character) and len(calls) == 2
+    assert later(1.0) is None and len(calls) == 2
+    assert log.getvalue().splitlines() == [f"reloaded {path} (9 parts)"]
+
+    # Errors come back as messages (the file's name, then each problem), once per save.
+    save(path, "{")
+    assert later(0.0) is None
+    message = later(0.3)
+    assert message.startswith("chick.toon.json: ") and "invalid JSON" in message and "\n" not in message
+    assert later(1.0) is None and len(calls) == 3
+    save(path, chick_doc(body="#zz", beak="#yy"))
+    later(0.0)
+    message = later(0.3)
+    lines = message.splitlines()  # every problem, each located (the wording is the validator's)
+    assert len(lines) == 2 and all(line.startswith("chick.toon.json: parts[") for line in lines)
+    assert "color" in lines[0] and "'#zz'" in lines[0] and "'#yy'" in lines[1]
+    assert log.getvalue().splitlines()[-2:] == [f"{path}: {line.split(': ', 1)[1]}" for line in message.splitlines()]
+
+    # A missing file (between an editor's delete and its rename) is an error only if it stays missing.
+    path.unlink()
+    assert later(0.0) is None and later(0.1) is None
+    save(path, good)
+    assert later(0.1) is None and isinstance(later(0.3), Character)
+    path.unlink()
+    later(0.0)
+    assert later(0.3) == "chick.toon.json: no such file"
+
+    # Saved again during a load: that result is dropped, the newer save is read.
+    def load_and_save_again(p):
+        if len(calls) == 0:
+            save(path, good + " ")
+        calls.append(p)
+        return load_file(p)
+
+    calls.clear()
+    w.load = load_and_save_again
+    save(path, good)
+    later(0.0)
+    assert later(0.3) is None and len(calls) == 1
+    later(0.0)
+    assert isinstance(later(0.3), Character) and len(calls) == 2
+
+    # A bug in a loader does not escape (the window must stay up).
+    def broken(p):
+        raise KeyError("oops")
+
+    w.load = broken
+    save(path, good)
+    later(0.0)
+    assert later(0.3) == "chick.toon.json: unexpected KeyError while loading: 'oops'"
+
+    # The first load raises: the viewer does not open on a bad file.
+    with pytest.raises(UserError, match="invalid JSON"):
+        save(path, "{")
+        SourceWatcher(str(path)).load_now()
+
+
+def test_source_watcher_loads_in_the_background(tmp_path):
+    """With background=True (the window's case) poll never exports: a thread does, a later poll hands it over."""
+    import io
+
+    from toon25d.cmd_view import SourceWatcher
+    from toon25d.runtime import Character
+
+    path = tmp_path / "chick.toon.json"
+    save(path, chick_doc())
+    w = SourceWatcher(str(path), stable=0.05, log=io.StringIO())
+    w.load_now()
+    save(path, chick_doc(body="#00c000"))
+    deadline, busy, result = time.time() + TIMEOUT, False, None
+    while result is None and time.time() < deadline:
+        result = w.poll()
+        busy = busy or w._job is not None
+        time.sleep(0.02)
+    assert isinstance(result, Character) and busy and w._job is None
