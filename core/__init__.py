@@ -10,7 +10,8 @@ from .tol import tol
 from .anchors import anchor_depths, anchor_distortions, blend_anchors, estimate_anchors_3d
 from .arap_blend import ArapBlend, ArapSystem, arap_blend_precompute, arap_system_precompute
 from .comparison_weights import koyama_weights, rademacher_weights, rivers_weights
-from .mesh_geometry import area_centroid, triangle_adjacency, triangle_signed_areas, vertex_components
+from .mesh_geometry import (area_centroid, triangle_adjacency, triangle_gradient_operator, triangle_signed_areas,
+                            vertex_components)
 from .polar_2x2 import polar_2x2, rotation_2x2, sym_exp_2x2, sym_log_2x2
 from .solve import ModelSolver, PoseSolver, SolveOptions, ViewSolution, model_precompute
 from .unwrap_angles import unwrap_triangle_angles

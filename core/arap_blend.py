@@ -23,7 +23,7 @@ import scipy.linalg
 import scipy.sparse
 import scipy.sparse.linalg
 
-from .mesh_geometry import triangle_signed_areas, vertex_components
+from .mesh_geometry import triangle_gradient_operator, vertex_components
 from .polar_2x2 import polar_2x2, sym_exp_2x2_planes, sym_log_2x2
 from .unwrap_angles import unwrap_triangle_angles
 
@@ -113,16 +113,8 @@ def arap_system_precompute(rest, triangles, method="auto"):
     """
     rest = np.asarray(rest, dtype=float)
     triangles = np.asarray(triangles)
-    n, F = len(rest), len(triangles)
-    x0, x1, x2 = (rest[triangles[:, k]] for k in range(3))
-    E = np.stack([x1 - x0, x2 - x0], axis=-1)  # (F, 2, 2), columns are edges
-    E_inv = np.linalg.inv(E)
-    D = np.array([[-1.0, -1.0], [1.0, 0.0], [0.0, 1.0]])
-    Gl = D @ E_inv  # (F, 3, 2): J_f[r, c] = sum_k p_k[r] Gl[f, k, c]
-    rows = (2 * np.arange(F)[:, None, None] + np.arange(2)[None, None, :]).repeat(3, axis=1)
-    cols = np.broadcast_to(triangles[:, :, None], (F, 3, 2))
-    G = scipy.sparse.csr_matrix((Gl.ravel(), (rows.ravel(), cols.ravel())), shape=(2 * F, n))
-    area = np.abs(triangle_signed_areas(rest, triangles))
+    n = len(rest)
+    G, area = triangle_gradient_operator(rest, triangles)
     W = scipy.sparse.diags(np.repeat(area, 2))
     GtW = (G.T @ W).tocsr()
     L = (GtW @ G).tocsc()

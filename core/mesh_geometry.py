@@ -85,3 +85,36 @@ def vertex_components(n_vertices, triangles):
     _, first = np.unique(labels, return_index=True)
     rank = np.argsort(np.argsort(first))
     return rank[labels], int(count)
+
+
+def triangle_gradient_operator(rest, triangles):
+    """The sparse map from vertex positions to every triangle's 2x2 map from its rest shape.
+
+    Parameters
+    ----------
+    rest : (n, 2) array
+        Rest vertices.
+    triangles : (F, 3) int array
+
+    Returns
+    -------
+    G : (2F, n) sparse CSR matrix
+        Row ``2f + c`` gives column c of ``J_f(P) = [p1 - p0, p2 - p0] E_f^-1``
+        from the vertex coordinates P (one coordinate axis at a time).
+    area : (F,) array
+        Unsigned rest areas, the weights of ARAP energies.
+    """
+    import scipy.sparse
+
+    rest = np.asarray(rest, dtype=float)
+    triangles = np.asarray(triangles)
+    n, F = len(rest), len(triangles)
+    x0, x1, x2 = (rest[triangles[:, k]] for k in range(3))
+    E = np.stack([x1 - x0, x2 - x0], axis=-1)  # (F, 2, 2), columns are edges
+    E_inv = np.linalg.inv(E)
+    D = np.array([[-1.0, -1.0], [1.0, 0.0], [0.0, 1.0]])
+    Gl = D @ E_inv  # (F, 3, 2): J_f[r, c] = sum_k p_k[r] Gl[f, k, c]
+    rows = (2 * np.arange(F)[:, None, None] + np.arange(2)[None, None, :]).repeat(3, axis=1)
+    cols = np.broadcast_to(triangles[:, :, None], (F, 3, 2))
+    G = scipy.sparse.csr_matrix((Gl.ravel(), (rows.ravel(), cols.ravel())), shape=(2 * F, n))
+    return G, np.abs(triangle_signed_areas(rest, triangles))

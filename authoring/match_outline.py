@@ -1,0 +1,164 @@
+"""Matching a newly drawn outline onto an existing mesh: boundary correspondence, then an ARAP interior.
+
+Design notes
+------------
+* Loops are paired in order (the outline, then its holes; several outlines
+  in turn). Each drawn loop is a dense closed polyline with node marks (the
+  drawing's path nodes), oriented like the mesh's loop (outline
+  counter-clockwise, holes clockwise) and starting at its first node.
+* When a drawn loop has as many nodes as the mesh's loop was made from, each
+  boundary vertex keeps its place between the same two nodes (the fraction of
+  the way by arc length): node i goes to node i. Otherwise every boundary
+  vertex keeps its arc-length fraction of the loop, turned by the cyclic
+  shift that best fits the two outlines (centred and scaled, never mirrored):
+  360 shifts, then a finer search around the best.
+* The interior follows as-rigidly-as-possible with the boundary held
+  (`arap_deform`); a triangle that still comes out flipped is reported, not
+  hidden.
+"""
+import numpy as np
+
+from .arap_deform import arap_deform_precompute, flipped_triangles
+from .outline_geometry import closed_arc_length, point_at_arc_length
+
+
+class MatchError(ValueError):
+    """A drawn outline that cannot be laid onto the mesh without flipping triangles.
+
+    Attributes
+    ----------
+    flipped : (k,) int array
+        The triangles that came out clockwise.
+    vertices : (n, 2) array
+        The best attempt.
+    """
+
+    def __init__(self, message, flipped, vertices):
+        super().__init__(message)
+        self.flipped = flipped
+        self.vertices = vertices
+
+
+def match_outline(mesh, drawn_loops, deform=None, iterations=30):
+    """Vertices of `mesh` laid onto newly drawn loops.
+
+    Parameters
+    ----------
+    mesh : toon25d.authoring.Mesh
+        With `loops` and `loop_params` (see `polygon_mesh.Mesh`).
+    drawn_loops : list of (points, nodes)
+        One per mesh loop, in the same order: ``points`` (m, 2) dense closed
+        polyline in the mesh loop's direction, ``nodes`` (m,) bool marks of
+        its nodes (the first point is one).
+    deform : ArapDeform, optional
+        `arap_deform_precompute(mesh.vertices, mesh.triangles, boundary)`, to
+        reuse across views.
+    iterations : int
+        ARAP rounds for the interior.
+
+    Returns
+    -------
+    vertices : (n, 2) array
+
+    Raises
+    ------
+    MatchError
+        Some triangle is flipped even after the ARAP interior.
+    ValueError
+        The number of loops differs.
+    """
+    if len(drawn_loops) != len(mesh.loops):
+        raise ValueError(f"match_outline: the mesh has {len(mesh.loops)} boundary loops, the drawing {len(drawn_loops)}")
+    boundary = np.concatenate(mesh.loops)
+    placed = np.concatenate([
+        match_loop(mesh.vertices[idx], params, points, nodes)
+        for idx, params, (points, nodes) in zip(mesh.loops, mesh.loop_params, drawn_loops)])
+    if deform is None:
+        deform = arap_deform_precompute(mesh.vertices, mesh.triangles, boundary)
+    order = np.argsort(boundary)
+    vertices = deform.solve(placed[order][np.searchsorted(boundary[order], deform.pinned)], iterations=iterations)
+    flipped = flipped_triangles(vertices, mesh.triangles)
+    if len(flipped):
+        raise MatchError(f"match_outline: {len(flipped)} of {len(mesh.triangles)} triangles flip", flipped, vertices)
+    return vertices
+
+
+def loop_node_count(params):
+    """How many drawing nodes a mesh loop was made from (its parameters run over 0 .. count)."""
+    return int(np.floor(np.max(params))) + 1
+
+
+def match_loop(mesh_points, params, points, nodes):
+    """Where each boundary vertex of one mesh loop lands on a drawn loop.
+
+    Parameters
+    ----------
+    mesh_points : (b, 2) array
+        The mesh loop's vertices, in order.
+    params : (b,) array
+        Their places on the loop they were made from (node index + fraction).
+    points : (m, 2) array
+        The drawn loop, dense, in the same direction.
+    nodes : (m,) bool array
+
+    Returns
+    -------
+    placed : (b, 2) array
+    """
+    points = np.asarray(points, dtype=float)
+    nodes = np.asarray(nodes, dtype=bool).copy()
+    nodes[0] = True
+    cum, total = closed_arc_length(points)
+    node_s = cum[nodes]
+    if len(node_s) == loop_node_count(params):
+        k = np.floor(params).astype(int)
+        t = params - k
+        piece = np.diff(np.append(node_s, total))
+        return point_at_arc_length(points, node_s[k] + t * piece[k])
+    own_cum, own_total = closed_arc_length(mesh_points)
+    u = own_cum / own_total
+    shift = best_cyclic_shift(mesh_points, points, u)
+    return point_at_arc_length(points, (u + shift) * total)
+
+
+def best_cyclic_shift(mesh_points, points, u, coarse=360, fine=64, turn_penalty=1e-3):
+    """The arc-length shift (a fraction of the loop) that best lays one loop onto another.
+
+    Both are centred and scaled to unit RMS radius and the best rotation
+    between them is factored out (Procrustes, never a reflection), so a part
+    drawn bigger, elsewhere or turned still finds its start. A small penalty
+    on the turn breaks the ties of round shapes toward the least turn.
+
+    Parameters
+    ----------
+    mesh_points : (b, 2) array
+    points : (m, 2) array
+    u : (b,) array
+        Arc-length fractions of the mesh loop's vertices.
+
+    Returns
+    -------
+    shift : float
+        In [0, 1).
+    """
+    _, total = closed_arc_length(points)
+
+    def normalized(p):
+        p = p - p.mean(axis=-2, keepdims=True)
+        return p / np.maximum(np.sqrt((p ** 2).sum(axis=-1).mean(axis=-1)), 1e-300)[..., None, None]
+
+    base = normalized(mesh_points[None])[0]
+
+    def cost(shifts):
+        moved = normalized(point_at_arc_length(points, ((u[None] + shifts[:, None]) * total).ravel())
+                           .reshape(len(shifts), len(u), 2))
+        dot = (moved * base).sum(axis=(1, 2))
+        cross = (base[None, :, 0] * moved[..., 1] - base[None, :, 1] * moved[..., 0]).sum(axis=1)
+        best_fit = np.hypot(dot, cross)  # sum of |b|^2 and |m|^2 minus twice this is the residual
+        turn = 1.0 - dot / np.maximum(best_fit, 1e-300)
+        return 2.0 * len(u) - 2.0 * best_fit + turn_penalty * len(u) * turn
+
+    grid = np.arange(coarse) / coarse
+    best = grid[int(np.argmin(cost(grid)))]
+    refine = best + (np.arange(-fine, fine + 1) / fine) / coarse
+    return float(np.mod(refine[int(np.argmin(cost(refine)))], 1.0))
