@@ -8,3 +8,5 @@ line imports it.
 from .errors import DrawingError, DrawingProblem
 from .outline_geometry import counter_clockwise, polygon_area, resample_closed
 from .polygon_mesh import Mesh, MeshingError, outline_mesh, polygon_mesh
+from .drawing_to_document import ImportOptions, mirror_partner
+from .import_drawing import ImportResult, import_drawing

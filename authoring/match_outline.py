@@ -39,7 +39,7 @@ class MatchError(ValueError):
         self.vertices = vertices
 
 
-def match_outline(mesh, drawn_loops, deform=None, iterations=30):
+def match_outline(mesh, drawn_loops, deform=None, iterations=30, by_arc_length=False):
     """Vertices of `mesh` laid onto newly drawn loops.
 
     Parameters
@@ -55,6 +55,9 @@ def match_outline(mesh, drawn_loops, deform=None, iterations=30):
         reuse across views.
     iterations : int
         ARAP rounds for the interior.
+    by_arc_length : bool
+        Match every loop by arc length with the best cyclic shift even where
+        the node counts agree (for mirrored outlines, whose nodes run backwards).
 
     Returns
     -------
@@ -71,7 +74,7 @@ def match_outline(mesh, drawn_loops, deform=None, iterations=30):
         raise ValueError(f"match_outline: the mesh has {len(mesh.loops)} boundary loops, the drawing {len(drawn_loops)}")
     boundary = np.concatenate(mesh.loops)
     placed = np.concatenate([
-        match_loop(mesh.vertices[idx], params, points, nodes)
+        match_loop(mesh.vertices[idx], params, points, nodes, by_arc_length)
         for idx, params, (points, nodes) in zip(mesh.loops, mesh.loop_params, drawn_loops)])
     if deform is None:
         deform = arap_deform_precompute(mesh.vertices, mesh.triangles, boundary)
@@ -88,7 +91,7 @@ def loop_node_count(params):
     return int(np.floor(np.max(params))) + 1
 
 
-def match_loop(mesh_points, params, points, nodes):
+def match_loop(mesh_points, params, points, nodes, by_arc_length=False):
     """Where each boundary vertex of one mesh loop lands on a drawn loop.
 
     Parameters
@@ -110,7 +113,7 @@ def match_loop(mesh_points, params, points, nodes):
     nodes[0] = True
     cum, total = closed_arc_length(points)
     node_s = cum[nodes]
-    if len(node_s) == loop_node_count(params):
+    if not by_arc_length and len(node_s) == loop_node_count(params):
         k = np.floor(params).astype(int)
         t = params - k
         piece = np.diff(np.append(node_s, total))

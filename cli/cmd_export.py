@@ -14,8 +14,8 @@ import os
 import sys
 from concurrent.futures import ProcessPoolExecutor
 
-from toon25d.core import ModelError, read_model
 from toon25d.errors import UserError
+from toon25d.inputs import read_source
 
 
 def _step(text):
@@ -90,7 +90,7 @@ def export_options(args):
 def output_name(path):
     """``samples/mouse.toon.json`` -> ``mouse.glb``."""
     base = os.path.basename(path)
-    for suffix in (".toon.json", ".json"):
+    for suffix in (".toon.json", ".json", ".svg"):
         if base.endswith(suffix) and len(base) > len(suffix):
             return base[: -len(suffix)] + ".glb"
     return base + ".glb"
@@ -130,11 +130,12 @@ def _export_one(job):
     from toon25d.exporter import WriteError, export_model
     source, output, options = job
     try:
-        report = export_model(source, output, options)
+        report = export_model(read_source(source), output, options)
     except WriteError as e:
         return "error", str(e).replace("write_atomic: ", "").replace("export: ", "")
-    except ModelError as e:
-        return "error", "\n".join(f"{source}: {p}" for p in e.problems)
+    except UserError as e:
+        return "error", str(e)
+    report.source = source
     return "ok", report.summary()
 
 
@@ -149,11 +150,10 @@ def run(args):
     models, bad = [], 0
     for path in args.models:
         try:
-            models.append(read_model(path))
-        except ModelError as e:
+            models.append(read_source(path))
+        except UserError as e:
             bad += 1
-            for problem in e.problems:
-                print(f"{path}: {problem}")
+            print(e)
     if bad:
         print(f"toon25d export: {bad} invalid model{'s' if bad > 1 else ''}; nothing written", file=sys.stderr)
         return 1

@@ -3,7 +3,7 @@ import os
 import sys
 import tempfile
 
-from toon25d.core import ModelError, read_model
+from toon25d.inputs import read_source
 from toon25d.main import UserError
 
 
@@ -26,10 +26,7 @@ def run(args):
     folder = os.path.dirname(os.path.abspath(args.output))
     if not os.path.isdir(folder):
         raise UserError(f"cannot write {args.output}: no folder {folder}")
-    try:
-        model = read_model(args.model)
-    except ModelError as e:
-        raise UserError("\n".join(f"{args.model}: {p}" for p in e.problems)) from None
+    model = read_source(args.model)
     image = render_sheet(model, size=args.size, columns=args.columns)
     write_png_atomically(image, args.output)
     print(f"{args.output}: {image.width}x{image.height}", file=sys.stderr)

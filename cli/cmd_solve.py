@@ -7,7 +7,8 @@ import math
 
 import numpy as np
 
-from toon25d.core import ModelError, SolveOptions, euler_to_matrix, matrix_to_euler, model_precompute, read_model, snap_rotation
+from toon25d.core import SolveOptions, euler_to_matrix, matrix_to_euler, model_precompute, snap_rotation
+from toon25d.inputs import read_source
 from toon25d.core.solve import ANCHOR_METHODS, SHAPE_METHODS, WEIGHT_METHODS
 from toon25d.main import UserError
 
@@ -71,10 +72,7 @@ def solve_view(model, view, time=0.0, limited=None, options=None):
 
 
 def run(args):
-    try:
-        model = read_model(args.model)
-    except ModelError as e:
-        raise UserError("invalid model:\n" + "\n".join(f"  {args.model}: {p}" for p in e.problems)) from None
+    model = read_source(args.model)
     options = SolveOptions(weights=args.weights, anchors=args.anchors, shapes=args.shapes)
     result = solve_view(model, args.view, time=args.time, limited=args.limited, options=options)
     if args.json:

@@ -14,6 +14,8 @@ from .errors import UserError  # noqa: F401  (re-exported for commands)
 # Each module defines `add_parser(subparsers)` and `run(args) -> int`.
 COMMANDS = [
     "toon25d.cmd_validate",
+    "toon25d.cmd_import",
+    "toon25d.cmd_export_svg",
     "toon25d.cmd_solve",
     "toon25d.cmd_export",
     "toon25d.cmd_inspect",

@@ -1,0 +1,686 @@
+"""A read drawing into a source-format document: meshes, matched views, inferred parts, depths.
+
+Design notes
+------------
+* The origin of model space is the root's ``data-toon25d-origin`` (page units),
+  else the centre of the base view's drawing (the box around all its parts):
+  every view turns about that one page point, so views are drawn on top of one
+  another, as Inkscape layers are.
+* Meshes come from the base view's outlines (`outline_mesh`, holes allowed).
+  A part exported by `export-svg` carries its mesh (``data-toon25d-mesh``) and
+  each view its vertices (``data-toon25d-vertices``): an outline that is
+  unchanged keeps them exactly; a base outline moved with the same nodes
+  deforms the kept mesh (so every other view's vertices stay valid).
+* Other views are matched onto the base mesh (`match_outline`).
+* A part missing from a view is hidden there; its anchor is where eq. (1)'s 3D
+  anchor (from the views that draw it) projects, and its shape is the nearest
+  drawn view's shape, turned by the difference of the views' rolls.
+"""
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from toon25d.core import area_centroid, estimate_anchors_3d, euler_to_matrix
+
+from .arap_deform import arap_deform_precompute
+from .boundary_loops import boundary_loops, nest_loops
+from .errors import DrawingProblem
+from .match_outline import MatchError, match_outline
+from .outline_geometry import distance_to_loops, polygon_area
+from .polygon_mesh import Mesh, MeshingError, outline_mesh
+
+# An outline within this fraction of the drawing's height of a kept mesh's
+# boundary is "unchanged": far below a pixel, far above the 8 significant
+# digits that editors such as Inkscape write coordinates with.
+UNCHANGED = 1e-5
+# Default meshing refines a part until its boundary is this close to the drawn
+# outline (a fraction of the height): half the 0.5% a key view may differ from
+# its drawing, so matched views (whose boundaries are as fine) stay inside it.
+OUTLINE_TOLERANCE = 0.0025
+# --depth order: one step of stacking is this fraction of the height.
+ORDER_STEP = 0.01
+
+
+@dataclass(frozen=True)
+class ImportOptions:
+    """How a drawing becomes a model; every field has a default.
+
+    Attributes
+    ----------
+    depth : {"anchors", "order"}
+        "anchors" (the paper's): depth from the 3D anchors, the stacking order
+        ignored; "order": each view's stacking order becomes per-view depths,
+        so every key view stacks exactly as drawn.
+    edge_length : float or None
+        Target mesh edge length in model units (page units). Default: per
+        part, the smaller of 1/30 of the drawing's height and 1/5 of the
+        square root of the part's area.
+    mirror : tuple of (str, str)
+        ``(source, target)`` view names: the target view is made from the
+        source view mirrored left-right, parts paired by ``_l``/``_r`` and
+        ``left``/``right`` suffixes.
+    """
+
+    depth: str = "anchors"
+    edge_length: float = None
+    mirror: tuple = ()
+
+    def __post_init__(self):
+        if self.depth not in ("anchors", "order"):
+            raise ValueError(f"import: depth must be 'anchors' or 'order', got {self.depth!r}")
+        if self.edge_length is not None and not (math.isfinite(self.edge_length) and self.edge_length > 0):
+            raise ValueError(f"import: edge length must be a positive number, got {self.edge_length}")
+
+
+@dataclass
+class PartGeometry:
+    """A part's mesh and where each view's drawing of it came from."""
+
+    mesh: Mesh
+    deform: object = None
+    shapes: dict = field(default_factory=dict)  # (pose index, view index) -> (n, 2) vertices
+    drawn: dict = field(default_factory=dict)  # (pose index, view index) -> list of drawn loops (model units)
+
+
+class _Converter:
+    def __init__(self, drawing, options):
+        self.d = drawing
+        self.o = options
+        self.problems = []
+        self.warnings = []
+        self.inferred = []
+
+    def problem(self, where, message, line=None):
+        self.problems.append(DrawingProblem(self.d.source, where, message, line))
+
+
+def drawing_to_document(drawing, options=None):
+    """Build the source-format document of a drawing.
+
+    Parameters
+    ----------
+    drawing : read_svg.Drawing
+        Without problems.
+    options : ImportOptions, optional
+
+    Returns
+    -------
+    document : dict
+        The ``*.toon.json`` document (not validated yet).
+    geometry : dict
+        Part name -> PartGeometry (for the import report).
+    problems : list of DrawingProblem
+        Empty when the document is complete.
+    """
+    options = ImportOptions() if options is None else options
+    c = _Converter(drawing, options)
+    poses = drawing.poses
+    base_name = drawing.root.get("base")
+    views0 = poses[0].views
+    names = [v.name for v in views0]
+    if base_name is not None and base_name not in names:
+        c.problem("", f"data-toon25d-base names no view: {base_name!r} (views: {', '.join(names)})")
+        return None, {}, c.problems
+    base_index = names.index(base_name) if base_name is not None else 0
+    for p, pose in enumerate(poses):
+        _check_views(c, pose, p)
+    if c.problems:
+        return None, {}, c.problems
+    base_view = views0[base_index]
+    part_names = [part.name for part in base_view.parts]
+    for p, pose in enumerate(poses):
+        for view in pose.views:
+            for part in view.parts:
+                if part.name not in part_names:
+                    c.problem(_where(pose, view, part, drawing.posed),
+                              f"part {part.name!r} is not in the base view {base_view.name!r}"
+                              f"{_did_you_mean(part.name, part_names)} (hint: every part is drawn in the base view, "
+                              "hidden there with display:none if it should not show)", part.line)
+    if c.problems:
+        return None, {}, c.problems
+
+    origin = _origin(c, base_view)
+    if origin is None:
+        return None, {}, c.problems
+    height = _height(base_view, origin)
+    for pose in poses:
+        for view in pose.views:
+            for part in view.parts:
+                part.model_loops = [(_to_model(pts, origin), nodes) for pts, nodes in part.loops]
+                part.mirrored = False
+    for src, dst in options.mirror:
+        _mirror_views(c, poses, src, dst)
+    if c.problems:
+        return None, {}, c.problems
+
+    geometry = {}
+    base_parts = {part.name: part for part in base_view.parts}
+    for name in part_names:
+        g = _base_mesh(c, base_parts[name], origin, height, poses, base_index)
+        if g is not None:
+            geometry[name] = g
+    if c.problems:
+        return None, geometry, c.problems
+    for p, pose in enumerate(poses):
+        for j, view in enumerate(pose.views):
+            drawn = {part.name: part for part in view.parts}
+            for name in part_names:
+                if name in drawn and (p, j) not in geometry[name].shapes:
+                    _match_view(c, geometry[name], drawn[name], origin, height, pose, view, (p, j))
+    if c.problems:
+        return None, geometry, c.problems
+    document = _document(c, poses, base_index, part_names, geometry, origin, height)
+    drawing.inferred = list(c.inferred)
+    drawing.warnings.extend(c.warnings)
+    return document, geometry, c.problems
+
+
+# -- checks ------------------------------------------------------------------
+
+def _check_views(c, pose, p):
+    seen = {}
+    for view in pose.views:
+        where = _where(pose, view, None, c.d.posed)
+        if view.name in seen:
+            c.problem(where, f"two views named {view.name!r} (lines {seen[view.name].line} and {view.line}); "
+                             "rename one", view.line)
+            continue
+        seen[view.name] = view
+        names = {}
+        for part in view.parts:
+            if part.name in names:
+                c.problem(_where(pose, view, part, c.d.posed),
+                          f"two parts named {part.name!r} in this view (lines {names[part.name].line} and {part.line})"
+                          " (hint: rename one, or join them into one path if they are one part)", part.line)
+            names[part.name] = part
+    rotations = [(view, euler_to_matrix(*view.angles)) for view in pose.views]
+    for a in range(len(rotations)):
+        for b in range(a):
+            if np.linalg.norm(rotations[a][1] - rotations[b][1]) < 1e-4:
+                va, vb = rotations[a][0], rotations[b][0]
+                c.problem(_where(pose, va, None, c.d.posed),
+                          f"same rotation as view {vb.name!r} (yaw {va.angles[0]:g}, pitch {va.angles[1]:g}, "
+                          f"roll {va.angles[2]:g}): key views must differ (hint: give one of them other angles "
+                          "in its label, or delete it)", va.line)
+    if not pose.views:
+        c.problem(f"pose {pose.name!r}", "the pose has no views", pose.line)
+
+
+def _origin(c, base_view):
+    text = c.d.root.get("origin")
+    if text is not None:
+        try:
+            x, y = (float(v) for v in text.replace(",", " ").split())
+            if not (math.isfinite(x) and math.isfinite(y)):
+                raise ValueError
+            return np.array([x, -y])
+        except ValueError:
+            c.problem("<svg>", f"data-toon25d-origin={text!r}: expected two numbers 'X Y' in page units")
+            return None
+    pts = np.vstack([pts for part in base_view.parts for pts, _ in part.loops])
+    return 0.5 * (pts.min(axis=0) + pts.max(axis=0))
+
+
+def _height(base_view, origin):
+    ys = np.concatenate([pts[:, 1] for part in base_view.parts for pts, _ in part.loops])
+    return float(ys.max() - ys.min()) or 1.0
+
+
+def _to_model(points, origin):
+    return np.asarray(points, dtype=float) - origin
+
+
+# -- meshes ------------------------------------------------------------------
+
+def _organize(loops):
+    """Loops nested into outlines and holes, flattened in that order, oriented (outline ccw, holes cw)."""
+    polygons = nest_loops([pts for pts, _ in loops])
+    out = []
+    for outer, holes in polygons:
+        for k, idx in enumerate([outer] + holes):
+            pts, nodes = loops[idx]
+            if (polygon_area(pts) > 0) != (k == 0):
+                pts = np.vstack([pts[:1], pts[:0:-1]])
+                nodes = np.concatenate([nodes[:1], nodes[:0:-1]])
+            out.append((pts, nodes, k == 0))
+    return polygons, out
+
+
+def _structure(loops):
+    polygons = nest_loops([pts for pts, _ in loops])
+    return [len(h) for _, h in polygons]
+
+
+def _simple(c, where, line, loops):
+    """Located problems for loops that cross themselves or each other."""
+    import shapely
+    from shapely.geometry import LinearRing, Polygon
+
+    ok = True
+    for pts, _ in loops:
+        ring = LinearRing(pts)
+        if not ring.is_simple:
+            reason = shapely.is_valid_reason(Polygon(pts))
+            at = ""
+            m = reason.split("[")
+            if len(m) > 1:
+                at = f" near ({m[1].rstrip(']')}) in model units"
+            c.problem(where, f"the outline crosses itself{at} (hint: Inkscape's Path > Union untangles it, "
+                             "or move the nodes so the outline does not cross)", line)
+            ok = False
+    if ok and len(loops) > 1:
+        polygons = nest_loops([pts for pts, _ in loops])
+        for outer, holes in polygons:
+            poly = Polygon(loops[outer][0], [loops[h][0] for h in holes])
+            if not poly.is_valid:
+                c.problem(where, f"the outline's subpaths cross or touch each other ({shapely.is_valid_reason(poly)})"
+                                 " (hint: a hole must lie inside its outline without touching it)", line)
+                ok = False
+    return ok
+
+
+def _base_mesh(c, part, origin, height, poses, base_index):
+    where = _where(poses[0], poses[0].views[base_index], part, c.d.posed)
+    loops = part.model_loops
+    if not _simple(c, where, part.line, loops):
+        return None
+    kept = _kept_mesh(c, part, origin, where)
+    _, organized = _organize(loops)
+    if kept is not None:
+        mesh = kept
+        deform = arap_deform_precompute(mesh.vertices, mesh.triangles, np.concatenate(mesh.loops))
+        drawn = [(pts, nodes) for pts, nodes, _ in organized]
+        if _same_loops(mesh, drawn, mesh.vertices, height):
+            g = PartGeometry(mesh=mesh, deform=deform)
+            g.shapes[(0, base_index)] = mesh.vertices
+            g.drawn[(0, base_index)] = loops
+            return g
+        if [len(l) for l in mesh.loops] == [int(n.sum()) for _, n in drawn] and _structure(loops) == \
+                _structure([(mesh.vertices[l], None) for l in mesh.loops]):
+            try:
+                moved = match_outline(mesh, drawn, deform)
+                mesh = Mesh(moved, mesh.triangles, mesh.boundary, mesh.loops, mesh.loop_params)
+                g = PartGeometry(mesh=mesh, deform=arap_deform_precompute(moved, mesh.triangles,
+                                                                          np.concatenate(mesh.loops)))
+                g.shapes[(0, base_index)] = moved
+                g.drawn[(0, base_index)] = loops
+                return g
+            except MatchError:
+                pass  # remesh below
+    edge = c.o.edge_length
+    pieces = []
+    polygons, _ = _organize(loops)
+    k = 0
+    for outer, holes in polygons:
+        poly = organized[k:k + 1 + len(holes)]
+        k += 1 + len(holes)
+        area = abs(polygon_area(poly[0][0])) - sum(abs(polygon_area(h[0])) for h in poly[1:])
+        e = edge if edge is not None else min(height / 30.0, math.sqrt(max(area, 1e-300)) / 5.0)
+        dense = [p for p, _, _ in poly]
+        try:
+            for _ in range(6):
+                piece = outline_mesh(dense, e, nodes=[n for _, n, _ in poly])
+                # Curves cut by long chords stray from the drawing: refine until they do not (default only).
+                if edge is not None or distance_to_loops(np.vstack(dense), [piece.vertices[l] for l in piece.loops]
+                                                         ).max() <= OUTLINE_TOLERANCE * height:
+                    break
+                e *= 0.7
+            pieces.append(piece)
+        except MeshingError as err:
+            c.problem(where, str(err).replace("outline_mesh: ", "cannot mesh the outline: "), part.line)
+            return None
+    mesh = _concatenate(pieces)
+    g = PartGeometry(mesh=mesh, deform=arap_deform_precompute(mesh.vertices, mesh.triangles,
+                                                              np.concatenate(mesh.loops)))
+    g.shapes[(0, base_index)] = mesh.vertices
+    g.drawn[(0, base_index)] = loops
+    return g
+
+
+def _concatenate(pieces):
+    if len(pieces) == 1:
+        return pieces[0]
+    vertices, triangles, loops, params, offset = [], [], [], [], 0
+    for m in pieces:
+        vertices.append(m.vertices)
+        triangles.append(m.triangles + offset)
+        loops.extend(l + offset for l in m.loops)
+        params.extend(m.loop_params)
+        offset += len(m.vertices)
+    return Mesh(np.vstack(vertices), np.vstack(triangles), sum(m.boundary for m in pieces), loops, params)
+
+
+def _kept_mesh(c, part, origin, where):
+    """The mesh an `export-svg` kept in ``data-toon25d-mesh``, in model units, or None."""
+    text = part.data.get("mesh")
+    if text is None:
+        return None
+    try:
+        vtext, ttext = text.split(";")
+        vertices = _parse_points(vtext, part.data["matrix"]) - origin
+        triangles = np.array([[int(i) for i in t.split(",")] for t in ttext.split()], dtype=np.int64)
+        if triangles.ndim != 2 or triangles.shape[1] != 3 or triangles.min() < 0 or triangles.max() >= len(vertices):
+            raise ValueError
+        if len(np.unique(triangles)) != len(vertices):
+            raise ValueError
+    except (ValueError, KeyError, IndexError):
+        c.warnings.append(f"{where}: data-toon25d-mesh does not parse; the part is meshed anew")
+        return None
+    from toon25d.core import triangle_signed_areas
+
+    if np.any(triangle_signed_areas(vertices, triangles) <= 0):
+        return None
+    loops = boundary_loops(triangles)
+    # Order the loops as the outline's subpaths are ordered (outlines, each followed by its holes).
+    polygons = nest_loops([vertices[l] for l in loops])
+    ordered = [loops[i] for outer, holes in polygons for i in [outer] + holes]
+    params = [np.arange(len(l), dtype=float) for l in ordered]
+    return Mesh(vertices, triangles, sum(len(l) for l in ordered), ordered, params)
+
+
+def _parse_points(text, matrix):
+    values = np.array([float(v) for v in text.replace(",", " ").split()], dtype=float)
+    if len(values) % 2 or not np.all(np.isfinite(values)):
+        raise ValueError
+    pts = values.reshape(-1, 2)
+    return pts @ matrix[:, :2].T + matrix[:, 2]
+
+
+def _same_loops(mesh, drawn, vertices, height):
+    """Whether drawn loops are exactly the polygons through a shape's boundary loops (node for node)."""
+    if len(drawn) != len(mesh.loops):
+        return False
+    for idx, (pts, nodes) in zip(mesh.loops, drawn):
+        corners = pts[nodes]
+        if len(corners) != len(idx):
+            return False
+        if np.abs(corners - vertices[idx]).max() > UNCHANGED * height:
+            return False
+        # Straight between nodes: the dense points are all nodes.
+        if len(pts) != len(corners):
+            return False
+    return True
+
+
+# -- other views ---------------------------------------------------------------
+
+def _match_view(c, g, part, origin, height, pose, view, key):
+    where = _where(pose, view, part, c.d.posed)
+    loops = part.model_loops
+    if not _simple(c, where, part.line, loops):
+        return
+    _, organized = _organize(loops)
+    drawn = [(pts, nodes) for pts, nodes, _ in organized]
+    g.drawn[key] = loops
+    kept = part.data.get("vertices")
+    if kept is not None:
+        try:
+            vertices = _parse_points(kept, part.data["matrix"]) - origin
+            if len(vertices) == len(g.mesh.vertices) and _same_loops(g.mesh, drawn, vertices, height):
+                g.shapes[key] = vertices
+                return
+        except (ValueError, KeyError):
+            pass
+    base_structure = _structure([(g.mesh.vertices[l], None) for l in g.mesh.loops])
+    if _structure(loops) != base_structure:
+        c.problem(where, f"the outline has {_describe_structure(_structure(loops))} here but "
+                         f"{_describe_structure(base_structure)} in the base view (hint: draw the same outlines and "
+                         "holes in every view)", part.line)
+        return
+    try:
+        # A mirrored outline's nodes run backwards: match it by arc length, not node to node.
+        g.shapes[key] = match_outline(g.mesh, drawn, g.deform, by_arc_length=part.mirrored)
+    except MatchError as e:
+        c.problem(where, f"the outline cannot be laid onto the part's mesh without flipping {len(e.flipped)} of "
+                         f"{len(g.mesh.triangles)} triangles (hint: start the path at the node that matches the base "
+                         "view's first node and draw it in the same direction, give it as many nodes as the base "
+                         "view's outline, or bend it less)", part.line)
+
+
+def _describe_structure(structure):
+    outlines = len(structure)
+    holes = sum(structure)
+    text = f"{outlines} outline{'s' if outlines != 1 else ''}"
+    return text + (f" with {holes} hole{'s' if holes != 1 else ''}" if holes else "")
+
+
+# -- mirroring -------------------------------------------------------------------
+
+_SIDES = (("_l", "_r"), ("_L", "_R"), (".l", ".r"), (".L", ".R"), ("-l", "-r"), ("left", "right"),
+          ("Left", "Right"), ("LEFT", "RIGHT"))
+
+
+def mirror_partner(name, names):
+    """The part that `name` becomes in a mirrored view: its other side, or itself.
+
+    Parameters
+    ----------
+    name : str
+    names : collection of str
+        Every part's name.
+
+    Returns
+    -------
+    partner : str
+    """
+    for a, b in _SIDES:
+        for x, y in ((a, b), (b, a)):
+            if name.endswith(x):
+                other = name[: -len(x)] + y
+                if other in names:
+                    return other
+    return name
+
+
+def _mirror_views(c, poses, src, dst):
+    """Add view `dst` to every pose: view `src` mirrored left-right about the origin, sides swapped."""
+    from .read_svg import DrawnView, _PRESETS
+
+    flip = np.array([[-1.0, 0.0], [0.0, 1.0]])
+    for pose in poses:
+        names = [v.name for v in pose.views]
+        where = f"--mirror {src}:{dst}" + (f" (pose {pose.name!r})" if c.d.posed else "")
+        if src not in names:
+            c.problem(where, f"no view named {src!r} to mirror (views: {', '.join(names)})")
+            continue
+        if dst in names:
+            c.problem(where, f"view {dst!r} is drawn already (hint: delete its layer, or leave out --mirror)")
+            continue
+        source = pose.views[names.index(src)]
+        yaw, pitch, roll = source.angles
+        # The mirror image of a symmetric character seen at (yaw, pitch, roll) is what (-yaw, pitch, -roll) sees.
+        angles = _PRESETS.get(dst, (-yaw, pitch, -roll))
+        part_names = {part.name for view in pose.views for part in view.parts}
+        view = DrawnView(dst, angles, dst if dst in _PRESETS else None, source.element, source.line)
+        for part in source.parts:
+            data = {k: v for k, v in part.data.items() if k not in ("mesh", "vertices")}
+            mirrored = type(part)(mirror_partner(part.name, part_names), part.element, part.line, part.loops,
+                                  part.color, part.hidden, data, part.order)
+            mirrored.model_loops = [(pts @ flip, nodes) for pts, nodes in part.model_loops]
+            mirrored.mirrored = True
+            view.parts.append(mirrored)
+        pose.views.append(view)
+
+
+# -- the document -------------------------------------------------------------------
+
+def _document(c, poses, base_index, part_names, geometry, origin, height):
+    base_view = poses[0].views[base_index]
+    base_parts = {part.name: part for part in base_view.parts}
+    parts = []
+    for name in part_names:
+        bp = base_parts[name]
+        g = geometry[name]
+        entry = {"name": name, "color": _color(bp.color)}
+        bias = bp.data.get("depth-bias")
+        if bias is not None:
+            value = _number(c, bias, f"{_where(poses[0], base_view, bp, c.d.posed)}: data-toon25d-depth-bias", bp.line)
+            if value is not None and value != 0:
+                entry["depth_bias"] = value
+        entry["mesh"] = {"vertices": g.mesh.vertices.tolist(), "triangles": g.mesh.triangles.tolist()}
+        parts.append(entry)
+    out_poses = []
+    for p, pose in enumerate(poses):
+        views = []
+        for j, view in enumerate(pose.views):
+            drawn = {part.name: part for part in view.parts}
+            ranks = {part.name: k for k, part in enumerate(view.parts)}
+            entries = {}
+            for name in part_names:
+                if name in drawn:
+                    entries[name] = _entry(c, pose, view, drawn[name], geometry[name].shapes[(p, j)],
+                                           base_parts[name], p == 0 and j == base_index, origin)
+                else:
+                    entries[name] = None  # inferred below
+                if c.o.depth == "order" and name in drawn:
+                    entries[name]["depth"] = ranks[name] * ORDER_STEP * height
+            rot = ({"preset": view.preset} if view.preset is not None
+                   else {"yaw": view.angles[0], "pitch": view.angles[1], "roll": view.angles[2]})
+            views.append({"name": view.name, "rotation": rot, "parts": entries})
+        _infer_missing(c, pose, views, part_names, geometry, p, base_parts)
+        out_poses.append({"name": pose.name, "time": pose.time, "views": views})
+    doc = {"format": "toon25d/model", "version": 1, "name": _model_name(c)}
+    if c.d.root.get("base") is not None:
+        doc["base_view"] = c.d.root["base"]
+    if c.d.root.get("alpha") is not None:
+        alpha = _number(c, c.d.root["alpha"], "<svg>: data-toon25d-alpha")
+        if alpha is not None:
+            doc["alpha"] = alpha
+    doc["parts"] = parts
+    if c.d.posed:
+        doc["poses"] = out_poses
+        if c.d.root.get("loop") is not None:
+            doc["loop"] = c.d.root["loop"].strip().lower() in ("true", "1", "yes")
+        if c.d.root.get("duration") is not None:
+            duration = _number(c, c.d.root["duration"], "<svg>: data-toon25d-duration")
+            if duration is not None:
+                doc["duration"] = duration
+    else:
+        doc["views"] = out_poses[0]["views"]
+    return doc
+
+
+def _model_name(c):
+    import os
+
+    name = c.d.root.get("name")
+    if name:
+        return name
+    base = os.path.basename(c.d.source)
+    return base[:-4] if base.lower().endswith(".svg") else (base or "drawing")
+
+
+def _entry(c, pose, view, part, shape, base_part, is_base, origin):
+    where = _where(pose, view, part, c.d.posed)
+    entry = {}
+    if not is_base:
+        entry["vertices"] = shape.tolist()
+    color = _color(part.color)
+    if color != _color(base_part.color):
+        entry["color"] = color
+    if part.hidden:
+        entry["hidden"] = True
+    anchor = part.data.get("anchor")
+    if anchor is not None:
+        try:
+            point = _parse_points(anchor, part.data["matrix"])[0] - origin
+            entry["anchor"] = (point * [-1.0, 1.0] if part.mirrored else point).tolist()
+        except (ValueError, IndexError):
+            c.problem(where, f"data-toon25d-anchor={anchor!r}: expected two numbers 'X Y'", part.line)
+    depth = part.data.get("depth")
+    if depth is not None and c.o.depth != "order":
+        value = _number(c, depth, f"{where}: data-toon25d-depth", part.line)
+        if value is not None:
+            entry["depth"] = value
+    return entry
+
+
+def _infer_missing(c, pose, views, part_names, geometry, p, base_parts):
+    rotations = [euler_to_matrix(*v.angles) for v in pose.views]
+    for i, name in enumerate(part_names):
+        missing = [j for j, v in enumerate(views) if v["parts"][name] is None]
+        if not missing:
+            continue
+        g = geometry[name]
+        present = [j for j in range(len(views)) if j not in missing]
+        anchors = {}
+        for j in present:
+            e = views[j]["parts"][name]
+            anchors[j] = np.array(e["anchor"]) if "anchor" in e else area_centroid(g.shapes[(p, j)], g.mesh.triangles)
+        anchor_3d = estimate_anchors_3d(np.array([rotations[j] for j in present]),
+                                        np.array([[anchors[j]] for j in present]))[0]
+        for j in missing:
+            near = min(present, key=lambda k: float(np.linalg.norm(rotations[k] - rotations[j])))
+            target = (rotations[j] @ anchor_3d)[:2]
+            roll = math.radians(pose.views[j].angles[2] - pose.views[near].angles[2])
+            rot = np.array([[math.cos(roll), -math.sin(roll)], [math.sin(roll), math.cos(roll)]])
+            src = g.shapes[(p, near)]
+            center = area_centroid(src, g.mesh.triangles)
+            shape = (src - center) @ rot.T + target
+            g.shapes[(p, j)] = shape
+            entry = {"vertices": shape.tolist(), "hidden": True}
+            near_entry = views[near]["parts"][name]
+            if "color" in near_entry:
+                entry["color"] = near_entry["color"]
+            if "depth" in near_entry:
+                entry["depth"] = near_entry["depth"]
+            views[j]["parts"][name] = entry
+            c.inferred.append((pose.views[j].name, name))
+
+
+def _color(rgba):
+    rgb = "".join(f"{int(round(float(v) * 255)):02x}" for v in rgba[:3])
+    a = float(rgba[3])
+    return f"#{rgb}" if a >= 1.0 else [float(int(round(float(v) * 255)) / 255) for v in rgba[:3]] + [a]
+
+
+def _number(c, text, where, line=None):
+    try:
+        value = float(text)
+        if not math.isfinite(value):
+            raise ValueError
+        return value
+    except ValueError:
+        c.problem(where.split(": ")[0], f"{where.split(': ')[-1]}={text!r} is not a number", line)
+        return None
+
+
+def _where(pose, view, part, posed):
+    text = (f"pose {pose.name!r} > " if posed else "") + f"view {view.name!r}"
+    if part is not None:
+        text += f" > part {part.name!r}"
+        if part.element and part.element != part.name:
+            text += f" (#{part.element})"
+    return text
+
+
+def _did_you_mean(word, options):
+    import difflib
+
+    close = difflib.get_close_matches(word, list(options), n=1)
+    return f" (did you mean {close[0]!r}?)" if close else ""
+
+
+def outline_distance(geometry, height):
+    """The largest distance between a drawn outline and the mesh boundary in that view, over the height.
+
+    Both ways: every drawn point to the mesh's boundary, and every boundary
+    vertex to the drawing.
+
+    Returns
+    -------
+    distance : float
+    """
+    worst = 0.0
+    for g in geometry.values():
+        for key, loops in g.drawn.items():
+            shape = g.shapes.get(key)
+            if shape is None:
+                continue
+            boundary = [shape[l] for l in g.mesh.loops]
+            drawn = [pts for pts, _ in loops]
+            d1 = distance_to_loops(np.vstack(drawn), boundary).max()
+            d2 = distance_to_loops(np.vstack(boundary), drawn).max()
+            worst = max(worst, float(d1), float(d2))
+    return worst / height

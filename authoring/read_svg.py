@@ -1,0 +1,610 @@
+"""Reading an SVG drawing into a raw record: views, parts, outlines, colors (no meshing here).
+
+Design notes
+------------
+* Structure comes from the XML tree (lxml, with line numbers, no entities,
+  no network): the top-level groups are views (Inkscape layers) or poses; the
+  filled shapes inside a view are its parts.
+* Geometry and colors come from svgelements, which knows SVG's semantics:
+  transforms, arcs and curves, units, ``viewBox``, CSS styles and inherited
+  fills. Hidden elements are made visible in the copy svgelements reads (it
+  skips them otherwise) and each shape is keyed back to its XML element.
+* Curves are flattened finely (a step of 1/1000 of the page's diagonal, at
+  least 8 points a segment); the path's nodes are kept as marks, because
+  outlines are matched node to node across views.
+* Coordinates come out in page units with y up (y negated); the caller moves
+  the origin.
+"""
+import io
+import math
+import os
+import re
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .errors import DrawingProblem
+
+SVG_NS = "http://www.w3.org/2000/svg"
+INKSCAPE_NS = "http://www.inkscape.org/namespaces/inkscape"
+XLINK_NS = "http://www.w3.org/1999/xlink"
+SHAPE_TAGS = {"path", "rect", "circle", "ellipse", "polygon", "polyline", "line"}
+NOT_DRAWN_TAGS = {"text", "image", "use", "foreignObject"}
+# Drawings bigger than this are refused before parsing (a character is kilobytes to a few megabytes).
+MAX_BYTES = 64 * 1024 * 1024
+_KEY = "data-toon25d-key"
+
+
+@dataclass
+class DrawnPart:
+    """One part as drawn in one view.
+
+    Attributes
+    ----------
+    name : str
+    element : str
+        The element's id (or tag) for messages.
+    line : int or None
+    loops : list of ((m, 2) array, (m,) bool array)
+        Every closed subpath: dense points (page units, y up) and node marks.
+    color : (4,) array
+        sRGB straight alpha, 0..1.
+    hidden : bool
+    data : dict
+        The element's ``data-toon25d-*`` attributes (name without the prefix),
+        with `matrix`, the element's 2x3 transform to page units (y up).
+    order : int
+        Stacking index in its view (0 is the back).
+    """
+
+    name: str
+    element: str
+    line: int
+    loops: list
+    color: np.ndarray
+    hidden: bool
+    data: dict
+    order: int
+
+
+@dataclass
+class DrawnView:
+    """One view: its label, rotation and parts in document (back to front) order."""
+
+    name: str
+    angles: tuple
+    preset: str
+    element: str
+    line: int
+    parts: list = field(default_factory=list)
+
+
+@dataclass
+class DrawnPose:
+    """A pose group (``pose NAME t=T``) or the whole drawing when it has no poses."""
+
+    name: str
+    time: float
+    views: list
+    element: str = ""
+    line: int = None
+
+
+@dataclass
+class Drawing:
+    """The raw record of an SVG drawing.
+
+    Attributes
+    ----------
+    source : str
+    poses : list of DrawnPose
+    posed : bool
+        Whether the drawing used pose groups.
+    root : dict
+        The root's ``data-toon25d-*`` attributes (name without the prefix).
+    problems : list of DrawingProblem
+        Errors found while reading.
+    warnings : list of str
+    """
+
+    source: str
+    poses: list
+    posed: bool
+    root: dict
+    problems: list
+    warnings: list
+
+
+class _Reader:
+    def __init__(self, source):
+        self.source = source
+        self.problems = []
+        self.warnings = []
+        self.not_drawn = []
+        self.stroked = []
+
+    def problem(self, where, message, line=None):
+        self.problems.append(DrawingProblem(self.source, where, message, line))
+
+
+def read_svg(data, source="<drawing>"):
+    """Read an SVG drawing's views and parts.
+
+    Parameters
+    ----------
+    data : bytes
+        The file's contents.
+    source : str
+        Its name, for messages.
+
+    Returns
+    -------
+    drawing : Drawing
+        `problems` lists what is wrong; the caller stops when it is not empty.
+    """
+    from lxml import etree
+
+    r = _Reader(source)
+    if len(data) > MAX_BYTES:
+        r.problem("", f"file too large for a drawing ({len(data)} bytes, the limit is {MAX_BYTES})")
+        return Drawing(source, [], False, {}, r.problems, r.warnings)
+    parser = etree.XMLParser(resolve_entities=False, no_network=True, huge_tree=False, remove_comments=True)
+    try:
+        root = etree.fromstring(data, parser)
+    except etree.XMLSyntaxError as e:
+        line = e.position[0] if getattr(e, "position", None) else None
+        r.problem("", f"not an SVG file: the XML does not parse ({e.msg})", line)
+        return Drawing(source, [], False, {}, r.problems, r.warnings)
+    if root.tag != f"{{{SVG_NS}}}svg":
+        r.problem("", f"not an SVG file: the root element is <{etree.QName(root).localname}>, expected <svg> "
+                      f"in the SVG namespace")
+        return Drawing(source, [], False, {}, r.problems, r.warnings)
+
+    shapes = _geometry(root, r)
+    if shapes is None:
+        return Drawing(source, [], False, {}, r.problems, r.warnings)
+    root_data = _data_attributes(root)
+    poses, loose, posed = [], [], False
+    for child in root:
+        if not isinstance(child.tag, str):
+            continue
+        tag = etree.QName(child).localname
+        if tag != "g":
+            if tag in SHAPE_TAGS:
+                r.warnings.append(f"{_describe(child)} (line {child.sourceline}) is outside every view layer: ignored")
+            continue
+        label = _label(child)
+        if label is None:
+            label = child.get("id", "")
+        if label.startswith("#"):
+            continue
+        if label.split()[:1] == ["pose"]:
+            posed = True
+            pose = _pose(child, label, r, shapes)
+            if pose is not None:
+                poses.append(pose)
+            continue
+        view = _view(child, label, r, shapes)
+        if view is not None:
+            loose.append(view)
+    if posed and loose:
+        r.problem("", f"the drawing mixes pose groups with views outside them ({', '.join(v.name for v in loose)}): "
+                      "put every view inside a 'pose NAME t=T' group, or use no pose groups")
+    if not posed:
+        poses = [DrawnPose("default", 0.0, loose)]
+    if not any(p.views for p in poses):
+        r.problem("", "no views: a view is a top-level group (an Inkscape layer) labelled like 'front' or "
+                      "'side yaw=90', holding the parts as filled shapes")
+    if r.not_drawn:
+        r.warnings.append("not drawn (only filled shapes become parts): " + ", ".join(r.not_drawn[:8])
+                          + (f" and {len(r.not_drawn) - 8} more" if len(r.not_drawn) > 8 else ""))
+    if r.stroked:
+        r.warnings.append("strokes are not drawn (only fills): " + ", ".join(r.stroked[:8])
+                          + (f" and {len(r.stroked) - 8} more" if len(r.stroked) > 8 else ""))
+    return Drawing(source, poses, posed, root_data, r.problems, r.warnings)
+
+
+def read_svg_file(path):
+    """`read_svg` of a file (only regular files are opened)."""
+    path = os.fspath(path)
+    if not os.path.isfile(path):
+        return Drawing(path, [], False, {}, [DrawingProblem(path, "", "no such file (or not a regular file)")], [])
+    with open(path, "rb") as f:
+        data = f.read(MAX_BYTES + 1)
+    return read_svg(data, path)
+
+
+# -- labels ----------------------------------------------------------------
+
+_PRESETS = {"front": (0.0, 0.0, 0.0), "right": (90.0, 0.0, 0.0), "left": (-90.0, 0.0, 0.0),
+            "back": (180.0, 0.0, 0.0), "top": (0.0, 90.0, 0.0), "bottom": (0.0, -90.0, 0.0)}
+_ANGLE_KEYS = ("yaw", "pitch", "roll")
+
+
+def parse_view_label(label):
+    """A view label into its name, angles and preset.
+
+    ``NAME`` (a preset: front, right, left, back, top, bottom) or
+    ``NAME yaw=Y pitch=P roll=R`` (degrees; missing angles are 0).
+
+    Returns
+    -------
+    name : str
+    angles : (yaw, pitch, roll)
+    preset : str or None
+
+    Raises
+    ------
+    ValueError
+        With a message that says what is wrong and what would parse.
+    """
+    words = label.split()
+    if not words:
+        raise ValueError("empty view label (expected 'NAME' or 'NAME yaw=Y pitch=P roll=R')")
+    name, rest = words[0], words[1:]
+    if "=" in name:
+        raise ValueError(f"view label {label!r} starts with an angle: the name comes first, e.g. 'side {name}'")
+    angles = {}
+    for word in rest:
+        key, eq, value = word.partition("=")
+        if not eq:
+            raise ValueError(f"view label {label!r}: {word!r} is not KEY=VALUE (a view name has no spaces; "
+                             "expected 'NAME yaw=Y pitch=P roll=R')")
+        if key not in _ANGLE_KEYS:
+            hint = _did_you_mean(key, _ANGLE_KEYS)
+            raise ValueError(f"view label {label!r}: unknown key {key!r}{hint} (expected yaw, pitch, roll)")
+        if key in angles:
+            raise ValueError(f"view label {label!r}: {key} is given twice")
+        try:
+            number = float(value.rstrip("°"))
+        except ValueError:
+            raise ValueError(f"view label {label!r}: {key}={value!r} is not a number of degrees") from None
+        if not math.isfinite(number):
+            raise ValueError(f"view label {label!r}: {key} must be finite")
+        angles[key] = number
+    if not angles:
+        if name not in _PRESETS:
+            hint = _did_you_mean(name, _PRESETS)
+            raise ValueError(f"view label {label!r}: {name!r} is not a preset view{hint}, so it needs its angles, "
+                             f"e.g. '{name} yaw=45' (presets: {', '.join(_PRESETS)})")
+        return name, _PRESETS[name], name
+    return name, tuple(angles.get(k, 0.0) for k in _ANGLE_KEYS), None
+
+
+def _did_you_mean(word, options):
+    import difflib
+
+    close = difflib.get_close_matches(word, list(options), n=1)
+    return f" (did you mean {close[0]!r}?)" if close else ""
+
+
+def _label(element):
+    return element.get(f"{{{INKSCAPE_NS}}}label")
+
+
+def _part_name(element):
+    """A part's name: its Inkscape label, else ``data-name`` (Illustrator's), else its id."""
+    for value in (_label(element), element.get("data-name"), element.get("id")):
+        if value is not None and value.strip():
+            return value.strip()
+    return None
+
+
+def _describe(element):
+    from lxml import etree
+
+    tag = etree.QName(element).localname
+    ident = element.get("id")
+    return f"<{tag} id={ident!r}>" if ident else f"<{tag}>"
+
+
+# -- structure --------------------------------------------------------------
+
+def _pose(group, label, r, shapes):
+    m = re.fullmatch(r"\s*pose\s+(\S+)\s+t=(\S+)\s*", label)
+    where = f"pose group {label!r}"
+    if m is None:
+        r.problem(where, "a pose group's label is 'pose NAME t=TIME' (e.g. 'pose contact t=0')", group.sourceline)
+        return None
+    try:
+        time = float(m.group(2))
+        if not math.isfinite(time):
+            raise ValueError
+    except ValueError:
+        r.problem(where, f"t={m.group(2)!r} is not a number", group.sourceline)
+        return None
+    views = []
+    for child in group:
+        if isinstance(child.tag, str) and child.tag == f"{{{SVG_NS}}}g":
+            child_label = _label(child) if _label(child) is not None else child.get("id", "")
+            if child_label.startswith("#"):
+                continue
+            view = _view(child, child_label, r, shapes, pose=m.group(1))
+            if view is not None:
+                views.append(view)
+    return DrawnPose(m.group(1), time, views, group.get("id", ""), group.sourceline)
+
+
+def _view(group, label, r, shapes, pose=None):
+    prefix = f"pose {pose!r} > " if pose else ""
+    try:
+        name, angles, preset = parse_view_label(label)
+    except ValueError as e:
+        r.problem(f"{prefix}layer {_describe(group)}", str(e), group.sourceline)
+        return None
+    view = DrawnView(name, angles, preset, group.get("id", ""), group.sourceline)
+    where = f"{prefix}view {name!r}"
+    for element, name_from, hidden, opacity in _part_elements(group, r):
+        part = _part(element, name_from, hidden, opacity, len(view.parts), f"{where} > ", r, shapes)
+        if part is not None:
+            view.parts.append(part)
+    return view
+
+
+def _part_elements(group, r, hidden=False, opacity=1.0):
+    """(shape element, element that names it, hidden, opacity) for every part under a group, in order."""
+    from lxml import etree
+
+    for child in group:
+        if not isinstance(child.tag, str):
+            continue
+        tag = etree.QName(child).localname
+        child_hidden = hidden or _is_hidden(child)
+        child_opacity = opacity * _opacity(child)
+        if tag in SHAPE_TAGS:
+            yield child, child, child_hidden, child_opacity
+        elif tag == "g":
+            inner = [e for e in child.iter() if isinstance(e.tag, str) and etree.QName(e).localname in SHAPE_TAGS]
+            if (_label(child) or child.get("data-name")) and len(inner) == 1:
+                # A labelled group around one shape is that part (Inkscape's groups keep their label).
+                shape = inner[0]
+                chain_hidden, chain_opacity = child_hidden, child_opacity
+                for e in shape.iterancestors():
+                    if e is child:
+                        break
+                    chain_hidden = chain_hidden or _is_hidden(e)
+                    chain_opacity *= _opacity(e)
+                yield shape, child, chain_hidden or _is_hidden(shape), chain_opacity * _opacity(shape)
+            else:
+                yield from _part_elements(child, r, child_hidden, child_opacity)
+        elif tag in NOT_DRAWN_TAGS:
+            r.not_drawn.append(f"{_describe(child)} (line {child.sourceline})")
+
+
+def _style(element):
+    out = {}
+    for item in (element.get("style") or "").split(";"):
+        key, _, value = item.partition(":")
+        if key.strip():
+            out[key.strip()] = value.strip()
+    return out
+
+
+def _property(element, name):
+    style = _style(element)
+    return style[name] if name in style else element.get(name)
+
+
+def _is_hidden(element):
+    return (_property(element, "display") or "").strip() == "none" or \
+        (_property(element, "visibility") or "").strip() in ("hidden", "collapse")
+
+
+def _opacity(element):
+    value = _property(element, "opacity")
+    try:
+        return min(1.0, max(0.0, float(value))) if value is not None else 1.0
+    except ValueError:
+        return 1.0
+
+
+def _data_attributes(element):
+    return {k[len("data-toon25d-"):]: v for k, v in element.attrib.items()
+            if isinstance(k, str) and k.startswith("data-toon25d-") and k != _KEY}
+
+
+# -- geometry ---------------------------------------------------------------
+
+def _geometry(root, r):
+    """svgelements' shapes for every shape element, by key (hidden ones included)."""
+    import copy
+
+    import svgelements as se
+    from lxml import etree
+
+    doc = copy.deepcopy(root)
+    for k, element in enumerate(doc.iter()):
+        if not isinstance(element.tag, str):
+            continue
+        element.set(_KEY, str(k))
+        # svgelements skips what is not rendered; hidden parts still have shapes.
+        style = element.get("style")
+        if style is not None:
+            element.set("style", re.sub(r"(display\s*:\s*none|visibility\s*:\s*(hidden|collapse))\s*;?", "", style))
+        if element.get("display") == "none":
+            del element.attrib["display"]
+        if element.get("visibility") in ("hidden", "collapse"):
+            del element.attrib["visibility"]
+    keyed = {}
+    for k, element in enumerate(root.iter()):
+        if isinstance(element.tag, str):
+            keyed[element] = str(k)
+    try:
+        svg = se.SVG.parse(io.BytesIO(etree.tostring(doc)), reify=False)
+        parsed = {}
+        for e in svg.elements():
+            key = e.values.get(_KEY) if isinstance(e, se.Shape) else None
+            # `values` inherit from groups, so only the shape's own key counts.
+            if key is not None and e.values.get("tag") in SHAPE_TAGS:
+                parsed[key] = e
+    except Exception as e:  # svgelements raises plain ValueError, IndexError... on malformed geometry
+        r.problem("", f"the SVG's geometry does not parse: {type(e).__name__}: {e}")
+        return None
+    return {element: parsed.get(key) for element, key in keyed.items()}
+
+
+def _part(element, name_from, hidden, opacity, order, where, r, shapes):
+    import svgelements as se
+
+    name = _part_name(name_from)
+    line = element.sourceline
+    label = f"{where}{_describe(element)}"
+    if name is None:
+        r.problem(label, "a part needs a name: give the shape a label (Inkscape: Object > Object Properties > "
+                         "Label) or an id", line)
+        return None
+    where = f"{where}part {name!r}" + (f" {_describe(element)}" if element.get("id") not in (None, name) else "")
+    shape = shapes.get(element)
+    if shape is None:
+        r.problem(where, "the shape has no geometry (an empty path, or a zero-size rect/circle)", line)
+        return None
+    fill = _fill(element, shape, where, line, r)
+    if fill is None:
+        return None
+    stroke = shape.values.get("stroke")
+    if stroke not in (None, "none", "") and _property(element, "stroke") not in (None, "none"):
+        r.stroked.append(f"{name!r} (line {line})")
+    matrix = shape.transform if shape.transform is not None else se.Matrix()
+    loops = _loops(shape, where, line, r)
+    if loops is None:
+        return None
+    data = _data_attributes(element)
+    if name_from is not element:
+        data = {**_data_attributes(name_from), **data}
+    data["matrix"] = np.array([[matrix.a, matrix.c, matrix.e], [-matrix.b, -matrix.d, -matrix.f]])
+    return DrawnPart(name, element.get("id") or "", line, loops, fill * [1, 1, 1, opacity], hidden, data, order)
+
+
+def _fill(element, shape, where, line, r):
+    """The part's sRGB straight-alpha color (fill-opacity included, element opacity not)."""
+    import svgelements as se
+
+    value = shape.values.get("fill")
+    if value is None or str(value).strip() in ("none", "transparent"):
+        r.problem(where, "the shape has no fill (fill:none): parts are filled shapes (hint: give it a fill color; "
+                         "hide it with display:none if it should not show in this view)", line)
+        return None
+    value = str(value).strip()
+    if value.startswith("url("):
+        stop = _first_gradient_stop(element, value)
+        if stop is None:
+            r.problem(where, f"fill {value} names no gradient with stops", line)
+            return None
+        r.warnings.append(f"{where} (line {line}): gradient fill {value}: its first stop's color is used")
+        color, stop_opacity = stop
+    else:
+        color, stop_opacity = value, 1.0
+    try:
+        c = se.Color(color)
+        if c.value is None:
+            raise ValueError
+    except (ValueError, TypeError):
+        r.problem(where, f"fill {color!r} is not a color (expected #rrggbb, rgb(), or a color name)", line)
+        return None
+    try:
+        fill_opacity = float(shape.values.get("fill-opacity", 1.0))
+    except (TypeError, ValueError):
+        fill_opacity = 1.0
+    alpha = (c.alpha / 255.0) * min(1.0, max(0.0, fill_opacity)) * stop_opacity
+    return np.array([c.red / 255.0, c.green / 255.0, c.blue / 255.0, alpha])
+
+
+def _first_gradient_stop(element, url):
+    m = re.fullmatch(r"url\(\s*['\"]?#([^'\")]+)['\"]?\s*\)", url)
+    if m is None:
+        return None
+    root = element.getroottree().getroot()
+    ident, seen = m.group(1), set()
+    while ident and ident not in seen:
+        seen.add(ident)
+        found = root.xpath("//*[@id=$i]", i=ident)
+        if not found:
+            return None
+        grad = found[0]
+        stops = [s for s in grad if isinstance(s.tag, str) and s.tag == f"{{{SVG_NS}}}stop"]
+        if stops:
+            s = stops[0]
+            color = _property(s, "stop-color") or "black"
+            try:
+                opacity = float(_property(s, "stop-opacity") or 1.0)
+            except ValueError:
+                opacity = 1.0
+            return color, opacity
+        href = grad.get(f"{{{XLINK_NS}}}href") or grad.get("href") or ""
+        ident = href[1:] if href.startswith("#") else None
+    return None
+
+
+def _loops(shape, where, line, r):
+    """Closed subpaths as dense y-up points with node marks."""
+    import svgelements as se
+
+    path = abs(se.Path(shape))  # abs() applies the transform
+    segments = list(path)
+    if not segments:
+        r.problem(where, "the shape has no outline", line)
+        return None
+    box = path.bbox()
+    size = max(box[2] - box[0], box[3] - box[1]) if box else 0.0
+    if not size > 0:
+        r.problem(where, "the shape has no area (zero size)", line)
+        return None
+    step = size / 300.0
+    loops, points, nodes, start = [], [], [], None
+    closed_flags = []
+
+    def finish(closed):
+        if not points:
+            return
+        p = np.array(points)
+        n = np.array(nodes)
+        # A closing point on top of the first is the same node.
+        if len(p) > 1 and np.linalg.norm(p[-1] - p[0]) <= 1e-9 * size:
+            p, n = p[:-1], n[:-1]
+            closed = True
+        keep = np.ones(len(p), dtype=bool)
+        keep[1:] = np.linalg.norm(np.diff(p, axis=0), axis=1) > 1e-12 * size
+        loops.append((p[keep], n[keep]))
+        closed_flags.append(closed)
+
+    for seg in segments:
+        if isinstance(seg, se.Move):
+            finish(False)
+            points, nodes = [], []
+            start = seg.end
+            points.append((start.x, -start.y))
+            nodes.append(True)
+        elif isinstance(seg, se.Close):
+            finish(True)
+            points, nodes = [], []
+        elif isinstance(seg, se.Line):
+            points.append((seg.end.x, -seg.end.y))
+            nodes.append(True)
+        else:
+            est = _rough_length(seg)
+            count = max(8, min(2000, int(math.ceil(est / step))))
+            t = np.linspace(0.0, 1.0, count + 1)[1:]
+            pts = np.asarray(seg.npoint(t), dtype=float)
+            for k, (x, y) in enumerate(pts):
+                points.append((x, -y))
+                nodes.append(k == len(pts) - 1)
+    finish(False)
+    good = []
+    for (p, n), closed in zip(loops, closed_flags):
+        if not closed:
+            r.problem(where, "an open path: every outline of a part must be closed (hint: close it with 'z', "
+                             "Inkscape: Path > Join, or draw the last node on the first)", line)
+            return None
+        if len(p) < 3:
+            continue
+        good.append((p, n))
+    if not good:
+        r.problem(where, "the shape has no closed outline with an area", line)
+        return None
+    return good
+
+
+def _rough_length(seg):
+    t = np.linspace(0.0, 1.0, 9)
+    pts = np.asarray(seg.npoint(t), dtype=float)
+    return float(np.linalg.norm(np.diff(pts, axis=0), axis=1).sum())
