@@ -128,7 +128,7 @@ def drawing_to_document(drawing, options=None):
     if c.problems:
         return None, {}, c.problems
     base_view = views0[base_index]
-    part_names = [part.name for part in base_view.parts]
+    part_names = _part_order(c, [part.name for part in base_view.parts])
     for p, pose in enumerate(poses):
         for view in pose.views:
             for part in view.parts:
@@ -177,6 +177,23 @@ def drawing_to_document(drawing, options=None):
 
 
 # -- checks ------------------------------------------------------------------
+
+def _part_order(c, drawn):
+    """The parts' source order: the root's ``data-toon25d-parts`` (JSON list) first, then the base view's order."""
+    import json
+
+    text = c.d.root.get("parts")
+    if text is None:
+        return drawn
+    try:
+        listed = json.loads(text)
+        if not isinstance(listed, list) or not all(isinstance(n, str) for n in listed):
+            raise ValueError
+    except ValueError:
+        c.warnings.append("data-toon25d-parts is not a JSON list of names: the base view's order is used")
+        return drawn
+    return [n for n in listed if n in drawn] + [n for n in drawn if n not in listed]
+
 
 def _check_views(c, pose, p):
     seen = {}

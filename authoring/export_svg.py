@@ -7,6 +7,7 @@ vertices (``data-toon25d-vertices``), in page units, so an unchanged drawing
 imports back to the same model and an edited outline changes only its own
 part in its own view. Numbers are written with ``repr`` (exact doubles).
 """
+import json
 from xml.sax.saxutils import quoteattr
 
 import numpy as np
@@ -77,6 +78,7 @@ def export_svg(model):
            f'width="{_f(width)}" height="{_f(height)}" viewBox="0 0 {_f(width)} {_f(height)}"',
            f'     data-toon25d-name={quoteattr(model.name)} data-toon25d-origin="{_f(ox)} {_f(oy)}"'
            f' data-toon25d-alpha="{_f(model.alpha)}"'
+           f' data-toon25d-parts={quoteattr(json.dumps([p.name for p in model.parts]))}'
            + (f' data-toon25d-base={quoteattr(model.base_view)}' if model.base_view != model.key_views[0].name else "")
            + (f' data-toon25d-loop="true" data-toon25d-duration="{_f(model.duration)}"' if model.loop else "")
            + ">"]
@@ -86,12 +88,13 @@ def export_svg(model):
         indent = "  "
         if model.posed:
             out.append(f'  <g inkscape:groupmode="layer" id={quoteattr(_id("pose", pose.name))} '
-                       f'inkscape:label={quoteattr(f"pose {pose.name} t={_f(pose.time)}")}>')
+                       f'inkscape:label={quoteattr(f"pose {pose.name} t={_f(pose.time)}")} '
+                       f'data-name={quoteattr(f"pose {pose.name} t={_f(pose.time)}")}>')
             indent = "    "
         for j, view in enumerate(pose.views):
             vid = _id(pose.name if model.posed else "view", view.name)
             out.append(f'{indent}<g inkscape:groupmode="layer" id={quoteattr(vid)} '
-                       f'inkscape:label={quoteattr(_label(view))}>')
+                       f'inkscape:label={quoteattr(_label(view))} data-name={quoteattr(_label(view))}>')
             solution = solver.evaluate(view.rotation[None], time=pose.time)
             depth = solution.depths[0]
             order = np.argsort(depth, kind="stable")  # back (far) first

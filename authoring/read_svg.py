@@ -173,9 +173,7 @@ def read_svg(data, source="<drawing>"):
             if tag in SHAPE_TAGS:
                 r.warnings.append(f"{_describe(child)} (line {child.sourceline}) is outside every view layer: ignored")
             continue
-        label = _label(child)
-        if label is None:
-            label = child.get("id", "")
+        label = _group_label(child)
         if label.startswith("#"):
             continue
         if label.split()[:1] == ["pose"]:
@@ -282,6 +280,15 @@ def _label(element):
     return element.get(f"{{{INKSCAPE_NS}}}label")
 
 
+def _group_label(group):
+    """A view or pose group's label: Inkscape's label, else ``data-name`` (Illustrator's; it survives
+    Inkscape's plain-SVG export, which drops Inkscape's labels), else its id."""
+    for value in (_label(group), group.get("data-name"), group.get("id")):
+        if value is not None and value.strip():
+            return value.strip()
+    return ""
+
+
 def _part_name(element):
     """A part's name: its Inkscape label, else ``data-name`` (Illustrator's), else its id."""
     for value in (_label(element), element.get("data-name"), element.get("id")):
@@ -316,7 +323,7 @@ def _pose(group, label, r, shapes):
     views = []
     for child in group:
         if isinstance(child.tag, str) and child.tag == f"{{{SVG_NS}}}g":
-            child_label = _label(child) if _label(child) is not None else child.get("id", "")
+            child_label = _group_label(child)
             if child_label.startswith("#"):
                 continue
             view = _view(child, child_label, r, shapes, pose=m.group(1))

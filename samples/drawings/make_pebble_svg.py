@@ -315,12 +315,15 @@ def element(vname, name, s, place):
         cx, cy, rx, ry = s.data
         c = place((cx, cy))
         rx, ry = rx * SCALE, ry * SCALE
+        # Round parts sit in a labelled group (one shape in a labelled group is that part): converting the
+        # circle to a path (Inkscape's Object to Path) keeps the group's label and data-name.
         if rx == ry:
-            return (f'<circle id="{pid}" inkscape:label="{name}" style="{style}" '
-                    f'cx="{fmt(c[0])}" cy="{fmt(c[1])}" r="{fmt(rx)}" />')
-        return (f'<ellipse id="{pid}" inkscape:label="{name}" style="{style}" '
-                f'cx="{fmt(c[0])}" cy="{fmt(c[1])}" rx="{fmt(rx)}" ry="{fmt(ry)}" />')
-    return (f'<path id="{pid}" inkscape:label="{name}" style="{style}"\n'
+            shape = f'<circle id="{pid}" style="{style}" cx="{fmt(c[0])}" cy="{fmt(c[1])}" r="{fmt(rx)}" />'
+        else:
+            shape = (f'<ellipse id="{pid}" style="{style}" '
+                     f'cx="{fmt(c[0])}" cy="{fmt(c[1])}" rx="{fmt(rx)}" ry="{fmt(ry)}" />')
+        return f'<g id="{pid}-part" inkscape:label="{name}" data-name="{name}">{shape}</g>'
+    return (f'<path id="{pid}" inkscape:label="{name}" data-name="{name}" style="{style}"\n'
             f'         d="{path_d(s.subpaths(), place)}" />')
 
 
@@ -340,10 +343,10 @@ def build():
     layers = []
     for vname, parts in views.items():
         body = "\n    ".join(element(vname, n, s, placer(vname)) for n, s in parts.items())
-        layers.append(f'  <g inkscape:groupmode="layer" id="layer-{vname}" inkscape:label="{vname}">\n'
+        layers.append(f'  <g inkscape:groupmode="layer" id="layer-{vname}" inkscape:label="{vname}" data-name="{vname}">\n'
                       f'    {body}\n  </g>')
     notes = (
-        '  <g inkscape:groupmode="layer" id="layer-notes" inkscape:label="#notes">\n'
+        '  <g inkscape:groupmode="layer" id="layer-notes" inkscape:label="#notes" data-name="#notes">\n'
         '    <text id="notes-text" xml:space="preserve" style="font-size:13px;font-family:sans-serif;'
         'fill:#868e96" x="16" y="28">'
         '<tspan sodipodi:role="line" id="notes-line1" x="16" y="28">Pebble the penguin, four stacked views'
