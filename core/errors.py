@@ -4,7 +4,7 @@ from dataclasses import dataclass
 
 @dataclass(frozen=True)
 class Problem:
-    """One thing wrong with a source model, at a JSON path such as ``views[2].parts.ear_l``."""
+    """One thing wrong with a source model, at a JSON path such as ``views[right].parts.ear_l``."""
 
     path: str
     message: str

@@ -1,8 +1,11 @@
 """Reading and validating the source model format, version 1 (DESIGN section 4).
 
-Every problem is collected with its JSON path (``views[2].parts.ear_l.vertices``)
-before anything is raised, so one run reports everything that is wrong.
+Every problem is collected with its JSON path (``views[right].parts.ear_l.vertices``)
+before anything is raised, so one run reports everything that is wrong: a bad value stops
+only the checks that need it. Views, poses and parts are written by name where they have a
+unique one, by index otherwise; unknown names get the closest known one as a hint.
 """
+import difflib
 import json
 import math
 
@@ -102,32 +105,93 @@ def validate_model(data):
     return checker.problems
 
 
+# Per list, individual problems after this many are summed up in one line, so one bad list
+# (a thousand NaN points) does not bury the rest of the report.
+_MAX_PER_LIST = 5
+# A part counts as drawn mirrored when at least this share of its triangles is clockwise.
+_MIRRORED_SHARE = 0.9
+# `base_view` was given but is not a name: no view is treated as the base.
+_UNKNOWN = object()
+
+
 class _Invalid(Exception):
-    """Stops checking one subtree; the problem is already recorded."""
+    """Stops checking one value; the problem is already recorded."""
+
+
+class _Parts:
+    """What the views' checks need to know of the top-level parts, even when some are invalid.
+
+    Attributes
+    ----------
+    names : list of str
+        Every valid part name, once, in order.
+    complete : bool
+        Whether every part has a valid name, so a name in a view that is not among them is
+        really unknown rather than a part whose own name was wrong.
+    meshes : dict
+        Part name to its `Part`, or to None where its mesh is invalid.
+    """
+
+    def __init__(self):
+        self.names, self.complete, self.meshes = [], True, {}
+
+
+class _Entry:
+    """A view's entry for one part, as far as it could be checked; None marks what was invalid."""
+
+    def __init__(self, shape, where, anchor, color, depth, hidden):
+        self.shape, self.where, self.anchor = shape, where, anchor
+        self.color, self.depth, self.hidden = color, depth, hidden
 
 
 class _Checker:
+    """Records every problem it finds; one bad value stops only the checks that need that value."""
+
     def __init__(self):
         self.problems = []
+        # The whole-mesh-clockwise problems, summed up when every part has one.
+        self.mirrored_meshes = []
 
     # -- primitives -------------------------------------------------------
     def fail(self, path, message):
-        self.problems.append(Problem(path, message))
+        self.note(path, message)
         raise _Invalid
 
     def note(self, path, message):
         self.problems.append(Problem(path, message))
 
-    def obj(self, value, path, allowed, required=()):
+    def _try(self, fn, *args):
+        try:
+            return fn(*args)
+        except _Invalid:
+            return None
+
+    def quiet(self, fn, *args):
+        """`fn`'s result, or None, recording nothing: for a value that is checked again elsewhere."""
+        start = len(self.problems)
+        got = self._try(fn, *args)
+        del self.problems[start:]
+        return got
+
+    def clean_since(self, start):
+        return len(self.problems) == start
+
+    def cap(self, start, path):
+        """Keep the first few problems recorded since `start`, and sum up the rest at `path`."""
+        extra = len(self.problems) - start - _MAX_PER_LIST
+        if extra > 0:
+            del self.problems[start + _MAX_PER_LIST:]
+            self.note(path, f"and {extra} more problems in this list")
+
+    def obj(self, value, path, allowed, required=(), what="field"):
+        """Check that `value` is an object; unknown and missing fields are recorded, not raised."""
         if not isinstance(value, dict):
             self.fail(path, f"expected an object, got {_kind(value)}")
-        for key in sorted(set(value) - allowed):
-            self.note(_join(path, key), f"unknown field (expected one of: {', '.join(sorted(allowed))})")
+        for key in sorted(set(value) - set(allowed), key=str):
+            self.note(_join(path, key), _unknown(what, key, allowed))
         for key in required:
             if key not in value:
                 self.note(path, f"missing field '{key}'")
-        if any(key not in value for key in required):
-            raise _Invalid
         return value
 
     def number(self, value, path):
@@ -142,18 +206,35 @@ class _Checker:
             self.fail(path, f"expected a non-empty string, got {_kind(value)}")
         return value
 
+    def list(self, value, path):
+        if not isinstance(value, list) or not value:
+            self.fail(path, f"expected a non-empty list, got {_kind(value)}")
+        return value
+
+    def point(self, value, path):
+        if not isinstance(value, list) or len(value) != 2:
+            self.fail(path, f"expected [x, y], got {_kind(value)}")
+        xy = [self._try(self.number, value[k], f"{path}[{k}]") for k in (0, 1)]
+        if None in xy:
+            raise _Invalid
+        if max(abs(xy[0]), abs(xy[1])) > MAX_COORDINATE:
+            self.fail(path, f"coordinate too large (over {MAX_COORDINATE:g} in magnitude): {value}")
+        return np.array(xy)
+
     def points(self, value, path, count=None):
         if not isinstance(value, list):
             self.fail(path, f"expected a list of [x, y] points, got {_kind(value)}")
+        start = len(self.problems)
         if count is not None and len(value) != count:
-            self.fail(path, f"expected {count} points, got {len(value)}")
+            self.note(path, f"expected {count} points, got {len(value)}")
         out = np.empty((len(value), 2))
         for k, p in enumerate(value):
-            if not isinstance(p, list) or len(p) != 2:
-                self.fail(f"{path}[{k}]", f"expected [x, y], got {_kind(p)}")
-            out[k] = [self.number(p[0], f"{path}[{k}][0]"), self.number(p[1], f"{path}[{k}][1]")]
-            if np.abs(out[k]).max() > MAX_COORDINATE:
-                self.fail(f"{path}[{k}]", f"coordinate too large (over {MAX_COORDINATE:g} in magnitude): {p}")
+            xy = self._try(self.point, p, f"{path}[{k}]")
+            if xy is not None:
+                out[k] = xy
+        self.cap(start, path)
+        if not self.clean_since(start):
+            raise _Invalid
         return out
 
     def color(self, value, path):
@@ -164,7 +245,10 @@ class _Checker:
             rgba = [int(text[i:i + 2], 16) / 255.0 for i in range(0, len(text), 2)]
             return np.array(rgba + [1.0] * (4 - len(rgba)))
         if isinstance(value, list) and len(value) == 4:
-            rgba = np.array([self.number(c, f"{path}[{k}]") for k, c in enumerate(value)])
+            rgba = [self._try(self.number, c, f"{path}[{k}]") for k, c in enumerate(value)]
+            if None in rgba:
+                raise _Invalid
+            rgba = np.array(rgba)
             if np.any(rgba < 0) or np.any(rgba > 1):
                 self.fail(path, f"expected components in 0..1, got {value}")
             return rgba
@@ -179,308 +263,462 @@ class _Checker:
         if "preset" in value:
             name = value["preset"]
             if not isinstance(name, str) or name not in NAMED_VIEWS:
-                self.fail(_join(path, "preset"), f"unknown preset {name!r} (expected one of: {', '.join(NAMED_VIEWS)})")
+                hint = _did_you_mean(name, NAMED_VIEWS) if isinstance(name, str) else ""
+                self.fail(_join(path, "preset"), f"unknown preset {name!r}{hint} (expected one of: {', '.join(NAMED_VIEWS)})")
             return euler_to_matrix(*NAMED_VIEWS[name])
         if "matrix" in value:
             m = value["matrix"]
             mpath = _join(path, "matrix")
             if not isinstance(m, list) or len(m) != 3 or any(not isinstance(r, list) or len(r) != 3 for r in m):
                 self.fail(mpath, "expected a 3x3 list of rows")
-            R = np.array([[self.number(x, f"{mpath}[{i}][{k}]") for k, x in enumerate(row)] for i, row in enumerate(m)])
+            R = [[self._try(self.number, x, f"{mpath}[{i}][{k}]") for k, x in enumerate(row)] for i, row in enumerate(m)]
+            if any(x is None for row in R for x in row):
+                raise _Invalid
+            R = np.array(R)
             err = float(rotation_error(R))
             if err > tol.rotation:
                 self.fail(mpath, f"not a rotation matrix (||R^T R - I|| or |det R - 1| is {err:.3g}, expected under {tol.rotation:g})")
             return R
-        angles = [self.number(value.get(k, 0.0), _join(path, k)) for k in ("yaw", "pitch", "roll")]
+        angles = [self._try(self.number, value.get(k, 0.0), _join(path, k)) for k in ("yaw", "pitch", "roll")]
+        if None in angles:
+            raise _Invalid
         return euler_to_matrix(*angles)
 
     # -- the document -----------------------------------------------------
     def model(self, data, source):
-        try:
-            self.obj(data, "", _TOP_FIELDS, required=("format", "version", "name", "parts"))
-        except _Invalid:
+        if not isinstance(data, dict):
+            self.note("", f"expected an object, got {_kind(data)}")
             return None
-        if data["format"] != FORMAT:
+        self.obj(data, "", _TOP_FIELDS, required=("format", "version", "name", "parts"))
+        if "format" in data and data["format"] != FORMAT:
             self.note("format", f"expected {FORMAT!r}, got {data['format']!r}")
-        if data["version"] != VERSION or isinstance(data["version"], bool):
+        if "version" in data and (data["version"] != VERSION or isinstance(data["version"], bool)):
             self.note("version", f"expected {VERSION}, got {data['version']!r} (this toon25d reads version {VERSION})")
-        name = self._try(self.string, data["name"], "name")
+        name = self._try(self.string, data["name"], "name") if "name" in data else None
         alpha = -4.0
         if "alpha" in data:
             alpha = self._try(self.number, data["alpha"], "alpha")
             if alpha is not None and not alpha < 0:
                 self.note("alpha", f"expected a negative number (eq. 3 weights near views more), got {alpha:g}")
+        base_view = None
+        if "base_view" in data:
+            base_view = self._try(self.string, data["base_view"], "base_view")
+            base_view = _UNKNOWN if base_view is None else base_view
         has_views, has_poses = "views" in data, "poses" in data
         if has_views == has_poses:
             self.note("", "expected exactly one of 'views' or 'poses'")
-            return None
+        # Without a usable parts list the views are still checked, all but their parts.
+        parts = self.parts(data["parts"]) if "parts" in data else None
 
-        parts = self.parts(data["parts"])
-        if parts is None:
-            return None
-
+        poses, loop, duration = None, False, 0.0
         if has_views:
             view_list = self._try(self.list, data["views"], "views")
-            if view_list is None:
-                return None
-            base_view = data.get("base_view", view_list[0].get("name") if view_list and isinstance(view_list[0], dict) else None)
-            views = self.views(view_list, "views", parts, base_view)
-            if views is None:
-                return None
-            poses = [Pose(name="default", time=0.0, views=views)]
-            loop, duration = False, 0.0
-            for key in ("loop", "duration"):
-                if key in data:
-                    self.note(key, "only meaningful with 'poses'")
-        else:
+            if view_list is not None:
+                if base_view is None:
+                    base_view = _name_of(view_list[0])
+                views = self.views(view_list, "views", parts, base_view, base_path="base_view" if "base_view" in data else "views")
+                poses = None if views is None else [Pose(name="default", time=0.0, views=views)]
+            if not has_poses:
+                for key in ("loop", "duration"):
+                    if key in data:
+                        self.note(key, "only meaningful with 'poses'")
+        if has_poses:
             pose_list = self._try(self.list, data["poses"], "poses")
-            if pose_list is None:
-                return None
-            first = pose_list[0] if isinstance(pose_list[0], dict) else {}
-            first_views = first.get("views") if isinstance(first.get("views"), list) else []
-            base_view = data.get("base_view", first_views[0].get("name") if first_views and isinstance(first_views[0], dict) else None)
-            poses = self.poses(pose_list, parts, base_view)
-            if poses is None:
-                return None
+            checked = []
+            if pose_list is not None:
+                if base_view is None:
+                    first_views = pose_list[0].get("views") if isinstance(pose_list[0], dict) else None
+                    base_view = _name_of(first_views[0]) if isinstance(first_views, list) and first_views else None
+                checked = self.poses(pose_list, parts, base_view)
             loop = data.get("loop", False)
             if not isinstance(loop, bool):
                 self.note("loop", f"expected true or false, got {_kind(loop)}")
                 loop = False
-            times = [p.time for p in poses]
+            times = [t for _, t, _ in checked if t is not None]
             if "duration" in data:
                 duration = self._try(self.number, data["duration"], "duration")
-                if duration is not None and loop and not duration > times[-1] - times[0]:
+                if duration is not None and loop and times and not duration > times[-1] - times[0]:
                     self.note("duration", f"a looping animation needs a duration over {times[-1] - times[0]:g} (the last pose's time minus the first's), got {duration:g}")
                 if duration is not None and not loop:
                     self.note("duration", "only meaningful with 'loop': true")
-            elif loop:
+            elif loop and times:
                 # Default period: the poses evenly spaced, the last one to the first taking one mean step.
                 span = times[-1] - times[0]
                 duration = span + (span / (len(times) - 1) if len(times) > 1 else 1.0)
-            else:
+            elif times:
                 duration = times[-1] - times[0]
+            if not self.problems:
+                poses = [Pose(name=n, time=t, views=v) for n, t, v in checked]
         if self.problems:
             return None
-        return Model(name=name, alpha=alpha, parts=parts, poses=poses, base_view=base_view,
-                     loop=loop, duration=float(duration), posed=has_poses, source=source)
-
-    def _try(self, fn, *args):
-        try:
-            return fn(*args)
-        except _Invalid:
-            return None
-
-    def list(self, value, path):
-        if not isinstance(value, list) or not value:
-            self.fail(path, f"expected a non-empty list, got {_kind(value)}")
-        return value
+        return Model(name=name, alpha=alpha, parts=[parts.meshes[n] for n in parts.names], poses=poses,
+                     base_view=base_view, loop=loop, duration=float(duration), posed=has_poses, source=source)
 
     def parts(self, value):
+        """Check the top-level parts; the result is None only where the list itself is unusable."""
         parts_list = self._try(self.list, value, "parts")
         if parts_list is None:
             return None
-        parts, seen = [], set()
+        out = _Parts()
+        labels = _labels(parts_list)
         for i, p in enumerate(parts_list):
-            path = f"parts[{i}]"
-            try:
-                self.obj(p, path, _PART_FIELDS, required=("name", "mesh"))
-                name = self.string(p["name"], _join(path, "name"))
-                if name in seen:
-                    self.fail(_join(path, "name"), f"duplicate part name {name!r}")
-                seen.add(name)
-                # Color and bias problems are recorded but do not stop the views' checks.
-                color = self._try(self.color, p.get("color", "#ffffffff"), _join(path, "color"))
-                color = np.ones(4) if color is None else color
-                bias = self._try(self.number, p.get("depth_bias", 0.0), _join(path, "depth_bias")) or 0.0
-                mpath = _join(path, "mesh")
-                self.obj(p["mesh"], mpath, _MESH_FIELDS, required=("vertices", "triangles"))
-                vertices = self.points(p["mesh"]["vertices"], _join(mpath, "vertices"))
-                if len(vertices) < 3:
-                    self.fail(_join(mpath, "vertices"), f"expected at least 3 points, got {len(vertices)}")
-                triangles = self.triangles(p["mesh"]["triangles"], _join(mpath, "triangles"), len(vertices))
-                self.base_orientation(vertices, triangles, _join(mpath, "triangles"))
-                parts.append(Part(name=name, color=color, depth_bias=bias, vertices=vertices, triangles=triangles))
-            except _Invalid:
-                parts.append(None)
-        return None if any(p is None for p in parts) else parts
+            path = f"parts[{labels[i]}]"
+            if self._try(self.obj, p, path, _PART_FIELDS, ("name", "mesh")) is None:
+                out.complete = False
+                continue
+            name = self._try(self.string, p["name"], _join(path, "name")) if "name" in p else None
+            if name is None:
+                out.complete = False
+            elif name in out.meshes:
+                self.note(_join(path, "name"), f"duplicate part name {name!r}")
+                name = None
+            color = self._try(self.color, p.get("color", "#ffffffff"), _join(path, "color"))
+            bias = self._try(self.number, p.get("depth_bias", 0.0), _join(path, "depth_bias"))
+            mesh = self._try(self.mesh, p["mesh"], _join(path, "mesh")) if "mesh" in p else None
+            if name is not None:
+                out.names.append(name)
+                out.meshes[name] = None if mesh is None else Part(
+                    name=name, color=np.ones(4) if color is None else color, depth_bias=bias or 0.0,
+                    vertices=mesh[0], triangles=mesh[1])
+        # A model drawn in screen coordinates has every mesh clockwise: say so once.
+        if len(parts_list) >= 2 and len(self.mirrored_meshes) == len(parts_list):
+            summed = {id(p) for p in self.mirrored_meshes}
+            self.problems = [p for p in self.problems if id(p) not in summed]
+            self.note("parts", "every part's mesh is clockwise: was the model drawn with y down "
+                               "(SVG/screen coordinates) or flipped? Source models use y up")
+        return out
+
+    def mesh(self, value, path):
+        start = len(self.problems)
+        self.obj(value, path, _MESH_FIELDS, required=("vertices", "triangles"))
+        vpath, tpath = _join(path, "vertices"), _join(path, "triangles")
+        vertices = self._try(self.points, value["vertices"], vpath) if "vertices" in value else None
+        if vertices is not None and len(vertices) < 3:
+            self.note(vpath, f"expected at least 3 points, got {len(vertices)}")
+            vertices = None
+        # Without the vertices the triangles' indices cannot be checked, only their form.
+        n = None if vertices is None else len(vertices)
+        triangles = self._try(self.triangles, value["triangles"], tpath, n) if "triangles" in value else None
+        if vertices is not None and triangles is not None:
+            self.base_orientation(vertices, triangles, tpath)
+        if not self.clean_since(start):
+            raise _Invalid
+        return vertices, triangles
 
     def triangles(self, value, path, n):
         if not isinstance(value, list) or not value:
             self.fail(path, f"expected a non-empty list of [i, j, k], got {_kind(value)}")
-        out = np.empty((len(value), 3), dtype=np.int64)
+        start = len(self.problems)
+        out = np.zeros((len(value), 3), dtype=np.int64)
         for k, t in enumerate(value):
             if not isinstance(t, list) or len(t) != 3 or any(isinstance(i, bool) or not isinstance(i, int) for i in t):
-                self.fail(f"{path}[{k}]", f"expected three vertex indices, got {t!r}")
-            if any(i < 0 or i >= n for i in t):
-                self.fail(f"{path}[{k}]", f"vertex index out of range 0..{n - 1}: {t}")
-            if len(set(t)) != 3:
-                self.fail(f"{path}[{k}]", f"repeats a vertex: {t}")
-            out[k] = t
-        used = np.zeros(n, dtype=bool)
-        used[out.ravel()] = True
-        if not used.all():
-            self.fail(path, f"vertex {int(np.argmin(used))} is in no triangle (every vertex must be)")
+                self.note(f"{path}[{k}]", f"expected three vertex indices, got {t!r}")
+            elif n is not None and any(i < 0 or i >= n for i in t):
+                self.note(f"{path}[{k}]", f"vertex index out of range 0..{n - 1}: {t}")
+            elif len(set(t)) != 3:
+                self.note(f"{path}[{k}]", f"repeats a vertex: {t}")
+            else:
+                out[k] = t
+        self.cap(start, path)
+        if not self.clean_since(start):
+            raise _Invalid
+        if n is not None:
+            used = np.zeros(n, dtype=bool)
+            used[out.ravel()] = True
+            unused = np.flatnonzero(~used)
+            if len(unused) == 1:
+                self.fail(path, f"vertex {int(unused[0])} is in no triangle (every vertex must be)")
+            if len(unused):
+                self.fail(path, f"vertices {_some(unused)} are in no triangle (every vertex must be)")
         return out
 
     def base_orientation(self, vertices, triangles, path):
         areas = triangle_signed_areas(vertices, triangles)
         extent = np.ptp(vertices, axis=0)
         floor = tol.degenerate_area * float(extent @ extent)
-        for k in np.flatnonzero(np.abs(areas) <= floor)[:1]:
-            self.fail(f"{path}[{k}]", f"degenerate triangle (area {areas[k]:.3g})")
-        for k in np.flatnonzero(areas < 0)[:1]:
-            self.fail(f"{path}[{k}]", "clockwise in the base view (triangles must be counter-clockwise)")
+        degenerate = np.abs(areas) <= floor
+        clockwise = (areas < 0) & ~degenerate
+        start = len(self.problems)
+        for k in np.flatnonzero(degenerate):
+            self.note(f"{path}[{k}]", f"degenerate triangle (area {areas[k]:.3g})")
+        if clockwise.sum() >= _MIRRORED_SHARE * len(areas):
+            self.note(path, f"{_share(clockwise)}: drawn with y pointing down (SVG/screen coordinates) "
+                            "or flipped left-right? Source models use y up, triangles counter-clockwise")
+            self.mirrored_meshes.append(self.problems[-1])
+        else:
+            for k in np.flatnonzero(clockwise):
+                self.note(f"{path}[{k}]", "clockwise in the base view (triangles must be counter-clockwise)")
+        self.cap(start, path)
 
     def poses(self, pose_list, parts, base_view):
-        poses, times = [], []
+        """Check every pose; returns (name, time, views) for each pose that is an object."""
+        out, last, seen = [], None, set()
+        labels = _labels(pose_list)
         for i, p in enumerate(pose_list):
-            path = f"poses[{i}]"
-            try:
-                self.obj(p, path, _POSE_FIELDS, required=("name", "time", "views"))
-                name = self.string(p["name"], _join(path, "name"))
-                time = self.number(p["time"], _join(path, "time"))
-                if times and not time > times[-1]:
-                    self.fail(_join(path, "time"), f"pose times must increase: {time:g} after {times[-1]:g}")
-                if name in [q.name for q in poses if q is not None]:
-                    self.fail(_join(path, "name"), f"duplicate pose name {name!r}")
-                times.append(time)
-                view_list = self.list(p["views"], _join(path, "views"))
-                views = self.views(view_list, _join(path, "views"), parts, base_view, first_pose=(i == 0))
-                poses.append(None if views is None else Pose(name=name, time=time, views=views))
-            except _Invalid:
-                poses.append(None)
-        return None if any(p is None for p in poses) else poses
+            path = f"poses[{labels[i]}]"
+            if self._try(self.obj, p, path, _POSE_FIELDS, ("name", "time", "views")) is None:
+                continue
+            name = self._try(self.string, p["name"], _join(path, "name")) if "name" in p else None
+            if name is not None and name in seen:
+                self.note(_join(path, "name"), f"duplicate pose name {name!r}")
+            seen.add(name)
+            time = self._try(self.number, p["time"], _join(path, "time")) if "time" in p else None
+            if time is not None:
+                if last is not None and not time > last:
+                    self.note(_join(path, "time"), f"pose times must increase: {time:g} after {last:g}")
+                last = time if last is None else max(last, time)
+            views = None
+            vpath = _join(path, "views")
+            view_list = self._try(self.list, p["views"], vpath) if "views" in p else None
+            if view_list is not None:
+                views = self.views(view_list, vpath, parts, base_view, first_pose=(i == 0))
+            out.append((name, time, views))
+        return out
 
-    def views(self, view_list, vpath, parts, base_view, first_pose=True):
-        names = [v.get("name") for v in view_list if isinstance(v, dict)]
-        if base_view is not None and base_view not in names:
-            where = "base_view" if vpath == "views" else vpath
-            self.note(where, f"no view named {base_view!r} (views: {', '.join(map(str, names))})")
-            return None
+    def views(self, view_list, vpath, parts, base_view, first_pose=True, base_path=None):
+        """Check one list of key views; returns the views, or None when anything so far is wrong.
+
+        `base_view` is the base view's name (None: the first view; `_UNKNOWN`: no view is the
+        base); a name that is missing is reported at `base_path` (default `vpath`).
+        """
+        names = [_name_of(v) for v in view_list]
+        base_index = None
+        if base_view is None:
+            base_index = 0
+        elif base_view is not _UNKNOWN:
+            if base_view in names:
+                base_index = names.index(base_view)
+            else:
+                known = [n for n in names if n is not None]
+                self.note(base_path or vpath, f"no view named {base_view!r}{_did_you_mean(base_view, known)} "
+                                              f"(views: {', '.join(known)})")
+        labels = _labels(view_list)
         raw, seen = [], set()
         for j, v in enumerate(view_list):
-            path = f"{vpath}[{j}]"
-            try:
-                self.obj(v, path, _VIEW_FIELDS, required=("name", "rotation", "parts"))
-                name = self.string(v["name"], _join(path, "name"))
-                if name in seen:
-                    self.fail(_join(path, "name"), f"duplicate view name {name!r}")
-                seen.add(name)
-                R = self.rotation(v["rotation"], _join(path, "rotation"))
-                entries = self.obj(v["parts"], _join(path, "parts"), {p.name for p in parts},
-                                   required=tuple(p.name for p in parts))
-                raw.append((name, R, entries, path))
-            except _Invalid:
+            path = f"{vpath}[{labels[j]}]"
+            if self._try(self.obj, v, path, _VIEW_FIELDS, ("name", "rotation", "parts")) is None:
                 raw.append(None)
-        if any(r is None for r in raw):
-            return None
+                continue
+            name = self._try(self.string, v["name"], _join(path, "name")) if "name" in v else None
+            if name is not None and name in seen:
+                self.note(_join(path, "name"), f"duplicate view name {name!r}")
+            seen.add(name)
+            # A bad rotation leaves out only the same-rotation check: the parts are still checked.
+            R = self._try(self.rotation, v["rotation"], _join(path, "rotation")) if "rotation" in v else None
+            entries = self._try(self.part_map, v["parts"], _join(path, "parts"), parts) if "parts" in v else None
+            raw.append((name, R, entries, path))
         for a in range(len(raw)):
             for b in range(a):
-                if np.linalg.norm(raw[a][1] - raw[b][1]) < tol.same_rotation:
-                    self.note(_join(raw[a][3], "rotation"), f"same rotation as view {raw[b][0]!r} (key views must differ)")
+                if raw[a] and raw[b] and raw[a][1] is not None and raw[b][1] is not None \
+                        and np.linalg.norm(raw[a][1] - raw[b][1]) < tol.same_rotation:
+                    other = repr(raw[b][0]) if raw[b][0] is not None else raw[b][3]
+                    self.note(_join(raw[a][3], "rotation"), f"same rotation as view {other} (key views must differ)")
+        if parts is None:
+            return None
 
-        base_index = names.index(base_view) if isinstance(base_view, str) else 0
         # The base anchors: transforms in every view are applied about them.
-        base_anchor = []
-        for i, part in enumerate(parts):
-            entry = raw[base_index][2][part.name]
+        base_entries = raw[base_index][2] if base_index is not None and raw[base_index] else None
+        base_anchor = {}
+        for pname in parts.names:
+            part = parts.meshes[pname]
+            if part is None:
+                continue
+            entry = (base_entries or {}).get(pname)
             anchor = None
             if isinstance(entry, dict) and "anchor" in entry:
-                anchor = self._try(self.points, [entry["anchor"]], _join(raw[base_index][3], f"parts.{part.name}.anchor"))
-            base_anchor.append(area_centroid(part.vertices, part.triangles) if anchor is None else anchor[0])
+                # Reported where the base view's entry is checked.
+                anchor = self.quiet(self.point, entry["anchor"], "")
+            base_anchor[pname] = area_centroid(part.vertices, part.triangles) if anchor is None else anchor
 
-        views = []
+        checked = []
         depth_given = {}
-        for j, (name, R, entries, path) in enumerate(raw):
-            shapes, anchors, colors, depths, hidden = [], [], [], [], []
-            ok = True
-            for i, part in enumerate(parts):
-                epath = _join(path, f"parts.{part.name}")
-                try:
-                    got = self.entry(entries[part.name], epath, part, base_anchor[i],
-                                     is_base=first_pose and j == base_index)
-                except _Invalid:
-                    ok = False
-                    continue
-                shape, anchor, color, depth, hide = got
-                shapes.append(shape)
-                anchors.append(anchor)
-                colors.append(color)
-                depths.append(depth)
-                hidden.append(hide)
-                depth_given.setdefault(part.name, []).append((depth is not None, epath))
-            if not ok:
-                views.append(None)
+        for j, r in enumerate(raw):
+            got = {}
+            checked.append(got)
+            if r is None or r[2] is None:
                 continue
-            yaw, pitch, roll = matrix_to_euler(R)
-            views.append(KeyView(
-                name=name, rotation=R, yaw=yaw, pitch=pitch, roll=roll, shapes=shapes,
-                anchors=np.array(anchors), colors=np.array(colors),
-                depths=np.array([np.nan if d is None else d for d in depths]),
-                hidden=np.array(hidden, dtype=bool)))
-        if any(v is None for v in views):
-            return None
+            name, R, entries, path = r
+            is_base = first_pose and j == base_index
+            for pname in parts.names:
+                if pname in entries:
+                    epath = _join(path, f"parts.{pname}")
+                    e = self._try(self.entry, entries[pname], epath, parts.meshes[pname], base_anchor.get(pname), is_base)
+                    if e is not None:
+                        got[pname] = e
+                        depth_given.setdefault(pname, []).append(("depth" in entries[pname], epath))
+            if not is_base:
+                self.orientation(path, parts, got)
         for part_name, flags in depth_given.items():
             given = [f for f, _ in flags]
             if any(given) and not all(given):
                 missing = next(p for f, p in flags if not f)
                 self.note(_join(missing, "depth"), f"part {part_name!r} gives 'depth' in some views, so every view must give it")
+        if self.problems:
+            return None
+
+        views = []
+        for (name, R, _, _), got in zip(raw, checked):
+            meshes = [parts.meshes[n] for n in parts.names]
+            entries = [got[n] for n in parts.names]
+            colors = np.array([p.color if e.color is None else e.color for p, e in zip(meshes, entries)])
+            hidden = np.array([e.hidden for e in entries], dtype=bool)
+            colors[hidden, 3] = 0.0
+            yaw, pitch, roll = matrix_to_euler(R)
+            views.append(KeyView(
+                name=name, rotation=R, yaw=yaw, pitch=pitch, roll=roll, shapes=[e.shape for e in entries],
+                anchors=np.array([area_centroid(e.shape, p.triangles) if e.anchor is None else e.anchor
+                                  for p, e in zip(meshes, entries)]),
+                colors=colors, depths=np.array([np.nan if e.depth is None else e.depth for e in entries]),
+                hidden=hidden))
         return views
 
+    def part_map(self, value, path, parts):
+        """A view's ``parts``: an entry for every part, and only for parts."""
+        if not isinstance(value, dict):
+            self.fail(path, f"expected an object, got {_kind(value)}")
+        if parts is None:
+            return value
+        # Names that match no part are only reported when every part's own name is valid.
+        allowed = parts.names if parts.complete else set(value) | set(parts.names)
+        self.obj(value, path, allowed, what="part name")
+        for pname in parts.names:
+            if pname not in value:
+                self.note(path, f"missing part '{pname}' (every view needs an entry for every part: "
+                                "{} keeps the base shape)")
+        return value
+
     def entry(self, entry, path, part, base_anchor, is_base):
+        """Check one part's entry in one view; `part` is None where the part's mesh is invalid."""
         self.obj(entry, path, _ENTRY_FIELDS)
-        n = len(part.vertices)
-        if "vertices" in entry and "transform" in entry:
-            self.fail(path, "give either 'vertices' or 'transform', not both")
-        if "vertices" in entry:
-            shape = self.points(entry["vertices"], _join(path, "vertices"), count=n)
-        elif "transform" in entry:
-            shape = self.transform(entry["transform"], _join(path, "transform"), part.vertices, base_anchor)
-        else:
+        n = None if part is None else len(part.vertices)
+        has_v, has_t = "vertices" in entry, "transform" in entry
+        if has_v and has_t:
+            self.note(path, "give either 'vertices' or 'transform', not both")
+        where = _join(path, "vertices" if has_v else "transform")
+        shape = None
+        if has_v:
+            shape = self._try(self.points, entry["vertices"], _join(path, "vertices"), n)
+        if has_t:
+            shape = self._try(self.transform, entry["transform"], _join(path, "transform"), part, base_anchor)
+        if has_v and has_t or part is None:
+            shape = None
+        elif not has_v and not has_t:
             shape = part.vertices.copy()
-        if is_base and not np.array_equal(shape, part.vertices):
-            where = _join(path, "vertices" if "vertices" in entry else "transform")
-            self.fail(where, "the base view's shape is the part's mesh (parts[].mesh); leave this out")
-        if not is_base:
-            areas = triangle_signed_areas(shape, part.triangles)
-            for k in np.flatnonzero(areas <= 0)[:1]:
-                where = _join(path, "vertices" if "vertices" in entry else "transform")
-                self.fail(where, f"triangle {k} {part.triangles[k].tolist()} is flipped in this view (det <= 0)")
-        if "anchor" in entry:
-            anchor = self.points([entry["anchor"]], _join(path, "anchor"))[0]
-        else:
-            anchor = area_centroid(shape, part.triangles)
-        color = self.color(entry["color"], _join(path, "color")) if "color" in entry else part.color.copy()
-        depth = self.number(entry["depth"], _join(path, "depth")) if "depth" in entry else None
+        if is_base and shape is not None and not np.array_equal(shape, part.vertices):
+            self.note(where, "the base view's shape is the part's mesh (parts[].mesh); leave this out")
+        anchor = self._try(self.point, entry["anchor"], _join(path, "anchor")) if "anchor" in entry else None
+        color = self._try(self.color, entry["color"], _join(path, "color")) if "color" in entry else None
+        depth = self._try(self.number, entry["depth"], _join(path, "depth")) if "depth" in entry else None
         hide = entry.get("hidden", False)
         if not isinstance(hide, bool):
-            self.fail(_join(path, "hidden"), f"expected true or false, got {_kind(hide)}")
-        if hide:
-            color = color.copy()
-            color[3] = 0.0
-        return shape, anchor, color, depth, hide
+            self.note(_join(path, "hidden"), f"expected true or false, got {_kind(hide)}")
+            hide = False
+        return _Entry(shape, where, anchor, color, depth, hide)
 
-    def transform(self, value, path, vertices, anchor):
+    def orientation(self, path, parts, got):
+        """Report flipped triangles of one non-base view: per triangle, per part, or for the whole view."""
+        flips = {}
+        for pname, e in got.items():
+            part = parts.meshes[pname]
+            if e.shape is None or part is None:
+                continue
+            areas = triangle_signed_areas(e.shape, part.triangles)
+            clockwise = areas < 0
+            flips[pname] = (np.flatnonzero(areas <= 0), clockwise.sum() >= _MIRRORED_SHARE * len(areas), clockwise)
+        # A view drawn in screen coordinates mirrors every part: say so once, not once per part.
+        if len(parts.names) >= 2 and len(flips) == len(parts.names) and all(m for _, m, _ in flips.values()):
+            self.note(path, "every part is mirrored in this view: was it drawn with y down "
+                            "(SVG/screen coordinates) or flipped? Source models use y up")
+            return
+        for pname, (flipped, mirrored, clockwise) in flips.items():
+            where = got[pname].where
+            if mirrored:
+                self.note(where, f"the whole shape is mirrored ({_share(clockwise)}): "
+                                 "drawn flipped left-right or with y pointing down?")
+            elif len(flipped):
+                k = flipped[0]
+                more = f", and {len(flipped) - 1} more: {_some(flipped[1:])}" if len(flipped) > 1 else ""
+                tri = parts.meshes[pname].triangles[k].tolist()
+                self.note(where, f"triangle {k} {tri} is flipped in this view (det <= 0){more}")
+
+    def transform(self, value, path, part, anchor):
+        """The shape `value` makes of `part`; with `part` None only the fields are checked."""
         self.obj(value, path, _TRANSFORM_FIELDS)
-        t = self.points([value.get("translate", [0.0, 0.0])], _join(path, "translate"))[0]
-        angle = math.radians(self.number(value.get("rotate", 0.0), _join(path, "rotate")))
+        start = len(self.problems)
+        t = self._try(self.point, value.get("translate", [0.0, 0.0]), _join(path, "translate"))
+        angle = self._try(self.number, value.get("rotate", 0.0), _join(path, "rotate"))
         s = value.get("scale", 1.0)
+        scale = None
         if isinstance(s, list):
             if len(s) != 2:
-                self.fail(_join(path, "scale"), f"expected a number or [sx, sy], got a list of {len(s)}")
-            scale = np.array([self.number(s[0], _join(path, "scale[0]")), self.number(s[1], _join(path, "scale[1]"))])
+                self.note(_join(path, "scale"), f"expected a number or [sx, sy], got a list of {len(s)}")
+            else:
+                scale = [self._try(self.number, s[k], _join(path, f"scale[{k}]")) for k in (0, 1)]
+                scale = None if None in scale else np.array(scale)
         else:
-            scale = np.full(2, self.number(s, _join(path, "scale")))
-        if np.any(scale == 0):
-            self.fail(_join(path, "scale"), "a zero scale collapses the part")
-        c, s_ = math.cos(angle), math.sin(angle)
+            scale = self._try(self.number, s, _join(path, "scale"))
+            scale = None if scale is None else np.full(2, scale)
+        if scale is not None and np.any(scale == 0):
+            self.note(_join(path, "scale"), "a zero scale collapses the part")
+        if not self.clean_since(start) or part is None or anchor is None:
+            raise _Invalid
+        c, s_ = math.cos(math.radians(angle)), math.sin(math.radians(angle))
         rot = np.array([[c, -s_], [s_, c]])
         # Scale, then rotate, then translate, about the base anchor.
-        return anchor + t + ((vertices - anchor) * scale) @ rot.T
+        with np.errstate(over="ignore", invalid="ignore"):
+            shape = anchor + t + ((part.vertices - anchor) * scale) @ rot.T
+        # Each number may be in range while the shape they make is not (eq. 5 would overflow).
+        if not np.all(np.abs(shape) <= MAX_COORDINATE):
+            self.fail(path, f"moves the shape too far (coordinates over {MAX_COORDINATE:g} in magnitude)")
+        return shape
 
 
 def _join(path, key):
-    return f"{path}.{key}" if path else key
+    return f"{path}.{key}" if path else str(key)
+
+
+def _name_of(item):
+    """An item's ``name`` when it is a non-empty string, else None."""
+    name = item.get("name") if isinstance(item, dict) else None
+    return name if isinstance(name, str) and name else None
+
+
+def _labels(items):
+    """How each item of a named list is written in paths: its name, or its index.
+
+    The index stands in where the name is missing, duplicated, or would be misread in a path
+    (all digits, brackets, control characters, surrounding spaces).
+    """
+    names = [_name_of(item) for item in items]
+    count = {}
+    for name in names:
+        count[name] = count.get(name, 0) + 1
+    return [name if name is not None and count[name] == 1 and not name.isdigit() and name.isprintable()
+            and name == name.strip() and "[" not in name and "]" not in name else str(i)
+            for i, name in enumerate(names)]
+
+
+def _did_you_mean(word, choices):
+    """``"; did you mean 'x'?"`` for the closest of `choices` to `word`, or "" when none is close."""
+    choices = [c for c in choices if isinstance(c, str)]
+    lower = {c.lower(): c for c in choices}
+    close = difflib.get_close_matches(str(word).lower(), list(lower), n=1, cutoff=0.6)
+    return f"; did you mean {lower[close[0]]!r}?" if close else ""
+
+
+def _unknown(what, word, allowed):
+    return f"unknown {what}{_did_you_mean(word, allowed)} (expected one of: {', '.join(sorted(map(str, allowed)))})"
+
+
+def _share(clockwise):
+    n, k = len(clockwise), int(clockwise.sum())
+    return "every triangle is clockwise" if k == n else f"{k} of {n} triangles are clockwise"
+
+
+def _some(indices, most=10):
+    """A few indices, comma separated, then how many more."""
+    shown = ", ".join(str(int(i)) for i in indices[:most])
+    return shown + (f" (and {len(indices) - most} more)" if len(indices) > most else "")
 
 
 def _kind(value):

@@ -114,7 +114,7 @@ def test_validate_exit_codes_and_one_line_per_problem(tmp_path):
     assert res.returncode == 1
     lines = res.stdout.strip().splitlines()
     assert len(lines) == 2 and all(line.startswith(f"{bad}: ") for line in lines)
-    assert "views[1].rotation.preset" in res.stdout and "alpha" in res.stdout
+    assert "views[right].rotation.preset" in res.stdout and "alpha" in res.stdout
 
 
 @pytest.mark.parametrize("content", ["", "{", "[1, 2]", '{"format": "toon25d/model"}', "\x00\xff"])

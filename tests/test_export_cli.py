@@ -92,8 +92,8 @@ def test_invalid_model_exit_1_located_errors_nothing_written(tmp_path, model_fil
     out.mkdir()
     done = cli("export", model_file, bad, "-o", out)
     assert done.returncode == 1
-    assert f"{bad}: views[1].parts.ear.vertices: expected" in done.stdout
-    assert f"{bad}: parts[0].color" in done.stdout
+    assert f"{bad}: views[right].parts.ear.vertices: expected" in done.stdout
+    assert f"{bad}: parts[head].color" in done.stdout
     assert "Traceback" not in done.stderr and "nothing written" in done.stderr
     assert files_in(out) == []  # not even the valid model
 

@@ -144,7 +144,7 @@ def test_invalid_model_reports_located_problems_and_writes_nothing(tmp_path, cap
     out = tmp_path / "x.png"
     assert main(["sheet", str(path), "-o", str(out)]) == 1
     err = capsys.readouterr().err
-    assert "views[1].parts.eye_l.vertices" in err and "Traceback" not in err
+    assert "views[roll_90].parts.eye_l.vertices" in err and "Traceback" not in err
     assert sorted(p.name for p in tmp_path.iterdir()) == ["m.toon.json"]
 
 

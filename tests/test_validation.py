@@ -36,17 +36,17 @@ def test_wrong_vertex_count():
     doc = mutate(lambda d: d["views"][1]["parts"]["ear"].update(
         {"vertices": d["parts"][1]["mesh"]["vertices"][:-1]}) or d["views"][1]["parts"]["ear"].pop("transform"))
     n = len(doc["parts"][1]["mesh"]["vertices"])
-    assert_problem(doc, "views[1].parts.ear.vertices", f"expected {n} points, got {n - 1}")
+    assert_problem(doc, "views[right].parts.ear.vertices", f"expected {n} points, got {n - 1}")
 
 
 def test_unknown_field():
     assert_problem(mutate(lambda d: d.update(colour="red")), "colour", "unknown field")
-    assert_problem(mutate(lambda d: d["views"][0]["parts"]["head"].update(shift=1)), "views[0].parts.head.shift", "unknown field")
+    assert_problem(mutate(lambda d: d["views"][0]["parts"]["head"].update(shift=1)), "views[front].parts.head.shift", "unknown field")
 
 
 def test_missing_field():
-    assert_problem(mutate(lambda d: d["parts"][0].pop("mesh")), "parts[0]", "missing field 'mesh'")
-    assert_problem(mutate(lambda d: d["views"][1].pop("rotation")), "views[1]", "missing field 'rotation'")
+    assert_problem(mutate(lambda d: d["parts"][0].pop("mesh")), "parts[head]", "missing field 'mesh'")
+    assert_problem(mutate(lambda d: d["views"][1].pop("rotation")), "views[right]", "missing field 'rotation'")
 
 
 def test_wrong_format_and_version():
@@ -55,21 +55,21 @@ def test_wrong_format_and_version():
 
 
 def test_unknown_part_name_in_view():
-    assert_problem(mutate(lambda d: d["views"][1]["parts"].update(tail={})), "views[1].parts.tail", "unknown field")
+    assert_problem(mutate(lambda d: d["views"][1]["parts"].update(tail={})), "views[right].parts.tail", "unknown part name")
 
 
 def test_view_missing_a_part():
-    assert_problem(mutate(lambda d: d["views"][1]["parts"].pop("ear")), "views[1].parts", "missing field 'ear'")
+    assert_problem(mutate(lambda d: d["views"][1]["parts"].pop("ear")), "views[right].parts", "missing part 'ear'")
 
 
 def test_unknown_preset():
-    assert_problem(mutate(lambda d: d["views"][1].update(rotation={"preset": "side"})), "views[1].rotation.preset", "unknown preset 'side'")
+    assert_problem(mutate(lambda d: d["views"][1].update(rotation={"preset": "side"})), "views[right].rotation.preset", "unknown preset 'side'")
 
 
 def test_non_finite_number():
     doc = mutate(lambda d: d["parts"][0]["mesh"]["vertices"][3].__setitem__(0, math.inf))
-    assert_problem(doc, "parts[0].mesh.vertices[3][0]", "finite")
-    assert_problem(mutate(lambda d: d["views"][1].update(rotation={"yaw": 90, "pitch": math.nan})), "views[1].rotation.pitch", "finite")
+    assert_problem(doc, "parts[head].mesh.vertices[3][0]", "finite")
+    assert_problem(mutate(lambda d: d["views"][1].update(rotation={"yaw": 90, "pitch": math.nan})), "views[right].rotation.pitch", "finite")
 
 
 def test_nan_in_json_text_is_located(tmp_path):
@@ -96,39 +96,42 @@ def test_degenerate_triangle_in_base_view():
         v = d["parts"][0]["mesh"]["vertices"]
         t = d["parts"][0]["mesh"]["triangles"][0]
         v[t[2]] = [(v[t[0]][0] + v[t[1]][0]) / 2, (v[t[0]][1] + v[t[1]][1]) / 2]
-    assert_problem(mutate(squash), "parts[0].mesh.triangles[0]", "degenerate")
+    assert_problem(mutate(squash), "parts[head].mesh.triangles[0]", "degenerate")
 
 
 def test_clockwise_triangle_in_base_view():
     def flip(d):
         t = d["parts"][0]["mesh"]["triangles"]
         t[4] = [t[4][0], t[4][2], t[4][1]]
-    assert_problem(mutate(flip), "parts[0].mesh.triangles[4]", "clockwise")
+    assert_problem(mutate(flip), "parts[head].mesh.triangles[4]", "clockwise")
 
 
 def test_flipped_triangle_in_another_view():
-    doc = mutate(lambda d: d["views"][1]["parts"]["head"].update(transform={"scale": [-1.0, 1.0]}))
-    assert_problem(doc, "views[1].parts.head.transform", "flipped")
-    mirrored = (np.array(two_view_doc()["parts"][1]["mesh"]["vertices"]) * [-1, 1]).tolist()
-    doc = mutate(lambda d: d["views"][1]["parts"].update(ear={"vertices": mirrored}))
-    assert_problem(doc, "views[1].parts.ear.vertices", "flipped in this view (det <= 0)")
+    # One vertex pulled across the disc flips the fan triangles around it, not the whole shape.
+    def pull(d):
+        v = copy_doc(d["parts"][0]["mesh"]["vertices"])
+        v[1] = [-0.5, -0.2]
+        d["views"][1]["parts"]["head"] = {"vertices": v}
+    found = problems_of(mutate(pull))
+    assert len(found) == 1 and found[0].startswith("views[right].parts.head.vertices: triangle ")
+    assert "is flipped in this view (det <= 0)" in found[0] and "mirrored" not in found[0]
 
 
 def test_two_key_views_with_the_same_rotation():
     doc = mutate(lambda d: d["views"][1].update(rotation={"yaw": 0, "pitch": 0, "roll": 0}))
-    assert_problem(doc, "views[1].rotation", "same rotation as view 'front'")
+    assert_problem(doc, "views[right].rotation", "same rotation as view 'front'")
 
 
 def test_matrix_that_is_not_a_rotation():
     doc = mutate(lambda d: d["views"][1].update(rotation={"matrix": [[1, 0, 0], [0, 1, 0], [0, 0, -1]]}))
-    assert_problem(doc, "views[1].rotation.matrix", "not a rotation matrix")
+    assert_problem(doc, "views[right].rotation.matrix", "not a rotation matrix")
     doc = mutate(lambda d: d["views"][1].update(rotation={"matrix": [[1, 0], [0, 1]]}))
-    assert_problem(doc, "views[1].rotation.matrix", "3x3")
+    assert_problem(doc, "views[right].rotation.matrix", "3x3")
 
 
 def test_rotation_with_two_kinds():
     doc = mutate(lambda d: d["views"][1].update(rotation={"preset": "right", "yaw": 3}))
-    assert_problem(doc, "views[1].rotation", "exactly one of")
+    assert_problem(doc, "views[right].rotation", "exactly one of")
 
 
 def test_duplicate_names():
@@ -137,23 +140,23 @@ def test_duplicate_names():
 
 
 def test_bad_color():
-    assert_problem(mutate(lambda d: d["parts"][0].update(color="#12345")), "parts[0].color", "'#rrggbb'")
-    assert_problem(mutate(lambda d: d["parts"][0].update(color=[1, 0, 0, 2])), "parts[0].color", "0..1")
+    assert_problem(mutate(lambda d: d["parts"][0].update(color="#12345")), "parts[head].color", "'#rrggbb'")
+    assert_problem(mutate(lambda d: d["parts"][0].update(color=[1, 0, 0, 2])), "parts[head].color", "0..1")
 
 
 def test_triangle_index_out_of_range():
     doc = mutate(lambda d: d["parts"][0]["mesh"]["triangles"].append([0, 1, 999]))
-    assert_problem(doc, "parts[0].mesh.triangles[{}]".format(len(doc["parts"][0]["mesh"]["triangles"]) - 1), "out of range")
+    assert_problem(doc, "parts[head].mesh.triangles[{}]".format(len(doc["parts"][0]["mesh"]["triangles"]) - 1), "out of range")
 
 
 def test_vertices_and_transform_together():
     doc = mutate(lambda d: d["views"][1]["parts"]["ear"].update(vertices=d["parts"][1]["mesh"]["vertices"]))
-    assert_problem(doc, "views[1].parts.ear", "either 'vertices' or 'transform'")
+    assert_problem(doc, "views[right].parts.ear", "either 'vertices' or 'transform'")
 
 
 def test_base_view_must_be_the_mesh():
     doc = mutate(lambda d: d["views"][0]["parts"]["ear"].update(transform={"translate": [1, 0]}))
-    assert_problem(doc, "views[0].parts.ear.transform", "base view's shape is the part's mesh")
+    assert_problem(doc, "views[front].parts.ear.transform", "base view's shape is the part's mesh")
 
 
 def test_alpha_must_be_negative():
@@ -166,11 +169,11 @@ def test_unknown_base_view():
 
 def test_depth_given_in_some_views_only():
     doc = mutate(lambda d: d["views"][0]["parts"]["head"].update(depth=1.0))
-    assert_problem(doc, "views[1].parts.head.depth", "every view must give it")
+    assert_problem(doc, "views[right].parts.head.depth", "every view must give it")
 
 
 def test_hidden_must_be_boolean():
-    assert_problem(mutate(lambda d: d["views"][1]["parts"]["ear"].update(hidden="yes")), "views[1].parts.ear.hidden", "true or false")
+    assert_problem(mutate(lambda d: d["views"][1]["parts"]["ear"].update(hidden="yes")), "views[right].parts.ear.hidden", "true or false")
 
 
 def test_views_and_poses_are_exclusive():
@@ -181,7 +184,7 @@ def test_views_and_poses_are_exclusive():
 def test_pose_times_must_increase():
     doc = walk_doc_for_validation()
     doc["poses"][1]["time"] = 0.0
-    assert_problem(doc, "poses[1].time", "must increase")
+    assert_problem(doc, "poses[b].time", "must increase")
 
 
 def test_every_problem_is_reported_at_once():
@@ -239,4 +242,217 @@ def test_the_source_format_page_example_is_valid():
 
 def test_huge_coordinates_are_rejected_not_overflowed():
     doc = mutate(lambda d: d["parts"][0]["mesh"]["vertices"][2].__setitem__(1, 1e300))
-    assert_problem(doc, "parts[0].mesh.vertices[2]", "coordinate too large")
+    assert_problem(doc, "parts[head].mesh.vertices[2]", "coordinate too large")
+
+
+# -- every problem at once ---------------------------------------------------------
+
+def test_a_bad_preset_does_not_hide_misspelled_fields():
+    def many(d):
+        d["views"][1]["rotation"] = {"preset": "frnt"}
+        d["views"][1]["parts"]["ear"]["vertice"] = []
+        d["parts"][1]["colr"] = "#ffffff"
+        d["colour"] = "red"
+    found = problems_of(mutate(many))
+    assert len(found) == 4, found
+    for path in ("views[right].rotation.preset", "views[right].parts.ear.vertice", "parts[ear].colr", "colour"):
+        assert any(p.startswith(path + ":") for p in found), (path, found)
+
+
+def test_every_stage_goes_on_after_a_problem():
+    def many(d):
+        d.pop("name")
+        d["parts"][0]["mesh"]["triangles"].append([0, 1, 999])
+        d["parts"][1]["color"] = "#12345"
+        d["views"][0]["rotation"] = {"yaw": "a lot"}
+        d["views"][1]["parts"]["ear"]["hidden"] = "yes"
+        d["views"][1]["parts"]["head"]["transform"]["rotate"] = None
+    found = problems_of(mutate(many))
+    n = len(two_view_doc()["parts"][0]["mesh"]["triangles"])
+    assert "missing field 'name'" in found
+    for path, fragment in [(f"parts[head].mesh.triangles[{n}]", "out of range"), ("parts[ear].color", "'#rrggbb'"),
+                           ("views[front].rotation.yaw", "expected a number"),
+                           ("views[right].parts.ear.hidden", "true or false"),
+                           ("views[right].parts.head.transform.rotate", "expected a number")]:
+        assert any(p.startswith(path + ":") and fragment in p for p in found), (path, found)
+
+
+def test_the_entries_of_a_part_with_a_bad_mesh_are_still_checked():
+    def bad(d):
+        d["parts"][1]["mesh"]["vertices"][0] = [0, math.nan]
+        d["views"][1]["parts"]["ear"]["anchor"] = [0, "up"]
+    found = problems_of(mutate(bad))
+    assert found == ["parts[ear].mesh.vertices[0][1]: expected a finite number, got nan",
+                     "views[right].parts.ear.anchor[1]: expected a number, got the string 'up'"]
+
+
+def test_every_bad_point_is_reported_and_a_long_list_summed_up():
+    doc = mutate(lambda d: [d["parts"][0]["mesh"]["vertices"].__setitem__(k, [k, None]) for k in (2, 4)])
+    assert problems_of(doc) == ["parts[head].mesh.vertices[2][1]: expected a number, got null",
+                                "parts[head].mesh.vertices[4][1]: expected a number, got null"]
+    doc = mutate(lambda d: d["parts"][0]["mesh"].update(vertices=[[0, "x"]] * 21))
+    found = problems_of(doc)
+    assert found[:5] == [f"parts[head].mesh.vertices[{k}][1]: expected a number, got the string 'x'" for k in range(5)]
+    assert found[5:] == ["parts[head].mesh.vertices: and 16 more problems in this list"]
+
+
+def test_problems_in_several_poses_are_all_reported():
+    doc = walk_doc_for_validation()
+    doc["poses"][1]["time"] = 0.0
+    doc["poses"][1]["views"][1]["rotation"] = {"preset": "rigth"}
+    doc["poses"][0]["views"][1]["parts"]["ear"]["color"] = "#00"
+    found = problems_of(doc)
+    assert len(found) == 3, found
+    assert_problem(doc, "poses[b].time", "must increase")
+    assert_problem(doc, "poses[b].views[right].rotation.preset", "unknown preset 'rigth'")
+    assert_problem(doc, "poses[a].views[right].parts.ear.color", "'#rrggbb'")
+
+
+def test_an_unknown_base_view_does_not_stop_the_views_checks():
+    doc = mutate(lambda d: d.update(base_view="side") or d["views"][1]["parts"]["ear"].update(anchor=[1]))
+    assert_problem(doc, "base_view", "no view named 'side'")
+    assert_problem(doc, "views[right].parts.ear.anchor", "expected [x, y]")
+
+
+def test_a_transform_that_moves_the_shape_too_far():
+    doc = mutate(lambda d: d["views"][1]["parts"]["head"]["transform"].update(scale=1e300))
+    assert_problem(doc, "views[right].parts.head.transform", "moves the shape too far")
+
+
+# -- views, poses and parts named by name -------------------------------------------
+
+def test_paths_name_views_poses_and_parts():
+    doc = walk_doc_for_validation()
+    doc["poses"][1]["views"][1]["parts"]["ear"]["hidden"] = 1
+    doc["parts"][1]["depth_bias"] = "x"
+    found = problems_of(doc)
+    assert found == ["parts[ear].depth_bias: expected a number, got the string 'x'",
+                     "poses[b].views[right].parts.ear.hidden: expected true or false, got the number 1"]
+
+
+@pytest.mark.parametrize("name", [None, "front", "2", "a[1]", " right", 7])
+def test_paths_fall_back_to_the_index(name):
+    def rename(d):
+        if name is None:
+            d["views"][1].pop("name")
+        else:
+            d["views"][1]["name"] = name
+        d["views"][1]["parts"]["ear"]["hidden"] = "no"
+    found = problems_of(mutate(rename))
+    assert "views[1].parts.ear.hidden: expected true or false, got the string 'no'" in found, found
+    if name == "front":
+        # Both views of a duplicated name are written by index.
+        assert "views[1].name: duplicate view name 'front'" in found
+        assert not any(p.startswith("views[front]") for p in found)
+
+
+def test_a_part_without_a_valid_name_is_written_by_index():
+    found = problems_of(mutate(lambda d: d["parts"][1].update(name="", color="red")))
+    assert "parts[1].name: expected a non-empty string, got the string ''" in found
+    assert "parts[1].color: expected '#rrggbb' or '#rrggbbaa', got 'red'" in found
+    # The views' 'ear' entries are not called unknown: the part whose name was wrong may be it.
+    assert not any("unknown part name" in p for p in found), found
+
+
+# -- did you mean ------------------------------------------------------------------
+
+def test_near_misses_get_a_hint():
+    cases = [
+        (lambda d: d["views"][1]["parts"]["ear"].update(vertice=[]), "views[right].parts.ear.vertice",
+         "unknown field; did you mean 'vertices'?"),
+        (lambda d: d["views"][1]["parts"].update(eer=d["views"][1]["parts"].pop("ear")), "views[right].parts.eer",
+         "unknown part name; did you mean 'ear'? (expected one of: ear, head)"),
+        (lambda d: d["views"][1].update(rotation={"preset": "frnt"}), "views[right].rotation.preset",
+         "unknown preset 'frnt'; did you mean 'front'? (expected one of: front, right,"),
+        (lambda d: d["views"][1].update(rotation={"preset": "Right"}), "views[right].rotation.preset",
+         "did you mean 'right'?"),
+        (lambda d: d.update(base_view="rigth"), "base_view",
+         "no view named 'rigth'; did you mean 'right'? (views: front, right)"),
+        (lambda d: d["parts"][0].update(depth_bais=1), "parts[head].depth_bais", "did you mean 'depth_bias'?"),
+    ]
+    for fn, path, fragment in cases:
+        assert_problem(mutate(fn), path, fragment)
+
+
+def test_no_hint_when_nothing_is_close():
+    found = problems_of(mutate(lambda d: d["views"][1].update(rotation={"preset": "sideways"})))
+    assert found == ["views[right].rotation.preset: unknown preset 'sideways' "
+                     "(expected one of: front, right, left, back, top, bottom)"]
+    found = problems_of(mutate(lambda d: d.update(colour="red")))
+    assert found == ["colour: unknown field (expected one of: alpha, base_view, duration, format, loop, name, "
+                     "parts, poses, version, views)"]
+
+
+# -- mirrored drawings ---------------------------------------------------------------
+
+def _mirrored(doc, i, flip=(-1, 1)):
+    return (np.array(doc["parts"][i]["mesh"]["vertices"]) * flip).tolist()
+
+
+def test_a_mirrored_part_is_named_as_such():
+    doc = mutate(lambda d: d["views"][1]["parts"].update(ear={"vertices": _mirrored(d, 1)}))
+    assert problems_of(doc) == ["views[right].parts.ear.vertices: the whole shape is mirrored (every triangle is "
+                                "clockwise): drawn flipped left-right or with y pointing down?"]
+    doc = mutate(lambda d: d["views"][1]["parts"]["head"].update(transform={"scale": [-1.0, 1.0]}))
+    assert_problem(doc, "views[right].parts.head.transform", "the whole shape is mirrored (every triangle is clockwise)")
+
+
+def test_a_nearly_mirrored_part_is_named_as_such():
+    # Mirrored, then the center pulled out past a rim vertex: 2 of the 30 triangles turn back.
+    def nearly(d, pull):
+        v = np.array(_mirrored(d, 0))
+        v[0] = v[1] * pull
+        d["views"][1]["parts"]["head"] = {"vertices": v.tolist()}
+    assert_problem(mutate(lambda d: nearly(d, 1.3)), "views[right].parts.head.vertices",
+                   "the whole shape is mirrored (28 of 30 triangles are clockwise)")
+    # 26 of 30 is under 90%: the triangles are listed instead.
+    assert_problem(mutate(lambda d: nearly(d, 2.0)), "views[right].parts.head.vertices",
+                   "is flipped in this view (det <= 0), and 25 more:")
+
+
+def test_a_single_flipped_triangle_keeps_its_message():
+    def dent(d):
+        v = copy_doc(d["parts"][0]["mesh"]["vertices"])
+        v[11] = [0.8, 0.0]
+        d["views"][1]["parts"]["head"] = {"vertices": v}
+    assert problems_of(mutate(dent)) == [
+        "views[right].parts.head.vertices: triangle 29 [10, 11, 1] is flipped in this view (det <= 0)"]
+
+
+@pytest.mark.parametrize("flip", [(1, -1), (-1, 1)])
+def test_a_view_drawn_y_down_is_named_once(flip):
+    def y_down(d):
+        d["views"][1]["parts"] = {"head": {"vertices": _mirrored(d, 0, flip)}, "ear": {"vertices": _mirrored(d, 1, flip)}}
+    assert problems_of(mutate(y_down)) == [
+        "views[right]: every part is mirrored in this view: was it drawn with y down (SVG/screen coordinates) "
+        "or flipped? Source models use y up"]
+
+
+def test_a_view_with_some_parts_mirrored_names_each():
+    doc = walk_doc_for_validation()
+    views = doc["poses"][1]["views"]
+    views[1]["parts"]["ear"] = {"vertices": _mirrored(doc, 1)}
+    found = problems_of(doc)
+    assert found == ["poses[b].views[right].parts.ear.vertices: the whole shape is mirrored (every triangle is "
+                     "clockwise): drawn flipped left-right or with y pointing down?"]
+
+
+def test_a_mesh_drawn_y_down_is_named_as_such():
+    doc = mutate(lambda d: d["parts"][1]["mesh"].update(vertices=_mirrored(d, 1, (1, -1))))
+    assert problems_of(doc) == ["parts[ear].mesh.triangles: every triangle is clockwise: drawn with y pointing down "
+                                "(SVG/screen coordinates) or flipped left-right? Source models use y up, "
+                                "triangles counter-clockwise"]
+
+    def all_y_down(d):
+        for i, p in enumerate(d["parts"]):
+            p["mesh"]["vertices"] = _mirrored(d, i, (1, -1))
+    assert problems_of(mutate(all_y_down)) == [
+        "parts: every part's mesh is clockwise: was the model drawn with y down (SVG/screen coordinates) or "
+        "flipped? Source models use y up"]
+
+
+def test_nothing_is_returned_when_anything_is_wrong():
+    from toon25d.core.read_model import validate_model
+    doc = mutate(lambda d: d["views"][1]["parts"]["ear"].update(vertice=[]))
+    assert [str(p) for p in validate_model(doc)] == problems_of(doc)
+    assert validate_model(two_view_doc()) == []
