@@ -133,7 +133,7 @@ def test_missing_model_is_a_user_error(tmp_path, capsys):
     out = tmp_path / "x.png"
     assert main(["sheet", str(tmp_path / "nope.toon.json"), "-o", str(out)]) == 1
     err = capsys.readouterr().err
-    assert err.startswith("toon25d sheet:") and "cannot read file" in err and "Traceback" not in err
+    assert err.startswith("toon25d sheet:") and "no such file" in err and "Traceback" not in err
     assert not out.exists()
 
 

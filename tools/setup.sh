@@ -4,7 +4,8 @@
 #   bash tools/setup.sh          # the package and the player (.venv)
 #   bash tools/setup.sh --test   # also what the tests need: Node + the glTF
 #                                # validator, Xvfb and xdotool for window tests,
-#                                # Godot 3 (server) for the engine tests
+#                                # Godot 3 (server) for the engine tests,
+#                                # Inkscape for the drawing tests
 #
 # Idempotent: it installs only what is missing. Debian packages need root
 # (or sudo); everything Python goes into ./.venv.
@@ -31,6 +32,8 @@ if [ "$want_test" = 1 ]; then
   have_lib 'libGLU.so.1' || apt_missing+=(libglu1-mesa)
   # Godot 3.2 (headless server build): imports exported files in the Godot tests.
   command -v godot3-server >/dev/null || apt_missing+=(godot3-server)
+  # Inkscape: the drawing tests pass drawings through it (plain SVG, objects to paths).
+  command -v inkscape >/dev/null || apt_missing+=(inkscape)
 fi
 
 if [ "${#apt_missing[@]}" -gt 0 ]; then
