@@ -79,6 +79,7 @@ class PartGeometry:
 
     mesh: Mesh
     deform: object = None
+    kept: bool = False  # the mesh came from the drawing's data-toon25d-mesh
     shapes: dict = field(default_factory=dict)  # (pose index, view index) -> (n, 2) vertices
     drawn: dict = field(default_factory=dict)  # (pose index, view index) -> list of drawn loops (model units)
 
@@ -157,17 +158,9 @@ def drawing_to_document(drawing, options=None):
     geometry = {}
     base_parts = {part.name: part for part in base_view.parts}
     for name in part_names:
-        g = _base_mesh(c, base_parts[name], origin, height, poses, base_index)
+        g = _part_geometry(c, name, base_parts[name], origin, height, poses, base_index)
         if g is not None:
             geometry[name] = g
-    if c.problems:
-        return None, geometry, c.problems
-    for p, pose in enumerate(poses):
-        for j, view in enumerate(pose.views):
-            drawn = {part.name: part for part in view.parts}
-            for name in part_names:
-                if name in drawn and (p, j) not in geometry[name].shapes:
-                    _match_view(c, geometry[name], drawn[name], origin, height, pose, view, (p, j))
     if c.problems:
         return None, geometry, c.problems
     document = _document(c, poses, base_index, part_names, geometry, origin, height)
@@ -250,6 +243,39 @@ def _to_model(points, origin):
 
 # -- meshes ------------------------------------------------------------------
 
+def _part_geometry(c, name, base_part, origin, height, poses, base_index):
+    """Mesh a part and match every view's drawing onto it, refining the mesh while an outline strays.
+
+    With the default edge length a part is meshed again with edges 0.7 times
+    as long (up to 5 times) while any view's boundary is farther than
+    `OUTLINE_TOLERANCE` from its drawing, or (twice at most) while a view
+    would flip a triangle: a finer mesh follows a tighter curve.
+    """
+    others = [(p, j, pose, view, part) for p, pose in enumerate(poses) for j, view in enumerate(pose.views)
+              for part in view.parts if part.name == name and not (p == 0 and j == base_index)]
+    scale, g = 1.0, None
+    for attempt in range(6):
+        before = len(c.problems)
+        g = _base_mesh(c, base_part, origin, height, poses, base_index, scale)
+        if g is None:
+            return None
+        for p, j, pose, view, part in others:
+            _match_view(c, g, part, origin, height, pose, view, (p, j))
+        fixed = g.kept or c.o.edge_length is not None or attempt == 5
+        if len(c.problems) > before:
+            if fixed or attempt >= 2 or any("flipping" not in q.message for q in c.problems[before:]):
+                return None
+            del c.problems[before:]
+        elif fixed or _part_distance(g) <= OUTLINE_TOLERANCE * height:
+            return g
+        scale *= 0.7
+    return g
+
+
+def _part_distance(g):
+    return outline_distance({"part": g}, 1.0)
+
+
 def _organize(loops):
     """Loops nested into outlines and holes, flattened in that order, oriented (outline ccw, holes cw)."""
     polygons = nest_loops([pts for pts, _ in loops])
@@ -297,7 +323,7 @@ def _simple(c, where, line, loops):
     return ok
 
 
-def _base_mesh(c, part, origin, height, poses, base_index):
+def _base_mesh(c, part, origin, height, poses, base_index, scale=1.0):
     where = _where(poses[0], poses[0].views[base_index], part, c.d.posed)
     loops = part.model_loops
     if not _simple(c, where, part.line, loops):
@@ -309,7 +335,7 @@ def _base_mesh(c, part, origin, height, poses, base_index):
         deform = arap_deform_precompute(mesh.vertices, mesh.triangles, np.concatenate(mesh.loops))
         drawn = [(pts, nodes) for pts, nodes, _ in organized]
         if _same_loops(mesh, drawn, mesh.vertices, height):
-            g = PartGeometry(mesh=mesh, deform=deform)
+            g = PartGeometry(mesh=mesh, deform=deform, kept=True)
             g.shapes[(0, base_index)] = mesh.vertices
             g.drawn[(0, base_index)] = loops
             return g
@@ -319,7 +345,7 @@ def _base_mesh(c, part, origin, height, poses, base_index):
                 moved = match_outline(mesh, drawn, deform)
                 mesh = Mesh(moved, mesh.triangles, mesh.boundary, mesh.loops, mesh.loop_params)
                 g = PartGeometry(mesh=mesh, deform=arap_deform_precompute(moved, mesh.triangles,
-                                                                          np.concatenate(mesh.loops)))
+                                                                          np.concatenate(mesh.loops)), kept=True)
                 g.shapes[(0, base_index)] = moved
                 g.drawn[(0, base_index)] = loops
                 return g
@@ -333,17 +359,9 @@ def _base_mesh(c, part, origin, height, poses, base_index):
         poly = organized[k:k + 1 + len(holes)]
         k += 1 + len(holes)
         area = abs(polygon_area(poly[0][0])) - sum(abs(polygon_area(h[0])) for h in poly[1:])
-        e = edge if edge is not None else min(height / 30.0, math.sqrt(max(area, 1e-300)) / 5.0)
-        dense = [p for p, _, _ in poly]
+        e = edge if edge is not None else scale * min(height / 30.0, math.sqrt(max(area, 1e-300)) / 5.0)
         try:
-            for _ in range(6):
-                piece = outline_mesh(dense, e, nodes=[n for _, n, _ in poly])
-                # Curves cut by long chords stray from the drawing: refine until they do not (default only).
-                if edge is not None or distance_to_loops(np.vstack(dense), [piece.vertices[l] for l in piece.loops]
-                                                         ).max() <= OUTLINE_TOLERANCE * height:
-                    break
-                e *= 0.7
-            pieces.append(piece)
+            pieces.append(outline_mesh([p for p, _, _ in poly], e, nodes=[n for _, n, _ in poly]))
         except MeshingError as err:
             c.problem(where, str(err).replace("outline_mesh: ", "cannot mesh the outline: "), part.line)
             return None

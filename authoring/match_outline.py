@@ -79,8 +79,13 @@ def match_outline(mesh, drawn_loops, deform=None, iterations=30, by_arc_length=F
     if deform is None:
         deform = arap_deform_precompute(mesh.vertices, mesh.triangles, boundary)
     order = np.argsort(boundary)
-    vertices = deform.solve(placed[order][np.searchsorted(boundary[order], deform.pinned)], iterations=iterations)
+    pins = placed[order][np.searchsorted(boundary[order], deform.pinned)]
+    vertices = deform.solve(pins, iterations=iterations)
     flipped = flipped_triangles(vertices, mesh.triangles)
+    if len(flipped):
+        # ARAP untangles slowly where the outline bends hard: give it longer before giving up.
+        vertices = deform.solve(pins, iterations=8 * iterations, initial=vertices)
+        flipped = flipped_triangles(vertices, mesh.triangles)
     if len(flipped):
         raise MatchError(f"match_outline: {len(flipped)} of {len(mesh.triangles)} triangles flip", flipped, vertices)
     return vertices
@@ -121,7 +126,40 @@ def match_loop(mesh_points, params, points, nodes, by_arc_length=False):
     own_cum, own_total = closed_arc_length(mesh_points)
     u = own_cum / own_total
     shift = best_cyclic_shift(mesh_points, points, u)
-    return point_at_arc_length(points, (u + shift) * total)
+    return point_at_arc_length(points, snap_to_nodes((u + shift) * total, node_s, total))
+
+
+def snap_to_nodes(s, node_s, total):
+    """Arc positions with the nearest one to each drawn node moved onto it (so corners stay sharp).
+
+    Parameters
+    ----------
+    s : (b,) array
+        Increasing arc positions of the boundary vertices (one turn, any start).
+    node_s : (k,) array
+        Arc positions of the drawing's nodes, in [0, total).
+    total : float
+
+    Returns
+    -------
+    s : (b,) array
+        Still increasing; a vertex moves only between its neighbours, and only once.
+    """
+    s = np.array(s, dtype=float)
+    b = len(s)
+    taken = np.zeros(b, dtype=bool)
+    for node in node_s:
+        # The node's position in the unwrapped turn that starts at s[0].
+        x = s[0] + np.mod(node - s[0], total)
+        i = int(np.argmin(np.abs(s - x)))
+        if abs(s[0] + total - x) < abs(s[i] - x):
+            i, x = 0, x - total  # just before vertex 0, one turn round
+        lo = s[i - 1] if i > 0 else s[-1] - total
+        hi = s[i + 1] if i + 1 < b else s[0] + total
+        if not taken[i] and lo < x < hi:
+            s[i] = x
+            taken[i] = True
+    return s
 
 
 def best_cyclic_shift(mesh_points, points, u, coarse=360, fine=64, turn_penalty=1e-3):

@@ -133,9 +133,13 @@ def test_match_outline_by_arc_length_finds_a_shifted_start():
     marks = np.zeros(len(drawn), dtype=bool)
     marks[[0, 120, 250]] = True
     got = match_outline(mesh, [(drawn, marks)])
-    # Arc-length fractions on the mesh's chords differ from the dense curve's by about the
-    # chord sagitta: 0.5% of the size allows for it.
-    assert np.abs(got - similarity(mesh.vertices)).max() < 0.005 * 130
+    want = similarity(mesh.vertices)
+    # The vertex nearest each of the three drawn nodes is moved onto it (corners stay sharp): at
+    # most half a boundary edge (edge 5, scaled 1.3) along the outline.
+    assert np.abs(got - want).max() < 0.55 * 5 * 1.3
+    # Every other boundary vertex keeps its arc-length place: off only by the chords' sagitta, 0.5% of the size.
+    off = np.linalg.norm(got - want, axis=1)[mesh.loops[0]]
+    assert np.sort(off)[-3:].min() >= 0 and np.sort(off)[:-3].max() < 0.005 * 130
 
 
 def test_best_cyclic_shift_recovers_seeded_shifts():
@@ -176,3 +180,17 @@ def test_boundary_loops_and_nesting_of_an_annulus():
 def test_mirror_partner(name, partner):
     names = {"ear_l", "ear_r", "hand.L", "hand.R", "eye_left", "eye_right", "body", "tail_l"}
     assert mirror_partner(name, names) == partner
+
+
+def test_arc_length_matching_keeps_drawn_corners():
+    # A round mesh laid onto a drawn rectangle with other nodes: every corner lands on a vertex.
+    from toon25d.authoring.outline_geometry import distance_to_loops
+    mesh = outline_mesh([ellipse(40, 30)], 6.0)
+    corners = np.array([[0, 0], [60, 0], [60, 50], [0, 50]], dtype=float) - [30, 25]
+    u = np.linspace(0, 1, 50, endpoint=False)
+    dense = np.vstack([a + u[:, None] * (b - a) for a, b in zip(corners, np.roll(corners, -1, axis=0))])
+    marks = np.zeros(len(dense), dtype=bool)
+    marks[::50] = True
+    got = match_outline(mesh, [(dense, marks)])
+    # Exact up to rounding: the boundary runs along the rectangle's sides through its corners.
+    assert distance_to_loops(dense, [got[mesh.loops[0]]]).max() < 1e-9 * 60
