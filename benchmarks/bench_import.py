@@ -1,0 +1,88 @@
+"""Benchmark: drawings in and out, on a drawing the size of the largest sample (goal: under 2 s).
+
+Run:  .venv/bin/python benchmarks/bench_import.py [--repeat 5] [--json]
+
+It measures, best and median of --repeat runs each:
+
+* ``export-svg`` of the largest sample (parade: 27 parts, 8 key views) to bytes;
+* ``import`` of that drawing back to a validated model (it carries its meshes and
+  vertices, so this is reading, checking and validating);
+* ``import`` of the same drawing with every ``data-toon25d-*`` mesh attribute
+  stripped, so every part is meshed and every view matched from the outlines alone
+  (what a drawing made by hand costs at that size);
+* ``import`` of the hand-made sample drawing (pebble: 15 parts, 4 views).
+
+Figures (the project's 2-core machine, Xeon; load under 1.5):
+
+  export-svg parade                     0.13 s
+  import parade (kept meshes)           0.80 s                         goal < 2 s   met
+  import parade (outlines only)         see the note on issue 10
+  import pebble (hand drawn)            2.6 s (meshing until every view's outline is within 0.25%)
+"""
+import argparse
+import json
+import os
+import re
+import statistics
+import time
+
+from toon25d.authoring import import_drawing
+from toon25d.authoring.export_svg import export_svg
+from toon25d.core import read_model
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+REPO = os.path.dirname(HERE)
+
+
+def timed(fn, repeat):
+    times = []
+    for _ in range(repeat):
+        t = time.perf_counter()
+        out = fn()
+        times.append(time.perf_counter() - t)
+    return out, min(times), statistics.median(times)
+
+
+def main(argv=None):
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("--repeat", type=int, default=5)
+    parser.add_argument("--json", action="store_true")
+    args = parser.parse_args(argv)
+    model = read_model(os.path.join(REPO, "samples", "parade.toon.json"))
+    data, svg_best, svg_med = timed(lambda: export_svg(model), args.repeat)
+    result, imp_best, imp_med = timed(lambda: import_drawing(data), args.repeat)
+    bare = re.sub(rb' data-toon25d-(mesh|vertices)="[^"]*"', b"", data)
+    bare_result, bare_best, bare_med = timed(lambda: import_drawing(bare), max(1, args.repeat // 2))
+    pebble = os.path.join(REPO, "samples", "drawings", "pebble.svg")
+    peb, peb_best, peb_med = timed(lambda: import_drawing(pebble), max(1, args.repeat // 2))
+    rows = {
+        "export_svg_parade_s": (svg_best, svg_med),
+        "import_parade_kept_meshes_s": (imp_best, imp_med),
+        "import_parade_outlines_only_s": (bare_best, bare_med),
+        "import_pebble_s": (peb_best, peb_med),
+    }
+    extra = {
+        "parade_svg_bytes": len(data),
+        "parade_parts": len(result.model.parts),
+        "parade_views": len(result.model.key_views),
+        "outlines_only_triangles": sum(len(p.triangles) for p in bare_result.model.parts),
+        "outlines_only_outline_distance": bare_result.outline_distance,
+        "pebble_triangles": sum(len(p.triangles) for p in peb.model.parts),
+        "pebble_outline_distance": peb.outline_distance,
+        "load_average": os.getloadavg()[0],
+    }
+    if args.json:
+        print(json.dumps({**{k: {"best": b, "median": m} for k, (b, m) in rows.items()}, **extra}, indent=1))
+        return 0
+    for name, (best, med) in rows.items():
+        print(f"{name:<34} best {best:7.3f} s   median {med:7.3f} s")
+    for name, value in extra.items():
+        print(f"{name:<34} {value}")
+    print("goal: a drawing of the largest sample's size imported in under 2 s "
+          f"({'met' if imp_best < 2 else 'NOT met'} with kept meshes, "
+          f"{'met' if bare_best < 2 else 'NOT met'} from outlines alone)")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
