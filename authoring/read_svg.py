@@ -33,6 +33,8 @@ NOT_DRAWN_TAGS = {"text", "image", "use", "foreignObject"}
 # Drawings bigger than this are refused before parsing (a character is kilobytes to a few megabytes).
 MAX_BYTES = 64 * 1024 * 1024
 _KEY = "data-toon25d-key"
+# Page coordinates past this cannot be meshed at any useful edge length (and the model format refuses them).
+MAX_COORDINATE = 1e9
 
 
 @dataclass
@@ -148,7 +150,9 @@ def read_svg(data, source="<drawing>"):
     if len(data) > MAX_BYTES:
         r.problem("", f"file too large for a drawing ({len(data)} bytes, the limit is {MAX_BYTES})")
         return Drawing(source, [], False, {}, r.problems, r.warnings)
-    parser = etree.XMLParser(resolve_entities=False, no_network=True, huge_tree=False, remove_comments=True)
+    # Internal entities only (old Illustrator files declare their namespaces as entities); libxml2 caps
+    # their expansion, and nothing external is ever loaded.
+    parser = etree.XMLParser(resolve_entities="internal", no_network=True, huge_tree=False, remove_comments=True)
     try:
         root = etree.fromstring(data, parser)
     except etree.XMLSyntaxError as e:
@@ -553,6 +557,9 @@ def _loops(shape, where, line, r):
         return None
     box = path.bbox()
     size = max(box[2] - box[0], box[3] - box[1]) if box else 0.0
+    if box and not all(math.isfinite(v) and abs(v) <= MAX_COORDINATE for v in box):
+        r.problem(where, f"coordinates out of range (over {MAX_COORDINATE:g} page units, or not finite)", line)
+        return None
     if not size > 0:
         r.problem(where, "the shape has no area (zero size)", line)
         return None

@@ -304,6 +304,16 @@ BAD = {
              ["view 'right' > part 'body'", "flipping", "hint"]),
     "not svg (text)": (b"hello, this is not a drawing", ["not an SVG file"]),
     "not svg (other xml)": (b"<html><body/></html>", ["not an SVG file", "<html>"]),
+    "exponential entities": (
+        ('<?xml version="1.0"?><!DOCTYPE svg [<!ENTITY a0 "xxxxxxxxxx">'
+         + "".join(f'<!ENTITY a{i} "{("&a%d;" % (i - 1)) * 10}">' for i in range(1, 10))
+         + ']><svg xmlns="http://www.w3.org/2000/svg"><g id="front"><path id="p" fill="red" d="M 0,0 L 5,0 L 0,5 Z">'
+           '<title>&a9;</title></path></g></svg>').encode(), ["not an SVG file", "amplification"]),
+    "external entity": (b'<?xml version="1.0"?><!DOCTYPE svg [<!ENTITY x SYSTEM "file:///etc/passwd">]>'
+                        b'<svg xmlns="http://www.w3.org/2000/svg"><g id="front"><path id="p" fill="red" '
+                        b'd="M 0,0 L 5,0 L 0,5 Z"><title>&x;</title></path></g></svg>', ["not an SVG file", "'x'"]),
+    "huge coordinates": (simple_drawing(front_extra='<path inkscape:label="arm" fill="red" d="M 0,0 L 1e300,0 L 0,9 Z"/>'),
+                         ["part 'arm'", "coordinates out of range"]),
     "no fill": (simple_drawing(front_extra='<rect inkscape:label="box" x="1" y="1" width="9" height="9" '
                                            'style="fill:none;stroke:#000"/>'), ["part 'box'", "no fill"]),
 }
@@ -328,6 +338,13 @@ def test_bad_drawing_cli_exits_1_and_writes_nothing(tmp_path, case):
     assert "Traceback" not in r.stderr and str(drawing) in r.stderr and "nothing written" in r.stderr
     assert not out.exists()
     assert sorted(p.name for p in tmp_path.iterdir()) == ["bad.svg"]
+
+
+def test_internal_entities_still_import():
+    # Old Illustrator files declare the SVG namespace as an internal entity.
+    data = (b'<?xml version="1.0"?><!DOCTYPE svg [<!ENTITY ns_svg "http://www.w3.org/2000/svg">]>'
+            b'<svg xmlns="&ns_svg;"><g id="front"><path id="p" fill="red" d="M 0,0 L 50,0 L 0,50 Z"/></g></svg>')
+    assert [p.name for p in import_drawing(data).model.parts] == ["p"]
 
 
 def test_element_lines_are_reported():
