@@ -351,3 +351,30 @@ def test_element_lines_are_reported():
     data = simple_drawing(front_extra='\n\n<path inkscape:label="arm" d="M 10,10 L 50,10" fill="red"/>')
     problems = problems_of(data)
     assert re.match(r"<drawing>:3: ", problems[0]), problems
+
+
+def test_watching_a_drawing_reloads_good_saves_and_reports_bad_ones(tmp_path):
+    """The watcher behind ``toon25d view DRAWING.svg --watch``, without a window (a fake clock)."""
+    import io
+
+    from toon25d.cmd_view import SourceWatcher
+    from toon25d.runtime import Character
+
+    path = tmp_path / "drawing.svg"
+    path.write_bytes(simple_drawing())
+    now = [0.0]
+    w = SourceWatcher(str(path), clock=lambda: now[0], background=False, log=io.StringIO())
+
+    def later(dt):
+        now[0] += dt
+        return w.poll()
+
+    assert w.load_now().part_count == 4
+    path.write_bytes(simple_drawing(front_extra='<path inkscape:label="arm" d="M 10,10 L 50,10 L 50,50" fill="red"/>'))
+    later(0.0)
+    message = later(0.5)
+    assert isinstance(message, str) and "view 'front' > part 'arm'" in message and "open path" in message
+    path.write_bytes(simple_drawing(front_extra=blob("tail", 100, 300, 10, 10)))
+    later(0.0)
+    character = later(0.5)
+    assert isinstance(character, Character) and character.part_count == 5
