@@ -21,7 +21,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from toon25d.core import area_centroid, estimate_anchors_3d, euler_to_matrix
+from toon25d.core import area_centroid, estimate_anchors_3d, euler_to_matrix, triangle_signed_areas
 
 from .arap_deform import arap_deform_precompute
 from .boundary_loops import boundary_loops, nest_loops
@@ -29,6 +29,7 @@ from .errors import DrawingProblem
 from .match_outline import MatchError, match_outline
 from .outline_geometry import distance_to_loops, polygon_area
 from .polygon_mesh import Mesh, MeshingError, outline_mesh
+from .read_svg import PRESET_ANGLES, DrawnPart, DrawnView
 
 # An outline within this fraction of the drawing's height of a kept mesh's
 # boundary is "unchanged": far below a pixel, far above the 8 significant
@@ -149,7 +150,6 @@ def drawing_to_document(drawing, options=None):
         for view in pose.views:
             for part in view.parts:
                 part.model_loops = [(_to_model(pts, origin), nodes) for pts, nodes in part.loops]
-                part.mirrored = False
     for src, dst in options.mirror:
         _mirror_views(c, poses, src, dst)
     if c.problems:
@@ -164,7 +164,7 @@ def drawing_to_document(drawing, options=None):
     if c.problems:
         return None, geometry, c.problems
     document = _document(c, poses, base_index, part_names, geometry, origin, height)
-    drawing.inferred = list(c.inferred)
+    drawing.inferred[:] = c.inferred
     drawing.warnings.extend(c.warnings)
     return document, geometry, c.problems
 
@@ -402,8 +402,6 @@ def _kept_mesh(c, part, origin, where):
     except (ValueError, KeyError, IndexError):
         c.warnings.append(f"{where}: data-toon25d-mesh does not parse; the part is meshed anew")
         return None
-    from toon25d.core import triangle_signed_areas
-
     if np.any(triangle_signed_areas(vertices, triangles) <= 0):
         return None
     loops = boundary_loops(triangles)
@@ -510,8 +508,6 @@ def mirror_partner(name, names):
 
 def _mirror_views(c, poses, src, dst):
     """Add view `dst` to every pose: view `src` mirrored left-right about the origin, sides swapped."""
-    from .read_svg import DrawnView, _PRESETS
-
     flip = np.array([[-1.0, 0.0], [0.0, 1.0]])
     for pose in poses:
         names = [v.name for v in pose.views]
@@ -525,16 +521,15 @@ def _mirror_views(c, poses, src, dst):
         source = pose.views[names.index(src)]
         yaw, pitch, roll = source.angles
         # The mirror image of a symmetric character seen at (yaw, pitch, roll) is what (-yaw, pitch, -roll) sees.
-        angles = _PRESETS.get(dst, (-yaw, pitch, -roll))
+        angles = PRESET_ANGLES.get(dst, (-yaw, pitch, -roll))
         part_names = {part.name for view in pose.views for part in view.parts}
-        view = DrawnView(dst, angles, dst if dst in _PRESETS else None, source.element, source.line)
+        view = DrawnView(dst, angles, dst if dst in PRESET_ANGLES else None, source.element, source.line)
         for part in source.parts:
             data = {k: v for k, v in part.data.items() if k not in ("mesh", "vertices")}
-            mirrored = type(part)(mirror_partner(part.name, part_names), part.element, part.line, part.loops,
-                                  part.color, part.hidden, data, part.order)
-            mirrored.model_loops = [(pts @ flip, nodes) for pts, nodes in part.model_loops]
-            mirrored.mirrored = True
-            view.parts.append(mirrored)
+            view.parts.append(DrawnPart(mirror_partner(part.name, part_names), part.element, part.line, part.loops,
+                                        part.color, part.hidden, data, part.order,
+                                        model_loops=[(pts @ flip, nodes) for pts, nodes in part.model_loops],
+                                        mirrored=True))
         pose.views.append(view)
 
 
@@ -550,7 +545,7 @@ def _document(c, poses, base_index, part_names, geometry, origin, height):
         entry = {"name": name, "color": _color(bp.color)}
         bias = bp.data.get("depth-bias")
         if bias is not None:
-            value = _number(c, bias, f"{_where(poses[0], base_view, bp, c.d.posed)}: data-toon25d-depth-bias", bp.line)
+            value = _number(c, bias, _where(poses[0], base_view, bp, c.d.posed), "data-toon25d-depth-bias", bp.line)
             if value is not None and value != 0:
                 entry["depth_bias"] = value
         entry["mesh"] = {"vertices": g.mesh.vertices.tolist(), "triangles": g.mesh.triangles.tolist()}
@@ -579,7 +574,7 @@ def _document(c, poses, base_index, part_names, geometry, origin, height):
     if c.d.root.get("base") is not None:
         doc["base_view"] = c.d.root["base"]
     if c.d.root.get("alpha") is not None:
-        alpha = _number(c, c.d.root["alpha"], "<svg>: data-toon25d-alpha")
+        alpha = _number(c, c.d.root["alpha"], "<svg>", "data-toon25d-alpha")
         if alpha is not None:
             doc["alpha"] = alpha
     doc["parts"] = parts
@@ -588,7 +583,7 @@ def _document(c, poses, base_index, part_names, geometry, origin, height):
         if c.d.root.get("loop") is not None:
             doc["loop"] = c.d.root["loop"].strip().lower() in ("true", "1", "yes")
         if c.d.root.get("duration") is not None:
-            duration = _number(c, c.d.root["duration"], "<svg>: data-toon25d-duration")
+            duration = _number(c, c.d.root["duration"], "<svg>", "data-toon25d-duration")
             if duration is not None:
                 doc["duration"] = duration
     else:
@@ -625,7 +620,7 @@ def _entry(c, pose, view, part, shape, base_part, is_base, origin):
             c.problem(where, f"data-toon25d-anchor={anchor!r}: expected two numbers 'X Y'", part.line)
     depth = part.data.get("depth")
     if depth is not None and c.o.depth != "order":
-        value = _number(c, depth, f"{where}: data-toon25d-depth", part.line)
+        value = _number(c, depth, where, "data-toon25d-depth", part.line)
         if value is not None:
             entry["depth"] = value
     return entry
@@ -670,14 +665,15 @@ def _color(rgba):
     return f"#{rgb}" if a >= 1.0 else [float(int(round(float(v) * 255)) / 255) for v in rgba[:3]] + [a]
 
 
-def _number(c, text, where, line=None):
+def _number(c, text, where, attribute, line=None):
+    """A finite number from an attribute's text, or None with a located problem."""
     try:
         value = float(text)
         if not math.isfinite(value):
             raise ValueError
         return value
     except ValueError:
-        c.problem(where.split(": ")[0], f"{where.split(': ')[-1]}={text!r} is not a number", line)
+        c.problem(where, f"{attribute}={text!r} is not a finite number", line)
         return None
 
 

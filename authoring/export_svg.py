@@ -12,7 +12,7 @@ from xml.sax.saxutils import quoteattr
 
 import numpy as np
 
-from toon25d.core import area_centroid, model_precompute
+from toon25d.core import NAMED_VIEWS, area_centroid, euler_to_matrix, model_precompute
 
 from .boundary_loops import boundary_loops, nest_loops
 
@@ -32,11 +32,7 @@ def _hex(rgba):
 
 
 def _label(view):
-    presets = {"front": (0, 0, 0), "right": (90, 0, 0), "left": (-90, 0, 0), "back": (180, 0, 0),
-               "top": (0, 90, 0), "bottom": (0, -90, 0)}
-    from toon25d.core import euler_to_matrix
-
-    if view.name in presets and np.allclose(euler_to_matrix(*presets[view.name]), view.rotation, atol=1e-12):
+    if view.name in NAMED_VIEWS and np.allclose(euler_to_matrix(*NAMED_VIEWS[view.name]), view.rotation, atol=1e-12):
         return view.name
     return f"{view.name} yaw={_f(view.yaw)} pitch={_f(view.pitch)} roll={_f(view.roll)}"
 
@@ -104,7 +100,8 @@ def export_svg(model):
                 pts = page(shape)
                 d = " ".join("M " + " L ".join(f"{_f(x)},{_f(y)}" for x, y in pts[l]) + " Z" for l in loops[i])
                 color = view.colors[i]
-                style = f"fill:{_hex(color)};fill-opacity:{_f(color[3] if not view.hidden[i] else _alpha(part, view, i))}"
+                # A hidden part's alpha is 0 in the model; the drawing keeps the part's own (display:none hides it).
+                style = f"fill:{_hex(color)};fill-opacity:{_f(part.color[3] if view.hidden[i] else color[3])}"
                 if view.hidden[i]:
                     style += ";display:none"
                 attrs = [f'id={quoteattr(_id(vid, part.name))}', f'inkscape:label={quoteattr(part.name)}',
@@ -130,11 +127,6 @@ def export_svg(model):
             out.append("  </g>")
     out.append("</svg>")
     return ("\n".join(out) + "\n").encode("utf-8")
-
-
-def _alpha(part, view, i):
-    """A hidden part's own alpha (the source's color before 'hidden' set it to 0)."""
-    return float(part.color[3])
 
 
 def _id(prefix, name):

@@ -77,7 +77,7 @@ def import_drawing(source, options=None):
     model = parse_model(document, source=drawing.source)
     distance = outline_distance(geometry, model.height)
     return ImportResult(document=document, model=model, warnings=list(drawing.warnings), outline_distance=distance,
-                        inferred=list(getattr(drawing, 'inferred', [])), seconds=time.perf_counter() - t0)
+                        inferred=list(drawing.inferred), seconds=time.perf_counter() - t0)
 
 
 def _locate(drawing, problem):

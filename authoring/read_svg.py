@@ -23,6 +23,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from toon25d.core import NAMED_VIEWS
+
 from .errors import DrawingProblem
 
 SVG_NS = "http://www.w3.org/2000/svg"
@@ -57,6 +59,10 @@ class DrawnPart:
         with `matrix`, the element's 2x3 transform to page units (y up).
     order : int
         Stacking index in its view (0 is the back).
+    model_loops : list or None
+        `loops` moved to the model's origin (set by `drawing_to_document`).
+    mirrored : bool
+        Made by ``--mirror`` from another view's part.
     """
 
     name: str
@@ -67,6 +73,8 @@ class DrawnPart:
     hidden: bool
     data: dict
     order: int
+    model_loops: list = None
+    mirrored: bool = False
 
 
 @dataclass
@@ -107,6 +115,8 @@ class Drawing:
     problems : list of DrawingProblem
         Errors found while reading.
     warnings : list of str
+    inferred : list of (view name, part name)
+        Parts a view leaves out (filled in by `drawing_to_document`).
     """
 
     source: str
@@ -115,6 +125,7 @@ class Drawing:
     root: dict
     problems: list
     warnings: list
+    inferred: list = field(default_factory=list)
 
 
 class _Reader:
@@ -218,8 +229,8 @@ def read_svg_file(path):
 
 # -- labels ----------------------------------------------------------------
 
-_PRESETS = {"front": (0.0, 0.0, 0.0), "right": (90.0, 0.0, 0.0), "left": (-90.0, 0.0, 0.0),
-            "back": (180.0, 0.0, 0.0), "top": (0.0, 90.0, 0.0), "bottom": (0.0, -90.0, 0.0)}
+# The six named views (the paper's buttons), as core defines them.
+PRESET_ANGLES = {name: tuple(float(a) for a in angles) for name, angles in NAMED_VIEWS.items()}
 _ANGLE_KEYS = ("yaw", "pitch", "roll")
 
 
@@ -265,11 +276,11 @@ def parse_view_label(label):
             raise ValueError(f"view label {label!r}: {key} must be finite")
         angles[key] = number
     if not angles:
-        if name not in _PRESETS:
-            hint = _did_you_mean(name, _PRESETS)
+        if name not in PRESET_ANGLES:
+            hint = _did_you_mean(name, PRESET_ANGLES)
             raise ValueError(f"view label {label!r}: {name!r} is not a preset view{hint}, so it needs its angles, "
-                             f"e.g. '{name} yaw=45' (presets: {', '.join(_PRESETS)})")
-        return name, _PRESETS[name], name
+                             f"e.g. '{name} yaw=45' (presets: {', '.join(PRESET_ANGLES)})")
+        return name, PRESET_ANGLES[name], name
     return name, tuple(angles.get(k, 0.0) for k in _ANGLE_KEYS), None
 
 

@@ -194,3 +194,14 @@ def test_arc_length_matching_keeps_drawn_corners():
     got = match_outline(mesh, [(dense, marks)])
     # Exact up to rounding: the boundary runs along the rectangle's sides through its corners.
     assert distance_to_loops(dense, [got[mesh.loops[0]]]).max() < 1e-9 * 60
+
+
+def test_only_the_command_line_imports_authoring():
+    # Authoring sits on top of core; core, the exporter and the runtime must never reach up to it.
+    import pathlib
+    import re as _re
+    repo = pathlib.Path(__file__).resolve().parent.parent
+    offenders = [str(p.relative_to(repo)) for folder in ("core", "exporter", "runtime")
+                 for p in (repo / folder).rglob("*.py")
+                 if _re.search(r"^\s*(from|import)\s+(toon25d\.)?authoring|from\s+\.\.authoring", p.read_text(), _re.M)]
+    assert offenders == []
