@@ -141,6 +141,7 @@ class ModelSolver:
     options: SolveOptions
     poses: list
     rest_shapes: list = field(repr=False)
+    systems: list = field(default=None, repr=False)  # per part, the factored ARAP global step
 
     @property
     def key_names(self):
@@ -276,13 +277,18 @@ def _unroll(points, center, roll_degrees):
     return (points - center) @ rot.T
 
 
-def model_precompute(model, options=None):
+def model_precompute(model, options=None, systems=None):
     """Do all view-independent work of the method for a model.
 
     Parameters
     ----------
     model : Model
     options : SolveOptions, optional
+    systems : list of ArapSystem or None, optional
+        Per part, an already factored system of the same rest shape (as
+        `ModelSolver.systems` holds), or None to factor it here. An editor
+        re-solving after an edit passes the systems of the parts whose base
+        view did not change: factoring is most of this function's time.
 
     Returns
     -------
@@ -294,8 +300,10 @@ def model_precompute(model, options=None):
     base = base_pose.views[base_index]
     # Rest shapes: the base view's drawing, roll-compensated, relative to its anchor.
     rest_shapes = [_unroll(part.vertices, base.anchors[i], base.roll) for i, part in enumerate(model.parts)]
-    systems = [arap_system_precompute(rest, part.triangles, method=options.arap_method)
-               for rest, part in zip(rest_shapes, model.parts)]
+    given = [None] * len(model.parts) if systems is None else list(systems)
+    systems = [given[i] if given[i] is not None else arap_system_precompute(rest, part.triangles,
+                                                                          method=options.arap_method)
+               for i, (rest, part) in enumerate(zip(rest_shapes, model.parts))]
     poses = []
     for pose in model.poses:
         views = pose.views
@@ -312,4 +320,4 @@ def model_precompute(model, options=None):
             key_anchors=key_anchors, key_colors=np.stack([v.colors for v in views]),
             key_depths=np.stack([v.depths for v in views]), anchors_3d=anchors_3d,
             distortions=anchor_distortions(key_rotations, key_anchors, anchors_3d), blends=blends))
-    return ModelSolver(model=model, options=options, poses=poses, rest_shapes=rest_shapes)
+    return ModelSolver(model=model, options=options, poses=poses, rest_shapes=rest_shapes, systems=systems)

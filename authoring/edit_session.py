@@ -1,0 +1,600 @@
+"""The editor's model: a source document held as arrays, the edits an artist makes, undo and redo.
+
+Design notes
+------------
+* The state is per pose, per key view, per part an `Entry`: the part's
+  placed vertices in that view, its given anchor (or None: the area
+  centroid), its own color (or None: the part's), per-view depth and
+  hidden flag. Entries are never changed in place: an edit puts a new one,
+  so undo keeps the old objects and restores them.
+* An entry the session did not touch keeps its original JSON (a
+  ``"transform"`` stays a transform), so a saved file differs from the
+  original exactly where the artist edited it. Editing a part's base-view
+  shape changes what empty and transform entries mean, so those are then
+  written out as vertices.
+* "Calc" (`solver`) rebuilds the core `Model` from the arrays without
+  re-validating JSON and re-solves with every part's factored ARAP system
+  kept unless its base shape changed. Saving validates the whole document.
+* Adding a key view at a camera takes the exact solver's output there as
+  the new key drawings (shapes, anchors, colors), so nothing jumps.
+"""
+import copy
+import math
+from collections import deque
+from dataclasses import dataclass, field, replace
+
+import numpy as np
+
+from toon25d.core import (KeyView, Model, ModelError, Part, Pose, area_centroid, euler_to_matrix, matrix_to_euler,
+                          model_precompute, parse_model, tol)
+
+from .arap_deform import arap_deform_precompute
+
+UNDO_STEPS = 500
+
+
+class EditError(ValueError):
+    """An edit that cannot be made (the message says why)."""
+
+
+@dataclass(frozen=True)
+class Entry:
+    """One part in one key view.
+
+    Attributes
+    ----------
+    vertices : (n, 2) array
+        Placed, model units.
+    anchor : (2,) array or None
+        A given 2D anchor, or None for the area-weighted centroid.
+    color : (4,) array or None
+        The view's own sRGB straight-alpha color, or None for the part's.
+    depth : float or None
+    hidden : bool
+    source : dict or None
+        The entry's JSON as read, while the session has not changed it.
+    """
+
+    vertices: np.ndarray
+    anchor: np.ndarray = None
+    color: np.ndarray = None
+    depth: float = None
+    hidden: bool = False
+    source: dict = None
+
+
+@dataclass
+class EditView:
+    """A key view: name, rotation and one `Entry` per part."""
+
+    name: str
+    rotation: np.ndarray
+    entries: list
+    source: dict = None  # the view's JSON as read (None for a view the session added)
+
+
+@dataclass
+class EditPose:
+    name: str
+    time: float
+    views: list
+    source: dict = None
+
+
+@dataclass(frozen=True)
+class PartInfo:
+    """What a part is in every view: name, color, depth bias, triangles."""
+
+    name: str
+    color: np.ndarray
+    depth_bias: float
+    triangles: np.ndarray
+    source: dict = None
+
+
+@dataclass
+class _Step:
+    name: str
+    restore: list  # of (kind, key, value) to put back on undo
+    redo: list = field(default_factory=list)
+
+
+class EditSession:
+    """A model being edited.
+
+    Parameters
+    ----------
+    document : dict
+        A valid source document (``json.load`` of a ``*.toon.json``).
+    source : str, optional
+        Where it came from, for messages.
+
+    Raises
+    ------
+    toon25d.core.ModelError
+        The document is not valid.
+    """
+
+    def __init__(self, document, source=""):
+        self.original = copy.deepcopy(document)
+        model = parse_model(document, source=source)
+        self.source = source
+        self.name = model.name
+        self.alpha = model.alpha
+        self.loop, self.duration, self.posed = model.loop, model.duration, model.posed
+        self.parts = [PartInfo(p.name, p.color.copy(), float(p.depth_bias), p.triangles.copy(), src)
+                      for p, src in zip(model.parts, document["parts"])]
+        raw_poses = document["poses"] if model.posed else [{"name": "default", "time": 0.0, "views": document["views"]}]
+        self.poses = []
+        for pose, raw in zip(model.poses, raw_poses):
+            views = []
+            for view, vraw in zip(pose.views, raw["views"]):
+                entries = []
+                for i, part in enumerate(model.parts):
+                    e = vraw["parts"][part.name]
+                    entries.append(Entry(
+                        vertices=view.shapes[i].copy(),
+                        anchor=np.array(view.anchors[i], dtype=float) if "anchor" in e else None,
+                        color=view.colors[i].copy() if "color" in e else None,
+                        depth=float(view.depths[i]) if "depth" in e else None,
+                        hidden=bool(view.hidden[i]), source=e))
+                if any(entry.hidden for entry in entries):
+                    # The model's colors have alpha 0 where hidden; the entry keeps the drawn color.
+                    for i, entry in enumerate(entries):
+                        if entry.hidden and entry.color is not None:
+                            e = vraw["parts"][model.parts[i].name]
+                            entries[i] = replace(entry, color=_entry_color(e["color"]))
+                views.append(EditView(view.name, view.rotation.copy(), entries, vraw))
+            self.poses.append(EditPose(pose.name, pose.time, views, raw if model.posed else None))
+        self.base_view = model.base_view
+        self._undo = deque(maxlen=UNDO_STEPS)
+        self._redo = []
+        self._model = None
+        self._solver = None
+        self._systems = {}  # part index -> (base vertices object, ArapSystem)
+        self.changes = 0  # edits since load or the last save
+
+    # -- queries ---------------------------------------------------------------------
+
+    @property
+    def base_index(self):
+        """Index of the base view in the first pose."""
+        return [v.name for v in self.poses[0].views].index(self.base_view)
+
+    def entry(self, pose, view, part):
+        return self.poses[pose].views[view].entries[part]
+
+    def part_index(self, name):
+        return [p.name for p in self.parts].index(name)
+
+    def view_index(self, pose, name):
+        names = [v.name for v in self.poses[pose].views]
+        if name not in names:
+            raise EditError(f"no key view named {name!r} in pose {self.poses[pose].name!r} (views: {', '.join(names)})")
+        return names.index(name)
+
+    def key_view_at(self, pose, rotation):
+        """Index of the key view of `pose` at this rotation (within the solver's key-view tolerance), or None."""
+        for j, v in enumerate(self.poses[pose].views):
+            if np.linalg.norm(np.asarray(rotation) - v.rotation) < tol.key_view * 100:
+                return j
+        return None
+
+    def anchor_of(self, pose, view, part):
+        """The 2D anchor the solver uses for a part in a key view: given, or the area centroid."""
+        e = self.entry(pose, view, part)
+        return e.anchor if e.anchor is not None else area_centroid(e.vertices, self.parts[part].triangles)
+
+    def color_of(self, pose, view, part):
+        """The straight-alpha sRGB color of a part in a key view (the drawn color, even where hidden)."""
+        e = self.entry(pose, view, part)
+        return e.color if e.color is not None else self.parts[part].color
+
+    def model(self):
+        """The current state as a core `Model` (cached until the next edit)."""
+        if self._model is None:
+            self._model = self._build_model()
+        return self._model
+
+    def solver(self):
+        """The exact solver of the current state ("Calc"), reusing the factored systems of unchanged parts."""
+        if self._solver is None:
+            model = self.model()
+            base = self.poses[0].views[self.base_index]
+            cached = []
+            for i in range(len(self.parts)):
+                got = self._systems.get(i)
+                cached.append(got[1] if got is not None and got[0] is base.entries[i].vertices else None)
+            self._solver = model_precompute(model, systems=cached)
+            self._systems = {i: (base.entries[i].vertices, s) for i, s in enumerate(self._solver.systems)}
+        return self._solver
+
+    def _build_model(self):
+        parts = []
+        base = self.poses[0].views[self.base_index]
+        for i, p in enumerate(self.parts):
+            parts.append(Part(p.name, p.color, p.depth_bias, base.entries[i].vertices, p.triangles))
+        poses = []
+        for pose in self.poses:
+            views = []
+            for v in pose.views:
+                yaw, pitch, roll = matrix_to_euler(v.rotation)
+                anchors, colors, depths, hidden = [], [], [], []
+                for i, e in enumerate(v.entries):
+                    anchors.append(e.anchor if e.anchor is not None else area_centroid(e.vertices, self.parts[i].triangles))
+                    c = (e.color if e.color is not None else self.parts[i].color).copy()
+                    if e.hidden:
+                        c[3] = 0.0
+                    colors.append(c)
+                    depths.append(np.nan if e.depth is None else e.depth)
+                    hidden.append(e.hidden)
+                views.append(KeyView(v.name, v.rotation, yaw, pitch, roll, [e.vertices for e in v.entries],
+                                     np.array(anchors), np.array(colors), np.array(depths), np.array(hidden)))
+            poses.append(Pose(pose.name, pose.time, views))
+        return Model(name=self.name, alpha=self.alpha, parts=parts, poses=poses, base_view=self.base_view,
+                     loop=self.loop, duration=self.duration, posed=self.posed, source=self.source)
+
+    # -- the undo stack ----------------------------------------------------------------
+
+    def _get(self, kind, key):
+        if kind == "entry":
+            p, j, i = key
+            return self.poses[p].views[j].entries[i]
+        if kind == "part":
+            return self.parts[key]
+        if kind == "views":
+            return [copy.copy(v) for v in self.poses[key].views]
+        if kind == "base_view":
+            return self.base_view
+        raise KeyError(kind)
+
+    def _set(self, kind, key, value):
+        if kind == "entry":
+            p, j, i = key
+            self.poses[p].views[j].entries[i] = value
+        elif kind == "part":
+            self.parts[key] = value
+        elif kind == "views":
+            self.poses[key].views = [copy.copy(v) for v in value]
+        elif kind == "base_view":
+            self.base_view = value
+
+    def _edit(self, name, changes):
+        """Apply ``[(kind, key, new value)]`` as one undoable step."""
+        restore = [(kind, key, self._get(kind, key)) for kind, key, _ in changes]
+        for kind, key, value in changes:
+            self._set(kind, key, value)
+        self._undo.append(_Step(name, restore))
+        self._redo.clear()
+        self._changed()
+
+    def _changed(self):
+        self._model = None
+        self._solver = None
+        self.changes += 1
+
+    def undo(self):
+        """Undo the last edit; returns its name, or None when there is nothing to undo."""
+        if not self._undo:
+            return None
+        step = self._undo.pop()
+        step.redo = [(kind, key, self._get(kind, key)) for kind, key, _ in step.restore]
+        for kind, key, value in reversed(step.restore):
+            self._set(kind, key, value)
+        self._redo.append(step)
+        self._changed()
+        return step.name
+
+    def redo(self):
+        """Redo the last undone edit; returns its name, or None."""
+        if not self._redo:
+            return None
+        step = self._redo.pop()
+        for kind, key, value in step.redo:
+            self._set(kind, key, value)
+        self._undo.append(_Step(step.name, step.restore))
+        self._changed()
+        return step.name
+
+    @property
+    def can_undo(self):
+        return bool(self._undo)
+
+    @property
+    def can_redo(self):
+        return bool(self._redo)
+
+    # -- edits --------------------------------------------------------------------------
+
+    def set_vertices(self, pose, view, part, vertices, name="edit shape"):
+        """Replace a part's vertices in one key view (a finished drag, say)."""
+        vertices = np.array(vertices, dtype=float)
+        e = self.entry(pose, view, part)
+        if vertices.shape != e.vertices.shape or not np.all(np.isfinite(vertices)):
+            raise EditError(f"{name}: expected {e.vertices.shape[0]} finite points")
+        changes = [("entry", (pose, view, part), replace(e, vertices=vertices, source=None))]
+        if pose == 0 and view == self.base_index:
+            changes += self._base_dependents(part)
+        self._edit(name, changes)
+
+    def _base_dependents(self, part):
+        """Entries whose JSON means "relative to the base shape": written out as vertices once it changes."""
+        out = []
+        for p, pose in enumerate(self.poses):
+            for j, v in enumerate(pose.views):
+                e = v.entries[part]
+                if (p, j) != (0, self.base_index) and e.source is not None and "vertices" not in e.source:
+                    out.append(("entry", (p, j, part), replace(e, source=None)))
+        return out
+
+    def transform_part(self, pose, view, part, translate=(0.0, 0.0), rotate=0.0, scale=1.0):
+        """Move, turn (degrees, counter-clockwise) and scale a whole part about its anchor in one key view.
+
+        Raises
+        ------
+        EditError
+            A scale that is not positive.
+        """
+        if not (math.isfinite(scale) and scale > 0):
+            raise EditError(f"transform part: the scale must be a positive number, got {scale}")
+        e = self.entry(pose, view, part)
+        center = self.anchor_of(pose, view, part)
+        a = math.radians(rotate)
+        R = np.array([[math.cos(a), -math.sin(a)], [math.sin(a), math.cos(a)]])
+        moved = center + np.asarray(translate, dtype=float) + scale * (e.vertices - center) @ R.T
+        changes = [("entry", (pose, view, part), replace(
+            e, vertices=moved, anchor=None if e.anchor is None else e.anchor + np.asarray(translate, dtype=float),
+            source=None))]
+        if pose == 0 and view == self.base_index:
+            changes += self._base_dependents(part)
+        self._edit("transform part", changes)
+
+    def set_anchor(self, pose, view, part, anchor):
+        """Give a part's anchor in one key view (None: back to the area centroid)."""
+        e = self.entry(pose, view, part)
+        value = None if anchor is None else np.array(anchor, dtype=float)
+        self._edit("move anchor", [("entry", (pose, view, part), replace(e, anchor=value, source=None))])
+
+    def set_color(self, pose, view, part, color):
+        """A part's sRGB straight-alpha color in one key view (None: the part's own color)."""
+        e = self.entry(pose, view, part)
+        value = None if color is None else _checked_color(color)
+        self._edit("color", [("entry", (pose, view, part), replace(e, color=value, source=None))])
+
+    def set_hidden(self, pose, view, part, hidden):
+        e = self.entry(pose, view, part)
+        self._edit("hide" if hidden else "show", [("entry", (pose, view, part), replace(e, hidden=bool(hidden),
+                                                                                         source=None))])
+
+    def set_depth_bias(self, part, value):
+        value = float(value)
+        if not math.isfinite(value):
+            raise EditError(f"depth bias: expected a finite number, got {value}")
+        self._edit("depth bias", [("part", part, replace(self.parts[part], depth_bias=value, source=None))])
+
+    def add_key_view(self, pose, yaw, pitch, roll, name=None):
+        """Add a key view at a camera, drawn as the exact solver shows it there (nothing jumps).
+
+        Returns
+        -------
+        index : int
+            The new view's index in its pose.
+
+        Raises
+        ------
+        EditError
+            The camera is already a key view, or the name is taken.
+        """
+        R = euler_to_matrix(yaw, pitch, roll)
+        views = self.poses[pose].views
+        for v in views:
+            if np.linalg.norm(R - v.rotation) < tol.same_rotation:
+                raise EditError(f"add key view: the camera is at key view {v.name!r} already")
+        names = {v.name for v in views}
+        if name is None:
+            k = len(views)
+            while f"key{k}" in names:
+                k += 1
+            name = f"key{k}"
+        if not isinstance(name, str) or not name.strip() or name in names:
+            raise EditError(f"add key view: the name {name!r} is empty or taken")
+        sol = self.solver().evaluate(R[None], time=self.poses[pose].time)
+        entries = []
+        for i, part in enumerate(self.parts):
+            # What the solver shows here becomes the drawing: placed shape, its anchor, its color.
+            color = np.clip(sol.colors[0, i], 0.0, 1.0)
+            depth = None
+            if any(v.entries[i].depth is not None for v in views):
+                depth = float(sol.depths[0, i] - part.depth_bias)
+            entries.append(Entry(vertices=np.array(sol.shapes[i][0]), anchor=np.array(sol.anchors[0, i]),
+                                 color=color, depth=depth))
+        new = EditView(name, R, entries)
+        self._edit("add key view", [("views", pose, views + [new])])
+        return len(views)
+
+    def delete_key_view(self, pose, view):
+        views = self.poses[pose].views
+        if pose == 0 and view == self.base_index:
+            raise EditError(f"delete key view: {views[view].name!r} is the base view (its drawing is the parts' mesh)")
+        if len(views) == 1:
+            raise EditError("delete key view: a pose needs one key view at least")
+        self._edit("delete key view", [("views", pose, views[:view] + views[view + 1:])])
+
+    def rename_key_view(self, pose, view, name):
+        views = self.poses[pose].views
+        if not isinstance(name, str) or not name.strip():
+            raise EditError("rename key view: the name is empty")
+        if name in {v.name for k, v in enumerate(views) if k != view}:
+            raise EditError(f"rename key view: {name!r} is taken")
+        renamed = [copy.copy(v) for v in views]
+        renamed[view].name = name
+        changes = [("views", pose, renamed)]
+        if pose == 0 and view == self.base_index:
+            changes.append(("base_view", None, name))
+        self._edit("rename key view", changes)
+
+    # -- the document ------------------------------------------------------------------
+
+    def document(self):
+        """The source document of the current state (untouched entries as they were read)."""
+        base = self.poses[0].views[self.base_index]
+        parts = []
+        for i, p in enumerate(self.parts):
+            if p.source is not None:
+                src = copy.deepcopy(p.source)
+            else:
+                src = {"name": p.name, "color": _json_color(p.color), "depth_bias": p.depth_bias}
+            if p.source is None or base.entries[i].source is None:
+                src["mesh"] = {"vertices": base.entries[i].vertices.tolist(), "triangles": p.triangles.tolist()}
+            parts.append(src)
+        views = [[self._view_json(p, j, v) for j, v in enumerate(pose.views)] for p, pose in enumerate(self.poses)]
+        out = {}
+        # The original's keys in their order, then what the session needs that it lacked.
+        for key, value in self.original.items():
+            if key == "parts":
+                out[key] = parts
+            elif key == "views":
+                out[key] = views[0]
+            elif key == "poses":
+                out[key] = [dict(copy.deepcopy({k: v for k, v in pose.source.items() if k != "views"}), views=vs)
+                            for pose, vs in zip(self.poses, views)]
+            elif key == "base_view":
+                out[key] = self.base_view
+            else:
+                out[key] = copy.deepcopy(value)
+        if "base_view" not in out and self.base_view != self.poses[0].views[0].name:
+            out["base_view"] = self.base_view
+        return out
+
+    def _view_json(self, p, j, v):
+        is_base = p == 0 and j == self.base_index
+        if v.source is not None:
+            out = {k: copy.deepcopy(val) for k, val in v.source.items() if k != "parts"}
+            out["name"] = v.name
+        else:
+            yaw, pitch, roll = matrix_to_euler(v.rotation)
+            out = {"name": v.name, "rotation": {"yaw": yaw, "pitch": pitch, "roll": roll}}
+        entries = {}
+        for i, e in enumerate(v.entries):
+            if e.source is not None:
+                entries[self.parts[i].name] = copy.deepcopy(e.source)
+                continue
+            d = {}
+            if not is_base:
+                d["vertices"] = e.vertices.tolist()
+            if e.anchor is not None:
+                d["anchor"] = [float(e.anchor[0]), float(e.anchor[1])]
+            if e.color is not None:
+                d["color"] = _json_color(e.color)
+            if e.depth is not None:
+                d["depth"] = float(e.depth)
+            if e.hidden:
+                d["hidden"] = True
+            entries[self.parts[i].name] = d
+        out["parts"] = entries
+        return out
+
+    def validate(self):
+        """Every located problem of the current document (empty when it can be saved).
+
+        Returns
+        -------
+        problems : list of toon25d.core.Problem
+        """
+        from toon25d.core import validate_model
+
+        return validate_model(self.document())
+
+    def check(self):
+        """Raise `ModelError` with every problem of the current document, if any."""
+        problems = self.validate()
+        if problems:
+            raise ModelError(problems, source=self.source or None)
+
+
+def drag_vertex_precompute(session, pose, view, part, vertex, pins=None, radius=0.5):
+    """Start dragging one vertex of a part in a key view: the part follows as rigidly as possible.
+
+    Parameters
+    ----------
+    session : EditSession
+    pose, view, part, vertex : int
+    pins : collection of int, optional
+        Vertices that stay put (the artist's pins). Without any, every vertex
+        farther from the dragged one than `radius` times the part's size stays
+        put, so a drag bends the part near the handle (and moves a small part
+        whole).
+    radius : float
+
+    Returns
+    -------
+    drag : VertexDrag
+    """
+    e = session.entry(pose, view, part)
+    rest = e.vertices
+    triangles = session.parts[part].triangles
+    if pins:
+        fixed = sorted(set(int(k) for k in pins) - {int(vertex)})
+    else:
+        size = float(np.ptp(rest, axis=0).max())
+        far = np.linalg.norm(rest - rest[vertex], axis=1) > radius * size
+        fixed = [int(k) for k in np.flatnonzero(far)]
+    handles = np.array([int(vertex)] + fixed)
+    deform = arap_deform_precompute(rest, triangles, handles)
+    return VertexDrag(session, (pose, view, part), int(vertex), rest, deform)
+
+
+@dataclass
+class VertexDrag:
+    """A vertex drag in progress (`drag_vertex_precompute`): `move` previews, `commit` makes one undo step."""
+
+    session: EditSession
+    key: tuple
+    vertex: int
+    rest: np.ndarray
+    deform: object
+    vertices: np.ndarray = None
+
+    def move(self, target, iterations=8):
+        """The part's vertices with the dragged vertex at `target` (model units)."""
+        pins = self.rest[self.deform.pinned].copy()
+        pins[np.searchsorted(self.deform.pinned, self.vertex)] = np.asarray(target, dtype=float)
+        self.vertices = self.deform.solve(pins, iterations=iterations, initial=self.vertices)
+        return self.vertices
+
+    def commit(self):
+        """Record the drag as one edit (nothing when it never moved)."""
+        if self.vertices is not None:
+            self.session.set_vertices(*self.key, self.vertices, name="drag vertex")
+
+
+def _checked_color(color):
+    c = np.array(color, dtype=float)
+    if c.shape == (3,):
+        c = np.append(c, 1.0)
+    if c.shape != (4,) or not np.all(np.isfinite(c)) or c.min() < 0 or c.max() > 1:
+        raise EditError(f"color: expected [r, g, b] or [r, g, b, a] in 0..1, got {color}")
+    return c
+
+
+def parse_color(text):
+    """'#rrggbb' or '#rrggbbaa' into an sRGB straight-alpha (4,) array; raises EditError."""
+    t = text.strip().lstrip("#")
+    if len(t) not in (6, 8) or any(ch not in "0123456789abcdefABCDEF" for ch in t):
+        raise EditError(f"color: expected #rrggbb or #rrggbbaa, got {text!r}")
+    rgba = [int(t[k:k + 2], 16) / 255.0 for k in range(0, len(t), 2)]
+    return np.array(rgba + [1.0] * (4 - len(rgba)))
+
+
+def _json_color(c):
+    """Hex where the color is exactly 8-bit, else a list (no precision lost)."""
+    q = np.round(np.asarray(c) * 255.0)
+    if np.allclose(q / 255.0, c, atol=1e-12):
+        return "#" + "".join(f"{int(v):02x}" for v in q[:3]) + ("" if q[3] == 255 else f"{int(q[3]):02x}")
+    return [float(v) for v in c]
+
+
+def _entry_color(value):
+    if isinstance(value, str):
+        return parse_color(value)
+    return np.array(value, dtype=float)
