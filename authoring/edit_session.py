@@ -196,9 +196,42 @@ class EditSession:
             self._model = self._build_model()
         return self._model
 
+    def flipped(self):
+        """Every (pose, view, part, triangle) whose drawing is flipped (clockwise or flat) now.
+
+        Returns
+        -------
+        found : list of (int, int, int, int)
+            The first flipped triangle of each flipped entry.
+        """
+        from toon25d.core import triangle_signed_areas
+
+        out = []
+        for p, pose in enumerate(self.poses):
+            for j, v in enumerate(pose.views):
+                for i, e in enumerate(v.entries):
+                    bad = np.flatnonzero(triangle_signed_areas(e.vertices, self.parts[i].triangles) <= 0)
+                    if len(bad):
+                        out.append((p, j, i, int(bad[0])))
+        return out
+
     def solver(self):
-        """The exact solver of the current state ("Calc"), reusing the factored systems of unchanged parts."""
+        """The exact solver of the current state ("Calc"), reusing the factored systems of unchanged parts.
+
+        Raises
+        ------
+        EditError
+            A key drawing is flipped (the solver needs every triangle counter-clockwise); the
+            message names the first one.
+        """
         if self._solver is None:
+            bad = self.flipped()
+            if bad:
+                p, j, i, f = bad[0]
+                where = (f"poses[{self.poses[p].name}]." if self.posed else "") + \
+                    f"views[{self.poses[p].views[j].name}].parts.{self.parts[i].name}"
+                more = f" (and {len(bad) - 1} more drawings)" if len(bad) > 1 else ""
+                raise EditError(f"{where}: triangle {f} is flipped, so Calc cannot solve{more}: undo, or drag it back")
             model = self.model()
             base = self.poses[0].views[self.base_index]
             cached = []

@@ -16,6 +16,7 @@ COMMANDS = [
     "toon25d.cmd_validate",
     "toon25d.cmd_import",
     "toon25d.cmd_export_svg",
+    "toon25d.cmd_edit",
     "toon25d.cmd_solve",
     "toon25d.cmd_export",
     "toon25d.cmd_inspect",

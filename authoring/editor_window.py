@@ -1,0 +1,326 @@
+"""editor_window: the ``toon25d edit`` window (pyglet), a thin shell over `EditorControls` and `EditCanvas`.
+
+The window only turns events into `EditorControls` calls, draws its frame,
+the HUD and the view panel, writes the trace (for tests), takes screenshots
+and keeps the autosave copy fresh.
+"""
+import json
+import os
+import time
+
+import numpy as np
+
+from .edit_canvas import EditCanvas
+from .editor_controls import HELP
+
+AUTOSAVE_SECONDS = 3.0
+PANEL = (180, 92)  # the view panel: yaw across (-180..180), pitch up (-90..90)
+HUD_COLOR = (30, 30, 40, 255)
+ERROR_COLOR = (200, 30, 30, 255)
+
+
+def open_editor(controls, size=(900, 800), title="toon25d edit", trace=None, screenshot_dir=".", max_frames=None,
+                max_fps=60.0, samples=4, autosave=None):
+    """Open the editor and run pyglet's event loop until the window closes.
+
+    Parameters
+    ----------
+    controls : EditorControls
+    size : (int, int)
+    title : str
+    trace : str, optional
+        JSON-lines file of the editor's state (tests read it).
+    screenshot_dir : str
+    max_frames : int, optional
+        Close after this many frames.
+    max_fps : float
+    samples : int
+    autosave : callable, optional
+        ``autosave(session)``: called a few seconds after edits (it writes a copy beside the file).
+
+    Returns
+    -------
+    frames : int
+    """
+    import pyglet
+
+    pyglet.options["debug_gl"] = False
+    window = EditorWindow(controls, size, title, trace, screenshot_dir, max_frames, samples, autosave)
+    pyglet.app.run(1.0 / max_fps if max_fps and max_fps > 0 else 0)
+    return window.frames
+
+
+class EditorWindow:
+    def __init__(self, controls, size, title, trace, screenshot_dir, max_frames, samples, autosave):
+        import moderngl
+        import pyglet
+
+        self.pyglet = pyglet
+        self.controls = controls
+        window = None
+        base = dict(double_buffer=True, major_version=3, minor_version=3, forward_compatible=True)
+        configs = ([pyglet.gl.Config(sample_buffers=1, samples=samples, **base)] if samples > 1 else [])
+        configs.append(pyglet.gl.Config(**base))
+        for config in configs:
+            try:
+                window = pyglet.window.Window(int(size[0]), int(size[1]), caption=title, resizable=True,
+                                              config=config, vsync=False)
+                break
+            except (pyglet.window.NoSuchConfigException, pyglet.gl.ContextException):
+                continue
+        if window is None:
+            from toon25d.runtime import RenderError
+            raise RenderError("the display offers no OpenGL 3.3 core context")
+        self.window = window
+        self.ctx = moderngl.create_context()
+        self.canvas = EditCanvas(self.ctx)
+        self.trace = open(trace, "a", encoding="utf-8") if trace else None
+        self.screenshot_dir = screenshot_dir
+        self.max_frames = max_frames
+        self.autosave = autosave
+        self.frames = 0
+        self.fps = 0.0
+        self._fps_clock = (time.perf_counter(), 0)
+        self._mode = None
+        self._skip_text = False
+        self._quit_armed = False
+        self._autosaved = 0
+        self._last_edit_time = None
+        self._last_trace = None
+        self.screenshots = 0
+        self.saves = 0
+        self._build_overlay()
+        w, h = window.get_framebuffer_size()
+        controls.resize(w, h)
+        window.push_handlers(on_draw=self.on_draw, on_resize=self.on_resize, on_key_press=self.on_key_press,
+                             on_text=self.on_text, on_mouse_press=self.on_mouse_press,
+                             on_mouse_drag=self.on_mouse_drag, on_mouse_release=self.on_mouse_release,
+                             on_close=self.on_close)
+        pyglet.clock.schedule(self.tick)
+
+    # -- overlay ---------------------------------------------------------------------
+    def _build_overlay(self):
+        pyglet = self.pyglet
+        self.batch = pyglet.graphics.Batch()
+        bg, fg = pyglet.graphics.Group(0), pyglet.graphics.Group(1)
+        self.groups = (bg, fg)
+        self.hud = pyglet.text.Label("", x=10, y=0, anchor_y="top", multiline=True, width=560, font_size=10,
+                                     color=HUD_COLOR, batch=self.batch, group=fg)
+        self.error = pyglet.text.Label("", x=10, y=0, anchor_y="top", multiline=True, width=700, font_size=10,
+                                       color=ERROR_COLOR, batch=self.batch, group=fg)
+        self.help = pyglet.text.Label(HELP, x=10, y=8, anchor_y="bottom", multiline=True, width=1000, font_size=8,
+                                      color=(80, 80, 90, 255), batch=self.batch, group=fg)
+        self.panel = pyglet.shapes.Rectangle(0, 0, *PANEL, color=(60, 64, 76, 200), batch=self.batch, group=bg)
+        self.cursor = pyglet.shapes.Circle(0, 0, 5, color=(235, 70, 60, 255), batch=self.batch, group=fg)
+        self.dots, self.dot_labels, self._dot_names = [], [], None
+
+    def _panel_origin(self):
+        w, h = self.window.get_size()
+        return w - PANEL[0] - 10, h - PANEL[1] - 10
+
+    def _panel_xy(self, yaw, pitch):
+        x0, y0 = self._panel_origin()
+        return x0 + (yaw + 180.0) / 360.0 * PANEL[0], y0 + (pitch + 90.0) / 180.0 * PANEL[1]
+
+    def _update_overlay(self, status):
+        c = self.controls
+        w, h = self.window.get_size()
+        pyglet = self.pyglet
+        s = status
+        weights = "  ".join(f"{k} {v:.2f}" for k, v in s["weights"].items())
+        lines = [f"{c.session.name}   pose {s['pose']}   yaw {s['yaw']:.1f}  pitch {s['pitch']:.1f}  roll {s['roll']:.1f}"
+                 f"   {self.fps:.0f} FPS",
+                 f"key view: {s['key_view'] or '(none: ctrl+K adds one here)'}   weights: {weights}",
+                 f"tool: {s['tool']}   selected: {s['selected'] or '-'}   onion: {s['onion']}   Calc: "
+                 f"{'auto' if s['auto_calc'] else 'F5'}{'' if s['exact'] else ' (needed)'}"
+                 + (f" {s['calc_ms']:.0f} ms" if s['calc_ms'] is not None else "")
+                 + f"   unsaved edits: {s['unsaved']}"]
+        if s["message"]:
+            lines.append(s["message"])
+        if s["prompt"] is not None:
+            lines.append(f"{s['prompt']['label']}: {s['prompt']['text']}_   (Enter: ok, Esc: cancel)")
+        self.hud.text = "\n".join(lines)
+        self.hud.y = h - 8
+        self.error.text = s["error"]
+        self.error.y = h - 8 - 16 * len(lines) - 6
+        x0, y0 = self._panel_origin()
+        self.panel.position = (x0, y0)
+        self.cursor.position = self._panel_xy(s["yaw"], s["pitch"])
+        names = tuple(s["key_views"])
+        if names != self._dot_names:
+            for shape in self.dots + self.dot_labels:
+                shape.delete()
+            views = c.session.poses[c.pose].views
+            from toon25d.core import matrix_to_euler
+            self.dots, self.dot_labels = [], []
+            for v in views:
+                yaw, pitch, _ = matrix_to_euler(v.rotation)
+                x, y = self._panel_xy(yaw, pitch)
+                self.dots.append(pyglet.shapes.Circle(x, y, 4, color=(255, 255, 255, 255), batch=self.batch,
+                                                      group=self.groups[1]))
+                self.dot_labels.append(pyglet.text.Label(v.name, x=x + 5, y=y + 3, font_size=7,
+                                                         color=(230, 230, 235, 255), batch=self.batch,
+                                                         group=self.groups[1]))
+            self._dot_names = names
+        else:
+            from toon25d.core import matrix_to_euler
+            for dot, label, v in zip(self.dots, self.dot_labels, c.session.poses[c.pose].views):
+                yaw, pitch, _ = matrix_to_euler(v.rotation)
+                dot.position = self._panel_xy(yaw, pitch)
+                label.position = (dot.position[0] + 5, dot.position[1] + 3, 0)
+
+    # -- events ------------------------------------------------------------------------
+    def on_resize(self, width, height):
+        w, h = self.window.get_framebuffer_size()
+        self.controls.resize(w, h)
+        self.ctx.viewport = (0, 0, w, h)
+        return self.pyglet.event.EVENT_HANDLED
+
+    def _scale(self):
+        w, h = self.window.get_size()
+        fw, fh = self.window.get_framebuffer_size()
+        return fw / max(w, 1), fh / max(h, 1)
+
+    def on_mouse_press(self, x, y, button, modifiers):
+        key = self.pyglet.window.key
+        mouse = self.pyglet.window.mouse
+        x0, y0 = self._panel_origin()
+        if x0 <= x < x0 + PANEL[0] and y0 <= y < y0 + PANEL[1]:
+            self._panel_click(x, y)
+            self._mode = None
+            return
+        sx, sy = self._scale()
+        self._mode = self.controls.press(x * sx, y * sy, "left" if button == mouse.LEFT else "other",
+                                         ctrl=bool(modifiers & key.MOD_CTRL), shift=bool(modifiers & key.MOD_SHIFT))
+        if self._mode in ("camera", "roll") and button == mouse.RIGHT and modifiers & key.MOD_SHIFT:
+            self._mode = "roll"
+
+    def _panel_click(self, x, y):
+        c = self.controls
+        from toon25d.core import matrix_to_euler
+        best, where = None, None
+        for j, v in enumerate(c.session.poses[c.pose].views):
+            yaw, pitch, _ = matrix_to_euler(v.rotation)
+            px, py = self._panel_xy(yaw, pitch)
+            d = np.hypot(px - x, py - y)
+            if d < 10 and (best is None or d < best):
+                best, where = d, j
+        if where is not None:
+            ids = c.camera.character.poses[c.pose].key_views
+            c.camera.jump_to_key(ids[where])
+
+    def on_mouse_drag(self, x, y, dx, dy, buttons, modifiers):
+        c = self.controls
+        if self._mode == "camera":
+            c.camera.drag(dx, dy)
+        elif self._mode == "roll":
+            c.camera.drag(dx, dy, roll=True)
+        elif self._mode == "edit":
+            sx, sy = self._scale()
+            c.drag(x * sx, y * sy, dx * sx, dy * sy)
+
+    def on_mouse_release(self, x, y, button, modifiers):
+        sx, sy = self._scale()
+        self.controls.release(x * sx, y * sy)
+        self._mode = None
+
+    def on_key_press(self, symbol, modifiers):
+        key = self.pyglet.window.key
+        name = key.symbol_string(symbol).lower()
+        c = self.controls
+        had_prompt = c.prompt is not None
+        ctrl = bool(modifiers & (key.MOD_CTRL | key.MOD_COMMAND))
+        c.key(name, ctrl=ctrl, shift=bool(modifiers & key.MOD_SHIFT))
+        if not had_prompt and c.prompt is not None and not ctrl:
+            self._skip_text = True  # the key that opened the prompt also arrives as text
+        if "save" in c.message and not c.error:
+            self.saves += 1
+        if name != "escape":
+            self._quit_armed = False
+        return self.pyglet.event.EVENT_HANDLED  # Esc must not close the window behind pyglet's back
+
+    def on_text(self, text):
+        if self._skip_text:
+            self._skip_text = False
+            return
+        self.controls.text(text)
+
+    def on_close(self):
+        self._close()
+        return self.pyglet.event.EVENT_HANDLED
+
+    def _close(self):
+        if self.trace:
+            self._write_trace(force=True)
+            self.trace.close()
+            self.trace = None
+        self.window.close()
+        self.pyglet.app.exit()
+
+    # -- the loop -----------------------------------------------------------------------
+    def tick(self, dt):
+        c = self.controls
+        c.camera.tick(dt)
+        for ev in c.events:
+            if ev == "screenshot":
+                self._screenshot_next = True
+            elif ev == "quit":
+                if c.session.changes and not self._quit_armed:
+                    self._quit_armed = True
+                    c.error = "unsaved edits: ctrl+S saves them, Esc again quits (an autosave copy is kept)"
+                else:
+                    self._close()
+                    return
+        c.events.clear()
+        if self.autosave is not None and c.session.changes and c.session.changes != self._autosaved:
+            now = time.perf_counter()
+            if self._last_edit_time is None:
+                self._last_edit_time = now
+            elif now - self._last_edit_time > AUTOSAVE_SECONDS:
+                try:
+                    self.autosave(c.session)
+                    self._autosaved = c.session.changes
+                except OSError as e:
+                    c.error = f"autosave failed: {e}"
+                self._last_edit_time = None
+
+    def on_draw(self):
+        w, h = self.window.get_framebuffer_size()
+        self.ctx.viewport = (0, 0, w, h)
+        self.canvas.draw(self.controls, (w, h))
+        status = self.controls.status()
+        self._update_overlay(status)
+        self.batch.draw()
+        self.frames += 1
+        t0, n0 = self._fps_clock
+        now = time.perf_counter()
+        if now - t0 > 0.5:
+            self.fps = (self.frames - n0) / (now - t0)
+            self._fps_clock = (now, self.frames)
+        if getattr(self, "_screenshot_next", False):
+            self._screenshot_next = False
+            self._screenshot()
+        self._status = status
+        self._write_trace()
+        if self.max_frames is not None and self.frames >= self.max_frames:
+            self._close()
+
+    def _screenshot(self):
+        self.screenshots += 1
+        path = os.path.join(self.screenshot_dir, f"toon25d-edit-{self.screenshots:03d}.png")
+        self.pyglet.image.get_buffer_manager().get_color_buffer().save(path)
+        self.controls.message = f"screenshot {path}"
+
+    def _write_trace(self, force=False):
+        if not self.trace:
+            return
+        status = dict(getattr(self, "_status", None) or self.controls.status())
+        status.pop("calc_ms", None)
+        text = json.dumps(status, sort_keys=True)
+        if force or text != self._last_trace:
+            status["frames"] = self.frames
+            status["screenshots"] = self.screenshots
+            status["calc_ms"] = self.controls.calc_ms
+            self.trace.write(json.dumps(status) + "\n")
+            self.trace.flush()
+            self._last_trace = text

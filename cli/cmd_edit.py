@@ -1,0 +1,138 @@
+"""`toon25d edit MODEL`: the editor: turn the character, fix any key view, add key views, Calc, save (docs/editor.md).
+
+MODEL is a ``*.toon.json`` source model, or an SVG drawing (imported, then saved
+as ``NAME.toon.json`` beside it unless ``--save-svg`` writes the drawing back).
+Ctrl+S validates and writes atomically: a model with problems is not written
+and its located errors show in the window. A copy of unsaved work is kept in
+``NAME.autosave.toon.json`` beside the file a few seconds after every edit.
+"""
+import json
+import os
+import sys
+
+from toon25d.errors import UserError
+
+
+def add_parser(sub):
+    from toon25d.cmd_render import parse_size, parse_view
+
+    p = sub.add_parser("edit", help="the editor: fix any view of a model or drawing, add key views, save",
+                       description=__doc__.split("\n\n")[1].replace("\n", " "))
+    p.add_argument("model", metavar="MODEL", help="a source model (*.toon.json) or an SVG drawing")
+    p.add_argument("--save-svg", action="store_true", help="save a drawing back as SVG (default: NAME.toon.json)")
+    p.add_argument("--view", type=parse_view, default=(0.0, 0.0, 0.0), metavar="Y,P,R",
+                   help="starting yaw,pitch,roll in degrees (default 0,0,0)")
+    p.add_argument("--size", type=parse_size, default=(900, 800), metavar="WxH", help="window size (default 900x800)")
+    p.add_argument("--samples", type=int, default=4, metavar="N", help="multisampling where available (default 4)")
+    p.add_argument("--max-fps", type=float, default=60.0, metavar="N", help="redraw rate cap (default 60)")
+    p.add_argument("--screenshot-dir", default=".", metavar="DIR", help="where F12 saves PNGs (default .)")
+    p.add_argument("--trace", metavar="FILE", help="append the editor's state as JSON lines (for tests and scripts)")
+    p.add_argument("--frames", type=int, default=None, metavar="N", help="close after N frames")
+    p.set_defaults(run=run)
+
+
+def save_paths(model_path, save_svg=False):
+    """(where Ctrl+S writes, where the autosave copy goes) for a model or drawing path."""
+    base = model_path
+    for suffix in (".toon.json", ".json", ".svg"):
+        if base.lower().endswith(suffix):
+            base = base[: -len(suffix)]
+            break
+    target = model_path if (save_svg or not model_path.lower().endswith(".svg")) else base + ".toon.json"
+    return target, base + ".autosave.toon.json"
+
+
+def open_session(path):
+    """An `EditSession` of a model or drawing; errors become UserError."""
+    from toon25d.authoring.edit_session import EditSession
+    from toon25d.core import ModelError
+
+    if not os.path.isfile(path):
+        raise UserError(f"{path}: no such file")
+    if path.lower().endswith(".svg"):
+        from toon25d.authoring import DrawingError, import_drawing
+
+        try:
+            document = import_drawing(path).document
+        except DrawingError as e:
+            raise UserError(str(e)) from None
+    else:
+        try:
+            with open(path, "rb") as f:
+                document = json.loads(f.read().decode("utf-8"))
+        except (UnicodeDecodeError, json.JSONDecodeError) as e:
+            raise UserError(f"{path}: not a JSON model ({e})") from None
+    try:
+        return EditSession(document, source=path)
+    except ModelError as e:
+        raise UserError("\n".join(f"{path}: {p}" for p in e.problems)) from None
+
+
+def make_save(target, autosave_path, as_svg):
+    """The Ctrl+S action: validate, write atomically, drop the autosave copy."""
+    from toon25d.atomic_text import write_bytes_atomically
+    from toon25d.cmd_import import document_json
+
+    def save(session):
+        problems = session.validate()
+        if problems:
+            shown = "; ".join(str(p) for p in problems[:3])
+            more = f" (and {len(problems) - 3} more)" if len(problems) > 3 else ""
+            raise ValueError(f"{len(problems)} problem{'s' if len(problems) != 1 else ''}: {shown}{more}")
+        if as_svg:
+            from toon25d.authoring import export_svg
+            data = export_svg(session.model())
+        else:
+            data = document_json(session.document()).encode("utf-8")
+        try:
+            write_bytes_atomically(target, data)
+        except UserError as e:
+            raise ValueError(str(e)) from None
+        if os.path.exists(autosave_path):
+            os.remove(autosave_path)
+        return f"saved {target}"
+
+    return save
+
+
+def make_autosave(autosave_path):
+    from toon25d.atomic_text import write_bytes_atomically
+    from toon25d.cmd_import import document_json
+
+    def autosave(session):
+        write_bytes_atomically(autosave_path, document_json(session.document()).encode("utf-8"))
+
+    return autosave
+
+
+def run(args):
+    if not os.path.isdir(args.screenshot_dir):
+        raise UserError(f"--screenshot-dir {args.screenshot_dir}: no such folder")
+    session = open_session(args.model)
+    target, autosave_path = save_paths(args.model, args.save_svg)
+    try:
+        import pyglet  # noqa: F401
+    except ImportError as e:
+        raise UserError(f"the editor needs pyglet ({e}); pip install 'toon25d[runtime]'") from None
+    from toon25d.authoring.editor_controls import EditorControls
+    from toon25d.authoring.editor_window import open_editor
+    from toon25d.runtime import RenderError
+
+    controls = EditorControls(session, size=args.size, start=args.view,
+                              save=make_save(target, autosave_path, args.save_svg and args.model.lower().endswith(".svg")))
+    if os.path.exists(autosave_path) and (not os.path.exists(target)
+                                          or os.path.getmtime(autosave_path) > os.path.getmtime(target)):
+        note = f"unsaved work from an earlier session is in {autosave_path} (toon25d edit it to go on)"
+        print(f"toon25d edit: {note}", file=sys.stderr)
+        controls.message = note
+    try:
+        open_editor(controls, size=args.size, title=f"toon25d edit: {session.name}", trace=args.trace,
+                    screenshot_dir=args.screenshot_dir, max_frames=args.frames, max_fps=args.max_fps,
+                    samples=args.samples, autosave=make_autosave(autosave_path))
+    except RenderError as e:
+        raise UserError(str(e)) from None
+    except Exception as e:  # pyglet's display errors have no common base class
+        if type(e).__module__.startswith("pyglet"):
+            raise UserError(f"cannot open a window: {e} (set DISPLAY)") from None
+        raise
+    return 0
