@@ -70,6 +70,37 @@ class FlipTriangulation:
             self._register(t)
         return True
 
+    def insert_on_boundary(self, index):
+        """Split the boundary edge that point `index` lies on (earcut leaves out collinear outline points).
+
+        Returns
+        -------
+        inserted : bool
+            False when the point is on no boundary edge.
+        """
+        q = self.p[index]
+        for (a, b), k in list(self.edge.items()):
+            if (b, a) in self.edge:
+                continue  # interior edge
+            pa, pb = self.p[a], self.p[b]
+            ab = pb - pa
+            length2 = float(ab @ ab)
+            t = float((q - pa) @ ab) / length2 if length2 > 0 else -1.0
+            if not 0.0 < t < 1.0:
+                continue
+            off = abs(float(ab[0] * (q[1] - pa[1]) - ab[1] * (q[0] - pa[0])))
+            if off > 1e-9 * length2:
+                continue
+            tri = self.tris[k]
+            c = tri[(tri.index(b) + 1) % 3]
+            self._unregister(k)
+            self.tris[k] = [a, index, c]
+            self.tris.append([index, b, c])
+            self._register(k)
+            self._register(len(self.tris) - 1)
+            return True
+        return False
+
     def flip_to_delaunay(self):
         """Lawson flips until every interior edge is locally Delaunay."""
         scale = float(np.ptp(self.p, axis=0).max()) ** 4

@@ -201,8 +201,12 @@ def _mesh_loops(boundaries, spacing, smoothing):
     if signed_areas(boundary, first).sum() < 0:
         first = first[:, ::-1]
     tri = FlipTriangulation(points, first)
-    tri.flip_degenerate()
     nb = len(boundary)
+    # With holes, earcut leaves out outline points on straight runs: put each back on its edge.
+    missing = np.setdiff1d(np.arange(nb), first.ravel())
+    for k in missing:
+        tri.insert_on_boundary(int(k))
+    tri.flip_degenerate()
     used = np.zeros(len(points), dtype=bool)
     used[:nb] = True
     for k in range(nb, len(points)):

@@ -9,11 +9,12 @@ Design notes
   transforms, arcs and curves, units, ``viewBox``, CSS styles and inherited
   fills. Hidden elements are made visible in the copy svgelements reads (it
   skips them otherwise) and each shape is keyed back to its XML element.
-* Curves are flattened finely (a step of 1/1000 of the page's diagonal, at
-  least 8 points a segment); the path's nodes are kept as marks, because
-  outlines are matched node to node across views.
-* Coordinates come out in page units with y up (y negated); the caller moves
-  the origin.
+* Curves are flattened finely (a step of 1/300 of the shape's size, at least
+  8 points a segment); the path's nodes are kept as marks, because outlines
+  are matched node to node across views.
+* Coordinates come out in the root's user units (the viewBox's numbers: what
+  an editor shows and writes; a length in mm inside is converted at 96 per
+  inch, as SVG says) with y up (y negated); the caller moves the origin.
 """
 import io
 import math
@@ -135,6 +136,7 @@ class _Reader:
         self.warnings = []
         self.not_drawn = []
         self.stroked = []
+        self.user_units = None  # page units -> the root's user units (set with the geometry)
 
     def problem(self, where, message, line=None):
         self.problems.append(DrawingProblem(self.source, where, message, line))
@@ -453,6 +455,10 @@ def _geometry(root, r):
             keyed[element] = str(k)
     try:
         svg = se.SVG.parse(io.BytesIO(etree.tostring(doc)), reify=False)
+        # Shapes come with the root's viewBox-to-viewport scaling; the model is in user units (the
+        # numbers an editor shows and writes), so that scaling is taken back out.
+        viewport = se.Matrix(svg.viewbox_transform) if getattr(svg, "viewbox_transform", None) else se.Matrix()
+        r.user_units = ~viewport
         parsed = {}
         for e in svg.elements():
             key = e.values.get(_KEY) if isinstance(e, se.Shape) else None
@@ -486,8 +492,8 @@ def _part(element, name_from, hidden, opacity, order, where, r, shapes):
     stroke = shape.values.get("stroke")
     if stroke not in (None, "none", "") and _property(element, "stroke") not in (None, "none"):
         r.stroked.append(f"{name!r} (line {line})")
-    matrix = shape.transform if shape.transform is not None else se.Matrix()
-    loops = _loops(shape, where, line, r)
+    matrix = (shape.transform if shape.transform is not None else se.Matrix()) * r.user_units
+    loops = _loops(shape, matrix, where, line, r)
     if loops is None:
         return None
     data = _data_attributes(element)
@@ -557,11 +563,13 @@ def _first_gradient_stop(element, url):
     return None
 
 
-def _loops(shape, where, line, r):
-    """Closed subpaths as dense y-up points with node marks."""
+def _loops(shape, matrix, where, line, r):
+    """Closed subpaths as dense y-up points (user units) with node marks."""
     import svgelements as se
 
-    path = abs(se.Path(shape))  # abs() applies the transform
+    path = se.Path(shape)
+    path.transform = se.Matrix(matrix)
+    path = abs(path)  # abs() applies the transform
     segments = list(path)
     if not segments:
         r.problem(where, "the shape has no outline", line)

@@ -205,3 +205,22 @@ def test_only_the_command_line_imports_authoring():
                  for p in (repo / folder).rglob("*.py")
                  if _re.search(r"^\s*(from|import)\s+(toon25d\.)?authoring|from\s+\.\.authoring", p.read_text(), _re.M)]
     assert offenders == []
+
+
+@pytest.mark.parametrize("hole_kind", ["square", "round"])
+def test_straight_sides_with_a_hole_mesh(hole_kind):
+    # earcut drops outline points on straight runs when there are holes; the mesher puts them back.
+    square = np.array([[0, 0], [40, 0], [40, 40], [0, 40]], dtype=float)
+    if hole_kind == "square":
+        hole = np.array([[10, 10], [10, 30], [30, 30], [30, 10]], dtype=float)
+        marks = np.ones(4, dtype=bool)
+    else:
+        hole = ellipse(8, 8, count=100, center=(20, 20))
+        marks = np.eye(1, 100, 0, dtype=bool)[0]
+    mesh = outline_mesh([square, hole], 5.0, nodes=[np.ones(4, dtype=bool), marks])
+    areas = triangle_signed_areas(mesh.vertices, mesh.triangles)
+    assert np.all(areas > 0)
+    # The ring's area, exactly for the square hole; the round hole is cut by chords of edge 5 (under 2%).
+    expected = 1600 - abs(polygon_area(mesh.vertices[mesh.loops[1]]))
+    assert areas.sum() == pytest.approx(expected, rel=1e-9)
+    assert min_angles(mesh.vertices, mesh.triangles).min() > 20.0 if hole_kind == "round" else True

@@ -113,9 +113,14 @@ def test_transforms_units_and_viewbox_are_honoured():
         for sa, sb in zip(a.shapes, b.shapes):
             # The origin follows the base view's drawing, so a whole-drawing move changes nothing.
             assert np.abs(sa - sb).max() < 1e-6 * plain.height
+    # Model units are the root's user units (the viewBox's numbers): a page printed in mm draws the same model.
     mm = simple_drawing().replace(b'width="400" height="400"', b'width="100mm" height="100mm"')
-    scaled = import_drawing(mm).model
-    assert scaled.height == pytest.approx(plain.height * (100 / 25.4 * 96) / 400, rel=1e-6)
+    assert import_drawing(mm).model.height == pytest.approx(plain.height, rel=1e-12)
+    # A length with a unit inside is converted to user units at 96 per inch, as SVG says.
+    rect = simple_drawing(front_extra='<rect inkscape:label="box" x="10" y="300" width="10mm" height="20" fill="red"/>')
+    box = import_drawing(rect).model.parts[-1]
+    # (svgelements' millimetre is 3.7795296 units: 7 digits, so 1e-6.)
+    assert np.ptp(box.vertices[:, 0]) == pytest.approx(10 / 25.4 * 96, rel=1e-6)
 
 
 def test_depth_order_stacks_every_key_view_as_drawn():
