@@ -26,6 +26,7 @@ COMMANDS = [
     "toon25d.cmd_render",
     "toon25d.cmd_godot_addon",
     "toon25d.cmd_bench",
+    "toon25d.cmd_preview",
 ]
 
 

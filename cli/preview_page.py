@@ -1,0 +1,96 @@
+"""The preview page: one self-contained HTML file that plays a `.glb` in a browser.
+
+The player is JavaScript shipped with the runtime (``toon25d/runtime/web/``: ``load.js``, the
+loader; ``player.js``, the per-frame math; ``scene.js``, the three.js scene; ``page.js``, the
+page) with three.js vendored from its npm package (``web/vendor/``). Every module goes into the
+page as a ``data:`` URL in an import map, so the page needs no server and requests nothing:
+browsers refuse to load module files from ``file://``, but not modules written into the page.
+
+The `.glb` is embedded (base64) or beside the page. Beside, a page opened over http(s) fetches
+``NAME.glb`` from its own folder; a page opened from ``file://`` (where a page may read no file)
+loads ``NAME.glb.js`` instead, a classic script holding the same bytes, the one kind of file a
+``file://`` page may still load.
+"""
+import base64
+import functools
+import html
+import json
+from importlib import resources
+
+from toon25d import __version__
+
+# Bare module names (the import map's keys) and their files under toon25d/runtime/web/.
+MODULES = (
+    ("three", "vendor/three.module.min.js"),
+    ("toon25d-load", "load.js"),
+    ("toon25d-player", "player.js"),
+    ("toon25d-scene", "scene.js"),
+    ("toon25d-page", "page.js"),
+)
+
+
+def web_file(name):
+    """The bytes of a file of the page (``page.html``, ``load.js``, ``vendor/...``)."""
+    return resources.files("toon25d.runtime").joinpath("web", *name.split("/")).read_bytes()
+
+
+def _data_url(data, kind="text/javascript"):
+    return f"data:{kind};base64,{base64.b64encode(data).decode('ascii')}"
+
+
+@functools.lru_cache(maxsize=1)
+def import_map():
+    """The page's import map (JSON text): every module as a data: URL."""
+    return json.dumps({"imports": {name: _data_url(web_file(path)) for name, path in MODULES}}, indent=1)
+
+
+def _script_json(value):
+    """JSON safe inside a <script> element (no ``</script>`` can close it early)."""
+    return json.dumps(value).replace("<", "\\u003c").replace(">", "\\u003e").replace("&", "\\u0026")
+
+
+def page_html(title, glb_name, glb=None, script=None, serve_version=None, view=(0.0, 0.0, 0.0), mode="smooth",
+              time=0.0):
+    """The page's HTML.
+
+    Parameters
+    ----------
+    title : str
+        The model's name, for the title.
+    glb_name : str
+        The `.glb`'s file name (shown with errors; fetched over http(s) when not embedded).
+    glb : bytes, optional
+        Embed these bytes (base64) instead of reading a file beside the page.
+    script : str, optional
+        The classic script beside the page that holds the bytes for ``file://`` (``NAME.glb.js``).
+    serve_version : int, optional
+        Served by ``toon25d preview --serve``: the version of FILE the page shows; the page asks
+        the server for ``state`` and reloads when it changes.
+    view : (float, float, float)
+        The starting yaw, pitch and roll (degrees); the URL's ``#view=Y,P,R`` overrides it.
+    mode : {"smooth", "limited"}
+    time : float
+
+    Returns
+    -------
+    text : str
+    """
+    config = {"glb": glb_name, "script": script, "serve": serve_version is not None,
+              "version": serve_version, "view": [float(a) for a in view], "mode": mode, "time": float(time)}
+    embed = ""
+    if glb is not None:
+        embed = (f'<script type="application/octet-stream" id="toon25d-glb">'
+                 f'{base64.b64encode(bytes(glb)).decode("ascii")}</script>\n')
+    text = web_file("page.html").decode("utf-8")
+    for key, value in (("@GENERATOR@", html.escape(f"toon25d {__version__}")),
+                       ("@TITLE@", html.escape(f"{title}: toon25d preview")),
+                       ("@IMPORTMAP@", import_map()), ("@CONFIG@", _script_json(config)), ("@EMBED@", embed)):
+        text = text.replace(key, value, 1)
+    return text
+
+
+def side_script(glb, glb_name):
+    """``NAME.glb.js``: the bytes of a `.glb` as a classic script, for a page opened from ``file://``."""
+    payload = base64.b64encode(bytes(glb)).decode("ascii")
+    return (f"/* toon25d preview: the bytes of {glb_name} for a page opened from file:// */\n"
+            f"globalThis.TOON25D_GLB = {{\"name\": {_script_json(glb_name)}, \"base64\": \"{payload}\"}};\n")

@@ -1,0 +1,903 @@
+// load.js: a toon25d .glb into plain typed arrays, trusting nothing.
+//
+// The JavaScript port of toon25d.runtime's loader (load.py, glb_container.py, json_at.py,
+// gltf_data.py), check for check and in the same order, so that a file the Python player
+// refuses is refused here too, at the same place ("accessors[12].count: ..."). Every value of
+// the glTF JSON is read through `At` (typed, located), every byte through bounds-checked
+// accessors; any problem is one `LoadError`; a last-resort guard turns anything else into one.
+// It reads only the bytes it is given: external buffers are refused unless they are data: URIs
+// (the Python loader's `load_bytes`, which has no folder to read side files from), so it never
+// makes a request. No DOM, no three.js: the page and the tests import it alike.
+
+export const EXTENSION = "TOON25D_view_grid";
+export const FORMAT_MAJOR = 1;
+
+const MAGIC = 0x46546c67; // "glTF"
+const CHUNK_JSON = 0x4e4f534a; // "JSON"
+const CHUNK_BIN = 0x004e4942; // "BIN\0"
+export const MAX_FILE_BYTES = 512 * 2 ** 20;
+const MAX_JSON_BYTES = 64 * 2 ** 20;
+// Python's json module gives up (RecursionError) somewhat under its recursion limit of 1000;
+// no glTF needs a tenth of this.
+const MAX_JSON_DEPTH = 500;
+
+const FLOAT = 5126;
+const COMPONENTS = {
+  // componentType: [bytes, name, DataView getter, max of the integer type]
+  5120: [1, "BYTE", "getInt8", 127],
+  5121: [1, "UNSIGNED_BYTE", "getUint8", 255],
+  5122: [2, "SHORT", "getInt16", 32767],
+  5123: [2, "UNSIGNED_SHORT", "getUint16", 65535],
+  5125: [4, "UNSIGNED_INT", "getUint32", 4294967295],
+  5126: [4, "FLOAT", "getFloat32", null],
+};
+const INDEX_TYPES = [5121, 5123, 5125];
+const FRACTIONS = [FLOAT, 5121, 5123];
+const TYPES = { SCALAR: 1, VEC2: 2, VEC3: 3, VEC4: 4 };
+const SUPPORTED_REQUIRED = ["KHR_materials_unlit"];
+
+const MAX_BUFFER_BYTES = 512 * 2 ** 20;
+const MAX_ELEMENTS = 2 ** 25;
+const MAX_TOTAL_ELEMENTS = 2 ** 26;
+const MAX_PARTS = 4096;
+const MAX_TARGETS = 256;
+const MAX_VERTICES = 2 ** 21;
+const MAX_TRIANGLES = 2 ** 22;
+const MAX_CELLS = 2 ** 20;
+const MAX_TABLE_FLOATS = 2 ** 26;
+const SCHEME = /^[A-Za-z][A-Za-z0-9+.\-]*:/;
+
+/** A file the player cannot use: `where` is a JSON path or a part of the container. */
+export class LoadError extends Error {
+  constructor(where, message) {
+    super(where ? `${where}: ${message}` : message);
+    this.name = "LoadError";
+    this.where = where;
+    this.detail = message;
+  }
+}
+
+// ---- formatting as the Python loader does (its messages are the reference) -------------------
+
+/** A number as Python's `format(x, "g")`: 6 significant digits, trailing zeros dropped. */
+export function fmtG(x) {
+  if (Number.isNaN(x)) return "nan";
+  if (!Number.isFinite(x)) return x > 0 ? "inf" : "-inf";
+  if (x === 0) return Object.is(x, -0) ? "-0" : "0";
+  const [mantissa, expText] = x.toExponential(5).split("e");
+  const exp = parseInt(expText, 10);
+  const strip = (s) => (s.includes(".") ? s.replace(/0+$/, "").replace(/\.$/, "") : s);
+  if (exp < -4 || exp >= 6) {
+    return `${strip(mantissa)}e${exp < 0 ? "-" : "+"}${String(Math.abs(exp)).padStart(2, "0")}`;
+  }
+  return strip(x.toFixed(Math.max(0, 5 - exp)));
+}
+
+function repr(s) {
+  return `'${String(s).replace(/\\/g, "\\\\").replace(/'/g, "\\'")}'`;
+}
+
+function kind(v) {
+  if (v === null || v === undefined) return "null";
+  if (typeof v === "boolean") return "a boolean";
+  if (typeof v === "number") return Number.isInteger(v) ? "an integer" : "a number";
+  if (typeof v === "string") return "a string";
+  if (Array.isArray(v)) return "a list";
+  if (typeof v === "object") return "an object";
+  return typeof v;
+}
+
+function isObject(v) {
+  return v !== null && typeof v === "object" && !Array.isArray(v);
+}
+
+const hasOwn = (o, k) => Object.prototype.hasOwnProperty.call(o, k);
+const MISSING = Symbol("missing");
+
+// ---- json_at: typed, located reads ------------------------------------------------------------
+
+/** A JSON value and its location (`accessors[12].count`; "" for the root). */
+export class At {
+  constructor(value, where = "") {
+    this.value = value;
+    this.where = where;
+  }
+
+  error(message) {
+    return new LoadError(this.where || "glTF", message);
+  }
+
+  childWhere(name) {
+    return this.where ? `${this.where}.${name}` : String(name);
+  }
+
+  has(name) {
+    return isObject(this.value) && hasOwn(this.value, name);
+  }
+
+  key(name, fallback = MISSING) {
+    const obj = this.asDict();
+    const where = this.childWhere(name);
+    if (!hasOwn(obj, name)) {
+      if (fallback === MISSING) throw new LoadError(this.where || "glTF", `missing required field ${repr(name)}`);
+      return new At(fallback, where);
+    }
+    return new At(obj[name], where);
+  }
+
+  item(index, what = null) {
+    const items = this.asList();
+    if (typeof index !== "number" || !Number.isInteger(index) || index < 0 || index >= items.length) {
+      throw new LoadError(this.where || "glTF", `no ${what || "element"} ${index} (there are ${items.length})`);
+    }
+    return new At(items[index], `${this.where}[${index}]`);
+  }
+
+  items(minLen = 0, maxLen = null) {
+    const items = this.asList(minLen, maxLen);
+    return items.map((v, i) => new At(v, `${this.where}[${i}]`));
+  }
+
+  asDict() {
+    if (!isObject(this.value)) throw this.error(`expected an object, got ${kind(this.value)}`);
+    return this.value;
+  }
+
+  asList(minLen = 0, maxLen = null) {
+    if (!Array.isArray(this.value)) throw this.error(`expected a list, got ${kind(this.value)}`);
+    const n = this.value.length;
+    if (n < minLen) throw this.error(`expected at least ${minLen} elements, got ${n}`);
+    if (maxLen !== null && n > maxLen) throw this.error(`expected at most ${maxLen} elements, got ${n}`);
+    return this.value;
+  }
+
+  asInt(lo = null, hi = null) {
+    const v = this.value;
+    // JSON has one number type: 3 and 3.0 are the same integer (Python reads both as one).
+    if (typeof v !== "number" || !Number.isInteger(v) || Math.abs(v) >= 2 ** 53) {
+      throw this.error(`expected an integer, got ${kind(v)}`);
+    }
+    if (lo !== null && v < lo) throw this.error(`must be at least ${lo}, got ${v}`);
+    if (hi !== null && v > hi) throw this.error(`must be at most ${hi}, got ${v}`);
+    return v;
+  }
+
+  asIndex(table, doc) {
+    const i = this.asInt(0);
+    const items = doc.key(table, []).asList();
+    if (i >= items.length) throw this.error(`${table} index ${i} out of range (the file has ${items.length} ${table})`);
+    return i;
+  }
+
+  asNumber(lo = null, hi = null) {
+    const v = this.value;
+    if (typeof v !== "number") throw this.error(`expected a number, got ${kind(v)}`);
+    if (!Number.isFinite(v)) throw this.error(`expected a finite number, got ${v}`);
+    if (lo !== null && v < lo) throw this.error(`must be at least ${fmtG(lo)}, got ${fmtG(v)}`);
+    if (hi !== null && v > hi) throw this.error(`must be at most ${fmtG(hi)}, got ${fmtG(v)}`);
+    return v;
+  }
+
+  asNumbers(n) {
+    return this.items(n, n).map((a) => a.asNumber());
+  }
+
+  asStr(choices = null) {
+    if (typeof this.value !== "string") throw this.error(`expected a string, got ${kind(this.value)}`);
+    if (choices !== null && !choices.includes(this.value)) {
+      throw this.error(`expected one of ${choices.map(repr).join(", ")}, got ${repr(this.value)}`);
+    }
+    return this.value;
+  }
+
+  asBool() {
+    if (typeof this.value !== "boolean") throw this.error(`expected true or false, got ${kind(this.value)}`);
+    return this.value;
+  }
+}
+
+// ---- glb_container ------------------------------------------------------------------------------
+
+function jsonDepth(root) {
+  // Iterative: a hostile document must not overflow the stack here either.
+  const stack = [[root, 1]];
+  while (stack.length) {
+    const [v, d] = stack.pop();
+    if (d > MAX_JSON_DEPTH) return d;
+    if (v !== null && typeof v === "object") {
+      for (const c of Array.isArray(v) ? v : Object.values(v)) {
+        if (c !== null && typeof c === "object") stack.push([c, d + 1]);
+      }
+    }
+  }
+  return 0;
+}
+
+/** The glTF JSON object from bytes (UTF-8, no NaN, an object at the top). */
+export function parseJson(bytes, where = "JSON chunk") {
+  let text;
+  try {
+    text = new TextDecoder("utf-8", { fatal: true, ignoreBOM: true }).decode(bytes);
+  } catch {
+    throw new LoadError(where, "not UTF-8 text");
+  }
+  text = text.replace(/[ \t\r\n\x00]+$/, ""); // the spec pads the chunk with spaces
+  let doc;
+  try {
+    doc = JSON.parse(text);
+  } catch (e) {
+    if (e instanceof RangeError) throw new LoadError(where, "JSON nested too deeply");
+    throw new LoadError(where, `not valid JSON: ${e.message}`);
+  }
+  if (jsonDepth(doc)) throw new LoadError(where, "JSON nested too deeply");
+  if (!isObject(doc)) {
+    const name = doc === null ? "NoneType" : Array.isArray(doc) ? "list" : typeof doc === "string" ? "str"
+      : typeof doc === "boolean" ? "bool" : Number.isInteger(doc) ? "int" : "float";
+    throw new LoadError(where, `the top level must be a JSON object, got ${name}`);
+  }
+  return doc;
+}
+
+/** [JSON document, BIN chunk (Uint8Array) or null] of a GLB. */
+export function parseGlb(bytes) {
+  const size = bytes.length;
+  if (size > MAX_FILE_BYTES) throw new LoadError("header", `file is ${size} bytes, over the ${MAX_FILE_BYTES}-byte limit`);
+  if (size < 12) throw new LoadError("header", `file is ${size} bytes, too short for a GLB header (12 bytes)`);
+  const view = new DataView(bytes.buffer, bytes.byteOffset, bytes.byteLength);
+  const magic = view.getUint32(0, true);
+  const version = view.getUint32(4, true);
+  const length = view.getUint32(8, true);
+  if (magic !== MAGIC) {
+    const head = Array.from(bytes.subarray(0, 4), (b) => String.fromCharCode(b)).join("");
+    throw new LoadError("header", `not a GLB file (magic ${JSON.stringify(head)}, expected "glTF")`);
+  }
+  if (version !== 2) throw new LoadError("header", `GLB version ${version}, only version 2 is supported`);
+  if (length !== size) {
+    const what = length > size ? "truncated" : "has trailing bytes";
+    throw new LoadError("header", `length field says ${length} bytes but the file has ${size} (${what})`);
+  }
+  const chunks = [];
+  let offset = 12;
+  while (offset < size) {
+    const n = chunks.length;
+    if (size - offset < 8) {
+      throw new LoadError(`chunk ${n}`, `header at byte ${offset} cut off (${size - offset} bytes left, need 8)`);
+    }
+    const chunkLength = view.getUint32(offset, true);
+    const chunkType = view.getUint32(offset + 4, true);
+    const start = offset + 8;
+    if (chunkLength > size - start) {
+      throw new LoadError(`chunk ${n}`, `length ${chunkLength} at byte ${offset} runs past the end of the file (${size - start} bytes left)`);
+    }
+    chunks.push([chunkType, bytes.subarray(start, start + chunkLength)]);
+    offset = start + chunkLength;
+  }
+  if (!chunks.length || chunks[0][0] !== CHUNK_JSON) throw new LoadError("JSON chunk", "the first chunk must be the JSON chunk");
+  const jsonBytes = chunks[0][1];
+  if (jsonBytes.length > MAX_JSON_BYTES) {
+    throw new LoadError("JSON chunk", `${jsonBytes.length} bytes, over the ${MAX_JSON_BYTES}-byte limit`);
+  }
+  const doc = parseJson(jsonBytes);
+  let bin = null;
+  for (let n = 1; n < chunks.length; n++) {
+    const [type, payload] = chunks[n];
+    if (type === CHUNK_JSON) throw new LoadError(`chunk ${n}`, "a second JSON chunk");
+    if (type === CHUNK_BIN) {
+      if (n !== 1) throw new LoadError(`chunk ${n}`, "the BIN chunk must come right after the JSON chunk");
+      bin = payload;
+    }
+    // Chunks of other types are ignored, as the spec says.
+  }
+  return [doc, bin];
+}
+
+// ---- gltf_data: buffers, buffer views, accessors ----------------------------------------------
+
+/** Strict base64 (Python's b64decode(validate=True)): the alphabet, padding only at the end. */
+function decodeBase64(text) {
+  if (!/^[A-Za-z0-9+/]*={0,2}$/.test(text) || text.length % 4 !== 0) return null;
+  const raw = atob(text);
+  const out = new Uint8Array(raw.length);
+  for (let i = 0; i < raw.length; i++) out[i] = raw.charCodeAt(i);
+  return out;
+}
+
+/** A values array of `count * ncomp` numbers with its shape. */
+class Values {
+  constructor(data, count, ncomp) {
+    this.data = data;
+    this.count = count;
+    this.ncomp = ncomp;
+  }
+}
+
+class GltfData {
+  constructor(doc, bin) {
+    this.doc = doc;
+    this.bin = bin;
+    this.buffers = new Map();
+    this.elementsRead = 0;
+  }
+
+  buffer(index) {
+    if (this.buffers.has(index)) return this.buffers.get(index);
+    const b = this.doc.key("buffers").item(index, "buffer");
+    const length = b.key("byteLength").asInt(1);
+    if (length > MAX_BUFFER_BYTES) throw b.error(`byteLength ${length} is over the ${MAX_BUFFER_BYTES}-byte limit`);
+    let data;
+    if (!b.has("uri")) {
+      if (index !== 0 || this.bin === null) throw b.error("has no uri and is not the GLB's BIN chunk (only buffer 0 can be)");
+      data = this.bin;
+      if (data.length < length) throw b.error(`byteLength ${length} is more than the BIN chunk's ${data.length} bytes`);
+    } else {
+      data = this.external(b.key("uri"), length);
+    }
+    data = data.subarray(0, length);
+    this.buffers.set(index, data);
+    return data;
+  }
+
+  external(uriAt, length) {
+    const uri = uriAt.asStr();
+    if (uri.startsWith("data:")) {
+      const comma = uri.indexOf(",");
+      const head = comma < 0 ? uri : uri.slice(0, comma);
+      if (comma < 0 || !head.endsWith(";base64")) throw uriAt.error("data URI must be base64 (data:...;base64,...)");
+      const payload = uri.slice(comma + 1);
+      if (payload.length > 4 * Math.floor(MAX_BUFFER_BYTES / 3) + 4) throw uriAt.error("data URI is over the size limit");
+      const data = decodeBase64(payload);
+      if (data === null) throw uriAt.error("data URI is not valid base64");
+      if (data.length < length) throw uriAt.error(`data URI holds ${data.length} bytes, byteLength says ${length}`);
+      return data;
+    }
+    if (SCHEME.test(uri) || uri.startsWith("//")) {
+      throw uriAt.error(`refusing ${repr(uri)}: only files next to the .glb can be read (no network, no URL schemes)`);
+    }
+    let path = uri;
+    try {
+      path = decodeURIComponent(uri);
+    } catch {
+      // Python's unquote leaves a malformed escape as it is.
+    }
+    if (path.includes("\x00") || path.startsWith("/") || path.startsWith("\\")) {
+      throw uriAt.error(`refusing ${repr(uri)}: absolute paths are not allowed`);
+    }
+    throw uriAt.error(`refusing ${repr(uri)}: the page reads the .glb alone, never a file beside it (use data: URIs)`);
+  }
+
+  bufferView(index) {
+    const bv = this.doc.key("bufferViews").item(index, "bufferView");
+    const bufferIndex = bv.key("buffer").asInt(0);
+    const offset = bv.key("byteOffset", 0).asInt(0);
+    const length = bv.key("byteLength").asInt(1);
+    let stride = null;
+    if (bv.has("byteStride")) {
+      stride = bv.key("byteStride").asInt(4, 252);
+      if (stride % 4) throw bv.key("byteStride").error(`must be a multiple of 4, got ${stride}`);
+    }
+    const data = this.buffer(bufferIndex);
+    if (offset + length > data.length) {
+      throw bv.error(`byteOffset ${offset} + byteLength ${length} runs past the end of buffer ${bufferIndex} (${data.length} bytes)`);
+    }
+    return [data.subarray(offset, offset + length), stride];
+  }
+
+  /**
+   * Accessor `index` as Values (Float64Array, count x ncomp), checked against its use.
+   * opts: types, components, count, maxCount, usedAs, allowNormalized.
+   */
+  accessor(index, types, opts = {}) {
+    const { components = [FLOAT], count = null, maxCount = null, usedAs = "", allowNormalized = false } = opts;
+    const acc = this.doc.key("accessors").item(index, "accessor");
+    const suffix = usedAs ? ` (used as ${usedAs})` : "";
+    const type = acc.key("type").asStr();
+    if (!types.includes(type)) throw acc.error(`type ${type} where ${types.join(" or ")} is needed${suffix}`);
+    const comp = acc.key("componentType").asInt();
+    if (!hasOwn(COMPONENTS, comp) || !components.includes(comp)) {
+      const names = components.map((c) => COMPONENTS[c][1]).join(" or ");
+      const got = hasOwn(COMPONENTS, comp) ? COMPONENTS[comp][1] : comp;
+      throw acc.error(`componentType ${got} where ${names} is needed${suffix}`);
+    }
+    const normalized = acc.key("normalized", false).asBool();
+    if (normalized && (comp === FLOAT || !allowNormalized)) throw acc.error(`normalized components are not allowed here${suffix}`);
+    if (acc.has("sparse")) throw acc.error("sparse accessors are not supported");
+    const ncomp = TYPES[type];
+    const n = acc.key("count").asInt(1);
+    if (n * ncomp > MAX_ELEMENTS) {
+      throw acc.key("count").error(`${n} elements is over the ${Math.floor(MAX_ELEMENTS / ncomp)}-element limit`);
+    }
+    if (maxCount !== null && n > maxCount) throw acc.key("count").error(`${n} elements is over the ${maxCount}-element limit${suffix}`);
+    if (count !== null && n !== count) throw acc.key("count").error(`expected ${count} elements, got ${n}${suffix}`);
+    this.elementsRead += n * ncomp;
+    if (this.elementsRead > MAX_TOTAL_ELEMENTS) throw acc.error("the file's accessors add up to more data than the player will read");
+    const [size, , getter, intMax] = COMPONENTS[comp];
+    const out = new Float64Array(n * ncomp);
+    if (!acc.has("bufferView")) return new Values(out, n, ncomp); // glTF: no buffer view means zeros
+    const bvIndex = acc.key("bufferView").asInt(0);
+    const [data, viewStride] = this.bufferView(bvIndex);
+    const offset = acc.key("byteOffset", 0).asInt(0);
+    const element = size * ncomp;
+    const stride = viewStride === null ? element : viewStride;
+    if (stride < element) throw acc.error(`bufferView ${bvIndex}'s byteStride ${stride} is less than the element size ${element}`);
+    if (offset >= data.length) {
+      throw acc.key("byteOffset").error(`${offset} is past the end of bufferView ${bvIndex} (${data.length} bytes)`);
+    }
+    const end = offset + stride * (n - 1) + element;
+    if (end > data.length) {
+      throw acc.error(`${n} elements from byteOffset ${offset} need ${end} bytes, bufferView ${bvIndex} has ${data.length}`);
+    }
+    const dv = new DataView(data.buffer, data.byteOffset, data.byteLength);
+    if (comp === FLOAT && stride === element && (data.byteOffset + offset) % 4 === 0) {
+      out.set(new Float32Array(data.buffer, data.byteOffset + offset, n * ncomp)); // the common case, fast
+    } else {
+      for (let e = 0; e < n; e++) {
+        const at = offset + e * stride;
+        for (let c = 0; c < ncomp; c++) out[e * ncomp + c] = dv[getter](at + c * size, true);
+      }
+    }
+    if (normalized) {
+      for (let k = 0; k < out.length; k++) out[k] = Math.max(out[k] / intMax, -1.0);
+    }
+    if (comp === FLOAT) {
+      for (let k = 0; k < out.length; k++) {
+        if (!Number.isFinite(out[k])) throw acc.error(`holds NaN or infinite values${suffix}`);
+      }
+    }
+    return new Values(out, n, ncomp);
+  }
+}
+
+// ---- node matrices (column-major 4x4 as Float64Array(16), glTF's layout) ----------------------
+
+function matMul(a, b) {
+  const out = new Float64Array(16);
+  for (let c = 0; c < 4; c++) {
+    for (let r = 0; r < 4; r++) {
+      let s = 0;
+      for (let k = 0; k < 4; k++) s += a[k * 4 + r] * b[c * 4 + k];
+      out[c * 4 + r] = s;
+    }
+  }
+  return out;
+}
+
+function identity() {
+  const m = new Float64Array(16);
+  m[0] = m[5] = m[10] = m[15] = 1;
+  return m;
+}
+
+function quatMatrix(q, at) {
+  let [x, y, z, w] = q;
+  let n = Math.sqrt(x * x + y * y + z * z + w * w);
+  if (!(n > 0.99 && n < 1.01)) {
+    if (at) throw at.error(`rotation quaternion is not unit length (norm ${fmtG(n)})`);
+    n = n || 1.0;
+  }
+  x /= n; y /= n; z /= n; w /= n;
+  return [
+    [1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
+    [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
+    [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)],
+  ];
+}
+
+function nodeMatrix(node) {
+  if (node.has("matrix")) return Float64Array.from(node.key("matrix").asNumbers(16));
+  const t = node.key("translation", [0, 0, 0]).asNumbers(3);
+  const q = node.key("rotation", [0, 0, 0, 1]).asNumbers(4);
+  const s = node.key("scale", [1, 1, 1]).asNumbers(3);
+  const r = quatMatrix(q, node);
+  const m = identity();
+  for (let row = 0; row < 3; row++) {
+    for (let col = 0; col < 3; col++) m[col * 4 + row] = r[row][col] * s[col];
+  }
+  m[12] = t[0]; m[13] = t[1]; m[14] = t[2];
+  return m;
+}
+
+// ---- the reader -------------------------------------------------------------------------------
+
+class Reader {
+  constructor(doc, data) {
+    this.doc = doc;
+    this.data = data;
+  }
+
+  character() {
+    const doc = this.doc;
+    const asset = doc.key("asset");
+    const version = asset.key("version").asStr();
+    if (version.split(".")[0] !== "2") throw asset.key("version").error(`glTF version ${repr(version)}, only 2.x is supported`);
+    const required = doc.key("extensionsRequired", []).items().map((a) => a.asStr());
+    const unknown = required.filter((r) => !SUPPORTED_REQUIRED.includes(r));
+    if (unknown.length) throw doc.key("extensionsRequired").error(`requires ${unknown.join(", ")}, which the player does not support`);
+    const exts = doc.key("extensions", {});
+    if (!exts.has(EXTENSION)) {
+      throw exts.error(`no ${EXTENSION} extension: not a toon25d view-grid file (export it with toon25d export)`);
+    }
+    const ext = exts.key(EXTENSION);
+    this.ext = ext;
+    const major = ext.key("version").asNumber();
+    if (Math.floor(major) !== FORMAT_MAJOR) {
+      throw ext.key("version").error(`format version ${fmtG(major)}, this player reads version ${FORMAT_MAJOR}`);
+    }
+
+    const grid = this.grid(ext);
+    this.cells = grid.count;
+    const partsAt = ext.key("parts").items(1, MAX_PARTS);
+    this.partCount = partsAt.length;
+    const root = ext.key("root").asIndex("nodes", doc);
+    const rootNode = doc.key("nodes").item(root, "node");
+    const children = rootNode.key("children", []).items().map((c) => c.asInt());
+    const keyViews = this.keyViews(ext);
+    const nPoses = ext.key("poses").asList(1).length;
+    for (const k of keyViews) {
+      if (k.pose >= nPoses) throw ext.key("keyViews").error(`key view ${repr(k.name)} names pose ${k.pose}, the file has ${nPoses}`);
+    }
+
+    const parts = [];
+    const meta = [];
+    let totalVertices = 0;
+    partsAt.forEach((p) => {
+      const info = this.partInfo(p, children);
+      const mesh = this.partMesh(info, p);
+      totalVertices += mesh.vertexCount;
+      if (totalVertices > MAX_VERTICES) throw p.error(`the parts' meshes add up to over ${MAX_VERTICES} vertices`);
+      parts.push(mesh);
+      meta.push(info);
+    });
+    const nodes = meta.map((m) => m.node);
+    if (new Set(nodes).size !== nodes.length) throw ext.key("parts").error("two parts share a node");
+    const maxTargets = Math.max(...parts.map((m) => m.targets.length));
+    const perCell = this.partCount * (10 + maxTargets);
+    if (perCell * this.cells * nPoses > MAX_TABLE_FLOATS) {
+      throw ext.error(`${nPoses} poses x ${this.cells} cells x ${this.partCount} parts is more table than the player will hold`);
+    }
+    const poses = this.poses(ext, meta, parts, keyViews, maxTargets);
+    const loop = ext.key("loop", false).asBool();
+    const duration = ext.key("duration", 0.0).asNumber(0.0);
+    if (loop && poses.length > 1 && !(duration > poses[poses.length - 1].time - poses[0].time)) {
+      const span = poses[poses.length - 1].time - poses[0].time;
+      throw ext.key("duration").error(`${fmtG(duration)} must be longer than the poses' span (${fmtG(span)}) for a loop`);
+    }
+
+    let rootT = rootNode.key("translation", [0, 0, 0]).asNumbers(3);
+    let rootS = rootNode.key("scale", [1, 1, 1]).asNumbers(3);
+    if (rootNode.has("matrix")) {
+      const m = nodeMatrix(rootNode);
+      for (let r = 0; r < 3; r++) {
+        for (let c = 0; c < 3; c++) {
+          if (r !== c && Math.abs(m[c * 4 + r]) > 1e-8) {
+            throw rootNode.error("the root node's matrix must be a translation and scale (the player sets its rotation)");
+          }
+        }
+      }
+      rootT = [m[12], m[13], m[14]];
+      rootS = [m[0], m[5], m[10]];
+    }
+    const camera = this.camera(ext);
+    const height = ext.key("height").asNumber(0.0);
+    if (!(height > 0)) throw ext.key("height").error("must be positive");
+    const fidelity = ext.key("fidelity", {});
+    fidelity.asDict();
+    const name = ext.key("model", rootNode.key("name", "character").value).asStr();
+    const modelScale = ext.key("modelScale", 1.0).asNumber();
+    const hiddenAlpha = ext.key("hiddenAlpha", 1.0 / 510).asNumber(0.0, 1.0);
+    const layerSpacing = ext.key("layering", {}).key("spacing", 0.0).asNumber(0.0);
+    const extension = {};
+    for (const [k, v] of Object.entries(ext.value)) if (k !== "parts") extension[k] = v;
+    return {
+      name, height, modelScale, grid, cellCount: this.cells, hiddenAlpha, layerSpacing, parts, keyViews, poses,
+      loop, duration, rootTranslation: rootT, rootScale: rootS, camera, maxTargets, fidelity: fidelity.value, extension,
+      partCount: parts.length,
+      triangleCount: parts.reduce((s, p) => s + p.triangles.length / 3, 0),
+      vertexCount: totalVertices,
+    };
+  }
+
+  grid(ext) {
+    const order = ext.key("cellOrder", ["yaw", "pitch", "roll"]).items().map((a) => a.asStr());
+    if (order.join() !== "yaw,pitch,roll" || order.length !== 3) {
+      throw ext.key("cellOrder").error(`expected ["yaw", "pitch", "roll"], got ${JSON.stringify(order)}`);
+    }
+    const euler = ext.key("eulerOrder", "Rz*Rx*Ry").asStr();
+    if (euler !== "Rz*Rx*Ry") throw ext.key("eulerOrder").error(`expected "Rz*Rx*Ry", got ${repr(euler)}`);
+    const colorSpace = ext.key("colorSpace", "sRGB").asStr();
+    if (colorSpace !== "sRGB") throw ext.key("colorSpace").error(`expected "sRGB", got ${repr(colorSpace)}`);
+    const mode = ext.key("rollMode").asStr(["baked", "inPlane"]);
+    const axes = ext.key("axes");
+    const out = {};
+    for (const [name, wrapNeeded] of [["yaw", true], ["pitch", false], ["roll", null]]) {
+      const a = axes.key(name);
+      const step = a.key("step").asNumber();
+      if (!(step >= 0.1 && step <= 360)) throw a.key("step").error(`step ${fmtG(step)} degrees is out of range (0.1 to 360)`);
+      const count = a.key("count").asInt(1, 3601);
+      const axis = { start: a.key("start").asNumber(-360, 360), step, count, wrap: a.key("wrap").asBool() };
+      if (wrapNeeded !== null && axis.wrap !== wrapNeeded) {
+        throw a.key("wrap").error(`the ${name} axis must ${wrapNeeded ? "" : "not "}wrap`);
+      }
+      if (axis.wrap && Math.abs(count * step - 360.0) > 1e-6) {
+        throw a.error(`a wrapping axis must cover 360 degrees, ${count} x ${fmtG(step)} does not`);
+      }
+      out[name] = axis;
+    }
+    if (mode === "inPlane" && (out.roll.count !== 1 || out.roll.start !== 0.0)) {
+      throw axes.key("roll").error("in inPlane roll mode the roll axis must be the single value 0");
+    }
+    if (mode === "baked" && !out.roll.wrap) throw axes.key("roll").error("in baked roll mode the roll axis must wrap");
+    const grid = { yaw: out.yaw, pitch: out.pitch, roll: out.roll, rollMode: mode, count: out.yaw.count * out.pitch.count * out.roll.count };
+    if (grid.count > MAX_CELLS) throw axes.error(`${grid.count} cells is over the ${MAX_CELLS}-cell limit`);
+    const count = ext.key("cellCount").asInt(1);
+    if (count !== grid.count) throw ext.key("cellCount").error(`${count}, but the axes make ${grid.count} cells`);
+    const duration = ext.key("cellDuration", 1.0).asNumber();
+    if (!(duration > 0)) throw ext.key("cellDuration").error("must be positive");
+    this.cellDuration = duration;
+    return grid;
+  }
+
+  keyViews(ext) {
+    return ext.key("keyViews").items(1, MAX_TARGETS).map((kv) => ({
+      name: kv.key("name").asStr(),
+      pose: kv.key("pose", 0).asInt(0),
+      yaw: kv.key("yaw").asNumber(),
+      pitch: kv.key("pitch").asNumber(),
+      roll: kv.key("roll", 0.0).asNumber(),
+      target: kv.key("target").asInt(0, MAX_TARGETS - 1),
+    }));
+  }
+
+  partInfo(p, rootChildren) {
+    const doc = this.doc;
+    const info = { name: p.key("name").asStr(), node: p.key("node").asIndex("nodes", doc), mesh: p.key("mesh").asIndex("meshes", doc) };
+    if (!rootChildren.includes(info.node)) throw p.key("node").error(`node ${info.node} is not a child of the root node`);
+    const node = doc.key("nodes").item(info.node, "node");
+    if (node.key("mesh", null).value !== info.mesh) throw p.key("mesh").error(`node ${info.node} does not have mesh ${info.mesh}`);
+    info.material = p.has("material") ? p.key("material").asIndex("materials", doc) : null;
+    return info;
+  }
+
+  partMesh(info, p) {
+    const mesh = this.doc.key("meshes").item(info.mesh, "mesh");
+    const prim = mesh.key("primitives").items(1, 1)[0];
+    const mode = prim.key("mode", 4).asInt();
+    if (mode !== 4) throw prim.key("mode").error(`only TRIANGLES (4) are supported, got ${mode}`);
+    const attrs = prim.key("attributes");
+    const where = `${mesh.where}.primitives[0]`;
+    const pos = this.data.accessor(attrs.key("POSITION").asInt(0), ["VEC3"], { usedAs: `${where}.attributes.POSITION`, maxCount: MAX_VERTICES });
+    const n = pos.count;
+    let idx;
+    if (prim.has("indices")) {
+      idx = this.data.accessor(prim.key("indices").asInt(0), ["SCALAR"], {
+        components: INDEX_TYPES, usedAs: `${where}.indices`, maxCount: 3 * MAX_TRIANGLES,
+      }).data;
+    } else {
+      idx = Float64Array.from({ length: n }, (_, i) => i);
+    }
+    if (idx.length % 3 || idx.length === 0) throw prim.error(`${idx.length} indices is not a positive multiple of 3 (triangles)`);
+    let max = 0;
+    for (let k = 0; k < idx.length; k++) if (idx[k] > max) max = idx[k];
+    if (max >= n) throw prim.key("indices", null).error(`index ${max} is out of range for ${n} vertices`);
+    const targetsAt = prim.key("targets", []).items(0, MAX_TARGETS);
+    const targets = targetsAt.map((tg) => {
+      const a = tg.key("POSITION").asInt(0);
+      const v = this.data.accessor(a, ["VEC3"], { count: n, usedAs: `${tg.where}.POSITION` }).data;
+      const xy = new Float32Array(2 * n);
+      for (let k = 0; k < n; k++) { xy[2 * k] = v[3 * k]; xy[2 * k + 1] = v[3 * k + 1]; }
+      return xy;
+    });
+    const keyTargets = p.key("keyTargets", null);
+    const correctives = p.key("correctives", null);
+    if (keyTargets.value !== null && correctives.value !== null) {
+      const want = keyTargets.asInt(0) + correctives.asInt(0);
+      if (want !== targetsAt.length) {
+        throw p.error(`keyTargets + correctives = ${want}, but mesh ${info.mesh} has ${targetsAt.length} targets`);
+      }
+    }
+    const names = mesh.key("extras", {}).key("targetNames", null);
+    let targetNames = targetsAt.map((_, t) => `target.${t}`);
+    if (Array.isArray(names.value) && names.value.length === targetsAt.length) targetNames = names.items().map((a) => a.asStr());
+    let translucent = false;
+    if (info.material !== null) {
+      const mat = this.doc.key("materials").item(info.material, "material");
+      translucent = mat.key("alphaMode", "OPAQUE").asStr(["OPAQUE", "BLEND", "MASK"]) === "BLEND";
+    }
+    const rest = new Float32Array(2 * n);
+    for (let k = 0; k < n; k++) { rest[2 * k] = pos.data[3 * k]; rest[2 * k + 1] = pos.data[3 * k + 1]; }
+    return { name: info.name, rest, triangles: Uint32Array.from(idx), targets, targetNames, translucent, vertexCount: n };
+  }
+
+  poses(ext, meta, parts, keyViews, maxTargets) {
+    const out = [];
+    let lastTime = -Infinity;
+    ext.key("poses").items(1).forEach((pose, p) => {
+      const time = pose.key("time", 0.0).asNumber();
+      if (time <= lastTime) throw pose.key("time").error(`pose times must increase (${fmtG(time)} after ${fmtG(lastTime)})`);
+      lastTime = time;
+      const mine = [];
+      keyViews.forEach((k, j) => { if (k.pose === p) mine.push(j); });
+      const animIndex = pose.key("animation").asIndex("animations", this.doc);
+      const tables = this.animation(animIndex, meta, parts, maxTargets);
+      const C = this.cells;
+      const P = this.partCount;
+      const vw = mine.length
+        ? this.data.accessor(pose.key("viewWeights").asInt(0), ["SCALAR"], {
+          components: FRACTIONS, count: C * mine.length, usedAs: `${pose.where}.viewWeights`, allowNormalized: true,
+        }).data
+        : new Float64Array(0);
+      const colors = this.data.accessor(pose.key("colors").asInt(0), ["VEC4"], {
+        components: FRACTIONS, count: C * P, usedAs: `${pose.where}.colors`, allowNormalized: true,
+      }).data;
+      let lo = Infinity;
+      let hi = -Infinity;
+      for (let k = 0; k < colors.length; k++) { if (colors[k] < lo) lo = colors[k]; if (colors[k] > hi) hi = colors[k]; }
+      if (lo < -1e-6 || hi > 1 + 1e-6) throw pose.key("colors").error("colors must lie in 0..1");
+      for (let k = 0; k < colors.length; k++) colors[k] = Math.min(1, Math.max(0, colors[k]));
+      out.push({
+        name: pose.key("name", `pose${p}`).asStr(), time, translation: tables.translation, roll: tables.roll,
+        visible: tables.visible, weights: tables.weights, colors, viewWeights: vw, keyViews: mine,
+      });
+    });
+    return out;
+  }
+
+  animation(index, meta, parts, maxTargets) {
+    const anim = this.doc.key("animations").item(index, "animation");
+    anim.key("samplers").items(1);
+    const C = this.cells;
+    const P = this.partCount;
+    const byNode = new Map(meta.map((m, i) => [m.node, i]));
+    const found = new Map();
+    const PATHS = ["translation", "rotation", "scale", "weights"];
+    for (const ch of anim.key("channels").items(1)) {
+      const target = ch.key("target");
+      if (!target.has("node")) continue; // KHR_animation_pointer channels (material colors): the color table has them
+      const node = target.key("node").asInt(0);
+      const path = target.key("path").asStr();
+      if (!byNode.has(node) || !PATHS.includes(path)) continue;
+      const i = byNode.get(node);
+      const key = `${i}/${path}`;
+      if (found.has(key)) throw ch.error(`a second ${path} channel for part ${repr(meta[i].name)}`);
+      found.set(key, [ch, anim.key("samplers").item(ch.key("sampler").asInt(0), "sampler")]);
+    }
+    const T = maxTargets;
+    const translation = new Float64Array(C * P * 3);
+    const roll = new Float64Array(C * P);
+    const visible = new Uint8Array(C * P).fill(1);
+    const weights = new Float64Array(C * P * T);
+    const timesChecked = new Set();
+    meta.forEach((m, i) => {
+      for (const path of PATHS) {
+        const key = `${i}/${path}`;
+        if (!found.has(key)) throw anim.key("channels").error(`no ${path} channel for part ${repr(m.name)} (node ${m.node})`);
+        const [, sampler] = found.get(key);
+        const interp = sampler.key("interpolation", "LINEAR").asStr();
+        if (interp !== "STEP") throw sampler.key("interpolation").error(`view-grid samplers must be STEP, got ${interp}`);
+        const inp = sampler.key("input").asInt(0);
+        if (!timesChecked.has(inp)) {
+          this.checkTimes(inp, sampler.key("input"));
+          timesChecked.add(inp);
+        }
+        const outIndex = sampler.key("output").asInt(0);
+        const usedAs = `${sampler.where}.output (${path} of part ${repr(m.name)})`;
+        if (path === "translation") {
+          const v = this.data.accessor(outIndex, ["VEC3"], { count: C + 1, usedAs }).data;
+          for (let k = 0; k < C; k++) for (let c = 0; c < 3; c++) translation[(k * P + i) * 3 + c] = v[k * 3 + c];
+        } else if (path === "rotation") {
+          const q = this.data.accessor(outIndex, ["VEC4"], { components: [FLOAT, 5120, 5122], count: C + 1, usedAs, allowNormalized: true }).data;
+          let xy = 0;
+          let nlo = Infinity;
+          let nhi = -Infinity;
+          for (let k = 0; k < C; k++) {
+            xy = Math.max(xy, Math.abs(q[4 * k]), Math.abs(q[4 * k + 1]));
+            const norm = Math.hypot(q[4 * k + 2], q[4 * k + 3]);
+            nlo = Math.min(nlo, norm);
+            nhi = Math.max(nhi, norm);
+          }
+          if (xy > 1e-4) throw sampler.key("output").error(`rotations of part ${repr(m.name)} must be about +Z only`);
+          if (nlo < 0.9 || nhi > 1.1) throw sampler.key("output").error(`rotations of part ${repr(m.name)} are not unit quaternions`);
+          for (let k = 0; k < C; k++) roll[k * P + i] = 2.0 * Math.atan2(q[4 * k + 2], q[4 * k + 3]);
+        } else if (path === "scale") {
+          const s = this.data.accessor(outIndex, ["VEC3"], { count: C + 1, usedAs }).data;
+          for (let k = 0; k < C; k++) {
+            visible[k * P + i] = Math.max(s[3 * k], s[3 * k + 1], s[3 * k + 2]) > 0.5 ? 1 : 0;
+          }
+        } else {
+          const Ti = parts[i].targets.length;
+          if (Ti) {
+            const w = this.data.accessor(outIndex, ["SCALAR"], { count: (C + 1) * Ti, usedAs }).data;
+            for (let k = 0; k < C; k++) for (let t = 0; t < Ti; t++) weights[(k * P + i) * T + t] = w[k * Ti + t];
+          }
+        }
+      }
+    });
+    let big = 0;
+    for (let k = 0; k < translation.length; k++) big = Math.max(big, Math.abs(translation[k]));
+    for (let k = 0; k < weights.length; k++) big = Math.max(big, Math.abs(weights[k]));
+    if (big > 1e6) throw anim.error("translations or weights of absurd size (over 1e6)");
+    return { translation, roll, visible, weights };
+  }
+
+  checkTimes(index, at) {
+    const t = this.data.accessor(index, ["SCALAR"], { count: this.cells + 1, usedAs: `${at.where} (key times)` }).data;
+    let worst = -1;
+    let worstK = 0;
+    for (let k = 0; k <= this.cells; k++) {
+      const d = Math.abs(t[k] - k * this.cellDuration);
+      if (d > worst) { worst = d; worstK = k; }
+    }
+    if (worst > 1e-3 * this.cellDuration) {
+      throw at.error(`key ${worstK} is at time ${fmtG(t[worstK])}, expected ${fmtG(worstK * this.cellDuration)} (k * cellDuration)`);
+    }
+  }
+
+  camera(ext) {
+    const doc = this.doc;
+    const nodeIndex = ext.key("camera").asIndex("nodes", doc);
+    const node = doc.key("nodes").item(nodeIndex, "node");
+    const cam = doc.key("cameras").item(node.key("camera").asInt(0), "camera");
+    if (cam.key("type").asStr() !== "orthographic") throw cam.key("type").error("the player needs an orthographic camera");
+    const o = cam.key("orthographic");
+    const xmag = o.key("xmag").asNumber();
+    const ymag = o.key("ymag").asNumber();
+    const znear = o.key("znear").asNumber(0.0);
+    const zfar = o.key("zfar").asNumber();
+    if (!(xmag > 0 && ymag > 0 && zfar > znear)) {
+      throw o.error(`need xmag, ymag > 0 and zfar > znear, got ${fmtG(xmag)}, ${fmtG(ymag)}, ${fmtG(znear)}, ${fmtG(zfar)}`);
+    }
+    const world = this.worldMatrix(nodeIndex);
+    // The camera's rotation must be none (a uniform scale at most): compare with cbrt(det) * I.
+    const a = (r, c) => world[c * 4 + r];
+    const det = a(0, 0) * (a(1, 1) * a(2, 2) - a(1, 2) * a(2, 1)) - a(0, 1) * (a(1, 0) * a(2, 2) - a(1, 2) * a(2, 0))
+      + a(0, 2) * (a(1, 0) * a(2, 1) - a(1, 1) * a(2, 0));
+    const s = Math.cbrt(det);
+    let off = 0;
+    for (let r = 0; r < 3; r++) for (let c = 0; c < 3; c++) off = Math.max(off, Math.abs(a(r, c) - (r === c ? s : 0)));
+    if (off > 1e-4) throw node.error("the camera must look straight down -Z (no rotation)");
+    return { xmag, ymag, znear, zfar, world };
+  }
+
+  worldMatrix(nodeIndex) {
+    const nodes = this.doc.key("nodes").items();
+    const parent = new Map();
+    nodes.forEach((n, i) => {
+      for (const c of n.key("children", []).items()) {
+        const ci = c.asInt(0);
+        if (ci >= nodes.length) throw c.error(`child ${ci} out of range (the file has ${nodes.length} nodes)`);
+        if (parent.has(ci) && parent.get(ci) !== i) throw c.error(`node ${ci} has two parents`);
+        parent.set(ci, i);
+      }
+    });
+    let m = identity();
+    const seen = new Set();
+    let i = nodeIndex;
+    while (i !== undefined) {
+      if (seen.has(i)) throw nodes[i].error("the node hierarchy has a cycle");
+      seen.add(i);
+      m = matMul(nodeMatrix(nodes[i]), m);
+      i = parent.get(i);
+    }
+    return m;
+  }
+}
+
+/**
+ * Load a toon25d .glb from its bytes.
+ * @param {Uint8Array|ArrayBuffer} input
+ * @returns {object} the character: meshes, grid, per-pose tables (see docs/preview.md)
+ * @throws {LoadError} located ("accessors[12]: ..."); nothing else escapes
+ */
+export function loadGlb(input) {
+  try {
+    const bytes = input instanceof Uint8Array ? input : new Uint8Array(input);
+    const [doc, bin] = parseGlb(bytes);
+    const root = new At(doc);
+    return new Reader(root, new GltfData(root, bin)).character();
+  } catch (e) {
+    if (e instanceof LoadError) throw e;
+    if (e instanceof RangeError) {
+      throw new LoadError("glTF", `the file asks for more than the player can hold (${e.message})`);
+    }
+    throw new LoadError("glTF", `unreadable file (${e && e.name}: ${e && e.message})`); // the guard promised above
+  }
+}
