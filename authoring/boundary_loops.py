@@ -41,42 +41,54 @@ def boundary_loops(triangles):
     return loops
 
 
-def nest_loops(loops):
-    """Group closed polylines into outlines with their holes (even-odd nesting).
+def nest_loops(loops, rule="evenodd"):
+    """Group closed polylines into outlines with their holes, by a fill rule.
 
     Parameters
     ----------
     loops : list of (m_k, 2) arrays
         Closed polylines that do not cross one another.
+    rule : {"evenodd", "nonzero"}
+        SVG's fill rules: "evenodd" fills what is inside an odd number of
+        loops; "nonzero" fills where the loops' windings (counter-clockwise
+        +1, clockwise -1) do not sum to zero, so a loop inside another that
+        runs the same way is no hole.
 
     Returns
     -------
     polygons : list of (outline index, list of hole indices)
         In the order of the outlines' first appearance; holes in their order.
-        A loop inside an even number of others is an outline, inside an odd
-        number a hole of the innermost outline around it.
+        A loop that bounds nothing (filled on both sides, or on neither) is
+        left out.
     """
+    if rule not in ("evenodd", "nonzero"):
+        raise ValueError(f"nest_loops: rule must be 'evenodd' or 'nonzero', got {rule!r}")
     n = len(loops)
-    probe = [np.asarray(loop, dtype=float)[:1] for loop in loops]
+    loops = [np.asarray(loop, dtype=float) for loop in loops]
+    sign = [1 if polygon_area(loop) > 0 else -1 for loop in loops]
+    probe = [loop[:1] for loop in loops]
     contains = np.zeros((n, n), dtype=bool)  # contains[a, b]: loop b lies inside loop a
     for a in range(n):
         for b in range(n):
             if a != b:
-                contains[a, b] = bool(inside_loops(probe[b], [np.asarray(loops[a], dtype=float)])[0])
+                contains[a, b] = bool(inside_loops(probe[b], [loops[a]])[0])
     depth = contains.sum(axis=0)
-    polygons = {}
-    order = []
+    if rule == "evenodd":
+        filled_in = depth % 2 == 0  # the region just inside loop b
+        filled_out = ~filled_in
+    else:
+        around = np.array([sum(sign[a] for a in range(n) if contains[a, b]) for b in range(n)])
+        filled_in = around + np.array(sign) != 0
+        filled_out = around != 0
+    outlines = [b for b in range(n) if filled_in[b] and not filled_out[b]]
+    polygons = {b: [] for b in outlines}
     for b in range(n):
-        if depth[b] % 2 == 0:
-            polygons[b] = []
-            order.append(b)
-    for b in range(n):
-        if depth[b] % 2 == 1:
-            # The innermost outline around it: the containing loop with the greatest depth.
-            around = [a for a in range(n) if contains[a, b] and depth[a] % 2 == 0]
+        if filled_out[b] and not filled_in[b]:
+            # A hole of the innermost outline around it.
+            around = [a for a in outlines if contains[a, b]]
             if around:
                 polygons[max(around, key=lambda a: depth[a])].append(b)
-    return [(a, polygons[a]) for a in order]
+    return [(a, polygons[a]) for a in outlines]
 
 
 def loop_is_ccw(points):

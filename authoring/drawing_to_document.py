@@ -54,7 +54,7 @@ class ImportOptions:
         ignored; "order": each view's stacking order becomes per-view depths,
         so every key view stacks exactly as drawn.
     edge_length : float or None
-        Target mesh edge length in model units (page units). Default: per
+        Target mesh edge length in model units (the drawing's user units). Default: per
         part, the smaller of 1/30 of the drawing's height and 1/5 of the
         square root of the part's area.
     mirror : tuple of (str, str)
@@ -92,6 +92,7 @@ class _Converter:
         self.problems = []
         self.warnings = []
         self.inferred = []
+        self.origin = np.zeros(2)
 
     def problem(self, where, message, line=None):
         self.problems.append(DrawingProblem(self.d.source, where, message, line))
@@ -145,6 +146,7 @@ def drawing_to_document(drawing, options=None):
     origin = _origin(c, base_view)
     if origin is None:
         return None, {}, c.problems
+    c.origin = origin
     height = _height(base_view, origin)
     for pose in poses:
         for view in pose.views:
@@ -276,9 +278,9 @@ def _part_distance(g):
     return outline_distance({"part": g}, 1.0)
 
 
-def _organize(loops):
+def _organize(loops, rule="evenodd"):
     """Loops nested into outlines and holes, flattened in that order, oriented (outline ccw, holes cw)."""
-    polygons = nest_loops([pts for pts, _ in loops])
+    polygons = nest_loops([pts for pts, _ in loops], rule)
     out = []
     for outer, holes in polygons:
         for k, idx in enumerate([outer] + holes):
@@ -290,12 +292,12 @@ def _organize(loops):
     return polygons, out
 
 
-def _structure(loops):
-    polygons = nest_loops([pts for pts, _ in loops])
+def _structure(loops, rule="evenodd"):
+    polygons = nest_loops([pts for pts, _ in loops], rule)
     return [len(h) for _, h in polygons]
 
 
-def _simple(c, where, line, loops):
+def _simple(c, where, line, loops, rule="evenodd"):
     """Located problems for loops that cross themselves or each other."""
     import shapely
     from shapely.geometry import LinearRing, Polygon
@@ -308,12 +310,17 @@ def _simple(c, where, line, loops):
             at = ""
             m = reason.split("[")
             if len(m) > 1:
-                at = f" near ({m[1].rstrip(']')}) in model units"
+                try:
+                    x, y = (float(v) for v in m[1].rstrip("]").split()[:2])
+                    # Back to the drawing's own coordinates (user units, y down), as an editor shows them.
+                    at = f" near x={x + c.origin[0]:.1f}, y={-(y + c.origin[1]):.1f}"
+                except ValueError:
+                    pass
             c.problem(where, f"the outline crosses itself{at} (hint: Inkscape's Path > Union untangles it, "
                              "or move the nodes so the outline does not cross)", line)
             ok = False
     if ok and len(loops) > 1:
-        polygons = nest_loops([pts for pts, _ in loops])
+        polygons = nest_loops([pts for pts, _ in loops], rule)
         for outer, holes in polygons:
             poly = Polygon(loops[outer][0], [loops[h][0] for h in holes])
             if not poly.is_valid:
@@ -326,10 +333,11 @@ def _simple(c, where, line, loops):
 def _base_mesh(c, part, origin, height, poses, base_index, scale=1.0):
     where = _where(poses[0], poses[0].views[base_index], part, c.d.posed)
     loops = part.model_loops
-    if not _simple(c, where, part.line, loops):
+    rule = part.fill_rule
+    if not _simple(c, where, part.line, loops, rule):
         return None
     kept = _kept_mesh(c, part, origin, where)
-    _, organized = _organize(loops)
+    _, organized = _organize(loops, rule)
     if kept is not None:
         mesh = kept
         deform = arap_deform_precompute(mesh.vertices, mesh.triangles, np.concatenate(mesh.loops))
@@ -339,7 +347,7 @@ def _base_mesh(c, part, origin, height, poses, base_index, scale=1.0):
             g.shapes[(0, base_index)] = mesh.vertices
             g.drawn[(0, base_index)] = loops
             return g
-        if [len(l) for l in mesh.loops] == [int(n.sum()) for _, n in drawn] and _structure(loops) == \
+        if [len(l) for l in mesh.loops] == [int(n.sum()) for _, n in drawn] and _structure(loops, rule) == \
                 _structure([(mesh.vertices[l], None) for l in mesh.loops]):
             try:
                 moved = match_outline(mesh, drawn, deform)
@@ -353,7 +361,7 @@ def _base_mesh(c, part, origin, height, poses, base_index, scale=1.0):
                 pass  # remesh below
     edge = c.o.edge_length
     pieces = []
-    polygons, _ = _organize(loops)
+    polygons, _ = _organize(loops, rule)
     k = 0
     for outer, holes in polygons:
         poly = organized[k:k + 1 + len(holes)]
@@ -441,9 +449,10 @@ def _same_loops(mesh, drawn, vertices, height):
 def _match_view(c, g, part, origin, height, pose, view, key):
     where = _where(pose, view, part, c.d.posed)
     loops = part.model_loops
-    if not _simple(c, where, part.line, loops):
+    rule = part.fill_rule
+    if not _simple(c, where, part.line, loops, rule):
         return
-    _, organized = _organize(loops)
+    _, organized = _organize(loops, rule)
     drawn = [(pts, nodes) for pts, nodes, _ in organized]
     g.drawn[key] = loops
     kept = part.data.get("vertices")
@@ -456,19 +465,29 @@ def _match_view(c, g, part, origin, height, pose, view, key):
         except (ValueError, KeyError):
             pass
     base_structure = _structure([(g.mesh.vertices[l], None) for l in g.mesh.loops])
-    if _structure(loops) != base_structure:
-        c.problem(where, f"the outline has {_describe_structure(_structure(loops))} here but "
+    if _structure(loops, rule) != base_structure:
+        c.problem(where, f"the outline has {_describe_structure(_structure(loops, rule))} here but "
                          f"{_describe_structure(base_structure)} in the base view (hint: draw the same outlines and "
                          "holes in every view)", part.line)
         return
+    if not part.mirrored:
+        from .match_outline import loop_node_count, start_node_offset
+
+        for k, ((pts, nodes), idx, params) in enumerate(zip(drawn, g.mesh.loops, g.mesh.loop_params)):
+            if int(nodes.sum()) == loop_node_count(params):
+                off = start_node_offset(g.mesh.vertices[idx], params, pts, nodes)
+                if off:
+                    c.warnings.append(f"{where} (line {part.line}): the outline seems to start {off} node"
+                                      f"{'s' if off != 1 else ''} along from where the base view's starts, so the "
+                                      "part will spin between the views (hint: start the path at the matching node)")
+                    break
     try:
         # A mirrored outline's nodes run backwards: match it by arc length, not node to node.
         g.shapes[key] = match_outline(g.mesh, drawn, g.deform, by_arc_length=part.mirrored)
     except MatchError as e:
         c.problem(where, f"the outline cannot be laid onto the part's mesh without flipping {len(e.flipped)} of "
                          f"{len(g.mesh.triangles)} triangles (hint: start the path at the node that matches the base "
-                         "view's first node and draw it in the same direction, give it as many nodes as the base "
-                         "view's outline, or bend it less)", part.line)
+                         "view's first node, give it as many nodes as the base view's outline, or bend it less)", part.line)
 
 
 def _describe_structure(structure):
@@ -529,7 +548,7 @@ def _mirror_views(c, poses, src, dst):
             view.parts.append(DrawnPart(mirror_partner(part.name, part_names), part.element, part.line, part.loops,
                                         part.color, part.hidden, data, part.order,
                                         model_loops=[(pts @ flip, nodes) for pts, nodes in part.model_loops],
-                                        mirrored=True))
+                                        mirrored=True, fill_rule=part.fill_rule))
         pose.views.append(view)
 
 

@@ -203,3 +203,46 @@ def best_cyclic_shift(mesh_points, points, u, coarse=360, fine=64, turn_penalty=
     best = grid[int(np.argmin(cost(grid)))]
     refine = best + (np.arange(-fine, fine + 1) / fine) / coarse
     return float(np.mod(refine[int(np.argmin(cost(refine)))], 1.0))
+
+
+def start_node_offset(mesh_points, params, points, nodes):
+    """Whether a drawn loop with the base loop's node count seems to start at another node.
+
+    The drawn nodes are compared with the mesh loop's nodes under every cyclic
+    renumbering (both centred and scaled, the best rotation factored out). A
+    renumbering that fits far better than the drawn one means node i was not
+    drawn where node i of the base view is, and the part will spin between the
+    views.
+
+    Returns
+    -------
+    offset : int
+        0 when the drawn start fits (or the outline is too round to tell),
+        else the renumbering that fits best.
+    """
+    params = np.asarray(params)
+    nodes = np.asarray(nodes, dtype=bool).copy()
+    nodes[0] = True
+    base_nodes = np.asarray(mesh_points)[np.isclose(params, np.round(params))]
+    drawn = np.asarray(points)[nodes]
+    if len(base_nodes) != len(drawn) or len(drawn) < 3:
+        return 0
+
+    def norm(p):
+        p = p - p.mean(axis=0)
+        return p / max(float(np.sqrt((p ** 2).sum(axis=1).mean())), 1e-300)
+
+    b = norm(base_nodes)
+    costs, turns = [], []
+    for k in range(len(drawn)):
+        m = norm(np.roll(drawn, -k, axis=0))
+        dot, cross = (m * b).sum(), (b[:, 0] * m[:, 1] - b[:, 1] * m[:, 0]).sum()
+        costs.append(2 * len(b) - 2 * np.hypot(dot, cross))
+        turns.append(abs(np.degrees(np.arctan2(cross, dot))))
+    costs, turns = np.array(costs), np.array(turns)
+    # A shifted start looks like the same shape turned: flag it only when some other start fits well
+    # without a turn while the drawn start needs a big one (a squashed or turned part needs neither).
+    good = [k for k in range(1, len(drawn)) if turns[k] < 30.0 and costs[k] < 0.05 * len(b)]
+    if good and turns[0] > 60.0:
+        return min(good, key=lambda k: costs[k])
+    return 0

@@ -76,6 +76,7 @@ class DrawnPart:
     order: int
     model_loops: list = None
     mirrored: bool = False
+    fill_rule: str = "nonzero"
 
 
 @dataclass
@@ -481,7 +482,7 @@ def _part(element, name_from, hidden, opacity, order, where, r, shapes):
         r.problem(label, "a part needs a name: give the shape a label (Inkscape: Object > Object Properties > "
                          "Label) or an id", line)
         return None
-    where = f"{where}part {name!r}" + (f" {_describe(element)}" if element.get("id") not in (None, name) else "")
+    where = f"{where}part {name!r}" + (f" (#{element.get('id')})" if element.get("id") not in (None, name) else "")
     shape = shapes.get(element)
     if shape is None:
         r.problem(where, "the shape has no geometry (an empty path, or a zero-size rect/circle)", line)
@@ -492,6 +493,9 @@ def _part(element, name_from, hidden, opacity, order, where, r, shapes):
     stroke = shape.values.get("stroke")
     if stroke not in (None, "none", "") and _property(element, "stroke") not in (None, "none"):
         r.stroked.append(f"{name!r} (line {line})")
+    for effect in ("filter", "clip-path", "mask"):
+        if any(_property(e, effect) not in (None, "none") for e in [element, *element.iterancestors()]):
+            r.not_drawn.append(f"the {effect} of {name!r} (line {line})")
     matrix = (shape.transform if shape.transform is not None else se.Matrix()) * r.user_units
     loops = _loops(shape, matrix, where, line, r)
     if loops is None:
@@ -500,7 +504,9 @@ def _part(element, name_from, hidden, opacity, order, where, r, shapes):
     if name_from is not element:
         data = {**_data_attributes(name_from), **data}
     data["matrix"] = np.array([[matrix.a, matrix.c, matrix.e], [-matrix.b, -matrix.d, -matrix.f]])
-    return DrawnPart(name, element.get("id") or "", line, loops, fill * [1, 1, 1, opacity], hidden, data, order)
+    rule = str(shape.values.get("fill-rule", "nonzero")).strip()
+    return DrawnPart(name, element.get("id") or "", line, loops, fill * [1, 1, 1, opacity], hidden, data, order,
+                     fill_rule=rule if rule in ("evenodd", "nonzero") else "nonzero")
 
 
 def _fill(element, shape, where, line, r):

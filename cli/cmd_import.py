@@ -36,7 +36,7 @@ def add_parser(sub):
 
 
 def add_import_options(p):
-    """The import options, shared by every command that reads drawings."""
+    """The import options (other commands read drawings with the defaults)."""
     p.add_argument("--depth", choices=("anchors", "order"), default="anchors",
                    help="anchors: depth from the 3D anchors (the paper's); order: each view stacks exactly as drawn "
                         "(default anchors)")

@@ -6,6 +6,7 @@ imported in memory (nothing is written next to it). Errors become `UserError`
 with every located problem, one per line.
 """
 import os
+import sys
 
 from toon25d.core import ModelError, read_model
 from toon25d.errors import UserError
@@ -47,9 +48,12 @@ def read_source(path, import_options=None):
         from toon25d.authoring import DrawingError, import_drawing
 
         try:
-            return import_drawing(path, import_options).model
+            result = import_drawing(path, import_options)
         except DrawingError as e:
             raise UserError(str(e)) from None
+        for warning in result.warnings:
+            print(f"toon25d: {path}: warning: {warning}", file=sys.stderr)
+        return result.model
     try:
         return read_model(path)
     except ModelError as e:

@@ -383,3 +383,31 @@ def test_watching_a_drawing_reloads_good_saves_and_reports_bad_ones(tmp_path):
     later(0.0)
     character = later(0.5)
     assert isinstance(character, Character) and character.part_count == 5
+
+
+@pytest.mark.parametrize("rule, inner_reversed, holes", [("evenodd", False, 1), ("nonzero", True, 1),
+                                                          ("nonzero", False, 0)])
+def test_fill_rules_decide_what_is_a_hole(rule, inner_reversed, holes):
+    # SVG's rules: with nonzero, an inner loop running the same way as the outline is filled, not a hole.
+    inner = "M 180,200 L 180,240 L 220,240 L 220,200 Z" if inner_reversed else "M 180,200 L 220,200 L 220,240 L 180,240 Z"
+    ring = (f'<path inkscape:label="ring" style="fill:#ff0000;fill-rule:{rule}" '
+            f'd="M 150,170 L 250,170 L 250,270 L 150,270 Z {inner}"/>')
+    model = import_drawing(simple_drawing(front_extra=ring)).model
+    from toon25d.authoring.boundary_loops import boundary_loops
+    part = model.parts[[p.name for p in model.parts].index("ring")]
+    assert len(boundary_loops(part.triangles)) == 1 + holes
+
+
+def test_an_outline_started_at_another_node_is_warned_about():
+    # The right view's body drawn starting at its bottom node instead of its right one.
+    k = 0.5523
+    cx, cy, rx, ry = 205, 220, 60, 110
+    shifted = (f"M {cx},{cy + ry} C {cx - k * rx},{cy + ry} {cx - rx},{cy + k * ry} {cx - rx},{cy} "
+               f"C {cx - rx},{cy - k * ry} {cx - k * rx},{cy - ry} {cx},{cy - ry} "
+               f"C {cx + k * rx},{cy - ry} {cx + rx},{cy - k * ry} {cx + rx},{cy} "
+               f"C {cx + rx},{cy + k * ry} {cx + k * rx},{cy + ry} {cx},{cy + ry} Z")
+    data = simple_drawing().replace(blob("body", 205, 220, 60, 110).encode(),
+                                    f'<path inkscape:label="body" id="b2" style="fill:#3366cc" d="{shifted}"/>'.encode())
+    result = import_drawing(data)
+    assert any("view 'right' > part 'body'" in w and "start" in w for w in result.warnings), result.warnings
+    assert not any("start" in w for w in import_drawing(simple_drawing()).warnings)

@@ -43,6 +43,21 @@ def mirror(pts):
     return [m[0]] + m[:0:-1]
 
 
+def align_start(nodes, ref):
+    """The node list turned cyclically to start where it best matches `ref` (both centred).
+
+    A mirrored outline keeps its direction on screen only by reversing its nodes, which
+    moves every node but the first; the importer matches views node to node, so the
+    start is chosen again to line the nodes up with the base view's (a drawn start in
+    the wrong place makes the part spin between the views).
+    """
+    a = np.asarray(nodes, dtype=float)
+    b = np.asarray(ref, dtype=float)
+    a0, b0 = a - a.mean(axis=0), b - b.mean(axis=0)
+    best = min(range(len(a)), key=lambda k: float(((np.roll(a0, -k, axis=0) - b0) ** 2).sum()))
+    return [tuple(p) for p in np.roll(a, -best, axis=0)]
+
+
 def moved(pts, d):
     return [(x + d[0], y + d[1]) for x, y in pts]
 
@@ -249,8 +264,10 @@ def back_view(front):
             fb[name] = ell(-cx, cy, rx, ry)
         else:
             nodes = [tuple(seg[0]) for seg in s.data[0]]
-            fb[name] = (sharp if s.data[0][0][1] is None else spline)(mirror(nodes))
-    fb["tail"] = sharp(mirror([(-24, -158), (0, -216), (24, -158)]))   # seen from behind: bigger
+            fb[name] = (sharp if s.data[0][0][1] is None else spline)(align_start(mirror(nodes), nodes))
+    tail = [(-24, -158), (0, -216), (24, -158)]
+    front_tail = [tuple(seg[0]) for seg in front["tail"].data[0]]
+    fb["tail"] = sharp(align_start(mirror(tail), front_tail))   # seen from behind: bigger
     v = {}
     for name in ("eye_l", "eye_r", "shine_l", "shine_r", "cheek_l", "cheek_r", "beak"):
         fb[name].hidden = True
