@@ -25,8 +25,8 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 
-from toon25d.core import (KeyView, Model, ModelError, Part, Pose, area_centroid, euler_to_matrix, matrix_to_euler,
-                          model_precompute, parse_model, tol)
+from toon25d.core import (KeyView, Model, ModelError, Part, Pose, SolveOptions, area_centroid, euler_to_matrix,
+                          matrix_to_euler, model_precompute, parse_model, tol)
 
 from .arap_deform import arap_deform_precompute
 
@@ -152,6 +152,7 @@ class EditSession:
         self._model = None
         self._solver = None
         self._systems = {}  # part index -> (base vertices object, ArapSystem)
+        self._blends = {}  # (pose, part) -> (what it was made from, ArapBlend)
         self.changes = 0  # edits since load or the last save
 
     # -- queries ---------------------------------------------------------------------
@@ -234,12 +235,23 @@ class EditSession:
                 raise EditError(f"{where}: triangle {f} is flipped, so Calc cannot solve{more}: undo, or drag it back")
             model = self.model()
             base = self.poses[0].views[self.base_index]
-            cached = []
+            systems = []
             for i in range(len(self.parts)):
                 got = self._systems.get(i)
-                cached.append(got[1] if got is not None and got[0] is base.entries[i].vertices else None)
-            self._solver = model_precompute(model, systems=cached)
+                systems.append(got[1] if got is not None and got[0] is base.entries[i].vertices else None)
+            # A part's decomposed key shapes stay valid while its system and its key drawings (the same
+            # entry objects, in the same views) do: an edit replaces one entry.
+            keys = [[(systems[i] is not None, tuple(id(v.entries[i]) for v in pose.views),
+                      tuple(id(v.rotation) for v in pose.views)) for i in range(len(self.parts))]
+                    for pose in self.poses]
+            blends = [[self._blends[(p, i)][1] if self._blends.get((p, i), (None,))[0] == keys[p][i]
+                       and keys[p][i][0] else None for i in range(len(self.parts))] for p in range(len(self.poses))]
+            # Sparse LU for the editor: one view a Calc needs no explicit inverse, and a small dense
+            # Cholesky through a multi-threaded BLAS was measured at 0.3 s on a busy 2-core machine.
+            self._solver = model_precompute(model, SolveOptions(arap_method="sparse"), systems=systems, blends=blends)
             self._systems = {i: (base.entries[i].vertices, s) for i, s in enumerate(self._solver.systems)}
+            self._blends = {(p, i): ((True,) + keys[p][i][1:], pose.blends[i])
+                            for p, pose in enumerate(self._solver.poses) for i in range(len(self.parts))}
         return self._solver
 
     def _build_model(self):

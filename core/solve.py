@@ -277,7 +277,7 @@ def _unroll(points, center, roll_degrees):
     return (points - center) @ rot.T
 
 
-def model_precompute(model, options=None, systems=None):
+def model_precompute(model, options=None, systems=None, blends=None):
     """Do all view-independent work of the method for a model.
 
     Parameters
@@ -289,6 +289,9 @@ def model_precompute(model, options=None, systems=None):
         `ModelSolver.systems` holds), or None to factor it here. An editor
         re-solving after an edit passes the systems of the parts whose base
         view did not change: factoring is most of this function's time.
+    blends : list (per pose) of lists (per part) of ArapBlend or None, optional
+        Already decomposed key shapes of parts whose key drawings (in that
+        pose) and system did not change; the rest is done here.
 
     Returns
     -------
@@ -310,14 +313,18 @@ def model_precompute(model, options=None, systems=None):
         key_rotations = np.stack([v.rotation for v in views])
         key_anchors = np.stack([v.anchors for v in views])
         anchors_3d = estimate_anchors_3d(key_rotations, key_anchors)
-        blends = []
+        pose_blends = []
+        given_blends = blends[len(poses)] if blends is not None else [None] * len(model.parts)
         for i, part in enumerate(model.parts):
+            if given_blends[i] is not None:
+                pose_blends.append(given_blends[i])
+                continue
             key_local = np.stack([_unroll(v.shapes[i], v.anchors[i], v.roll) for v in views])
-            blends.append(arap_blend_precompute(systems[i], key_local))
+            pose_blends.append(arap_blend_precompute(systems[i], key_local))
         poses.append(PoseSolver(
             name=pose.name, time=pose.time, key_names=[v.name for v in views],
             key_rotations=key_rotations, key_rolls=np.array([v.roll for v in views]),
             key_anchors=key_anchors, key_colors=np.stack([v.colors for v in views]),
             key_depths=np.stack([v.depths for v in views]), anchors_3d=anchors_3d,
-            distortions=anchor_distortions(key_rotations, key_anchors, anchors_3d), blends=blends))
+            distortions=anchor_distortions(key_rotations, key_anchors, anchors_3d), blends=pose_blends))
     return ModelSolver(model=model, options=options, poses=poses, rest_shapes=rest_shapes, systems=systems)
