@@ -92,11 +92,32 @@ class EditorWindow:
         self._build_overlay()
         w, h = window.get_framebuffer_size()
         controls.resize(w, h)
-        window.push_handlers(on_draw=self.on_draw, on_resize=self.on_resize, on_key_press=self.on_key_press,
-                             on_text=self.on_text, on_mouse_press=self.on_mouse_press,
-                             on_mouse_drag=self.on_mouse_drag, on_mouse_release=self.on_mouse_release,
+        g = self._guarded
+        window.push_handlers(on_draw=g(self.on_draw), on_resize=self.on_resize, on_key_press=g(self.on_key_press),
+                             on_text=g(self.on_text), on_mouse_press=g(self.on_mouse_press),
+                             on_mouse_drag=g(self.on_mouse_drag), on_mouse_release=g(self.on_mouse_release),
                              on_close=self.on_close)
-        pyglet.clock.schedule(self.tick)
+        pyglet.clock.schedule(g(self.tick))
+
+    def _guarded(self, handler):
+        """A handler that cannot take the window down: a bug is reported, the work autosaved at once."""
+        def run(*args):
+            try:
+                return handler(*args)
+            except Exception as e:  # noqa: BLE001  any bug in an edit must leave the artist's work safe
+                import traceback
+
+                traceback.print_exc()
+                saved = ""
+                if self.autosave is not None:
+                    try:
+                        self.autosave(self.controls.session)
+                        saved = " (your work is in the autosave copy)"
+                    except Exception:  # noqa: BLE001
+                        pass
+                self.controls.error = f"internal error: {type(e).__name__}: {e}{saved}"
+                return self.pyglet.event.EVENT_HANDLED
+        return run
 
     # -- overlay ---------------------------------------------------------------------
     def _build_overlay(self):

@@ -191,3 +191,35 @@ def test_poses_are_edited_one_at_a_time():
     assert d["poses"][0] == doc["poses"][0]
     assert d["poses"][1]["views"][j]["parts"][s.parts[0].name] != doc["poses"][1]["views"][j]["parts"][s.parts[0].name]
     parse_model(d)
+
+
+def test_saving_is_validated_atomic_and_clears_the_autosave(tmp_path):
+    from toon25d.cmd_edit import make_autosave, make_save, open_session, save_paths
+
+    src = REPO / "samples" / "chick.toon.json"
+    path = tmp_path / "chick.toon.json"
+    path.write_bytes(src.read_bytes())
+    target, autosave_path = save_paths(str(path))
+    assert target == str(path) and autosave_path == str(tmp_path / "chick.autosave.toon.json")
+    s = open_session(str(path))
+    save, autosave = make_save(target, autosave_path, False), make_autosave(autosave_path)
+    i, j = s.part_index("beak"), s.view_index(0, "right")
+    v = s.entry(0, j, i).vertices.copy()
+    v[:, 0] *= -1.0
+    s.set_vertices(0, j, i, v)
+    autosave(s)  # unsaved work kept beside the file, even invalid
+    assert json.loads(Path(autosave_path).read_text())["views"][j]["parts"]["beak"]["vertices"] == v.tolist()
+    with pytest.raises(ValueError, match=r"views\[right\]\.parts\.beak"):
+        save(s)
+    assert path.read_bytes() == src.read_bytes()
+    s.undo()
+    s.transform_part(0, j, i, translate=(1.0, 0.0))
+    assert save(s) == f"saved {path}"
+    assert not Path(autosave_path).exists()
+    assert parse_model(json.loads(path.read_text())).key_views[j].shapes[i][0][0] == pytest.approx(
+        s.entry(0, j, i).vertices[0][0])
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["chick.toon.json"]  # no temporary left behind
+    # A drawing opens too, and is saved beside it as a model.
+    drawing = REPO / "samples" / "drawings" / "pebble.svg"
+    assert open_session(str(drawing)).name == "pebble"
+    assert save_paths(str(drawing))[0].endswith("pebble.toon.json")
