@@ -27,7 +27,7 @@ def add_parser(sub):
 
     p = sub.add_parser("bench", help="benchmark the player on a file (FPS, static limit, update cost, vs the solver)",
                        description=__doc__.split("\n\n")[1].replace("\n", " "))
-    p.add_argument("file", metavar="FILE", help="a .glb, or a source model (*.toon.json)")
+    p.add_argument("file", metavar="FILE", help="a .glb, a source model (*.toon.json) or an SVG drawing")
     p.add_argument("--model", metavar="MODEL", help="the source model of a .glb, for the solver comparison")
     p.add_argument("--size", type=parse_size, default=(512, 512), metavar="WxH", help="pixels (default 512x512)")
     p.add_argument("--samples", type=int, default=0, metavar="N",

@@ -58,7 +58,7 @@ def _jobs(text):
 def add_parser(sub):
     p = sub.add_parser("export", help="bake models into glTF 2.0 .glb files for players and game engines",
                        description=__doc__.split("\n\n")[1].replace("\n", " "))
-    p.add_argument("models", nargs="+", metavar="MODEL", help="source models (*.toon.json)")
+    p.add_argument("models", nargs="+", metavar="MODEL", help="source models (*.toon.json) or SVG drawings")
     p.add_argument("-o", "--output", required=True, metavar="OUT",
                    help="a .glb file (one model) or an existing folder")
     p.add_argument("--step", type=_step, default=10.0, metavar="DEG",

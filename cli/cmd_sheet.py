@@ -9,7 +9,7 @@ from toon25d.main import UserError
 
 def add_parser(sub):
     p = sub.add_parser("sheet", help="draw a model in the named, key and a few oblique views into one PNG")
-    p.add_argument("model", metavar="MODEL")
+    p.add_argument("model", metavar="MODEL", help="a source model (*.toon.json) or an SVG drawing")
     p.add_argument("-o", "--output", required=True, metavar="PNG", help="image to write (PNG)")
     p.add_argument("--size", type=int, default=256, metavar="N", help="pixels per view, width and height (default 256)")
     p.add_argument("--columns", type=int, default=6, metavar="C", help="views per row (default 6)")

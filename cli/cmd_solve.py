@@ -34,7 +34,7 @@ def _view_type(text):
 
 def add_parser(sub):
     p = sub.add_parser("solve", help="evaluate a model's exact solution in one view")
-    p.add_argument("model", metavar="MODEL")
+    p.add_argument("model", metavar="MODEL", help="a source model (*.toon.json) or an SVG drawing")
     p.add_argument("--view", type=_view_type, required=True, metavar="YAW,PITCH,ROLL",
                    help="view rotation as Euler angles in degrees (use --view=-90,0,0 for negative yaw)")
     p.add_argument("--time", type=float, default=0.0, help="time, for models with poses (default 0)")

@@ -228,7 +228,7 @@ def add_parser(sub):
 
     p = sub.add_parser("view", help="open a .glb (or a source model) in the interactive viewer",
                        description=__doc__.split("\n\n")[1].replace("\n", " "))
-    p.add_argument("file", metavar="FILE", help="a .glb from toon25d export, or a source model (*.toon.json)")
+    p.add_argument("file", metavar="FILE", help="a .glb from toon25d export, a source model (*.toon.json) or an SVG drawing")
     p.add_argument("--view", type=parse_view, default=(0.0, 0.0, 0.0), metavar="Y,P,R",
                    help="starting yaw,pitch,roll in degrees (default 0,0,0)")
     add_common(p)
