@@ -134,7 +134,7 @@ class Browser:
 
     def open(self, url, size=(320, 320), wait=None, timeout=30):
         """Open `url` in a new tab of `size` CSS pixels; wait until the page is no longer loading."""
-        kwargs = {"url": url, "width": size[0], "height": size[1], "timeout": timeout * 1000}
+        kwargs = {"url": url, "width": size[0], "height": size[1], "timeoutMs": timeout * 1000}
         if wait is not None:
             kwargs["wait"] = wait
         r = self.call("open", timeout=timeout + 10, **kwargs)

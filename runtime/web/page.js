@@ -110,6 +110,10 @@ class App {
     this.renderer.setPixelRatio(window.devicePixelRatio || 1);
     this.view = new CharacterScene(character);
     const hash = parseHash();
+    // #ui=0: the character alone (no HUD, buttons or help); #bg=transparent or #bg=RRGGBB.
+    if (hash.ui === "0") document.body.classList.add("bare");
+    this.hashExtra = ["ui", "bg"].filter((k) => hash[k]).map((k) => `&${k}=${encodeURIComponent(hash[k])}`).join("");
+    if (hash.bg) document.body.style.background = /^[0-9a-f]{6}$/i.test(hash.bg) ? `#${hash.bg}` : "transparent";
     const start = numbers(hash.view, 3) || config.view || [0, 0, 0];
     this.startView = config.view || [0, 0, 0];
     this.startMode = config.mode === "limited" ? "limited" : "smooth";
@@ -250,20 +254,20 @@ class App {
     requestAnimationFrame((t) => this.loop(t));
   }
 
-  saveHash() {
+  hashText() {
     const s = this.state;
-    const hash = `#view=${[s.yaw, s.pitch, s.roll].map((a) => +a.toFixed(2)).join(",")}&mode=${s.mode}`
-      + `${this.character.poses.length > 1 ? `&time=${+s.time.toFixed(3)}` : ""}${s.hud ? "" : "&hud=0"}`;
-    if (hash !== location.hash && !this.hashPending) {
-      this.hashPending = true;
-      setTimeout(() => { // at most a few times a second, not every frame of a drag
-        this.hashPending = false;
-        const st = this.state;
-        const h = `#view=${[st.yaw, st.pitch, st.roll].map((a) => +a.toFixed(2)).join(",")}&mode=${st.mode}`
-          + `${this.character.poses.length > 1 ? `&time=${+st.time.toFixed(3)}` : ""}${st.hud ? "" : "&hud=0"}`;
-        history.replaceState(null, "", h);
-      }, 250);
-    }
+    return `#view=${[s.yaw, s.pitch, s.roll].map((a) => +a.toFixed(2)).join(",")}&mode=${s.mode}`
+      + `${this.character.poses.length > 1 ? `&time=${+s.time.toFixed(3)}` : ""}${s.hud ? "" : "&hud=0"}${this.hashExtra}`;
+  }
+
+  /** Keep the view in the URL (a reload, a bookmark or a served page's reload comes back to it). */
+  saveHash() {
+    if (this.hashPending || this.hashText() === location.hash) return;
+    this.hashPending = true;
+    setTimeout(() => { // at most four times a second, not every frame of a drag
+      this.hashPending = false;
+      history.replaceState(null, "", this.hashText());
+    }, 250);
   }
 
   /** What the HUD shows, as data (for the HUD and for scripts). */
@@ -447,7 +451,10 @@ export async function start() {
   api.setTime = (t) => { app.state.time = t; app.draw(); return app.info(); };
   api.setHud = (on) => { app.state.hud = on; app.draw(); return app.info(); };
   api.act = (a) => { const ok = app.act(a); app.draw(); return ok; };
-  api.info = () => app.info();
+  api.info = () => { // the view as drawn: a change not drawn yet is drawn first
+    if (app.dirty) { app.dirty = false; app.draw(); }
+    return app.info();
+  };
   api.draw = () => { app.draw(); return app.info(); };
   setStatus("ready");
   requestAnimationFrame((t) => { app.last = t; app.loop(t); });

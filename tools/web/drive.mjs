@@ -9,7 +9,7 @@
 // out is {"ready": true, "version": "..."} once the browser runs. Every page keeps a log of its
 // console messages, page errors and requests (with their URLs), read with "log".
 //
-// ops: open {url, width, height, wait, timeout} -> {page, wallMs}
+// ops: open {url, width, height, wait, timeoutMs} -> {page, wallMs}
 //      eval {page, expr} -> the expression's JSON value (promises awaited)
 //      screenshot {page, path, selector, omitBackground}
 //      drag {page, from: [x, y], to: [x, y], steps, shift}   key {page, key}   click {page, selector}
@@ -51,7 +51,7 @@ out({ ready: true, version: await browser.version() });
 const pages = new Map();
 let nextPage = 1;
 
-async function open({ url, width = 320, height = 320, wait = "window.toon25d && window.toon25d.status !== 'loading'", timeout = 20000 }) {
+async function open({ url, width = 320, height = 320, wait = "window.toon25d && window.toon25d.status !== 'loading'", timeoutMs: timeout = 20000 }) {
   const page = await browser.newPage();
   const log = { console: [], errors: [], requests: [] };
   page.on("console", (m) => log.console.push({ type: m.type(), text: m.text() }));
