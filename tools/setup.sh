@@ -5,7 +5,8 @@
 #   bash tools/setup.sh --test   # also what the tests need: Node + the glTF
 #                                # validator, Xvfb and xdotool for window tests,
 #                                # Godot 3 (server) for the engine tests,
-#                                # Inkscape for the drawing tests
+#                                # Inkscape for the drawing tests, Chromium
+#                                # and puppeteer-core for the preview tests
 #
 # Idempotent: it installs only what is missing. Debian packages need root
 # (or sudo); everything Python goes into ./.venv.
@@ -34,6 +35,8 @@ if [ "$want_test" = 1 ]; then
   command -v godot3-server >/dev/null || apt_missing+=(godot3-server)
   # Inkscape: the drawing tests pass drawings through it (plain SVG, objects to paths).
   command -v inkscape >/dev/null || apt_missing+=(inkscape)
+  # Chromium: the preview page's tests drive it headless (puppeteer-core, from tools/web).
+  command -v chromium >/dev/null || apt_missing+=(chromium)
 fi
 
 if [ "${#apt_missing[@]}" -gt 0 ]; then
@@ -66,6 +69,13 @@ if [ "$want_test" = 1 ] && [ -f tools/gltf-validator/package-lock.json ]; then
   if [ ! -d tools/gltf-validator/node_modules/gltf-validator ]; then
     log "installing the Khronos glTF-Validator (npm ci)"
     npm ci --prefix tools/gltf-validator --no-audit --no-fund --loglevel=error >&2
+  fi
+fi
+if [ "$want_test" = 1 ] && [ -f tools/web/package-lock.json ]; then
+  if [ ! -d tools/web/node_modules/puppeteer-core ] || [ ! -d tools/web/node_modules/three ]; then
+    log "installing puppeteer-core and three.js for the preview tests (npm ci)"
+    # puppeteer-core drives the system Chromium: it never downloads a browser.
+    npm ci --prefix tools/web --no-audit --no-fund --loglevel=error >&2
   fi
 fi
 log "ready"
