@@ -111,17 +111,10 @@ class FlipTriangulation:
             m = self.edge.get((v, u))
             if k is None or m is None:
                 continue
-            t, s = self.tris[k], self.tris[m]
-            w = t[(t.index(u) + 2) % 3]
-            x = s[(s.index(v) + 2) % 3]
+            w, x = self._apexes(k, m, u, v)
             if _incircle(self.p[u], self.p[v], self.p[w], self.p[x]) <= 1e-12 * scale:
                 continue
-            self._unregister(k)
-            self._unregister(m)
-            self.tris[k] = [u, x, w]
-            self.tris[m] = [x, v, w]
-            self._register(k)
-            self._register(m)
+            self._flip(k, m, u, v)
             stack.extend([(u, x), (x, v), (v, w), (w, u)])
 
     def flip_degenerate(self):
@@ -143,15 +136,22 @@ class FlipTriangulation:
             m = self.edge.get((v, u))
             if m is None:
                 continue
-            t, s = self.tris[k], self.tris[m]
-            w = t[(t.index(u) + 2) % 3]
-            x = s[(s.index(v) + 2) % 3]
-            self._unregister(k)
-            self._unregister(m)
-            self.tris[k] = [u, x, w]
-            self.tris[m] = [x, v, w]
-            self._register(k)
-            self._register(m)
+            self._flip(k, m, u, v)
+
+    def _apexes(self, k, m, u, v):
+        """The vertices opposite edge (u, v) in its two triangles k (u -> v) and m (v -> u)."""
+        t, s = self.tris[k], self.tris[m]
+        return t[(t.index(u) + 2) % 3], s[(s.index(v) + 2) % 3]
+
+    def _flip(self, k, m, u, v):
+        """Replace edge (u, v) shared by triangles k and m with the edge between their apexes."""
+        w, x = self._apexes(k, m, u, v)
+        self._unregister(k)
+        self._unregister(m)
+        self.tris[k] = [u, x, w]
+        self.tris[m] = [x, v, w]
+        self._register(k)
+        self._register(m)
 
     def array(self):
         """(F, 3) int array, each row rotated to start at its smallest index, rows sorted."""

@@ -8,12 +8,12 @@ is 1. Files are written atomically. One summary line per model on stdout; a
 progress bar on stderr when it is a terminal.
 """
 import argparse
-import math
 import multiprocessing
 import os
 import sys
 from concurrent.futures import ProcessPoolExecutor
 
+from toon25d.argtypes import positive_number
 from toon25d.errors import UserError
 from toon25d.inputs import read_source
 
@@ -25,16 +25,6 @@ def _step(text):
         GridOptions(step=value)
     except ValueError as e:
         raise argparse.ArgumentTypeError(str(e).replace("view_grid: ", "")) from None
-    return value
-
-
-def _fraction(text):
-    try:
-        value = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a number, got {text!r}") from None
-    if not (math.isfinite(value) and value > 0):
-        raise argparse.ArgumentTypeError(f"expected a positive number, got {text!r}")
     return value
 
 
@@ -65,11 +55,11 @@ def add_parser(sub):
                    help="degrees between grid cells on every axis; must divide 180 (default 10)")
     p.add_argument("--roll", choices=("auto", "on", "off"), default="auto",
                    help="bake a roll axis: auto = when a key view has a nonzero roll (default auto)")
-    p.add_argument("--tolerance", type=_fraction, default=1e-3, metavar="FRACTION",
+    p.add_argument("--tolerance", type=positive_number, default=1e-3, metavar="FRACTION",
                    help="fidelity target for every vertex at every cell, as a fraction of the model height (default 0.001)")
     p.add_argument("--max-correctives", type=_count, default=8, metavar="N",
                    help="cap on corrective morph targets per part (default 8)")
-    p.add_argument("--scale", type=_fraction, default=None,
+    p.add_argument("--scale", type=positive_number, default=None,
                    help="scene units per model unit (default: the base-view height becomes 1.0)")
     p.add_argument("--no-color-channels", action="store_true",
                    help="leave out the KHR_animation_pointer color channels (the color table stays)")

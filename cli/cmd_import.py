@@ -1,21 +1,9 @@
 """`toon25d import DRAWING.svg -o MODEL.toon.json`: a drawing becomes a source model (see docs/authoring.md)."""
 import json
-import math
 import sys
 
+from toon25d.argtypes import positive_number
 from toon25d.errors import UserError
-
-
-def _edge(text):
-    import argparse
-
-    try:
-        value = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a number, got {text!r}") from None
-    if not (math.isfinite(value) and value > 0):
-        raise argparse.ArgumentTypeError(f"expected a positive length, got {text!r}")
-    return value
 
 
 def _mirror(text):
@@ -40,7 +28,7 @@ def add_import_options(p):
     p.add_argument("--depth", choices=("anchors", "order"), default="anchors",
                    help="anchors: depth from the 3D anchors (the paper's); order: each view stacks exactly as drawn "
                         "(default anchors)")
-    p.add_argument("--edge", type=_edge, default=None, metavar="LENGTH",
+    p.add_argument("--edge", type=positive_number, default=None, metavar="LENGTH",
                    help="target mesh edge length in drawing units (default: fitted to each part)")
     p.add_argument("--mirror", type=_mirror, action="append", default=[], metavar="A:B",
                    help="make view B from view A mirrored left-right, _l/_r parts swapped (repeatable)")

@@ -7,7 +7,6 @@ sessions illustrate docs/editor.md.
 """
 import json
 import os
-import subprocess
 import sys
 import time
 from pathlib import Path
@@ -15,61 +14,31 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from test_runtime_window import display, need  # noqa: F401  (the Xvfb fixture)
+from xwindow import WindowProcess, display, need  # noqa: F401  (display is a fixture)
 from toon25d.core import parse_model, read_model
 
 REPO = Path(__file__).resolve().parent.parent
-TIMEOUT = 90  # seconds for a window on a loaded 2-core machine
 SIZE = 640
 DOCS = REPO / "docs" / "editor"
 
 
-class Editor:
+class Editor(WindowProcess):
     """`toon25d edit` in a subprocess, its window id and its trace."""
+
+    what = "editor"
 
     def __init__(self, display, model, tmp_path, *args):
         need("xdotool")
-        self.env = dict(os.environ, DISPLAY=display)
-        self.trace = tmp_path / "trace.jsonl"
         self.shots = tmp_path / "shots"
         self.shots.mkdir(exist_ok=True)
-        self.log = open(tmp_path / "editor.log", "w")
-        self.proc = subprocess.Popen([sys.executable, "-m", "toon25d", "edit", str(model), "--trace", str(self.trace),
-                                      "--screenshot-dir", str(self.shots), "--size", f"{SIZE}x{SIZE}",
-                                      "--max-fps", "30", *args], env=self.env, stdout=self.log,
-                                     stderr=subprocess.STDOUT)
-        self.wait_for(lambda s: s.get("frames", 0) >= 1, "the first frame")
-        found = self.xdo("search", "--sync", "--onlyvisible", "--name", "toon25d edit").split()
-        assert found, "no editor window"
-        self.window = found[-1]
-
-    def xdo(self, *args):
-        return subprocess.run(["xdotool", *args], env=self.env, capture_output=True, text=True, timeout=30).stdout
-
-    def states(self):
-        if not self.trace.exists():
-            return []
-        return [json.loads(line) for line in self.trace.read_text().splitlines() if line.strip()]
+        trace = tmp_path / "trace.jsonl"
+        super().__init__(display, [sys.executable, "-m", "toon25d", "edit", str(model), "--trace", str(trace),
+                                   "--screenshot-dir", str(self.shots), "--size", f"{SIZE}x{SIZE}", "--max-fps", "30",
+                                   *args], trace, tmp_path / "editor.log", "toon25d edit",
+                         lambda s: s.get("frames", 0) >= 1)
 
     def state(self):
         return self.states()[-1]
-
-    def wait_for(self, pred, what, timeout=TIMEOUT):
-        deadline = time.time() + timeout
-        while time.time() < deadline:
-            states = self.states()
-            if states and pred(states[-1]):
-                return states[-1]
-            if self.proc.poll() is not None:
-                break
-            time.sleep(0.1)
-        self.log.flush()
-        log = open(self.log.name).read()[-2000:]
-        raise AssertionError(f"editor: no {what} (exit {self.proc.poll()}); last state {self.states()[-1:]}; log:\n{log}")
-
-    def key(self, *names):
-        for name in names:
-            self.xdo("key", "--window", self.window, name)
 
     def type(self, text):
         self.xdo("type", "--window", self.window, "--delay", "30", text)
@@ -101,12 +70,6 @@ class Editor:
             from PIL import Image
             Image.open(shot).convert("RGB").save(DOCS / name, optimize=True)
         return shot
-
-    def close(self):
-        if self.proc.poll() is None:
-            self.proc.kill()
-            self.proc.wait(10)
-        self.log.close()
 
 
 def entries(doc):

@@ -17,82 +17,23 @@ import pytest
 from PIL import Image
 
 from test_runtime_exports import sample_glb
+from xwindow import TIMEOUT, WindowProcess, display, need  # noqa: F401  (display is a fixture)
 from toon25d.runtime import load_character
 from toon25d.runtime.view_controls import DRAG_DEGREES_PER_PIXEL
 
-TIMEOUT = 90  # seconds for the window to come up on a loaded 2-core machine
 
-
-def need(tool):
-    path = shutil.which(tool)
-    assert path, f"{tool} is not installed: run tools/setup.sh --test (it installs Xvfb and xdotool)"
-    return path
-
-
-@pytest.fixture(scope="module")
-def display():
-    xvfb = need("Xvfb")
-    need("xdotool")
-    for n in range(90, 140):
-        if not os.path.exists(f"/tmp/.X{n}-lock") and not os.path.exists(f"/tmp/.X11-unix/X{n}"):
-            break
-    proc = subprocess.Popen([xvfb, f":{n}", "-screen", "0", "1024x768x24", "-nolisten", "tcp"],
-                            stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
-    deadline = time.time() + 30
-    while not os.path.exists(f"/tmp/.X11-unix/X{n}"):
-        assert proc.poll() is None, f"Xvfb :{n} exited: {proc.stderr.read().decode()[-500:]}"
-        assert time.time() < deadline, "Xvfb did not start in 30 s"
-        time.sleep(0.1)
-    yield f":{n}"
-    proc.terminate()
-    try:
-        proc.wait(10)
-    except subprocess.TimeoutExpired:
-        proc.kill()
-
-
-class Viewer:
+class Viewer(WindowProcess):
     """`toon25d view` in a subprocess, its window id, and its trace."""
 
+    what = "viewer"
+
     def __init__(self, display, glb, tmp_path, *args):
-        self.env = dict(os.environ, DISPLAY=display)
-        self.trace = tmp_path / "trace.jsonl"
         self.shots = tmp_path / "shots"
         self.shots.mkdir()
-        self.log = open(tmp_path / "viewer.log", "w")
-        self.proc = subprocess.Popen([sys.executable, "-m", "toon25d", "view", str(glb), "--trace", str(self.trace),
-                                      "--screenshot-dir", str(self.shots), "--size", "480x480", "--max-fps", "30",
-                                      *args], env=self.env, stdout=self.log, stderr=subprocess.STDOUT)
-        self.wait_for(lambda s: s.get("frame", 0) >= 1, "the first frame")
-        found = self.xdo("search", "--sync", "--onlyvisible", "--name", "toon25d view").split()
-        assert found, "no viewer window"
-        self.window = found[-1]
-
-    def xdo(self, *args):
-        done = subprocess.run(["xdotool", *args], env=self.env, capture_output=True, text=True, timeout=30)
-        return done.stdout
-
-    def states(self):
-        if not self.trace.exists():
-            return []
-        return [json.loads(line) for line in self.trace.read_text().splitlines() if line.strip()]
-
-    def wait_for(self, pred, what, timeout=TIMEOUT):
-        deadline = time.time() + timeout
-        while time.time() < deadline:
-            states = self.states()
-            if states and pred(states[-1]):
-                return states[-1]
-            if self.proc.poll() is not None:
-                break
-            time.sleep(0.1)
-        self.log.flush()
-        log = open(self.log.name).read()[-2000:]
-        last = self.states()[-1:] or None
-        raise AssertionError(f"viewer: no {what} (exit {self.proc.poll()}); last state {last}; log:\n{log}")
-
-    def key(self, name):
-        self.xdo("key", "--window", self.window, name)
+        trace = tmp_path / "trace.jsonl"
+        super().__init__(display, [sys.executable, "-m", "toon25d", "view", str(glb), "--trace", str(trace),
+                                   "--screenshot-dir", str(self.shots), "--size", "480x480", "--max-fps", "30", *args],
+                         trace, tmp_path / "viewer.log", "toon25d view", lambda s: s.get("frame", 0) >= 1)
 
     def drag(self, x0, y0, x1, y1, button=1, steps=6):
         self.xdo("mousemove", "--window", self.window, str(x0), str(y0), "mousedown", str(button))
@@ -100,12 +41,6 @@ class Viewer:
             self.xdo("mousemove", "--window", self.window, str(x0 + (x1 - x0) * k // steps),
                      str(y0 + (y1 - y0) * k // steps))
         self.xdo("mouseup", str(button))
-
-    def close(self):
-        if self.proc.poll() is None:
-            self.proc.kill()
-            self.proc.wait(10)
-        self.log.close()
 
 
 def close(a, b, tol=1e-6):
