@@ -21,6 +21,8 @@ REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 WEB_TOOLS = os.path.join(REPO, "tools", "web")
 DRIVER = os.path.join(WEB_TOOLS, "drive.mjs")
 CHROMIUM_ARGS = ["--use-angle=swiftshader", "--enable-unsafe-swiftshader"]
+# The browser's default WebGL (ANGLE on the system's OpenGL: Mesa's llvmpipe here), for the benchmark.
+SYSTEM_GL_ARGS = ["--enable-unsafe-swiftshader"]
 SETUP = "run bash tools/setup.sh --test (it installs Debian's chromium and runs npm ci --prefix tools/web)"
 
 
@@ -84,9 +86,10 @@ class Page:
 class Browser:
     """A running driver process and its Chromium."""
 
-    def __init__(self, args=(), start_timeout=60):
+    def __init__(self, args=(), start_timeout=60, gl="swiftshader"):
         node, chromium = check_tools()
-        cmd = [node, DRIVER, "--chromium", chromium] + [f"--arg={a}" for a in list(CHROMIUM_ARGS) + list(args)]
+        base = CHROMIUM_ARGS if gl == "swiftshader" else SYSTEM_GL_ARGS
+        cmd = [node, DRIVER, "--chromium", chromium] + [f"--arg={a}" for a in list(base) + list(args)]
         self.proc = subprocess.Popen(cmd, stdin=subprocess.PIPE, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
                                      text=True, bufsize=1, cwd=WEB_TOOLS)
         self.lines = queue.Queue()
@@ -157,8 +160,8 @@ class Browser:
                 self.proc.wait(timeout=10)
 
 
-def launch(args=()):
+def launch(args=(), gl="swiftshader"):
     """A started `Browser` (warmed up); `Missing` if Chromium, Node or puppeteer-core is absent."""
-    b = Browser(args)
+    b = Browser(args, gl=gl)
     b.warm_up()
     return b

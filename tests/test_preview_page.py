@@ -166,12 +166,12 @@ def test_the_largest_sample_shows_its_first_frame_quickly(browser, tmp_path):
     assert name == "parade"
     path = tmp_path / f"{name}.html"
     write_page(glb_of(sample_glb(name)), str(path), embed=True)
-    page = browser.open(url(path), (640, 640))
+    page = browser.open(url(path), (640, 640), wait="window.toon25d && toon25d.firstShownMs !== null")
     try:
-        status, first = page.eval("[toon25d.status, toon25d.firstFrameMs]")
+        status, drawn, shown = page.eval("[toon25d.status, toon25d.firstFrameMs, toon25d.firstShownMs]")
         assert status == "ready"
-        print(f"\n{name}: first frame {first:.0f} ms after navigation start (open to ready {page.wall_ms} ms)")
-        assert 0 < first < FIRST_FRAME_BOUND_MS
+        print(f"\n{name}: first frame drawn {drawn:.0f} ms, shown by {shown:.0f} ms after navigation start")
+        assert 0 < drawn <= shown < FIRST_FRAME_BOUND_MS
         assert problems(page) == []
     finally:
         page.close()

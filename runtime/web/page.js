@@ -29,7 +29,7 @@ const KEYS = {
 
 const $ = (id) => document.getElementById(id);
 const api = {
-  status: "loading", error: null, firstFrameMs: null, timings: {}, frames: 0,
+  status: "loading", error: null, firstFrameMs: null, firstShownMs: null, timings: {}, frames: 0,
 };
 window.toon25d = api;
 
@@ -133,7 +133,7 @@ class App {
     this.buildControls();
     this.bindInput();
     this.resize();
-    new ResizeObserver(() => { this.resize(); this.dirty = true; }).observe($("stage"));
+    new ResizeObserver(() => { if (this.resize()) this.dirty = true; }).observe($("stage"));
   }
 
   // ---- the view ---------------------------------------------------------------------------
@@ -220,11 +220,15 @@ class App {
   }
 
   // ---- drawing ----------------------------------------------------------------------------
+  /** Fit the drawing buffer and the camera to the stage; whether the size changed. */
   resize() {
     const stage = $("stage");
     const w = Math.max(1, stage.clientWidth), h = Math.max(1, stage.clientHeight);
+    if (this.size && this.size[0] === w && this.size[1] === h) return false;
+    this.size = [w, h];
     this.renderer.setSize(w, h, false);
     this.view.setSize(w, h);
+    return true;
   }
 
   draw() {
@@ -411,7 +415,7 @@ function pollServer(config) {
 
 export async function start() {
   const t0 = performance.now();
-  api.timings.startMs = t0; // since navigation start: the HTML parsed, three.js and the modules evaluated
+  api.timings.startMs = t0; // the HTML parsed, three.js and the modules evaluated
   let config;
   try {
     config = JSON.parse($("toon25d-config").textContent);
@@ -436,14 +440,17 @@ export async function start() {
     app = new App(character, config);
     api.timings.sceneMs = performance.now() - t0;
     app.draw();
+    app.dirty = false;
     api.timings.renderMs = performance.now() - t0;
-    app.renderer.getContext().finish(); // the first frame drawn, not just queued
   } catch (e) {
     showError(`cannot draw ${config.glb}: ${e.message || e}`);
     return;
   }
-  api.firstFrameMs = performance.now(); // since navigation start: parse, three.js, read, load, first draw
-  api.timings.drawMs = performance.now() - t0;
+  // Milliseconds since navigation start (the HTML parsed, three.js and the modules evaluated,
+  // the .glb read and loaded, the scene built, the first frame drawn): firstFrameMs once its draws
+  // are issued, firstShownMs once the browser has begun the frame after the one that shows it.
+  api.firstFrameMs = performance.now();
+  requestAnimationFrame(() => requestAnimationFrame(() => { api.firstShownMs = performance.now(); }));
   api.app = app;
   api.character = character;
   api.setView = (y, p, r) => { app.setView(y, p, r); app.state.keyIndex = null; app.draw(); return app.info(); };

@@ -1,0 +1,175 @@
+"""Benchmark: the preview page (`toon25d preview`) in headless Chromium, on the largest sample.
+
+Run:  .venv/bin/python benchmarks/bench_preview.py [MODEL.toon.json] [--size N] [--loads N] [--json]
+
+Measured on the project's 2-core machine (Chromium 156 headless, WebGL on SwiftShader, no GPU),
+parade (27 parts, 5,728 triangles, 224 morph targets, 684 cells), 512x512:
+
+    load to first frame (navigation start to the frame after the first one shown), embedded
+    .glb:  median 0.52 s (best 0.44 s) in a running browser; the first page of a fresh browser
+    1.0 s, half of it SwiftShader starting in the GPU process
+    page (player) 246 FPS (median 234), three.js drawing the same meshes statically 262 FPS
+    (median 249): player / static 95%; per-frame update (Player.update and the scene) 37 us
+
+Goals (the issue, DESIGN's 80% bar): first frame under 1 s, player at least 80% of static.
+Figures follow the machine's load (printed with them): on a shared machine run it twice.
+
+The page runs in the same `preview_browser` driver the tests use. Frame rate: the page's own
+player and scene draw a turntable of 72 views in smooth mode (each frame: `Player.update`, the
+scene's nodes, morph weights and colors, and `renderer.render`); the static baseline draws the
+same 72 frames' meshes placed and colored once on the CPU (plain three.js meshes, no morph
+targets, nothing updated). They run in alternating bursts of 60 frames, each ended by reading one
+pixel back (which waits for the draws; Chromium's `gl.finish()` returns before the GPU process is
+done), so a shared machine's load hits both alike: FPS is the best burst (and the median),
+the fraction the median of back-to-back pairs. Rendering is timed in a loop rather than through
+requestAnimationFrame, which headless Chromium paces at 60 Hz.
+"""
+import argparse
+import json
+import os
+import statistics
+import sys
+import tempfile
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+sys.path.insert(0, os.path.join(HERE, "..", "tests"))
+
+GOAL_FIRST_FRAME_MS = 1000.0
+GOAL_FRACTION = 0.80
+SHOWN = "window.toon25d && (toon25d.firstShownMs !== null || toon25d.status === 'error')"
+
+BENCH_JS = """
+async ({frames, bursts, views}) => {
+  const THREE = await import("three");
+  const { staticGroup } = await import("toon25d-scene");
+  const app = toon25d.app, renderer = app.renderer, gl = renderer.getContext();
+  const ch = app.character, player = app.player, view = app.view;
+  const yaws = Array.from({ length: views }, (_, k) => -180 + 360 * k / views);
+  const statics = yaws.map((y) => {
+    const scene = new THREE.Scene();
+    scene.add(staticGroup(ch, player.update(y, 10, 0, 0, "smooth")));
+    return scene;
+  });
+  let k = 0;
+  const playerFrame = () => {
+    const f = player.update(yaws[k % views], 10, 0, 0, "smooth");
+    view.apply(f);
+    renderer.render(view.scene, view.camera);
+    k++;
+  };
+  const staticFrame = () => { renderer.render(statics[k % views], view.camera); k++; };
+  // Reading a pixel back waits until every queued draw is done (Chromium's gl.finish() does not:
+  // the GPU process may still be drawing when it returns).
+  const px = new Uint8Array(4);
+  const sync = () => gl.readPixels(0, 0, 1, 1, gl.RGBA, gl.UNSIGNED_BYTE, px);
+  const burst = (fn) => {
+    sync();
+    const t0 = performance.now();
+    for (let i = 0; i < frames; i++) fn();
+    sync();
+    return frames / ((performance.now() - t0) / 1000);
+  };
+  for (let i = 0; i < 2; i++) { burst(playerFrame); burst(staticFrame); } // programs compiled, caches warm
+  const out = { player: [], static: [] };
+  for (let b = 0; b < bursts; b++) {
+    out.player.push(burst(playerFrame));
+    out.static.push(burst(staticFrame));
+  }
+  // The per-frame work before drawing: the table blend and the scene's nodes, weights and colors.
+  const n = 2000, t0 = performance.now();
+  for (let i = 0; i < n; i++) view.apply(player.update(yaws[i % views] + 0.37, 10, 0, 0, "smooth"));
+  out.updateUs = (performance.now() - t0) * 1000 / n;
+  app.dirty = true;
+  return out;
+}
+"""
+
+
+def largest_sample():
+    import glob
+
+    from toon25d.core import read_model
+
+    best, size = None, -1
+    for path in sorted(glob.glob(os.path.join(HERE, "..", "samples", "*.toon.json"))):
+        n = sum(len(p.triangles) for p in read_model(path).parts)
+        if n > size:
+            best, size = path, n
+    return best
+
+
+def main(argv=None):
+    from preview_browser import Browser, Missing, launch
+    from toon25d.cmd_preview import glb_of, write_page
+
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("model", nargs="?", help="a source model or .glb (default: the largest sample)")
+    ap.add_argument("--size", type=int, default=512, help="viewport, pixels a side (default 512)")
+    ap.add_argument("--loads", type=int, default=7, help="page loads timed (default 7)")
+    ap.add_argument("--bursts", type=int, default=12, help="alternating bursts of 60 frames (default 12)")
+    ap.add_argument("--gl", choices=("swiftshader", "system"), default="swiftshader",
+                    help="WebGL on SwiftShader (as the tests) or on the system's OpenGL (Mesa here)")
+    ap.add_argument("--json", action="store_true")
+    args = ap.parse_args(argv)
+    model = args.model or largest_sample()
+    result = {"file": os.path.relpath(model), "size": args.size, "load_average": os.getloadavg()[0]}
+    with tempfile.TemporaryDirectory() as folder:
+        glb = glb_of(model)
+        page_path = os.path.join(folder, "bench.html")
+        write_page(glb, page_path, embed=True)
+        url = "file://" + page_path + "#ui=0"
+        size = (args.size, args.size)
+        try:
+            cold = Browser(gl=args.gl)  # a fresh browser: its first page also starts SwiftShader
+        except Missing as e:
+            print(f"bench_preview: {e}", file=sys.stderr)
+            return 1
+        try:
+            page = cold.open(url, size, wait=SHOWN)
+            result["cold_first_frame_ms"] = page.eval("toon25d.firstShownMs")
+        finally:
+            cold.close()
+        browser = launch(gl=args.gl)
+        try:
+            loads = []
+            for _ in range(args.loads):
+                page = browser.open(url, size, wait=SHOWN)
+                loads.append(page.eval("toon25d.firstShownMs"))
+                page.close()
+            result["first_frame_ms"] = {"median": statistics.median(loads), "best": min(loads), "all": loads}
+            page = browser.open(url, size)
+            r = page.eval(f"({BENCH_JS})({json.dumps({'frames': 60, 'bursts': args.bursts, 'views': 72})})",
+                          timeout=600)
+            bad = [m for m in page.log()["console"] if m["type"] in ("error", "warn", "warning")]
+            page.close()
+        finally:
+            browser.close()
+    pairs = [p / s for p, s in zip(r["player"], r["static"])]
+    result.update({
+        "chromium": browser.version, "webgl": args.gl,
+        "player_fps": {"best": max(r["player"]), "median": statistics.median(r["player"])},
+        "static_fps": {"best": max(r["static"]), "median": statistics.median(r["static"])},
+        "fraction": statistics.median(pairs), "update_us": r["updateUs"], "console_problems": len(bad),
+    })
+    result["met"] = {"first_frame_under_1s": result["first_frame_ms"]["median"] < GOAL_FIRST_FRAME_MS,
+                     "player_at_least_80pct_of_static": result["fraction"] >= GOAL_FRACTION}
+    if args.json:
+        print(json.dumps(result, indent=1))
+    else:
+        ff = result["first_frame_ms"]
+        print(f"{result['file']} at {args.size}x{args.size}, {result['chromium']}, WebGL on {result['webgl']}, "
+              f"load average {result['load_average']:.1f}")
+        print(f"load to first frame: median {ff['median']:.0f} ms, best {ff['best']:.0f} ms "
+              f"(first page of a fresh browser {result['cold_first_frame_ms']:.0f} ms)   goal < 1000 ms")
+        print(f"page player: {result['player_fps']['best']:.0f} FPS (median {result['player_fps']['median']:.0f})")
+        print(f"three.js static, same meshes: {result['static_fps']['best']:.0f} FPS "
+              f"(median {result['static_fps']['median']:.0f})")
+        print(f"player / static: {100 * result['fraction']:.0f}%   goal >= 80%")
+        print(f"per-frame update (Player.update and the scene): {result['update_us']:.1f} us")
+        if bad:
+            print(f"console: {len(bad)} errors or warnings: {bad[:3]}")
+    return 0 if all(result["met"].values()) else 2
+
+
+if __name__ == "__main__":
+    sys.exit(main())
