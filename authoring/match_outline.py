@@ -86,6 +86,12 @@ def match_outline(mesh, drawn_loops, deform=None, iterations=30, by_arc_length=F
         # ARAP untangles slowly where the outline bends hard: give it longer before giving up.
         vertices = deform.solve(pins, iterations=8 * iterations, initial=vertices)
         flipped = flipped_triangles(vertices, mesh.triangles)
+    if len(flipped) and not by_arc_length:
+        # Nodes that agree in number but not in place (a view redrawn from scratch): by arc length instead.
+        try:
+            return match_outline(mesh, drawn_loops, deform, iterations, by_arc_length=True)
+        except MatchError:
+            pass
     if len(flipped):
         raise MatchError(f"match_outline: {len(flipped)} of {len(mesh.triangles)} triangles flip", flipped, vertices)
     return vertices

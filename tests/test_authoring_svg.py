@@ -411,3 +411,59 @@ def test_an_outline_started_at_another_node_is_warned_about():
     result = import_drawing(data)
     assert any("view 'right' > part 'body'" in w and "start" in w for w in result.warnings), result.warnings
     assert not any("start" in w for w in import_drawing(simple_drawing()).warnings)
+
+
+def _blob_path(points, bulge=0.2):
+    """A closed Bezier path through `points` (page units), each segment bulging outward a little."""
+    c = points.mean(axis=0)
+    d = f"M {points[0, 0]:.3f},{points[0, 1]:.3f} "
+    for a, b in zip(points, np.roll(points, -1, axis=0)):
+        out = (a + b) / 2 - c
+        m1 = a + (b - a) / 3 + bulge * out
+        m2 = a + 2 * (b - a) / 3 + bulge * out
+        d += f"C {m1[0]:.3f},{m1[1]:.3f} {m2[0]:.3f},{m2[1]:.3f} {b[0]:.3f},{b[1]:.3f} "
+    return d + "Z"
+
+
+def _random_part_views(rng, cx, cy, r, n_views):
+    """One part drawn in several views the way an artist would: the base outline, then per view a
+    squashed, turned, moved copy, sometimes redrawn with another number of nodes."""
+    nodes = int(rng.integers(4, 9))
+    angles = np.linspace(0, 2 * np.pi, nodes, endpoint=False) + rng.uniform(-0.25, 0.25, nodes) * 2 * np.pi / nodes
+    radii = r * rng.uniform(0.8, 1.0, nodes)
+    base = np.stack([radii * np.cos(angles), -radii * np.sin(angles)], axis=1)
+    out = [base + [cx, cy]]
+    for _ in range(n_views - 1):
+        pts = base
+        if rng.uniform() < 0.3:
+            # Redrawn: another node count, evenly around.
+            k = int(rng.integers(4, 9))
+            a = np.linspace(0, 2 * np.pi, k, endpoint=False) + rng.uniform(-0.2, 0.2)
+            pts = np.stack([r * 0.9 * np.cos(a), -r * 0.9 * np.sin(a)], axis=1)
+        t = np.radians(rng.uniform(-30, 30))
+        rot = np.array([[np.cos(t), -np.sin(t)], [np.sin(t), np.cos(t)]])
+        squash = np.diag([rng.uniform(0.5, 1.2), rng.uniform(0.8, 1.2)])
+        out.append(pts @ squash @ rot.T + [cx + rng.normal(0, 8), cy + rng.normal(0, 3)])
+    return out
+
+
+@pytest.mark.parametrize("seed", range(8))
+def test_seeded_random_drawings_import_as_drawn(seed):
+    """Drawings nobody wrote by hand: random parts, squashed and turned per view, some redrawn with
+    other node counts, under layer transforms. They import, and every key view comes back as drawn."""
+    rng = np.random.default_rng(seed)
+    views = ["front", "right", "back", "three_q yaw=45 pitch=10", "top"]
+    n_parts = int(rng.integers(3, 8))
+    drawn = [(f"p{i}", _random_part_views(rng, rng.uniform(120, 280), rng.uniform(100, 300), rng.uniform(15, 45),
+                                          len(views))) for i in range(n_parts)]
+    body = ""
+    for j, label in enumerate(views):
+        shapes = "".join(f'<path inkscape:label="{name}" id="{label.split()[0]}-{name}" '
+                         f'style="fill:#{int(rng.integers(0, 0xFFFFFF)):06x}" d="{_blob_path(outlines[j])}"/>'
+                         for name, outlines in drawn)
+        shift = rng.normal(0, 2, 2)
+        body += (f'<g inkscape:groupmode="layer" id="L{j}" inkscape:label="{label}" '
+                 f'transform="translate({shift[0]:.2f},{shift[1]:.2f})">{shapes}</g>')
+    result = import_drawing(svg(body))
+    assert result.outline_distance < 0.005
+    assert len(result.model.key_views) == len(views) and len(result.model.parts) == n_parts
