@@ -2,16 +2,25 @@
 
 Run:  .venv/bin/python benchmarks/bench_preview.py [MODEL.toon.json] [--size N] [--loads N] [--json]
 
-Measured on the project's 2-core machine (Chromium 156 headless, WebGL on SwiftShader, no GPU),
-parade (27 parts, 5,728 triangles, 224 morph targets, 684 cells), 512x512:
+Measured on the project's 2-core machine (Xeon, no GPU), Chromium 156 headless, parade (27 parts,
+5,728 triangles, 224 morph targets, 684 cells), 512x512, 4x multisampling, two runs each at load
+averages of 0.9 and 1.9:
 
-    load to first frame (navigation start to the frame after the first one shown), embedded
-    .glb:  median 0.52 s (best 0.44 s) in a running browser; the first page of a fresh browser
-    1.0 s, half of it SwiftShader starting in the GPU process
-    page (player) 246 FPS (median 234), three.js drawing the same meshes statically 262 FPS
-    (median 249): player / static 95%; per-frame update (Player.update and the scene) 37 us
+    WebGL on SwiftShader (as the tests):
+      load to first frame shown, embedded .glb: median 363 / 441 ms (best 345 / 378 ms) in a running
+      browser; the first page of a fresh browser 906 / 927 ms (SwiftShader starting in the GPU process)
+      page (player): 73 / 79 FPS best burst (median 57 / 60)
+      three.js drawing the same meshes statically: 95 / 93 FPS (median 69 / 68)
+      player / static: 83% / 88%; per-frame update (Player.update and the scene) 12 / 22 us
+    WebGL on the system's OpenGL (--gl system: ANGLE on Mesa llvmpipe), load average 2.1:
+      first frame 418 ms (fresh browser 700 ms); player 74 FPS, static 74 FPS, player / static 92%
 
-Goals (the issue, DESIGN's 80% bar): first frame under 1 s, player at least 80% of static.
+Where the 10-15% goes (a probe of the same bursts): the morph targets in the vertex shader (three.js
+reads them from a texture) about half, the per-frame update and the changed uniforms the rest;
+morphing on the CPU instead draws as fast as static, which was not worth leaving the engines'
+standard path (morph targets, as every engine plays the file) for.
+
+Goals (the issue's, and the design's 80% bar for a player against static drawing): first frame under 1 s, player at least 80% of static.
 Figures follow the machine's load (printed with them): on a shared machine run it twice.
 
 The page runs in the same `preview_browser` driver the tests use. Frame rate: the page's own

@@ -121,6 +121,7 @@ def test_screenshots_match_the_egl_render(browser, site, tmp_path, name, views):
             egl = np.asarray(renderers[mode].render(y, p, r, t).convert("RGBA")).astype(np.int32)
             iou, color, interior, area = compare(web, egl)
             where = f"{name} at {y},{p},{r} t={t} {mode}"
+            print(f"{where}: IoU {iou:.4f}, colors within {color:.2f} over {interior} of {area} px")
             assert area > 2000, f"{where}: the EGL render shows almost nothing ({area} px)"
             assert iou >= IOU_MIN, f"{where}: silhouette IoU {iou:.4f}"
             assert interior > 0.25 * area, f"{where}: only {interior} of {area} px are part interiors"
