@@ -66,7 +66,10 @@ def glb_of(path):
         # From bytes, as the page reads it: no side files (the page can read none).
         character = load_bytes(data)
     except LoadError as e:
-        raise UserError(f"{path}: {e}") from None
+        hint = ""
+        if "external files need the file's folder" in str(e):
+            hint = " (the page reads the .glb alone: toon25d export writes one file with everything in it)"
+        raise UserError(f"{path}: {e}{hint}") from None
     return Glb(data, character.name, character.part_count)
 
 
@@ -207,6 +210,12 @@ class _Server(socketserver.ThreadingMixIn, http.server.HTTPServer):
         except BaseException:
             self.slots.release()
             raise
+
+    def handle_error(self, request, client_address):
+        # A browser that closes a connection early (a reload during a transfer) is not an error
+        # worth a traceback in the artist's terminal; anything else is printed as usual.
+        if not isinstance(sys.exc_info()[1], (ConnectionError, TimeoutError)):
+            super().handle_error(request, client_address)
 
     def process_request_thread(self, request, client_address):
         try:

@@ -126,7 +126,15 @@ def test_errors_are_one_located_line_and_write_nothing(tmp_path):
             ((sample_glb("chick"), "--serve", "--embed"), "--embed is for -o")):
         res = run(*args)
         assert res.returncode == 1 and message in res.stderr and "Traceback" not in res.stderr, (args, res.stderr)
-    assert sorted(os.listdir(tmp_path)) == ["bad.glb", "broken.toon.json"]
+    # A .glb whose buffer is a file beside it: the runtime can read it, the page cannot.
+    doc, bin_chunk = split_glb(data)
+    doc["buffers"][0]["uri"] = "side.bin"
+    (tmp_path / "side.bin").write_bytes(bin_chunk)
+    (tmp_path / "side.glb").write_bytes(pack_glb(doc))
+    res = run(tmp_path / "side.glb", "-o", tmp_path / "side.html")
+    assert res.returncode == 1 and "buffers[0].uri: refusing 'side.bin'" in res.stderr
+    assert "the page reads the .glb alone" in res.stderr
+    assert sorted(os.listdir(tmp_path)) == ["bad.glb", "broken.toon.json", "side.bin", "side.glb"]
     res = run(sample_glb("chick"))
     assert res.returncode == 2 and "one of the arguments -o/--output --serve is required" in res.stderr
 
