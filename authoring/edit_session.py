@@ -154,6 +154,58 @@ class EditSession:
         self._systems = {}  # part index -> (base vertices object, ArapSystem)
         self._blends = {}  # (pose, part) -> (what it was made from, ArapBlend)
         self.changes = 0  # edits since load or the last save
+        self.revision = 0  # every change ever (autosaves compare it; it never goes back)
+
+    @classmethod
+    def recover(cls, document, source=""):
+        """Open a document whose only problems are flipped drawings (an autosave of unfinished work).
+
+        The flipped entries are read as they are, so the artist can fix them; saving stays refused
+        until they are.
+
+        Returns
+        -------
+        session : EditSession
+        flipped : list of str
+            The JSON paths of the drawings that were flipped.
+
+        Raises
+        ------
+        toon25d.core.ModelError
+            Any other problem.
+        """
+        import re
+
+        from toon25d.core import validate_model
+
+        problems = validate_model(document)
+        pattern = re.compile(r"^(?:poses\[([^\]]+)\]\.)?views\[([^\]]+)\]\.parts\.([^.]+)\.vertices$")
+        flips, other = [], []
+        for prob in problems:
+            m = pattern.match(prob.path)
+            if m and any(w in prob.message for w in ("flipped", "mirrored", "clockwise")):
+                flips.append((m.groups(), prob.path))
+            else:
+                other.append(prob)
+        if other or not flips:
+            return cls(document, source), []
+        patched = copy.deepcopy(document)
+        raw = {}
+        for (pose_key, view_key, part), path in flips:
+            entry = _find_entry(patched, pose_key, view_key, part)
+            if entry is None or "vertices" not in entry:
+                return cls(document, source), []
+            raw[(pose_key, view_key, part)] = np.array(entry.pop("vertices"), dtype=float)
+        session = cls(patched, source)
+        session.original = copy.deepcopy(document)
+        for (pose_key, view_key, part), vertices in raw.items():
+            p = _pick_index([q.name for q in session.poses], pose_key) if pose_key is not None else 0
+            j = _pick_index([v.name for v in session.poses[p].views], view_key)
+            i = session.part_index(part)
+            e = session.poses[p].views[j].entries[i]
+            session.poses[p].views[j].entries[i] = replace(e, vertices=vertices, source=None)
+        session._changed()
+        return session, [path for _, path in flips]
 
     # -- queries ---------------------------------------------------------------------
 
@@ -317,6 +369,7 @@ class EditSession:
         self._model = None
         self._solver = None
         self.changes += 1
+        self.revision += 1
 
     def undo(self):
         """Undo the last edit; returns its name, or None when there is nothing to undo."""
@@ -441,8 +494,7 @@ class EditSession:
             while f"key{k}" in names:
                 k += 1
             name = f"key{k}"
-        if not isinstance(name, str) or not name.strip() or name in names:
-            raise EditError(f"add key view: the name {name!r} is empty or taken")
+        _check_view_name("add key view", name, names)
         sol = self.solver().evaluate(R[None], time=self.poses[pose].time)
         entries = []
         for i, part in enumerate(self.parts):
@@ -467,10 +519,7 @@ class EditSession:
 
     def rename_key_view(self, pose, view, name):
         views = self.poses[pose].views
-        if not isinstance(name, str) or not name.strip():
-            raise EditError("rename key view: the name is empty")
-        if name in {v.name for k, v in enumerate(views) if k != view}:
-            raise EditError(f"rename key view: {name!r} is taken")
+        _check_view_name("rename key view", name, {v.name for k, v in enumerate(views) if k != view})
         renamed = [copy.copy(v) for v in views]
         renamed[view].name = name
         changes = [("views", pose, renamed)]
@@ -567,8 +616,8 @@ def drag_vertex_precompute(session, pose, view, part, vertex, pins=None, radius=
     pins : collection of int, optional
         Vertices that stay put (the artist's pins). Without any, every vertex
         farther from the dragged one than `radius` times the part's size stays
-        put, so a drag bends the part near the handle (and moves a small part
-        whole).
+        put, so a drag bends the part near the handle; with a radius past the
+        part's size nothing else is held and the drag moves the part whole.
     radius : float
 
     Returns
@@ -578,9 +627,8 @@ def drag_vertex_precompute(session, pose, view, part, vertex, pins=None, radius=
     e = session.entry(pose, view, part)
     rest = e.vertices
     triangles = session.parts[part].triangles
-    if pins:
-        fixed = sorted(set(int(k) for k in pins) - {int(vertex)})
-    else:
+    fixed = sorted(set(int(k) for k in pins) - {int(vertex)}) if pins is not None else []
+    if not fixed:
         size = float(np.ptp(rest, axis=0).max())
         far = np.linalg.norm(rest - rest[vertex], axis=1) > radius * size
         fixed = [int(k) for k in np.flatnonzero(far)]
@@ -611,6 +659,30 @@ class VertexDrag:
         """Record the drag as one edit (nothing when it never moved)."""
         if self.vertices is not None:
             self.session.set_vertices(*self.key, self.vertices, name="drag vertex")
+
+
+def _pick_index(names, key):
+    return names.index(key) if key in names else int(key)
+
+
+def _find_entry(document, pose_key, view_key, part):
+    views = document["views"] if pose_key is None else next(
+        (p["views"] for k, p in enumerate(document["poses"]) if p.get("name") == pose_key or str(k) == pose_key), [])
+    for k, v in enumerate(views):
+        if v.get("name") == view_key or str(k) == view_key:
+            return v["parts"].get(part)
+    return None
+
+
+def _check_view_name(what, name, taken):
+    """A key view's name: not empty, no spaces (a drawing's layer label is 'NAME yaw=...'), not taken."""
+    if not isinstance(name, str) or not name.strip():
+        raise EditError(f"{what}: the name is empty")
+    if any(ch.isspace() for ch in name):
+        raise EditError(f"{what}: {name!r} has a space (a drawing's layer label puts angles after the name); "
+                        "use _ instead")
+    if name in taken:
+        raise EditError(f"{what}: {name!r} is taken")
 
 
 def _checked_color(color):

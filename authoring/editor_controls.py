@@ -32,11 +32,14 @@ from .edit_session import EditError, drag_vertex_precompute, parse_color
 
 TOOLS = {"v": "vertex", "g": "move", "r": "rotate", "f": "scale", "n": "anchor"}
 ONION = ("off", "base", "nearest")
+# The player's keys the editor keeps: the camera's (named views, key views, steps, reset, HUD).
+CAMERA_ACTIONS = {"view", "key", "yaw", "pitch", "roll", "reset", "hud"}
 PICK_PIXELS = 9  # how near (pixels) a click must be to a vertex to grab it
 ROTATE_DEGREES_PER_PIXEL = 0.5
 SCALE_PER_PIXEL = 0.005
 
 HELP = """camera: drag empty space or right-drag: turn   shift-drag: roll   1-6: named views   K / shift-K: key views
+arrows, Q / E: turn or roll by 10 degrees   Home: back to the start   click a dot on the view panel: that key view
 click: select a part   [ ]: previous / next part   V vertex  G move  R rotate  F scale  N anchor (drag the selected part)
 ctrl-click: pin a vertex   C: color   X: hide / show here   B: depth bias   O: onion skin   PgUp/PgDn: pose
 ctrl+K: add key view here   F2: rename it   Delete: delete it   F5: Calc   shift+F5: automatic Calc
@@ -218,7 +221,12 @@ class EditorControls:
             self.error = str(e)
             frame = self._key_frame(j, solve=False) if j is not None else None
             if frame is None:
-                frame = self._frame if self._frame is not None else self._key_frame(self._nearest_key(), solve=False)
+                if self._frame is not None:
+                    frame = self._frame
+                else:
+                    # Nothing solved yet: the nearest key drawing, marked as what it is (no key view here).
+                    frame = self._key_frame(self._nearest_key(), solve=False)
+                    frame.key_view = None
                 frame.exact = False
         if frame is None:
             frame = self._frame
@@ -254,8 +262,8 @@ class EditorControls:
         colors = np.array([ses.color_of(self.pose, j, i) for i in range(len(ses.parts))])
         colors[[e.hidden for e in view.entries], 3] = 0.0
         # The key view's depths come from the solver (one-hot there): the order the player draws.
-        if solve:
-            cache = (self.session.changes, id(self.session.solver()), self.pose, j)
+        if solve and (self.auto_calc or not self._stale):
+            cache = (self.session.revision, self.pose, j)  # (the solve is timed in _solve)
             if self._depth_cache[0] != cache:
                 self._depth_cache = (cache, self._solve().depths[0])
             depths = self._depth_cache[1]
@@ -272,11 +280,11 @@ class EditorControls:
         solver = self.session.solver()
         sol = solver.evaluate(self.rotation[None], time=self.session.poses[self.pose].time)
         self.calc_ms = 1000.0 * (time.perf_counter() - t)
-        self._stale = False
         return sol
 
     def _solved_frame(self):
         sol = self._solve()
+        self._stale = False
         solver = self.session.solver()
         offset = sum(len(p.views) for p in self.session.poses[:self.pose])
         weights = sol.weights[0, offset:offset + len(self.session.poses[self.pose].views)]
@@ -298,9 +306,13 @@ class EditorControls:
     def _edited(self, what):
         self.message = what
         self.error = ""
+        # Key views may have come or gone (an add, a delete, or the undo of one): the camera's list follows.
+        self.camera.character = _CameraCharacter(self.session)
+        if self.camera.state.key_index is not None and self.camera.state.key_index >= len(
+                self.camera.character.key_views):
+            self.camera.state.key_index = None
         self._stale = True
-        self._frame = None
-        self._loops.clear()
+        self._loops.clear()  # (the last frame stays: with automatic Calc off it is what shows until F5)
 
     # -- picking ----------------------------------------------------------------------
 
@@ -536,9 +548,10 @@ class EditorControls:
         if name in ("bracketleft", "bracketright"):
             n = len(ses.parts)
             step = 1 if name == "bracketright" else -1
-            self.selected = (step if step > 0 else n - 1) if self.selected is None else (self.selected + step) % n
-            if self.selected == n:
-                self.selected = 0
+            if self.selected is None:
+                self.selected = 0 if step > 0 else n - 1
+            else:
+                self.selected = (self.selected + step) % n
             self.message = f"selected {ses.parts[self.selected].name}"
             return True
         if name == "o":
@@ -594,6 +607,11 @@ class EditorControls:
             return True
         if ctrl:
             return False
+        from toon25d.runtime.view_controls import KEYMAP
+
+        action = (KEYMAP.get(f"shift+{name}") if shift else None) or KEYMAP.get(name) or ""
+        if action.split(":")[0] not in CAMERA_ACTIONS:
+            return False  # the player's play, turntable and screenshot keys mean nothing here
         before = (self.camera.state.yaw, self.camera.state.pitch, self.camera.state.roll)
         handled = self.camera.key(name, shift=shift)
         if handled and self.camera.state.key_index is not None:

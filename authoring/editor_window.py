@@ -112,6 +112,7 @@ class EditorWindow:
                 if self.autosave is not None:
                     try:
                         self.autosave(self.controls.session)
+                        self._autosaved = self.controls.session.revision
                         saved = " (your work is in the autosave copy)"
                     except Exception:  # noqa: BLE001
                         pass
@@ -226,8 +227,8 @@ class EditorWindow:
             d = np.hypot(px - x, py - y)
             if d < 10 and (best is None or d < best):
                 best, where = d, j
-        if where is not None:
-            ids = c.camera.character.poses[c.pose].key_views
+        ids = c.camera.character.poses[c.pose].key_views
+        if where is not None and where < len(ids):
             c.camera.jump_to_key(ids[where])
 
     def on_mouse_drag(self, x, y, dx, dy, buttons, modifiers):
@@ -252,8 +253,8 @@ class EditorWindow:
         had_prompt = c.prompt is not None
         ctrl = bool(modifiers & (key.MOD_CTRL | key.MOD_COMMAND))
         c.key(name, ctrl=ctrl, shift=bool(modifiers & key.MOD_SHIFT))
-        if not had_prompt and c.prompt is not None and not ctrl:
-            self._skip_text = True  # the key that opened the prompt also arrives as text
+        if not had_prompt and c.prompt is not None and not ctrl and len(name) == 1:
+            self._skip_text = True  # a letter key that opened the prompt also arrives as text
         if "save" in c.message and not c.error:
             self.saves += 1
         if name != "escape":
@@ -267,15 +268,35 @@ class EditorWindow:
         self.controls.text(text)
 
     def on_close(self):
-        self._close()
+        # The window's close button: like Esc, unsaved edits first ask (their copy is autosaved on close).
+        c = self.controls
+        if c.session.changes and not self._quit_armed:
+            self._quit_armed = True
+            c.error = "unsaved edits: ctrl+S saves them, close again to quit (an autosave copy is kept)"
+            return self.pyglet.event.EVENT_HANDLED
+        self._close_soon()
         return self.pyglet.event.EVENT_HANDLED
 
+    def _close_soon(self):
+        # Not from inside an event handler or on_draw: pyglet is iterating over its windows.
+        self.pyglet.clock.schedule_once(lambda dt: self._close(), 0.0)
+
     def _close(self):
+        if self.window is None:
+            return
+        if self.autosave is not None and self.controls.session.changes and \
+                self.controls.session.revision != self._autosaved:
+            # Quitting with unsaved edits: the copy beside the file is written now, not in a few seconds.
+            try:
+                self.autosave(self.controls.session)
+            except OSError:
+                pass
         if self.trace:
             self._write_trace(force=True)
             self.trace.close()
             self.trace = None
-        self.window.close()
+        window, self.window = self.window, None
+        window.close()
         self.pyglet.app.exit()
 
     # -- the loop -----------------------------------------------------------------------
@@ -290,17 +311,17 @@ class EditorWindow:
                     self._quit_armed = True
                     c.error = "unsaved edits: ctrl+S saves them, Esc again quits (an autosave copy is kept)"
                 else:
-                    self._close()
+                    self._close_soon()
                     return
         c.events.clear()
-        if self.autosave is not None and c.session.changes and c.session.changes != self._autosaved:
+        if self.autosave is not None and c.session.changes and c.session.revision != self._autosaved:
             now = time.perf_counter()
             if self._last_edit_time is None:
                 self._last_edit_time = now
             elif now - self._last_edit_time > AUTOSAVE_SECONDS:
                 try:
                     self.autosave(c.session)
-                    self._autosaved = c.session.changes
+                    self._autosaved = c.session.revision
                 except OSError as e:
                     c.error = f"autosave failed: {e}"
                 self._last_edit_time = None
@@ -311,7 +332,11 @@ class EditorWindow:
         self.canvas.draw(self.controls, (w, h))
         status = self.controls.status()
         self._update_overlay(status)
-        self.batch.draw()
+        if self.controls.camera.state.hud:
+            self.batch.draw()
+        elif status["error"] or status["prompt"] is not None:
+            self.hud.draw()
+            self.error.draw()
         self.frames += 1
         t0, n0 = self._fps_clock
         now = time.perf_counter()
@@ -324,7 +349,7 @@ class EditorWindow:
         self._status = status
         self._write_trace()
         if self.max_frames is not None and self.frames >= self.max_frames:
-            self._close()
+            self._close_soon()
 
     def _screenshot(self):
         self.screenshots += 1

@@ -31,15 +31,27 @@ def add_parser(sub):
     p.set_defaults(run=run)
 
 
+AUTOSAVE = ".autosave.toon.json"
+
+
 def save_paths(model_path, save_svg=False):
-    """(where Ctrl+S writes, where the autosave copy goes) for a model or drawing path."""
+    """(where Ctrl+S writes, where the autosave copy goes) for a model or drawing path.
+
+    Opening an autosave copy (``NAME.autosave.toon.json``, or the ``NAME.autosave-previous.toon.json``
+    an earlier session's copy is kept in) saves to the model it is a copy of.
+    """
+    import re
+
+    m = re.fullmatch(r"(.*)\.autosave(-previous)?\.toon\.json", model_path)
+    if m:
+        return m.group(1) + ".toon.json", m.group(1) + AUTOSAVE
     base = model_path
     for suffix in (".toon.json", ".json", ".svg"):
         if base.lower().endswith(suffix):
             base = base[: -len(suffix)]
             break
     target = model_path if (save_svg or not model_path.lower().endswith(".svg")) else base + ".toon.json"
-    return target, base + ".autosave.toon.json"
+    return target, base + AUTOSAVE
 
 
 def open_session(path):
@@ -63,9 +75,13 @@ def open_session(path):
         except (UnicodeDecodeError, json.JSONDecodeError) as e:
             raise UserError(f"{path}: not a JSON model ({e})") from None
     try:
-        return EditSession(document, source=path)
+        session, flipped = EditSession.recover(document, source=path)
     except ModelError as e:
         raise UserError("\n".join(f"{path}: {p}" for p in e.problems)) from None
+    if flipped:
+        print(f"toon25d edit: {path}: opened with {len(flipped)} flipped drawing{'s' if len(flipped) != 1 else ''} "
+              f"({', '.join(flipped[:3])}): fix them before saving", file=sys.stderr)
+    return session
 
 
 def make_save(target, autosave_path, as_svg):
@@ -120,9 +136,11 @@ def run(args):
 
     controls = EditorControls(session, size=args.size, start=args.view,
                               save=make_save(target, autosave_path, args.save_svg and args.model.lower().endswith(".svg")))
-    if os.path.exists(autosave_path) and (not os.path.exists(target)
-                                          or os.path.getmtime(autosave_path) > os.path.getmtime(target)):
-        note = f"unsaved work from an earlier session is in {autosave_path} (toon25d edit it to go on)"
+    if os.path.exists(autosave_path) and autosave_path != args.model:
+        # An earlier session's unsaved work: kept aside, never overwritten by this session's autosaves.
+        kept = autosave_path[: -len(AUTOSAVE)] + ".autosave-previous.toon.json"
+        os.replace(autosave_path, kept)
+        note = f"unsaved work from an earlier session was kept in {kept} (toon25d edit it to go on)"
         print(f"toon25d edit: {note}", file=sys.stderr)
         controls.message = note
     try:

@@ -7,6 +7,7 @@ sessions illustrate docs/editor.md.
 """
 import json
 import os
+import subprocess
 import sys
 import time
 from pathlib import Path
@@ -173,3 +174,28 @@ def test_an_invalid_edit_is_not_saved(display, tmp_path):
         ed.close()
     assert model.read_bytes() == src.read_bytes()
     # The unsaved work is in the autosave copy (written a few seconds after the edit) or still on screen.
+
+
+def test_renaming_keeps_every_typed_letter_and_frames_closes_cleanly(display, tmp_path):
+    model = tmp_path / "chick.toon.json"
+    model.write_bytes((REPO / "samples" / "chick.toon.json").read_bytes())
+    ed = Editor(display, model, tmp_path, "--view=90,0,0")
+    try:
+        ed.wait_for(lambda s: s["key_view"] == "right", "the right view")
+        ed.key("F2")
+        ed.wait_for(lambda s: s["prompt"] is not None and s["prompt"]["text"] == "right", "the rename prompt")
+        for _ in range(5):
+            ed.key("BackSpace")
+        ed.type("profile")
+        s = ed.wait_for(lambda s: s["prompt"] is not None and s["prompt"]["text"] == "profile", "the typed name")
+        ed.key("Return")
+        s = ed.wait_for(lambda s: s["key_view"] == "profile", "the renamed key view")
+        assert s["key_views"] == ["front", "profile"]
+    finally:
+        ed.close()
+    # --frames N draws N frames and exits 0 (no error from closing inside the draw).
+    env = dict(os.environ, DISPLAY=display)
+    done = subprocess.run([sys.executable, "-m", "toon25d", "edit", str(model), "--frames", "5", "--size", "320x320"],
+                          env=env, capture_output=True, text=True, timeout=120)
+    assert done.returncode == 0, done.stderr[-2000:]
+    assert "Traceback" not in done.stderr
