@@ -21,5 +21,5 @@ def run(args):
                 print(f"{path}: {problem}")
             continue
         views = sum(len(p.views) for p in model.poses)
-        print(f"{path}: ok ({len(model.parts)} parts, {views} key views, {len(model.poses)} pose{"s" if len(model.poses) != 1 else ""})", file=sys.stderr)
+        print(f"{path}: ok ({len(model.parts)} parts, {views} key views, {len(model.poses)} pose{'s' if len(model.poses) != 1 else ''})", file=sys.stderr)
     return 1 if bad else 0
