@@ -427,7 +427,7 @@ def test_hostile_files_show_their_error_in_the_page(browser, good, tmp_path):
                 " document.getElementById('stage').hidden]")
             assert status == "error" and shown != "none" and stage_hidden, name
             assert message.startswith(f"hostile.glb: {want}: "), (name, message)
-            assert page.eval("document.getElementById('error').textContent") == message
+            assert page.eval("document.getElementById('error-text').textContent") == message
             # The page reports it; it throws nothing and logs no error of its own.
             assert problems(page) == [], name
         finally:

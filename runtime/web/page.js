@@ -42,7 +42,7 @@ function setStatus(status) {
 function showError(message) {
   api.error = message;
   const box = $("error");
-  box.textContent = message;
+  $("error-text").textContent = message;
   box.hidden = false;
   $("stage").hidden = true;
   setStatus("error");
@@ -336,7 +336,7 @@ class App {
     this.character.keyViews.forEach((kv, j) => {
       const b = document.createElement("button");
       b.type = "button";
-      b.textContent = this.character.poses.length > 1 ? `${this.character.poses[kv.pose].name}/${kv.name}` : kv.name;
+      b.textContent = kv.name; // a posed file's names already say the pose ("walk/front")
       b.title = `yaw ${kv.yaw}, pitch ${kv.pitch}, roll ${kv.roll}`;
       b.dataset.action = `key:${j}`;
       keys.append(b);
