@@ -243,7 +243,9 @@ def test_buttons_keys_and_the_hud(browser, site):
     try:
         t0 = info(page)["time"]
         page.click("#play")
-        page.eval("new Promise(r => setTimeout(r, 400))")
+        deadline = time.monotonic() + 15  # the clock moves with the browser's frames (slow on a loaded machine)
+        while info(page)["time"] < t0 + 0.1 and time.monotonic() < deadline:
+            time.sleep(0.1)
         i = info(page)
         assert i["playing"] and i["time"] > t0 + 0.1
         assert len(i["poses"]) in (1, 2)
