@@ -5,6 +5,7 @@ import http.client
 import json
 import os
 import re
+import shutil
 import signal
 import subprocess
 import sys
@@ -248,3 +249,20 @@ def test_serve_stops_by_itself_after_for_seconds(tmp_path):
                          capture_output=True, text=True, timeout=60)
     assert res.returncode == 0 and "stopped" in res.stderr
     assert time.monotonic() - t0 < 30
+
+
+def test_a_missing_chromium_fails_the_browser_tests(tmp_path):
+    """Without Chromium on PATH the browser tests fail with what to install: never a skip."""
+    bin_dir = tmp_path / "bin"
+    bin_dir.mkdir()
+    for tool in ("node", "git"):
+        found = shutil.which(tool)
+        if found:
+            os.symlink(found, bin_dir / tool)
+    env = {**os.environ, "PATH": str(bin_dir)}
+    res = subprocess.run([sys.executable, "-m", "pytest", "-q", "-p", "no:cacheprovider",
+                          os.path.join(os.path.dirname(__file__), "test_preview_page.py"), "-k", "drag_turns"],
+                         capture_output=True, text=True, timeout=300, env=env)
+    assert res.returncode == 1, res.stdout[-2000:]
+    assert "1 error" in res.stdout and "skipped" not in res.stdout, res.stdout[-2000:]
+    assert "Chromium is not installed" in res.stdout and "tools/setup.sh --test" in res.stdout
