@@ -15,13 +15,14 @@ It measures on parade (27 parts, 8 key views, 5,728 triangles):
   offscreen framebuffer on the same GL code as the window, read back so the
   GPU work is counted; frames per second over 120 drag steps.
 
-Figures (the project's 2-core machine, Xeon, Mesa llvmpipe, while other engineers'
-tests ran: load average 2.7-2.9):
+Figures (the project's 2-core machine, Xeon, Mesa llvmpipe):
 
-  open + first Calc (everything factored)   352 ms
-  Calc after an edit in a side view         median 34 ms, worst 38 ms     goal < 150 ms   met
-  Calc after an edit in the base view       median 38 ms, worst 61 ms     goal < 150 ms   met
-  vertex drag (body, 393 triangles), 512x512   136 FPS                   goal >= 30      met
+  load 1.4:
+  open + first Calc (everything factored)   216 ms
+  Calc after an edit in a side view         median 21 ms, worst 22 ms     goal < 150 ms   met
+  Calc after an edit in the base view       median 23 ms, worst 23 ms     goal < 150 ms   met
+  vertex drag (body, 393 triangles), 512x512   249 FPS                   goal >= 30      met
+  load 2.8 (other engineers' tests running): Calc 34 / 38 ms median, drag 136 FPS.
 
 Two things made Calc fast: the factored ARAP systems and the decomposed key shapes
 of every part the edit did not touch are kept (10x), and the editor's solver

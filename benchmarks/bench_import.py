@@ -12,12 +12,15 @@ It measures, best and median of --repeat runs each:
   (what a drawing made by hand costs at that size);
 * ``import`` of the hand-made sample drawing (pebble: 15 parts, 4 views).
 
-Figures (the project's 2-core machine, Xeon; load under 1.5):
+Figures (the project's 2-core machine, Xeon; load 1.4, best of 3):
 
-  export-svg parade                     0.13 s
-  import parade (kept meshes)           0.80 s                         goal < 2 s   met
-  import parade (outlines only)         see the note on issue 10
-  import pebble (hand drawn)            2.6 s (meshing until every view's outline is within 0.25%)
+  export-svg parade                     0.22 s (1.21 MB of SVG)
+  import parade (kept meshes)           0.51 s                         goal < 2 s   met
+  import parade (outlines only)         1.16 s (2,114 triangles: the outlines' nodes become the
+                                        boundary, so every view is exact; distance 0)
+                                                                       goal < 2 s   met
+  import pebble (hand drawn, 15 parts)  1.90 s (4,337 triangles: meshes refined until every
+                                        view's outline is within 0.25% of the height; 0.23%)
 """
 import argparse
 import json
