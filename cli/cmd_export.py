@@ -13,7 +13,7 @@ import os
 import sys
 from concurrent.futures import ProcessPoolExecutor
 
-from toon25d.argtypes import positive_number
+from toon25d.argtypes import positive_number, whole_number
 from toon25d.errors import UserError
 from toon25d.inputs import read_source
 
@@ -28,21 +28,10 @@ def _step(text):
     return value
 
 
-def _count(text):
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a whole number, got {text!r}") from None
-    if value < 0:
-        raise argparse.ArgumentTypeError(f"expected 0 or more, got {value}")
-    return value
+_count = whole_number(0)
 
 
-def _jobs(text):
-    value = _count(text)
-    if value < 1:
-        raise argparse.ArgumentTypeError("expected 1 or more")
-    return value
+_jobs = whole_number(1)
 
 
 def add_parser(sub):

@@ -17,6 +17,7 @@ import threading
 import time
 from dataclasses import dataclass
 
+from toon25d.argtypes import positive_number, whole_number
 from toon25d.errors import UserError
 from toon25d.inputs import is_source, read_source
 
@@ -266,28 +267,8 @@ def serve(path, port=DEFAULT_PORT, view=(0.0, 0.0, 0.0), mode="smooth", time_=0.
 
 # ---- the command --------------------------------------------------------------------------------
 
-def _port(text):
-    import argparse
-
-    try:
-        v = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a port number, got {text!r}") from None
-    if not 0 <= v <= 65535:
-        raise argparse.ArgumentTypeError(f"expected a port 0 to 65535 (0: any free one), got {v}")
-    return v
-
-
-def _seconds(text):
-    import argparse
-
-    try:
-        v = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected seconds, got {text!r}") from None
-    if not v > 0 or v != v or v == float("inf"):
-        raise argparse.ArgumentTypeError(f"expected a positive number of seconds, got {text!r}")
-    return v
+# 0 asks the system for any free port.
+_port = whole_number(0, 65535, "a port number")
 
 
 def add_parser(sub):
@@ -303,7 +284,7 @@ def add_parser(sub):
     p.add_argument("--embed", action="store_true", help="put the .glb into the page (one file) instead of beside it")
     p.add_argument("--port", type=_port, default=None, metavar="N",
                    help=f"--serve: the port on 127.0.0.1 (default {DEFAULT_PORT}; 0 for any free one)")
-    p.add_argument("--for", dest="seconds", type=_seconds, default=None, metavar="SECONDS",
+    p.add_argument("--for", dest="seconds", type=positive_number, default=None, metavar="SECONDS",
                    help="--serve: stop after SECONDS (default: until Ctrl+C)")
     p.add_argument("--view", type=parse_view, default=(0.0, 0.0, 0.0), metavar="Y,P,R",
                    help="the starting yaw,pitch,roll in degrees (default 0,0,0)")

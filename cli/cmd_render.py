@@ -10,6 +10,7 @@ import argparse
 import math
 import re
 
+from toon25d.argtypes import whole_number
 from toon25d.errors import UserError
 
 
@@ -64,14 +65,7 @@ def _positive(text):
     return _number(text, 0.0, "a positive number")
 
 
-def _frames(text):
-    try:
-        v = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a whole number, got {text!r}") from None
-    if not 1 <= v <= 3600:
-        raise argparse.ArgumentTypeError(f"expected 1 to 3600 frames, got {v}")
-    return v
+_frames = whole_number(1, 3600, "a number of frames")
 
 
 def add_common(p):
