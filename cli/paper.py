@@ -1277,7 +1277,7 @@ def _inplane_roll_paragraph(samples, settings, rolls=(30.0, 90.0)):
     text = ("**Roll in the baked files.** Eq. (3) sees the roll: rolling the camera changes the weights, so the "
             "rolled view is not the roll-0 view turned. A file baked without a roll axis (models whose key views "
             "all have roll 0) plays the roll as an in-plane turn of the whole character, an approximation of the "
-            "paper's method (DESIGN section 6); models with rolled key views (the ghost) get a roll axis.")
+            "paper's method (eq. 3 would change the weights with the roll); models with rolled key views (the ghost) get a roll axis.")
     if not flat:
         return text
     step = settings.grid_step * 3
