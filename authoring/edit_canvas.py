@@ -15,7 +15,7 @@ uniform vec2 size;
 in vec2 pixel;
 void main() {
     gl_Position = vec4(pixel / size * 2.0 - 1.0, 0.0, 1.0);
-    gl_PointSize = 5.0;
+    gl_PointSize = 4.0;
 }
 """
 _FRAG = """
@@ -30,7 +30,7 @@ SELECTED = (1.0, 0.55, 0.0, 1.0)
 ONION = (0.25, 0.45, 0.95, 0.55)
 HIDDEN = (0.5, 0.5, 0.5, 0.6)
 PIN = (0.85, 0.1, 0.1, 1.0)
-VERTEX = (0.1, 0.1, 0.1, 1.0)
+VERTEX = (0.1, 0.1, 0.1, 0.7)
 ANCHOR = (0.0, 0.6, 0.3, 1.0)
 
 
