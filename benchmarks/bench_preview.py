@@ -94,20 +94,8 @@ async ({frames, bursts, views}) => {
 """
 
 
-def largest_sample():
-    import glob
-
-    from toon25d.core import read_model
-
-    best, size = None, -1
-    for path in sorted(glob.glob(os.path.join(HERE, "..", "samples", "*.toon.json"))):
-        n = sum(len(p.triangles) for p in read_model(path).parts)
-        if n > size:
-            best, size = path, n
-    return best
-
-
 def main(argv=None):
+    from bench_player import largest_sample  # (this folder is on the path when run as a script)
     from preview_browser import Browser, Missing, launch
     from toon25d.cmd_preview import glb_of, write_page
 
