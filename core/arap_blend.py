@@ -155,6 +155,10 @@ class ArapBlend:
         logm of each key triangle's stretch, as (L00, L01, L11).
     piece_means : (K, C, 2) array
         Vertex mean of each connected piece in each key shape.
+    key_turns : (K,) array
+        Each key shape's rigid turn from the rest shape, radians: the
+        area-weighted mean of its unwrapped triangle angles. A view's turn,
+        ``weights @ key_turns``, is the mean angle of its blended maps (`turns`).
     """
 
     system: ArapSystem
@@ -162,6 +166,18 @@ class ArapBlend:
     theta: np.ndarray
     log_stretch: np.ndarray
     piece_means: np.ndarray
+    key_turns: np.ndarray
+
+    def turns(self, weights):
+        """The rigid turn of the blended shape for every view: (N, K) weights -> (N,) radians.
+
+        The local step blends each triangle's angle linearly in the weights, so
+        the area-weighted mean angle of a view's maps is exactly this. Unlike a
+        Procrustes fit of the solved shape it has no 180-degree ambiguity and
+        follows the unwrapped angles past a half turn (a tail curling 290
+        degrees between two key views).
+        """
+        return np.atleast_2d(np.asarray(weights, dtype=float)) @ self.key_turns
 
     def blend_maps(self, weights):
         """The local step: A_f for every view, in the global step's layout.
@@ -249,5 +265,7 @@ def arap_blend_precompute(system, key_shapes):
     log_stretch = sym_log_2x2(S)
     C = system.n_pieces
     piece_means = np.stack([key_shapes[:, system.labels == c].mean(axis=1) for c in range(C)], axis=1)
+    area = 0.5 * np.abs(np.linalg.det(E))
+    key_turns = theta @ area / area.sum() if area.sum() > 0 else np.zeros(len(key_shapes))
     return ArapBlend(system=system, key_shapes=key_shapes, theta=theta, log_stretch=log_stretch,
-                     piece_means=piece_means)
+                     piece_means=piece_means, key_turns=key_turns)

@@ -113,8 +113,12 @@ class ViewSolution:
         The current view's roll in degrees: the in-plane rotation applied to
         every blended shape.
     local_shapes : list of P (N, n_i, 2) arrays
-        Blended shapes relative to their anchors, before the roll: the frame
-        the morph targets live in.
+        Blended shapes relative to their anchors, before the roll.
+    turns : (N, P) array
+        Each blended shape's rigid turn from the rest shape, radians (the
+        mean angle of its ARAP maps, `ArapBlend.turns`; blended over poses
+        like the shapes). The exporter puts ``roll + turn`` in the node's
+        rotation and only ``Rz(-turn) @ local_shapes`` in the morph targets.
     """
 
     rotations: np.ndarray
@@ -124,6 +128,7 @@ class ViewSolution:
     colors: np.ndarray
     rolls: np.ndarray
     local_shapes: list
+    turns: np.ndarray = None
 
     @cached_property
     def shapes(self):
@@ -147,6 +152,15 @@ class ModelSolver:
     def key_names(self):
         """Names of every key view, pose by pose, in weight-column order."""
         return [name for pose in self.poses for name in pose.key_names]
+
+    def key_shapes(self, part):
+        """Part `part`'s key shapes of every pose, in weight-column order: (K_total, n, 2), the
+        roll-compensated frame of `ViewSolution.local_shapes`."""
+        return np.concatenate([pose.blends[part].key_shapes for pose in self.poses])
+
+    def key_turns(self, part):
+        """Part `part`'s rigid turn in each key shape, in weight-column order: (K_total,) radians."""
+        return np.concatenate([pose.blends[part].key_turns for pose in self.poses])
 
     def pose_shares(self, time):
         """Which poses a time blends, and how much: list of (pose index, share)."""
@@ -189,7 +203,7 @@ class ModelSolver:
         cat = lambda name: np.concatenate([getattr(c, name) for c in chunks])
         return ViewSolution(
             rotations=R, weights=cat("weights"), anchors=cat("anchors"), depths=cat("depths"),
-            colors=cat("colors"), rolls=cat("rolls"),
+            colors=cat("colors"), rolls=cat("rolls"), turns=cat("turns"),
             local_shapes=[np.concatenate([c.local_shapes[i] for c in chunks]) for i in range(len(self.rest_shapes))])
 
     def iter_evaluate(self, R, time=0.0):
@@ -230,6 +244,7 @@ class ModelSolver:
         anchors = np.zeros((N, P, 2))
         depths = np.zeros((N, P))
         colors = np.zeros((N, P, 4))
+        turns = np.zeros((N, P))
         local = [np.zeros((N,) + rest.shape) if len(shares) > 1 else None for rest in self.rest_shapes]
         offsets = np.cumsum([0] + [len(p.key_names) for p in self.poses])
         for k, share in shares:
@@ -249,6 +264,7 @@ class ModelSolver:
             colors += share * (w @ pose.key_colors.reshape(len(w[0]), -1)).reshape(N, P, 4)
             for i, blend in enumerate(pose.blends):
                 shape = blend.solve(w) if self.options.shapes == "arap" else blend.solve_linear(w)
+                turns[:, i] += share * blend.turns(w)
                 if share == 1.0:
                     local[i] = shape  # one pose: no blend, no copy
                 else:
@@ -258,7 +274,7 @@ class ModelSolver:
         np.clip(colors, 0.0, 1.0, out=colors)
         _, _, rolls = matrix_to_euler(R)
         return ViewSolution(rotations=R, weights=weights, anchors=anchors, depths=depths, colors=colors,
-                            rolls=np.atleast_1d(rolls), local_shapes=local)
+                            rolls=np.atleast_1d(rolls), local_shapes=local, turns=turns)
 
     def _weights(self, R, pose):
         method = self.options.weights

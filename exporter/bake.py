@@ -52,6 +52,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from toon25d.core import SolveOptions, model_precompute
+from toon25d.core.polar_2x2 import rotation_2x2
 
 from .colors import srgb_to_linear
 from .fidelity import part_errors, part_radius as part_radius_of
@@ -117,8 +118,9 @@ class PoseBake:
     ----------
     translation : (N, P, 3) float32
         Anchor x, y and layer z.
-    rotation : (N, 4) float32
-        The cell's roll about +Z as a quaternion (x, y, z, w); the same for every part.
+    rotation : (N, P, 4) float32
+        Each part's turn about +Z as a quaternion (x, y, z, w): the cell's roll plus the
+        rigid turn of the part's blended shape (`ViewSolution.turns`).
     visible : (N, P) bool
     colors : (N, P, 4) float32
         sRGB, straight alpha (the color table).
@@ -127,6 +129,8 @@ class PoseBake:
         The solver's depths (model units), before layering.
     rolls : (N,) float64
         Degrees.
+    turns : (N, P) float64
+        Radians, the rigid turn of every part (the rotation is roll + turn).
     """
 
     name: str
@@ -138,6 +142,7 @@ class PoseBake:
     view_weights: np.ndarray
     depths: np.ndarray
     rolls: np.ndarray
+    turns: np.ndarray
 
 
 @dataclass
@@ -147,9 +152,12 @@ class PartBake:
     Attributes
     ----------
     rest : (n, 2) float32
+        The mesh's POSITION: the base view's shape turned back, plus the correctives' offset.
     triangles : (F, 3) int array
     targets : (T, n, 2) float32
         Key views (K of them), then correctives.
+    weights : list, per pose, of (N, T) float32
+        In [0, 1]: eq. 3's view weights for the key targets, then the correctives'.
     target_names : list of str
     weights : list, per pose, of (N, T) float32
     base_weights : (T,) float32
@@ -192,10 +200,11 @@ class Bake:
     timings: dict
 
 
-def _quaternions(rolls):
-    half = np.radians(np.asarray(rolls, dtype=float)) / 2.0
-    q = np.zeros((len(half), 4))
-    q[:, 2], q[:, 3] = np.sin(half), np.cos(half)
+def _quaternions(angles):
+    """Turns about +Z, radians (any shape), as float32 quaternions (x, y, z, w): shape + (4,)."""
+    half = np.asarray(angles, dtype=float) / 2.0
+    q = np.zeros(half.shape + (4,))
+    q[..., 2], q[..., 3] = np.sin(half), np.cos(half)
     return q.astype(np.float32)
 
 
@@ -206,10 +215,9 @@ def _rot_from_quaternions(q):
     return np.stack([np.stack([c, -s], -1), np.stack([s, c], -1)], -2)
 
 
-def _rot_2x2(rolls_degrees):
-    a = np.radians(np.asarray(rolls_degrees, dtype=float))
-    c, s = np.cos(a), np.sin(a)
-    return np.stack([np.stack([c, -s], -1), np.stack([s, c], -1)], -2)
+def _turned_back(shapes, turns):
+    """Shapes (N, n, 2) turned by -turns (N,) radians about the origin."""
+    return shapes @ np.swapaxes(rotation_2x2(-np.asarray(turns, dtype=float)), -1, -2)
 
 
 def bake(model, options=None, progress=None):
@@ -248,9 +256,13 @@ def bake(model, options=None, progress=None):
                                          yaw=v.yaw, pitch=v.pitch, roll=v.roll, target=len(key_views)))
         offsets.append(len(key_views))
     tol_abs = options.basis.tolerance * height
+    # Parts that turn alike (most of a body in an oblique key view) get the same bytes, so their
+    # rotation tracks are written once: the turns are rounded to 1e-9 rad (a 1e-9 of the height).
+    key_turns = [np.round(solver.key_turns(i), 9) for i in range(P)]
     fits = []
     for i, rest in enumerate(solver.rest_shapes):
-        keys = np.concatenate([pose.blends[i].key_shapes for pose in solver.poses]) - rest[None]
+        # Key targets in the turned-back frame: each key shape without its own rigid turn.
+        keys = _turned_back(solver.key_shapes(i), key_turns[i]) - rest[None]
         fits.append(PartBasisFit(rest, keys, N * n_poses, tol_abs, options.basis))
 
     # Solve every cell of every pose, chunk by chunk.
@@ -261,16 +273,18 @@ def bake(model, options=None, progress=None):
         depths = np.zeros((N, P))
         colors = np.zeros((N, P, 4))
         rolls = np.zeros(N)
+        turns = np.zeros((N, P))
         view_w = np.zeros((N, offsets[p + 1] - offsets[p]))
         for s, sol in solver.iter_evaluate(R, time=pose.time):
             e = s + len(sol.rolls)
             anchors[s:e], depths[s:e], colors[s:e], rolls[s:e] = sol.anchors, sol.depths, sol.colors, sol.rolls
+            turns[s:e] = np.stack([sol.weights @ t for t in key_turns], axis=1)
             view_w[s:e] = sol.weights[:, offsets[p]:offsets[p + 1]]
             for i, fit in enumerate(fits):
-                fit.add(p * N + s, sol.local_shapes[i])
+                fit.add(p * N + s, _turned_back(sol.local_shapes[i], turns[s:e, i]), sol.weights)
             if progress is not None:
                 progress(e - s)
-        raw.append((anchors, depths, colors, rolls, view_w))
+        raw.append((anchors, depths, colors, rolls, view_w, turns))
     timings["solve"] = time.perf_counter() - t1
 
     # The base view (pose 0): the nodes' and meshes' defaults.
@@ -286,18 +300,19 @@ def bake(model, options=None, progress=None):
     # File values (float32, scene units) and the fidelity measured on them.
     t3 = time.perf_counter()
     poses = []
-    for p, (anchors, depths, colors, rolls, view_w) in enumerate(raw):
+    for p, (anchors, depths, colors, rolls, view_w, turns) in enumerate(raw):
         z = layer_z(depths, height, options.layering, scale)
         translation = np.concatenate([anchors * scale, z[..., None]], axis=-1).astype(np.float32)
         poses.append(PoseBake(
             name=solver.poses[p].name, time=float(solver.poses[p].time), translation=translation,
-            rotation=_quaternions(rolls), visible=colors[..., 3] > options.hidden_alpha,
-            colors=colors.astype(np.float32), view_weights=view_w.astype(np.float32), depths=depths, rolls=rolls))
+            rotation=_quaternions(np.radians(rolls)[:, None] + turns), visible=colors[..., 3] > options.hidden_alpha,
+            colors=colors.astype(np.float32), view_weights=view_w.astype(np.float32), depths=depths, rolls=rolls,
+            turns=turns))
 
     parts = []
     total_max, total_sum, total_count = 0.0, 0.0, 0
     for i, (part, fit, basis) in enumerate(zip(model.parts, fits, bases)):
-        rest32 = (fit.rest * scale).astype(np.float32)
+        rest32 = ((fit.rest + basis.rest_offset) * scale).astype(np.float32)
         targets32 = (basis.targets * scale).astype(np.float32)
         n = len(rest32)
         weights32 = []
@@ -307,7 +322,8 @@ def bake(model, options=None, progress=None):
             weights32.append(w32)
             # Float32 rounding of the anchor (model units) and of the roll quaternion, per cell.
             anchor_err = np.linalg.norm(pose.translation[:, i, :2].astype(float) / scale - raw[p][0][:, i], axis=-1)
-            rot_err = np.linalg.norm(_rot_from_quaternions(pose.rotation) - _rot_2x2(raw[p][3]), ord=2, axis=(1, 2))
+            exact_turn = rotation_2x2(np.radians(pose.rolls) + pose.turns[:, i])
+            rot_err = np.linalg.norm(_rot_from_quaternions(pose.rotation[:, i]) - exact_turn, ord=2, axis=(1, 2))
             worst, total = part_errors(fit, basis, rest32, targets32, w32, scale, anchor_err, rot_err,
                                        slice(p * N, (p + 1) * N))
             part_max, part_sum = max(part_max, worst), part_sum + total
@@ -319,8 +335,8 @@ def bake(model, options=None, progress=None):
                         options.basis.max_correctives, 100 * options.basis.tolerance)
         count = N * n_poses * n
         total_max, total_sum, total_count = max(total_max, part_max), total_sum + part_sum, total_count + count
-        base_delta = (base_sol.local_shapes[i] - fit.rest[None])
-        base_weights = basis.coefficients(base_delta)[0].astype(np.float32)
+        base_delta = _turned_back(base_sol.local_shapes[i], base_sol.weights @ key_turns[i]) - fit.rest[None]
+        base_weights = np.clip(basis.coefficients(base_delta, base_sol.weights)[0], 0.0, 1.0).astype(np.float32)
         lin = srgb_to_linear(np.concatenate([r[2][:, i] for r in raw] + [base_sol.colors[:, i]]))
         kv = key_views
         pose_solvers = solver.poses
@@ -342,7 +358,7 @@ def bake(model, options=None, progress=None):
     base_z = layer_z(base_sol.depths, height, options.layering, scale)[0]
     base = {
         "translation": np.concatenate([base_sol.anchors[0] * scale, base_z[:, None]], axis=-1).astype(np.float32),
-        "rotation": _quaternions(base_sol.rolls)[0],
+        "rotation": _quaternions(np.radians(base_sol.rolls)[0] + np.array([base_sol.weights[0] @ t for t in key_turns])),
         "visible": base_sol.colors[0, :, 3] > options.hidden_alpha,
         "colors": base_sol.colors[0].astype(np.float32),
         "name": base_view.name,

@@ -1,24 +1,27 @@
-"""morph_basis: a part's morph targets and every cell's weights (DESIGN section 6).
+"""morph_basis: a part's morph targets and every cell's weights, all in [0, 1].
 
 Design notes
 ------------
-* Key targets: one per key view (of every pose): the key shape minus the rest
-  shape, both roll-compensated and relative to the anchor (the frame of
-  `ViewSolution.local_shapes`). The exact shape of a cell is generally *not*
-  a linear combination of them (eq. 5 blends rotations and log-stretches, not
-  vertices), so:
-* Key coefficients: least squares of the cell's shape delta in the key basis,
-  through a truncated pseudo-inverse of the (K, 2n) target matrix (singular
-  values under `key_rcond` of the largest are dropped: targets that are zero
-  or repeat another, e.g. a part unchanged in several views, get no weight
-  instead of +-1e12 weights that cancel).
-* Correctives: principal components of the remainder E (cells x 2n) over all
+* Frame: the bake removes each cell's rigid turn first (the node's rotation
+  carries it), so a cell's shape here is ``Rz(-turn) @ local_shape`` relative
+  to the anchor, and key target j is key shape j turned back by its own turn,
+  minus the rest shape.
+* Key weights: eq. 3's view weights ``w_j`` themselves, given by the bake for
+  every cell. They lie in [0, 1] and sum to one, a key view shows its own
+  target at weight 1, and an artist reads a slider in Blender as "this much
+  of the side view". (The first exporter took the least-squares coefficients
+  of the shape in the key basis: they fit better without correctives but ran
+  from -9.2 to 31.1 on the samples, and Blender clamps them to its slider
+  range; measured in the closing note of the change.)
+* Correctives: principal components of the remainder E (cells x 2n) of all
   cells of all poses, added one by one until every vertex of every cell is
   within `tolerance` (a fraction of the model height) or `max_correctives` are
-  in. E is orthogonal to the key span, so the corrective weights (E projected
-  on each component) are also the least-squares ones. Each corrective is
-  scaled so that its weights span [-1, 1] (engines and DCC tools clamp or
-  slide morph weights in that range).
+  in. Their weights (E projected on each component) are the least-squares
+  ones. Each is then scaled and offset so that its weights span exactly
+  [0, 1] over the cells (0 included: a key view, whose remainder is 0, then
+  sits inside the range): ``c U = a U + c' (b - a) U`` with ``c' = (c - a) /
+  (b - a)``, and the rest shape absorbs ``sum_m a_m U_m`` (the mesh's
+  POSITION is ``rest + rest_offset``).
 * PCA: an eigen-decomposition of the Gram matrix of E's smaller side when
   that is cheap, else a seeded randomized range finder (deterministic).
 * Memory: E is kept in float32 for the whole grid, 8 bytes per cell and
@@ -41,18 +44,15 @@ class MorphBasisOptions:
     ----------
     tolerance : float
         Target for every vertex at every cell, as a fraction of the model's
-        base-view height (DESIGN 6 and 9: 0.1%).
+        base-view height (0.1%).
     max_correctives : int
         Cap on corrective targets per part.
-    key_rcond : float
-        Relative singular-value cutoff of the key-target least squares.
     power_iterations, oversample, seed : int
         The randomized range finder, used only for large parts on large grids.
     """
 
     tolerance: float = 1e-3
     max_correctives: int = 8
-    key_rcond: float = 1e-4
     power_iterations: int = 4
     oversample: int = 8
     seed: int = 0
@@ -71,38 +71,49 @@ class PartBasis:
     Attributes
     ----------
     key_targets : (K, n, 2) array
-        Model units.
+        Model units, relative to the rest shape (not to ``rest + rest_offset``).
     correctives : (M, n, 2) array
-        Model units, scaled so that `weights` of each lie in [-1, 1].
+        Model units, scaled so that `weights` of each span [0, 1].
+    rest_offset : (n, 2) array
+        What the mesh's rest shape adds so that corrective weight 0 is the
+        bottom of each corrective's range.
     weights : (N, K + M) array
-        Every cell's coefficients (cells of all poses, stacked pose by pose).
+        Every cell's weights (cells of all poses, stacked pose by pose), in [0, 1].
     key_only_max : float
         Largest vertex error over all cells with the key targets alone (model units).
     max_error : float
         Largest vertex error with the correctives (model units, float64 basis).
     met : bool
         Whether `max_error` is within the tolerance.
+    directions : (2n, M) array
+        Unit corrective directions.
+    low, span : (M,) arrays
+        Corrective m's raw weight is ``low[m] + span[m] * weight``.
     """
 
     key_targets: np.ndarray
     correctives: np.ndarray
+    rest_offset: np.ndarray
     weights: np.ndarray
     key_only_max: float
     max_error: float
     met: bool
-    key_projector: np.ndarray
-    corrective_projector: np.ndarray
+    directions: np.ndarray
+    low: np.ndarray
+    span: np.ndarray
 
     @property
     def targets(self):
         return np.concatenate([self.key_targets, self.correctives])
 
-    def coefficients(self, deltas):
-        """Weights of arbitrary shape deltas (N, n, 2) in this basis: (N, K + M)."""
+    def coefficients(self, deltas, key_weights):
+        """File weights (N, K + M) of shapes given as deltas (N, n, 2) from the rest shape, with
+        their key weights (N, K); the correctives' part is not clipped to [0, 1]."""
         d = np.asarray(deltas, dtype=float).reshape(len(deltas), -1)
-        key = d @ self.key_projector
-        residual = d - key @ self.key_targets.reshape(len(self.key_targets), -1)
-        return np.concatenate([key, residual @ self.corrective_projector], axis=1)
+        kw = np.asarray(key_weights, dtype=float).reshape(len(d), -1)
+        residual = d - kw @ self.key_targets.reshape(len(self.key_targets), -1)
+        raw = residual @ self.directions
+        return np.concatenate([kw, (raw - self.low[None]) / self.span[None]], axis=1)
 
 
 class PartBasisFit:
@@ -112,6 +123,7 @@ class PartBasisFit:
     ----------
     rest : (n, 2) array
     key_targets : (K, n, 2) array
+        Relative to `rest`, in the turned-back frame.
     cells : int
         Total number of cells that will be added (all poses).
     tolerance : float
@@ -125,22 +137,17 @@ class PartBasisFit:
         self.tolerance = float(tolerance)
         self.options = options
         K, n = self.key_targets.shape[:2]
-        T = self.key_targets.reshape(K, 2 * n)
-        U, s, Vt = np.linalg.svd(T, full_matrices=False)
-        floor = max(options.key_rcond * (s[0] if len(s) else 0.0), 1e-12 * max(self.tolerance, 1e-300))
-        keep = s > floor
-        # C = D @ projector, projector = V S^-1 U^T restricted to the kept singular values.
-        self.key_projector = (Vt[keep].T / s[keep]) @ U[:, keep].T  # (2n, K)
-        self.T = T
+        self.T = self.key_targets.reshape(K, 2 * n)
         self.key_weights = np.zeros((cells, K))
         self.residual = np.zeros((cells, 2 * n), dtype=np.float32)
         self.filled = 0
 
-    def add(self, row, local_shapes):
-        """Exact shapes of cells `row` .. `row + len(local_shapes)` (N, n, 2), relative to the anchor."""
-        N = len(local_shapes)
-        D = (np.asarray(local_shapes, dtype=float) - self.rest[None]).reshape(N, -1)
-        C = D @ self.key_projector
+    def add(self, row, shapes, key_weights):
+        """Cells `row` .. `row + len(shapes)`: their shapes (N, n, 2), turned back and relative to the
+        anchor, and their key weights (N, K) (eq. 3's, zero for other poses' key views)."""
+        N = len(shapes)
+        D = (np.asarray(shapes, dtype=float) - self.rest[None]).reshape(N, -1)
+        C = np.asarray(key_weights, dtype=float)
         self.key_weights[row:row + N] = C
         self.residual[row:row + N] = D - C @ self.T
         self.filled += N
@@ -152,7 +159,6 @@ class PartBasisFit:
         E = self.residual
         N, dim = E.shape
         n = dim // 2
-        K = len(self.key_targets)
         key_only = _max_vertex_error(E)
         cap = min(self.options.max_correctives, dim, N)
         components = np.zeros((dim, 0))
@@ -171,15 +177,19 @@ class PartBasisFit:
             components = U[:, :used]
             del R
         M = components.shape[1]
-        projections = (E @ components.astype(np.float32)).astype(float) if M else np.zeros((N, 0))
-        scale = np.abs(projections).max(axis=0) if M else np.zeros(0)
-        scale = np.where(scale > 0, scale, 1.0)
-        correctives = (components * scale[None]).T.reshape(M, n, 2)
-        weights = np.concatenate([self.key_weights, projections / scale[None]], axis=1)
+        raw = (E @ components.astype(np.float32)).astype(float) if M else np.zeros((N, 0))
+        # Each corrective's range over the cells, with 0 (a key view's remainder) inside it.
+        low = np.minimum(raw.min(axis=0), 0.0) if M else np.zeros(0)
+        high = np.maximum(raw.max(axis=0), 0.0) if M else np.zeros(0)
+        span = np.where(high - low > 0, high - low, 1.0)
+        correctives = (components * span[None]).T.reshape(M, n, 2)
+        rest_offset = (components @ low).reshape(n, 2) if M else np.zeros((n, 2))
+        # Rounding can put a weight 1e-16 outside; the range is exact by construction.
+        weights = np.concatenate([self.key_weights, np.clip((raw - low[None]) / span[None], 0.0, 1.0)], axis=1)
         return PartBasis(
-            key_targets=self.key_targets, correctives=correctives, weights=weights,
+            key_targets=self.key_targets, correctives=correctives, rest_offset=rest_offset, weights=weights,
             key_only_max=float(key_only), max_error=float(error), met=bool(error <= self.tolerance),
-            key_projector=self.key_projector, corrective_projector=components / scale[None])
+            directions=components, low=low, span=span)
 
 
 def _max_vertex_error(E):

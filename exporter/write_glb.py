@@ -9,9 +9,10 @@ extension `TOON25D_view_grid`. Samplers have ``cellCount + 1`` keys: the last
 repeats the last cell so the animation is ``cellCount`` seconds long (see the
 format page, section 3.2).
 
-Shared accessors (the same bytes once): the key times (every sampler), the roll
-quaternions (every part of every pose: the roll depends on the view only), and
-an all-ones scale (every part that is never hidden).
+Shared accessors (the same bytes once): the key times (every sampler), byte-equal
+rotation and weight tracks (parts that never turn on their own share the roll's
+track; parts without correctives share the view weights' track), and an all-ones
+scale (every part that is never hidden).
 """
 from dataclasses import dataclass
 
@@ -111,7 +112,7 @@ def build_gltf(bake, options=None):
         gltf.nodes.append(pygltflib.Node(
             name=part.name, mesh=meshes[i],
             translation=[float(x) for x in bake.base["translation"][i]],
-            rotation=[float(x) for x in bake.base["rotation"]],
+            rotation=[float(x) for x in bake.base["rotation"][i]],
             scale=[1.0, 1.0, 1.0] if visible else [0.0, 0.0, 0.0]))
         nodes.append(len(gltf.nodes) - 1)
     camera = _camera(gltf, bake, options)
@@ -120,8 +121,14 @@ def build_gltf(bake, options=None):
 
     # Animations: one per pose.
     times = buf.accessor(np.arange(N + 1, dtype=np.float32) * np.float32(CELL_DURATION), "SCALAR", bounds=True)
-    rotation = buf.accessor(_hold_last(bake.poses[0].rotation), "VEC4")
-    ones = None
+    shared = {}  # (type, bytes) -> accessor: byte-equal tracks are written once
+
+    def track_accessor(values, kind):
+        key = (kind, values.tobytes())
+        if key not in shared:
+            shared[key] = buf.accessor(values, kind)
+        return shared[key]
+
     animations, view_weights, colors = [], [], []
     any_pointer = False
     for p, pose in enumerate(bake.poses):
@@ -135,20 +142,13 @@ def build_gltf(bake, options=None):
                 target = pygltflib.AnimationChannelTarget(path="pointer", extensions={POINTER: {"pointer": pointer}})
             channels.append(pygltflib.AnimationChannel(sampler=len(samplers) - 1, target=target))
 
-        if not np.array_equal(pose.rotation, bake.poses[0].rotation):
-            raise AssertionError("write_glb: every pose must share the grid's rolls")
         for i, part in enumerate(bake.parts):
             channel(buf.accessor(_hold_last(pose.translation[:, i]), "VEC3"), nodes[i], pygltflib.TRANSLATION)
-            channel(rotation, nodes[i], pygltflib.ROTATION)
-            if pose.visible[:, i].all():
-                if ones is None:
-                    ones = buf.accessor(np.ones((N + 1, 3), dtype=np.float32), "VEC3")
-                scale = ones
-            else:
-                s = np.repeat(pose.visible[:, i, None].astype(np.float32), 3, axis=1)
-                scale = buf.accessor(_hold_last(s), "VEC3")
-            channel(scale, nodes[i], pygltflib.SCALE)
-            channel(buf.accessor(_hold_last(part.weights[p]).ravel(), "SCALAR"), nodes[i], pygltflib.WEIGHTS)
+            channel(track_accessor(_hold_last(pose.rotation[:, i]), "VEC4"), nodes[i], pygltflib.ROTATION)
+            s = np.repeat(pose.visible[:, i, None].astype(np.float32), 3, axis=1)
+            channel(track_accessor(_hold_last(s), "VEC3"), nodes[i], pygltflib.SCALE)
+            # Parts without correctives all carry the view weights: one track for them all.
+            channel(track_accessor(_hold_last(part.weights[p]).ravel(), "SCALAR"), nodes[i], pygltflib.WEIGHTS)
         if options.color_channels:
             for i, part in enumerate(bake.parts):
                 if part.color_varies:

@@ -63,11 +63,19 @@ def test_cells_match_the_exact_solver(files, name):
         d = f.poses[pi]
         # Anchors (float32 of a unit-height model: 1e-6 of the height is ~10 float32 ulps).
         np.testing.assert_allclose(d.translation[..., :2], sol.anchors * scale, atol=1e-6 * height)
-        # Roll about +Z, the same for every part.
-        roll = np.degrees(2 * np.arctan2(d.rotation[..., 2], d.rotation[..., 3]))
-        diff = (roll - sol.rolls[:, None] + 180) % 360 - 180
+        # Rotation about +Z: the cell's roll plus each part's rigid turn (the mean angle of its ARAP
+        # maps, core's `ViewSolution.turns`); the targets hold only what is left.
+        turn = np.degrees(2 * np.arctan2(d.rotation[..., 2], d.rotation[..., 3]))
+        diff = (turn - sol.rolls[:, None] - np.degrees(sol.turns) + 180) % 360 - 180
         assert np.abs(diff).max() < 1e-4  # degrees; float32 quaternions carry ~1e-5
         assert np.all(d.rotation[..., :2] == 0)
+        # Every morph weight of every cell in [0, 1] (Blender and Unity clamp to it); the key
+        # targets' weights are eq. 3's view weights of the cell (float32: 6e-8).
+        for i, part in enumerate(f.parts):
+            w = d.weights[i]
+            assert w.min() >= 0.0 and w.max() <= 1.0, (name, part.name, w.min(), w.max())
+            K = part.info["keyTargets"]
+            np.testing.assert_allclose(w[:, :K], sol.weights, atol=1e-7)
         # Depth order: a part nearer than another (beyond ties) has a larger layer z.
         z, depth = d.translation[..., 2], sol.depths
         tie = 1e-6 * model.height
@@ -124,19 +132,31 @@ def test_base_view_defaults(files):
         node = f.gltf.nodes[part.node]
         np.testing.assert_allclose(node.translation[:2], sol.anchors[0, i] * scale, atol=1e-6)
         local = part.rest + np.tensordot(part.base_weights, part.targets, axes=1)
-        np.testing.assert_allclose(local, (sol.local_shapes[i][0]) * scale, atol=1e-5)
+        q = np.array(node.rotation)
+        a = 2 * np.arctan2(q[2], q[3])
+        turned = local @ np.array([[np.cos(a), -np.sin(a)], [np.sin(a), np.cos(a)]]).T
+        np.testing.assert_allclose(turned, (sol.local_shapes[i][0]) * scale, atol=1e-5)
+        assert 0.0 <= min(part.base_weights) and max(part.base_weights) <= 1.0
 
 
-def test_key_targets_are_key_shapes_minus_rest(files):
-    """Target j of a part is its key shape in view j minus the rest shape (roll-compensated, anchor-relative)."""
-    f, model = files["ghostlike"]
+@pytest.mark.parametrize("name", ["ghostlike", "cat"])
+def test_key_targets_are_key_shapes_minus_rest(files, name):
+    """Target j of a part is its key shape in view j turned back by its own rigid turn, minus the rest
+    shape (roll-compensated, anchor-relative); the mesh's POSITION is the rest shape plus the
+    correctives' offset, which the base view's corrective weights undo."""
+    f, model = files[name]
     solver = model_precompute(model)
     scale = f.extension["modelScale"]
     for i, part in enumerate(f.parts):
-        keys = solver.poses[0].blends[i].key_shapes
+        keys = solver.key_shapes(i)
+        turns = solver.key_turns(i)
         for j, kv in enumerate(f.extension["keyViews"]):
-            np.testing.assert_allclose(part.targets[kv["target"]], (keys[j] - solver.rest_shapes[i]) * scale, atol=1e-6)
-        np.testing.assert_allclose(part.rest, solver.rest_shapes[i] * scale, atol=1e-6)
+            c, s = np.cos(-turns[j]), np.sin(-turns[j])
+            back = keys[j] @ np.array([[c, -s], [s, c]]).T
+            np.testing.assert_allclose(part.targets[kv["target"]], (back - solver.rest_shapes[i]) * scale, atol=1e-6)
+        K = len(f.extension["keyViews"])
+        base = part.rest + np.tensordot(part.base_weights[K:], part.targets[K:], axes=1)
+        np.testing.assert_allclose(base, solver.rest_shapes[i] * scale, atol=1e-6)
 
 
 def test_roll_axis(files):
@@ -148,9 +168,15 @@ def test_roll_axis(files):
     g, _ = files["twoview"]
     assert g.extension["rollMode"] == "inPlane"
     assert g.extension["axes"]["roll"]["count"] == 1 and g.cell_count == 684
-    # Rolls actually turn the parts: the cell at roll 90 has a quarter-turn quaternion.
+    # Rolls actually turn the parts: at the cell of roll 90 a part turns by 90 degrees plus its own
+    # rigid turn, which the solver says (the ghost's key view at roll 90 is drawn upright, so there
+    # the two cancel: the view keeps the drawing, as the artist asked).
+    model = files["ghostlike"][1]
     k = f.cell_index(0.0, 0.0, 90.0)
-    assert f.roll_degrees(0, k) == pytest.approx(90.0, abs=1e-4)
+    sol = model_precompute(model).evaluate(euler_to_matrix(0.0, 0.0, 90.0))
+    for i in range(len(f.parts)):
+        expect = 90.0 + np.degrees(sol.turns[0, i])
+        assert (f.roll_degrees(0, k, i) - expect + 180) % 360 - 180 == pytest.approx(0.0, abs=1e-4)
 
 
 def test_posed_model_between_poses_matches_solver(files):
@@ -219,7 +245,9 @@ def test_scale_option(tmp_path):
     model = read_model(tmp_path / "twoview.toon.json")
     assert f.extension["modelScale"] == 2.0
     assert f.extension["height"] == pytest.approx(2.0 * model.height)
-    assert f.parts[0].rest.max() == pytest.approx(2.0 * np.abs(model_precompute(model).rest_shapes[0]).max(), rel=1e-6)
+    # The base view's shape (POSITION plus the base weights' targets) is the rest shape, scaled.
+    base = f.parts[0].rest + np.tensordot(f.parts[0].base_weights, f.parts[0].targets, axes=1)
+    np.testing.assert_allclose(base, 2.0 * model_precompute(model).rest_shapes[0], atol=1e-5)
     # The layer spacing is a fraction of the height: it scales with the model.
     assert f.extension["layering"]["spacing"] == pytest.approx(0.002 * f.extension["height"])
     z = f.poses[0].translation[..., 2]

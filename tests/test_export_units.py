@@ -91,42 +91,55 @@ def _random_part(rng, n=30, K=4):
     return rest, keys
 
 
+def _reconstruct(basis, rest):
+    """What an engine draws from the basis: mesh POSITION (rest + offset) plus the weighted targets."""
+    return (rest + basis.rest_offset)[None] + np.einsum("nt,tvd->nvd", basis.weights, basis.targets)
+
+
 def test_linear_shapes_need_no_correctives():
     rng = np.random.default_rng(0)
     rest, keys = _random_part(rng)
     w = rng.dirichlet(np.ones(4), size=200)
     shapes = rest[None] + np.einsum("nk,kvd->nvd", w, keys)
     fit = PartBasisFit(rest, keys, 200, 1e-6, MorphBasisOptions())
-    fit.add(0, shapes[:120])
-    fit.add(120, shapes[120:])
+    fit.add(0, shapes[:120], w[:120])
+    fit.add(120, shapes[120:], w[120:])
     basis = fit.finish()
     assert len(basis.correctives) == 0 and basis.met and basis.max_error < 1e-9
-    recon = rest[None] + np.einsum("nt,tvd->nvd", basis.weights, basis.targets)
-    np.testing.assert_allclose(recon, shapes, atol=1e-9)
-    # The zero target gets no weight (minimum norm), not an arbitrary one.
-    np.testing.assert_allclose(basis.weights[:, 0], 0.0, atol=1e-12)
+    np.testing.assert_allclose(_reconstruct(basis, rest), shapes, atol=1e-9)
+    # The key weights are the given view weights themselves (eq. 3's: in [0, 1]).
+    np.testing.assert_array_equal(basis.weights, w)
+    assert not np.any(basis.rest_offset)
 
 
-def test_nonlinear_shapes_get_correctives_to_tolerance():
+def test_nonlinear_shapes_get_correctives_to_tolerance_with_weights_in_0_1():
     rng = np.random.default_rng(1)
     rest, keys = _random_part(rng)
     w = rng.dirichlet(np.ones(4), size=300)
+    w[:4] = np.eye(4)  # the key views themselves are cells: their remainder is zero
     t = np.linspace(0, 1, 300)
     bend = np.stack([np.sin(3 * t), np.cos(5 * t) - 1, t ** 3], axis=1)  # three nonlinear modes
+    bend[:4] = 0.0
     modes = rng.normal(scale=0.05, size=(3, len(rest), 2))
     shapes = rest[None] + np.einsum("nk,kvd->nvd", w, keys) + np.einsum("nm,mvd->nvd", bend, modes)
     tol = 1e-4
     fit = PartBasisFit(rest, keys, 300, tol, MorphBasisOptions(max_correctives=8))
-    fit.add(0, shapes)
+    fit.add(0, shapes, w)
     basis = fit.finish()
     assert basis.key_only_max > tol and basis.met
     assert 1 <= len(basis.correctives) <= 3  # at most the number of modes
-    recon = rest[None] + np.einsum("nt,tvd->nvd", basis.weights, basis.targets)
-    assert np.linalg.norm(recon - shapes, axis=-1).max() <= tol
+    # float32 remainder: 1e-7 relative rounding of shapes of size ~1 stays far under tol.
+    assert np.linalg.norm(_reconstruct(basis, rest) - shapes, axis=-1).max() <= tol
+    # Every weight in [0, 1] (Blender clamps to its slider range), and each corrective spans it.
+    assert basis.weights.min() >= 0.0 and basis.weights.max() <= 1.0
     corrective_weights = basis.weights[:, len(keys):]
-    assert np.abs(corrective_weights).max() == pytest.approx(1.0)  # each scaled to span [-1, 1]
+    np.testing.assert_allclose(corrective_weights.min(axis=0), 0.0, atol=1e-12)
+    np.testing.assert_allclose(corrective_weights.max(axis=0), 1.0, atol=1e-12)
+    # A key view comes back exactly as its own key shape (up to the float32 remainder).
+    for j in range(4):
+        np.testing.assert_allclose(_reconstruct(basis, rest)[j], rest + keys[j], atol=1e-6)
     # coefficients() reproduces the stored weights for the same shapes.
-    np.testing.assert_allclose(basis.coefficients(shapes[:5] - rest[None]), basis.weights[:5], atol=1e-6)
+    np.testing.assert_allclose(basis.coefficients(shapes[:5] - rest[None], w[:5]), basis.weights[:5], atol=1e-6)
 
 
 def test_cap_limits_correctives():
@@ -134,9 +147,10 @@ def test_cap_limits_correctives():
     rest, keys = _random_part(rng)
     shapes = rest[None] + rng.normal(scale=0.1, size=(100, len(rest), 2))  # full-rank noise
     fit = PartBasisFit(rest, keys, 100, 1e-6, MorphBasisOptions(max_correctives=2))
-    fit.add(0, shapes)
+    fit.add(0, shapes, rng.dirichlet(np.ones(4), size=100))
     basis = fit.finish()
     assert len(basis.correctives) == 2 and not basis.met
+    assert basis.weights.min() >= 0.0 and basis.weights.max() <= 1.0
     with pytest.raises(ValueError):
         MorphBasisOptions(tolerance=0)
     with pytest.raises(ValueError):
@@ -155,7 +169,7 @@ def test_randomized_pca_path_agrees(monkeypatch):
     for limit in (1e12, 0):
         monkeypatch.setattr(mb, "GRAM_LIMIT", limit)
         fit = PartBasisFit(rest, keys, 500, 1e-7, MorphBasisOptions())
-        fit.add(0, shapes)
+        fit.add(0, shapes, np.zeros((500, len(keys))))
         results.append(fit.finish())
     a, b = results
     assert len(a.correctives) == len(b.correctives) and a.met and b.met
