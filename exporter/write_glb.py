@@ -51,6 +51,21 @@ def _hold_last(a):
     return np.concatenate([a, a[-1:]], axis=0)
 
 
+def _alpha_mode(part, options):
+    """A part material's ``alphaMode``: BLEND if translucent, MASK if opaque with an animated color.
+
+    Blender's glTF importer (4.2 and 5.0) fails on an unlit OPAQUE material whose
+    ``baseColorFactor`` a KHR_animation_pointer channel animates: its unlit node tree has no alpha
+    socket for the channel's alpha keys (``UnboundLocalError: alpha_socket``). MASK gets one. The
+    part's alpha is 1 in every cell, over the 0.5 cutoff, so MASK draws exactly as OPAQUE would.
+    """
+    if part.translucent:
+        return pygltflib.BLEND
+    if part.color_varies and options.color_channels:
+        return pygltflib.MASK
+    return pygltflib.OPAQUE
+
+
 def build_gltf(bake, options=None):
     """The glTF document of a bake (pygltflib, with its binary blob set).
 
@@ -92,7 +107,7 @@ def build_gltf(bake, options=None):
             pbrMetallicRoughness=pygltflib.PbrMetallicRoughness(
                 baseColorFactor=[float(c) for c in srgb_to_linear(bake.base["colors"][i]).astype(np.float32)],
                 metallicFactor=0.0, roughnessFactor=1.0),
-            alphaMode=pygltflib.BLEND if part.translucent else pygltflib.OPAQUE,
+            alphaMode=_alpha_mode(part, options),
             doubleSided=True, extensions={UNLIT: {}})
         gltf.materials.append(material)
         materials.append(len(gltf.materials) - 1)

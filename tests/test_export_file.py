@@ -107,7 +107,12 @@ def test_pygltflib_loads_and_layout(exported, kind, name):
         assert names[:n_keys] == [k["name"] for k in ext["keyViews"]]
         mat = gltf.materials[prim.material]
         assert "KHR_materials_unlit" in mat.extensions and mat.doubleSided is True
-        assert mat.alphaMode in ("OPAQUE", "BLEND")
+        # BLEND if translucent, else MASK where a pointer channel animates the color (Blender's
+        # importer needs an alpha socket for it; alpha 1 over the cutoff draws as OPAQUE), else OPAQUE.
+        pointer = f"/materials/{prim.material}/pbrMetallicRoughness/baseColorFactor"
+        animated = any(c.target.path == "pointer" and c.target.extensions["KHR_animation_pointer"]["pointer"] == pointer
+                       for a in gltf.animations for c in a.channels)
+        assert mat.alphaMode == "BLEND" or mat.alphaMode == ("MASK" if animated else "OPAQUE")
     # Animations: one per pose, named view_grid[:pose], four STEP channels per part.
     assert [gltf.animations[p["animation"]].name for p in ext["poses"]] == (
         ["view_grid"] if not model.posed else [f"view_grid:{p.name}" for p in model.poses])
