@@ -34,6 +34,20 @@ _count = whole_number(0)
 _jobs = whole_number(1)
 
 
+def _hide_threshold(text):
+    """``0.5`` (every part) or ``eye_l=0.5`` -> (part name or None, alpha)."""
+    name, _, value = text.rpartition("=")
+    try:
+        alpha = float(value)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected ALPHA or PART=ALPHA, got {text!r}") from None
+    if not 0.0 <= alpha < 1.0:
+        raise argparse.ArgumentTypeError(f"the alpha must be at least 0 and under 1, got {value}")
+    if _ and not name:
+        raise argparse.ArgumentTypeError(f"a part name is missing before '=' in {text!r}")
+    return (name or None, alpha)
+
+
 def add_parser(sub):
     p = sub.add_parser("export", help="bake models into glTF 2.0 .glb files for players and game engines",
                        description=__doc__.split("\n\n")[1].replace("\n", " "))
@@ -52,18 +66,36 @@ def add_parser(sub):
                    help="scene units per model unit (default: the base-view height becomes 1.0)")
     p.add_argument("--no-color-channels", action="store_true",
                    help="leave out the KHR_animation_pointer color channels (the color table stays)")
+    p.add_argument("--hide-threshold", action="append", type=_hide_threshold, default=[], metavar="[PART=]ALPHA",
+                   help="parts cut out instead of fading: hidden at or under ALPHA, shown at full opacity above; "
+                        "ALPHA alone applies to every part, PART=ALPHA to one (repeatable)")
     p.add_argument("-j", "--jobs", type=_jobs, default=1, metavar="N", help="models exported in parallel (default 1)")
     p.set_defaults(run=run)
 
 
-def export_options(args):
-    """The library options for parsed arguments."""
+def export_options(args, part_names=None):
+    """The library options for parsed arguments; `part_names`: the model's, to keep only its own
+    per-part hide thresholds (a batch may name parts that only some of its models have)."""
     from toon25d.exporter import BakeOptions, ExportOptions, GlbOptions, GridOptions, MorphBasisOptions
+    every = [alpha for name, alpha in args.hide_threshold if name is None]
+    parts = tuple((name, alpha) for name, alpha in args.hide_threshold
+                  if name is not None and (part_names is None or name in part_names))
     return ExportOptions(
         bake=BakeOptions(grid=GridOptions(step=args.step, roll=args.roll),
                          basis=MorphBasisOptions(tolerance=args.tolerance, max_correctives=args.max_correctives),
-                         scale=args.scale),
+                         scale=args.scale, hide_threshold=every[-1] if every else None, part_hide_thresholds=parts),
         glb=GlbOptions(color_channels=not args.no_color_channels))
+
+
+def _check_hide_parts(args, models):
+    """A PART=ALPHA naming a part that no model has is a typo: say so before any bake."""
+    known = {p.name for m in models for p in m.parts}
+    for name, _ in args.hide_threshold:
+        if name is not None and name not in known:
+            import difflib
+            close = difflib.get_close_matches(name, sorted(known), n=1)
+            hint = f" (did you mean {close[0]!r}?)" if close else ""
+            raise UserError(f"--hide-threshold {name}=...: no model has a part named {name!r}{hint}")
 
 
 def output_name(path):
@@ -137,6 +169,7 @@ def run(args):
         print(f"toon25d export: {bad} invalid model{'s' if bad > 1 else ''}; nothing written", file=sys.stderr)
         return 1
 
+    _check_hide_parts(args, models)
     quiet = not sys.stderr.isatty()
     failed = 0
     if args.jobs == 1 or len(models) == 1:
@@ -146,7 +179,8 @@ def run(args):
             with tqdm(total=cells, unit="cell", desc=os.path.basename(path), disable=quiet, leave=False,
                       file=sys.stderr) as bar:
                 try:
-                    report = export_model(model, out, options, progress=bar.update)
+                    report = export_model(model, out, export_options(args, {p.name for p in model.parts}),
+                                          progress=bar.update)
                 except WriteError as e:
                     raise UserError(str(e).replace("write_atomic: ", "").replace("export: ", "")) from None
             report.source = path
@@ -154,7 +188,8 @@ def run(args):
         return 0
 
     ctx = multiprocessing.get_context("spawn")
-    jobs = [(path, out, options) for path, out in zip(args.models, outputs)]
+    jobs = [(path, out, export_options(args, {p.name for p in model.parts}))
+            for path, out, model in zip(args.models, outputs, models)]
     with ProcessPoolExecutor(max_workers=min(args.jobs, len(jobs)), mp_context=ctx) as pool, \
             tqdm(total=len(jobs), unit="model", disable=quiet, file=sys.stderr) as bar:
         futures = [pool.submit(_export_one, job) for job in jobs]

@@ -60,6 +60,8 @@ def describe(path, validator=True):
             "fidelity": part.info["fidelity"],
         } for part in f.parts],
         "morphTargets": int(sum(len(p.targets) for p in f.parts)),
+        # Blender and Unity clamp morph weights to [0, 1]: a file outside it plays wrong there.
+        "weightRange": _weight_range(f),
         "triangles": int(sum(len(p.triangles) for p in f.parts)),
         "fidelity": ext["fidelity"],
         "extensionsUsed": list(gltf.extensionsUsed or []),
@@ -76,6 +78,15 @@ def describe(path, validator=True):
         except (ValidatorUnavailable, RuntimeError) as e:
             out["validator"] = {"available": False, "reason": str(e)}
     return out
+
+
+def _weight_range(f):
+    """[lowest, highest] morph weight over every cell of every pose and the meshes' defaults."""
+    values = [w for pose in f.poses for w in pose.weights if w.size]
+    values += [part.base_weights for part in f.parts if len(part.base_weights)]
+    if not values:
+        return [0.0, 0.0]
+    return [float(min(v.min() for v in values)), float(max(v.max() for v in values))]
 
 
 def _axis_text(name, a):
@@ -99,7 +110,9 @@ def text_lines(d):
     poses = ", ".join(f"{p['name']} t={p['time']:g} -> animation {p['animation']} {p['animationName']!r}" for p in d["poses"])
     lines.append(f"poses ({len(d['poses'])}{', loop' if d['loop'] else ''}"
                  f"{', duration %g' % d['duration'] if len(d['poses']) > 1 else ''}): {poses}")
-    lines.append(f"morph targets: {d['morphTargets']} in all")
+    lo, hi = d["weightRange"]
+    lines.append(f"morph targets: {d['morphTargets']} in all, weights {lo:.4g}..{hi:.4g}"
+                 f"{'' if 0.0 <= lo and hi <= 1.0 else ' (outside 0..1: Blender and Unity clamp them)'}")
     width = max(len(p["name"]) for p in d["parts"])
     lines.append(f"  {'part':<{width}}  verts  tris  targets        alpha   color   max err")
     for p in d["parts"]:

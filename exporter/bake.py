@@ -56,7 +56,7 @@ from toon25d.core.polar_2x2 import rotation_2x2
 
 from .colors import srgb_to_linear
 from .fidelity import part_errors, part_radius as part_radius_of
-from .layering import LayeringOptions, layer_z
+from .layering import LayeringOptions, depth_range, layer_z
 from .morph_basis import MorphBasisOptions, PartBasisFit
 from .view_grid import GridOptions, view_grid
 
@@ -84,6 +84,12 @@ class BakeOptions:
         At or under this alpha a part is hidden in a cell (node scale 0).
     chunk : int
         Cells solved together (bounds the solver's memory).
+    hide_threshold : float or None
+        Parts cut out instead of fading: where a part's alpha is at or under this
+        it is hidden, elsewhere it shows at its full alpha (the largest of its
+        key views in the pose). None (the default): parts fade as eq. 7 says.
+    part_hide_thresholds : tuple of (str, float)
+        The same per part name, over `hide_threshold`.
     """
 
     grid: GridOptions = field(default_factory=GridOptions)
@@ -92,8 +98,16 @@ class BakeOptions:
     scale: float = None
     hidden_alpha: float = HIDDEN_ALPHA
     chunk: int = 256
+    hide_threshold: float = None
+    part_hide_thresholds: tuple = ()
 
     def __post_init__(self):
+        for name, t in [("*", self.hide_threshold)] + list(self.part_hide_thresholds):
+            if t is None and name == "*":
+                continue
+            if isinstance(t, bool) or not isinstance(t, (int, float)) or not 0.0 <= t < 1.0:
+                what = "hide_threshold" if name == "*" else f"hide threshold of part {name!r}"
+                raise ValueError(f"bake: {what} must be an alpha in [0, 1), got {t!r}")
         if self.scale is not None and not (isinstance(self.scale, (int, float)) and np.isfinite(self.scale) and self.scale > 0):
             raise ValueError(f"bake: scale must be a positive number, got {self.scale!r}")
         if isinstance(self.chunk, bool) or not isinstance(self.chunk, int) or self.chunk < 1:
@@ -220,6 +234,23 @@ def _turned_back(shapes, turns):
     return shapes @ np.swapaxes(rotation_2x2(-np.asarray(turns, dtype=float)), -1, -2)
 
 
+def _hide_thresholds(model, options):
+    """{part index: threshold} of the parts that cut out; unknown part names are an error."""
+    names = [p.name for p in model.parts]
+    out = {} if options.hide_threshold is None else {i: float(options.hide_threshold) for i in range(len(names))}
+    for name, t in options.part_hide_thresholds:
+        if name not in names:
+            raise ValueError(f"bake: hide threshold for {name!r}, which is not a part of {model.name!r} "
+                             f"(parts: {', '.join(names)})")
+        out[names.index(name)] = float(t)
+    return out
+
+
+def _cut_out(colors, threshold, full):
+    """In place, (N, 4) sRGB colors: alpha at or under `threshold` becomes 0, above it `full`."""
+    colors[:, 3] = np.where(colors[:, 3] > threshold, full, 0.0)
+
+
 def bake(model, options=None, progress=None):
     """Solve every cell of the view grid and fit the morph bases.
 
@@ -235,6 +266,7 @@ def bake(model, options=None, progress=None):
     bake : Bake
     """
     options = BakeOptions() if options is None else options
+    cutouts = _hide_thresholds(model, options)  # before the solve: a misspelled part fails at once
     timings = {}
     t0 = time.perf_counter()
     grid = view_grid(model, options.grid)
@@ -293,6 +325,11 @@ def bake(model, options=None, progress=None):
     base_view = base_pose.views[names.index(model.base_view) if model.base_view in names else 0]
     base_sol = solver.evaluate(base_view.rotation, time=solver.poses[0].time)
 
+    for i, threshold in cutouts.items():
+        for p, r in enumerate(raw):
+            _cut_out(r[2][:, i], threshold, solver.poses[p].key_colors[:, i, 3].max())
+        _cut_out(base_sol.colors[:, i], threshold, solver.poses[0].key_colors[:, i, 3].max())
+
     t2 = time.perf_counter()
     bases = [fit.finish() for fit in fits]
     timings["basis"] = time.perf_counter() - t2
@@ -300,8 +337,10 @@ def bake(model, options=None, progress=None):
     # File values (float32, scene units) and the fidelity measured on them.
     t3 = time.perf_counter()
     poses = []
+    # One depth-to-z map for every pose and the base view: blending poses then blends depths.
+    domain = depth_range([r[1] for r in raw] + [base_sol.depths])
     for p, (anchors, depths, colors, rolls, view_w, turns) in enumerate(raw):
-        z = layer_z(depths, height, options.layering, scale)
+        z = layer_z(depths, height, options.layering, scale, domain)
         translation = np.concatenate([anchors * scale, z[..., None]], axis=-1).astype(np.float32)
         poses.append(PoseBake(
             name=solver.poses[p].name, time=float(solver.poses[p].time), translation=translation,
@@ -346,7 +385,8 @@ def bake(model, options=None, progress=None):
             key_targets=len(basis.key_targets), correctives=len(basis.correctives), weights=weights32,
             base_weights=base_weights,
             color_varies=bool(np.ptp(lin, axis=0).max() > COLOR_VARIES),
-            translucent=bool(lin[:, 3].min() < 1.0 - COLOR_VARIES),
+            # Where a part is shown at all (hidden cells have scale 0, whatever their alpha).
+            translucent=bool(np.any(lin[:, 3][lin[:, 3] > options.hidden_alpha] < 1.0 - COLOR_VARIES)),
             depth_bias=float(part.depth_bias) * scale,
             anchors3d=[(ps.anchors_3d[i] * scale).tolist() for ps in pose_solvers],
             distortions=[(ps.distortions[j, i] * scale).tolist() for ps in pose_solvers for j in range(len(ps.key_names))],
@@ -355,7 +395,7 @@ def bake(model, options=None, progress=None):
             radius=part_radius))
     timings["fidelity"] = time.perf_counter() - t3
 
-    base_z = layer_z(base_sol.depths, height, options.layering, scale)[0]
+    base_z = layer_z(base_sol.depths, height, options.layering, scale, domain)[0]
     base = {
         "translation": np.concatenate([base_sol.anchors[0] * scale, base_z[:, None]], axis=-1).astype(np.float32),
         "rotation": _quaternions(np.radians(base_sol.rolls)[0] + np.array([base_sol.weights[0] @ t for t in key_turns])),

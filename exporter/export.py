@@ -8,6 +8,8 @@ import os
 import time
 from dataclasses import dataclass, field
 
+import numpy as np
+
 from toon25d.core import Model, read_model
 
 from .atomic_write import write_atomic
@@ -49,6 +51,7 @@ class ExportReport:
     seconds: float
     roll_mode: str
     timings: dict
+    weight_range: tuple = (0.0, 0.0)
 
     @property
     def morph_targets(self):
@@ -62,6 +65,7 @@ class ExportReport:
         return (f"{self.source} -> {self.output}: {cells}, {self.parts} parts, "
                 f"{self.morph_targets} morph targets ({self.key_targets} key views x {self.parts} parts"
                 f" + {self.correctives} correctives), "
+                f"weights {self.weight_range[0]:.3g}..{self.weight_range[1]:.3g}, "
                 f"error max {100 * self.max_error:.4f}% mean {100 * self.mean_error:.4f}% of height{flag}, "
                 f"{self.size / 1e6:.2f} MB, {self.seconds:.2f} s")
 
@@ -120,4 +124,14 @@ def export_model(source, output, options=None, progress=None):
         parts=len(b.parts), key_targets=len(b.key_views), correctives=sum(p.correctives for p in b.parts),
         max_error=b.fidelity["maxError"], mean_error=b.fidelity["meanError"], tolerance=b.fidelity["tolerance"],
         met=b.fidelity["met"], size=len(data), seconds=seconds, roll_mode=b.grid.roll_mode,
-        timings={k: round(v, 4) for k, v in b.timings.items()})
+        timings={k: round(v, 4) for k, v in b.timings.items()}, weight_range=weight_range(b))
+
+
+def weight_range(b):
+    """(lowest, highest) morph weight of every cell of every part and pose of a bake, and the base view's."""
+    lo, hi = np.inf, -np.inf
+    for part in b.parts:
+        for w in list(part.weights) + [part.base_weights[None]]:
+            if w.size:
+                lo, hi = min(lo, float(w.min())), max(hi, float(w.max()))
+    return (lo, hi) if lo <= hi else (0.0, 0.0)

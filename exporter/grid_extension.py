@@ -53,7 +53,7 @@ def grid_extension(bake, indices):
         "alpha": _num(model.alpha),
         "weighting": "frobenius",
         "hiddenAlpha": _num(bake.options.hidden_alpha),
-        "layering": {"mode": "rank", "spacing": _num(bake.options.layering.spacing * bake.height)},
+        "layering": _layering(bake.options.layering, bake.height),
         "colorSpace": "sRGB",
         "root": indices["root"],
         "camera": indices["camera"],
@@ -88,3 +88,11 @@ def load_schema():
     """The extension's JSON schema (package data)."""
     text = resources.files("toon25d.exporter").joinpath(f"{NAME}.schema.json").read_text(encoding="utf-8")
     return json.loads(text)
+
+
+def _layering(options, height):
+    """The file's layering record: mode and spacing (scene units); "depth" mode adds its least gap."""
+    out = {"mode": options.mode, "spacing": _num(options.spacing * height)}
+    if options.mode == "depth":
+        out["minGap"] = _num(options.min_gap * options.spacing * height)
+    return out

@@ -1,22 +1,35 @@
-"""layering: a part's depth in a cell mapped to its node's z in a thin slab (DESIGN 7).
+"""layering: a part's depth in a cell mapped to its node's z in a thin slab.
 
-Mapping: rank. In every cell the parts are ranked by depth (larger is nearer), rank
-0 the farthest, and ``z = rank * spacing`` with the spacing a fixed fraction of
-the model's base-view height (so ``--scale`` does not change the layering's shape). Ties (depths equal to `tie` of the
-model height, e.g. every part of a one-view model at depth 0) go by source order,
-a later part nearer: the layered-drawing convention.
+Modes
+-----
+``"depth"`` (the default): z is an affine map of the depth, the same map for every
+cell and pose of the file, so the slab is ``(P - 1) * spacing`` thick (P parts,
+`spacing` a fraction of the base-view height). Then, within each cell, the parts
+are put in depth order (ties by source order, a later part nearer) and each is
+pushed to at least ``min_gap`` above the one under it: the order is exact in
+every cell and neighbouring layers never share a z (no z-fighting at any depth
+buffer's precision).
 
-Why rank rather than an affine map of the depth: it is the exact draw order in
-every cell, neighbouring layers are always `spacing` apart however close their
-depths are (no z-fighting at any depth-buffer precision), and the slab is
-``(P - 1) * spacing`` thick whatever the character's depth range. The cost: a
-smooth-mode runtime blending z between cells swaps two parts half-way between the
-cells where their order changes, not exactly where their depths cross: within a
-cell of the exact answer (and limited mode is exact).
+``"rank"``: ``z = rank * spacing``, rank 0 the farthest part in the cell (the
+first exporter's mapping).
+
+Why affine: an engine that blends two poses' animations (three.js's
+AnimationMixer, Godot's AnimationTree) and a runtime blending neighbouring cells
+interpolate z linearly. With an affine map the blended z is the map of the
+blended depth, so two parts swap where their depths cross. Ranks swap where the
+ranks cross instead, which can be far away: with ten parts between two that
+trade places across poses, the rank blend swaps them at a twelfth of the way,
+the depths at half. Measured on the robot's two poses, every cell, pose blends
+at 201 steps: the largest depth gap drawn in the wrong order is 10.6% of the
+height with ranks, 0.24% with this mapping (min_gap 0.02; 1.56% with 0.1: the
+push, which acts only where neighbours are closer than ``min_gap`` in z, is
+what is left).
 """
 from dataclasses import dataclass
 
 import numpy as np
+
+MODES = ("depth", "rank")
 
 
 @dataclass(frozen=True)
@@ -25,19 +38,31 @@ class LayeringOptions:
 
     Attributes
     ----------
+    mode : {"depth", "rank"}
     spacing : float
-        Distance between neighbouring layers as a fraction of the base-view
-        height (0.002: 1/500, so 27 parts make a slab 5.2% of the height thick).
+        Fraction of the base-view height: the slab is ``(P - 1) * spacing`` thick in
+        "depth" mode, the distance between neighbouring ranks in "rank" mode
+        (0.002: 1/500, so 27 parts make a slab 5.2% of the height thick).
+    min_gap : float
+        "depth" mode: the least z between neighbouring parts of a cell, as a
+        fraction of `spacing` (0.02: 4e-5 of the height, some 300 steps of a
+        24-bit depth buffer over the file's camera range).
     tie : float
         Depths closer than this fraction of the model height are equal.
     """
 
+    mode: str = "depth"
     spacing: float = 0.002
+    min_gap: float = 0.02
     tie: float = 1e-9
 
     def __post_init__(self):
+        if self.mode not in MODES:
+            raise ValueError(f"layering: mode must be one of {', '.join(MODES)}, got {self.mode!r}")
         if not (isinstance(self.spacing, (int, float)) and np.isfinite(self.spacing) and self.spacing > 0):
             raise ValueError(f"layering: spacing must be a positive fraction of the height, got {self.spacing!r}")
+        if not (isinstance(self.min_gap, (int, float)) and np.isfinite(self.min_gap) and 0 < self.min_gap <= 1):
+            raise ValueError(f"layering: min_gap must be a fraction of the spacing in (0, 1], got {self.min_gap!r}")
 
 
 def depth_ranks(depths, tie):
@@ -59,7 +84,13 @@ def depth_ranks(depths, tie):
     return ranks
 
 
-def layer_z(depths, height, options=None, scale=1.0):
+def depth_range(depths):
+    """(lowest, highest) depth over any number of (N, P) arrays: the "depth" map's domain."""
+    arrays = [np.asarray(d, dtype=float) for d in depths]
+    return min(float(a.min()) for a in arrays), max(float(a.max()) for a in arrays)
+
+
+def layer_z(depths, height, options=None, scale=1.0, domain=None):
     """Node z of every part in every cell: (N, P) depths (model units) -> (N, P) scene z.
 
     Parameters
@@ -70,6 +101,28 @@ def layer_z(depths, height, options=None, scale=1.0):
     options : LayeringOptions, optional
     scale : float
         Scene units per model unit.
+    domain : (float, float), optional
+        "depth" mode: the depths mapped to the slab's bottom and top; give every
+        pose's and the base view's cells the same one (`depth_range` of them all).
+        Default: this array's own range.
     """
     options = LayeringOptions() if options is None else options
-    return depth_ranks(depths, options.tie * height) * (options.spacing * height * scale)
+    depths = np.asarray(depths, dtype=float)
+    step = options.spacing * height * scale
+    ranks = depth_ranks(depths, options.tie * height)
+    if options.mode == "rank":
+        return ranks * step
+    N, P = depths.shape
+    lo, hi = depth_range([depths]) if domain is None else domain
+    span = hi - lo
+    affine = (depths - lo) * ((P - 1) * step / span) if span > options.tie * height else np.zeros_like(depths)
+    # In depth order, each part at least min_gap above the one under it.
+    order = np.argsort(ranks, axis=1)
+    z_sorted = np.take_along_axis(affine, order, axis=1)
+    gap = options.min_gap * step
+    # z_j = max over i <= j of (affine_i + (j - i) gap): a running max of affine - j gap, plus j gap.
+    idx = np.arange(P) * gap
+    z_sorted = np.maximum.accumulate(z_sorted - idx[None], axis=1) + idx[None]
+    z = np.empty_like(z_sorted)
+    np.put_along_axis(z, order, z_sorted, axis=1)
+    return z

@@ -74,12 +74,55 @@ def test_other_steps():
 def test_ranks_order_and_ties():
     depths = np.array([[0.3, -1.0, 2.0], [0.0, 0.0, 0.0], [1.0, 1.0, -5.0]])
     np.testing.assert_array_equal(depth_ranks(depths, 1e-9), [[1, 0, 2], [0, 1, 2], [1, 2, 0]])
-    z = layer_z(depths, height=1.0, options=LayeringOptions(spacing=0.01))
+    z = layer_z(depths, height=1.0, options=LayeringOptions(mode="rank", spacing=0.01))
     np.testing.assert_allclose(z[0], [0.01, 0.0, 0.02])
     # Depths within the tie quantum are equal: source order decides.
     np.testing.assert_array_equal(depth_ranks(np.array([[1e-12, 0.0]]), 1e-9), [[0, 1]])
     with pytest.raises(ValueError):
         LayeringOptions(spacing=0)
+    with pytest.raises(ValueError, match="mode"):
+        LayeringOptions(mode="painter")
+
+
+def test_depth_layering_is_affine_with_a_least_gap():
+    """Depth mode: z = (d - lo) / (hi - lo) * (P - 1) * spacing where parts are far apart; in every cell
+    the draw order is the depth order (ties by source order) with neighbours at least min_gap apart."""
+    rng = np.random.default_rng(4)
+    depths = rng.uniform(-1, 1, (200, 6))
+    depths[0] = [0.0, 0.0, 0.5, 0.5 + 1e-6, -1.0, 1.0]  # a tie, a near tie, and the range's ends
+    opts = LayeringOptions(spacing=0.01, min_gap=0.1)
+    z = layer_z(depths, height=1.0, options=opts, domain=(-1.0, 1.0))
+    slab, gap = 5 * 0.01, 0.1 * 0.01
+    ranks = depth_ranks(depths, 1e-9)
+    order = np.argsort(ranks, axis=1)
+    z_sorted = np.take_along_axis(z, order, axis=1)
+    assert np.all(np.diff(z_sorted, axis=1) >= gap * (1 - 1e-9))  # exact order, never closer than the gap
+    affine = (depths + 1.0) / 2.0 * slab
+    # The push only ever raises z, and by at most (P - 1) gaps.
+    assert np.all(z >= affine - 1e-15) and np.all(z <= affine + 5 * gap + 1e-15)
+    # Where neighbours are over a gap apart in the affine map, nothing moves.
+    far = np.all(np.diff(np.take_along_axis(affine, order, axis=1), axis=1) > gap, axis=1)
+    np.testing.assert_allclose(z[far], affine[far], atol=1e-15)
+    assert z[0, 1] > z[0, 0] and z[0, 3] > z[0, 2]  # the tie: source order; the near tie: depth order
+
+
+def test_blended_poses_swap_where_depths_cross():
+    """Two poses of one cell blended linearly (what an engine's animation mixer does with node z): in
+    depth mode two parts swap where their blended depths cross (within the least gap); rank mode swaps
+    them where the ranks cross, here at a twelfth of the way instead of half."""
+    # Part 0 goes from behind part 1 to in front of it; ten parts sit between depths 0.25 and 0.3.
+    pose0 = np.array([[0.1, 0.2] + list(np.linspace(0.25, 0.29, 10))])
+    pose1 = pose0.copy()
+    pose1[0, 0] = 0.3
+    u = np.linspace(0, 1, 1001)
+    crossing = {}
+    for mode in ("depth", "rank"):
+        opts = LayeringOptions(mode=mode, spacing=0.01)
+        z0, z1 = (layer_z(d, 1.0, opts, domain=(0.1, 0.3))[0] for d in (pose0, pose1))
+        blended = (1 - u)[:, None] * z0 + u[:, None] * z1
+        crossing[mode] = u[np.argmax(blended[:, 0] > blended[:, 1])]
+    assert crossing["depth"] == pytest.approx(0.5, abs=0.01)  # the depths cross at u = 0.5
+    assert crossing["rank"] == pytest.approx(1 / 12, abs=0.01)
 
 
 # -- morph basis ---------------------------------------------------------------------------------
