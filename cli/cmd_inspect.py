@@ -122,6 +122,11 @@ def text_lines(d):
     fid = d["fidelity"]
     lines.append(f"fidelity: max {100 * fid['maxError']:.4f}% mean {100 * fid['meanError']:.4f}% of height over "
                  f"{fid['cells']} cells (tolerance {100 * fid['tolerance']:.3g}%)")
+    bc = fid.get("betweenCells")
+    if bc:
+        lines.append(f"between cells (smooth mode, {bc['views']} views): max {100 * bc['maxError']:.2f}% "
+                     f"(part {bc['worstPart']} near view {', '.join(f'{x:g}' for x in bc['worstView'])}), "
+                     f"95th percentile {100 * bc['p95Error']:.2f}% of height")
     lines.append(f"extensions used: {', '.join(d['extensionsUsed'])}; required: {', '.join(d['extensionsRequired']) or 'none'}")
     v = d.get("validator")
     if v is not None:

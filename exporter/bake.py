@@ -54,6 +54,7 @@ import numpy as np
 from toon25d.core import SolveOptions, model_precompute
 from toon25d.core.polar_2x2 import rotation_2x2
 
+from .between_cells import BetweenCellsOptions, between_cell_errors
 from .colors import srgb_to_linear
 from .fidelity import part_errors, part_radius as part_radius_of
 from .layering import LayeringOptions, depth_range, layer_z
@@ -90,6 +91,8 @@ class BakeOptions:
         key views in the pose). None (the default): parts fade as eq. 7 says.
     part_hide_thresholds : tuple of (str, float)
         The same per part name, over `hide_threshold`.
+    between_cells : BetweenCellsOptions
+        The check of smooth mode against the exact solver between cells.
     """
 
     grid: GridOptions = field(default_factory=GridOptions)
@@ -100,6 +103,7 @@ class BakeOptions:
     chunk: int = 256
     hide_threshold: float = None
     part_hide_thresholds: tuple = ()
+    between_cells: BetweenCellsOptions = field(default_factory=BetweenCellsOptions)
 
     def __post_init__(self):
         for name, t in [("*", self.hide_threshold)] + list(self.part_hide_thresholds):
@@ -406,7 +410,19 @@ def bake(model, options=None, progress=None):
     fidelity = {"tolerance": options.basis.tolerance, "maxError": total_max / height,
                 "meanError": total_sum / max(total_count, 1) / height, "cells": N * n_poses,
                 "met": bool(total_max <= tol_abs)}
+    result = Bake(model=model, grid=grid, options=options, scale=scale, height=height * scale, key_views=key_views,
+                  poses=poses, parts=parts, base=base, fidelity=fidelity, timings=timings)
+    t4 = time.perf_counter()
+    between = between_cell_errors(result, solver, options.between_cells)
+    timings["between_cells"] = time.perf_counter() - t4
+    if between is not None:
+        fidelity["betweenCells"] = between
+        if between["maxError"] > options.between_cells.warn:
+            y, p, r = between["worstView"]
+            log.warning("bake: %s: between cells (smooth mode) part %s is %.2f%% of the height off the exact solver "
+                        "near view (%g, %g, %g)%s; a key view near there, or a finer --step, brings it down",
+                        model.name, between["worstPart"], 100 * between["maxError"], y, p, r,
+                        f" of pose {between['worstPose']}" if len(poses) > 1 else "")
     timings["total"] = time.perf_counter() - t0
-    return Bake(model=model, grid=grid, options=options, scale=scale, height=height * scale, key_views=key_views,
-                poses=poses, parts=parts, base=base, fidelity=fidelity, timings=timings)
+    return result
 

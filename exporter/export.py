@@ -52,6 +52,7 @@ class ExportReport:
     roll_mode: str
     timings: dict
     weight_range: tuple = (0.0, 0.0)
+    between_cells: dict = None
 
     @property
     def morph_targets(self):
@@ -66,8 +67,14 @@ class ExportReport:
                 f"{self.morph_targets} morph targets ({self.key_targets} key views x {self.parts} parts"
                 f" + {self.correctives} correctives), "
                 f"weights {self.weight_range[0]:.3g}..{self.weight_range[1]:.3g}, "
-                f"error max {100 * self.max_error:.4f}% mean {100 * self.mean_error:.4f}% of height{flag}, "
-                f"{self.size / 1e6:.2f} MB, {self.seconds:.2f} s")
+                f"error max {100 * self.max_error:.4f}% mean {100 * self.mean_error:.4f}% of height{flag}"
+                f"{self._between_text()}, {self.size / 1e6:.2f} MB, {self.seconds:.2f} s")
+
+    def _between_text(self):
+        b = self.between_cells
+        if not b:
+            return ""
+        return f" (between cells {100 * b['maxError']:.2f}%, 95% under {100 * b['p95Error']:.2f}%)"
 
     def as_json(self):
         d = {k: getattr(self, k) for k in self.__dataclass_fields__}
@@ -124,7 +131,8 @@ def export_model(source, output, options=None, progress=None):
         parts=len(b.parts), key_targets=len(b.key_views), correctives=sum(p.correctives for p in b.parts),
         max_error=b.fidelity["maxError"], mean_error=b.fidelity["meanError"], tolerance=b.fidelity["tolerance"],
         met=b.fidelity["met"], size=len(data), seconds=seconds, roll_mode=b.grid.roll_mode,
-        timings={k: round(v, 4) for k, v in b.timings.items()}, weight_range=weight_range(b))
+        timings={k: round(v, 4) for k, v in b.timings.items()}, weight_range=weight_range(b),
+        between_cells=b.fidelity.get("betweenCells"))
 
 
 def weight_range(b):

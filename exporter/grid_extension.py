@@ -79,8 +79,7 @@ def grid_extension(bake, indices):
             "fidelity": {"maxError": _num(part.fidelity["maxError"], 4), "meanError": _num(part.fidelity["meanError"], 4),
                          "keyOnlyMaxError": _num(part.fidelity["keyOnlyMaxError"], 4)},
         } for i, part in enumerate(bake.parts)],
-        "fidelity": {"tolerance": _num(bake.fidelity["tolerance"]), "maxError": _num(bake.fidelity["maxError"], 4),
-                     "meanError": _num(bake.fidelity["meanError"], 4), "cells": int(bake.fidelity["cells"])},
+        "fidelity": _fidelity(bake.fidelity),
     }
 
 
@@ -95,4 +94,15 @@ def _layering(options, height):
     out = {"mode": options.mode, "spacing": _num(options.spacing * height)}
     if options.mode == "depth":
         out["minGap"] = _num(options.min_gap * options.spacing * height)
+    return out
+
+
+def _fidelity(f):
+    """The file's fidelity record; `betweenCells` when the bake checked smooth mode."""
+    out = {"tolerance": _num(f["tolerance"]), "maxError": _num(f["maxError"], 4), "meanError": _num(f["meanError"], 4),
+           "cells": int(f["cells"])}
+    b = f.get("betweenCells")
+    if b is not None:
+        out["betweenCells"] = {"views": b["views"], "maxError": _num(b["maxError"], 4), "p95Error": _num(b["p95Error"], 4),
+                               "worstView": _vec(b["worstView"]), "worstPart": b["worstPart"]}
     return out

@@ -81,7 +81,11 @@ def test_cells_match_the_exact_solver(files, name):
         tie = 1e-6 * model.height
         nearer = depth[:, :, None] > depth[:, None, :] + tie
         assert np.all((z[:, :, None] > z[:, None, :])[nearer])
-        assert z.min() >= 0 and z.max() <= (len(model.parts) - 1) * ext["layering"]["spacing"] + 1e-7
+        # The slab: (P - 1) spacings of the affine map, plus at most (P - 1) least gaps of the push;
+        # neighbours in a cell never closer than the least gap (float32 z: 1e-7 of slack).
+        lay = ext["layering"]
+        assert z.min() >= 0 and z.max() <= (len(model.parts) - 1) * (lay["spacing"] + lay["minGap"]) + 1e-7
+        assert np.diff(np.sort(z, axis=1), axis=1).min() >= lay["minGap"] - 1e-7
         # Visibility: scale 0 exactly where alpha is at most hiddenAlpha.
         hidden = sol.colors[..., 3] <= ext["hiddenAlpha"]
         np.testing.assert_array_equal(d.scale[..., 0] == 0, hidden)

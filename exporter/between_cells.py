@@ -1,0 +1,147 @@
+"""between_cells: how far smooth mode is from the exact solver between the grid's cells.
+
+A file is exact at its cells (within `fidelity.maxError`); between them a player
+blends the neighbouring cells (multilinear weights, rotations on the circle), and
+that blend is only as good as the exact answer is straight over one step. Where a
+part changes fast (a tail curling between two key views, which eq. 3 with alpha -4
+hands over within a few degrees) no blend of a 10-degree grid follows it. The bake
+measures it so that the artist learns where, and what helps (a key view near
+there, or a finer `--step`), instead of finding out in the engine.
+
+What is measured: seeded random views, more than `pole` degrees from the poles
+(at pitch +-90 the Euler roll folds into the yaw and the exact answer of a
+baked-roll file jumps), roll 0 in inPlane files; per view, the largest distance of
+a visible part's vertex as the player blends it from the file's float32 values
+(the runtime contract: multilinear cell weights; translation, weights and color
+summed; the angle as the sum of (cos, sin)) from the exact solver's, as a
+fraction of the model height. Posed models: every pose at its own time.
+
+Cost: one exact solve per view and a few small products; 128 views of the
+largest sample take about 0.1 s of a 1.3 s export.
+"""
+from dataclasses import dataclass
+
+import numpy as np
+
+from toon25d.core import euler_to_matrix
+from toon25d.core.polar_2x2 import rotation_2x2
+
+
+@dataclass(frozen=True)
+class BetweenCellsOptions:
+    """How many views to check, and where.
+
+    Attributes
+    ----------
+    views : int
+        Random views per file (split over the poses); 0 skips the check.
+    seed : int
+    pole : float
+        Views stay this many degrees away from pitch +-90.
+    warn : float
+        Over this fraction of the height the bake logs a warning naming the part and the view.
+    """
+
+    views: int = 128
+    seed: int = 0
+    pole: float = 10.0
+    warn: float = 0.01
+
+    def __post_init__(self):
+        if isinstance(self.views, bool) or not isinstance(self.views, int) or self.views < 0:
+            raise ValueError(f"between_cells: views must be a whole number, got {self.views!r}")
+
+
+def sample_views(grid, count, seed, pole):
+    """(count, 3) seeded (yaw, pitch, roll) views: roll 0 unless the grid bakes roll."""
+    rng = np.random.default_rng(seed)
+    views = np.column_stack([rng.uniform(-180, 180, count), rng.uniform(-90 + pole, 90 - pole, count),
+                             rng.uniform(-180, 180, count) if grid.roll_mode == "baked" else np.zeros(count)])
+    return views
+
+
+def axis_neighbours(axis, angles):
+    """The two cells around each angle on one axis and their weights: (i0, i1, t), each (V,)."""
+    f = (np.asarray(angles, dtype=float) - axis.start) / axis.step
+    i0 = np.floor(f).astype(np.int64)
+    t = f - i0
+    i1 = i0 + 1
+    if axis.wrap:
+        return np.mod(i0, axis.count), np.mod(i1, axis.count), t
+    if axis.count == 1:
+        return np.zeros_like(i0), np.zeros_like(i0), np.zeros_like(t)
+    low, high = i0 < 0, i1 > axis.count - 1
+    t = np.where(low | high, 0.0, t)
+    i0 = np.clip(i0, 0, axis.count - 1)
+    i1 = np.where(high, i0, np.clip(i1, 0, axis.count - 1))
+    return i0, i1, t
+
+
+def smooth_cells(grid, views):
+    """Smooth mode's cells and weights for every view: ((V, C) int, (V, C) float), C = 4 or 8."""
+    yaw = axis_neighbours(grid.yaw, views[:, 0])
+    pitch = axis_neighbours(grid.pitch, views[:, 1])
+    roll = axis_neighbours(grid.roll, views[:, 2]) if grid.roll_mode == "baked" else None
+    cells, weights = [], []
+    for a in (0, 1):
+        for b in (0, 1):
+            for c in ((0, 1) if roll is not None else (None,)):
+                iy, wy = yaw[a], (1 - yaw[2]) if a == 0 else yaw[2]
+                ip, wp = pitch[b], (1 - pitch[2]) if b == 0 else pitch[2]
+                ir, wr = (roll[c], (1 - roll[2]) if c == 0 else roll[2]) if roll is not None else (0, 1.0)
+                cells.append(grid.index(iy, ip, ir))
+                weights.append(wy * wp * wr)
+    return np.stack(cells, axis=1), np.stack(weights, axis=1)
+
+
+def between_cell_errors(bake, solver, options=None):
+    """Smooth mode against the exact solver at random views between cells.
+
+    Parameters
+    ----------
+    bake : toon25d.exporter.bake.Bake
+    solver : toon25d.core.ModelSolver
+    options : BetweenCellsOptions, optional
+
+    Returns
+    -------
+    report : dict or None
+        ``views``, ``maxError``, ``p95Error`` (fractions of the model height), ``worstView``
+        (yaw, pitch, roll), ``worstPart``, ``worstPose``; None when `options.views` is 0.
+    """
+    options = BetweenCellsOptions() if options is None else options
+    if options.views == 0:
+        return None
+    scale, height = bake.scale, bake.height / bake.scale
+    per_pose = max(1, options.views // len(bake.poses))
+    errors, where = [], []
+    for p, pose in enumerate(bake.poses):
+        views = sample_views(bake.grid, per_pose, options.seed + p, options.pole)
+        exact = solver.evaluate(euler_to_matrix(views[:, 0], views[:, 1], views[:, 2]), time=pose.time)
+        cells, w = smooth_cells(bake.grid, views)
+        worst = np.zeros(len(views))
+        worst_part = np.zeros(len(views), dtype=int)
+        for i, part in enumerate(bake.parts):
+            colors = pose.colors[cells, i, 3].astype(float) * pose.visible[cells, i]
+            alpha = np.einsum("vc,vc->v", w, colors)
+            shown = (alpha > bake.options.hidden_alpha) & (exact.colors[:, i, 3] > bake.options.hidden_alpha)
+            t = np.einsum("vc,vcd->vd", w, pose.translation[cells, i, :2].astype(float))
+            q = pose.rotation[cells, i].astype(float)
+            angle = 2.0 * np.arctan2(q[..., 2], q[..., 3])
+            a = np.arctan2(np.einsum("vc,vc->v", w, np.sin(angle)), np.einsum("vc,vc->v", w, np.cos(angle)))
+            weights = np.einsum("vc,vct->vt", w, part.weights[p][cells].astype(float))
+            local = part.rest[None].astype(float) + np.einsum("vt,tnd->vnd", weights, part.targets.astype(float))
+            placed = t[:, None] + local @ np.swapaxes(rotation_2x2(a), -1, -2)
+            # Scene units -> model units, as the exact solver's shapes.
+            d = np.linalg.norm(placed / scale - exact.shapes[i], axis=-1).max(axis=1) / height
+            d = np.where(shown, d, 0.0)
+            worst_part = np.where(d > worst, i, worst_part)
+            worst = np.maximum(worst, d)
+        errors.append(worst)
+        where += [(views[n], int(worst_part[n]), p) for n in range(len(views))]
+    e = np.concatenate(errors)
+    n = int(np.argmax(e))
+    view, part, pose = where[n]
+    return {"views": int(len(e)), "maxError": float(e.max()), "p95Error": float(np.percentile(e, 95)),
+            "worstView": [round(float(x), 2) for x in view], "worstPart": bake.parts[part].name,
+            "worstPose": bake.poses[pose].name}
