@@ -6,10 +6,12 @@
 #                                # validator, Xvfb and xdotool for window tests,
 #                                # Godot 3 (server) for the engine tests,
 #                                # Inkscape for the drawing tests, Chromium
-#                                # and puppeteer-core for the preview tests
+#                                # and puppeteer-core for the preview tests,
+#                                # Blender (pip bpy, .venv-blender) for the
+#                                # Blender client tests
 #
 # Idempotent: it installs only what is missing. Debian packages need root
-# (or sudo); everything Python goes into ./.venv.
+# (or sudo); everything Python goes into ./.venv (Blender's bpy into ./.venv-blender).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -37,6 +39,12 @@ if [ "$want_test" = 1 ]; then
   command -v inkscape >/dev/null || apt_missing+=(inkscape)
   # Chromium: the preview page's tests drive it headless (puppeteer-core, from tools/web).
   command -v chromium >/dev/null || apt_missing+=(chromium)
+  # Blender as a Python module (bpy, below) links X11, XKB, SM and OpenMP even headless.
+  for lib_pkg in libX11.so.6:libx11-6 libXext.so.6:libxext6 libXrender.so.1:libxrender1 \
+      libXfixes.so.3:libxfixes3 libXi.so.6:libxi6 libXxf86vm.so.1:libxxf86vm1 \
+      libxkbcommon.so.0:libxkbcommon0 libSM.so.6:libsm6 libgomp.so.1:libgomp1; do
+    have_lib "${lib_pkg%%:*}" || apt_missing+=("${lib_pkg#*:}")
+  done
 fi
 
 if [ "${#apt_missing[@]}" -gt 0 ]; then
@@ -77,5 +85,29 @@ if [ "$want_test" = 1 ] && [ -f tools/web/package-lock.json ]; then
     # puppeteer-core drives the system Chromium: it never downloads a browser.
     npm ci --prefix tools/web --no-audit --no-fund --loglevel=error >&2
   fi
+fi
+# Blender for the Blender client tests (tests/test_client_blender.py): the pip wheel `bpy` 4.2 LTS,
+# Blender as a Python module, in its own virtualenv (it wants exactly Python 3.11 and its own
+# numpy). Chosen over Debian's `blender` package: Debian 12 has Blender 3.4, whose glTF importer
+# predates KHR_animation_pointer (the color channels), and it is a desktop application that
+# brings some 150 packages; the wheel is one pinned LTS release on any Debian, without root.
+# About 380 MB to download, 1 GB installed, 20 s on a fast link.
+if [ "$want_test" = 1 ] && ! .venv-blender/bin/python -c "import bpy" 2>/dev/null; then
+  py311=$(command -v python3.11 || command -v python3)
+  if ! "$py311" -c 'import sys; sys.exit(sys.version_info[:2] != (3, 11))'; then
+    log "the bpy 4.2 wheel needs Python 3.11 ($py311 is not): install python3.11"
+    exit 1
+  fi
+  log "installing Blender 4.2 LTS (pip bpy, about 380 MB) into .venv-blender"
+  rm -rf .venv-blender
+  "$py311" -m venv .venv-blender
+  # numpy 1.26: Blender 4.2's own (the wheel does not pin it).
+  if ! .venv-blender/bin/python -m pip install -q --disable-pip-version-check "bpy==4.2.23" "numpy==1.26.4" \
+      >.venv-blender/pip-install.log 2>&1; then
+    cat .venv-blender/pip-install.log >&2
+    log "pip install bpy failed (log: .venv-blender/pip-install.log)"
+    exit 1
+  fi
+  .venv-blender/bin/python -c "import bpy" || { log "bpy did not install"; exit 1; }
 fi
 log "ready"
