@@ -260,7 +260,7 @@ def test_blender_shapes_match_the_file_and_the_solver(name):
                                           f"file's maxError {bound:.3g}")
             worst_solver = max(worst_solver, float(err.max()))
     report(run, **{"max vertex diff to file": worst_file, "max vertex error to solver": worst_solver,
-                   "file maxError": bound})
+                   "bound (maxError x height)": bound})
 
 
 # ---- colors ----------------------------------------------------------------------------------------
