@@ -116,8 +116,9 @@ class ViewSolution:
         Blended shapes relative to their anchors, before the roll.
     turns : (N, P) array
         Each blended shape's rigid turn from the rest shape, radians (the
-        mean angle of its ARAP maps, `ArapBlend.turns`; blended over poses
-        like the shapes). The exporter puts ``roll + turn`` in the node's
+        mean angle of its ARAP maps, `ArapBlend.turns`). Between two poses it
+        blends on the circle (the short way) while the turned-back shapes
+        blend linearly. The exporter puts ``roll + turn`` in the node's
         rotation and only ``Rz(-turn) @ local_shapes`` in the morph targets.
     """
 
@@ -245,6 +246,7 @@ class ModelSolver:
         depths = np.zeros((N, P))
         colors = np.zeros((N, P, 4))
         turns = np.zeros((N, P))
+        turn_cos, turn_sin = np.zeros((N, P)), np.zeros((N, P))
         local = [np.zeros((N,) + rest.shape) if len(shares) > 1 else None for rest in self.rest_shapes]
         offsets = np.cumsum([0] + [len(p.key_names) for p in self.poses])
         for k, share in shares:
@@ -264,11 +266,20 @@ class ModelSolver:
             colors += share * (w @ pose.key_colors.reshape(len(w[0]), -1)).reshape(N, P, 4)
             for i, blend in enumerate(pose.blends):
                 shape = blend.solve(w) if self.options.shapes == "arap" else blend.solve_linear(w)
-                turns[:, i] += share * blend.turns(w)
+                turn = blend.turns(w)
                 if share == 1.0:
                     local[i] = shape  # one pose: no blend, no copy
+                    turns[:, i] = turn
                 else:
-                    local[i] += share * shape
+                    # Between poses the rigid turn blends on the circle and the rest linearly: a part
+                    # that swings between two poses follows the arc (as every player's rotation does).
+                    local[i] += share * (shape @ np.swapaxes(rotation_2x2(-turn), -1, -2))
+                    turn_cos[:, i] += share * np.cos(turn)
+                    turn_sin[:, i] += share * np.sin(turn)
+        if len(shares) > 1:
+            turns = np.arctan2(turn_sin, turn_cos)
+            for i in range(P):
+                local[i] = local[i] @ np.swapaxes(rotation_2x2(turns[:, i]), -1, -2)
         depths += np.array([p.depth_bias for p in self.model.parts])[None]
         # Convex weights keep colors in 0..1 but for rounding (~2e-16): clip it away.
         np.clip(colors, 0.0, 1.0, out=colors)

@@ -129,32 +129,40 @@ def test_smooth_mode_is_the_multilinear_blend_of_exact_cells(name):
         np.testing.assert_allclose(f.color_srgb[shown], ideal_color[shown], atol=2.0 / 65535)
 
 
-# DESIGN 9 asks for 1% of the height against the exact solver between cells. That is a property of
-# the 10-degree grid as much as of the player (which the test above pins to the blend of the exact
-# cells): where the exact solution swings fast between two cells (the mouse's and the cat's tails
-# between the left and back views, the turtle's rim near the top view, the chick's wing at yaw 45),
-# linear interpolation over 10 degrees cannot follow it. Those samples are expected to miss 1%
-# (strict: if they ever pass, the expectation must be revisited).
-GRID_LIMITED = pytest.mark.xfail(strict=True, reason="the exact solution moves faster than a 10-degree grid "
-                                                     "interpolates (see the comment above); player = blend of exact cells")
+# The quality bar between cells: at random views more than 10 degrees from the poles, within 1% of
+# the height of the exact solver at the worst view and 0.3% at the 95th percentile. Each part's rigid
+# turn is in its node rotation (blended on the circle), which halved the error of the samples whose
+# parts swing (cat 19.4% -> 10.6%, mouse 13.6% -> 4.2%, chick 2.4% -> 1.3%: benchmarks/
+# bench_between_cells.py). What is left is not a rotation: the cat's and the mouse's tails curl (their
+# triangles turn by 67 to 407 degrees in the side view, and eq. 3 with alpha -4 hands the weight from
+# the front to the side within some 20 degrees of yaw), the turtle's rim bends near the top view, the
+# chick's wing flips at yaw 45. No blend of a 10-degree grid that is exact at its cells follows that
+# (at --step 5: cat 2.2%, turtle 1.0%, mouse 0.7%). The bake reports it per file (fidelity.betweenCells)
+# and names the part and the view. Strict: the day one passes, the expectation must be revisited.
+GRID_LIMITED = pytest.mark.xfail(strict=True, reason="the exact solution changes faster than a 10-degree grid "
+                                                     "interpolates (see the comment above)")
 
 
 @pytest.mark.parametrize("name", ["robot", "ghost", pytest.param("parade", marks=pytest.mark.slow),
                                   pytest.param("chick", marks=GRID_LIMITED), pytest.param("mouse", marks=GRID_LIMITED),
-                                  pytest.param("turtle", marks=GRID_LIMITED)])
+                                  pytest.param("turtle", marks=GRID_LIMITED), pytest.param("cat", marks=GRID_LIMITED)])
 def test_smooth_mode_between_cells_within_one_percent(name):
     ch = load_character(sample_glb(name))
     model = sample_model(name)
     player = Player(ch)
     # Within 10 degrees of the poles a baked-roll file blends with the pitch +-90 cells, where the
-    # solver reads the roll as 0 (gimbal lock: DESIGN 3) and its roll compensation jumps; the exact
-    # answer is discontinuous there and no interpolation follows it. Views near the poles are left out.
-    views = between_cells(ch, 80, 2, pole=80 if ch.grid.roll_mode == "baked" else 90)
+    # solver reads the roll as 0 (gimbal lock) and its roll compensation jumps; the exact answer is
+    # discontinuous there and no interpolation follows it. The bar leaves the poles out for every file.
+    rng = np.random.default_rng(2)
+    views = np.column_stack([rng.uniform(-180, 180, 300), rng.uniform(-80, 80, 300), np.zeros(300)])
+    if ch.grid.roll_mode == "baked":
+        views[:, 2] = rng.uniform(-180, 180, 300)
     t = 0.6 if len(ch.poses) > 1 else 0.0
     frames = [player.update(*v, t).copy() for v in views]
     sol = solve(model, views, time=t)
     errors = [vertex_error(ch, f, sol, n) for n, f in enumerate(frames)]
     assert max(errors) <= 0.01, (name, max(errors), views[int(np.argmax(errors))])
+    assert np.percentile(errors, 95) <= 0.003, (name, np.percentile(errors, 95))
 
 
 def test_in_plane_roll_is_the_roll_zero_view_turned():
