@@ -11,10 +11,64 @@ references, both in the glTF scene frame (the root node's frame; scene units, y 
   The file is within its own ``fidelity.maxError`` of these at every cell.
 
 Both leave out parts hidden in the cell (node scale 0), which a client may collapse or drop.
+
+`CLIENT_MODELS` names what the client tests play: every sample, the SVG sample pebble, and any
+model or drawing listed in the environment variable ``TOON25D_CLIENT_MODELS`` (paths separated by
+``os.pathsep``), so that a model nobody here has seen goes through three.js and Blender with
+``TOON25D_CLIENT_MODELS=/path/a.toon.json:/path/b.svg bash tools/test.sh tests/test_client_*.py``.
 """
+import atexit
+import functools
+import os
+import shutil
+import tempfile
+
 import numpy as np
 
 from toon25d.core import euler_to_matrix, model_precompute
+
+REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+PEBBLE = os.path.join(REPO, "samples", "drawings", "pebble.svg")
+SAMPLE_NAMES = ["ghost", "chick", "mouse", "cat", "turtle", "robot", "parade"]
+
+
+def _extra_models():
+    """{name: path} of the models in TOON25D_CLIENT_MODELS (name: the file's stem)."""
+    out = {}
+    for path in filter(None, os.environ.get("TOON25D_CLIENT_MODELS", "").split(os.pathsep)):
+        stem = os.path.basename(path)
+        for suffix in (".toon.json", ".json", ".svg"):
+            if stem.endswith(suffix):
+                stem = stem[: -len(suffix)]
+                break
+        out[f"extra-{stem}"] = os.path.abspath(path)
+    return out
+
+
+EXTRA_MODELS = _extra_models()
+CLIENT_MODELS = SAMPLE_NAMES + ["pebble"] + list(EXTRA_MODELS)
+_FOLDER = tempfile.mkdtemp(prefix="toon25d-client-tests-")
+atexit.register(shutil.rmtree, _FOLDER, True)
+
+
+@functools.lru_cache(maxsize=None)
+def client_model(name):
+    """(source model, exported .glb path, default options) of a name in `CLIENT_MODELS`."""
+    from test_runtime_exports import sample_glb, sample_model
+    from toon25d.exporter import export_model
+
+    if name in SAMPLE_NAMES:
+        return sample_model(name), sample_glb(name)
+    path = PEBBLE if name == "pebble" else EXTRA_MODELS[name]
+    if path.endswith(".svg"):
+        from toon25d.authoring import import_drawing
+        model = import_drawing(path).model
+    else:
+        from toon25d.core import read_model
+        model = read_model(path)
+    out = os.path.join(_FOLDER, f"{name}.glb")
+    export_model(model, out)
+    return model, out
 
 
 def pick_cells(character, count, seed):

@@ -29,17 +29,15 @@ import zlib
 import numpy as np
 import pytest
 
-from client_cells import cell_time, file_cells, gltf_to_blender, pick_cells, solver_cells
-from test_runtime_exports import REPO, sample_glb, sample_model, split_glb
-from toon25d.exporter import export_model
+from client_cells import CLIENT_MODELS, client_model, cell_time, file_cells, gltf_to_blender, pick_cells, solver_cells
+from test_runtime_exports import REPO, split_glb
 from toon25d.exporter.colors import srgb_to_linear
 from toon25d.runtime import load_character
 
 BLENDER_PYTHON = os.path.join(REPO, ".venv-blender", "bin", "python")
 PLAYER = os.path.join(REPO, "tools", "blender", "play_cells.py")
-PEBBLE = os.path.join(REPO, "samples", "drawings", "pebble.svg")
 SETUP = "run bash tools/setup.sh --test (it installs the bpy wheel into .venv-blender)"
-NAMES = ["ghost", "chick", "mouse", "cat", "turtle", "robot", "parade", "pebble"]
+NAMES = CLIENT_MODELS
 CELLS = 12  # seeded cells per file, besides the key views' cells
 F32 = 2.0 ** -24  # float32 rounding, relative (half an ulp)
 
@@ -54,19 +52,6 @@ def blender_python():
     return BLENDER_PYTHON
 
 
-@functools.lru_cache(maxsize=None)
-def model_and_glb(name):
-    """(source model, exported .glb path) of a sample; pebble is imported from its SVG drawing."""
-    if name != "pebble":
-        return sample_model(name), sample_glb(name)
-    from toon25d.authoring import import_drawing
-
-    model = import_drawing(PEBBLE).model
-    out = os.path.join(_FOLDER, "pebble.glb")
-    export_model(model, out)
-    return model, out
-
-
 class Played:
     """One file played by Blender: the character (the file read by toon25d.runtime), the source model,
     the cells, the animation of each pose and play_cells.py's arrays (`out`)."""
@@ -74,7 +59,7 @@ class Played:
     def __init__(self, name):
         python = blender_python()
         self.name = name
-        self.model, self.path = model_and_glb(name)
+        self.model, self.path = client_model(name)
         self.character = ch = load_character(self.path)
         self.cells = pick_cells(ch, CELLS, seed=zlib.crc32(name.encode()))
         doc, _ = split_glb(open(self.path, "rb").read())
@@ -206,7 +191,7 @@ def test_blender_shape_key_values_match_the_file(name):
 def test_file_weights_in_unit_range(name):
     """The bar for Blender (and any client that clamps morph weights): every morph weight of every
     cell of every pose, and each mesh's default weights, in [0, 1]."""
-    _, path = model_and_glb(name)
+    _, path = client_model(name)
     ch = load_character(path)
     doc, _ = split_glb(open(path, "rb").read())
     problems = []

@@ -15,33 +15,27 @@ table (`test_color_recipe_plays_the_color_table`).
 
 Node and tools/web/node_modules (three) are required: missing, the tests fail with what to install.
 """
-import atexit
 import functools
 import json
 import os
 import shutil
 import subprocess
-import tempfile
 import zlib
 
 import numpy as np
 import pytest
 
-from client_cells import file_cells, pick_cells, solver_cells
-from test_runtime_exports import REPO, sample_glb, sample_model, split_glb
-from toon25d.exporter import export_model
+from client_cells import CLIENT_MODELS, client_model, file_cells, pick_cells, solver_cells
+from test_runtime_exports import REPO, split_glb
 from toon25d.runtime import load_character
 
 WEB = os.path.join(REPO, "tools", "web")
 PLAYER = os.path.join(WEB, "play_cells.mjs")
-PEBBLE = os.path.join(REPO, "samples", "drawings", "pebble.svg")
 SETUP = "run bash tools/setup.sh --test (it installs Node's packages with npm ci --prefix tools/web)"
-NAMES = ["ghost", "chick", "mouse", "cat", "turtle", "robot", "parade", "pebble"]
+NAMES = CLIENT_MODELS
 CELLS = 16  # random cells per file, besides the key views' cells
 F32 = 2.0 ** -24  # float32 rounding, relative (half an ulp)
 
-_FOLDER = tempfile.mkdtemp(prefix="toon25d-threejs-tests-")
-atexit.register(shutil.rmtree, _FOLDER, True)
 
 
 def node_and_three():
@@ -54,19 +48,6 @@ def node_and_three():
     return node
 
 
-@functools.lru_cache(maxsize=None)
-def model_and_glb(name):
-    """(source model, exported .glb path) of a sample; pebble is imported from its SVG drawing."""
-    if name != "pebble":
-        return sample_model(name), sample_glb(name)
-    from toon25d.authoring import import_drawing
-
-    model = import_drawing(PEBBLE).model
-    out = os.path.join(_FOLDER, "pebble.glb")
-    export_model(model, out)
-    return model, out
-
-
 class Played:
     """One file played by three.js: the character (the file read by toon25d.runtime), the source
     model, the cells, and play_cells.mjs's JSON."""
@@ -74,7 +55,7 @@ class Played:
     def __init__(self, name):
         node = node_and_three()
         self.name = name
-        self.model, self.path = model_and_glb(name)
+        self.model, self.path = client_model(name)
         self.character = load_character(self.path)
         self.cells = pick_cells(self.character, CELLS, seed=zlib.crc32(name.encode()))
         run = subprocess.run([node, PLAYER, self.path, "--color-tracks"], input=json.dumps(self.cells),
