@@ -1255,11 +1255,14 @@ def _correctives_paragraph(sections):
     except ImportError:
         limits = "a tolerance on every vertex at every cell, with a cap"
     text = ("**Corrective morph targets (exporter).** The paper solves eq. (5) for every frame; we bake. Each part's "
-            "mesh gets one morph target per key view (the key shape minus the rest shape, roll-compensated), then "
-            "corrective targets from a principal component analysis of what the key-view targets cannot reproduce of "
-            f"the exact ARAP shapes over the whole view grid, as few as meet the tolerance ({limits}); a cell's morph "
-            "weights are least-squares coefficients. The player shows the exact solver's result up to that tolerance, "
-            "never the solver itself.")
+            "node turns by the cell's rigid turn of the part (the area-weighted mean angle of its ARAP maps, which eq. "
+            "(5) blends linearly in the view weights), and its mesh gets one morph target per key view (the key shape "
+            "turned back by its own turn, minus the rest shape, roll-compensated), then corrective targets from a "
+            "principal component analysis of what the key-view targets cannot reproduce of the exact ARAP shapes over "
+            f"the whole view grid, as few as meet the tolerance ({limits}). A cell's key-view weights are eq. (3)'s "
+            "view weights themselves, and each corrective is scaled and offset so that its weights span [0, 1]: every "
+            "weight of every cell lies in [0, 1], the range Blender and Unity allow. The player shows the exact "
+            "solver's result up to that tolerance, never the solver itself.")
     table = next((sec for sec in sections if sec.title.startswith("5.")), None)
     rows = [] if table is None else [r for r in table.numbers.get("rows", [])
                                      if isinstance(r.get("error_pct"), float) and isinstance(r.get("correctives"), int)]
