@@ -20,6 +20,7 @@ are ignored by its importer; GLTFDocumentExtension does not exist there.
 """
 import json
 import math
+import os
 import shutil
 import struct
 import subprocess
@@ -345,6 +346,11 @@ def report(project, job, tmp_path_factory):
     rep = decode(json.loads(out.read_text()))
     rep["files"] = {f["name"]: f for f in rep["files"]}
     rep["log"] = p.stdout + p.stderr
+    # The check also times the shared GDScript logic per file; benchmarks/bench_godot.py asks for it
+    # here (timings are the benchmarks' business, not the tests').
+    if os.environ.get("TOON25D_GODOT_TIMING"):
+        timing = {name: f["timing"] for name, f in rep["files"].items()}
+        Path(os.environ["TOON25D_GODOT_TIMING"]).write_text(json.dumps(timing, indent=1))
     return rep
 
 
@@ -525,21 +531,6 @@ def test_angle_and_time_helpers(report, job):
     lin = ref_srgb_to_linear(np.array([[c, 0, 0, 1] for c in fn["srgb"]]))[:, 0]
     np.testing.assert_allclose(got["srgb_to_linear"], lin, rtol=0, atol=1e-15)
     assert len(got["matrix_to_angles"]) == len(fn["matrices"]) and len(got["pose_shares"]) == len(fn["pose_shares"])
-
-
-def test_timing_is_reported(report, characters, capsys):
-    """The engine check times the shared logic (Godot 3.2 GDScript; printed, not judged:
-    quality bars are the benchmarks' business)."""
-    lines = []
-    for name, r in sorted(report["files"].items()):
-        t = r["timing"]
-        assert t["runs"] > 0 and t["evaluate_smooth_us"] > 0 and t["apply_us"] > 0, name
-        c = characters[name]
-        lines.append(f"{name:8s} {c.part_count:3d} parts {c.cell_count:6d} cells: evaluate smooth "
-                     f"{t['evaluate_smooth_us']:7.0f} us, limited {t['evaluate_limited_us']:7.0f} us, "
-                     f"apply {t['apply_us']:6.0f} us")
-    with capsys.disabled():
-        print("\nGodot 3.2 GDScript per frame:\n" + "\n".join(lines))
 
 
 def look_at_basis(eye, target, up):

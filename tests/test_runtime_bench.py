@@ -17,12 +17,14 @@ def test_bench_json_reports_every_figure():
         assert r[key] > 0, key
     assert r["parts"] == 9 and r["size"] == [128, 128] and r["renderer"]
     assert set(r["met"]) == {"fps", "static_fraction", "update_us", "solver_ratio"}
-    # The update is table look-ups: far cheaper than solving the view (the solver takes milliseconds).
-    assert r["solver_ratio"] > 10
+    # How much cheaper than solving is the benchmarks' figure (bench_player.py), not a timed test's.
+    assert r["solver_ratio"] == r["solve_us"] / r["update_us"]
 
 
 def test_bench_table_without_a_model():
     done = subprocess.run([sys.executable, "-m", "toon25d", "bench", sample_glb("chick"), "--bursts", "1",
                            "--frames", "3", "--size", "64x64"], capture_output=True, text=True, timeout=600)
     assert done.returncode == 0, done.stderr
-    assert "player FPS" in done.stdout and "solver per frame       n/a" in done.stdout
+    # The table's rows, by their label (the text before the first run of spaces).
+    rows = {line.split("  ")[0]: line.split("  ", 1)[1].strip() for line in done.stdout.splitlines() if "  " in line}
+    assert "player FPS" in rows and rows["solver per frame"].startswith("n/a"), done.stdout

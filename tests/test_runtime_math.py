@@ -183,16 +183,18 @@ def test_gpu_layout_addresses_every_delta():
     np.testing.assert_array_equal(m.commands[:, 0], m.index_count)
 
 
-def test_update_cost_is_small():
-    """Not a timing gate (benchmarks measure that), but a guard against an accidental O(cells) update:
-    a thousand updates of the 24,624-cell ghost must not take seconds."""
-    import time
-
+def test_update_reads_a_bounded_number_of_rows():
+    """The per-frame work is a few table rows, whatever the grid's size (its cost is measured by
+    benchmarks/bench_player.py, not here): on the 24,624-cell ghost every update blends at most
+    8 cells (a baked roll axis) of at most 2 poses, the Player's preallocated 16 rows."""
     player = Player(load_character(sample_glb("ghost")))
-    t0 = time.perf_counter()
-    for k in range(1000):
-        player.update(k * 0.7, 10.0, k * 0.3)
-    assert time.perf_counter() - t0 < 2.0  # ~10 ms expected; 200x headroom for a loaded machine
+    rng = np.random.default_rng(7)
+    for yaw, pitch, roll in rng.uniform([-400, -100, -400], [400, 100, 400], (200, 3)):
+        for mode in ("smooth", "limited"):
+            f = player.update(yaw, pitch, roll, mode=mode)
+            assert len(f.cells) * len(f.poses) <= Player.MAX_ROWS
+            assert len(f.cells) == (8 if mode == "smooth" else 1)
+            assert sum(w for _, w in f.cells) == pytest.approx(1.0)
 
 
 # ---- controls --------------------------------------------------------------------------------
