@@ -109,6 +109,17 @@ class Model:
     source: str = field(default="", compare=False)
 
     @property
+    def base_index(self):
+        """Index in the first pose of the base view: the one `base_view` names, else the first."""
+        names = [v.name for v in self.poses[0].views]
+        return names.index(self.base_view) if self.base_view in names else 0
+
+    @property
+    def base_key_view(self):
+        """The base view (of the first pose): its drawing is the rest shape of every part."""
+        return self.poses[0].views[self.base_index]
+
+    @property
     def key_views(self):
         """The first pose's key views (all of a model without poses)."""
         return self.poses[0].views

@@ -325,9 +325,7 @@ def model_precompute(model, options=None, systems=None, blends=None):
     solver : ModelSolver
     """
     options = SolveOptions() if options is None else options
-    base_pose = model.poses[0]
-    base_index = [v.name for v in base_pose.views].index(model.base_view) if model.base_view else 0
-    base = base_pose.views[base_index]
+    base = model.base_key_view
     # Rest shapes: the base view's drawing, roll-compensated, relative to its anchor.
     rest_shapes = [_unroll(part.vertices, base.anchors[i], base.roll) for i, part in enumerate(model.parts)]
     given = [None] * len(model.parts) if systems is None else list(systems)

@@ -255,8 +255,134 @@ def _cut_out(colors, threshold, full):
     colors[:, 3] = np.where(colors[:, 3] > threshold, full, 0.0)
 
 
+@dataclass
+class GridSolution:
+    """The exact solver's answer at every cell of one pose (model units, float64).
+
+    Attributes
+    ----------
+    anchors : (N, P, 2)
+    depths : (N, P)
+    colors : (N, P, 4)
+        sRGB, straight alpha (cut out where a hide threshold says).
+    rolls : (N,)
+        Degrees.
+    turns : (N, P)
+        Radians: each part's rigid turn (its node rotation is roll + turn).
+    view_weights : (N, K_pose)
+        Eq. 3's weights of this pose's key views.
+    """
+
+    anchors: np.ndarray
+    depths: np.ndarray
+    colors: np.ndarray
+    rolls: np.ndarray
+    turns: np.ndarray
+    view_weights: np.ndarray
+
+
+def _key_views(model, solver):
+    """Every pose's key views in weight-column (= morph-target) order, and each pose's column offset."""
+    key_views, offsets = [], [0]
+    for p, (pose, source) in enumerate(zip(solver.poses, model.poses)):
+        for v in source.views:
+            key_views.append(KeyViewInfo(name=v.name if not model.posed else f"{pose.name}/{v.name}", pose=p,
+                                         yaw=v.yaw, pitch=v.pitch, roll=v.roll, target=len(key_views)))
+        offsets.append(len(key_views))
+    return key_views, offsets
+
+
+def _cell_turns(weights, key_turns):
+    """(N, P) rigid turns of every part from (N, K) view weights and each part's (K,) key turns."""
+    return np.stack([weights @ t for t in key_turns], axis=1)
+
+
+def solve_grid(solver, rotations, key_turns, fits, offsets, progress=None):
+    """Stage 1: every cell of every pose, chunk by chunk; each chunk's shapes go straight into the fits.
+
+    Parameters
+    ----------
+    solver : toon25d.core.ModelSolver
+    rotations : (N, 3, 3) array
+        The grid's cells.
+    key_turns : list of P (K,) arrays
+        Each part's key shapes' rigid turns (radians), as the targets use them.
+    fits : list of P PartBasisFit
+    offsets : list of int
+        Each pose's first weight column.
+    progress : callable, optional
+
+    Returns
+    -------
+    solutions : list, per pose, of GridSolution
+    """
+    N, P = len(rotations), len(fits)
+    out = []
+    for p, pose in enumerate(solver.poses):
+        g = GridSolution(anchors=np.zeros((N, P, 2)), depths=np.zeros((N, P)), colors=np.zeros((N, P, 4)),
+                         rolls=np.zeros(N), turns=np.zeros((N, P)), view_weights=np.zeros((N, offsets[p + 1] - offsets[p])))
+        for s, sol in solver.iter_evaluate(rotations, time=pose.time):
+            e = s + len(sol.rolls)
+            g.anchors[s:e], g.depths[s:e], g.colors[s:e], g.rolls[s:e] = sol.anchors, sol.depths, sol.colors, sol.rolls
+            g.turns[s:e] = _cell_turns(sol.weights, key_turns)
+            g.view_weights[s:e] = sol.weights[:, offsets[p]:offsets[p + 1]]
+            for i, fit in enumerate(fits):
+                fit.add(p * N + s, _turned_back(sol.local_shapes[i], g.turns[s:e, i]), sol.weights)
+            if progress is not None:
+                progress(e - s)
+        out.append(g)
+    return out
+
+
+def pose_values(solver, solutions, options, height, scale, domain):
+    """Stage 2: what the file stores per pose and cell (float32, scene units): list of PoseBake."""
+    poses = []
+    for pose, g in zip(solver.poses, solutions):
+        z = layer_z(g.depths, height, options.layering, scale, domain)
+        translation = np.concatenate([g.anchors * scale, z[..., None]], axis=-1).astype(np.float32)
+        poses.append(PoseBake(
+            name=pose.name, time=float(pose.time), translation=translation,
+            rotation=_quaternions(np.radians(g.rolls)[:, None] + g.turns), visible=g.colors[..., 3] > options.hidden_alpha,
+            colors=g.colors.astype(np.float32), view_weights=g.view_weights.astype(np.float32), depths=g.depths,
+            rolls=g.rolls, turns=g.turns))
+    return poses
+
+
+def part_fidelity(i, fit, basis, rest32, targets32, weights32, poses, solutions, scale):
+    """Stage 3: part i's largest and summed vertex error over every cell (model units) and its radius."""
+    N = len(weights32[0])
+    part_max, part_sum, radius = 0.0, 0.0, 0.0
+    for p, (pose, g, w32) in enumerate(zip(poses, solutions, weights32)):
+        # Float32 rounding of the anchor (model units) and of the rotation quaternion, per cell.
+        anchor_err = np.linalg.norm(pose.translation[:, i, :2].astype(float) / scale - g.anchors[:, i], axis=-1)
+        exact_turn = rotation_2x2(np.radians(pose.rolls) + pose.turns[:, i])
+        rot_err = np.linalg.norm(_rot_from_quaternions(pose.rotation[:, i]) - exact_turn, ord=2, axis=(1, 2))
+        worst, total = part_errors(fit, basis, rest32, targets32, w32, scale, anchor_err, rot_err,
+                                   slice(p * N, (p + 1) * N))
+        part_max, part_sum = max(part_max, worst), part_sum + total
+        radius = max(radius, part_radius_of(rest32, targets32, w32))
+    return part_max, part_sum, radius
+
+
+def base_view_defaults(model, base, key_turns, options, height, scale, domain):
+    """Stage 4: the nodes' defaults, so a static viewer shows the base view (`Model.base_key_view`)."""
+    z = layer_z(base.depths, height, options.layering, scale, domain)[0]
+    return {
+        "translation": np.concatenate([base.anchors[0] * scale, z[:, None]], axis=-1).astype(np.float32),
+        "rotation": _quaternions(np.radians(base.rolls)[0] + _cell_turns(base.weights, key_turns)[0]),
+        "visible": base.colors[0, :, 3] > options.hidden_alpha,
+        "colors": base.colors[0].astype(np.float32),
+        "name": model.base_key_view.name,
+    }
+
+
 def bake(model, options=None, progress=None):
     """Solve every cell of the view grid and fit the morph bases.
+
+    The stages: `solve_grid` (the exact solver at every cell, feeding the morph-basis fits),
+    the fits' `finish` (correctives), `pose_values` (the file's tables), `part_fidelity` (the
+    file's values against the solver), `base_view_defaults` (the nodes' defaults), then
+    `between_cell_errors` (smooth mode against the solver between cells).
 
     Parameters
     ----------
@@ -280,138 +406,73 @@ def bake(model, options=None, progress=None):
     height = model.height
     scale = float(options.scale) if options.scale is not None else (1.0 / height if height > 0 else 1.0)
     P = len(model.parts)
-    n_poses = len(solver.poses)
     N = grid.count
-    R = grid.rotations()
-
-    # Key targets of every part, every pose's key views in order (the morph-target order).
-    key_views, offsets = [], [0]
-    for p, (pose, source) in enumerate(zip(solver.poses, model.poses)):
-        for j, v in enumerate(source.views):
-            key_views.append(KeyViewInfo(name=v.name if not model.posed else f"{pose.name}/{v.name}", pose=p,
-                                         yaw=v.yaw, pitch=v.pitch, roll=v.roll, target=len(key_views)))
-        offsets.append(len(key_views))
+    cells = N * len(solver.poses)
+    key_views, offsets = _key_views(model, solver)
     tol_abs = options.basis.tolerance * height
     # Parts that turn alike (most of a body in an oblique key view) get the same bytes, so their
     # rotation tracks are written once: the turns are rounded to 1e-9 rad (a 1e-9 of the height).
     key_turns = [np.round(solver.key_turns(i), 9) for i in range(P)]
-    fits = []
-    for i, rest in enumerate(solver.rest_shapes):
-        # Key targets in the turned-back frame: each key shape without its own rigid turn.
-        keys = _turned_back(solver.key_shapes(i), key_turns[i]) - rest[None]
-        fits.append(PartBasisFit(rest, keys, N * n_poses, tol_abs, options.basis))
+    # Key targets in the turned-back frame: each key shape without its own rigid turn.
+    fits = [PartBasisFit(rest, _turned_back(solver.key_shapes(i), key_turns[i]) - rest[None], cells, tol_abs,
+                         options.basis) for i, rest in enumerate(solver.rest_shapes)]
 
-    # Solve every cell of every pose, chunk by chunk.
     t1 = time.perf_counter()
-    raw = []
-    for p, pose in enumerate(solver.poses):
-        anchors = np.zeros((N, P, 2))
-        depths = np.zeros((N, P))
-        colors = np.zeros((N, P, 4))
-        rolls = np.zeros(N)
-        turns = np.zeros((N, P))
-        view_w = np.zeros((N, offsets[p + 1] - offsets[p]))
-        for s, sol in solver.iter_evaluate(R, time=pose.time):
-            e = s + len(sol.rolls)
-            anchors[s:e], depths[s:e], colors[s:e], rolls[s:e] = sol.anchors, sol.depths, sol.colors, sol.rolls
-            turns[s:e] = np.stack([sol.weights @ t for t in key_turns], axis=1)
-            view_w[s:e] = sol.weights[:, offsets[p]:offsets[p + 1]]
-            for i, fit in enumerate(fits):
-                fit.add(p * N + s, _turned_back(sol.local_shapes[i], turns[s:e, i]), sol.weights)
-            if progress is not None:
-                progress(e - s)
-        raw.append((anchors, depths, colors, rolls, view_w, turns))
-    timings["solve"] = time.perf_counter() - t1
-
-    # The base view (pose 0): the nodes' and meshes' defaults.
-    base_pose = model.poses[0]
-    names = [v.name for v in base_pose.views]
-    base_view = base_pose.views[names.index(model.base_view) if model.base_view in names else 0]
-    base_sol = solver.evaluate(base_view.rotation, time=solver.poses[0].time)
-
+    solutions = solve_grid(solver, grid.rotations(), key_turns, fits, offsets, progress)
+    base = solver.evaluate(model.base_key_view.rotation, time=solver.poses[0].time)
     for i, threshold in cutouts.items():
-        for p, r in enumerate(raw):
-            _cut_out(r[2][:, i], threshold, solver.poses[p].key_colors[:, i, 3].max())
-        _cut_out(base_sol.colors[:, i], threshold, solver.poses[0].key_colors[:, i, 3].max())
+        for p, g in enumerate(solutions):
+            _cut_out(g.colors[:, i], threshold, solver.poses[p].key_colors[:, i, 3].max())
+        _cut_out(base.colors[:, i], threshold, solver.poses[0].key_colors[:, i, 3].max())
+    timings["solve"] = time.perf_counter() - t1
 
     t2 = time.perf_counter()
     bases = [fit.finish() for fit in fits]
     timings["basis"] = time.perf_counter() - t2
 
-    # File values (float32, scene units) and the fidelity measured on them.
     t3 = time.perf_counter()
-    poses = []
     # One depth-to-z map for every pose and the base view: blending poses then blends depths.
-    domain = depth_range([r[1] for r in raw] + [base_sol.depths])
-    for p, (anchors, depths, colors, rolls, view_w, turns) in enumerate(raw):
-        z = layer_z(depths, height, options.layering, scale, domain)
-        translation = np.concatenate([anchors * scale, z[..., None]], axis=-1).astype(np.float32)
-        poses.append(PoseBake(
-            name=solver.poses[p].name, time=float(solver.poses[p].time), translation=translation,
-            rotation=_quaternions(np.radians(rolls)[:, None] + turns), visible=colors[..., 3] > options.hidden_alpha,
-            colors=colors.astype(np.float32), view_weights=view_w.astype(np.float32), depths=depths, rolls=rolls,
-            turns=turns))
-
+    domain = depth_range([g.depths for g in solutions] + [base.depths])
+    poses = pose_values(solver, solutions, options, height, scale, domain)
     parts = []
     total_max, total_sum, total_count = 0.0, 0.0, 0
     for i, (part, fit, basis) in enumerate(zip(model.parts, fits, bases)):
         rest32 = ((fit.rest + basis.rest_offset) * scale).astype(np.float32)
         targets32 = (basis.targets * scale).astype(np.float32)
-        n = len(rest32)
-        weights32 = []
-        part_max, part_sum, part_radius = 0.0, 0.0, 0.0
-        for p, pose in enumerate(poses):
-            w32 = basis.weights[p * N:(p + 1) * N].astype(np.float32)
-            weights32.append(w32)
-            # Float32 rounding of the anchor (model units) and of the roll quaternion, per cell.
-            anchor_err = np.linalg.norm(pose.translation[:, i, :2].astype(float) / scale - raw[p][0][:, i], axis=-1)
-            exact_turn = rotation_2x2(np.radians(pose.rolls) + pose.turns[:, i])
-            rot_err = np.linalg.norm(_rot_from_quaternions(pose.rotation[:, i]) - exact_turn, ord=2, axis=(1, 2))
-            worst, total = part_errors(fit, basis, rest32, targets32, w32, scale, anchor_err, rot_err,
-                                       slice(p * N, (p + 1) * N))
-            part_max, part_sum = max(part_max, worst), part_sum + total
-            part_radius = max(part_radius, part_radius_of(rest32, targets32, w32))
+        weights32 = [basis.weights[p * N:(p + 1) * N].astype(np.float32) for p in range(len(poses))]
+        part_max, part_sum, radius = part_fidelity(i, fit, basis, rest32, targets32, weights32, poses, solutions, scale)
         fit.residual = None  # the largest array of the bake: free it part by part
         if part_max > tol_abs:
             log.warning("bake: %s: part %s is %.4f%% of the height off with %d correctives (cap %d), over the %.4g%% tolerance",
                         model.name, part.name, 100 * part_max / height, len(basis.correctives),
                         options.basis.max_correctives, 100 * options.basis.tolerance)
-        count = N * n_poses * n
+        count = cells * len(rest32)
         total_max, total_sum, total_count = max(total_max, part_max), total_sum + part_sum, total_count + count
-        base_delta = _turned_back(base_sol.local_shapes[i], base_sol.weights @ key_turns[i]) - fit.rest[None]
-        base_weights = np.clip(basis.coefficients(base_delta, base_sol.weights)[0], 0.0, 1.0).astype(np.float32)
-        lin = srgb_to_linear(np.concatenate([r[2][:, i] for r in raw] + [base_sol.colors[:, i]]))
-        kv = key_views
-        pose_solvers = solver.poses
+        base_delta = _turned_back(base.local_shapes[i], _cell_turns(base.weights, key_turns)[:, i]) - fit.rest[None]
+        base_weights = np.clip(basis.coefficients(base_delta, base.weights)[0], 0.0, 1.0).astype(np.float32)
+        lin = srgb_to_linear(np.concatenate([g.colors[:, i] for g in solutions] + [base.colors[:, i]]))
         parts.append(PartBake(
             name=part.name, rest=rest32, triangles=np.asarray(part.triangles), targets=targets32,
-            target_names=[k.name for k in kv] + [f"corrective.{m}" for m in range(len(basis.correctives))],
+            target_names=[k.name for k in key_views] + [f"corrective.{m}" for m in range(len(basis.correctives))],
             key_targets=len(basis.key_targets), correctives=len(basis.correctives), weights=weights32,
             base_weights=base_weights,
             color_varies=bool(np.ptp(lin, axis=0).max() > COLOR_VARIES),
             # Where a part is shown at all (hidden cells have scale 0, whatever their alpha).
             translucent=bool(np.any(lin[:, 3][lin[:, 3] > options.hidden_alpha] < 1.0 - COLOR_VARIES)),
             depth_bias=float(part.depth_bias) * scale,
-            anchors3d=[(ps.anchors_3d[i] * scale).tolist() for ps in pose_solvers],
-            distortions=[(ps.distortions[j, i] * scale).tolist() for ps in pose_solvers for j in range(len(ps.key_names))],
+            anchors3d=[(ps.anchors_3d[i] * scale).tolist() for ps in solver.poses],
+            distortions=[(ps.distortions[j, i] * scale).tolist() for ps in solver.poses for j in range(len(ps.key_names))],
             fidelity={"maxError": part_max / height, "meanError": part_sum / count / height,
                       "keyOnlyMaxError": basis.key_only_max / height, "met": bool(part_max <= tol_abs)},
-            radius=part_radius))
+            radius=radius))
     timings["fidelity"] = time.perf_counter() - t3
 
-    base_z = layer_z(base_sol.depths, height, options.layering, scale, domain)[0]
-    base = {
-        "translation": np.concatenate([base_sol.anchors[0] * scale, base_z[:, None]], axis=-1).astype(np.float32),
-        "rotation": _quaternions(np.radians(base_sol.rolls)[0] + np.array([base_sol.weights[0] @ t for t in key_turns])),
-        "visible": base_sol.colors[0, :, 3] > options.hidden_alpha,
-        "colors": base_sol.colors[0].astype(np.float32),
-        "name": base_view.name,
-    }
     fidelity = {"tolerance": options.basis.tolerance, "maxError": total_max / height,
-                "meanError": total_sum / max(total_count, 1) / height, "cells": N * n_poses,
+                "meanError": total_sum / max(total_count, 1) / height, "cells": cells,
                 "met": bool(total_max <= tol_abs)}
     result = Bake(model=model, grid=grid, options=options, scale=scale, height=height * scale, key_views=key_views,
-                  poses=poses, parts=parts, base=base, fidelity=fidelity, timings=timings)
+                  poses=poses, parts=parts, base=base_view_defaults(model, base, key_turns, options, height, scale, domain),
+                  fidelity=fidelity, timings=timings)
     t4 = time.perf_counter()
     between = between_cell_errors(result, solver, options.between_cells)
     timings["between_cells"] = time.perf_counter() - t4
@@ -425,4 +486,3 @@ def bake(model, options=None, progress=None):
                         f" of pose {between['worstPose']}" if len(poses) > 1 else "")
     timings["total"] = time.perf_counter() - t0
     return result
-
