@@ -1,20 +1,8 @@
-"""colors: sRGB (the source's and the color table's space) to linear (glTF's color factors)."""
-import numpy as np
+"""colors: sRGB (the source's and the color table's space) to linear (glTF's color factors).
 
+One implementation for the writer and the player: the runtime's (the exporter may import the
+runtime; the runtime never imports the exporter or core).
+"""
+from toon25d.runtime.colors import linear_to_srgb, srgb_to_linear
 
-def srgb_to_linear(rgba):
-    """The sRGB transfer function undone on RGB; alpha passes through: (..., 4) -> (..., 4)."""
-    c = np.asarray(rgba, dtype=float)
-    out = c.copy()
-    rgb = np.clip(c[..., :3], 0.0, 1.0)
-    out[..., :3] = np.where(rgb <= 0.04045, rgb / 12.92, ((rgb + 0.055) / 1.055) ** 2.4)
-    return out
-
-
-def linear_to_srgb(rgba):
-    """Inverse of `srgb_to_linear` (for readers and tests)."""
-    c = np.asarray(rgba, dtype=float)
-    out = c.copy()
-    rgb = np.clip(c[..., :3], 0.0, 1.0)
-    out[..., :3] = np.where(rgb <= 0.0031308, rgb * 12.92, 1.055 * rgb ** (1 / 2.4) - 0.055)
-    return out
+__all__ = ["linear_to_srgb", "srgb_to_linear"]
