@@ -3,7 +3,9 @@
 // The uniform block Parts holds this frame's part values (runtime/part_table.py layout),
 // PART_VEC4S vec4s per part: [0] = (x, y, z, cos roll), [1] = (sin roll, r, g, b),
 // [2] = (alpha, w0, w1, w2), then 4 weights per vec4. Colors are the file's sRGB color
-// table, blended; they are decoded to linear here, as a material factor.
+// table, blended. The framebuffer is sRGB-encoded without GL's conversion, so the table's sRGB
+// goes out as it is: decoding it to the linear material factor and encoding that for the
+// framebuffer would cancel (up to rounding), so neither is done.
 // u_deltas holds every part's morph target deltas, two targets per RGBA32F texel
 // (runtime/gpu_layout.py layout). PART_COUNT, PART_VEC4S and DELTA_WIDTH are defined by
 // the renderer when it compiles this shader.
@@ -18,16 +20,6 @@ uniform sampler2D u_deltas;
 uniform mat4 u_mvp;       // projection * view * root (root: the in-plane roll)
 
 flat out vec4 v_color;    // the part's output color: sRGB, premultiplied alpha
-
-vec3 srgb_to_linear(vec3 c) {
-    c = clamp(c, 0.0, 1.0);
-    return mix(c / 12.92, pow((c + 0.055) / 1.055, vec3(2.4)), step(vec3(0.04045), c));
-}
-
-vec3 linear_to_srgb(vec3 c) {
-    c = clamp(c, 0.0, 1.0);
-    return mix(c * 12.92, 1.055 * pow(c, vec3(1.0 / 2.4)) - 0.055, step(vec3(0.0031308), c));
-}
 
 void main() {
     int base = a_info.x * PART_VEC4S;
@@ -49,9 +41,8 @@ void main() {
     cs = len2 > 0.0 ? cs * inversesqrt(len2) : vec2(1.0, 0.0);   // the roll, blended on the circle
     vec2 placed = t0.xy + vec2(cs.x * shape.x - cs.y * shape.y, cs.y * shape.x + cs.x * shape.y);
     gl_Position = u_mvp * vec4(placed, t0.z, 1.0);
-    // Unlit: the material color (linear, straight alpha), encoded for the sRGB framebuffer
-    // and premultiplied. Flat per part, so it is done here rather than per fragment.
-    vec3 material = srgb_to_linear(t1.yzw);
+    // Unlit: the color (sRGB, straight alpha), premultiplied. Flat per part, so it is done
+    // here rather than per fragment.
     float alpha = clamp(t2.x, 0.0, 1.0);
-    v_color = vec4(linear_to_srgb(material) * alpha, alpha);
+    v_color = vec4(clamp(t1.yzw, 0.0, 1.0) * alpha, alpha);
 }
