@@ -17,10 +17,10 @@ as if issued one by one), so translucent parts composite back to front. Hidden
 parts are left out. The vertex shader does the morph, the roll, the placement
 and the color; see ``shaders/part.vert.glsl``.
 
-Color: the color table is sRGB; the shader decodes it to linear (the material
-factor of the file), then encodes the unlit result to sRGB for an ordinary
-8-bit framebuffer and composites in sRGB, like a 2D drawing program and like
-the reference rasterizer (`toon25d.sheet.rasterize_view`).
+Color: the color table is sRGB and so is the ordinary 8-bit framebuffer: the
+shader passes the blended color through (the material factor of the file is its
+linear decoding, which the framebuffer's encoding would undo) and composites in
+sRGB, like a 2D drawing program and like the reference rasterizer.
 """
 import numpy as np
 
@@ -32,6 +32,29 @@ from .shaders import source
 # Uniform-block binding point of the part values: not 0, which pyglet's window block uses.
 PARTS_BINDING = 7
 OPAQUE_ALPHA = 1.0 - 0.5 / 255  # at or over this a part is drawn opaque (no visible difference in 8 bits)
+
+
+def draw_lists(values, hidden_alpha):
+    """Which parts a frame draws, in which order: the two multi-draws' part indices.
+
+    Parameters
+    ----------
+    values : (P, F) array
+        `Frame.values` (the `part_table` layout).
+    hidden_alpha : float
+        At or under this alpha a part is not drawn.
+
+    Returns
+    -------
+    opaque : (n_o,) int array
+        Parts at alpha `OPAQUE_ALPHA` or over, nearest first (depth writes reject what they hide).
+    translucent : (n_t,) int array
+        Visible parts under it, farthest first (composited back to front). Ties in z go by
+        part index, a later part nearer: the layered-drawing convention.
+    """
+    order = np.argsort(values[:, pt.Z], kind="stable")  # farthest first; ties: later part on top
+    alpha = values[order, pt.A]
+    return order[alpha >= OPAQUE_ALPHA][::-1], order[(alpha > hidden_alpha) & (alpha < OPAQUE_ALPHA)]
 
 
 class Renderer:
@@ -103,10 +126,7 @@ class Renderer:
         self.slot = (self.slot + 1) % self.RING
         part_buffer, indirect = self.part_buffers[self.slot], self.indirects[self.slot]
         part_buffer.write(v)
-        order = np.argsort(v[:, pt.Z], kind="stable")  # farthest first; ties: later part on top
-        alpha = v[order, pt.A]
-        opaque = order[alpha >= OPAQUE_ALPHA][::-1]  # nearest first
-        translucent = order[(alpha > self.character.hidden_alpha) & (alpha < OPAQUE_ALPHA)]
+        opaque, translucent = draw_lists(v, self.character.hidden_alpha)
         n_o, n_t = len(opaque), len(translucent)
         cmd = self._cmd
         cmd[:n_o] = self.commands[opaque]

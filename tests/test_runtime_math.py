@@ -237,3 +237,39 @@ def test_controls_drag_keys_and_toggles():
     c.key("escape")
     assert c.pop_events() == ["screenshot", "quit"]
     assert not c.key("f7")
+
+
+# ---- the renderer's draw lists (the order it actually draws, no GL needed) -------------------
+
+def test_renderer_draw_lists_order_opaque_near_first_translucent_far_first():
+    from toon25d.runtime import part_table as pt
+    from toon25d.runtime.renderer import OPAQUE_ALPHA, draw_lists
+
+    # Six parts: z and alpha chosen so every rule shows: a tie in z (parts 1 and 4), a hidden part
+    # (5), alpha just under the opaque threshold (3).
+    z = [0.3, 0.1, 0.5, 0.2, 0.1, 0.0]
+    alpha = [1.0, 1.0, 0.5, OPAQUE_ALPHA - 1e-4, 1.0, 0.0]
+    values = np.zeros((6, pt.row_width(0)), dtype=np.float32)
+    values[:, pt.Z], values[:, pt.A] = z, alpha
+    opaque, translucent = draw_lists(values, hidden_alpha=0.5 / 255)
+    # Opaque nearest first; of the tied 1 and 4, the later part (4) is nearer, so it comes first.
+    assert opaque.tolist() == [0, 4, 1]
+    # Translucent farthest first; the hidden part is not drawn at all.
+    assert translucent.tolist() == [3, 2]
+
+
+def test_renderer_draw_lists_agree_with_the_frame_and_the_solver():
+    """The renderer's lists, put together far to near, are `Frame.draw_order` (which the solver's depth
+    order test pins) on real frames of a sample with translucent parts."""
+    from toon25d.runtime.renderer import draw_lists
+
+    ch = load_character(sample_glb("cat"))
+    player = Player(ch)
+    rng = np.random.default_rng(3)
+    for yaw, pitch in rng.uniform([-180, -90], [180, 90], (60, 2)):
+        f = player.update(yaw, pitch, 0.0)
+        opaque, translucent = draw_lists(f.values, ch.hidden_alpha)
+        drawn = set(opaque.tolist()) | set(translucent.tolist())
+        assert drawn == set(f.draw_order().tolist())
+        z = f.values[:, 2]
+        assert np.all(np.diff(z[translucent]) >= 0) and np.all(np.diff(z[opaque]) <= 0)
