@@ -173,3 +173,31 @@ def test_comparison_options_run_and_differ():
         assert moved > 1e-6, opts
     with pytest.raises(ValueError, match="weights must be one of"):
         SolveOptions(weights="nearest")
+
+
+def test_a_swing_between_poses_follows_the_arc():
+    """Between two poses the rigid turn blends on the circle and the turned-back shape linearly: a
+    bar drawn turned by 90 degrees in the second pose is, half-way, the bar turned by 45 degrees
+    (full length), not the chord between the two (shortened to cos 45 = 71%)."""
+    bar = part_doc("bar", (0.0, 0.0), radius=1.0)
+    v = np.array(bar["mesh"]["vertices"])
+    bar["mesh"]["vertices"] = (v * [2.0, 0.25]).round(6).tolist()  # a long bar along x
+    doc = {"format": "toon25d/model", "version": 1, "name": "swing", "parts": [bar],
+           "poses": [{"name": "down", "time": 0.0, "views": [{"name": "front", "rotation": {"preset": "front"},
+                                                               "parts": {"bar": {}}}]},
+                     {"name": "up", "time": 1.0, "views": [{"name": "front", "rotation": {"preset": "front"},
+                                                             "parts": {"bar": {"transform": {"rotate": 90}}}}]}]}
+    model = parse_model(doc)
+    solver = model_precompute(model)
+    rest = solver.rest_shapes[0]
+    sol = solver.evaluate(np.eye(3), time=0.5)
+    a = np.radians(45.0)
+    turned = rest @ np.array([[np.cos(a), -np.sin(a)], [np.sin(a), np.cos(a)]]).T
+    # The ARAP turn of an exactly rotated key shape is exact (1e-9); the shape keeps its length.
+    np.testing.assert_allclose(sol.local_shapes[0][0], turned, atol=1e-9)
+    assert sol.turns[0, 0] == pytest.approx(a)
+    # A quarter of the way: the blend of the two turns' (cos, sin), as every player blends rotations
+    # (atan2(0.25, 0.75) = 18.4 degrees: not uniform in angle, but the file plays exactly this).
+    q = solver.evaluate(np.eye(3), time=0.25)
+    assert q.turns[0, 0] == pytest.approx(np.arctan2(0.25, 0.75))
+    assert np.linalg.norm(q.local_shapes[0][0], axis=1).max() == pytest.approx(np.linalg.norm(rest, axis=1).max())
