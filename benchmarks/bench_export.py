@@ -1,4 +1,4 @@
-"""Benchmark: the exporter on the largest model (DESIGN section 9's exporter and size bars).
+"""Benchmark: the exporter on the largest model (the exporter's time and size bars).
 
 Run:  .venv/bin/python benchmarks/bench_export.py [MODEL.toon.json] [--repeat 3] [--no-full] [--json]
 

@@ -1,4 +1,4 @@
-"""Benchmark: the player (toon25d.runtime) on the largest sample, against DESIGN 9.
+"""Benchmark: the player (toon25d.runtime) on the largest sample, against its quality bars.
 
 Run:  .venv/bin/python benchmarks/bench_player.py [MODEL.toon.json] [--samples N] [--json]
 

@@ -1,4 +1,4 @@
-"""`toon25d bench FILE [--json]`: how fast the player plays a file, against the goals of DESIGN 9.
+"""`toon25d bench FILE [--json]`: how fast the player plays a file, against the player's quality bars (300 FPS, 80% of static, 50 us, 100x the solver).
 
 Offscreen at 512x512 (EGL; Mesa llvmpipe on the project machine): the player's
 frames per second (each frame a new view of a turntable in smooth mode: the

@@ -41,7 +41,7 @@ class KeyView:
     rotation : (3, 3) array
         Model to camera.
     yaw, pitch, roll : float
-        `rotation` as Euler angles in degrees (DESIGN section 3).
+        `rotation` as Euler angles in degrees (R = Rz(roll) Rx(pitch) Ry(yaw), model to camera).
     shapes : list of P (n_i, 2) arrays
         Every part's vertices in this view.
     anchors : (P, 2) array

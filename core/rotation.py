@@ -1,4 +1,4 @@
-"""The rotation conventions of DESIGN section 3, vectorized.
+"""The rotation conventions (yaw, pitch and roll of a view), vectorized.
 
 ``R(yaw, pitch, roll) = Rz(roll) @ Rx(pitch) @ Ry(yaw)``, angles in degrees.
 A view rotation maps model coordinates to camera coordinates; the camera looks

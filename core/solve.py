@@ -1,4 +1,4 @@
-"""The whole view-dependent model for many views at once (DESIGN section 5).
+"""The whole view-dependent model for many views at once (the paper's section 4, with the choices in docs/paper-reproduction.md).
 
 `model_precompute` does everything that does not depend on the view: eq. (1)
 and (2), the roll-compensated key shapes, their polar decompositions, and the

@@ -8,7 +8,7 @@ from dataclasses import dataclass
 @dataclass(frozen=True)
 class Tolerance:
     # ||R - R_j||_F under this is "at key view j": eq. (3) is singular there
-    # (phi_j = 0 ** alpha), so the weights become one-hot (DESIGN 5.4).
+    # (phi_j = 0 ** alpha), so the weights become one-hot on that key view.
     key_view: float = 1e-6
     # A 3x3 matrix is accepted as a rotation when ||R^T R - I||_F and
     # |det R - 1| are under this: source files carry ~6-9 printed digits.
@@ -24,7 +24,7 @@ class Tolerance:
     # the largest) are directions no key view observes: they get 0 (min-norm).
     anchor_rank: float = 1e-9
     # Pitch this close to +-90 degrees (in sin) is gimbal lock: roll is folded
-    # into yaw (DESIGN section 3).
+    # into yaw (gimbal lock).
     gimbal: float = 1e-9
 
 

@@ -1,4 +1,4 @@
-"""Making per-triangle rotation angles consistent over a mesh (DESIGN 5.6)."""
+"""Making per-triangle rotation angles consistent over a mesh (eq. 5's local step needs angles that neighbouring triangles agree on)."""
 import numpy as np
 from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import breadth_first_order

@@ -1,4 +1,4 @@
-"""toon25d.exporter: a model's baked view grid as one glTF 2.0 `.glb` (DESIGN sections 6 and 7).
+"""toon25d.exporter: a model's baked view grid as one glTF 2.0 `.glb` (the view grid and its glTF layout: docs/file-format.md).
 
 One module per idea, each operation with an options dataclass of full defaults:
 

@@ -1,4 +1,4 @@
-"""bake: every grid cell of a model solved and turned into what the file stores (DESIGN 6).
+"""bake: every grid cell of a model solved and turned into what the file stores.
 
 What a bake holds, per pose and cell: every part's anchor (scene units), layer z,
 roll quaternion, visibility, RGBA (sRGB) and morph weights; per part: the rest

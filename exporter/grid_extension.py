@@ -1,4 +1,4 @@
-"""grid_extension: the root extension `TOON25D_view_grid` (DESIGN 7; docs/file-format.md section 4).
+"""grid_extension: the root extension `TOON25D_view_grid` (docs/file-format.md section 4).
 
 Its JSON schema is `TOON25D_view_grid.schema.json` next to this file; `tests/test_export_schema.py`
 checks every exported file against it.

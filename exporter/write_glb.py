@@ -1,4 +1,4 @@
-"""write_glb: a bake laid out as glTF 2.0 (DESIGN 7; docs/file-format.md is the reader's side).
+"""write_glb: a bake laid out as glTF 2.0 (docs/file-format.md is the reader's side).
 
 Layout: one scene; a root node named after the model with one child node per
 part (source order), each with its own mesh (rest shape + morph targets) and

@@ -1,4 +1,4 @@
-"""toon25d.runtime: the reference player of toon25d `.glb` files (DESIGN section 8).
+"""toon25d.runtime: the reference player of toon25d `.glb` files (docs/file-format.md: the runtime contract every player follows).
 
 It reads only the file: it never imports `toon25d.core` or `toon25d.exporter`
 (a test checks this), so everything it needs is in the file.

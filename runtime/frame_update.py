@@ -1,4 +1,4 @@
-"""frame_update: the per-frame work of DESIGN 8, rotation and time to every part's values.
+"""frame_update: the per-frame work of a player, rotation and time to every part's values.
 
 `Player.update` takes a view (yaw, pitch, roll in degrees, or a matrix through
 `Player.update_matrix`), a time and a mode, and returns a `Frame`: canonical

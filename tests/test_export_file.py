@@ -1,4 +1,4 @@
-"""Exported files: the Khronos glTF-Validator, trimesh and pygltflib load them, and the layout of DESIGN 7.
+"""Exported files: the Khronos glTF-Validator, trimesh and pygltflib load them, and the glTF layout of docs/file-format.md.
 
 Every sample in samples/ and every model of export_models.BUILT is exported once (module fixture).
 """

@@ -1,4 +1,4 @@
-"""Files read back through DESIGN 7 only (exporter.read_glb: glTF + the extension, no solver),
+"""Files read back through their format only (exporter.read_glb: glTF + the extension, no solver),
 cell by cell against the exact solver: anchors, depth order, roll, vertices, colors, visibility.
 """
 import os
@@ -203,7 +203,7 @@ def test_posed_model_between_poses_matches_solver(files):
 
 
 def test_smooth_mode_between_cells_within_one_percent(files):
-    """DESIGN 9: at random views between cells, blending the 4 neighbouring cells is within 1% of height."""
+    """The quality bar: at random views between cells, blending the 4 neighbouring cells is within 1% of height."""
     f, model = files["twoview"]
     solver = model_precompute(model)
     ext = f.extension

@@ -176,7 +176,7 @@ def euler_to_matrix_np(yaw, pitch, roll):
 
 # --- fixtures ------------------------------------------------------------------------
 # (camera position, camera up, character turn about +Y in degrees, expected (yaw, pitch, roll)),
-# the character at the origin facing +Z: DESIGN 3's named views seen from real engine nodes.
+# the character at the origin facing +Z: the named views (front, sides, back, top, bottom) seen from real engine nodes.
 NAMED_PLACEMENTS = [
     ([0, 0, 5], [0, 1, 0], 0, (0, 0, 0)),  # front
     ([5, 0, 0], [0, 1, 0], 0, (-90, 0, 0)),  # camera on the character's left: its left side
@@ -550,7 +550,7 @@ def axis_angle(axis, degrees):
 
 
 def test_view_rotation_from_engine_nodes(report, job):
-    """relative_rotation on real Camera and Spatial nodes gives R = C^T M with DESIGN 3's conventions:
+    """relative_rotation on real Camera and Spatial nodes gives R = C^T M with the project's conventions (file-format.md 2.1):
     the named views come out where the design says (the camera looks down its -Z, +Y up)."""
     assert len(report["bases"]) == len(job["bases"])
     for case, got in zip(job["bases"], report["bases"]):

@@ -1,4 +1,4 @@
-"""Rotation conventions of DESIGN section 3, against analytic matrices."""
+"""Rotation conventions (R = Rz(roll) Rx(pitch) Ry(yaw), model to camera; docs/file-format.md 2.1), against analytic matrices."""
 import numpy as np
 import pytest
 

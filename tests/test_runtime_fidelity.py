@@ -1,6 +1,6 @@
 """The player's values against the exact solver (no GL): limited mode at cells, smooth mode between them.
 
-DESIGN 9: at every grid cell the baked result is within 0.1% of the model height of the exact
+The quality bars: at every grid cell the baked result is within 0.1% of the model height of the exact
 solver (the file records its own `fidelity.maxError`); in smooth mode at random views between
 cells, within 1%. Here the player's placed vertices (what its vertex shader computes, done on the
 CPU by `Frame.placed_in_view`) are compared with `toon25d.core` for the same view.
@@ -166,7 +166,7 @@ def test_smooth_mode_between_cells_within_one_percent(name):
 
 
 def test_in_plane_roll_is_the_roll_zero_view_turned():
-    """rollMode inPlane (DESIGN 6): the cells of roll 0, and the whole character rotated by the roll."""
+    """rollMode inPlane: the cells of roll 0, and the whole character rotated by the roll."""
     ch = load_character(sample_glb("mouse"))
     assert ch.grid.roll_mode == "inPlane"
     player = Player(ch)

@@ -215,7 +215,7 @@ static func evaluate_canonical(
 	var cell_roll: float = roll
 	if not baked:
 		# In-plane roll: the root turns; in limited mode the roll snaps to the grid's
-		# step like the other angles (the limited-style camera of DESIGN 5.8).
+		# step like the other angles (the paper's limited-style camera: every angle snapped to the grid).
 		root_roll = roll
 		cell_roll = 0.0
 		if not smooth:
