@@ -39,7 +39,12 @@ def _command_line(args):
 
 
 def run(args):
-    from toon25d.paper import write_paper_reproduction
+    try:
+        from toon25d.reports.paper import write_paper_reproduction
+    except ModuleNotFoundError as e:
+        if e.name != "matplotlib":
+            raise
+        raise UserError("the figures need matplotlib: pip install 'toon25d[paper]'") from None
 
     samples = Path(args.samples)
     if not samples.is_dir():

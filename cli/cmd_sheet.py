@@ -17,7 +17,7 @@ def add_parser(sub):
 
 
 def run(args):
-    from toon25d.sheet import render_sheet
+    from toon25d.reports.contact_sheet import render_sheet
 
     if not 32 <= args.size <= 4096:
         raise UserError(f"--size must be between 32 and 4096 pixels, got {args.size}")

@@ -17,7 +17,7 @@ from test_runtime_exports import doc_glb, sample_glb, sample_model
 from toon25d.core import euler_to_matrix, model_precompute, read_model
 from toon25d.runtime import Offscreen, Player, RenderError, headless_context, load_character
 from toon25d.runtime import gl_context
-from toon25d.sheet import BACKGROUND, rasterize_view
+from toon25d.reports.rasterize import BACKGROUND, rasterize_view
 
 SIZE = 256
 BG = tuple(c / 255 for c in BACKGROUND) + (1.0,)

@@ -6,9 +6,10 @@ import numpy as np
 import pytest
 from PIL import Image
 
-from toon25d import sheet
-from toon25d.core import euler_to_matrix, read_model
+from toon25d.core import read_model
 from toon25d.main import main
+from toon25d.reports import contact_sheet as sheet
+from toon25d.reports.rasterize import BACKGROUND, rasterize_view
 
 REPO = Path(__file__).resolve().parent.parent
 SAMPLES = REPO / "samples"
@@ -43,8 +44,8 @@ def test_nearer_part_is_drawn_on_top_whatever_the_part_order():
     b_v, _ = square(5, 0, 10)
     colors = np.array([[1, 0, 0, 1], [0, 0, 1, 1]], dtype=float)
     for depths, expected in (([0.0, 1.0], (0, 0, 255)), ([1.0, 0.0], (255, 0, 0))):
-        image = sheet.rasterize_view([tri, tri], [a_v, b_v], colors, np.array(depths),
-                                     size=40, center=(0, 0), scale=1.0, background=(255, 255, 255))
+        image = rasterize_view([tri, tri], [a_v, b_v], colors, np.array(depths),
+                               size=40, center=(0, 0), scale=1.0, background=(255, 255, 255))
         # (20 + 2, 20) is inside both squares: the larger depth wins there.
         assert image.getpixel((22, 20)) == expected
         assert image.getpixel((12, 20)) == (255, 0, 0)  # only the first square
@@ -55,8 +56,8 @@ def test_nearer_part_is_drawn_on_top_whatever_the_part_order():
 def test_straight_alpha_is_composited_over_what_is_below():
     v, tri = square(0, 0, 10)
     colors = np.array([[0, 0, 1, 1], [1, 0, 0, 0.5], [0, 1, 0, 0.0]], dtype=float)
-    image = sheet.rasterize_view([tri] * 3, [v] * 3, colors, np.array([0.0, 1.0, 2.0]),
-                                 size=40, center=(0, 0), scale=1.0, background=(255, 255, 255))
+    image = rasterize_view([tri] * 3, [v] * 3, colors, np.array([0.0, 1.0, 2.0]),
+                           size=40, center=(0, 0), scale=1.0, background=(255, 255, 255))
     r, g, b = image.getpixel((20, 20))
     # Half red over opaque blue: (0.5 * 255, 0, 0.5 * 255); the alpha-0 green is not drawn.
     # One unit of slack: the mask is 8-bit (alpha 0.5 -> 128/255).
@@ -67,8 +68,8 @@ def test_straight_alpha_is_composited_over_what_is_below():
 
 def test_y_is_up_and_the_center_and_scale_place_the_drawing():
     v, tri = square(0, 10, 2)  # above the center
-    image = sheet.rasterize_view([tri], [v], np.array([[0, 0, 0, 1.0]]), np.zeros(1),
-                                 size=(60, 40), center=(0, 0), scale=2.0, background=(255, 255, 255))
+    image = rasterize_view([tri], [v], np.array([[0, 0, 0, 1.0]]), np.zeros(1),
+                           size=(60, 40), center=(0, 0), scale=2.0, background=(255, 255, 255))
     assert image.size == (60, 40)
     assert image.getpixel((30, 20 - 20)) == (0, 0, 0)  # y = 10 units is 20 px above the middle
     assert image.getpixel((30, 21)) == (255, 255, 255)
@@ -106,7 +107,7 @@ def test_sheet_shows_every_visible_part_in_its_color(tmp_path, name):
     model = read_model(SAMPLES / f"{name}.toon.json")
     with Image.open(out) as image:
         image.load()
-    background = np.array(sheet.BACKGROUND)
+    background = np.array(BACKGROUND)
     for i, part in enumerate(model.parts):
         colors = [v.colors[i] for p in model.poses for v in p.views if v.colors[i][3] > 0]
         assert colors, f"{part.name} is hidden in every key view"
@@ -122,8 +123,8 @@ def test_sheet_differs_between_views():
     model = read_model(SAMPLES / "mouse.toon.json")
     front = sheet.solve_cells(model, [sheet.SheetCell("a", 0, 0, 0)])[0]
     side = sheet.solve_cells(model, [sheet.SheetCell("b", 90, 0, 0)])[0]
-    draw = lambda v: np.asarray(sheet.rasterize_view([p.triangles for p in model.parts], v["shapes"], v["colors"],
-                                                     v["depths"], size=64, center=(0, 0), scale=0.2))
+    draw = lambda v: np.asarray(rasterize_view([p.triangles for p in model.parts], v["shapes"], v["colors"],
+                                               v["depths"], size=64, center=(0, 0), scale=0.2))
     assert np.abs(draw(front).astype(int) - draw(side)).sum() > 1000
 
 
