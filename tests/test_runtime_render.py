@@ -1,6 +1,6 @@
 """Headless renders (EGL) against the exact 2D rasterization of the same view, and `toon25d render`.
 
-The reference is `toon25d.sheet.rasterize_view` (Pillow, no GL) fed with the exact solver's answer
+The reference is `toon25d.reports.rasterize.rasterize_view` (Pillow, no GL) fed with the exact solver's answer
 for the view the player shows (in limited mode: the cell it picks). No test here is skipped when
 EGL is missing: `headless_context` raises a `RenderError` that says what to install, and the test
 fails with it.
