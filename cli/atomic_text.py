@@ -1,4 +1,5 @@
-"""Writing a command's output file atomically (a temporary file in the same folder, then a rename)."""
+"""Writing a command's output file atomically, through toon25d's one atomic writer
+(`toon25d.runtime.atomic_files`: a temporary file in the same folder, then a rename)."""
 import os
 
 from toon25d.errors import UserError
@@ -12,9 +13,8 @@ def check_output_folder(path):
 
 
 def write_bytes_atomically(path, data):
-    """Write bytes through the exporter's atomic writer; errors become UserError."""
-    from toon25d.exporter import WriteError
-    from toon25d.exporter.atomic_write import write_atomic
+    """Write bytes atomically; errors become UserError (without the writer's operation name)."""
+    from toon25d.runtime.atomic_files import WriteError, write_atomic
 
     try:
         write_atomic(path, data)

@@ -1,48 +1,226 @@
-"""atomic_files: images written whole or not at all (a temporary file, then os.replace)."""
+"""atomic_files: toon25d's one atomic writer: a file appears whole or not at all (DESIGN 7).
+
+The files of export, import, export-svg, edit, preview, render and the viewer's screenshots go
+through `write_atomic` (sheet, paper and godot-addon still have writers of their own): the bytes go to a temporary file in the target's own folder
+(same filesystem, so the rename is atomic), are flushed and fsynced, and `os.replace` puts the file
+in place. On any exception, KeyboardInterrupt included (and SIGTERM, which the command line turns
+into an exception), the temporary file is removed and the target is left as it was: absent, or its
+previous version. The bytes are the caller's, exactly.
+
+The module lives in `toon25d.runtime` because the runtime may import nothing of `toon25d.core` or
+`toon25d.exporter`, while both of those, and the command line, may import the runtime;
+`toon25d.exporter.atomic_write` re-exports it.
+
+Temporary files
+---------------
+A temporary file is named ``.<target>.toon25d-<pid>-<12 hex digits>.tmp`` (`TEMP_NAME`), e.g.
+``.mouse.glb.toon25d-4242-9f86d081884c.tmp``: hidden, next to its target, with the id of the
+process writing it. The writer holds an exclusive ``flock`` on it from its creation to the rename,
+and the kernel drops that lock when the writer dies, however it dies.
+
+Only a hard kill (SIGKILL, a crash, a power cut) can leave one behind, never a partial target.
+`remove_stale_temporaries(folder)` removes those, and nothing else: a file whose name matches
+`TEMP_NAME` exactly, that is a plain file, that no one holds the lock of, and whose writer pid is
+not a running process (or that has not been modified for a day, the pid being then someone else's).
+Where a lock cannot be taken at all (no ``fcntl``, a filesystem without locks) it removes nothing.
+"""
 import os
-import tempfile
+import re
+import signal
+import stat
+import time
+
+try:
+    import fcntl
+except ImportError:  # Windows: writes stay atomic; stale temporary files are left alone
+    fcntl = None
+
+_HELD_SIGNALS = {signal.SIGINT, signal.SIGTERM} if hasattr(signal, "pthread_sigmask") else None
+
+TEMP_NAME = re.compile(r"\.(?P<target>.+)\.toon25d-(?P<pid>[1-9][0-9]{0,9})-(?P<tag>[0-9a-f]{12})\.tmp", re.DOTALL)
+"""The exact name of a temporary file of `write_atomic` (match with ``fullmatch``)."""
+
+STALE_AFTER = 86400.0
+"""Seconds without a change after which an unlocked temporary file is stale even if its pid runs."""
 
 
 class WriteError(OSError):
-    """An output that cannot be written; the message names the path."""
+    """An output that cannot be written; the message names the operation, the path and the reason."""
 
 
-def _umask():
-    mask = os.umask(0)
-    os.umask(mask)
-    return mask
+def write_atomic(path, data, chunk=1 << 20, progress=None):
+    """Write `data` to `path` atomically.
 
-
-def write_atomic(path, write):
-    """Call ``write(file_object)`` on a temporary file next to `path`, then rename it to `path`.
+    Parameters
+    ----------
+    path : str or os.PathLike
+    data : bytes-like, or callable
+        The file's bytes, or ``data(file_object)``, which writes them (e.g. a PIL image's ``save``).
+    chunk : int
+        Bytes per write call (bytes only).
+    progress : callable, optional
+        Called with the number of bytes written so far after every chunk (bytes only).
 
     Raises
     ------
     WriteError
-        The folder is missing or not writable, or writing failed (nothing is
-        left behind).
+        When the folder is missing or not writable, `path` is a folder, or the write fails
+        (nothing is left behind). Other exceptions of a `data` callable go through unchanged,
+        after the temporary file is removed.
     """
     path = os.fspath(path)
     folder = os.path.dirname(os.path.abspath(path))
     if not os.path.isdir(folder):
-        raise WriteError(f"{path}: folder {folder} does not exist")
+        raise WriteError(f"write_atomic: output folder {folder} does not exist")
+    if os.path.isdir(path):
+        raise WriteError(f"write_atomic: {path} is a folder, not a file name")
+    # SIGINT and SIGTERM wait while the temporary file is created, so that one cannot land between
+    # its creation and the `try` that removes it; they land right after, inside it.
+    held = _hold_signals()
     try:
-        fd, tmp = tempfile.mkstemp(prefix=".tmp-", suffix=os.path.splitext(path)[1], dir=folder)
+        fd, tmp = _create_temporary(folder, os.path.basename(path))
     except OSError as e:
-        raise WriteError(f"{path}: cannot write in {folder} ({e.strerror or e})") from None
+        _release_signals(held)
+        raise WriteError(f"write_atomic: cannot write in {folder}: {e.strerror or e}") from None
+    f = None
     try:
-        with os.fdopen(fd, "wb") as f:
-            write(f)
-        os.chmod(tmp, 0o666 & ~_umask())  # mkstemp makes 0600; give the file the usual permissions
+        _release_signals(held)
+        f = os.fdopen(fd, "wb")
+        if callable(data):
+            data(f)
+        else:
+            view = memoryview(data)
+            for start in range(0, len(view), chunk):
+                f.write(view[start:start + chunk])
+                if progress is not None:
+                    progress(min(start + chunk, len(view)))
+        f.flush()
+        os.fsync(f.fileno())
+        if fcntl is None:
+            f.close()  # Windows renames no open file (and there is no lock to keep)
         os.replace(tmp, path)
     except BaseException as e:
+        held = _hold_signals()  # a second Ctrl-C must not stop the cleanup halfway
         try:
-            os.unlink(tmp)
-        except OSError:
-            pass
-        if isinstance(e, OSError):
-            raise WriteError(f"{path}: {e.strerror or e}") from None
+            _close(f, fd)
+            try:
+                os.unlink(tmp)
+            except OSError:
+                pass
+        finally:
+            _release_signals(held)
+        if isinstance(e, OSError) and not isinstance(e, WriteError):
+            raise WriteError(f"write_atomic: cannot write {path}: {e.strerror or e}") from None
         raise
+    _close(f, fd)  # after the rename: the lock is held until the target is in place
+
+
+def _close(f, fd):
+    """Close the temporary file whatever state its writing stopped in."""
+    try:
+        if f is None:
+            os.close(fd)
+        else:
+            f.close()  # may retry a failed flush, and fail again: the file is being dropped anyway
+    except OSError:
+        pass
+
+
+def _create_temporary(folder, name):
+    """A new, locked temporary file for `name` in `folder`: (fd, path)."""
+    flags = os.O_RDWR | os.O_CREAT | os.O_EXCL
+    for extra in ("O_NOFOLLOW", "O_CLOEXEC", "O_BINARY"):
+        flags |= getattr(os, extra, 0)
+    for _ in range(100):
+        tmp = os.path.join(folder, f".{name}.toon25d-{os.getpid()}-{os.urandom(6).hex()}.tmp")
+        try:
+            fd = os.open(tmp, flags, 0o666)  # the umask applies, as for a plain open()
+        except FileExistsError:
+            continue
+        if fcntl is None:
+            return fd, tmp
+        try:
+            fcntl.flock(fd, fcntl.LOCK_EX)
+        except OSError:
+            return fd, tmp  # no locks on this filesystem: then no one removes it either
+        if os.fstat(fd).st_nlink:
+            return fd, tmp
+        # A cleaner took it for stale between its creation and the lock (a writer it cannot see):
+        # it is gone from the folder, so take another name.
+        os.close(fd)
+    raise FileExistsError(f"no free temporary name for {name}")
+
+
+def _hold_signals():
+    if _HELD_SIGNALS is None:
+        return None
+    try:
+        return signal.pthread_sigmask(signal.SIG_BLOCK, _HELD_SIGNALS)
+    except (OSError, ValueError):
+        return None
+
+
+def _release_signals(previous):
+    if previous is not None:
+        # Pending signals are delivered here, and their Python handlers run before this returns.
+        signal.pthread_sigmask(signal.SIG_SETMASK, previous)
+
+
+def remove_stale_temporaries(folder):
+    """Remove the temporary files that hard-killed writes left in `folder` (see the module's
+    docstring for exactly which); returns their paths, sorted. Never raises for a file."""
+    if fcntl is None:
+        return []
+    removed = []
+    try:
+        entries = list(os.scandir(folder))
+    except OSError:
+        return []
+    for entry in entries:
+        m = TEMP_NAME.fullmatch(entry.name)
+        if m is None:
+            continue
+        try:
+            if _remove_if_stale(entry.path, int(m["pid"])):
+                removed.append(entry.path)
+        except OSError:
+            continue
+    return sorted(removed)
+
+
+def _remove_if_stale(path, pid):
+    st = os.lstat(path)
+    if not stat.S_ISREG(st.st_mode):
+        return False
+    if _running(pid) and time.time() - st.st_mtime < STALE_AFTER:
+        return False
+    fd = os.open(path, os.O_RDONLY | getattr(os, "O_NOFOLLOW", 0) | getattr(os, "O_CLOEXEC", 0)
+                 | getattr(os, "O_NONBLOCK", 0))
+    try:
+        try:
+            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except OSError:
+            return False  # its writer is at work (or locks are not supported here)
+        held = os.fstat(fd)
+        now = os.lstat(path)
+        if not held.st_nlink or (now.st_dev, now.st_ino) != (held.st_dev, held.st_ino):
+            return False  # renamed into place or removed meanwhile
+        os.unlink(path)
+        return True
+    finally:
+        os.close(fd)
+
+
+def _running(pid):
+    if pid == os.getpid():
+        return True
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except OSError:
+        return True  # e.g. another user's process
+    return True
 
 
 def save_png(image, path):

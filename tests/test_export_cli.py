@@ -219,6 +219,28 @@ def test_write_atomic_errors(tmp_path):
         write_atomic(tmp_path, b"x")
 
 
+def test_one_atomic_writer_and_its_temporary_name(tmp_path):
+    """The exporter, the command line and the runtime write through one writer; while it writes,
+    its temporary file has the documented name, and a cleaner leaves it alone."""
+    from toon25d import atomic_text
+    from toon25d.runtime import atomic_files
+
+    assert write_atomic is atomic_files.write_atomic and WriteError is atomic_files.WriteError
+    seen = []
+
+    def look(written):
+        seen.append((files_in(tmp_path), atomic_files.remove_stale_temporaries(tmp_path)))
+
+    write_atomic(tmp_path / "x.glb", b"x" * 300, chunk=100, progress=look)
+    (names, removed), *_ = seen
+    assert len(seen) == 3 and removed == [] and len(names) == 1
+    m = atomic_files.TEMP_NAME.fullmatch(names[0])
+    assert m["target"] == "x.glb" and m["pid"] == str(os.getpid())
+    assert files_in(tmp_path) == ["x.glb"] and (tmp_path / "x.glb").read_bytes() == b"x" * 300
+    atomic_text.write_bytes_atomically(tmp_path / "y.json", b"{}")
+    assert files_in(tmp_path) == ["x.glb", "y.json"]
+
+
 def test_sigint_during_write_leaves_no_partial_glb(tmp_path):
     """A real SIGINT to a process in the middle of writing: no .glb and no temporary file remain."""
     src = write_doc(tmp_path, two_view_doc())
