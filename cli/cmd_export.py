@@ -1,21 +1,38 @@
 """`toon25d export MODEL... -o OUT`: bake models into glTF 2.0 `.glb` files (DESIGN 6 and 7).
 
-OUT is a `.glb` path for one model, or an existing folder for any number (each
-model becomes ``OUT/<name>.glb``, the name being the source file's without
-``.toon.json``). Every model is validated before anything is baked: if one is
-invalid its located problems are printed, nothing is written and the exit status
-is 1. Files are written atomically. One summary line per model on stdout; a
-progress bar on stderr when it is a terminal.
+OUT is a `.glb` path for one model, or an existing folder for any number (each model becomes
+OUT/<name>.glb, the name being the source file's without .toon.json). Every model is validated
+before anything is baked: if one is invalid its located problems are printed, nothing is written and
+the exit status is 1. Then the models are baked and written one by one (or, with -j N, by N worker
+processes); one that fails, in its bake or in its write (a full disk, say), does not stop the
+others. stdout gets one line per model, in input order: its summary (SRC -> OUT: cells, parts, ...)
+once OUT is written, or SRC -> OUT: failed, not written: REASON. If any failed, stderr says each
+reason and how many failed, and the exit status is 1; the files of the models that did not fail
+stay, being whole, valid files, each the same as an export of its own would write. Files are written
+atomically: OUT is whole or as it was. A progress bar on stderr when it is a terminal.
+
+Ctrl-C (status 130) and SIGTERM (status 143) stop the export: the file being written is removed, the
+workers stop, each model not yet written gets a line SRC -> OUT: not written (interrupted or
+terminated), and the files already written stay. The workers die with the command even when it is
+killed outright (kill -9). The temporary file of a write is .<name>.glb.toon25d-<pid>-<12 hex
+digits>.tmp next to its target; only a hard kill can leave one behind, and the next export into that
+folder removes it once its writer is gone, and nothing else.
 """
 import argparse
+import ctypes
 import multiprocessing
 import os
+import signal
 import sys
+import threading
+import time
+import traceback
 from concurrent.futures import ProcessPoolExecutor
 
 from toon25d.argtypes import positive_number, whole_number
 from toon25d.errors import UserError
 from toon25d.inputs import read_source
+from toon25d.main import Terminated
 
 
 def _step(text):
@@ -48,9 +65,13 @@ def _hide_threshold(text):
     return (name or None, alpha)
 
 
+def _paragraph(k):
+    return __doc__.split("\n\n")[k].replace("\n", " ")
+
+
 def add_parser(sub):
     p = sub.add_parser("export", help="bake models into glTF 2.0 .glb files for players and game engines",
-                       description=__doc__.split("\n\n")[1].replace("\n", " "))
+                       description=_paragraph(1), epilog=_paragraph(2))
     p.add_argument("models", nargs="+", metavar="MODEL", help="source models (*.toon.json) or SVG drawings")
     p.add_argument("-o", "--output", required=True, metavar="OUT",
                    help="a .glb file (one model) or an existing folder")
@@ -127,6 +148,8 @@ def plan_outputs(models, output):
     for m, o in zip(models, outs):
         if o in seen:
             raise UserError(f"{seen[o]} and {m} would both be written to {o}")
+        if os.path.isdir(o):
+            raise UserError(f"{o} is a folder: {m} cannot be written there")
         seen[o] = m
     return outs
 
@@ -136,27 +159,80 @@ def _check_writable(folder):
         raise UserError(f"output folder {folder} is not writable")
 
 
-def _export_one(job):
-    """Worker: export one model; returns ('ok', report dict) or ('error', message)."""
+def _remove_stale_temporaries(outputs):
+    """Remove what hard-killed writes left in the output folders (only our temporary files whose writer is gone)."""
+    from toon25d.runtime.atomic_files import remove_stale_temporaries
+    removed = []
+    for folder in sorted({os.path.dirname(os.path.abspath(o)) for o in outputs}):
+        removed += remove_stale_temporaries(folder)
+    if removed:
+        print(f"toon25d export: removed {len(removed)} temporary file{'s' if len(removed) > 1 else ''} "
+              f"left by interrupted writes: {', '.join(removed)}", file=sys.stderr)
+
+
+def _attempt(path, output, options, model=None, progress=None):
+    """Export one model (`model`, or read from `path`): ("written", summary line) or ("failed", reason).
+    A bug is a reason too (its traceback goes to stderr): one model's failure must not hide what
+    happened to the others."""
     from toon25d.exporter import WriteError, export_model
-    source, output, options = job
     try:
-        report = export_model(read_source(source), output, options)
+        model = read_source(path) if model is None else model
+        report = export_model(model, output, options, progress=progress)
     except WriteError as e:
-        return "error", str(e).replace("write_atomic: ", "").replace("export: ", "")
+        return "failed", str(e).replace("write_atomic: ", "").replace("export: ", "")
     except UserError as e:
-        return "error", str(e)
-    report.source = source
-    return "ok", report.summary()
+        return "failed", str(e)
+    except Exception as e:
+        traceback.print_exc()
+        return "failed", f"internal error ({type(e).__name__}: {e})"
+    report.source = path
+    return "written", report.summary()
+
+
+class _Outcomes:
+    """What happened to each model, told as it is known: one stdout line per model, in input order."""
+
+    def __init__(self, sources, outputs):
+        self.sources, self.outputs = sources, outputs
+        self.status = [None] * len(sources)
+
+    def told(self, k, status, text):
+        from tqdm import tqdm
+        self.status[k] = status
+        if status == "written":
+            tqdm.write(text, file=sys.stdout)
+        else:
+            tqdm.write(f"{self.sources[k]} -> {self.outputs[k]}: failed, not written: {text}", file=sys.stdout)
+            tqdm.write(f"toon25d export: {self.sources[k]}: {text}", file=sys.stderr)
+        sys.stdout.flush()
+
+    def stopped(self, how):
+        """The models that an interruption left unwritten."""
+        try:
+            for k, status in enumerate(self.status):
+                if status is None:
+                    print(f"{self.sources[k]} -> {self.outputs[k]}: not written ({how})")
+            sys.stdout.flush()
+        except OSError:
+            pass
+
+    def verdict(self):
+        """The exit status; with several models, a line on what failed and what stays."""
+        failed = [k for k, s in enumerate(self.status) if s != "written"]
+        written = [self.outputs[k] for k, s in enumerate(self.status) if s == "written"]
+        if failed and len(self.status) > 1:
+            if not written:
+                kept = "none was written"
+            elif len(written) == 1:
+                kept = f"the other one was written and is kept (a whole file): {written[0]}"
+            else:
+                kept = f"the {len(written)} others were written and are kept (whole files): {', '.join(written)}"
+            print(f"toon25d export: {len(failed)} of {len(self.status)} models failed; {kept}", file=sys.stderr)
+        return 1 if failed else 0
 
 
 def run(args):
-    from tqdm import tqdm
-
-    from toon25d.exporter import WriteError, export_model
-
     outputs = plan_outputs(args.models, args.output)
-    options = export_options(args)
     # Validate everything first: an invalid model means nothing is written at all.
     models, bad = [], 0
     for path in args.models:
@@ -170,37 +246,145 @@ def run(args):
         return 1
 
     _check_hide_parts(args, models)
+    _remove_stale_temporaries(outputs)
+    options = [export_options(args, {p.name for p in model.parts}) for model in models]
+    outcomes = _Outcomes(args.models, outputs)
     quiet = not sys.stderr.isatty()
-    failed = 0
-    if args.jobs == 1 or len(models) == 1:
-        for model, path, out in zip(models, args.models, outputs):
-            from toon25d.exporter import view_grid
-            cells = view_grid(model, options.bake.grid).count * len(model.poses)
-            with tqdm(total=cells, unit="cell", desc=os.path.basename(path), disable=quiet, leave=False,
-                      file=sys.stderr) as bar:
-                try:
-                    report = export_model(model, out, export_options(args, {p.name for p in model.parts}),
-                                          progress=bar.update)
-                except WriteError as e:
-                    raise UserError(str(e).replace("write_atomic: ", "").replace("export: ", "")) from None
-            report.source = path
-            print(report.summary(), flush=True)
-        return 0
+    try:
+        if args.jobs == 1 or len(models) == 1:
+            _export_here(models, outputs, options, outcomes, quiet)
+        else:
+            _export_in_workers(args.models, outputs, options, args.jobs, outcomes, quiet)
+    except KeyboardInterrupt:
+        outcomes.stopped("interrupted")
+        raise
+    except Terminated:
+        outcomes.stopped("terminated")
+        raise
+    return outcomes.verdict()
 
-    ctx = multiprocessing.get_context("spawn")
-    jobs = [(path, out, export_options(args, {p.name for p in model.parts}))
-            for path, out, model in zip(args.models, outputs, models)]
-    with ProcessPoolExecutor(max_workers=min(args.jobs, len(jobs)), mp_context=ctx) as pool, \
-            tqdm(total=len(jobs), unit="model", disable=quiet, file=sys.stderr) as bar:
-        futures = [pool.submit(_export_one, job) for job in jobs]
-        for future in futures:
-            future.add_done_callback(lambda _: bar.update(1))
-        # Summaries in input order (deterministic logs), each as soon as its model and those before are done.
-        for future in futures:
-            status, text = future.result()
-            if status == "ok":
-                bar.write(text, file=sys.stdout)
-            else:
-                failed += 1
-                bar.write(f"toon25d export: {text}", file=sys.stderr)
-    return 1 if failed else 0
+
+def _export_here(models, outputs, options, outcomes, quiet):
+    from tqdm import tqdm
+
+    from toon25d.exporter import view_grid
+    for k, (model, out, opts) in enumerate(zip(models, outputs, options)):
+        cells = view_grid(model, opts.bake.grid).count * len(model.poses)
+        with tqdm(total=cells, unit="cell", desc=os.path.basename(outcomes.sources[k]), disable=quiet,
+                  leave=False, file=sys.stderr) as bar:
+            status, text = _attempt(outcomes.sources[k], out, opts, model=model, progress=bar.update)
+        outcomes.told(k, status, text)
+
+
+def _export_in_workers(sources, outputs, options, jobs, outcomes, quiet):
+    """-j N: N spawned workers; summaries in input order (deterministic logs), each as soon as its
+    model and those before it are done. Any exception here (Ctrl-C, SIGTERM) stops the workers first."""
+    from concurrent.futures.process import BrokenProcessPool
+
+    from tqdm import tqdm
+    pool = ProcessPoolExecutor(max_workers=min(jobs, len(sources)), mp_context=multiprocessing.get_context("spawn"),
+                               initializer=_worker_start, initargs=(os.getpid(),))
+    try:
+        with tqdm(total=len(sources), unit="model", disable=quiet, file=sys.stderr) as bar:
+            # Submitted from this (the main) thread, which spawns the workers: their parent-death
+            # signal is tied to this thread, which lives as long as the command.
+            futures = [pool.submit(_export_one, job) for job in zip(sources, outputs, options)]
+            for future in futures:
+                future.add_done_callback(lambda _: bar.update(1))
+            for k, future in enumerate(futures):
+                try:
+                    status, text = _result(future)
+                except BrokenProcessPool:
+                    status, text = "failed", "its worker process died"
+                outcomes.told(k, status, text)
+    except BaseException:
+        _stop_workers(pool)
+        raise
+    pool.shutdown()
+
+
+def _result(future):
+    """The future's result, waited for in short steps: a signal that another thread of this process
+    took does not wake a wait on a lock, so this thread looks at the pending signals every step."""
+    from concurrent.futures import TimeoutError
+    while True:
+        try:
+            return future.result(timeout=0.2)
+        except TimeoutError:
+            pass
+
+
+def _stop_workers(pool):
+    """Stop every worker now (SIGTERM: a worker removes the file it is writing, then exits) and wait for them."""
+    workers = multiprocessing.active_children()
+    for p in workers:
+        p.terminate()
+    deadline = time.monotonic() + 10.0
+    for p in workers:
+        p.join(max(0.0, deadline - time.monotonic()))
+    for p in workers:
+        if p.is_alive():
+            p.kill()
+            p.join(1.0)
+    pool.shutdown(wait=False, cancel_futures=True)
+
+
+# -- in each worker process ---------------------------------------------------------------------
+
+_PR_SET_PDEATHSIG = 1  # <linux/prctl.h>
+_busy = False
+_stopping = False
+
+
+class _Stop(BaseException):
+    """SIGTERM or SIGINT in a worker while it exports: unwinds the export (removing its temporary file)."""
+
+
+def _worker_start(parent_pid):
+    """A worker's initializer: stop cleanly on SIGTERM (and SIGINT, unless ignored), and die with the parent.
+
+    On Linux the kernel sends the worker SIGTERM when its parent dies, however it dies
+    (``prctl(PR_SET_PDEATHSIG)``); the parent may have died before that call, hence the check after
+    it. A thread watching the parent pid is the fallback where prctl is missing (or fails).
+    """
+    signal.signal(signal.SIGTERM, _worker_signal)  # the parent's way to stop a worker, always heard
+    if signal.getsignal(signal.SIGINT) is not signal.SIG_IGN:  # ignored when the command ignores it
+        signal.signal(signal.SIGINT, _worker_signal)
+    if sys.platform.startswith("linux"):
+        try:
+            ctypes.CDLL(None, use_errno=True).prctl(_PR_SET_PDEATHSIG, int(signal.SIGTERM), 0, 0, 0)
+        except (OSError, AttributeError):
+            pass
+    if os.getppid() != parent_pid:
+        os._exit(1)
+    threading.Thread(target=_watch_parent, args=(parent_pid,), name="toon25d-parent-watch", daemon=True).start()
+
+
+def _watch_parent(parent_pid):
+    while os.getppid() == parent_pid:
+        time.sleep(0.5)
+    os.kill(os.getpid(), signal.SIGTERM)  # what the parent-death signal does
+    time.sleep(10.0)
+    os._exit(128 + signal.SIGTERM)
+
+
+def _worker_signal(signum, frame):
+    global _stopping
+    if not _busy:
+        os._exit(128 + signum)  # idle: nothing to clean up
+    if not _stopping:  # once: a second one (Ctrl-C's SIGINT, then the parent's SIGTERM) would cut the cleanup short
+        _stopping = True
+        raise _Stop(signum)
+
+
+def _export_one(job):
+    """Worker: export one model; returns ("written", summary line) or ("failed", reason)."""
+    global _busy
+    try:
+        _busy = True
+        source, output, options = job
+        return _attempt(source, output, options)
+    except _Stop as e:
+        os._exit(128 + e.args[0])  # the temporary file is removed by now
+    finally:
+        _busy = False

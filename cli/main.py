@@ -2,11 +2,17 @@
 that validates its arguments and makes one library call.
 
 Errors the user can fix are printed as ``toon25d COMMAND: message`` (no
-traceback) and exit with status 1; bad arguments exit with status 2.
+traceback) and exit with status 1; bad arguments exit with status 2. SIGINT
+(Ctrl-C) and SIGTERM stop a command the same way: as an exception, so files
+being written are removed and workers stopped, then ``toon25d COMMAND:
+interrupted`` (status 130) or ``toon25d COMMAND: terminated (SIGTERM)``
+(status 143, 128 + 15).
 """
 import argparse
 import importlib
+import signal
 import sys
+import threading
 
 from . import __version__
 from .errors import UserError  # noqa: F401  (re-exported for commands)
@@ -40,9 +46,24 @@ def build_parser():
     return parser
 
 
+class Terminated(BaseException):
+    """SIGTERM, raised in the main thread as KeyboardInterrupt is for SIGINT (so `except Exception`
+    does not catch it, and cleanups run)."""
+
+
+def _terminate(signum, frame):
+    raise Terminated()
+
+
 def main(argv=None):
     parser = build_parser()
     args = parser.parse_args(argv)
+    # Signal handlers live in the main thread; a SIGTERM ignored from the start stays ignored (as
+    # Python leaves an ignored SIGINT).
+    handled = (threading.current_thread() is threading.main_thread()
+               and signal.getsignal(signal.SIGTERM) is not signal.SIG_IGN)
+    if handled:
+        previous = signal.signal(signal.SIGTERM, _terminate)
     try:
         return int(args.run(args) or 0)
     except UserError as e:
@@ -51,8 +72,14 @@ def main(argv=None):
     except KeyboardInterrupt:
         print(f"toon25d {args.command}: interrupted", file=sys.stderr)
         return 130
+    except Terminated:
+        print(f"toon25d {args.command}: terminated (SIGTERM)", file=sys.stderr)
+        return 128 + signal.SIGTERM
     except BrokenPipeError:
         return 1
+    finally:
+        if handled:
+            signal.signal(signal.SIGTERM, signal.SIG_DFL if previous is None else previous)
 
 
 if __name__ == "__main__":
