@@ -27,6 +27,12 @@ class PartMesh:
     target_names : list of str
     translucent : bool
         The material's alphaMode is BLEND.
+    alpha_mode : str
+        The material's alphaMode ("OPAQUE", "BLEND" or "MASK").
+    base_weights : (T_i,) float array
+        The mesh's default morph weights (``mesh.weights``; empty when absent).
+    info : dict
+        The part's raw entry of the extension's ``parts`` (checked), for display.
     """
 
     name: str
@@ -35,6 +41,9 @@ class PartMesh:
     targets: np.ndarray
     target_names: list
     translucent: bool
+    alpha_mode: str = "OPAQUE"
+    base_weights: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    info: dict = field(default_factory=dict)
 
 
 @dataclass(frozen=True)
@@ -71,6 +80,10 @@ class PoseTables:
         Eq. 3 weights of this pose's key views at every cell.
     key_views : list of int
         Indices into `Character.key_views` of this pose's key views.
+    animation : int
+        The glTF animation that holds the pose's cells.
+    animation_name : str or None
+        That animation's name.
     """
 
     name: str
@@ -82,6 +95,8 @@ class PoseTables:
     colors: np.ndarray
     view_weights: np.ndarray
     key_views: list
+    animation: int = -1
+    animation_name: str = None
 
 
 @dataclass(frozen=True)
@@ -132,7 +147,12 @@ class Character:
     fidelity : dict
         The file's ``fidelity`` record (may be empty).
     extension : dict
-        The raw TOON25D_view_grid extension, for display.
+        The raw TOON25D_view_grid extension (checked), less its ``parts`` (each
+        `PartMesh.info` has its entry), for display.
+    file_size : int
+        Bytes of the ``.glb`` (0 when unknown).
+    extensions_used, extensions_required : list of str
+        The glTF document's ``extensionsUsed`` and ``extensionsRequired``.
     """
 
     name: str
@@ -153,6 +173,9 @@ class Character:
     max_targets: int
     fidelity: dict = field(default_factory=dict)
     extension: dict = field(default_factory=dict)
+    file_size: int = 0
+    extensions_used: list = field(default_factory=list)
+    extensions_required: list = field(default_factory=list)
 
     @property
     def part_count(self):

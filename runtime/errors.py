@@ -4,9 +4,11 @@
 class LoadError(ValueError):
     """A file the player cannot use.
 
-    ``str(e)`` is ``"<where>: <message>"``, where `where` is a JSON path into the
-    glTF document (``accessors[12]``, ``extensions.TOON25D_view_grid.axes.yaw``)
-    or a part of the container (``header``, ``JSON chunk``).
+    ``str(e)`` is one line, ``"<file>: <where>: <message>"`` (control characters
+    escaped; no file when loaded from bytes), where `where` is a JSON path into
+    the glTF document (``accessors[12]``, ``extensions.TOON25D_view_grid.axes.yaw``)
+    or a part of the container (``header``, ``JSON chunk``), or empty when the
+    file itself cannot be read.
 
     Attributes
     ----------
@@ -28,4 +30,9 @@ class LoadError(ValueError):
 
     def __str__(self):
         text = f"{self.where}: {self.message}" if self.where else self.message
-        return f"{self.source}: {text}" if self.source else text
+        text = f"{self.source}: {text}" if self.source else text
+        # One line, whatever a file name or a value quoted in the message holds.
+        return text.translate(_ONE_LINE)
+
+
+_ONE_LINE = {c: f"\\x{c:02x}" for c in (*range(0x20), 0x7F) if c != 0x09}

@@ -4,9 +4,12 @@ A GLB is a 12-byte header (magic ``glTF``, version 2, total length), a JSON
 chunk, and optionally a BIN chunk. Every length is checked against what is
 really there before anything is read, the JSON must be UTF-8 with an object at
 the top, and sizes are capped so that a hostile file cannot make the loader
-allocate without bound.
+allocate without bound. `read_regular` reads a file from disk the same
+guarded way (regular files only, never a FIFO or a device, size-bounded).
 """
 import json
+import os
+import stat
 import struct
 
 from .errors import LoadError
@@ -17,6 +20,78 @@ CHUNK_BIN = 0x004E4942  # b"BIN\0"
 
 MAX_FILE_BYTES = 512 * 2**20
 MAX_JSON_BYTES = 64 * 2**20
+
+
+class NotARegularFile(ValueError):
+    """`read_regular` refused a path: a folder, FIFO, device or socket, or a file over the limit."""
+
+
+def _what(mode):
+    if stat.S_ISDIR(mode):
+        return "a folder"
+    if stat.S_ISFIFO(mode):
+        return "a FIFO"
+    if stat.S_ISCHR(mode) or stat.S_ISBLK(mode):
+        return "a device"
+    if stat.S_ISSOCK(mode):
+        return "a socket"
+    return "not a regular file"
+
+
+def read_regular(path, limit, length=None, follow=True):
+    """The bytes of a regular file, never blocking on or reading anything else.
+
+    The path is stat'ed before it is opened (a FIFO would block the open, a
+    device such as /dev/zero never ends), opened non-blocking, and checked again
+    on the open descriptor (the path may have been swapped in between).
+
+    Parameters
+    ----------
+    path : str
+    limit : int
+        The largest size accepted (bytes).
+    length : int, optional
+        Read only the first `length` bytes (the file must have that many).
+    follow : bool
+        Follow a symbolic link in the last component (False: refuse one).
+
+    Returns
+    -------
+    data : bytes
+
+    Raises
+    ------
+    NotARegularFile
+        Not a regular file, too big, or shorter than `length`.
+    OSError
+        The file cannot be opened or read.
+    """
+    st = os.stat(path, follow_symlinks=follow)
+    if not stat.S_ISREG(st.st_mode):
+        raise NotARegularFile(f"is {_what(st.st_mode)}, not a regular file")
+    flags = os.O_RDONLY | getattr(os, "O_NONBLOCK", 0) | getattr(os, "O_CLOEXEC", 0) | getattr(os, "O_BINARY", 0)
+    if not follow:
+        flags |= getattr(os, "O_NOFOLLOW", 0)
+    fd = os.open(path, flags)
+    try:
+        st = os.fstat(fd)
+        if not stat.S_ISREG(st.st_mode):
+            raise NotARegularFile(f"is {_what(st.st_mode)}, not a regular file")
+        if st.st_size > limit:
+            raise NotARegularFile(f"is {st.st_size} bytes, over the {limit}-byte limit")
+        want = st.st_size if length is None else length
+        if st.st_size < want:
+            raise NotARegularFile(f"has {st.st_size} bytes, {want} are needed")
+        chunks, got = [], 0
+        while got < want:
+            block = os.read(fd, min(want - got, 2**24))
+            if not block:
+                raise NotARegularFile(f"shrank to {got} bytes while it was read")
+            chunks.append(block)
+            got += len(block)
+        return b"".join(chunks)
+    finally:
+        os.close(fd)
 
 
 def _reject_constant(name):

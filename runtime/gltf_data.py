@@ -1,10 +1,12 @@
 """gltf_data: buffers, buffer views and accessors of an untrusted glTF, bounds-checked.
 
 `GltfData` resolves buffers (the GLB's BIN chunk, ``data:`` URIs, or files in
-the same folder as the ``.glb``; never the network, an absolute path or a path
-that leaves the folder), checks every buffer view against its buffer and every
-accessor against its buffer view before reading a byte, caps sizes, and returns
-accessors as numpy arrays. Sparse accessors are refused.
+the same folder as the ``.glb``; never the network, an absolute path, a path
+that leaves the folder, or anything but a regular file: a FIFO or a device is
+refused before it is opened), reads only the buffers that accessors use,
+checks every buffer view against its buffer and every accessor against its
+buffer view before reading a byte, caps sizes, and returns accessors as numpy
+arrays. Sparse accessors are refused.
 """
 import base64
 import binascii
@@ -13,6 +15,8 @@ import re
 import urllib.parse
 
 import numpy as np
+
+from .glb_container import NotARegularFile, read_regular
 
 COMPONENTS = {  # componentType: (numpy dtype, bytes, name)
     5120: (np.int8, 1, "BYTE"),
@@ -94,18 +98,22 @@ class GltfData:
         path = urllib.parse.unquote(uri)
         if "\x00" in path or path.startswith(("/", "\\")) or os.path.isabs(path):
             raise uri_at.error(f"refusing {uri!r}: absolute paths are not allowed")
+        if "\\" in path:
+            # Not a separator in a URI (RFC 3986), but one on Windows: "..\\..\\x.bin" must not leave the folder there.
+            raise uri_at.error(f"refusing {uri!r}: a backslash is not a path separator in a URI (use /)")
         if self.base_dir is None:
             raise uri_at.error(f"refusing {uri!r}: external files need the file's folder (loaded from bytes)")
         base = os.path.realpath(self.base_dir)
         full = os.path.realpath(os.path.join(base, path))
-        if os.path.commonpath([base, full]) != base or full == base:
+        if os.path.commonpath([base, full]) != base:
             raise uri_at.error(f"refusing {uri!r}: it points outside the file's folder")
+        if full == base:
+            raise uri_at.error(f"refusing {uri!r}: it names the file's folder, not a file in it")
         try:
-            size = os.path.getsize(full)
-            if size < length:
-                raise uri_at.error(f"{uri!r} has {size} bytes, byteLength says {length}")
-            with open(full, "rb") as f:
-                return f.read(length)
+            # realpath resolved every link, so the last component must not be one now.
+            return read_regular(full, MAX_BUFFER_BYTES, length=length, follow=False)
+        except NotARegularFile as e:
+            raise uri_at.error(f"{uri!r} {e}") from None
         except OSError as e:
             raise uri_at.error(f"cannot read {uri!r}: {e.strerror or e}") from None
 

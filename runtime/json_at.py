@@ -30,6 +30,10 @@ def _kind(value):
     return type(value).__name__
 
 
+def _elements(n):
+    return f"{n} element" if n == 1 else f"{n} elements"
+
+
 class At:
     """A JSON value and its location.
 
@@ -91,10 +95,12 @@ class At:
         if not isinstance(self.value, list):
             raise self.error(f"expected a list, got {_kind(self.value)}")
         n = len(self.value)
+        if min_len == max_len and n != min_len:
+            raise self.error(f"expected {_elements(min_len)}, got {n}")
         if n < min_len:
-            raise self.error(f"expected at least {min_len} elements, got {n}")
+            raise self.error(f"expected at least {_elements(min_len)}, got {n}")
         if max_len is not None and n > max_len:
-            raise self.error(f"expected at most {max_len} elements, got {n}")
+            raise self.error(f"expected at most {_elements(max_len)}, got {n}")
         return self.value
 
     def as_int(self, lo=None, hi=None):
@@ -103,6 +109,8 @@ class At:
             v = int(v)  # JSON writers may print 3 as 3.0
         if isinstance(v, bool) or not isinstance(v, int):
             raise self.error(f"expected an integer, got {_kind(self.value)}")
+        if abs(v) >= 2**53:  # past what a JSON reader in a browser or an engine holds exactly
+            raise self.error("too large an integer (2^53 or more)")
         if lo is not None and v < lo:
             raise self.error(f"must be at least {lo}, got {v}")
         if hi is not None and v > hi:
@@ -117,17 +125,25 @@ class At:
             raise self.error(f"{table} index {i} out of range (the file has {len(items)} {table})")
         return i
 
-    def as_number(self, lo=None, hi=None):
+    def as_number(self, lo=None, hi=None, over=None, under=None):
+        """A finite number in [lo, hi] (inclusive), and above `over` / below `under` (exclusive)."""
         v = self.value
         if isinstance(v, bool) or not isinstance(v, (int, float)):
             raise self.error(f"expected a number, got {_kind(v)}")
-        v = float(v)
+        try:
+            v = float(v)
+        except OverflowError:  # an integer literal of hundreds of digits
+            v = math.inf if v > 0 else -math.inf
         if not math.isfinite(v):
             raise self.error(f"expected a finite number, got {v}")
         if lo is not None and v < lo:
             raise self.error(f"must be at least {lo:g}, got {v:g}")
         if hi is not None and v > hi:
             raise self.error(f"must be at most {hi:g}, got {v:g}")
+        if over is not None and not v > over:
+            raise self.error(f"must be over {over:g}, got {v:g}")
+        if under is not None and not v < under:
+            raise self.error(f"must be under {under:g}, got {v:g}")
         return v
 
     def as_numbers(self, n):

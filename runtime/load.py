@@ -3,19 +3,26 @@
 Reads the GLB container (`glb_container`), the glTF JSON through located,
 typed reads (`json_at`), the binary data through bounds-checked accessors
 (`gltf_data`), and the root extension ``TOON25D_view_grid`` as
-docs/file-format.md describes it. Any problem is one `LoadError` naming where
+docs/file-format.md describes it: every field of the extension against its
+schema (exporter/TOON25D_view_grid.schema.json: type, range, required) and
+against the rest of the file (cellCount and the axes, one distortion per key
+view and one anchor per pose, the fidelity record's cell count, the parts'
+color channels, ...). Fields the schema does not know are ignored, as glTF
+readers do. The work is bounded before it starts: the file, the JSON and every
+list the loader walks are capped. Any problem is one `LoadError` naming where
 it is; no other exception escapes `load_character` (a last-resort guard turns
 an unexpected one into a `LoadError` too, so a hostile file never shows a
 traceback).
 """
 import math
 import os
+import re
 
 import numpy as np
 
 from .character import Camera, Character, KeyView, PartMesh, PoseTables
 from .errors import LoadError
-from .glb_container import MAX_FILE_BYTES, parse_glb
+from .glb_container import MAX_FILE_BYTES, NotARegularFile, parse_glb, read_regular
 from .gltf_data import FLOAT, INDEX_TYPES, GltfData
 from .json_at import At
 from .view_cells import Axis, GridAxes
@@ -32,6 +39,14 @@ MAX_VERTICES = 2**21
 MAX_TRIANGLES = 2**22
 MAX_CELLS = 2**20
 MAX_TABLE_FLOATS = 2**26  # all poses' per-cell tables together (256 MiB as float32)
+MAX_POSES = 256
+# Entries of any top-level glTF list (and of an animation's channels or samplers): far over what a
+# toon25d file of MAX_PARTS parts needs in practice, and small enough to walk at once.
+MAX_ENTRIES = 2**18
+TOP_LEVEL_LISTS = ("accessors", "animations", "buffers", "bufferViews", "cameras", "extensionsRequired",
+                   "extensionsUsed", "images", "materials", "meshes", "nodes", "samplers", "scenes", "skins",
+                   "textures")
+COLOR_POINTER = re.compile(r"/materials/([0-9]{1,9})/pbrMetallicRoughness/baseColorFactor")  # (fullmatch)
 
 
 def load_character(path):
@@ -53,13 +68,10 @@ def load_character(path):
     """
     path = os.fspath(path)
     try:
-        size = os.path.getsize(path)
-        if size > MAX_FILE_BYTES:
-            raise LoadError("header", f"file is {size} bytes, over the {MAX_FILE_BYTES}-byte limit")
-        with open(path, "rb") as f:
-            data = f.read(MAX_FILE_BYTES + 1)
-    except LoadError as e:
-        raise e.located(path) from None
+        # Stat'ed before it is opened, opened non-blocking: a FIFO or a device never hangs the loader.
+        data = read_regular(path, MAX_FILE_BYTES)
+    except NotARegularFile as e:
+        raise LoadError("", str(e), path) from None
     except OSError as e:
         raise LoadError("", f"cannot read the file: {e.strerror or e}", path) from None
     try:
@@ -81,7 +93,7 @@ def load_bytes(data, base_dir=None):
     """
     try:
         doc_json, bin_chunk = parse_glb(data)
-        return _Reader(At(doc_json), GltfData(At(doc_json), bin_chunk, base_dir)).character()
+        return _Reader(At(doc_json), GltfData(At(doc_json), bin_chunk, base_dir), len(data)).character()
     except LoadError:
         raise
     except (MemoryError, RecursionError) as e:
@@ -126,13 +138,15 @@ def _trs(t, q, s, at=None):
 class _Reader:
     """One pass over a document; every method returns checked values or raises LoadError."""
 
-    def __init__(self, doc, data):
+    def __init__(self, doc, data, file_size=0):
         self.doc = doc
         self.data = data
+        self.file_size = file_size
 
     # ---- top level --------------------------------------------------------
     def character(self):
         doc = self.doc
+        self.sizes(doc)
         asset = doc.key("asset")
         version = asset.key("version").as_str()
         if version.split(".")[0] != "2":
@@ -144,24 +158,28 @@ class _Reader:
         exts = doc.key("extensions", {})
         if not exts.has(EXTENSION):
             raise exts.error(f"no {EXTENSION} extension: not a toon25d view-grid file (export it with toon25d export)")
+        used_at = doc.key("extensionsUsed", [])
+        used = [a.as_str() for a in used_at.items()]
+        for name in [EXTENSION] + required:
+            if name not in used:
+                raise used_at.error(f"does not list {name}, which the file uses")
         ext = exts.key(EXTENSION)
         self.ext = ext
         major = ext.key("version").as_number()
-        if math.floor(major) != FORMAT_MAJOR:
+        if major != FORMAT_MAJOR:
             raise ext.key("version").error(f"format version {major:g}, this player reads version {FORMAT_MAJOR}")
+        self.fields(ext)
 
         grid = self.grid(ext)
         self.cells = grid.count
         parts_at = ext.key("parts").items(1, MAX_PARTS)
         self.part_count = len(parts_at)
         root = ext.key("root").as_index("nodes", doc)
+        n_nodes = len(doc.key("nodes").as_list())
         root_node = doc.key("nodes").item(root, "node")
-        children = [c.as_int() for c in root_node.key("children", []).items()]
+        children = [c.as_int() for c in root_node.key("children", []).items(0, n_nodes)]
         key_views = self.key_views(ext)
         n_poses = len(ext.key("poses").as_list(1))
-        for k in key_views:
-            if k.pose >= n_poses:
-                raise ext.key("keyViews").error(f"key view {k.name!r} names pose {k.pose}, the file has {n_poses}")
 
         parts, meta = [], []
         total_vertices = 0
@@ -182,8 +200,8 @@ class _Reader:
             raise ext.error(f"{n_poses} poses x {self.cells} cells x {self.part_count} parts is more table than "
                             f"the player will hold")
         poses = self.poses(ext, meta, parts, key_views, max_targets)
-        loop = ext.key("loop", False).as_bool()
-        duration = ext.key("duration", 0.0).as_number(lo=0.0)
+        loop = ext.key("loop").as_bool()
+        duration = ext.key("duration").as_number(lo=0.0)
         if loop and len(poses) > 1 and not duration > poses[-1].time - poses[0].time:
             raise ext.key("duration").error(f"{duration:g} must be longer than the poses' span "
                                             f"({poses[-1].time - poses[0].time:g}) for a loop")
@@ -196,32 +214,143 @@ class _Reader:
                 raise root_node.error("the root node's matrix must be a translation and scale (the player sets its rotation)")
             root_t, root_s = m[:3, 3].copy(), np.diag(m[:3, :3]).copy()
         camera = self.camera(ext)
-        height = ext.key("height").as_number(lo=0.0)
-        if not height > 0:
-            raise ext.key("height").error("must be positive")
-        fidelity = ext.key("fidelity", {})
-        fidelity.as_dict()
+        height = ext.key("height").as_number(over=0.0)
+        fidelity = ext.key("fidelity")
         return Character(
-            name=ext.key("model", root_node.key("name", "character").value).as_str(),
-            height=height, model_scale=ext.key("modelScale", 1.0).as_number(),
+            name=ext.key("model").as_str(),
+            height=height, model_scale=ext.key("modelScale").as_number(over=0.0),
             grid=grid, cell_count=self.cells,
-            hidden_alpha=ext.key("hiddenAlpha", 1.0 / 510).as_number(lo=0.0, hi=1.0),
-            layer_spacing=ext.key("layering", {}).key("spacing", 0.0).as_number(lo=0.0),
+            hidden_alpha=ext.key("hiddenAlpha").as_number(lo=0.0, hi=1.0),
+            layer_spacing=ext.key("layering").key("spacing").as_number(over=0.0),
             parts=parts, key_views=key_views, poses=poses, loop=loop, duration=duration,
             root_translation=root_t, root_scale=root_s, camera=camera, max_targets=max_targets,
-            fidelity=dict(fidelity.value), extension={k: v for k, v in ext.value.items() if k != "parts"})
+            fidelity=dict(fidelity.as_dict()), extension={k: v for k, v in ext.value.items() if k != "parts"},
+            file_size=self.file_size, extensions_used=used, extensions_required=required)
+
+    def sizes(self, doc):
+        """Bound the work before it starts: no top-level list longer than MAX_ENTRIES."""
+        for name in TOP_LEVEL_LISTS:
+            if doc.has(name) and isinstance(doc.value[name], list) and len(doc.value[name]) > MAX_ENTRIES:
+                raise doc.key(name).error(f"{len(doc.value[name])} entries, over the player's limit of {MAX_ENTRIES}")
+
+    # ---- the extension against its schema and the rest of the file ---------
+    def fields(self, ext):
+        """Every field of the extension: its type and range (the schema), then how the fields agree."""
+        ext.key("generator").as_str()
+        ext.key("model").as_str()
+        ext.key("modelScale").as_number(over=0.0)
+        ext.key("height").as_number(over=0.0)  # the schema allows 0; a drawing 0 high cannot be shown
+        ext.key("eulerOrder").as_str(("Rz*Rx*Ry",))
+        axes = ext.key("axes")
+        for name in ("yaw", "pitch", "roll"):
+            a = axes.key(name)
+            a.key("start").as_number()
+            a.key("step").as_number(over=0.0)
+            a.key("count").as_int(lo=1)
+            a.key("wrap").as_bool()
+        order = [a.as_str() for a in ext.key("cellOrder").items(3, 3)]
+        if order != ["yaw", "pitch", "roll"]:
+            raise ext.key("cellOrder").error(f"expected [\"yaw\", \"pitch\", \"roll\"], got {order}")
+        made = math.prod(axes.key(name).key("count").value for name in ("yaw", "pitch", "roll"))
+        if made > MAX_CELLS:
+            raise axes.error(f"{made} cells is over the {MAX_CELLS}-cell limit")
+        count = ext.key("cellCount").as_int(lo=1)
+        if count != made:
+            raise ext.key("cellCount").error(f"{count}, but the axes make {made} cells")
+        ext.key("cellDuration").as_number(over=0.0)
+        ext.key("sampleOffset").as_number(lo=0.0, hi=1.0)
+        ext.key("rollMode").as_str(("baked", "inPlane"))
+        ext.key("alpha").as_number(under=0.0)
+        ext.key("weighting").as_str(("frobenius",))
+        ext.key("hiddenAlpha").as_number(lo=0.0, hi=1.0)
+        layering = ext.key("layering")
+        layering.key("mode").as_str(("depth", "rank"))
+        layering.key("spacing").as_number(over=0.0)
+        if layering.has("minGap"):
+            layering.key("minGap").as_number(over=0.0)
+        ext.key("colorSpace").as_str(("sRGB",))
+        ext.key("root").as_int(lo=0)
+        ext.key("camera").as_int(lo=0)
+        base_view = ext.key("baseView").as_str()
+        key_views = ext.key("keyViews").items(1, MAX_TARGETS)
+        for kv in key_views:
+            kv.key("name").as_str()
+            kv.key("pose").as_int(lo=0)
+            kv.key("yaw").as_number()
+            kv.key("pitch").as_number(lo=-90.0, hi=90.0)
+            kv.key("roll").as_number()
+            kv.key("target").as_int(lo=0)
+        poses = ext.key("poses").items(1, MAX_POSES)
+        for pose in poses:
+            pose.key("name").as_str()
+            pose.key("time").as_number()
+            pose.key("animation").as_int(lo=0)
+            pose.key("viewWeights").as_int(lo=0)
+            pose.key("colors").as_int(lo=0)
+        ext.key("loop").as_bool()
+        ext.key("duration").as_number(lo=0.0)
+        K, n_poses = len(key_views), len(poses)
+        last_pose = 0
+        for j, kv in enumerate(key_views):
+            target, pose = kv.key("target").value, kv.key("pose").as_int()
+            if target != j:
+                raise kv.key("target").error(f"must be {j}: the key views are listed in morph-target order, got {target}")
+            if pose >= n_poses:
+                raise kv.key("pose").error(f"poses index {pose} out of range (the file has {n_poses} poses)")
+            if pose < last_pose:
+                raise kv.key("pose").error(f"the key views must be listed pose by pose (pose {pose} after pose {last_pose})")
+            last_pose = pose
+        names = [kv.key("name").value for kv in key_views]
+        if not any(n == base_view or n.endswith("/" + base_view) for n in names):
+            raise ext.key("baseView").error(f"{base_view!r} is not one of the key views")
+        parts = ext.key("parts").items(1, MAX_PARTS)
+        for p in parts:
+            p.key("name").as_str()
+            p.key("node").as_int(lo=0)
+            p.key("mesh").as_int(lo=0)
+            p.key("material").as_int(lo=0)
+            anchors = p.key("anchors3d")
+            if len(anchors.as_list()) != n_poses:
+                raise anchors.error(f"one anchor per pose: expected {n_poses}, got {len(anchors.value)}")
+            for a in anchors.items():
+                a.as_numbers(3)
+            distortions = p.key("distortions")
+            if len(distortions.as_list()) != K:
+                raise distortions.error(f"one distortion per key view: expected {K}, got {len(distortions.value)}")
+            for d in distortions.items():
+                d.as_numbers(2)
+            p.key("depthBias").as_number()
+            key_targets = p.key("keyTargets").as_int(lo=1)
+            if key_targets != K:
+                raise p.key("keyTargets").error(f"must be {K}, one per key view, got {key_targets}")
+            p.key("correctives").as_int(lo=0)
+            p.key("colorAnimated").as_bool()
+            self.errors(p.key("fidelity"), ("maxError", "meanError", "keyOnlyMaxError"))
+        fidelity = ext.key("fidelity")
+        fidelity.key("tolerance").as_number(over=0.0)
+        self.errors(fidelity, ("maxError", "meanError"))
+        cells = fidelity.key("cells").as_int(lo=1)
+        if cells != count * n_poses:
+            raise fidelity.key("cells").error(f"{cells}, but {count} cells x {n_poses} poses make {count * n_poses}")
+        if fidelity.has("betweenCells"):
+            between = fidelity.key("betweenCells")
+            between.key("views").as_int(lo=1)
+            self.errors(between, ("maxError", "p95Error"))
+            between.key("worstView").as_numbers(3)
+            worst = between.key("worstPart").as_str()
+            if worst not in [p.key("name").value for p in parts]:
+                raise between.key("worstPart").error(f"{worst!r} is not one of the parts")
+
+    @staticmethod
+    def errors(at, names):
+        """An error record: each of `names` a number >= 0, and no mean or percentile over the max."""
+        values = {name: at.key(name).as_number(lo=0.0) for name in names}
+        for name in ("meanError", "p95Error"):
+            if name in values and values[name] > values["maxError"]:
+                raise at.key(name).error(f"{values[name]:g} is over maxError {values['maxError']:g}")
 
     # ---- the grid ---------------------------------------------------------
     def grid(self, ext):
-        order = [a.as_str() for a in ext.key("cellOrder", ["yaw", "pitch", "roll"]).items()]
-        if order != ["yaw", "pitch", "roll"]:
-            raise ext.key("cellOrder").error(f"expected [\"yaw\", \"pitch\", \"roll\"], got {order}")
-        euler = ext.key("eulerOrder", "Rz*Rx*Ry").as_str()
-        if euler != "Rz*Rx*Ry":
-            raise ext.key("eulerOrder").error(f"expected \"Rz*Rx*Ry\", got {euler!r}")
-        color_space = ext.key("colorSpace", "sRGB").as_str()
-        if color_space != "sRGB":
-            raise ext.key("colorSpace").error(f"expected \"sRGB\", got {color_space!r}")
         mode = ext.key("rollMode").as_str(("baked", "inPlane"))
         axes = ext.key("axes")
         out = {}
@@ -247,18 +376,15 @@ class _Reader:
         count = ext.key("cellCount").as_int(lo=1)
         if count != grid.count:
             raise ext.key("cellCount").error(f"{count}, but the axes make {grid.count} cells")
-        duration = ext.key("cellDuration", 1.0).as_number()
-        if not duration > 0:
-            raise ext.key("cellDuration").error("must be positive")
-        self.cell_duration = duration
+        self.cell_duration = ext.key("cellDuration").as_number(over=0.0)
         return grid
 
     def key_views(self, ext):
         out = []
         for kv in ext.key("keyViews").items(1, MAX_TARGETS):
-            out.append(KeyView(kv.key("name").as_str(), kv.key("pose", 0).as_int(lo=0),
+            out.append(KeyView(kv.key("name").as_str(), kv.key("pose").as_int(lo=0),
                                kv.key("yaw").as_number(), kv.key("pitch").as_number(),
-                               kv.key("roll", 0.0).as_number(), kv.key("target").as_int(lo=0, hi=MAX_TARGETS - 1)))
+                               kv.key("roll").as_number(), kv.key("target").as_int(lo=0, hi=MAX_TARGETS - 1)))
         return out
 
     # ---- parts ------------------------------------------------------------
@@ -269,9 +395,12 @@ class _Reader:
         if info["node"] not in root_children:
             raise p.key("node").error(f"node {info['node']} is not a child of the root node")
         node = doc.key("nodes").item(info["node"], "node")
-        if node.key("mesh", None).value != info["mesh"]:
+        mesh_of = node.key("mesh", None).value
+        if isinstance(mesh_of, bool) or mesh_of != info["mesh"]:
             raise p.key("mesh").error(f"node {info['node']} does not have mesh {info['mesh']}")
-        info["material"] = p.key("material").as_index("materials", doc) if p.has("material") else None
+        info["material"] = p.key("material").as_index("materials", doc)
+        info["colorAnimated"] = p.key("colorAnimated").as_bool()
+        info["at"] = p
         return info
 
     def part_mesh(self, info, p):
@@ -280,6 +409,9 @@ class _Reader:
         mode = prim.key("mode", 4).as_int()
         if mode != 4:
             raise prim.key("mode").error(f"only TRIANGLES (4) are supported, got {mode}")
+        if prim.has("material") and prim.key("material").as_int(lo=0) != info["material"]:
+            raise prim.key("material").error(f"material {prim.key('material').value}, but the part says "
+                                             f"{info['material']}")
         attrs = prim.key("attributes")
         where = f"{mesh.where}.primitives[0]"
         pos = self.data.accessor(attrs.key("POSITION").as_int(lo=0), ("VEC3",), used_as=f"{where}.attributes.POSITION",
@@ -299,28 +431,31 @@ class _Reader:
         for t, tg in enumerate(targets_at):
             a = tg.key("POSITION").as_int(lo=0)
             targets[t] = self.data.accessor(a, ("VEC3",), count=n, used_as=f"{tg.where}.POSITION")[:, :2]
-        key_targets = p.key("keyTargets", None)
-        correctives = p.key("correctives", None)
-        if key_targets.value is not None and correctives.value is not None:
-            want = key_targets.as_int(lo=0) + correctives.as_int(lo=0)
-            if want != len(targets_at):
-                raise p.error(f"keyTargets + correctives = {want}, but mesh {info['mesh']} has {len(targets_at)} targets")
+        want = p.key("keyTargets").as_int(lo=0) + p.key("correctives").as_int(lo=0)
+        if want != len(targets_at):
+            raise p.error(f"keyTargets + correctives = {want}, but mesh {info['mesh']} has {len(targets_at)} targets")
+        base_weights = np.zeros(0)
+        if mesh.has("weights"):
+            w = mesh.key("weights")
+            if len(w.as_list()) != len(targets_at):
+                raise w.error(f"{len(w.value)} weights for {len(targets_at)} morph targets")
+            base_weights = np.array([a.as_number() for a in w.items()], dtype=float)
         names = mesh.key("extras", {}).key("targetNames", None)
         target_names = [f"target.{t}" for t in range(len(targets_at))]
         if isinstance(names.value, list) and len(names.value) == len(targets_at):
             target_names = [a.as_str() for a in names.items()]
-        translucent = False
-        if info["material"] is not None:
-            mat = self.doc.key("materials").item(info["material"], "material")
-            translucent = mat.key("alphaMode", "OPAQUE").as_str(("OPAQUE", "BLEND", "MASK")) == "BLEND"
-        return PartMesh(info["name"], pos[:, :2].copy(), idx.reshape(-1, 3), targets, target_names, translucent)
+        mat = self.doc.key("materials").item(info["material"], "material")
+        alpha_mode = mat.key("alphaMode", "OPAQUE").as_str(("OPAQUE", "BLEND", "MASK"))
+        return PartMesh(info["name"], pos[:, :2].copy(), idx.reshape(-1, 3), targets, target_names,
+                        alpha_mode == "BLEND", alpha_mode=alpha_mode, base_weights=base_weights,
+                        info=dict(p.as_dict()))
 
     # ---- poses and their tables ---------------------------------------------
     def poses(self, ext, meta, parts, key_views, max_targets):
         out = []
         last_time = -math.inf
         for p, pose in enumerate(ext.key("poses").items(1)):
-            time = pose.key("time", 0.0).as_number()
+            time = pose.key("time").as_number()
             if time <= last_time:
                 raise pose.key("time").error(f"pose times must increase ({time:g} after {last_time:g})")
             last_time = time
@@ -334,22 +469,34 @@ class _Reader:
                                         used_as=f"{pose.where}.colors", allow_normalized=True).reshape(C, P, 4)
             if colors.min() < -1e-6 or colors.max() > 1 + 1e-6:
                 raise pose.key("colors").error("colors must lie in 0..1")
+            name = self.doc.key("animations").item(anim_index).key("name", None).value
             out.append(PoseTables(
-                name=pose.key("name", f"pose{p}").as_str(), time=time, translation=tables["translation"],
+                name=pose.key("name").as_str(), time=time, translation=tables["translation"],
                 roll=tables["roll"], visible=tables["visible"], weights=tables["weights"],
-                colors=np.clip(colors, 0.0, 1.0), view_weights=vw.reshape(C, len(mine)), key_views=mine))
+                colors=np.clip(colors, 0.0, 1.0), view_weights=vw.reshape(C, len(mine)), key_views=mine,
+                animation=anim_index, animation_name=name if isinstance(name, str) else None))
         return out
 
     def animation(self, index, meta, parts, max_targets):
         anim = self.doc.key("animations").item(index, "animation")
-        samplers = anim.key("samplers").items(1)
+        samplers = anim.key("samplers").items(1, MAX_ENTRIES)
         C, P = self.cells, self.part_count
         by_node = {m["node"]: i for i, m in enumerate(meta)}
         found = {}
-        for ch in anim.key("channels").items(1):
+        colored = {}  # material: its color channel
+        for ch in anim.key("channels").items(1, MAX_ENTRIES):
             target = ch.key("target")
             if not target.has("node"):
-                continue  # KHR_animation_pointer channels (material colors): the color table has them
+                # KHR_animation_pointer channels: the material colors (the color table has the values).
+                if target.key("path", None).value == "pointer":
+                    pointer = target.key("extensions", {}).key("KHR_animation_pointer", {}).key("pointer", None).value
+                    m = COLOR_POINTER.fullmatch(pointer) if isinstance(pointer, str) else None
+                    if m:
+                        material = int(m.group(1))
+                        if material in colored:
+                            raise ch.error(f"a second color channel for material {material}")
+                        colored[material] = ch
+                continue
             node = target.key("node").as_int(lo=0)
             path = target.key("path").as_str()
             if node not in by_node or path not in ("translation", "rotation", "scale", "weights"):
@@ -358,6 +505,10 @@ class _Reader:
             if (i, path) in found:
                 raise ch.error(f"a second {path} channel for part {meta[i]['name']!r}")
             found[(i, path)] = (ch, anim.key("samplers").item(ch.key("sampler").as_int(lo=0), "sampler"))
+        for m in meta:  # (an animated color may have no channel: toon25d export --no-color-channels)
+            if not m["colorAnimated"] and m["material"] in colored:
+                raise m["at"].key("colorAnimated").error(
+                    f"false, but animations[{index}] animates the color of material {m['material']}")
         translation = np.zeros((C, P, 3))
         roll = np.zeros((C, P))
         visible = np.ones((C, P), dtype=bool)
@@ -396,6 +547,21 @@ class _Reader:
                     if T:
                         w = self.data.accessor(out, ("SCALAR",), count=(C + 1) * T, used_as=used)
                         weights[:, i, :T] = w[:C * T, 0].reshape(C, T)
+        for m in meta:
+            if m["material"] in colored:  # what three.js and Blender play: the table's colors, linear
+                ch = colored[m["material"]]
+                sampler = anim.key("samplers").item(ch.key("sampler").as_int(lo=0), "sampler")
+                interp = sampler.key("interpolation", "LINEAR").as_str()
+                if interp != "STEP":
+                    raise sampler.key("interpolation").error(f"view-grid samplers must be STEP, got {interp}")
+                inp = sampler.key("input").as_int(lo=0)
+                if inp not in times_checked:
+                    self.check_times(inp, sampler.key("input"))
+                    times_checked.add(inp)
+                c = self.data.accessor(sampler.key("output").as_int(lo=0), ("VEC4",), count=C + 1,
+                                       used_as=f"{sampler.where}.output (color of part {m['name']!r})")
+                if c.min() < -1e-6 or c.max() > 1 + 1e-6:
+                    raise sampler.key("output").error(f"colors of part {m['name']!r} must lie in 0..1")
         if np.abs(translation).max() > 1e6 or np.abs(weights).max() > 1e6:
             raise anim.error("translations or weights of absurd size (over 1e6)")
         return {"translation": translation, "roll": roll, "visible": visible, "weights": weights}
@@ -429,12 +595,12 @@ class _Reader:
         nodes = self.doc.key("nodes").items()
         parent = {}
         for i, n in enumerate(nodes):
-            for c in n.key("children", []).items():
+            for c in n.key("children", []).items(0, len(nodes)):
                 ci = c.as_int(lo=0)
                 if ci >= len(nodes):
                     raise c.error(f"child {ci} out of range (the file has {len(nodes)} nodes)")
-                if ci in parent and parent[ci] != i:
-                    raise c.error(f"node {ci} has two parents")
+                if ci in parent:  # (so the children of all nodes together are at most the nodes)
+                    raise c.error(f"node {ci} has two parents" if parent[ci] != i else f"node {ci} is listed twice")
                 parent[ci] = i
         m = np.eye(4)
         seen = set()

@@ -20,6 +20,7 @@ from hypothesis import strategies as st
 from test_runtime_exports import REPO, pack_glb, sample_glb, split_glb
 from toon25d.runtime import LoadError, Player, load_bytes, load_character
 from toon25d.runtime.gpu_layout import pack_meshes
+from toon25d.runtime.load import MAX_ENTRIES
 
 EXT = "TOON25D_view_grid"
 
@@ -151,6 +152,52 @@ def corpus(good):
               f"extensions.{EXT}.axes.yaw.wrap")
     json_case("unknown roll mode", lambda d: d["extensions"][EXT].update(rollMode="spin"), f"extensions.{EXT}.rollMode")
     json_case("parts not a list", lambda d: d["extensions"][EXT].update(parts={"a": 1}), f"extensions.{EXT}.parts: expected a list")
+    # Every field of the extension against its schema (exporter/TOON25D_view_grid.schema.json), and
+    # against the rest of the file.
+    X = f"extensions.{EXT}"
+    for path, value, where in EXTENSION_CASES:
+        json_case(f"extension {'.'.join(map(str, path))} = {value!r}"[:120], set_in_extension(path, value), where.format(X=X))
+    json_case("extensionsUsed without the extension", lambda d: d["extensionsUsed"].remove(EXT),
+              f"extensionsUsed: does not list {EXT}")
+    def required_not_used(d):
+        d["extensionsRequired"] = ["KHR_materials_unlit"]
+        d["extensionsUsed"].remove("KHR_materials_unlit")
+    json_case("required but not used", required_not_used, "extensionsUsed: does not list KHR_materials_unlit")
+    json_case("mesh weights of the wrong length", lambda d: d["meshes"][0].update(weights=[1.0]),
+              "meshes[0].weights: 1 weights for 2 morph targets")
+    json_case("mesh weight not a number", lambda d: d["meshes"][0].update(weights=[1.0, "0"]),
+              "meshes[0].weights[1]: expected a number")
+    json_case("primitive material not the part's", lambda d: d["meshes"][0]["primitives"][0].update(material=1),
+              "meshes[0].primitives[0].material: material 1, but the part says 0")
+    json_case("attributes a list", lambda d: d["meshes"][0]["primitives"][0].update(attributes=[]),
+              "meshes[0].primitives[0].attributes: expected an object, got a list")
+    json_case("attributes without POSITION", lambda d: d["meshes"][0]["primitives"][0].update(attributes={}),
+              "meshes[0].primitives[0].attributes: missing required field 'POSITION'")
+    json_case("POSITION a string", lambda d: d["meshes"][0]["primitives"][0].update(attributes={"POSITION": "0"}),
+              "meshes[0].primitives[0].attributes.POSITION: expected an integer, got a string")
+    json_case("accessor count 2^31", lambda d: d["accessors"][pos].update(count=2**31), f"accessors[{pos}].count: 2147483648")
+    json_case("accessor count 2^60", lambda d: d["accessors"][pos].update(count=2**60), f"accessors[{pos}].count: too large")
+    json_case("too many nodes", lambda d: d["nodes"].extend([{}] * (MAX_ENTRIES + 1 - len(d["nodes"]))),
+              f"nodes: {MAX_ENTRIES + 1} entries, over the player's limit of {MAX_ENTRIES}")
+    root = doc["extensions"][EXT]["root"]
+    json_case("a child listed twice", lambda d: d["nodes"][root]["children"].append(d["nodes"][root]["children"][0]),
+              f"nodes[{root}].children[{len(doc['nodes'][root]['children'])}]: node 1 is listed twice")
+    json_case("animation target not an object", lambda d: d["animations"][0]["channels"][0].update(target=7),
+              "animations[0].channels[0].target: expected an object")
+    anim = doc["animations"][0]
+    color = next(c for c, ch in enumerate(anim["channels"]) if "node" not in ch["target"])
+    cs = anim["channels"][color]["sampler"]
+    json_case("color channel LINEAR", lambda d: d["animations"][0]["samplers"][cs].update(interpolation="LINEAR"),
+              f"animations[0].samplers[{cs}].interpolation: view-grid samplers must be STEP")
+    other = anim["samplers"][anim["channels"][0]["sampler"]]["output"]  # a VEC3 translation track
+    json_case("color channel of VEC3", lambda d: d["animations"][0]["samplers"][cs].update(output=other),
+              f"accessors[{other}]: type VEC3 where VEC4 is needed (used as animations[0].samplers[{cs}].output "
+              f"(color of part 'eye_l'))")
+    json_case("two color channels", lambda d: d["animations"][0]["channels"].append(d["animations"][0]["channels"][color]),
+              f"animations[0].channels[{len(anim['channels'])}]: a second color channel for material 4")
+    longer = bytearray(data + b"\0\0\0\0")
+    struct.pack_into("<I", longer, 8, len(longer))
+    out.append(("trailing bytes inside the length", bytes(longer), "chunk 2: header at byte"))
     json_case("LINEAR sampler", lambda d: d["animations"][0]["samplers"][0].update(interpolation="LINEAR"),
               "animations[0].samplers[0].interpolation")
     json_case("missing channel", lambda d: d["animations"][0].update(channels=d["animations"][0]["channels"][1:]),
@@ -170,6 +217,99 @@ def corpus(good):
     struct.pack_into("<f", bad, pbv.get("byteOffset", 0), float("nan"))
     out.append(("NaN vertex", pack_glb(doc, bytes(bad)), f"accessors[{pos}]: holds NaN"))
     return out
+
+
+DROP = object()  # a field removed
+
+
+def set_in_extension(path, value):
+    """A change to the extension: the value at `path` (keys and indices) set, or removed (DROP)."""
+    def change(d):
+        node = d["extensions"][EXT]
+        for k in path[:-1]:
+            node = node[k]
+        if value is DROP:
+            del node[path[-1]]
+        else:
+            node[path[-1]] = value
+    return change
+
+
+# (path in the extension, new value or DROP, expected "where: message" start; {X} is the extension's place).
+# The chick: one pose, 684 cells (36 x 19 x 1), 2 key views (front, right), 9 parts; part 4 (eye_l) is the
+# only one whose color is animated.
+EXTENSION_CASES = [
+    (("version",), "1", "{X}.version: expected a number, got a string"),
+    (("version",), 1.5, "{X}.version: format version 1.5, this player reads version 1"),
+    (("generator",), DROP, "{X}: missing required field 'generator'"),
+    (("generator",), 7, "{X}.generator: expected a string"),
+    (("model",), DROP, "{X}: missing required field 'model'"),
+    (("modelScale",), 0, "{X}.modelScale: must be over 0, got 0"),
+    (("height",), 0, "{X}.height: must be over 0, got 0"),
+    (("height",), -1, "{X}.height: must be over 0, got -1"),
+    (("eulerOrder",), "Ry*Rx*Rz", "{X}.eulerOrder: expected one of 'Rz*Rx*Ry', got 'Ry*Rx*Rz'"),
+    (("axes",), DROP, "{X}: missing required field 'axes'"),
+    (("axes", "pitch"), DROP, "{X}.axes: missing required field 'pitch'"),
+    (("axes", "yaw", "step"), 0, "{X}.axes.yaw.step: must be over 0, got 0"),
+    (("axes", "yaw", "step"), -10, "{X}.axes.yaw.step: must be over 0, got -10"),
+    (("axes", "pitch", "start"), "0", "{X}.axes.pitch.start: expected a number, got a string"),
+    (("axes", "roll", "wrap"), "yes", "{X}.axes.roll.wrap: expected true or false"),
+    (("axes", "roll", "count"), 0, "{X}.axes.roll.count: must be at least 1, got 0"),
+    (("cellOrder",), ["roll", "pitch", "yaw"], "{X}.cellOrder: expected [\"yaw\", \"pitch\", \"roll\"]"),
+    (("cellOrder",), DROP, "{X}: missing required field 'cellOrder'"),
+    (("cellCount",), "684", "{X}.cellCount: expected an integer, got a string"),
+    (("cellCount",), DROP, "{X}: missing required field 'cellCount'"),
+    (("cellCount",), 10**12, "{X}.cellCount: 1000000000000, but the axes make 684 cells"),
+    (("cellDuration",), 0, "{X}.cellDuration: must be over 0, got 0"),
+    (("sampleOffset",), 1.5, "{X}.sampleOffset: must be at most 1, got 1.5"),
+    (("sampleOffset",), DROP, "{X}: missing required field 'sampleOffset'"),
+    (("rollMode",), 3, "{X}.rollMode: expected a string"),
+    (("alpha",), 4, "{X}.alpha: must be under 0, got 4"),
+    (("weighting",), "euclid", "{X}.weighting: expected one of 'frobenius', got 'euclid'"),
+    (("hiddenAlpha",), 2, "{X}.hiddenAlpha: must be at most 1, got 2"),
+    (("layering",), [], "{X}.layering: expected an object, got a list"),
+    (("layering", "mode"), "z", "{X}.layering.mode: expected one of 'depth', 'rank', got 'z'"),
+    (("layering", "spacing"), 0, "{X}.layering.spacing: must be over 0, got 0"),
+    (("layering", "minGap"), -1, "{X}.layering.minGap: must be over 0, got -1"),
+    (("colorSpace",), "linear", "{X}.colorSpace: expected one of 'sRGB', got 'linear'"),
+    (("root",), -1, "{X}.root: must be at least 0, got -1"),
+    (("camera",), "camera", "{X}.camera: expected an integer, got a string"),
+    (("baseView",), "back", "{X}.baseView: 'back' is not one of the key views"),
+    (("keyViews",), [], "{X}.keyViews: expected at least 1 element, got 0"),
+    (("keyViews", 0, "pitch"), 120, "{X}.keyViews[0].pitch: must be at most 90, got 120"),
+    (("keyViews", 0, "roll"), DROP, "{X}.keyViews[0]: missing required field 'roll'"),
+    (("keyViews", 1, "target"), 0, "{X}.keyViews[1].target: must be 1: the key views are listed in morph-target order"),
+    (("keyViews", 1, "pose"), 3, "{X}.keyViews[1].pose: poses index 3 out of range (the file has 1 poses)"),
+    (("poses",), [], "{X}.poses: expected at least 1 element, got 0"),
+    (("poses", 0, "time"), "0", "{X}.poses[0].time: expected a number, got a string"),
+    (("poses", 0, "name"), DROP, "{X}.poses[0]: missing required field 'name'"),
+    (("poses", 0, "viewWeights"), DROP, "{X}.poses[0]: missing required field 'viewWeights'"),
+    (("loop",), "no", "{X}.loop: expected true or false, got a string"),
+    (("duration",), -1, "{X}.duration: must be at least 0, got -1"),
+    (("parts", 0, "anchors3d"), [], "{X}.parts[0].anchors3d: one anchor per pose: expected 1, got 0"),
+    (("parts", 0, "anchors3d", 0), [0, 0], "{X}.parts[0].anchors3d[0]: expected 3 elements, got 2"),
+    (("parts", 0, "distortions"), [[0, 0]], "{X}.parts[0].distortions: one distortion per key view: expected 2, got 1"),
+    (("parts", 0, "distortions", 1), [0, "x"], "{X}.parts[0].distortions[1][1]: expected a number"),
+    (("parts", 0, "depthBias"), None, "{X}.parts[0].depthBias: expected a number, got null"),
+    (("parts", 0, "keyTargets"), 3, "{X}.parts[0].keyTargets: must be 2, one per key view, got 3"),
+    (("parts", 0, "correctives"), -1, "{X}.parts[0].correctives: must be at least 0, got -1"),
+    (("parts", 0, "correctives"), 1, "{X}.parts[0]: keyTargets + correctives = 3, but mesh 0 has 2 targets"),
+    (("parts", 0, "material"), DROP, "{X}.parts[0]: missing required field 'material'"),
+    (("parts", 4, "colorAnimated"), False, "{X}.parts[4].colorAnimated: false, but animations[0] animates the color "
+                                           "of material 4"),
+    (("parts", 0, "fidelity"), DROP, "{X}.parts[0]: missing required field 'fidelity'"),
+    (("parts", 0, "fidelity", "maxError"), -1, "{X}.parts[0].fidelity.maxError: must be at least 0, got -1"),
+    (("parts", 0, "fidelity", "meanError"), 1.0, "{X}.parts[0].fidelity.meanError: 1 is over maxError"),
+    (("fidelity",), DROP, "{X}: missing required field 'fidelity'"),
+    (("fidelity", "tolerance"), 0, "{X}.fidelity.tolerance: must be over 0, got 0"),
+    (("fidelity", "cells"), 100, "{X}.fidelity.cells: 100, but 684 cells x 1 poses make 684"),
+    (("fidelity", "betweenCells"), 1, "{X}.fidelity.betweenCells: expected an object, got an integer"),
+    (("fidelity", "betweenCells", "views"), 0, "{X}.fidelity.betweenCells.views: must be at least 1, got 0"),
+    (("fidelity", "betweenCells", "p95Error"), 1.0, "{X}.fidelity.betweenCells.p95Error: 1 is over maxError"),
+    (("fidelity", "betweenCells", "worstView"), [1, 2], "{X}.fidelity.betweenCells.worstView: expected 3 elements, got 2"),
+    (("fidelity", "betweenCells", "worstPart"), "nobody", "{X}.fidelity.betweenCells.worstPart: 'nobody' is not one of "
+                                                          "the parts"),
+]
 
 
 def test_every_broken_file_gives_one_located_error(good, tmp_path):

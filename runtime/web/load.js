@@ -45,6 +45,12 @@ const MAX_VERTICES = 2 ** 21;
 const MAX_TRIANGLES = 2 ** 22;
 const MAX_CELLS = 2 ** 20;
 const MAX_TABLE_FLOATS = 2 ** 26;
+const MAX_POSES = 256;
+// Entries of any top-level glTF list (and of an animation's channels or samplers): load.py's MAX_ENTRIES.
+export const MAX_ENTRIES = 2 ** 18;
+const TOP_LEVEL_LISTS = ["accessors", "animations", "buffers", "bufferViews", "cameras", "extensionsRequired",
+  "extensionsUsed", "images", "materials", "meshes", "nodes", "samplers", "scenes", "skins", "textures"];
+const COLOR_POINTER = /^\/materials\/([0-9]{1,9})\/pbrMetallicRoughness\/baseColorFactor$/;
 const SCHEME = /^[A-Za-z][A-Za-z0-9+.\-]*:/;
 
 /** A file the player cannot use: `where` is a JSON path or a part of the container. */
@@ -92,6 +98,7 @@ function isObject(v) {
 }
 
 const hasOwn = (o, k) => Object.prototype.hasOwnProperty.call(o, k);
+const elements = (n) => (n === 1 ? "1 element" : `${n} elements`);
 const MISSING = Symbol("missing");
 
 // ---- json_at: typed, located reads ------------------------------------------------------------
@@ -146,17 +153,17 @@ export class At {
   asList(minLen = 0, maxLen = null) {
     if (!Array.isArray(this.value)) throw this.error(`expected a list, got ${kind(this.value)}`);
     const n = this.value.length;
-    if (n < minLen) throw this.error(`expected at least ${minLen} elements, got ${n}`);
-    if (maxLen !== null && n > maxLen) throw this.error(`expected at most ${maxLen} elements, got ${n}`);
+    if (minLen === maxLen && n !== minLen) throw this.error(`expected ${elements(minLen)}, got ${n}`);
+    if (n < minLen) throw this.error(`expected at least ${elements(minLen)}, got ${n}`);
+    if (maxLen !== null && n > maxLen) throw this.error(`expected at most ${elements(maxLen)}, got ${n}`);
     return this.value;
   }
 
   asInt(lo = null, hi = null) {
     const v = this.value;
     // JSON has one number type: 3 and 3.0 are the same integer (Python reads both as one).
-    if (typeof v !== "number" || !Number.isInteger(v) || Math.abs(v) >= 2 ** 53) {
-      throw this.error(`expected an integer, got ${kind(v)}`);
-    }
+    if (typeof v !== "number" || !Number.isInteger(v)) throw this.error(`expected an integer, got ${kind(v)}`);
+    if (Math.abs(v) >= 2 ** 53) throw this.error("too large an integer (2^53 or more)");
     if (lo !== null && v < lo) throw this.error(`must be at least ${lo}, got ${v}`);
     if (hi !== null && v > hi) throw this.error(`must be at most ${hi}, got ${v}`);
     return v;
@@ -169,12 +176,15 @@ export class At {
     return i;
   }
 
-  asNumber(lo = null, hi = null) {
+  /** A finite number in [lo, hi] (inclusive), and above `over` / below `under` (exclusive). */
+  asNumber(lo = null, hi = null, over = null, under = null) {
     const v = this.value;
     if (typeof v !== "number") throw this.error(`expected a number, got ${kind(v)}`);
     if (!Number.isFinite(v)) throw this.error(`expected a finite number, got ${v}`);
     if (lo !== null && v < lo) throw this.error(`must be at least ${fmtG(lo)}, got ${fmtG(v)}`);
     if (hi !== null && v > hi) throw this.error(`must be at most ${fmtG(hi)}, got ${fmtG(v)}`);
+    if (over !== null && !(v > over)) throw this.error(`must be over ${fmtG(over)}, got ${fmtG(v)}`);
+    if (under !== null && !(v < under)) throw this.error(`must be under ${fmtG(under)}, got ${fmtG(v)}`);
     return v;
   }
 
@@ -362,6 +372,9 @@ class GltfData {
     if (path.includes("\x00") || path.startsWith("/") || path.startsWith("\\")) {
       throw uriAt.error(`refusing ${repr(uri)}: absolute paths are not allowed`);
     }
+    if (path.includes("\\")) {
+      throw uriAt.error(`refusing ${repr(uri)}: a backslash is not a path separator in a URI (use /)`);
+    }
     throw uriAt.error(`refusing ${repr(uri)}: the page reads the .glb alone, never a file beside it (use data: URIs)`);
   }
 
@@ -498,6 +511,17 @@ function nodeMatrix(node) {
 
 // ---- the reader -------------------------------------------------------------------------------
 
+/** An error record (load.py's `errors`): each of `names` a number >= 0, no mean or percentile over the max. */
+function errorRecord(at, names) {
+  const values = {};
+  for (const name of names) values[name] = at.key(name).asNumber(0.0);
+  for (const name of ["meanError", "p95Error"]) {
+    if (name in values && values[name] > values.maxError) {
+      throw at.key(name).error(`${fmtG(values[name])} is over maxError ${fmtG(values.maxError)}`);
+    }
+  }
+}
+
 class Reader {
   constructor(doc, data) {
     this.doc = doc;
@@ -506,6 +530,7 @@ class Reader {
 
   character() {
     const doc = this.doc;
+    this.sizes(doc);
     const asset = doc.key("asset");
     const version = asset.key("version").asStr();
     if (version.split(".")[0] !== "2") throw asset.key("version").error(`glTF version ${repr(version)}, only 2.x is supported`);
@@ -516,25 +541,29 @@ class Reader {
     if (!exts.has(EXTENSION)) {
       throw exts.error(`no ${EXTENSION} extension: not a toon25d view-grid file (export it with toon25d export)`);
     }
+    const usedAt = doc.key("extensionsUsed", []);
+    const used = usedAt.items().map((a) => a.asStr());
+    for (const name of [EXTENSION, ...required]) {
+      if (!used.includes(name)) throw usedAt.error(`does not list ${name}, which the file uses`);
+    }
     const ext = exts.key(EXTENSION);
     this.ext = ext;
     const major = ext.key("version").asNumber();
-    if (Math.floor(major) !== FORMAT_MAJOR) {
+    if (major !== FORMAT_MAJOR) {
       throw ext.key("version").error(`format version ${fmtG(major)}, this player reads version ${FORMAT_MAJOR}`);
     }
+    this.fields(ext);
 
     const grid = this.grid(ext);
     this.cells = grid.count;
     const partsAt = ext.key("parts").items(1, MAX_PARTS);
     this.partCount = partsAt.length;
     const root = ext.key("root").asIndex("nodes", doc);
+    const nNodes = doc.key("nodes").asList().length;
     const rootNode = doc.key("nodes").item(root, "node");
-    const children = rootNode.key("children", []).items().map((c) => c.asInt());
+    const children = rootNode.key("children", []).items(0, nNodes).map((c) => c.asInt());
     const keyViews = this.keyViews(ext);
     const nPoses = ext.key("poses").asList(1).length;
-    for (const k of keyViews) {
-      if (k.pose >= nPoses) throw ext.key("keyViews").error(`key view ${repr(k.name)} names pose ${k.pose}, the file has ${nPoses}`);
-    }
 
     const parts = [];
     const meta = [];
@@ -555,8 +584,8 @@ class Reader {
       throw ext.error(`${nPoses} poses x ${this.cells} cells x ${this.partCount} parts is more table than the player will hold`);
     }
     const poses = this.poses(ext, meta, parts, keyViews, maxTargets);
-    const loop = ext.key("loop", false).asBool();
-    const duration = ext.key("duration", 0.0).asNumber(0.0);
+    const loop = ext.key("loop").asBool();
+    const duration = ext.key("duration").asNumber(0.0);
     if (loop && poses.length > 1 && !(duration > poses[poses.length - 1].time - poses[0].time)) {
       const span = poses[poses.length - 1].time - poses[0].time;
       throw ext.key("duration").error(`${fmtG(duration)} must be longer than the poses' span (${fmtG(span)}) for a loop`);
@@ -577,14 +606,13 @@ class Reader {
       rootS = [m[0], m[5], m[10]];
     }
     const camera = this.camera(ext);
-    const height = ext.key("height").asNumber(0.0);
-    if (!(height > 0)) throw ext.key("height").error("must be positive");
-    const fidelity = ext.key("fidelity", {});
+    const height = ext.key("height").asNumber(null, null, 0.0);
+    const fidelity = ext.key("fidelity");
     fidelity.asDict();
-    const name = ext.key("model", rootNode.key("name", "character").value).asStr();
-    const modelScale = ext.key("modelScale", 1.0).asNumber();
-    const hiddenAlpha = ext.key("hiddenAlpha", 1.0 / 510).asNumber(0.0, 1.0);
-    const layerSpacing = ext.key("layering", {}).key("spacing", 0.0).asNumber(0.0);
+    const name = ext.key("model").asStr();
+    const modelScale = ext.key("modelScale").asNumber(null, null, 0.0);
+    const hiddenAlpha = ext.key("hiddenAlpha").asNumber(0.0, 1.0);
+    const layerSpacing = ext.key("layering").key("spacing").asNumber(null, null, 0.0);
     const extension = {};
     for (const [k, v] of Object.entries(ext.value)) if (k !== "parts") extension[k] = v;
     return {
@@ -596,15 +624,131 @@ class Reader {
     };
   }
 
-  grid(ext) {
-    const order = ext.key("cellOrder", ["yaw", "pitch", "roll"]).items().map((a) => a.asStr());
-    if (order.join() !== "yaw,pitch,roll" || order.length !== 3) {
+  /** Bound the work before it starts: no top-level list longer than MAX_ENTRIES. */
+  sizes(doc) {
+    for (const name of TOP_LEVEL_LISTS) {
+      if (doc.has(name) && Array.isArray(doc.value[name]) && doc.value[name].length > MAX_ENTRIES) {
+        throw doc.key(name).error(`${doc.value[name].length} entries, over the player's limit of ${MAX_ENTRIES}`);
+      }
+    }
+  }
+
+  /** Every field of the extension: its type and range (the schema), then how the fields agree (load.py's fields). */
+  fields(ext) {
+    ext.key("generator").asStr();
+    ext.key("model").asStr();
+    ext.key("modelScale").asNumber(null, null, 0.0);
+    ext.key("height").asNumber(null, null, 0.0); // the schema allows 0; a drawing 0 high cannot be shown
+    ext.key("eulerOrder").asStr(["Rz*Rx*Ry"]);
+    const axes = ext.key("axes");
+    for (const name of ["yaw", "pitch", "roll"]) {
+      const a = axes.key(name);
+      a.key("start").asNumber();
+      a.key("step").asNumber(null, null, 0.0);
+      a.key("count").asInt(1);
+      a.key("wrap").asBool();
+    }
+    const order = ext.key("cellOrder").items(3, 3).map((a) => a.asStr());
+    if (order.join() !== "yaw,pitch,roll") {
       throw ext.key("cellOrder").error(`expected ["yaw", "pitch", "roll"], got ${JSON.stringify(order)}`);
     }
-    const euler = ext.key("eulerOrder", "Rz*Rx*Ry").asStr();
-    if (euler !== "Rz*Rx*Ry") throw ext.key("eulerOrder").error(`expected "Rz*Rx*Ry", got ${repr(euler)}`);
-    const colorSpace = ext.key("colorSpace", "sRGB").asStr();
-    if (colorSpace !== "sRGB") throw ext.key("colorSpace").error(`expected "sRGB", got ${repr(colorSpace)}`);
+    const made = ["yaw", "pitch", "roll"].reduce((m, name) => m * axes.key(name).key("count").value, 1);
+    if (made > MAX_CELLS) throw axes.error(`${made} cells is over the ${MAX_CELLS}-cell limit`);
+    const count = ext.key("cellCount").asInt(1);
+    if (count !== made) throw ext.key("cellCount").error(`${count}, but the axes make ${made} cells`);
+    ext.key("cellDuration").asNumber(null, null, 0.0);
+    ext.key("sampleOffset").asNumber(0.0, 1.0);
+    ext.key("rollMode").asStr(["baked", "inPlane"]);
+    ext.key("alpha").asNumber(null, null, null, 0.0);
+    ext.key("weighting").asStr(["frobenius"]);
+    ext.key("hiddenAlpha").asNumber(0.0, 1.0);
+    const layering = ext.key("layering");
+    layering.key("mode").asStr(["depth", "rank"]);
+    layering.key("spacing").asNumber(null, null, 0.0);
+    if (layering.has("minGap")) layering.key("minGap").asNumber(null, null, 0.0);
+    ext.key("colorSpace").asStr(["sRGB"]);
+    ext.key("root").asInt(0);
+    ext.key("camera").asInt(0);
+    const baseView = ext.key("baseView").asStr();
+    const keyViews = ext.key("keyViews").items(1, MAX_TARGETS);
+    for (const kv of keyViews) {
+      kv.key("name").asStr();
+      kv.key("pose").asInt(0);
+      kv.key("yaw").asNumber();
+      kv.key("pitch").asNumber(-90.0, 90.0);
+      kv.key("roll").asNumber();
+      kv.key("target").asInt(0);
+    }
+    const poses = ext.key("poses").items(1, MAX_POSES);
+    for (const pose of poses) {
+      pose.key("name").asStr();
+      pose.key("time").asNumber();
+      pose.key("animation").asInt(0);
+      pose.key("viewWeights").asInt(0);
+      pose.key("colors").asInt(0);
+    }
+    ext.key("loop").asBool();
+    ext.key("duration").asNumber(0.0);
+    const K = keyViews.length;
+    const nPoses = poses.length;
+    let lastPose = 0;
+    keyViews.forEach((kv, j) => {
+      const target = kv.key("target").value;
+      const pose = kv.key("pose").asInt();
+      if (target !== j) throw kv.key("target").error(`must be ${j}: the key views are listed in morph-target order, got ${target}`);
+      if (pose >= nPoses) throw kv.key("pose").error(`poses index ${pose} out of range (the file has ${nPoses} poses)`);
+      if (pose < lastPose) {
+        throw kv.key("pose").error(`the key views must be listed pose by pose (pose ${pose} after pose ${lastPose})`);
+      }
+      lastPose = pose;
+    });
+    const names = keyViews.map((kv) => kv.key("name").value);
+    if (!names.some((n) => n === baseView || n.endsWith(`/${baseView}`))) {
+      throw ext.key("baseView").error(`${repr(baseView)} is not one of the key views`);
+    }
+    const parts = ext.key("parts").items(1, MAX_PARTS);
+    for (const p of parts) {
+      p.key("name").asStr();
+      p.key("node").asInt(0);
+      p.key("mesh").asInt(0);
+      p.key("material").asInt(0);
+      const anchors = p.key("anchors3d");
+      if (anchors.asList().length !== nPoses) {
+        throw anchors.error(`one anchor per pose: expected ${nPoses}, got ${anchors.value.length}`);
+      }
+      for (const a of anchors.items()) a.asNumbers(3);
+      const distortions = p.key("distortions");
+      if (distortions.asList().length !== K) {
+        throw distortions.error(`one distortion per key view: expected ${K}, got ${distortions.value.length}`);
+      }
+      for (const d of distortions.items()) d.asNumbers(2);
+      p.key("depthBias").asNumber();
+      const keyTargets = p.key("keyTargets").asInt(1);
+      if (keyTargets !== K) throw p.key("keyTargets").error(`must be ${K}, one per key view, got ${keyTargets}`);
+      p.key("correctives").asInt(0);
+      p.key("colorAnimated").asBool();
+      errorRecord(p.key("fidelity"), ["maxError", "meanError", "keyOnlyMaxError"]);
+    }
+    const fidelity = ext.key("fidelity");
+    fidelity.key("tolerance").asNumber(null, null, 0.0);
+    errorRecord(fidelity, ["maxError", "meanError"]);
+    const cells = fidelity.key("cells").asInt(1);
+    if (cells !== count * nPoses) {
+      throw fidelity.key("cells").error(`${cells}, but ${count} cells x ${nPoses} poses make ${count * nPoses}`);
+    }
+    if (fidelity.has("betweenCells")) {
+      const between = fidelity.key("betweenCells");
+      between.key("views").asInt(1);
+      errorRecord(between, ["maxError", "p95Error"]);
+      between.key("worstView").asNumbers(3);
+      const worst = between.key("worstPart").asStr();
+      if (!parts.map((p) => p.key("name").value).includes(worst)) {
+        throw between.key("worstPart").error(`${repr(worst)} is not one of the parts`);
+      }
+    }
+  }
+
+  grid(ext) {
     const mode = ext.key("rollMode").asStr(["baked", "inPlane"]);
     const axes = ext.key("axes");
     const out = {};
@@ -630,19 +774,17 @@ class Reader {
     if (grid.count > MAX_CELLS) throw axes.error(`${grid.count} cells is over the ${MAX_CELLS}-cell limit`);
     const count = ext.key("cellCount").asInt(1);
     if (count !== grid.count) throw ext.key("cellCount").error(`${count}, but the axes make ${grid.count} cells`);
-    const duration = ext.key("cellDuration", 1.0).asNumber();
-    if (!(duration > 0)) throw ext.key("cellDuration").error("must be positive");
-    this.cellDuration = duration;
+    this.cellDuration = ext.key("cellDuration").asNumber(null, null, 0.0);
     return grid;
   }
 
   keyViews(ext) {
     return ext.key("keyViews").items(1, MAX_TARGETS).map((kv) => ({
       name: kv.key("name").asStr(),
-      pose: kv.key("pose", 0).asInt(0),
+      pose: kv.key("pose").asInt(0),
       yaw: kv.key("yaw").asNumber(),
       pitch: kv.key("pitch").asNumber(),
-      roll: kv.key("roll", 0.0).asNumber(),
+      roll: kv.key("roll").asNumber(),
       target: kv.key("target").asInt(0, MAX_TARGETS - 1),
     }));
   }
@@ -653,7 +795,9 @@ class Reader {
     if (!rootChildren.includes(info.node)) throw p.key("node").error(`node ${info.node} is not a child of the root node`);
     const node = doc.key("nodes").item(info.node, "node");
     if (node.key("mesh", null).value !== info.mesh) throw p.key("mesh").error(`node ${info.node} does not have mesh ${info.mesh}`);
-    info.material = p.has("material") ? p.key("material").asIndex("materials", doc) : null;
+    info.material = p.key("material").asIndex("materials", doc);
+    info.colorAnimated = p.key("colorAnimated").asBool();
+    info.at = p;
     return info;
   }
 
@@ -662,6 +806,9 @@ class Reader {
     const prim = mesh.key("primitives").items(1, 1)[0];
     const mode = prim.key("mode", 4).asInt();
     if (mode !== 4) throw prim.key("mode").error(`only TRIANGLES (4) are supported, got ${mode}`);
+    if (prim.has("material") && prim.key("material").asInt(0) !== info.material) {
+      throw prim.key("material").error(`material ${prim.key("material").value}, but the part says ${info.material}`);
+    }
     const attrs = prim.key("attributes");
     const where = `${mesh.where}.primitives[0]`;
     const pos = this.data.accessor(attrs.key("POSITION").asInt(0), ["VEC3"], { usedAs: `${where}.attributes.POSITION`, maxCount: MAX_VERTICES });
@@ -686,22 +833,20 @@ class Reader {
       for (let k = 0; k < n; k++) { xy[2 * k] = v[3 * k]; xy[2 * k + 1] = v[3 * k + 1]; }
       return xy;
     });
-    const keyTargets = p.key("keyTargets", null);
-    const correctives = p.key("correctives", null);
-    if (keyTargets.value !== null && correctives.value !== null) {
-      const want = keyTargets.asInt(0) + correctives.asInt(0);
-      if (want !== targetsAt.length) {
-        throw p.error(`keyTargets + correctives = ${want}, but mesh ${info.mesh} has ${targetsAt.length} targets`);
-      }
+    const want = p.key("keyTargets").asInt(0) + p.key("correctives").asInt(0);
+    if (want !== targetsAt.length) {
+      throw p.error(`keyTargets + correctives = ${want}, but mesh ${info.mesh} has ${targetsAt.length} targets`);
+    }
+    if (mesh.has("weights")) {
+      const w = mesh.key("weights");
+      if (w.asList().length !== targetsAt.length) throw w.error(`${w.value.length} weights for ${targetsAt.length} morph targets`);
+      for (const a of w.items()) a.asNumber();
     }
     const names = mesh.key("extras", {}).key("targetNames", null);
     let targetNames = targetsAt.map((_, t) => `target.${t}`);
     if (Array.isArray(names.value) && names.value.length === targetsAt.length) targetNames = names.items().map((a) => a.asStr());
-    let translucent = false;
-    if (info.material !== null) {
-      const mat = this.doc.key("materials").item(info.material, "material");
-      translucent = mat.key("alphaMode", "OPAQUE").asStr(["OPAQUE", "BLEND", "MASK"]) === "BLEND";
-    }
+    const mat = this.doc.key("materials").item(info.material, "material");
+    const translucent = mat.key("alphaMode", "OPAQUE").asStr(["OPAQUE", "BLEND", "MASK"]) === "BLEND";
     const rest = new Float32Array(2 * n);
     for (let k = 0; k < n; k++) { rest[2 * k] = pos.data[3 * k]; rest[2 * k + 1] = pos.data[3 * k + 1]; }
     return { name: info.name, rest, triangles: Uint32Array.from(idx), targets, targetNames, translucent, vertexCount: n };
@@ -711,7 +856,7 @@ class Reader {
     const out = [];
     let lastTime = -Infinity;
     ext.key("poses").items(1).forEach((pose, p) => {
-      const time = pose.key("time", 0.0).asNumber();
+      const time = pose.key("time").asNumber();
       if (time <= lastTime) throw pose.key("time").error(`pose times must increase (${fmtG(time)} after ${fmtG(lastTime)})`);
       lastTime = time;
       const mine = [];
@@ -734,7 +879,7 @@ class Reader {
       if (lo < -1e-6 || hi > 1 + 1e-6) throw pose.key("colors").error("colors must lie in 0..1");
       for (let k = 0; k < colors.length; k++) colors[k] = Math.min(1, Math.max(0, colors[k]));
       out.push({
-        name: pose.key("name", `pose${p}`).asStr(), time, translation: tables.translation, roll: tables.roll,
+        name: pose.key("name").asStr(), time, translation: tables.translation, roll: tables.roll,
         visible: tables.visible, weights: tables.weights, colors, viewWeights: vw, keyViews: mine,
       });
     });
@@ -743,15 +888,28 @@ class Reader {
 
   animation(index, meta, parts, maxTargets) {
     const anim = this.doc.key("animations").item(index, "animation");
-    anim.key("samplers").items(1);
+    anim.key("samplers").items(1, MAX_ENTRIES);
     const C = this.cells;
     const P = this.partCount;
     const byNode = new Map(meta.map((m, i) => [m.node, i]));
     const found = new Map();
     const PATHS = ["translation", "rotation", "scale", "weights"];
-    for (const ch of anim.key("channels").items(1)) {
+    const colored = new Map(); // material: its color channel
+    for (const ch of anim.key("channels").items(1, MAX_ENTRIES)) {
       const target = ch.key("target");
-      if (!target.has("node")) continue; // KHR_animation_pointer channels (material colors): the color table has them
+      if (!target.has("node")) {
+        // KHR_animation_pointer channels: the material colors (the color table has the values).
+        if (target.key("path", null).value === "pointer") {
+          const pointer = target.key("extensions", {}).key("KHR_animation_pointer", {}).key("pointer", null).value;
+          const m = typeof pointer === "string" ? COLOR_POINTER.exec(pointer) : null;
+          if (m) {
+            const material = parseInt(m[1], 10);
+            if (colored.has(material)) throw ch.error(`a second color channel for material ${material}`);
+            colored.set(material, ch);
+          }
+        }
+        continue;
+      }
       const node = target.key("node").asInt(0);
       const path = target.key("path").asStr();
       if (!byNode.has(node) || !PATHS.includes(path)) continue;
@@ -759,6 +917,11 @@ class Reader {
       const key = `${i}/${path}`;
       if (found.has(key)) throw ch.error(`a second ${path} channel for part ${repr(meta[i].name)}`);
       found.set(key, [ch, anim.key("samplers").item(ch.key("sampler").asInt(0), "sampler")]);
+    }
+    for (const m of meta) { // (an animated color may have no channel: toon25d export --no-color-channels)
+      if (!m.colorAnimated && colored.has(m.material)) {
+        throw m.at.key("colorAnimated").error(`false, but animations[${index}] animates the color of material ${m.material}`);
+      }
     }
     const T = maxTargets;
     const translation = new Float64Array(C * P * 3);
@@ -811,6 +974,25 @@ class Reader {
         }
       }
     });
+    for (const m of meta) {
+      if (!colored.has(m.material)) continue; // what three.js and Blender play: the table's colors, linear
+      const ch = colored.get(m.material);
+      const sampler = anim.key("samplers").item(ch.key("sampler").asInt(0), "sampler");
+      const interp = sampler.key("interpolation", "LINEAR").asStr();
+      if (interp !== "STEP") throw sampler.key("interpolation").error(`view-grid samplers must be STEP, got ${interp}`);
+      const inp = sampler.key("input").asInt(0);
+      if (!timesChecked.has(inp)) {
+        this.checkTimes(inp, sampler.key("input"));
+        timesChecked.add(inp);
+      }
+      const c = this.data.accessor(sampler.key("output").asInt(0), ["VEC4"], {
+        count: C + 1, usedAs: `${sampler.where}.output (color of part ${repr(m.name)})`,
+      }).data;
+      let lo = Infinity;
+      let hi = -Infinity;
+      for (let k = 0; k < c.length; k++) { if (c[k] < lo) lo = c[k]; if (c[k] > hi) hi = c[k]; }
+      if (lo < -1e-6 || hi > 1 + 1e-6) throw sampler.key("output").error(`colors of part ${repr(m.name)} must lie in 0..1`);
+    }
     let big = 0;
     for (let k = 0; k < translation.length; k++) big = Math.max(big, Math.abs(translation[k]));
     for (let k = 0; k < weights.length; k++) big = Math.max(big, Math.abs(weights[k]));
@@ -861,10 +1043,12 @@ class Reader {
     const nodes = this.doc.key("nodes").items();
     const parent = new Map();
     nodes.forEach((n, i) => {
-      for (const c of n.key("children", []).items()) {
+      for (const c of n.key("children", []).items(0, nodes.length)) {
         const ci = c.asInt(0);
         if (ci >= nodes.length) throw c.error(`child ${ci} out of range (the file has ${nodes.length} nodes)`);
-        if (parent.has(ci) && parent.get(ci) !== i) throw c.error(`node ${ci} has two parents`);
+        if (parent.has(ci)) { // (so the children of all nodes together are at most the nodes)
+          throw c.error(parent.get(ci) !== i ? `node ${ci} has two parents` : `node ${ci} is listed twice`);
+        }
         parent.set(ci, i);
       }
     });
