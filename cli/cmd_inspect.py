@@ -1,9 +1,12 @@
 """`toon25d inspect FILE.glb [--json]`: what an exported file holds, read through its format.
 
-Reads the file as an engine would (standard glTF plus the TOON25D_view_grid
-extension; docs/file-format.md), never through the solver: model, grid, parts,
-morph targets, poses, fidelity, size, and the Khronos glTF-Validator's verdict
-when Node and the validator are installed.
+Reads the file through the player's own loader (`toon25d.runtime.load_character`,
+the one GLB reader of the project: every field checked, external buffers only
+from the file's folder and only regular files, the work bounded), never through
+the solver, and describes what it returns: model, grid, parts, morph targets,
+poses, fidelity, size, and the Khronos glTF-Validator's verdict when Node and
+the validator are installed. A file the loader refuses is one located line,
+``toon25d inspect: FILE: where: what``, and exit status 1.
 """
 import json
 import os
@@ -20,54 +23,57 @@ def add_parser(sub):
 
 
 def describe(path, validator=True):
-    """The JSON-ready description that `toon25d inspect --json` prints."""
-    from toon25d.exporter import GlbFormatError, ValidatorUnavailable, read_glb, validate_glb
+    """The JSON-ready description that `toon25d inspect --json` prints.
+
+    Raises
+    ------
+    UserError
+        The file cannot be read or the loader refuses it (the loader's located message).
+    """
+    from toon25d.runtime import LoadError, load_character
 
     try:
-        f = read_glb(path)
-    except FileNotFoundError:
-        raise UserError(f"{path}: no such file") from None
-    except IsADirectoryError:
-        raise UserError(f"{path}: is a folder") from None
-    except GlbFormatError as e:
+        c = load_character(path)
+    except LoadError as e:
         raise UserError(str(e)) from None
-    ext = f.extension
-    gltf = f.gltf
+    ext = c.extension
     out = {
         "file": os.fspath(path),
-        "size": f.size,
-        "format": {"extension": "TOON25D_view_grid", "version": ext["version"], "generator": ext.get("generator")},
-        "model": ext["model"],
-        "modelScale": ext["modelScale"],
-        "height": ext["height"],
-        "grid": {"axes": ext["axes"], "cellOrder": ext["cellOrder"], "cellCount": ext["cellCount"],
+        "size": c.file_size,
+        "format": {"extension": "TOON25D_view_grid", "version": ext["version"], "generator": ext["generator"]},
+        "model": c.name,
+        "modelScale": c.model_scale,
+        "height": c.height,
+        "grid": {"axes": ext["axes"], "cellOrder": ext["cellOrder"], "cellCount": c.cell_count,
                  "cellDuration": ext["cellDuration"], "sampleOffset": ext["sampleOffset"], "rollMode": ext["rollMode"],
                  "eulerOrder": ext["eulerOrder"], "alpha": ext["alpha"], "layering": ext["layering"]},
         "keyViews": ext["keyViews"],
-        "poses": [{"name": p["name"], "time": p["time"], "animation": p["animation"],
-                   "animationName": gltf.animations[p["animation"]].name} for p in ext["poses"]],
-        "loop": ext["loop"],
-        "duration": ext["duration"],
+        "poses": [{"name": p.name, "time": p.time, "animation": p.animation, "animationName": p.animation_name}
+                  for p in c.poses],
+        "loop": c.loop,
+        "duration": c.duration,
         "parts": [{
             "name": part.name,
             "vertices": int(len(part.rest)),
             "triangles": int(len(part.triangles)),
             "keyTargets": part.info["keyTargets"],
             "correctives": part.info["correctives"],
-            "targetNames": part.target_names,
+            "targetNames": list(part.target_names),
             "alphaMode": part.alpha_mode,
             "colorAnimated": part.info["colorAnimated"],
             "fidelity": part.info["fidelity"],
-        } for part in f.parts],
-        "morphTargets": int(sum(len(p.targets) for p in f.parts)),
+        } for part in c.parts],
+        "morphTargets": int(sum(len(p.targets) for p in c.parts)),
         # Blender and Unity clamp morph weights to [0, 1]: a file outside it plays wrong there.
-        "weightRange": _weight_range(f),
-        "triangles": int(sum(len(p.triangles) for p in f.parts)),
-        "fidelity": ext["fidelity"],
-        "extensionsUsed": list(gltf.extensionsUsed or []),
-        "extensionsRequired": list(gltf.extensionsRequired or []),
+        "weightRange": _weight_range(c),
+        "triangles": int(c.triangle_count),
+        "fidelity": c.fidelity,
+        "extensionsUsed": list(c.extensions_used),
+        "extensionsRequired": list(c.extensions_required),
     }
     if validator:
+        from toon25d.exporter import ValidatorUnavailable, validate_glb
+
         try:
             report = validate_glb(path)
             issues = report.get("issues", {})
@@ -80,10 +86,15 @@ def describe(path, validator=True):
     return out
 
 
-def _weight_range(f):
-    """[lowest, highest] morph weight over every cell of every pose and the meshes' defaults."""
-    values = [w for pose in f.poses for w in pose.weights if w.size]
-    values += [part.base_weights for part in f.parts if len(part.base_weights)]
+def _weight_range(c):
+    """[lowest, highest] morph weight over every cell of every pose and the meshes' defaults.
+
+    The loader's weight tables are padded with zeros past each part's own targets: only a
+    part's own columns count.
+    """
+    values = [pose.weights[:, i, :len(part.targets)] for pose in c.poses for i, part in enumerate(c.parts)
+              if len(part.targets)]
+    values += [part.base_weights for part in c.parts if len(part.base_weights)]
     if not values:
         return [0.0, 0.0]
     return [float(min(v.min() for v in values)), float(max(v.max() for v in values))]

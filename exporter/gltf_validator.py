@@ -3,6 +3,12 @@
 Install once: ``npm ci --prefix tools/gltf-validator`` (the project's setup script does).
 `validate_glb(path)` returns the validator's report (a dict: ``issues.numErrors``,
 ``issues.numWarnings``, ``issues.messages``, ...).
+
+The script (tools/gltf-validator/validate.mjs) reads files as the player does:
+only regular files, size-bounded, and external resources (every buffer or image
+URI, used or not) only from the file's own folder; a refused one is an
+``IO_ERROR`` message at its URI saying why. So a hostile file can make the
+validator neither read outside its folder nor wait on a FIFO or a device.
 """
 import json
 import os
@@ -52,7 +58,7 @@ def validate_glb(path, timeout=120):
     RuntimeError
         The validator could not run on the file.
     """
-    cmd = validator_command() + [os.fspath(path)]
+    cmd = validator_command() + [os.path.abspath(os.fspath(path))]  # (a name starting with "-" is no option)
     try:
         done = subprocess.run(cmd, capture_output=True, text=True, timeout=timeout)
     except subprocess.TimeoutExpired:

@@ -1,8 +1,14 @@
 """read_glb: a toon25d `.glb` read back through its file format only (docs/file-format.md).
 
-This is a reference reader: it uses standard glTF (pygltflib) and the root
-extension `TOON25D_view_grid`, never the solver, so `toon25d inspect` and the
-round-trip tests see exactly what an engine sees.
+A test oracle, for trusted files only: the round-trip tests read the exporter's
+own output with it, through standard glTF (pygltflib) and the root extension
+`TOON25D_view_grid`, never the solver, as an independent second reader of the
+format. It checks little (a missing field is a KeyError, sizes are not bounded,
+every buffer view is read from the BIN chunk whatever its buffer), so nothing
+that reads a user's file uses it: `toon25d inspect`, the viewers and the player
+read through the one hardened loader, `toon25d.runtime.load_character`. (It
+stays in the package, not under tests/, because `GlbFormatError` is still
+imported from `toon25d.exporter`.)
 """
 import re
 from dataclasses import dataclass
