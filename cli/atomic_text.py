@@ -19,4 +19,4 @@ def write_bytes_atomically(path, data):
     try:
         write_atomic(path, data)
     except WriteError as e:
-        raise UserError(str(e).replace("write_atomic: ", "")) from None
+        raise UserError(e.reason) from None

@@ -179,7 +179,7 @@ def _attempt(path, output, options, model=None, progress=None):
         model = read_source(path) if model is None else model
         report = export_model(model, output, options, progress=progress)
     except WriteError as e:
-        return "failed", str(e).replace("write_atomic: ", "").replace("export: ", "")
+        return "failed", e.reason
     except UserError as e:
         return "failed", str(e)
     except Exception as e:

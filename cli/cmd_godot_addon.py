@@ -8,10 +8,8 @@ own in that folder are left alone. ``--enable`` also turns the plugin on in
 must be reimported).
 """
 import importlib.util
-import os
 import re
 import sys
-import tempfile
 from pathlib import Path
 
 from .errors import UserError
@@ -54,17 +52,13 @@ def add_parser(sub):
 
 
 def _write_atomic(path, data):
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    """Bytes to `path`, whole or not at all (the project's one atomic writer)."""
+    from toon25d.runtime.atomic_files import WriteError, write_atomic
+
     try:
-        with os.fdopen(fd, "wb") as f:
-            f.write(data)
-        os.replace(tmp, path)
-    except BaseException:
-        try:
-            os.unlink(tmp)
-        except OSError:
-            pass
-        raise
+        write_atomic(path, data)
+    except WriteError as e:
+        raise UserError(f"cannot write {path}: {e.reason}") from None
 
 
 _SECTION = re.compile(r"^\[(?P<name>[^\]]+)\]\s*$")

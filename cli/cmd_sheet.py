@@ -1,7 +1,6 @@
 """`toon25d sheet MODEL -o sheet.png [--size N] [--columns C]`: a contact sheet of the exact solver."""
 import os
 import sys
-import tempfile
 
 from toon25d.inputs import read_source
 from toon25d.main import UserError
@@ -34,27 +33,10 @@ def run(args):
 
 
 def write_png_atomically(image, path):
-    """Save a PIL image as PNG through a temporary file in the same folder, then rename."""
-    folder = os.path.dirname(os.path.abspath(path))
-    try:
-        fd, tmp = tempfile.mkstemp(dir=folder, prefix=".sheet.", suffix=".png.tmp")
-    except OSError as e:
-        raise UserError(f"cannot write {path}: {e.strerror or e}") from None
-    try:
-        with os.fdopen(fd, "wb") as f:
-            image.save(f, format="PNG", optimize=True)
-        os.chmod(tmp, 0o644)
-        os.replace(tmp, path)
-    except OSError as e:
-        _remove(tmp)
-        raise UserError(f"cannot write {path}: {e.strerror or e}") from None
-    except BaseException:
-        _remove(tmp)
-        raise
+    """Save a PIL image as PNG, whole or not at all (the project's one atomic writer)."""
+    from toon25d.runtime.atomic_files import WriteError, write_atomic
 
-
-def _remove(path):
     try:
-        os.remove(path)
-    except OSError:
-        pass
+        write_atomic(path, lambda f: image.save(f, format="PNG", optimize=True))
+    except WriteError as e:
+        raise UserError(f"cannot write {path}: {e.reason}") from None

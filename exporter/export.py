@@ -121,7 +121,7 @@ def export_model(source, output, options=None, progress=None):
     if not os.path.isdir(folder):
         # Checked before the bake: a long bake should not end in "no such folder".
         from .atomic_write import WriteError
-        raise WriteError(f"export: output folder {folder} does not exist")
+        raise WriteError(f"output folder {folder} does not exist", operation="export")
     data, b = export_bytes(model, options, progress)
     write_atomic(output, data)
     seconds = time.perf_counter() - t0

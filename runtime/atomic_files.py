@@ -45,7 +45,22 @@ STALE_AFTER = 86400.0
 
 
 class WriteError(OSError):
-    """An output that cannot be written; the message names the operation, the path and the reason."""
+    """An output that cannot be written; the message names the operation, the path and the reason.
+
+    Attributes
+    ----------
+    operation : str or None
+        What failed (``"write_atomic"``, ``"export"``): the message's prefix, if any.
+    reason : str
+        The message without the prefix, for a command that names the operation itself.
+    """
+
+    def __init__(self, reason, operation=None):
+        super().__init__(reason if operation is None else f"{operation}: {reason}")
+        self.operation, self.reason = operation, reason
+
+    def __str__(self):
+        return self.reason if self.operation is None else f"{self.operation}: {self.reason}"
 
 
 def write_atomic(path, data, chunk=1 << 20, progress=None):
@@ -71,9 +86,9 @@ def write_atomic(path, data, chunk=1 << 20, progress=None):
     path = os.fspath(path)
     folder = os.path.dirname(os.path.abspath(path))
     if not os.path.isdir(folder):
-        raise WriteError(f"write_atomic: output folder {folder} does not exist")
+        raise WriteError(f"output folder {folder} does not exist", operation="write_atomic")
     if os.path.isdir(path):
-        raise WriteError(f"write_atomic: {path} is a folder, not a file name")
+        raise WriteError(f"{path} is a folder, not a file name", operation="write_atomic")
     # SIGINT and SIGTERM wait while the temporary file is created, so that one cannot land between
     # its creation and the `try` that removes it; they land right after, inside it.
     held = _hold_signals()
@@ -81,7 +96,7 @@ def write_atomic(path, data, chunk=1 << 20, progress=None):
         fd, tmp = _create_temporary(folder, os.path.basename(path))
     except OSError as e:
         _release_signals(held)
-        raise WriteError(f"write_atomic: cannot write in {folder}: {e.strerror or e}") from None
+        raise WriteError(f"cannot write in {folder}: {e.strerror or e}", operation="write_atomic") from None
     f = None
     try:
         _release_signals(held)
@@ -110,7 +125,7 @@ def write_atomic(path, data, chunk=1 << 20, progress=None):
         finally:
             _release_signals(held)
         if isinstance(e, OSError) and not isinstance(e, WriteError):
-            raise WriteError(f"write_atomic: cannot write {path}: {e.strerror or e}") from None
+            raise WriteError(f"cannot write {path}: {e.strerror or e}", operation="write_atomic") from None
         raise
     _close(f, fd)  # after the rename: the lock is held until the target is in place
 
