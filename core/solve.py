@@ -247,6 +247,7 @@ class ModelSolver:
         colors = np.zeros((N, P, 4))
         turns = np.zeros((N, P))
         turn_cos, turn_sin = np.zeros((N, P)), np.zeros((N, P))
+        blending = sum(1 for _, share in shares if share != 0.0) > 1  # at a pose's own time: no blend
         local = [np.zeros((N,) + rest.shape) if len(shares) > 1 else None for rest in self.rest_shapes]
         offsets = np.cumsum([0] + [len(p.key_names) for p in self.poses])
         for k, share in shares:
@@ -267,7 +268,7 @@ class ModelSolver:
             for i, blend in enumerate(pose.blends):
                 shape = blend.solve(w) if self.options.shapes == "arap" else blend.solve_linear(w)
                 turn = blend.turns(w)
-                if share == 1.0:
+                if not blending:
                     local[i] = shape  # one pose: no blend, no copy
                     turns[:, i] = turn
                 else:
@@ -276,7 +277,7 @@ class ModelSolver:
                     local[i] += share * (shape @ np.swapaxes(rotation_2x2(-turn), -1, -2))
                     turn_cos[:, i] += share * np.cos(turn)
                     turn_sin[:, i] += share * np.sin(turn)
-        if len(shares) > 1:
+        if blending:
             turns = np.arctan2(turn_sin, turn_cos)
             for i in range(P):
                 local[i] = local[i] @ np.swapaxes(rotation_2x2(turns[:, i]), -1, -2)
