@@ -8,6 +8,8 @@ unique one, by index otherwise; unknown names get the closest known one as a hin
 import difflib
 import json
 import math
+import re
+import sys
 
 import numpy as np
 
@@ -29,6 +31,26 @@ _TRANSFORM_FIELDS = {"translate", "rotate", "scale"}
 _POSE_FIELDS = {"name", "time", "views"}
 # Coordinates past this (model units) would overflow the areas and 2x2 maps of eq. (5).
 MAX_COORDINATE = 1e9
+# The farthest a coordinate (a vertex, an anchor) may be from the origin, in model heights (the
+# base-view height): a .glb stores positions in float32, which rounds a value by up to 2^-24
+# (6e-8) of itself, so at 1e4 heights the rounding is 6e-4 of the height, inside the exporter's
+# 0.1% tolerance; at 1.7e4 heights rounding alone would use all of it.
+MAX_HEIGHTS = 1e4
+# Eq. (3) raises view distances as small as tol.key_view (1e-6) to the power alpha:
+# (1e-6)^alpha stays under float64's 1.8e308 only while alpha >= -51.
+MIN_ALPHA = -50.0
+# Pose times and durations (seconds) are at most this in magnitude, so that spans and default
+# loop durations stay finite and readable.
+MAX_TIME = 1e9
+# A .glb writes pose times with 9 significant digits: two times closer than this fraction of
+# their size would be written equal (a file no player accepts), and so would a loop's duration
+# and the poses' span.
+TIME_SPACING = 1e-7
+# How deep JSON may nest: the format's deepest value is 9 levels down
+# (poses[].views[].parts.NAME.transform.scale[]), and Python's decoder recurses once a level.
+MAX_NESTING = 32
+# The largest integer a float64 holds (an integer past it cannot be a coordinate or a time).
+_MAX_INT = int(sys.float_info.max)
 
 
 def read_model(path):
@@ -53,8 +75,15 @@ def read_model(path):
             raw = f.read()
     except OSError as e:
         raise ModelError([Problem("", f"cannot read file: {e.strerror or e}")], source=path) from None
+    deep = _too_deep(raw)
+    if deep is not None:
+        raise ModelError([Problem("", deep)], source=path)
     try:
         data = json.loads(raw.decode("utf-8"), parse_constant=_reject_constant)
+    except RecursionError:
+        # Not expected past `_too_deep`; kept so that no nesting can crash the reader.
+        raise ModelError([Problem("", f"invalid JSON: nested too deeply (at most {MAX_NESTING} levels)")],
+                         source=path) from None
     except UnicodeDecodeError as e:
         raise ModelError([Problem("", f"not UTF-8 text (byte {e.start})")], source=path) from None
     except json.JSONDecodeError as e:
@@ -66,6 +95,32 @@ def read_model(path):
 
 def _reject_constant(name):
     raise ValueError(f"invalid JSON: {name} is not a number in JSON")
+
+
+_JSON_STRING = re.compile(rb'"(?:[^"\\]|\\.)*"')
+
+
+def _too_deep(raw, limit=MAX_NESTING):
+    """The problem of JSON bytes nested deeper than `limit` (with its line and column), else None.
+
+    Brackets inside strings do not count; the strings are blanked out, keeping every offset.
+    """
+    if raw.count(b"[") + raw.count(b"{") <= limit:
+        return None
+    blank = _JSON_STRING.sub(lambda m: b'"' + b"." * (len(m.group()) - 2) + b'"', raw)
+    a = np.frombuffer(blank, dtype=np.uint8)
+    opens = (a == ord("[")) | (a == ord("{"))
+    where = np.flatnonzero(opens | (a == ord("]")) | (a == ord("}")))
+    depth = np.cumsum(np.where(opens[where], 1, -1).astype(np.int32))
+    over = np.flatnonzero(depth > limit)
+    if not len(over):
+        return None
+    pos = int(where[over[0]])
+    start = raw.rfind(b"\n", 0, pos) + 1
+    line = raw.count(b"\n", 0, pos) + 1
+    column = len(raw[start:pos].decode("utf-8", "replace")) + 1
+    return (f"invalid JSON: nested deeper than {limit} levels at line {line} column {column} "
+            f"(a source model nests at most 9)")
 
 
 def parse_model(data, source=""):
@@ -151,6 +206,9 @@ class _Checker:
         self.problems = []
         # The whole-mesh-clockwise problems, summed up when every part has one.
         self.mirrored_meshes = []
+        # The model's base-view height, once every part's mesh is valid: coordinates are then
+        # checked against MAX_HEIGHTS of it.
+        self.height = None
 
     # -- primitives -------------------------------------------------------
     def fail(self, path, message):
@@ -194,11 +252,17 @@ class _Checker:
                 self.note(path, f"missing field '{key}'")
         return value
 
-    def number(self, value, path):
+    def number(self, value, path, limit=None, what="in magnitude"):
+        """A finite number as a float; with `limit`, at most that in magnitude."""
         if isinstance(value, bool) or not isinstance(value, (int, float)):
             self.fail(path, f"expected a number, got {_kind(value)}")
+        if isinstance(value, int) and abs(value) > _MAX_INT:
+            self.fail(path, f"number too large: an integer of {len(str(abs(value)))} digits "
+                            f"(a float64 holds at most {sys.float_info.max:.3g})")
         if not math.isfinite(value):
             self.fail(path, f"expected a finite number, got {value}")
+        if limit is not None and abs(value) > limit:
+            self.fail(path, f"expected at most {limit:g} {what}, got {float(value):g}")
         return float(value)
 
     def string(self, value, path):
@@ -210,6 +274,26 @@ class _Checker:
         if not isinstance(value, list) or not value:
             self.fail(path, f"expected a non-empty list, got {_kind(value)}")
         return value
+
+    def far(self, points, path, index=None, verb=None):
+        """Note where (n, 2) `points` go past `MAX_HEIGHTS` model heights from the origin (what a float32
+        file cannot hold within the tolerance); True when they do. `index`: the path names the point
+        (``path[k]``); `verb`: the path names what put it there (a transform)."""
+        if self.height is None or points is None or not len(points):
+            return False
+        reach = np.abs(points).max(axis=1)
+        k = int(np.argmax(reach))
+        ratio = float(reach[k]) / self.height
+        if not ratio > MAX_HEIGHTS:
+            return False
+        x, y = (float(c) for c in points[k])
+        where = f"{path}[{k}]" if index else path
+        what = f"{verb} vertex {k} to ({x:.6g}, {y:.6g})" if verb else f"({x:.6g}, {y:.6g}) is"
+        self.note(where, f"{what} {ratio:.3g} model heights from the origin (the height is {self.height:.6g}): "
+                         f"a .glb's float32 rounds it there by up to {100 * ratio * 2.0 ** -24:.3g}% of the height; "
+                         f"a model stays within {MAX_HEIGHTS:g} heights of the origin, where that rounding is "
+                         f"inside the 0.1% tolerance")
+        return True
 
     def point(self, value, path):
         if not isinstance(value, list) or len(value) != 2:
@@ -300,6 +384,9 @@ class _Checker:
             alpha = self._try(self.number, data["alpha"], "alpha")
             if alpha is not None and not alpha < 0:
                 self.note("alpha", f"expected a negative number (eq. 3 weights near views more), got {alpha:g}")
+            elif alpha is not None and alpha < MIN_ALPHA:
+                self.note("alpha", f"expected {MIN_ALPHA:g} or more, got {alpha:g}: eq. 3 raises view distances "
+                                   f"down to {tol.key_view:g} to this power, which overflows float64 under -51")
         base_view = None
         if "base_view" in data:
             base_view = self._try(self.string, data["base_view"], "base_view")
@@ -336,9 +423,13 @@ class _Checker:
                 loop = False
             times = [t for _, t, _ in checked if t is not None]
             if "duration" in data:
-                duration = self._try(self.number, data["duration"], "duration")
+                duration = self._try(self.number, data["duration"], "duration", MAX_TIME, "seconds")
                 if duration is not None and loop and times and not duration > times[-1] - times[0]:
                     self.note("duration", f"a looping animation needs a duration over {times[-1] - times[0]:g} (the last pose's time minus the first's), got {duration:g}")
+                elif duration is not None and loop and times and not _apart(times[-1] - times[0], duration):
+                    self.note("duration", f"{duration:.10g} is too close to the poses' span ({times[-1] - times[0]:.10g}): "
+                                          f"a .glb writes them with 9 significant digits, so the duration must be "
+                                          f"over the span by at least {TIME_SPACING:g} of it")
                 if duration is not None and not loop:
                     self.note("duration", "only meaningful with 'loop': true")
             elif loop and times:
@@ -361,6 +452,7 @@ class _Checker:
             return None
         out = _Parts()
         labels = _labels(parts_list)
+        meshes = []
         for i, p in enumerate(parts_list):
             path = f"parts[{labels[i]}]"
             if self._try(self.obj, p, path, _PART_FIELDS, ("name", "mesh")) is None:
@@ -373,13 +465,22 @@ class _Checker:
                 self.note(_join(path, "name"), f"duplicate part name {name!r}")
                 name = None
             color = self._try(self.color, p.get("color", "#ffffffff"), _join(path, "color"))
-            bias = self._try(self.number, p.get("depth_bias", 0.0), _join(path, "depth_bias"))
+            bias = self._try(self.number, p.get("depth_bias", 0.0), _join(path, "depth_bias"), MAX_COORDINATE,
+                             "in magnitude (model units)")
             mesh = self._try(self.mesh, p["mesh"], _join(path, "mesh")) if "mesh" in p else None
+            meshes.append((_join(path, "mesh.vertices"), None if mesh is None else mesh[0]))
             if name is not None:
                 out.names.append(name)
                 out.meshes[name] = None if mesh is None else Part(
                     name=name, color=np.ones(4) if color is None else color, depth_bias=bias or 0.0,
                     vertices=mesh[0], triangles=mesh[1])
+        # The height is known only when every mesh is: a part left out could be the tallest.
+        if meshes and len(meshes) == len(parts_list) and all(v is not None for _, v in meshes):
+            ys = np.concatenate([v[:, 1] for _, v in meshes])
+            height = float(ys.max() - ys.min())
+            self.height = height if height > 0 else None
+            for vpath, v in meshes:
+                self.far(v, vpath, index=True)
         # A model drawn in screen coordinates has every mesh clockwise: say so once.
         if len(parts_list) >= 2 and len(self.mirrored_meshes) == len(parts_list):
             summed = {id(p) for p in self.mirrored_meshes}
@@ -462,10 +563,15 @@ class _Checker:
             if name is not None and name in seen:
                 self.note(_join(path, "name"), f"duplicate pose name {name!r}")
             seen.add(name)
-            time = self._try(self.number, p["time"], _join(path, "time")) if "time" in p else None
+            time = self._try(self.number, p["time"], _join(path, "time"), MAX_TIME, "seconds in magnitude") \
+                if "time" in p else None
             if time is not None:
                 if last is not None and not time > last:
                     self.note(_join(path, "time"), f"pose times must increase: {time:g} after {last:g}")
+                elif last is not None and not _apart(last, time):
+                    self.note(_join(path, "time"), f"{time:.10g} is only {time - last:.3g} after the pose before: "
+                                                   f"a .glb writes times with 9 significant digits, so poses must be "
+                                                   f"at least {TIME_SPACING:g} of their time apart")
                 last = time if last is None else max(last, time)
             views = None
             vpath = _join(path, "views")
@@ -598,6 +704,7 @@ class _Checker:
         shape = None
         if has_v:
             shape = self._try(self.points, entry["vertices"], _join(path, "vertices"), n)
+            self.far(shape, _join(path, "vertices"), index=True)
         if has_t:
             shape = self._try(self.transform, entry["transform"], _join(path, "transform"), part, base_anchor)
         if has_v and has_t or part is None:
@@ -607,8 +714,11 @@ class _Checker:
         if is_base and shape is not None and not np.array_equal(shape, part.vertices):
             self.note(where, "the base view's shape is the part's mesh (parts[].mesh); leave this out")
         anchor = self._try(self.point, entry["anchor"], _join(path, "anchor")) if "anchor" in entry else None
+        if anchor is not None:
+            self.far(anchor[None], _join(path, "anchor"))
         color = self._try(self.color, entry["color"], _join(path, "color")) if "color" in entry else None
-        depth = self._try(self.number, entry["depth"], _join(path, "depth")) if "depth" in entry else None
+        depth = self._try(self.number, entry["depth"], _join(path, "depth"), MAX_COORDINATE,
+                          "in magnitude (model units)") if "depth" in entry else None
         hide = entry.get("hidden", False)
         if not isinstance(hide, bool):
             self.note(_join(path, "hidden"), f"expected true or false, got {_kind(hide)}")
@@ -670,7 +780,13 @@ class _Checker:
         # Each number may be in range while the shape they make is not (eq. 5 would overflow).
         if not np.all(np.abs(shape) <= MAX_COORDINATE):
             self.fail(path, f"moves the shape too far (coordinates over {MAX_COORDINATE:g} in magnitude)")
+        self.far(shape, path, verb="moves")
         return shape
+
+
+def _apart(a, b):
+    """Whether b is far enough over a to stay over it when both are written with 9 significant digits."""
+    return b - a > TIME_SPACING * max(abs(a), abs(b))
 
 
 def _join(path, key):

@@ -456,3 +456,74 @@ def test_nothing_is_returned_when_anything_is_wrong():
     doc = mutate(lambda d: d["views"][1]["parts"]["ear"].update(vertice=[]))
     assert [str(p) for p in validate_model(doc)] == problems_of(doc)
     assert validate_model(two_view_doc()) == []
+
+
+# -- magnitudes and nesting (issue 13: no input that crashes) ------------------------------
+
+def test_integers_past_float64_are_located():
+    big = int("9" * 400)
+    doc = mutate(lambda d: d["parts"][0]["mesh"]["vertices"][3].__setitem__(0, big))
+    assert problems_of(doc) == ["parts[head].mesh.vertices[3][0]: number too large: an integer of 400 digits "
+                                "(a float64 holds at most 1.8e+308)"]
+    assert_problem(mutate(lambda d: d.update(alpha=-big)), "alpha", "number too large")
+    doc = walk_doc_for_validation()
+    doc["poses"][1]["time"] = big
+    assert_problem(doc, "poses[b].time", "number too large")
+
+
+def test_alpha_under_minus_50_is_refused():
+    assert_problem(mutate(lambda d: d.update(alpha=-51)), "alpha", "expected -50 or more, got -51")
+    parse_model(mutate(lambda d: d.update(alpha=-50)))
+
+
+def test_pose_times_are_bounded_and_apart():
+    doc = walk_doc_for_validation()
+    doc["poses"][1]["time"] = 2e9
+    assert_problem(doc, "poses[b].time", "expected at most 1e+09 seconds in magnitude, got 2e+09")
+    doc = walk_doc_for_validation()
+    doc["poses"][0]["time"], doc["poses"][1]["time"] = 1e6, 1e6 + 1e-3
+    assert_problem(doc, "poses[b].time", "is only 0.001 after the pose before: a .glb writes times with 9 "
+                                         "significant digits")
+    doc = walk_doc_for_validation()
+    doc.update(loop=True, duration=0.5 * (1 + 1e-9))
+    doc["poses"][0]["time"], doc["poses"][1]["time"] = 0.0, 0.5
+    assert_problem(doc, "duration", "is too close to the poses' span")
+
+
+def test_depths_are_bounded():
+    assert_problem(mutate(lambda d: d["parts"][0].update(depth_bias=1e300)), "parts[head].depth_bias",
+                   "expected at most 1e+09 in magnitude (model units)")
+
+    def depth(d):
+        for j, view in enumerate(d["views"]):
+            view["parts"]["head"]["depth"] = -1e12 if j else 0.0
+    assert_problem(mutate(depth), "views[right].parts.head.depth", "expected at most 1e+09 in magnitude")
+
+
+@pytest.mark.parametrize("fn,path", [
+    (lambda d: d["views"][1]["parts"]["ear"]["transform"].update(translate=[1e8, 0]), "views[right].parts.ear.transform"),
+    (lambda d: d["views"][1]["parts"]["ear"].update(anchor=[0, -1e9]), "views[right].parts.ear.anchor"),
+    (lambda d: d["parts"][1]["mesh"].update(vertices=(np.array(d["parts"][1]["mesh"]["vertices"]) + [1e6, 0]).tolist()),
+     "parts[ear].mesh.vertices[11]"),
+])
+def test_coordinates_past_1e4_heights_are_refused(fn, path):
+    found = problems_of(mutate(fn))
+    assert any(p.startswith(path + ":") and "model heights from the origin" in p and "within 10000 heights" in p
+               for p in found), found
+
+
+def test_coordinates_within_1e4_heights_are_kept():
+    height = parse_model(two_view_doc()).height
+    parse_model(mutate(lambda d: d["views"][1]["parts"]["ear"].update(anchor=[9000 * height, 0])))
+
+
+def test_deep_nesting_is_located(tmp_path):
+    path = tmp_path / "m.toon.json"
+    doc = two_view_doc()
+    doc["colour"] = 0
+    path.write_text(json.dumps(doc).replace('"colour": 0', '"colour": ' + "[" * 40 + "]" * 40))
+    with pytest.raises(ModelError, match=r"^.*: invalid JSON: nested deeper than 32 levels at line 1 column \d+"):
+        read_model(path)
+    # 20 levels under an unknown field: only the unknown field is reported.
+    path.write_text(json.dumps(doc).replace('"colour": 0', '"colour": ' + "[" * 20 + "]" * 20))
+    assert_problem(json.loads(path.read_text()), "colour", "unknown field")
