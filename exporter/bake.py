@@ -396,6 +396,8 @@ def bake(model, options=None, progress=None):
     bake : Bake
     """
     options = BakeOptions() if options is None else options
+    from .bake_limits import check_bake  # memory, float32 range and cell count: refused before anything is allocated
+    check_bake(model, options)
     cutouts = _hide_thresholds(model, options)  # before the solve: a misspelled part fails at once
     timings = {}
     t0 = time.perf_counter()

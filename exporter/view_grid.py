@@ -12,6 +12,16 @@ import numpy as np
 from toon25d.core import euler_to_matrix, matrix_to_euler
 
 ROLL_CHOICES = ("auto", "on", "off")
+# The finest grid step (degrees). Cells grow as 1/step^2 (1/step^3 with roll), and so do the
+# bake's memory and the file: at 1 degree a pose has 65,160 cells, whose float32 remainder
+# alone is half a gigabyte for the 3,438-vertex parade sample (`bake_limits`); with roll
+# 23,457,600 cells, past what glTF's float32 keyframe times count (2^24).
+MIN_STEP = 1.0
+
+
+def _cells(step, roll):
+    n = int(round(360.0 / step))
+    return n * (int(round(180.0 / step)) + 1) * (n if roll else 1)
 
 
 @dataclass(frozen=True)
@@ -21,8 +31,8 @@ class GridOptions:
     Attributes
     ----------
     step : float
-        Degrees between cells on every axis; must divide 180 (10: the paper's
-        limited-style camera).
+        Degrees between cells on every axis, from `MIN_STEP` (1) to 90; must
+        divide 180 (10: the paper's limited-style camera).
     roll : {"auto", "on", "off"}
         "on" bakes a roll axis, "off" holds roll at 0 (the runtime rotates the
         character in-plane), "auto" bakes it when any key view has a nonzero roll.
@@ -37,6 +47,9 @@ class GridOptions:
         step = self.step
         if isinstance(step, bool) or not isinstance(step, (int, float)) or not np.isfinite(step):
             raise ValueError(f"view_grid: step must be a number of degrees, got {step!r}")
+        if 0 < step < MIN_STEP:
+            raise ValueError(f"view_grid: step must be at least {MIN_STEP:g} degree, got {step:g}: the grid would have "
+                             f"over {_cells(MIN_STEP, False):,} cells a pose ({_cells(MIN_STEP, True):,} with a roll axis)")
         if not 0 < step <= 90:
             raise ValueError(f"view_grid: step must be over 0 and at most 90 degrees, got {step:g}")
         count = 180.0 / step

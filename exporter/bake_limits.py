@@ -1,0 +1,230 @@
+"""bake_limits: what a bake would need, checked before it allocates anything.
+
+`check_bake` is the first thing `bake` does. It refuses, with `BakeLimitError`:
+
+1. a ``scale`` whose file would not be finite in float32 (`SCENE_HEIGHT`);
+2. a bake whose memory estimate (`estimate_bake_memory`) is over the limit of
+   `toon25d.core.memory.memory_limit` (80% of the memory available now, or
+   ``TOON25D_MEMORY_LIMIT``), naming what lowers it;
+3. a grid with more cells per pose than glTF's float32 keyframe times can count
+   (`MAX_CELLS`).
+
+Memory estimate (bytes)
+-----------------------
+With N cells per pose (`view_grid`), S poses, C = N S cells in all, P parts,
+part i with n_i vertices, F_i triangles and M_i = min(max_correctives, 2 n_i, C)
+possible correctives, V = sum n_i, K key views in all poses, T_i = K + M_i
+targets, and B = min(chunk, N) cells solved together, the bake's largest arrays
+are, by phase (the estimate is the largest phase):
+
+* kept from the solve on: the float32 remainder of `morph_basis.PartBasisFit`,
+  ``8 C V`` (2 float32 a vertex a cell; the largest term of a fine grid), its
+  key weights ``8 C K P``, the per-cell anchors, depths, colours, rolls, turns and
+  view weights ``8 C (8 P + 1) + 8 N K``, the grid's rotations ``120 N``, and the
+  factored ARAP systems: ``8 n_i^2`` for a dense inverse (n_i <= 3000,
+  `core.arap_blend.DENSE_LIMIT`), else a sparse LU measured at about
+  ``12 log2(n_i)`` non-zeros a vertex, 12 bytes each (229 a vertex for a
+  million-vertex disc), plus the key shapes' polar decompositions
+  ``8 K (4 F_i + 2 n_i)``;
+* the solve: one chunk's shapes of every part ``16 B V`` and, for the part
+  being solved, core's local and global step (``SolveOptions.chunk`` says
+  ``200 B F_i``) and the bake's turned-back copies ``48 B n_i``;
+* the basis fit of part i: a copy of its remainder ``8 C n_i``, its weights
+  ``16 C T_i`` and the Gram matrix ``12 min(C, 2 n_i)^2``, with every basis
+  before it kept (``8 C T_j``);
+* the fidelity: every basis and the float32 file arrays (``4 C (T_i + 12 P)``)
+  with, per part, ``24 min(4096, N) n_i`` of vertex errors;
+* the writer: the bases, the file arrays, and the file twice (its buffer and
+  the bytes), about ``4 C (14 P + sum T_i) + 8 sum n_i (T_i + 1)``.
+
+The estimate is ``MARGIN`` (1.15) times the largest phase plus ``OVERHEAD``
+(32 MiB): what the sum leaves out (allocator slack, small arrays, modules imported
+on first use). Against the peak resident memory of real bakes (the process's
+``VmHWM`` over its size just before `export_bytes`, Linux, 2-core machine):
+
+==========================  ========  ==========  =========  ========
+model, grid                 cells     estimate    peak       ratio
+==========================  ========  ==========  =========  ========
+parade, step 10             684       104 MiB     67 MiB     1.55
+parade, step 5              2,664     172 MiB     133 MiB    1.29
+mouse, step 2               16,380    313 MiB     254 MiB    1.23
+mouse, step 10, roll on     24,624    446 MiB     360 MiB    1.24
+40 parts x 2,001 vertices   84        1.70 GiB    1.62 GiB   1.05
+1 part x 20,001 vertices    684       2.74 GiB    1.32 GiB   2.08
+==========================  ========  ==========  =========  ========
+
+So it is above the peak and within about twice it: an upper bound meant to refuse
+only what would not fit, not a prediction. It overshoots most where core's
+``200 B F_i`` (its documented bound) dominates, a part of tens of thousands of
+vertices. A million-vertex part at the default grid: about 137 GiB, the
+solver's chunk most of it (the remainder alone is 5.1 GiB).
+"""
+import math
+
+from toon25d.core.arap_blend import DENSE_LIMIT
+from toon25d.core.memory import format_bytes, memory_limit
+
+from .atomic_write import WriteError
+from .view_grid import view_grid
+
+# glTF keyframe times are float32; a file's cell k is at time k (CELL_DURATION 1), and
+# float32 counts whole numbers exactly only up to 2^24, so a pose has at most 2^24 - 1
+# cells (k + 1 keys, strictly increasing).
+MAX_CELLS = (1 << 24) - 1
+# A float32 file's scene height (model height times scale): the farthest coordinate a
+# source model may hold is `core.read_model.MAX_HEIGHTS` = 1e4 heights, and players square
+# coordinates (lengths, bounding spheres), so (1e4 H)^2 must stay under float32's 3.4e38:
+# H <= 1.8e15; the tolerance, 1e-3 H, squared must stay a normal float32 (1.2e-38):
+# H >= 1.1e-16.
+SCENE_HEIGHT = (1e-15, 1e15)
+# What the sum of the largest arrays leaves out (allocator slack, small arrays, lazily imported
+# modules): measured 4-14% plus about 10 MiB on the samples (see the module notes).
+MARGIN = 1.15
+OVERHEAD = 32 << 20
+FIDELITY_CHUNK = 4096  # exporter.fidelity.CHUNK
+
+
+class BakeLimitError(WriteError, ValueError):
+    """A bake refused before it starts: it would not fit in memory, or its file could not
+    hold it. A `WriteError` (the output cannot be written), so that everything that reports
+    a failed export reports this the same way (the export command prefixes the model's
+    source, as for any failed write), and a `ValueError` (what was asked is out of range).
+
+    The message is one line: what was asked with its figure, the limit, what lowers it.
+
+    Attributes
+    ----------
+    source : str
+        The model's source file (or its name).
+    """
+
+    def __init__(self, message, source=None):
+        super().__init__(message)
+        self.source = source
+
+
+def _sizes(model, options):
+    grid = view_grid(model, options.grid)
+    N, S = grid.count, len(model.poses)
+    C = N * S
+    K = sum(len(p.views) for p in model.poses)
+    parts = [(len(p.vertices), len(p.triangles)) for p in model.parts]
+    caps = [min(options.basis.max_correctives, 2 * n, C) for n, _ in parts]
+    return grid, N, S, C, K, parts, caps
+
+
+def _lu_bytes(n):
+    """The sparse LU of an n-vertex part's ARAP system, kept (bytes): ~12 log2(n) non-zeros a vertex."""
+    return 12 * 12 * math.log2(max(n, 2)) * n
+
+
+def estimate_bake_memory(model, options):
+    """The bake's peak memory, estimated from the model's sizes and the options (see the module notes).
+
+    Parameters
+    ----------
+    model : toon25d.core.Model
+    options : BakeOptions
+
+    Returns
+    -------
+    total : int
+        Bytes: the largest phase.
+    terms : dict
+        Name to bytes of the largest terms of that estimate (``remainder``, ``solver chunk``,
+        ``systems``, ...), for messages.
+    cells : int
+        Cells of all poses.
+    """
+    _, N, S, C, K, parts, caps = _sizes(model, options)
+    P = len(parts)
+    V = sum(n for n, _ in parts)
+    B = min(options.chunk, N)
+    T = [K + m for m in caps]
+
+    remainder = 8 * C * V
+    systems = sum(8 * n * n if n <= DENSE_LIMIT else _lu_bytes(n) for n, _ in parts) \
+        + sum(200 * f + 8 * K * (4 * f + 2 * n) for n, f in parts)
+    cell_arrays = 8 * C * K * P + 8 * C * (8 * P + 1) + 8 * N * K + 120 * N
+    kept = remainder + systems + cell_arrays
+    # Factoring: a dense inverse needs the matrix, the identity and the inverse at once; a
+    # sparse LU about twice what it keeps.
+    factoring = max([16 * n * n if n <= DENSE_LIMIT else _lu_bytes(n) for n, _ in parts] or [0])
+    chunk = 16 * B * V + 8 * B * (K + 8 * P) + max([200 * B * f + 48 * B * n for n, f in parts] or [0])
+    bases = sum(8 * C * t for t in T)
+    fit = max([8 * C * n + 16 * C * t + 12 * min(C, 2 * n) ** 2 for (n, _), t in zip(parts, T)] or [0])
+    file_arrays = 4 * C * (sum(T) + 12 * P)
+    fidelity = max([24 * min(FIDELITY_CHUNK, N) * n for n, _ in parts] or [0])
+    file_bytes = 4 * C * (14 * P + sum(T)) + sum(8 * n * (t + 1) for (n, _), t in zip(parts, T))
+    phases = {
+        "precompute": systems + factoring,
+        "solve": kept + chunk,
+        "basis": kept + bases + fit,
+        "fidelity": kept + bases + file_arrays + fidelity,
+        "write": systems + cell_arrays + bases + file_arrays + 2 * file_bytes,
+    }
+    phase = max(phases, key=phases.get)
+    total = MARGIN * phases[phase] + OVERHEAD
+    terms = {"precompute": {"systems": systems, "factoring": factoring},
+             "solve": {"remainder": remainder, "solver chunk": chunk, "systems": systems, "cell arrays": cell_arrays},
+             "basis": {"remainder": remainder + fit, "bases": bases, "systems": systems, "cell arrays": cell_arrays},
+             "fidelity": {"remainder": remainder, "bases": bases + file_arrays, "vertex errors": fidelity,
+                          "systems": systems, "cell arrays": cell_arrays},
+             "write": {"file": 2 * file_bytes, "bases": bases + file_arrays, "systems": systems,
+                       "cell arrays": cell_arrays}}[phase]
+    return int(total), {k: int(v) for k, v in terms.items()}, C
+
+
+_LABELS = {"remainder": "float32 remainder (8 bytes a cell and vertex)", "solver chunk": "the solver's chunk",
+           "systems": "ARAP systems", "bases": "morph weights"}
+
+
+def _where(model):
+    return model.source or model.name or "model"
+
+
+def check_bake(model, options):
+    """Refuse, before anything is allocated, a bake that could not be done or written.
+
+    Raises
+    ------
+    BakeLimitError
+        One line: what was asked (with the figure), the limit, and what lowers it; the
+        model's source is its `source`.
+    """
+    where = _where(model)
+    height = model.height
+    if options.scale is not None:
+        scene = height * float(options.scale)
+        lo, hi = SCENE_HEIGHT
+        if not lo <= scene <= hi:
+            raise BakeLimitError(
+                f"scale {float(options.scale):g} makes the model {scene:.3g} scene units tall; a float32 "
+                f".glb holds {lo:g} to {hi:g} (its coordinates, up to 1e4 heights, squared must stay finite and "
+                f"its tolerance squared a normal float32); the default scale makes it 1", where)
+
+    total, terms, cells = estimate_bake_memory(model, options)
+    try:
+        limit, source = memory_limit()
+    except ValueError as e:
+        raise BakeLimitError(str(e), where) from None
+    grid = view_grid(model, options.grid)
+    if limit is not None and total > limit:
+        largest = sorted(terms.items(), key=lambda kv: -kv[1])[:3]
+        detail = ", ".join(f"{_LABELS.get(name, name)} {format_bytes(b)}" for name, b in largest if b > 0)
+        n_max = max(len(p.vertices) for p in model.parts)
+        if max(terms, key=terms.get) in ("remainder", "bases", "file", "cell arrays"):
+            lower = (f"a coarser --step than {options.grid.step:g}"
+                     + (", --roll off" if grid.roll_mode == "baked" else "") + " or fewer vertices lowers it")
+        else:
+            lower = f"fewer vertices per part lowers it (the largest has {n_max:,})"
+        raise BakeLimitError(
+            f"the bake needs about {format_bytes(total)} ({cells:,} cells x "
+            f"{sum(len(p.vertices) for p in model.parts):,} vertices; {detail}), over the limit of "
+            f"{format_bytes(limit)} ({source}); {lower}", where)
+
+    if grid.count > MAX_CELLS:
+        raise BakeLimitError(
+            f"the grid has {grid.count:,} cells per pose, over the {MAX_CELLS:,} that a glTF file's "
+            f"float32 keyframe times can count; a coarser --step"
+            + (" or --roll off" if grid.roll_mode == "baked" else "") + " lowers it", where)
