@@ -28,6 +28,20 @@ def parse_view(text):
     return tuple(values)
 
 
+# The largest image side (GL's renderbuffers reach 16384 on most drivers; 8192 is plenty for a sheet).
+MAX_SIDE = 8192
+# Multisampling beyond this gains nothing visible; contexts clamp to what they offer (llvmpipe: 4).
+MAX_SAMPLES = 16
+# The multisampled colour and depth buffers take 8 bytes a pixel a sample (RGBA8 and a 32-bit depth);
+# the largest allowed is what the largest image takes at the default 4 samples, 2 GiB.
+BYTES_PER_SAMPLE = 8
+MAX_FRAMEBUFFER = MAX_SIDE * MAX_SIDE * 4 * BYTES_PER_SAMPLE
+# The process's memory for one frame, measured with llvmpipe (peak resident size against pixels,
+# 1024^2 to 4096^2): 68 bytes a pixel, plus 7 a pixel a sample; a turntable keeps every frame,
+# 4 bytes a pixel (RGBA PNGs) or 9 (a GIF: the RGB frames, their copies and palettes).
+FRAME_BYTES, SAMPLE_BYTES, KEPT_BYTES = 68, 8, {"png": 0, "pngs": 4, "gif": 9}
+
+
 def parse_size(text):
     """``"WxH"`` or ``"N"`` -> (w, h) pixels, 1 to 8192."""
     m = re.fullmatch(r"\s*(\d+)\s*(?:[xX]\s*(\d+)\s*)?", text)
@@ -35,8 +49,8 @@ def parse_size(text):
         raise argparse.ArgumentTypeError(f"expected WIDTHxHEIGHT in pixels, got {text!r}")
     w = int(m.group(1))
     h = int(m.group(2) or w)
-    if not (1 <= w <= 8192 and 1 <= h <= 8192):
-        raise argparse.ArgumentTypeError(f"size must be 1 to 8192 pixels a side, got {w}x{h}")
+    if not (1 <= w <= MAX_SIDE and 1 <= h <= MAX_SIDE):
+        raise argparse.ArgumentTypeError(f"size must be 1 to {MAX_SIDE} pixels a side, got {w}x{h}")
     return w, h
 
 
@@ -65,7 +79,21 @@ def _positive(text):
     return _number(text, 0.0, "a positive number")
 
 
+# A GIF stores each frame's delay in hundredths of a second, in 16 bits (at most 655.35 s),
+# and Pillow rounds the delay in milliseconds: frame rates from 0.01 to 1000 are representable.
+FPS_RANGE = (0.01, 1000.0)
+
+
+def _fps(text):
+    v = _positive(text)
+    lo, hi = FPS_RANGE
+    if not lo <= v <= hi:
+        raise argparse.ArgumentTypeError(f"expected frames per second from {lo:g} to {hi:g}, got {text!r}")
+    return v
+
+
 _frames = whole_number(1, 3600, "a number of frames")
+_samples = whole_number(0, MAX_SAMPLES, "a number of samples (0 for none)")
 
 
 def add_common(p):
@@ -87,7 +115,8 @@ def add_parser(sub):
                    help="yaw,pitch,roll in degrees (default 0,0,0; a negative yaw needs --view=-90,0,0)")
     add_common(p)
     p.add_argument("--size", type=parse_size, default=(512, 512), metavar="WxH", help="pixels (default 512x512)")
-    p.add_argument("--samples", type=int, default=4, metavar="N", help="multisampling, 0 for none (default 4)")
+    p.add_argument("--samples", type=_samples, default=4, metavar="N",
+                   help=f"multisampling, 0 for none, at most {MAX_SAMPLES} (default 4)")
     p.add_argument("--background", type=parse_color, default=None, metavar="COLOR",
                    help="#rrggbb[aa] or transparent (default: transparent PNG, #f6f4ef GIF)")
     p.add_argument("--fit", action="store_true", help="frame this view's parts instead of using the file's camera")
@@ -96,7 +125,7 @@ def add_parser(sub):
     out.add_argument("-o", "--output", metavar="OUT.png", help="one view as a PNG")
     out.add_argument("--turntable", metavar="OUT", help="a full yaw turn: OUT.gif, or OUT_%%03d.png for PNG frames")
     p.add_argument("--frames", type=_frames, default=36, help="turntable frames (default 36)")
-    p.add_argument("--fps", type=_positive, default=12.0, help="turntable frame rate (default 12)")
+    p.add_argument("--fps", type=_fps, default=12.0, help="turntable frame rate, 0.01 to 1000 (default 12)")
     p.add_argument("--play", action="store_true", help="turntable: play the poses over the turn (time moves 1/fps a frame)")
     p.set_defaults(run=run)
 
@@ -120,6 +149,31 @@ def _check_output(args):
     raise UserError(f"--turntable {t}: give a .gif, or a .png name with a %d field")
 
 
+def check_memory(size, samples, kind, frames=1):
+    """Refuse (UserError) a render whose framebuffer or whole memory would be over its limit."""
+    from toon25d.core.memory import format_bytes, memory_limit
+
+    w, h = size
+    s = samples if samples > 1 else 1
+    what = f"--size {w}x{h} --samples {samples}"
+    fb = w * h * s * BYTES_PER_SAMPLE
+    if fb > MAX_FRAMEBUFFER:
+        raise UserError(f"{what}: the multisampled framebuffer needs {format_bytes(fb)} ({w} x {h} pixels x {s} samples "
+                        f"x {BYTES_PER_SAMPLE} bytes), over the {format_bytes(MAX_FRAMEBUFFER)} limit; "
+                        f"fewer --samples or a smaller --size")
+    kept = frames if kind != "png" else 0
+    need = w * h * (FRAME_BYTES + SAMPLE_BYTES * (s if s > 1 else 0) + kept * KEPT_BYTES[kind])
+    try:
+        limit, source = memory_limit()
+    except ValueError as e:
+        raise UserError(str(e)) from None
+    if limit is not None and need > limit:
+        frames_text = f" x {frames} frames kept" if kept else ""
+        raise UserError(f"{what}{f' --frames {frames}' if kept else ''}: the render needs about {format_bytes(need)} "
+                        f"({w} x {h} pixels{frames_text}), over the limit of {format_bytes(limit)} ({source}); "
+                        f"a smaller --size, fewer --samples" + (" or fewer --frames" if kept else "") + " lowers it")
+
+
 def run(args):
     from toon25d.cmd_view import open_character
     from toon25d.runtime import RenderError, RenderOptions
@@ -132,6 +186,7 @@ def run(args):
         background = (0.965, 0.957, 0.937, 1.0) if kind == "gif" else (0.0, 0.0, 0.0, 0.0)
     if args.samples < 0:
         raise UserError(f"--samples {args.samples}: must be 0 or more")
+    check_memory(args.size, args.samples, kind, args.frames)
     with open_character(args.file) as character:
         options = RenderOptions(size=args.size, mode=args.mode, samples=args.samples, background=background,
                                 fit=args.fit, zoom=args.zoom)
