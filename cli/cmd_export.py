@@ -1,4 +1,4 @@
-"""`toon25d export MODEL... -o OUT`: bake models into glTF 2.0 `.glb` files (DESIGN 6 and 7).
+"""`toon25d export MODEL... -o OUT`: bake models into glTF 2.0 `.glb` files (docs/file-format.md).
 
 OUT is a `.glb` path for one model, or an existing folder for any number (each model becomes
 OUT/<name>.glb, the name being the source file's without .toon.json). Every model is validated

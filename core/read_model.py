@@ -1,4 +1,4 @@
-"""Reading and validating the source model format, version 1 (DESIGN section 4).
+"""Reading and validating the source model format, version 1 (docs/source-format.md).
 
 Every problem is collected with its JSON path (``views[right].parts.ear_l.vertices``)
 before anything is raised, so one run reports everything that is wrong: a bad value stops

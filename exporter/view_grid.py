@@ -1,4 +1,4 @@
-"""view_grid: the baked grid of view rotations (DESIGN section 6).
+"""view_grid: the baked grid of view rotations.
 
 Axes: yaw over [-180, 180) (wraps), pitch over [-90, 90], and roll over
 [-180, 180) (wraps) when rolls are baked, else roll held at 0. Cell index

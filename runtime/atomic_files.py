@@ -1,4 +1,4 @@
-"""atomic_files: toon25d's one atomic writer: a file appears whole or not at all (DESIGN 7).
+"""atomic_files: toon25d's one atomic writer: a file appears whole or not at all.
 
 The files of export, import, export-svg, edit, preview, render and the viewer's screenshots go
 through `write_atomic` (sheet, paper and godot-addon still have writers of their own): the bytes go to a temporary file in the target's own folder

@@ -1,4 +1,4 @@
-"""Every kind of bad input in DESIGN section 4 gets a located error, and nothing else escapes."""
+"""Every kind of bad input in the source format (docs/source-format.md) gets a located error, and nothing else escapes."""
 import json
 import math
 
