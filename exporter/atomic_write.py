@@ -1,5 +1,5 @@
-"""atomic_write: the exporter's name for toon25d's one atomic writer, `toon25d.runtime.atomic_files`
-: a file appears whole or not at all.
+"""atomic_write: the exporter's name for toon25d's one atomic writer, `toon25d.runtime.atomic_files`:
+a file appears whole or not at all.
 
 The bytes go to a temporary file ``.<name>.toon25d-<pid>-<12 hex digits>.tmp`` in the target's
 folder, are fsynced, and `os.replace` puts the file in place; on any exception the temporary file is
