@@ -16,7 +16,6 @@ import glob
 import json
 import os
 import sys
-import tempfile
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 
@@ -34,7 +33,7 @@ def largest_sample():
 
 def main(argv=None):
     from toon25d.cmd_bench import bench_file, report_lines
-    from toon25d.exporter import export_model
+    from toon25d.inputs import load_file
 
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("model", nargs="?", help="a source model (default: the largest sample)")
@@ -45,10 +44,7 @@ def main(argv=None):
     if model is None:
         print("bench_player: no samples/*.toon.json and no model given", file=sys.stderr)
         return 1
-    with tempfile.TemporaryDirectory() as folder:
-        glb = os.path.join(folder, "bench.glb")
-        export_model(model, glb)
-        result = bench_file(glb, model, samples=args.samples)
+    result = bench_file(load_file(model), model, samples=args.samples)
     result["file"] = os.path.relpath(model)
     if args.json:
         print(json.dumps(result, indent=1))

@@ -23,13 +23,13 @@ GOALS = {"fps": 300.0, "static_fraction": 0.80, "update_us": 50.0, "solver_ratio
 
 
 def add_parser(sub):
-    from toon25d.cmd_render import parse_size
+    from toon25d.argtypes import image_size
 
     p = sub.add_parser("bench", help="benchmark the player on a file (FPS, static limit, update cost, vs the solver)",
                        description=__doc__.split("\n\n")[1].replace("\n", " "))
     p.add_argument("file", metavar="FILE", help="a .glb, a source model (*.toon.json) or an SVG drawing")
     p.add_argument("--model", metavar="MODEL", help="the source model of a .glb, for the solver comparison")
-    p.add_argument("--size", type=parse_size, default=(512, 512), metavar="WxH", help="pixels (default 512x512)")
+    p.add_argument("--size", type=image_size, default=(512, 512), metavar="WxH", help="pixels (default 512x512)")
     p.add_argument("--samples", type=int, default=0, metavar="N",
                    help="multisampling for the FPS figures (default 0; --samples 4 is what render uses)")
     p.add_argument("--bursts", type=int, default=12, metavar="N", help="timed bursts of each contender (default 12)")
@@ -59,15 +59,11 @@ def solver_cost(model_path, views, repeats=3):
     return best
 
 
-def bench_file(glb_path, model_path=None, size=(512, 512), samples=0, bursts=12, frames=60):
-    """Every figure for one file, as a dict (see `report_lines` for what they mean)."""
-    from toon25d.runtime import LoadError, Offscreen, Player, RenderError, load_character
+def bench_file(character, model_path=None, size=(512, 512), samples=0, bursts=12, frames=60):
+    """Every figure for one loaded file (a `Character`), as a dict (see `report_lines` for what they
+    mean); `model_path`, its source model, for the cost of solving instead."""
+    from toon25d.runtime import Offscreen, Player, RenderError
     from toon25d.runtime import bench
-
-    try:
-        character = load_character(glb_path)
-    except LoadError as e:
-        raise UserError(str(e)) from None
     player = Player(character)
     try:
         off = Offscreen(character, size, samples)
@@ -83,7 +79,7 @@ def bench_file(glb_path, model_path=None, size=(512, 512), samples=0, bursts=12,
     update_limited = bench.update_cost(player, mode="limited")
     info = off.ctx.info
     result = {
-        "file": glb_path, "model": character.name, "parts": character.part_count,
+        "file": None, "model": character.name, "parts": character.part_count,
         "triangles": character.triangle_count, "vertices": character.vertex_count,
         "morph_targets": sum(len(p.targets) for p in character.parts), "cells": character.cell_count,
         "poses": len(character.poses), "size": list(size), "samples": off.samples,
@@ -135,15 +131,15 @@ def report_lines(r):
 
 
 def run(args):
-    from toon25d.cmd_view import is_source_model, open_glb
+    from toon25d.inputs import is_source, open_character
 
     if args.bursts < 1 or args.frames < 1:
         raise UserError("--bursts and --frames must be at least 1")
-    model = args.model or (args.file if is_source_model(args.file) else None)
+    model = args.model or (args.file if is_source(args.file) else None)
     if model and not os.path.exists(model):
         raise UserError(f"--model {model}: no such file")
-    with open_glb(args.file, quiet=args.json) as glb:
-        result = bench_file(glb, model, args.size, args.samples, args.bursts, args.frames)
+    with open_character(args.file, quiet=args.json) as character:
+        result = bench_file(character, model, args.size, args.samples, args.bursts, args.frames)
     result["file"] = args.file
     if args.json:
         json.dump(result, sys.stdout, indent=1)

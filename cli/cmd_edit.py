@@ -14,15 +14,15 @@ from toon25d.errors import UserError
 
 
 def add_parser(sub):
-    from toon25d.cmd_render import parse_size, parse_view
+    from toon25d.argtypes import image_size, view_angles
 
     p = sub.add_parser("edit", help="the editor: fix any view of a model or drawing, add key views, save",
                        description=__doc__.split("\n\n")[1].replace("\n", " "))
     p.add_argument("model", metavar="MODEL", help="a source model (*.toon.json) or an SVG drawing")
     p.add_argument("--save-svg", action="store_true", help="save a drawing back as SVG (default: NAME.toon.json)")
-    p.add_argument("--view", type=parse_view, default=(0.0, 0.0, 0.0), metavar="Y,P,R",
+    p.add_argument("--view", type=view_angles, default=(0.0, 0.0, 0.0), metavar="Y,P,R",
                    help="starting yaw,pitch,roll in degrees (default 0,0,0)")
-    p.add_argument("--size", type=parse_size, default=(900, 800), metavar="WxH", help="window size (default 900x800)")
+    p.add_argument("--size", type=image_size, default=(900, 800), metavar="WxH", help="window size (default 900x800)")
     p.add_argument("--samples", type=int, default=4, metavar="N", help="multisampling where available (default 4)")
     p.add_argument("--max-fps", type=float, default=60.0, metavar="N", help="redraw rate cap (default 60)")
     p.add_argument("--screenshot-dir", default=".", metavar="DIR", help="where F12 saves PNGs (default .)")
@@ -87,7 +87,7 @@ def open_session(path):
 def make_save(target, autosave_path, as_svg):
     """The Ctrl+S action: validate, write atomically, drop the autosave copy."""
     from toon25d.atomic_text import write_bytes_atomically
-    from toon25d.cmd_import import document_json
+    from toon25d.document_text import document_json
 
     def save(session):
         problems = session.validate()
@@ -113,7 +113,7 @@ def make_save(target, autosave_path, as_svg):
 
 def make_autosave(autosave_path):
     from toon25d.atomic_text import write_bytes_atomically
-    from toon25d.cmd_import import document_json
+    from toon25d.document_text import document_json
 
     def autosave(session):
         write_bytes_atomically(autosave_path, document_json(session.document()).encode("utf-8"))

@@ -1,5 +1,4 @@
 """`toon25d import DRAWING.svg -o MODEL.toon.json`: a drawing becomes a source model (see docs/authoring.md)."""
-import json
 import sys
 
 from toon25d.argtypes import positive_number
@@ -40,17 +39,8 @@ def import_options(args):
     return ImportOptions(depth=args.depth, edge_length=args.edge, mirror=tuple(args.mirror))
 
 
-def document_json(document):
-    """The source document as text: one line per point list, stable bytes."""
-    text = json.dumps(document, indent=1, allow_nan=False)
-    # Collapse [x, y] pairs and [i, j, k] triples onto one line each: a quarter of the size, same data.
-    import re
-
-    return re.sub(r"\[\s+(-?[\d.e+-]+),\s+(-?[\d.e+-]+)(?:,\s+(-?[\d.e+-]+))?\s+\]",
-                  lambda m: "[" + ", ".join(g for g in m.groups() if g is not None) + "]", text) + "\n"
-
-
 def run(args):
+    from toon25d.document_text import document_json
     from toon25d.atomic_text import check_output_folder, write_bytes_atomically
     from toon25d.authoring import DrawingError, import_drawing
 

@@ -232,7 +232,7 @@ def serve(path, port=DEFAULT_PORT, view=(0.0, 0.0, 0.0), mode="smooth", time_=0.
     -------
     status : int
     """
-    from toon25d.cmd_view import SourceWatcher
+    from toon25d.source_watcher import SourceWatcher
 
     log = log or sys.stderr
     watcher = SourceWatcher(path, load=glb_of, log=log)
@@ -272,7 +272,7 @@ _port = whole_number(0, 65535, "a port number")
 
 
 def add_parser(sub):
-    from toon25d.cmd_render import add_common, parse_view
+    from toon25d.argtypes import add_time_and_mode, view_angles
 
     p = sub.add_parser("preview", help="a web page that plays a .glb (or a source model or drawing) in a browser",
                        description=__doc__.split("\n\n")[1].replace("\n", " "))
@@ -286,9 +286,9 @@ def add_parser(sub):
                    help=f"--serve: the port on 127.0.0.1 (default {DEFAULT_PORT}; 0 for any free one)")
     p.add_argument("--for", dest="seconds", type=positive_number, default=None, metavar="SECONDS",
                    help="--serve: stop after SECONDS (default: until Ctrl+C)")
-    p.add_argument("--view", type=parse_view, default=(0.0, 0.0, 0.0), metavar="Y,P,R",
+    p.add_argument("--view", type=view_angles, default=(0.0, 0.0, 0.0), metavar="Y,P,R",
                    help="the starting yaw,pitch,roll in degrees (default 0,0,0)")
-    add_common(p)
+    add_time_and_mode(p)
     p.set_defaults(run=run)
 
 

@@ -7,29 +7,12 @@ orthographic camera (``--fit`` frames the view's parts instead). Every file is
 written atomically.
 """
 import argparse
-import math
 import re
 
-from toon25d.argtypes import whole_number
+from toon25d.argtypes import MAX_SIDE, add_time_and_mode, finite_number, image_size, view_angles, whole_number
 from toon25d.errors import UserError
 
 
-def parse_view(text):
-    """``"Y,P,R"`` (or ``"Y,P"``) degrees -> (yaw, pitch, roll)."""
-    parts = text.split(",")
-    try:
-        values = [float(v) for v in parts]
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected YAW,PITCH,ROLL in degrees, got {text!r}") from None
-    if len(values) == 2:
-        values.append(0.0)
-    if len(values) != 3 or not all(math.isfinite(v) for v in values):
-        raise argparse.ArgumentTypeError(f"expected YAW,PITCH,ROLL in degrees, got {text!r}")
-    return tuple(values)
-
-
-# The largest image side (GL's renderbuffers reach 16384 on most drivers; 8192 is plenty for a sheet).
-MAX_SIDE = 8192
 # Multisampling beyond this gains nothing visible; contexts clamp to what they offer (llvmpipe: 4).
 MAX_SAMPLES = 16
 # The multisampled colour and depth buffers take 8 bytes a pixel a sample (RGBA8 and a 32-bit depth);
@@ -40,18 +23,6 @@ MAX_FRAMEBUFFER = MAX_SIDE * MAX_SIDE * 4 * BYTES_PER_SAMPLE
 # 1024^2 to 4096^2): 68 bytes a pixel, plus 7 a pixel a sample; a turntable keeps every frame,
 # 4 bytes a pixel (RGBA PNGs) or 9 (a GIF: the RGB frames, their copies and palettes).
 FRAME_BYTES, SAMPLE_BYTES, KEPT_BYTES = 68, 8, {"png": 0, "pngs": 4, "gif": 9}
-
-
-def parse_size(text):
-    """``"WxH"`` or ``"N"`` -> (w, h) pixels, 1 to 8192."""
-    m = re.fullmatch(r"\s*(\d+)\s*(?:[xX]\s*(\d+)\s*)?", text)
-    if not m:
-        raise argparse.ArgumentTypeError(f"expected WIDTHxHEIGHT in pixels, got {text!r}")
-    w = int(m.group(1))
-    h = int(m.group(2) or w)
-    if not (1 <= w <= MAX_SIDE and 1 <= h <= MAX_SIDE):
-        raise argparse.ArgumentTypeError(f"size must be 1 to {MAX_SIDE} pixels a side, got {w}x{h}")
-    return w, h
 
 
 def parse_color(text):
@@ -65,18 +36,8 @@ def parse_color(text):
     return tuple(int(h[i:i + 2], 16) / 255.0 for i in range(0, 8, 2))
 
 
-def _number(text, lo=None, what="a number"):
-    try:
-        v = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected {what}, got {text!r}") from None
-    if not math.isfinite(v) or (lo is not None and v <= lo):
-        raise argparse.ArgumentTypeError(f"expected {what}, got {text!r}")
-    return v
-
-
 def _positive(text):
-    return _number(text, 0.0, "a positive number")
+    return finite_number(text, 0.0, "a positive number")
 
 
 # A GIF stores each frame's delay in hundredths of a second, in 16 bits (at most 655.35 s),
@@ -96,25 +57,14 @@ _frames = whole_number(1, 3600, "a number of frames")
 _samples = whole_number(0, MAX_SAMPLES, "a number of samples (0 for none)")
 
 
-def add_common(p):
-    """Options shared by render and view: time, mode, size."""
-    p.add_argument("--time", type=_number, default=0.0, metavar="T", help="animation time in seconds (poses)")
-    mode = p.add_mutually_exclusive_group()
-    mode.add_argument("--limited", dest="mode", action="store_const", const="limited",
-                      help="limited-style camera: the nearest baked cell (10 degree steps by default)")
-    mode.add_argument("--smooth", dest="mode", action="store_const", const="smooth",
-                      help="blend the surrounding cells (the default)")
-    p.set_defaults(mode="smooth")
-
-
 def add_parser(sub):
     p = sub.add_parser("render", help="render a .glb (or a source model) to a PNG, a turntable GIF or PNG frames",
                        description=__doc__.split("\n\n")[1].replace("\n", " "))
     p.add_argument("file", metavar="FILE", help="a .glb from toon25d export, a source model (*.toon.json) or an SVG drawing")
-    p.add_argument("--view", type=parse_view, default=(0.0, 0.0, 0.0), metavar="Y,P,R",
+    p.add_argument("--view", type=view_angles, default=(0.0, 0.0, 0.0), metavar="Y,P,R",
                    help="yaw,pitch,roll in degrees (default 0,0,0; a negative yaw needs --view=-90,0,0)")
-    add_common(p)
-    p.add_argument("--size", type=parse_size, default=(512, 512), metavar="WxH", help="pixels (default 512x512)")
+    add_time_and_mode(p)
+    p.add_argument("--size", type=image_size, default=(512, 512), metavar="WxH", help="pixels (default 512x512)")
     p.add_argument("--samples", type=_samples, default=4, metavar="N",
                    help=f"multisampling, 0 for none, at most {MAX_SAMPLES} (default 4)")
     p.add_argument("--background", type=parse_color, default=None, metavar="COLOR",
@@ -175,7 +125,7 @@ def check_memory(size, samples, kind, frames=1):
 
 
 def run(args):
-    from toon25d.cmd_view import open_character
+    from toon25d.inputs import open_character
     from toon25d.runtime import RenderError, RenderOptions
     from toon25d.runtime.atomic_files import WriteError, save_gif, save_png, save_png_sequence
     from toon25d.runtime.images import ImageRenderer

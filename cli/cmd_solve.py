@@ -3,39 +3,20 @@
 Prints the exact solver's answer for one view, for pipelines and checking.
 """
 import json
-import math
 
 import numpy as np
 
 from toon25d.core import SolveOptions, euler_to_matrix, matrix_to_euler, model_precompute, snap_rotation
+from toon25d.argtypes import view_angles
 from toon25d.inputs import read_source
 from toon25d.core.solve import ANCHOR_METHODS, SHAPE_METHODS, WEIGHT_METHODS
 from toon25d.main import UserError
 
 
-def parse_view(text):
-    """'YAW,PITCH,ROLL' in degrees -> (yaw, pitch, roll); raises argparse-friendly ValueError."""
-    parts = text.split(",")
-    if len(parts) != 3:
-        raise ValueError(f"expected YAW,PITCH,ROLL in degrees, got {text!r}")
-    values = tuple(float(p) for p in parts)
-    if not all(math.isfinite(v) for v in values):
-        raise ValueError(f"angles must be finite, got {text!r}")
-    return values
-
-
-def _view_type(text):
-    import argparse
-    try:
-        return parse_view(text)
-    except ValueError as e:
-        raise argparse.ArgumentTypeError(str(e)) from None
-
-
 def add_parser(sub):
     p = sub.add_parser("solve", help="evaluate a model's exact solution in one view")
     p.add_argument("model", metavar="MODEL", help="a source model (*.toon.json) or an SVG drawing")
-    p.add_argument("--view", type=_view_type, required=True, metavar="YAW,PITCH,ROLL",
+    p.add_argument("--view", type=view_angles, required=True, metavar="YAW,PITCH,ROLL",
                    help="view rotation as Euler angles in degrees (use --view=-90,0,0 for negative yaw)")
     p.add_argument("--time", type=float, default=0.0, help="time, for models with poses (default 0)")
     p.add_argument("--limited", nargs="?", const=10.0, type=float, default=None, metavar="STEP",

@@ -1,10 +1,13 @@
-"""Opening what the user names on the command line: a source model or a drawing.
+"""Opening what the user names on the command line: a source model, a drawing or a `.glb`.
 
 Every command that takes a model (`export`, `view`, `render`, `sheet`, `solve`,
 `bench`) accepts a ``*.toon.json`` source model or an SVG drawing; a drawing is
-imported in memory (nothing is written next to it). Errors become `UserError`
-with every located problem, one per line.
+imported in memory (nothing is written next to it). The players' commands (`view`,
+`render`, `bench`, `preview`) also take a `.glb`; a source they are given is baked
+to bytes in memory and loaded from them (`load_file`), never through a temporary
+file. Errors become `UserError` with every located problem, one per line.
 """
+import contextlib
 import os
 import sys
 
@@ -58,3 +61,40 @@ def read_source(path, import_options=None):
         return read_model(path)
     except ModelError as e:
         raise UserError("\n".join(f"{path}: {p}" for p in e.problems)) from None
+
+
+def load_file(path):
+    """The `Character` of FILE, all in memory: a `.glb` is loaded, a source model or a drawing is
+    read (`read_source`), baked to bytes and loaded from them.
+
+    Raises
+    ------
+    UserError, toon25d.runtime.LoadError, or an exporter error (`view --watch` shows them as they are).
+    """
+    from toon25d.runtime import load_bytes, load_character
+
+    if not is_source(path):
+        return load_character(path)
+    from toon25d.exporter import export_bytes
+
+    model = read_source(path)
+    data, _ = export_bytes(model)
+    return load_bytes(data)
+
+
+@contextlib.contextmanager
+def open_character(path, quiet=False):
+    """Yield the loaded `Character` of FILE (a `.glb`, a source model or a drawing); errors become
+    `UserError`. A source is baked in memory (a line on stderr says so unless `quiet`)."""
+    from toon25d.exporter import WriteError
+    from toon25d.runtime import LoadError
+
+    if not os.path.exists(path):
+        raise UserError(f"{path}: no such file")
+    if is_source(path) and not quiet:
+        print(f"exporting {path} ...", file=sys.stderr, flush=True)
+    try:
+        character = load_file(path)
+    except (LoadError, WriteError) as e:
+        raise UserError(str(e)) from None
+    yield character

@@ -129,8 +129,10 @@ def test_bad_input_never_gives_a_traceback(tmp_path, content):
 
 def test_bad_arguments_exit_2_without_traceback(tmp_path):
     path = write(tmp_path, two_view_doc())
-    res = run_cli("solve", path, "--view", "1,2")
+    # Every command's --view is one type (Y,P,R, or Y,P with roll 0): four angles are not a view.
+    res = run_cli("solve", path, "--view", "1,2,3,4")
     assert res.returncode == 2 and "YAW,PITCH,ROLL" in res.stderr and "Traceback" not in res.stderr
+    assert run_cli("solve", path, "--view", "1,2").returncode == 0
     res = run_cli("solve", path, "--view", "0,0,0", "--limited", "0")
     assert res.returncode == 1 and "step must be > 0" in res.stderr
 
