@@ -54,7 +54,7 @@ atexit.register(shutil.rmtree, _FOLDER, True)
 @functools.lru_cache(maxsize=None)
 def client_model(name):
     """(source model, exported .glb path, default options) of a name in `CLIENT_MODELS`."""
-    from test_runtime_exports import sample_glb, sample_model
+    from sample_files import sample_glb, sample_model
     from toon25d.exporter import export_model
 
     if name in SAMPLE_NAMES:

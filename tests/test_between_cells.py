@@ -7,7 +7,7 @@ themselves the blend is the cell (within the file's fidelity).
 import numpy as np
 import pytest
 
-from test_runtime_exports import sample_glb, sample_model
+from sample_files import sample_glb, sample_model
 from toon25d.core import euler_to_matrix, model_precompute
 from toon25d.exporter import bake
 from toon25d.exporter.between_cells import BetweenCellsOptions, between_cell_errors, sample_views, smooth_cells

@@ -30,7 +30,7 @@ import numpy as np
 import pytest
 
 from client_cells import CLIENT_MODELS, client_model, cell_time, file_cells, gltf_to_blender, pick_cells, solver_cells
-from test_runtime_exports import REPO, split_glb
+from sample_files import REPO, split_glb
 from toon25d.exporter.colors import srgb_to_linear
 from toon25d.runtime import load_character
 

@@ -26,7 +26,7 @@ import numpy as np
 import pytest
 
 from client_cells import CLIENT_MODELS, client_model, file_cells, pick_cells, solver_cells
-from test_runtime_exports import REPO, split_glb
+from sample_files import REPO, split_glb
 from toon25d.runtime import load_character
 
 WEB = os.path.join(REPO, "tools", "web")

@@ -23,7 +23,7 @@ import time
 
 import pytest
 
-from test_runtime_exports import pack_glb, sample_glb, split_glb
+from sample_files import pack_glb, sample_glb, split_glb
 from test_runtime_loader import corpus
 from toon25d.main import main
 

@@ -15,7 +15,7 @@ import time
 import pytest
 
 from factory import two_view_doc
-from test_runtime_exports import pack_glb, sample_glb, split_glb
+from sample_files import pack_glb, sample_glb, split_glb
 from toon25d.cmd_preview import stem
 from toon25d.exporter import export_bytes
 from toon25d.inputs import read_source

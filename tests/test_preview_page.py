@@ -25,7 +25,7 @@ from PIL import Image
 from scipy import ndimage
 
 from preview_browser import REPO, Missing, launch
-from test_runtime_exports import largest_sample, pack_glb, sample_glb, split_glb
+from sample_files import largest_sample, pack_glb, sample_glb, split_glb
 from toon25d.cmd_preview import glb_of, write_page
 from toon25d.preview_page import page_html, side_script
 from toon25d.runtime import ImageRenderer, LoadError, Player, RenderOptions, load_bytes, load_character

@@ -5,7 +5,7 @@ import shutil
 import subprocess
 import sys
 
-from test_runtime_exports import REPO
+from sample_files import REPO
 
 DOC = os.path.join(REPO, "docs", "python-api.md")
 

@@ -4,7 +4,7 @@ import json
 import subprocess
 import sys
 
-from test_runtime_exports import sample_glb, sample_path
+from sample_files import sample_glb, sample_path
 
 
 def test_bench_json_reports_every_figure():

@@ -10,7 +10,7 @@ import math
 import numpy as np
 import pytest
 
-from test_runtime_exports import doc_glb, sample_glb, sample_model
+from sample_files import doc_glb, sample_glb, sample_model
 from toon25d.core import euler_to_matrix, model_precompute, read_model
 from toon25d.runtime import Player, load_character
 

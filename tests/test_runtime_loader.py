@@ -17,7 +17,7 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from test_runtime_exports import REPO, pack_glb, sample_glb, split_glb
+from sample_files import REPO, pack_glb, sample_glb, split_glb
 from toon25d.runtime import LoadError, Player, load_bytes, load_character
 from toon25d.runtime.gpu_layout import pack_meshes
 from toon25d.runtime.load import MAX_ENTRIES

@@ -6,7 +6,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from test_runtime_exports import doc_glb, sample_glb
+from sample_files import doc_glb, sample_glb
 from toon25d.core import euler_to_matrix as core_euler
 from toon25d.core import matrix_to_euler as core_angles
 from toon25d.runtime import Player, load_character

@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 from PIL import Image
 
-from test_runtime_exports import doc_glb, sample_glb, sample_model
+from sample_files import doc_glb, sample_glb, sample_model
 from toon25d.core import euler_to_matrix, model_precompute, read_model
 from toon25d.runtime import Offscreen, Player, RenderError, headless_context, load_character
 from toon25d.runtime import gl_context

@@ -16,7 +16,7 @@ import numpy as np
 import pytest
 from PIL import Image
 
-from test_runtime_exports import sample_glb
+from sample_files import sample_glb
 from xwindow import TIMEOUT, WindowProcess, display, need  # noqa: F401  (display is a fixture)
 from toon25d.runtime import load_character
 from toon25d.runtime.view_controls import DRAG_DEGREES_PER_PIXEL
