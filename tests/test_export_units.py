@@ -209,8 +209,9 @@ def test_randomized_pca_path_agrees(monkeypatch):
     c = rng.normal(size=(500, 2)) * [1.0, 0.3]
     shapes = rest[None] + np.einsum("nm,mvd->nvd", c, modes) * 0.01
     results = []
-    for limit in (1e12, 0):
-        monkeypatch.setattr(mb, "GRAM_LIMIT", limit)
+    for side in (10 ** 6, 0):  # the exact Gram path for any size, then the randomized one always
+        monkeypatch.setattr(mb, "EXACT_SIDE", side)
+        monkeypatch.setattr(mb, "GRAM_LIMIT", 1e12)
         fit = PartBasisFit(rest, keys, 500, 1e-7, MorphBasisOptions())
         fit.add(0, shapes, np.zeros((500, len(keys))))
         results.append(fit.finish())
