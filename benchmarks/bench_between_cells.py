@@ -9,7 +9,20 @@ for 1% max and 0.3% at the 95th percentile at the default 10-degree grid.
 
     .venv/bin/python benchmarks/bench_between_cells.py [--views N] [--step DEG] [--json]
 
-Figures are in the header of `exporter/bake.py` and in the closing notes.
+Figures (the project's 2-core machine; 300 views, seed 2; percent of the height, max / p95).
+"Before" is the blend of the exact cells with no rigid turn (what the first exporter's files
+showed, up to their 0.1% at cells); "after" is this exporter's files, each part's rigid turn in
+its node rotation:
+
+    sample   before         after          bar: 1% / 0.3%
+    cat      18.13 / 4.82   10.57 / 3.37   missed
+    mouse    12.85 / 3.29    4.19 / 1.29   missed
+    turtle    4.32 / 1.81    4.32 / 1.80   missed (the rim bends near the top view; no turn)
+    chick     1.52 / 0.54    1.31 / 0.33   missed
+    parade    0.68 / 0.32    0.69 / 0.27   met
+    robot        -           0.37 / 0.19   met
+    ghost     0.12 / 0.10    0.12 / 0.10   met
+    at --step 5: cat 2.22 / 0.78, turtle 1.01 / 0.42, mouse 0.74 / 0.35, chick 0.24 / 0.12
 """
 import argparse
 import json
@@ -19,30 +32,14 @@ import tempfile
 
 import numpy as np
 
-from toon25d.core import euler_to_matrix, model_precompute, read_model
+from toon25d.core import read_model
 from toon25d.exporter import ExportOptions, export_model
 from toon25d.exporter.bake import BakeOptions
 from toon25d.exporter.view_grid import GridOptions
-from toon25d.runtime import Player, load_character
+from toon25d.reports.smooth_mode import player_errors
+from toon25d.runtime import load_character
 
 SAMPLES = os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "samples")
-
-
-def between_cell_errors(glb, model, views):
-    """(len(views),) largest vertex distance of the visible parts / height, player vs solver."""
-    ch = load_character(glb)
-    player = Player(ch)
-    sol = model_precompute(model).evaluate(np.stack([euler_to_matrix(*v) for v in views]))
-    H = ch.height / ch.model_scale
-    out = np.zeros(len(views))
-    for n, v in enumerate(views):
-        f = player.update(*v)
-        for i in range(ch.part_count):
-            if sol.colors[n, i, 3] <= ch.hidden_alpha or not f.visible[i]:
-                continue
-            mine = f.placed_in_view(i) / ch.model_scale
-            out[n] = max(out[n], float(np.linalg.norm(mine - sol.shapes[i][n], axis=1).max()) / H)
-    return out
 
 
 def main(argv=None):
@@ -61,7 +58,7 @@ def main(argv=None):
             src = os.path.join(SAMPLES, f"{name}.toon.json")
             out = os.path.join(tmp, f"{name}.glb")
             export_model(src, out, ExportOptions(bake=BakeOptions(grid=GridOptions(step=args.step))))
-            e = between_cell_errors(out, read_model(src), views)
+            e = player_errors(load_character(out), read_model(src), views)
             rows[name] = {"max": 100 * float(e.max()), "p95": 100 * float(np.percentile(e, 95)),
                           "worst_view": [float(x) for x in views[int(np.argmax(e))]]}
             if not args.json:

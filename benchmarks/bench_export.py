@@ -14,23 +14,19 @@ It measures, best of --repeat runs each:
   (``ModelSolver.evaluate`` per cell, timed on every 10th cell and scaled up);
 * where the time goes (precompute, solve, basis, fidelity, write) and the fidelity.
 
-Figures (the project's 2-core machine, shared with other engineers' test runs: the
-load average was 1.5 to 7 while measuring, and the same command varied by up to 6x.
-Each figure is the best seen; "contended" is the worst):
+Figures (the project's 2-core machine, quiet, load average under 1.6; best of 3):
 
-  parade sample (27 parts, 8 key views, 5,728 triangles, 3,438 vertices):
-    default-grid bake      0.61 s (precompute 0.13, solve 0.33, basis 0.06, fidelity 0.12);
-                           export to bytes 0.59 s; contended 3.9 s        goal < 1 s    met
-    full three-axis grid   18.9 s for the whole export (solve 15.6, basis 1.1, fidelity 1.9,
-                           write 0.2); peak memory 0.99 GB; contended 71-87 s
-                                                                          goal < 30 s   met when
-                                                                          the machine is not shared
-    default-grid GLB       1.73 MB (full grid: 44.8 MB)                   goal < 2 MB   met
-    one cell at a time     1.6 s for the 684 cells' solve vs 0.24-0.35 s vectorized: 4.7-6.7x
-                           (2.7x against the whole vectorized bake)
-    fidelity               max 0.093% mean 0.0017% of height, 8 correctives (full grid 0.098%, 9)
-  synthetic big_doc (27 parts, 8 key views, 7,776 triangles, 4,347 vertices):
-    default-grid bake 0.6 s; GLB 1.95 MB; 0 correctives; full grid 28.5 s (contended).
+  parade sample (27 parts, 8 key views, 5,728 triangles, 3,438 vertices), with each part's rigid
+  turn in its node rotation and every weight in [0, 1]:
+    default-grid bake      0.72 s (precompute 0.12, solve 0.34, basis 0.06, fidelity 0.11,
+                           the between-cells check 0.07); export to bytes 0.71 s   goal < 1 s    met
+    full three-axis grid   19.6 s for the bake, 17.6 s for the export              goal < 30 s   met
+    default-grid GLB       1.96 MB (full grid: 51.7 MB)                            goal < 2 MB   met
+    one cell at a time     1.67 s for the 684 cells' solve vs 0.26 s vectorized: 6.4x
+    fidelity               max 0.0818% mean 0.0066% of height, 32 correctives (full grid 0.0863%)
+  The first exporter (least-squares weights from -9.2 to 31.1): 0.61 s, 1.73 MB, 8 correctives.
+  The basis stage took 0.31 s with the exact Gram eigen-decomposition for the 21 parts that now
+  need correctives; the randomized range finder takes 0.06 s with the same correctives.
 
 The solver (core ``ModelSolver.evaluate``) is 55% of the default bake and 83% of the
 full one; see the notes at the top of exporter/bake.py.

@@ -8,27 +8,11 @@ import numpy as np
 import pytest
 
 from sample_files import sample_glb, sample_model
-from toon25d.core import euler_to_matrix, model_precompute
+from toon25d.core import model_precompute
 from toon25d.exporter import bake
 from toon25d.exporter.between_cells import BetweenCellsOptions, between_cell_errors, sample_views, smooth_cells
-from toon25d.runtime import Player, load_character
-
-
-def player_errors(glb, model, views):
-    """Per view: the player's largest visible vertex distance from the solver / height."""
-    ch = load_character(glb)
-    player = Player(ch)
-    sol = model_precompute(model).evaluate(euler_to_matrix(views[:, 0], views[:, 1], views[:, 2]))
-    H = ch.height / ch.model_scale
-    out = np.zeros(len(views))
-    for n, v in enumerate(views):
-        f = player.update(*v)
-        for i in range(ch.part_count):
-            if not f.visible[i] or sol.colors[n, i, 3] <= ch.hidden_alpha:
-                continue
-            mine = f.placed_in_view(i) / ch.model_scale
-            out[n] = max(out[n], float(np.linalg.norm(mine - sol.shapes[i][n], axis=1).max()) / H)
-    return out
+from toon25d.reports.smooth_mode import player_errors
+from toon25d.runtime import load_character
 
 
 @pytest.mark.parametrize("name", ["chick", "ghost"])
@@ -38,7 +22,7 @@ def test_the_bakes_figure_is_the_players(name):
     b = bake(model)
     report = between_cell_errors(b, model_precompute(model), options)
     views = sample_views(b.grid, 40, 5, options.pole)
-    mine = player_errors(sample_glb(name), model, views)
+    mine = player_errors(load_character(sample_glb(name)), model, views)
     # float32 tables blended in float32 by the player, in float64 here: 1e-6 of the height.
     assert report["maxError"] == pytest.approx(mine.max(), abs=1e-6)
     assert report["p95Error"] == pytest.approx(np.percentile(mine, 95), abs=1e-6)

@@ -1,0 +1,39 @@
+"""smooth_mode: the player's smooth mode against the exact solver at given views.
+
+What `toon25d.runtime.Player` shows (the blend of the cells around a view, from the file) against
+`toon25d.core` for the same view: per view, the largest distance of a visible part's vertex, as a
+fraction of the model height. The benchmark of every sample (benchmarks/bench_between_cells.py)
+and the tests of the bake's own between-cell check use it.
+"""
+import numpy as np
+
+from toon25d.core import euler_to_matrix, model_precompute
+
+
+def player_errors(character, model, views, time=0.0):
+    """(V,) largest visible vertex distance between the player and the solver, / model height.
+
+    Parameters
+    ----------
+    character : toon25d.runtime.Character
+    model : toon25d.core.Model
+        The character's source.
+    views : (V, 3) array
+        Yaw, pitch, roll in degrees.
+    time : float
+    """
+    from toon25d.runtime import Player
+
+    player = Player(character)
+    views = np.asarray(views, dtype=float)
+    sol = model_precompute(model).evaluate(euler_to_matrix(views[:, 0], views[:, 1], views[:, 2]), time=time)
+    H = character.height / character.model_scale
+    out = np.zeros(len(views))
+    for n, v in enumerate(views):
+        f = player.update(*v, time)
+        for i in range(character.part_count):
+            if not f.visible[i] or sol.colors[n, i, 3] <= character.hidden_alpha:
+                continue
+            mine = f.placed_in_view(i) / character.model_scale
+            out[n] = max(out[n], float(np.linalg.norm(mine - sol.shapes[i][n], axis=1).max()) / H)
+    return out
