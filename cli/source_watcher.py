@@ -93,14 +93,14 @@ class SourceWatcher:
     def _attempt(self):
         """The new character, or the error's lines."""
         from toon25d.core import ModelError
-        from toon25d.exporter import GlbFormatError, WriteError
+        from toon25d.exporter import WriteError
         from toon25d.runtime import LoadError, RenderError
 
         try:
             return self.load(self.path)
         except ModelError as e:
             return _problems("\n".join(str(p) for p in e.problems) if getattr(e, "problems", None) else e, self.path)
-        except (UserError, LoadError, GlbFormatError, WriteError, RenderError, OSError, ValueError) as e:
+        except (UserError, LoadError, WriteError, RenderError, OSError, ValueError) as e:
             return _problems(e, self.path)
         except Exception as e:  # noqa: BLE001  a bug in an importer must not close the artist's window
             return [f"unexpected {type(e).__name__} while loading: {e}"]

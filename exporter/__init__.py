@@ -8,7 +8,6 @@ One module per idea, each operation with an options dataclass of full defaults:
 - `bake`        every cell solved, the file's values and fidelity (`BakeOptions`)
 - `write_glb`   the glTF layout (`GlbOptions`); `grid_extension` its root extension
 - `export`      read + bake + write atomically (`ExportOptions`, `export_model`)
-- `read_glb`    the reference reader (file format only, no solver)
 - `gltf_validator` the Khronos glTF-Validator through Node
 """
 from .atomic_write import WriteError, write_atomic
@@ -18,6 +17,5 @@ from .gltf_validator import ValidatorUnavailable, validate_glb
 from .grid_extension import NAME as EXTENSION_NAME
 from .layering import LayeringOptions
 from .morph_basis import MorphBasisOptions
-from .read_glb import GlbFormatError, GridFile, read_glb
 from .view_grid import GridOptions, ViewGrid, view_grid
 from .write_glb import GlbOptions, build_gltf, glb_bytes

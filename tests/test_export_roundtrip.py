@@ -1,4 +1,4 @@
-"""Files read back through their format only (exporter.read_glb: glTF + the extension, no solver),
+"""Files read back through their format only (tests/reference_reader.py: glTF + the extension, no solver),
 cell by cell against the exact solver: anchors, depth order, roll, vertices, colors, visibility.
 """
 import os
@@ -8,9 +8,10 @@ import pytest
 
 from export_models import BUILT, SAMPLES, big_doc, export_doc, two_view_doc
 from toon25d.core import euler_to_matrix, matrix_to_euler, model_precompute, read_model
-from toon25d.exporter import BakeOptions, ExportOptions, GridOptions, MorphBasisOptions, export_model, read_glb
+from reference_reader import read_glb
+from toon25d.exporter import BakeOptions, ExportOptions, GridOptions, MorphBasisOptions, export_model
 from toon25d.exporter.colors import linear_to_srgb
-from toon25d.exporter.read_glb import pose_shares
+from reference_reader import pose_shares
 
 CASES = [("sample", p) for p in SAMPLES] + [("built", n) for n in BUILT]
 IDS = [os.path.basename(p)[: -len(".toon.json")] if k == "sample" else p for k, p in CASES]

@@ -1,4 +1,4 @@
-"""The loader checked against the exporter's reference reader (`toon25d.exporter.read_glb`,
+"""The loader checked against the reference reader (tests/reference_reader.py,
 pygltflib-based) on real exports."""
 import os
 
@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from sample_files import SAMPLES, sample_glb, sample_model
-from toon25d.exporter import read_glb
+from reference_reader import read_glb
 from toon25d.runtime import load_character
 
 

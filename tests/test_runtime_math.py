@@ -111,8 +111,8 @@ def test_pose_shares():
 
 
 def test_pose_blend_matches_the_exporters_reader():
-    from toon25d.exporter import read_glb
-    from toon25d.exporter.read_glb import pose_shares as ref_shares
+    from reference_reader import read_glb
+    from reference_reader import pose_shares as ref_shares
 
     path = sample_glb("robot")
     ch, ref = load_character(path), read_glb(path)

@@ -1,4 +1,4 @@
-"""read_glb: a toon25d `.glb` read back through its file format only (docs/file-format.md).
+"""reference_reader: a toon25d `.glb` read back through its file format only (docs/file-format.md).
 
 A test oracle, for trusted files only: the round-trip tests read the exporter's
 own output with it, through standard glTF (pygltflib) and the root extension
@@ -6,9 +6,7 @@ own output with it, through standard glTF (pygltflib) and the root extension
 format. It checks little (a missing field is a KeyError, sizes are not bounded,
 every buffer view is read from the BIN chunk whatever its buffer), so nothing
 that reads a user's file uses it: `toon25d inspect`, the viewers and the player
-read through the one hardened loader, `toon25d.runtime.load_character`. (It
-stays in the package, not under tests/, because `GlbFormatError` is still
-imported from `toon25d.exporter`.)
+read through the one hardened loader, `toon25d.runtime.load_character`.
 """
 import re
 from dataclasses import dataclass
@@ -16,8 +14,8 @@ from dataclasses import dataclass
 import numpy as np
 import pygltflib
 
-from .colors import linear_to_srgb
-from .grid_extension import NAME as EXTENSION, VERSION
+from toon25d.exporter.colors import linear_to_srgb
+from toon25d.exporter.grid_extension import NAME as EXTENSION, VERSION
 
 _DTYPES = {
     pygltflib.BYTE: np.int8, pygltflib.UNSIGNED_BYTE: np.uint8, pygltflib.SHORT: np.int16,
