@@ -37,11 +37,15 @@ from toon25d.main import Terminated
 
 def _step(text):
     from toon25d.exporter import GridOptions
+    from toon25d.exporter.view_grid import GridOptionError
     try:
         value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"step must be a number of degrees, got {text!r}") from None
+    try:
         GridOptions(step=value)
-    except ValueError as e:
-        raise argparse.ArgumentTypeError(str(e).replace("view_grid: ", "")) from None
+    except GridOptionError as e:
+        raise argparse.ArgumentTypeError(e.reason) from None
     return value
 
 

@@ -24,6 +24,14 @@ def _cells(step, roll):
     return n * (int(round(180.0 / step)) + 1) * (n if roll else 1)
 
 
+class GridOptionError(ValueError):
+    """A grid option out of range: ``view_grid: <reason>``, with `reason` alone for a command's own message."""
+
+    def __init__(self, reason):
+        super().__init__(f"view_grid: {reason}")
+        self.reason = reason
+
+
 @dataclass(frozen=True)
 class GridOptions:
     """How to lay out the view grid.
@@ -43,18 +51,18 @@ class GridOptions:
 
     def __post_init__(self):
         if self.roll not in ROLL_CHOICES:
-            raise ValueError(f"view_grid: roll must be one of {', '.join(ROLL_CHOICES)}, got {self.roll!r}")
+            raise GridOptionError(f"roll must be one of {', '.join(ROLL_CHOICES)}, got {self.roll!r}")
         step = self.step
         if isinstance(step, bool) or not isinstance(step, (int, float)) or not np.isfinite(step):
-            raise ValueError(f"view_grid: step must be a number of degrees, got {step!r}")
+            raise GridOptionError(f"step must be a number of degrees, got {step!r}")
         if 0 < step < MIN_STEP:
-            raise ValueError(f"view_grid: step must be at least {MIN_STEP:g} degree, got {step:g}: the grid would have "
+            raise GridOptionError(f"step must be at least {MIN_STEP:g} degree, got {step:g}: the grid would have "
                              f"over {_cells(MIN_STEP, False):,} cells a pose ({_cells(MIN_STEP, True):,} with a roll axis)")
         if not 0 < step <= 90:
-            raise ValueError(f"view_grid: step must be over 0 and at most 90 degrees, got {step:g}")
+            raise GridOptionError(f"step must be over 0 and at most 90 degrees, got {step:g}")
         count = 180.0 / step
         if abs(count - round(count)) > 1e-9 * count:
-            raise ValueError(f"view_grid: step must divide 180 degrees evenly (e.g. 5, 10, 15, 30), got {step:g}")
+            raise GridOptionError(f"step must divide 180 degrees evenly (e.g. 5, 10, 15, 30), got {step:g}")
 
 
 @dataclass(frozen=True)
