@@ -479,7 +479,7 @@ class _Reader:
 
     def animation(self, index, meta, parts, max_targets):
         anim = self.doc.key("animations").item(index, "animation")
-        samplers = anim.key("samplers").items(1, MAX_ENTRIES)
+        anim.key("samplers").items(1, MAX_ENTRIES)  # checked: a list of 1 to MAX_ENTRIES samplers
         C, P = self.cells, self.part_count
         by_node = {m["node"]: i for i, m in enumerate(meta)}
         found = {}
@@ -519,13 +519,7 @@ class _Reader:
                 if (i, path) not in found:
                     raise anim.key("channels").error(f"no {path} channel for part {m['name']!r} (node {m['node']})")
                 ch, sampler = found[(i, path)]
-                interp = sampler.key("interpolation", "LINEAR").as_str()
-                if interp != "STEP":
-                    raise sampler.key("interpolation").error(f"view-grid samplers must be STEP, got {interp}")
-                inp = sampler.key("input").as_int(lo=0)
-                if inp not in times_checked:
-                    self.check_times(inp, sampler.key("input"))
-                    times_checked.add(inp)
+                self.check_sampler(sampler, times_checked)
                 out = sampler.key("output").as_int(lo=0)
                 used = f"{sampler.where}.output ({path} of part {m['name']!r})"
                 if path == "translation":
@@ -551,13 +545,7 @@ class _Reader:
             if m["material"] in colored:  # what three.js and Blender play: the table's colors, linear
                 ch = colored[m["material"]]
                 sampler = anim.key("samplers").item(ch.key("sampler").as_int(lo=0), "sampler")
-                interp = sampler.key("interpolation", "LINEAR").as_str()
-                if interp != "STEP":
-                    raise sampler.key("interpolation").error(f"view-grid samplers must be STEP, got {interp}")
-                inp = sampler.key("input").as_int(lo=0)
-                if inp not in times_checked:
-                    self.check_times(inp, sampler.key("input"))
-                    times_checked.add(inp)
+                self.check_sampler(sampler, times_checked)
                 c = self.data.accessor(sampler.key("output").as_int(lo=0), ("VEC4",), count=C + 1,
                                        used_as=f"{sampler.where}.output (color of part {m['name']!r})")
                 if c.min() < -1e-6 or c.max() > 1 + 1e-6:
@@ -565,6 +553,16 @@ class _Reader:
         if np.abs(translation).max() > 1e6 or np.abs(weights).max() > 1e6:
             raise anim.error("translations or weights of absurd size (over 1e6)")
         return {"translation": translation, "roll": roll, "visible": visible, "weights": weights}
+
+    def check_sampler(self, sampler, times_checked):
+        """A view-grid sampler: STEP, and key times of the grid (each input accessor checked once)."""
+        interp = sampler.key("interpolation", "LINEAR").as_str()
+        if interp != "STEP":
+            raise sampler.key("interpolation").error(f"view-grid samplers must be STEP, got {interp}")
+        inp = sampler.key("input").as_int(lo=0)
+        if inp not in times_checked:
+            self.check_times(inp, sampler.key("input"))
+            times_checked.add(inp)
 
     def check_times(self, index, at):
         t = self.data.accessor(index, ("SCALAR",), count=self.cells + 1, used_as=f"{at.where} (key times)")[:, 0]

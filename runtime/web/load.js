@@ -934,13 +934,7 @@ class Reader {
         const key = `${i}/${path}`;
         if (!found.has(key)) throw anim.key("channels").error(`no ${path} channel for part ${repr(m.name)} (node ${m.node})`);
         const [, sampler] = found.get(key);
-        const interp = sampler.key("interpolation", "LINEAR").asStr();
-        if (interp !== "STEP") throw sampler.key("interpolation").error(`view-grid samplers must be STEP, got ${interp}`);
-        const inp = sampler.key("input").asInt(0);
-        if (!timesChecked.has(inp)) {
-          this.checkTimes(inp, sampler.key("input"));
-          timesChecked.add(inp);
-        }
+        this.checkSampler(sampler, timesChecked);
         const outIndex = sampler.key("output").asInt(0);
         const usedAs = `${sampler.where}.output (${path} of part ${repr(m.name)})`;
         if (path === "translation") {
@@ -978,13 +972,7 @@ class Reader {
       if (!colored.has(m.material)) continue; // what three.js and Blender play: the table's colors, linear
       const ch = colored.get(m.material);
       const sampler = anim.key("samplers").item(ch.key("sampler").asInt(0), "sampler");
-      const interp = sampler.key("interpolation", "LINEAR").asStr();
-      if (interp !== "STEP") throw sampler.key("interpolation").error(`view-grid samplers must be STEP, got ${interp}`);
-      const inp = sampler.key("input").asInt(0);
-      if (!timesChecked.has(inp)) {
-        this.checkTimes(inp, sampler.key("input"));
-        timesChecked.add(inp);
-      }
+      this.checkSampler(sampler, timesChecked);
       const c = this.data.accessor(sampler.key("output").asInt(0), ["VEC4"], {
         count: C + 1, usedAs: `${sampler.where}.output (color of part ${repr(m.name)})`,
       }).data;
@@ -998,6 +986,17 @@ class Reader {
     for (let k = 0; k < weights.length; k++) big = Math.max(big, Math.abs(weights[k]));
     if (big > 1e6) throw anim.error("translations or weights of absurd size (over 1e6)");
     return { translation, roll, visible, weights };
+  }
+
+  /** A view-grid sampler: STEP, and key times of the grid (each input accessor checked once). */
+  checkSampler(sampler, timesChecked) {
+    const interp = sampler.key("interpolation", "LINEAR").asStr();
+    if (interp !== "STEP") throw sampler.key("interpolation").error(`view-grid samplers must be STEP, got ${interp}`);
+    const inp = sampler.key("input").asInt(0);
+    if (!timesChecked.has(inp)) {
+      this.checkTimes(inp, sampler.key("input"));
+      timesChecked.add(inp);
+    }
   }
 
   checkTimes(index, at) {
