@@ -123,6 +123,32 @@ def solver_cells(model, character, pose, cells):
     return [s * character.model_scale for s in sol.shapes]
 
 
+def visible_parts(character, model, cells, name):
+    """Every (pose, part) of a file at `cells` where the part is shown somewhere, with both references.
+
+    Yields
+    ------
+    pose : int
+    i : int
+        The part's index.
+    shown : (N,) bool
+        The cells where part i is shown (node scale 1).
+    ref : dict
+        `file_cells` of the pose.
+    exact : list of (N, n_i, 2) arrays
+        `solver_cells` of the pose.
+    where : str
+        ``"<name> pose <p> part '<part>'"``, for messages.
+    """
+    for pose in range(len(character.poses)):
+        ref = file_cells(character, pose, cells)
+        exact = solver_cells(model, character, pose, cells)
+        for i, part in enumerate(character.parts):
+            shown = ref["visible"][:, i]
+            if shown.any():
+                yield pose, i, shown, ref, exact, f"{name} pose {pose} part {part.name!r}"
+
+
 def cell_time(k, cell_duration=1.0):
     """The time a client samples cell k at (the middle of the cell)."""
     return (k + 0.5) * cell_duration
@@ -140,4 +166,4 @@ def gltf_to_blender(points):
     return np.stack([p[..., 0], -p[..., 2], p[..., 1]], axis=-1)
 
 
-__all__ = ["pick_cells", "file_cells", "solver_cells", "cell_time", "quaternion_angle", "gltf_to_blender"]
+__all__ = ["pick_cells", "file_cells", "solver_cells", "visible_parts", "cell_time", "quaternion_angle", "gltf_to_blender"]

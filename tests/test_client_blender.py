@@ -29,7 +29,7 @@ import zlib
 import numpy as np
 import pytest
 
-from client_cells import CLIENT_MODELS, client_model, cell_time, file_cells, gltf_to_blender, pick_cells, solver_cells
+from client_cells import CLIENT_MODELS, cell_time, client_model, file_cells, gltf_to_blender, pick_cells, visible_parts
 from sample_files import REPO, split_glb
 from toon25d.exporter.colors import srgb_to_linear
 from toon25d.runtime import load_character
@@ -217,33 +217,26 @@ def test_blender_shapes_match_the_file_and_the_solver(name):
     # The file's own promise, scene units; its maxError has 4 significant digits (rounded to nearest).
     bound = ch.fidelity["maxError"] * (1.0 + 5e-4) * ch.height
     worst_file = worst_solver = 0.0
-    for pose in range(len(ch.poses)):
-        ref = file_cells(ch, pose, run.cells)
-        exact = solver_cells(run.model, ch, pose, run.cells)
-        for i, part in enumerate(ch.parts):
-            v = ref["visible"][:, i]
-            if not v.any():
-                continue
-            where = f"{name} pose {pose} part {part.name!r}"
-            mine = run.vertices(pose, i)[v]
-            # Against the file: Blender stores each shape key as absolute float32 coordinates
-            # (rest + target, rounded), so a target comes back off by up to a float32 rounding at the
-            # coordinates' size, scaled by its weight; the sum, the world matrix and the reference's
-            # own float32 values add a few roundings more.
-            r = ref["vertices"][i][v]
-            w = np.abs(ref["weights"][i][v]).sum(axis=-1) if len(part.targets) else np.zeros(v.sum())
-            size = max(1.0, float(np.abs(r).max()))
-            tol = 4 * F32 * size * (1.0 + w)[:, None, None]
-            diff = np.abs(mine - gltf_to_blender(r))
-            assert np.all(diff <= tol), f"{where}: {diff.max():.3g} from the file's vertices (tolerance {tol.max():.3g})"
-            worst_file = max(worst_file, float(diff.max()))
-            # Against the solver: within the file's own maxError (of the height) plus that rounding.
-            back = np.stack([mine[..., 0], mine[..., 2]], axis=-1)  # Blender (x, -z, y): glTF x, y
-            err = np.linalg.norm(back - exact[i][v], axis=-1)
-            limit = bound + 4 * F32 * size * (1.0 + w)[:, None]
-            assert np.all(err <= limit), (f"{where}: {err.max():.3g} from the exact solver, over the "
-                                          f"file's maxError {bound:.3g}")
-            worst_solver = max(worst_solver, float(err.max()))
+    for pose, i, v, ref, exact, where in visible_parts(ch, run.model, run.cells, name):
+        mine = run.vertices(pose, i)[v]
+        # Against the file: Blender stores each shape key as absolute float32 coordinates
+        # (rest + target, rounded), so a target comes back off by up to a float32 rounding at the
+        # coordinates' size, scaled by its weight; the sum, the world matrix and the reference's
+        # own float32 values add a few roundings more.
+        r = ref["vertices"][i][v]
+        w = np.abs(ref["weights"][i][v]).sum(axis=-1) if len(ch.parts[i].targets) else np.zeros(v.sum())
+        size = max(1.0, float(np.abs(r).max()))
+        tol = 4 * F32 * size * (1.0 + w)[:, None, None]
+        diff = np.abs(mine - gltf_to_blender(r))
+        assert np.all(diff <= tol), f"{where}: {diff.max():.3g} from the file's vertices (tolerance {tol.max():.3g})"
+        worst_file = max(worst_file, float(diff.max()))
+        # Against the solver: within the file's own maxError (of the height) plus that rounding.
+        back = np.stack([mine[..., 0], mine[..., 2]], axis=-1)  # Blender (x, -z, y): glTF x, y
+        err = np.linalg.norm(back - exact[i][v], axis=-1)
+        limit = bound + 4 * F32 * size * (1.0 + w)[:, None]
+        assert np.all(err <= limit), (f"{where}: {err.max():.3g} from the exact solver, over the "
+                                      f"file's maxError {bound:.3g}")
+        worst_solver = max(worst_solver, float(err.max()))
     report(run, **{"max vertex diff to file": worst_file, "max vertex error to solver": worst_solver,
                    "bound (maxError x height)": bound})
 

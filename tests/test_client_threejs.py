@@ -25,7 +25,7 @@ import zlib
 import numpy as np
 import pytest
 
-from client_cells import CLIENT_MODELS, client_model, file_cells, pick_cells, solver_cells
+from client_cells import CLIENT_MODELS, client_model, file_cells, pick_cells, visible_parts
 from sample_files import REPO, split_glb
 from toon25d.runtime import load_character
 
@@ -198,25 +198,18 @@ def test_threejs_vertices_match_the_file_and_the_solver(name):
     size = max(ch.height, max(np.abs(p.rest).max() for p in ch.parts))
     f32 = 16 * F32 * size
     vs_file = vs_solver = 0.0
-    for pose in range(len(ch.poses)):
-        ref = file_cells(ch, pose, run.cells)
-        exact = solver_cells(run.model, ch, pose, run.cells)
-        for i, part in enumerate(ch.parts):
-            v = ref["visible"][:, i]
-            if not v.any():
-                continue
-            where = f"{name} pose {pose} part {part.name!r}"
-            mine = run.three(pose, i, "vertices")[v]
-            file_v = ref["vertices"][i][v]
-            np.testing.assert_allclose(mine, file_v, rtol=0, atol=f32, err_msg=where)
-            vs_file = max(vs_file, np.abs(mine - file_v).max())
-            # Against the exact solver: the file is within its fidelity.maxError (a fraction of the
-            # height; a vertex's 2D distance) at every cell; plus the float32 allowance.
-            d = np.linalg.norm(mine[..., :2] - exact[i][v], axis=-1)
-            vs_solver = max(vs_solver, d.max())
-            assert d.max() <= max_error + f32, (
-                f"{where}: {d.max() / ch.height:.3g} of the height from the solver, file says "
-                f"maxError {ch.fidelity['maxError']:.3g}")
+    for pose, i, v, ref, exact, where in visible_parts(ch, run.model, run.cells, name):
+        mine = run.three(pose, i, "vertices")[v]
+        file_v = ref["vertices"][i][v]
+        np.testing.assert_allclose(mine, file_v, rtol=0, atol=f32, err_msg=where)
+        vs_file = max(vs_file, np.abs(mine - file_v).max())
+        # Against the exact solver: the file is within its fidelity.maxError (a fraction of the
+        # height; a vertex's 2D distance) at every cell; plus the float32 allowance.
+        d = np.linalg.norm(mine[..., :2] - exact[i][v], axis=-1)
+        vs_solver = max(vs_solver, d.max())
+        assert d.max() <= max_error + f32, (
+            f"{where}: {d.max() / ch.height:.3g} of the height from the solver, file says "
+            f"maxError {ch.fidelity['maxError']:.3g}")
     report(name, vertices_vs_file=vs_file, vertices_vs_solver_over_height=vs_solver / ch.height,
            file_max_error=ch.fidelity["maxError"])
 
