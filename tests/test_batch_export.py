@@ -76,6 +76,13 @@ def start(args, env, tmp_path):
     return proc
 
 
+def reap(proc, kill=None):
+    """A test's cleanup: kill the command if it is still running (`kill`, default SIGKILL of it alone)."""
+    if proc.poll() is None:
+        (kill or proc.kill)()
+        proc.wait(timeout=30)
+
+
 def outputs(proc):
     texts = []
     for f in proc.outputs:
@@ -207,9 +214,7 @@ def test_workers_die_with_a_killed_parent_and_write_nothing(tmp_path):
         proc.wait(timeout=30)
         wait_for(lambda: not any(alive(p) for p in family), 10, "the workers to die with their parent")
     finally:
-        if proc.poll() is None:
-            proc.kill()
-            proc.wait(timeout=30)
+        reap(proc)
         outputs(proc)
     time.sleep(1.0)
     assert files_in(out) == []  # no .glb, and no temporary file left behind
@@ -226,9 +231,7 @@ def test_sigterm_during_a_batch_stops_the_workers(tmp_path):
         proc.send_signal(signal.SIGTERM)
         proc.wait(timeout=60)
     finally:
-        if proc.poll() is None:
-            proc.kill()
-            proc.wait(timeout=30)
+        reap(proc)
     stdout, stderr = outputs(proc)
     assert proc.returncode == 143, stderr
     assert stderr.splitlines()[-1] == "toon25d export: terminated (SIGTERM)" and "Traceback" not in stderr
@@ -258,9 +261,7 @@ def test_a_signal_to_the_whole_process_group(tmp_path, sig, status, word):
         os.killpg(proc.pid, sig)
         proc.wait(timeout=60)
     finally:
-        if proc.poll() is None:
-            os.killpg(proc.pid, signal.SIGKILL)
-            proc.wait(timeout=30)
+        reap(proc, lambda: os.killpg(proc.pid, signal.SIGKILL))
     stdout, stderr = outputs(proc)
     assert proc.returncode == status, stderr
     assert stderr.splitlines()[-1].startswith(f"toon25d export: {word}") and "Traceback" not in stderr
@@ -282,9 +283,7 @@ def test_sigterm_during_the_write(tmp_path):
         proc.send_signal(signal.SIGTERM)
         proc.wait(timeout=60)
     finally:
-        if proc.poll() is None:
-            proc.kill()
-            proc.wait(timeout=30)
+        reap(proc)
     stdout, stderr = outputs(proc)
     assert proc.returncode == 143
     assert stderr == "toon25d export: terminated (SIGTERM)\n"
@@ -305,9 +304,7 @@ def test_a_killed_writer_s_temporary_file_is_removed_by_the_next_run(tmp_path):
         proc.kill()
         proc.wait(timeout=30)
     finally:
-        if proc.poll() is None:
-            proc.kill()
-            proc.wait(timeout=30)
+        reap(proc)
         outputs(proc)
     (stray,) = temporaries(out)
     assert TEMP.fullmatch(stray)["target"] == "a.glb" and TEMP.fullmatch(stray)["pid"] == str(proc.pid)
