@@ -85,9 +85,10 @@ def test_the_checks_catch_engine_specific_code():
         assert any(re.search(p, code_only(line), flags=re.M) for p in NOT_PORTABLE), line
 
 
-@pytest.mark.skipif(GODOT3 is None, reason="Godot 3 server not installed (bash tools/setup.sh --test)")
 @pytest.mark.parametrize("name", PORTABLE + ["<broken>"])
 def test_shared_scripts_parse_in_godot3(name, tmp_path):
+    if GODOT3 is None:
+        pytest.fail("Godot 3 server is not installed (godot3-server): run bash tools/setup.sh --test")
     (tmp_path / "project.godot").write_text("config_version=4\n")
     if name == "<broken>":  # the check itself can fail
         (tmp_path / "s.gd").write_text("static func f(:\n\treturn 1\n")

@@ -39,10 +39,14 @@ from toon25d.runtime.load import load_character
 from toon25d.runtime.pose_timeline import pose_shares as ref_pose_shares
 
 GODOT3 = shutil.which("godot3-server")
-pytestmark = [
-    pytest.mark.slow,
-    pytest.mark.skipif(GODOT3 is None, reason="Godot 3 server not installed (bash tools/setup.sh --test)"),
-]
+pytestmark = pytest.mark.slow
+
+
+@pytest.fixture(scope="session", autouse=True)
+def godot3_installed():
+    """The real engine or a failure that says what to install (never a silent skip)."""
+    if GODOT3 is None:
+        pytest.fail("Godot 3 server is not installed (godot3-server): run bash tools/setup.sh --test")
 
 REPO = Path(__file__).resolve().parent.parent
 ADDON = REPO / "runtime" / "godot" / "addons" / "toon25d"

@@ -45,7 +45,7 @@ def test_the_vendored_three_is_the_pinned_release():
 
 def test_the_committed_copy_is_the_npm_packages_file():
     if not NODE_THREE.is_dir():
-        pytest.skip("tools/web/node_modules is not installed (npm ci --prefix tools/web); the copy is checked there")
+        pytest.fail("tools/web/node_modules is not installed: run bash tools/setup.sh --test (npm ci --prefix tools/web)")
     installed = json.loads((NODE_THREE / "package.json").read_text())["version"]
     assert installed == pinned()["three"], "node_modules is stale: npm ci --prefix tools/web"
     assert (VENDOR / "three.module.min.js").read_bytes() == (NODE_THREE / "build" / "three.module.min.js").read_bytes()
