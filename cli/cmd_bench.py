@@ -138,8 +138,8 @@ def run(args):
     model = args.model or (args.file if is_source(args.file) else None)
     if model and not os.path.exists(model):
         raise UserError(f"--model {model}: no such file")
-    with open_character(args.file, quiet=args.json) as character:
-        result = bench_file(character, model, args.size, args.samples, args.bursts, args.frames)
+    result = bench_file(open_character(args.file, quiet=args.json), model, args.size, args.samples, args.bursts,
+                        args.frames)
     result["file"] = args.file
     if args.json:
         json.dump(result, sys.stdout, indent=1)

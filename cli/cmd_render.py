@@ -137,29 +137,29 @@ def run(args):
     if args.samples < 0:
         raise UserError(f"--samples {args.samples}: must be 0 or more")
     check_memory(args.size, args.samples, kind, args.frames)
-    with open_character(args.file) as character:
-        options = RenderOptions(size=args.size, mode=args.mode, samples=args.samples, background=background,
-                                fit=args.fit, zoom=args.zoom)
-        try:
-            renderer = ImageRenderer(character, options)
-        except RenderError as e:
-            raise UserError(str(e)) from None
-        y, p, r = args.view
-        try:
-            if kind == "png":
-                save_png(renderer.render(y, p, r, args.time), args.output)
-                print(args.output)
+    character = open_character(args.file)
+    options = RenderOptions(size=args.size, mode=args.mode, samples=args.samples, background=background,
+                            fit=args.fit, zoom=args.zoom)
+    try:
+        renderer = ImageRenderer(character, options)
+    except RenderError as e:
+        raise UserError(str(e)) from None
+    y, p, r = args.view
+    try:
+        if kind == "png":
+            save_png(renderer.render(y, p, r, args.time), args.output)
+            print(args.output)
+        else:
+            images = renderer.turntable(args.frames, pitch=p, roll=r, start_yaw=y, time=args.time,
+                                        fps=args.fps if args.play else None)
+            if kind == "gif":
+                save_gif(images, args.turntable, fps=args.fps)
+                print(args.turntable)
             else:
-                images = renderer.turntable(args.frames, pitch=p, roll=r, start_yaw=y, time=args.time,
-                                            fps=args.fps if args.play else None)
-                if kind == "gif":
-                    save_gif(images, args.turntable, fps=args.fps)
-                    print(args.turntable)
-                else:
-                    paths = save_png_sequence(images, args.turntable)
-                    print(f"{paths[0]} ... {paths[-1]} ({len(paths)} frames)")
-        except WriteError as e:
-            raise UserError(str(e)) from None
-        finally:
-            renderer.release()
+                paths = save_png_sequence(images, args.turntable)
+                print(f"{paths[0]} ... {paths[-1]} ({len(paths)} frames)")
+    except WriteError as e:
+        raise UserError(str(e)) from None
+    finally:
+        renderer.release()
     return 0

@@ -8,7 +8,6 @@ With --watch it reloads FILE whenever the file is saved (a drawing is imported
 again); a save that fails keeps the last good model on screen and shows the
 error in the window.
 """
-import contextlib
 import os
 import sys
 
@@ -49,25 +48,24 @@ def run(args):
         watcher = SourceWatcher(args.file)
         if is_source(args.file):
             print(f"exporting {args.file} ...", file=sys.stderr, flush=True)
-        opened = contextlib.nullcontext(watcher.load_now())
+        character = watcher.load_now()
     else:
-        opened = open_character(args.file)
-    with opened as character:
-        try:
-            import pyglet  # noqa: F401
-        except ImportError as e:
-            raise UserError(f"the viewer needs pyglet ({e}); pip install 'toon25d[runtime]'") from None
-        from toon25d.runtime import RenderError
-        from toon25d.runtime.viewer_window import open_window
+        character = open_character(args.file)
+    try:
+        import pyglet  # noqa: F401
+    except ImportError as e:
+        raise UserError(f"the viewer needs pyglet ({e}); pip install 'toon25d[runtime]'") from None
+    from toon25d.runtime import RenderError
+    from toon25d.runtime.viewer_window import open_window
 
-        try:
-            open_window(character, size=args.size, start=args.view, mode=args.mode, time=args.time,
-                        trace=args.trace, screenshot_dir=args.screenshot_dir, max_frames=args.frames,
-                        max_fps=args.max_fps, samples=args.samples, reload=watcher)
-        except RenderError as e:
-            raise UserError(str(e)) from None
-        except Exception as e:  # pyglet's display errors (no DISPLAY, no GLX) have no common base class
-            if type(e).__module__.startswith("pyglet"):
-                raise UserError(f"cannot open a window: {e} (set DISPLAY, or use toon25d render)") from None
-            raise
+    try:
+        open_window(character, size=args.size, start=args.view, mode=args.mode, time=args.time,
+                    trace=args.trace, screenshot_dir=args.screenshot_dir, max_frames=args.frames,
+                    max_fps=args.max_fps, samples=args.samples, reload=watcher)
+    except RenderError as e:
+        raise UserError(str(e)) from None
+    except Exception as e:  # pyglet's display errors (no DISPLAY, no GLX) have no common base class
+        if type(e).__module__.startswith("pyglet"):
+            raise UserError(f"cannot open a window: {e} (set DISPLAY, or use toon25d render)") from None
+        raise
     return 0

@@ -7,7 +7,6 @@ imported in memory (nothing is written next to it). The players' commands (`view
 to bytes in memory and loaded from them (`load_file`), never through a temporary
 file. Errors become `UserError` with every located problem, one per line.
 """
-import contextlib
 import os
 import sys
 
@@ -82,9 +81,8 @@ def load_file(path):
     return load_bytes(data)
 
 
-@contextlib.contextmanager
 def open_character(path, quiet=False):
-    """Yield the loaded `Character` of FILE (a `.glb`, a source model or a drawing); errors become
+    """The loaded `Character` of FILE (a `.glb`, a source model or a drawing); errors become
     `UserError`. A source is baked in memory (a line on stderr says so unless `quiet`)."""
     from toon25d.exporter import WriteError
     from toon25d.runtime import LoadError
@@ -97,4 +95,4 @@ def open_character(path, quiet=False):
         character = load_file(path)
     except (LoadError, WriteError) as e:
         raise UserError(str(e)) from None
-    yield character
+    return character

@@ -364,12 +364,12 @@ def part_fidelity(i, fit, basis, rest32, targets32, weights32, poses, solutions,
     return part_max, part_sum, radius
 
 
-def base_view_defaults(model, base, key_turns, options, height, scale, domain):
+def base_view_defaults(model, base, base_turns, options, height, scale, domain):
     """Stage 4: the nodes' defaults, so a static viewer shows the base view (`Model.base_key_view`)."""
     z = layer_z(base.depths, height, options.layering, scale, domain)[0]
     return {
         "translation": np.concatenate([base.anchors[0] * scale, z[:, None]], axis=-1).astype(np.float32),
-        "rotation": _quaternions(np.radians(base.rolls)[0] + _cell_turns(base.weights, key_turns)[0]),
+        "rotation": _quaternions(np.radians(base.rolls)[0] + base_turns[0]),
         "visible": base.colors[0, :, 3] > options.hidden_alpha,
         "colors": base.colors[0].astype(np.float32),
         "name": model.base_key_view.name,
@@ -422,6 +422,7 @@ def bake(model, options=None, progress=None):
     t1 = time.perf_counter()
     solutions = solve_grid(solver, grid.rotations(), key_turns, fits, offsets, progress)
     base = solver.evaluate(model.base_key_view.rotation, time=solver.poses[0].time)
+    base_turns = _cell_turns(base.weights, key_turns)  # (1, P)
     for i, threshold in cutouts.items():
         for p, g in enumerate(solutions):
             _cut_out(g.colors[:, i], threshold, solver.poses[p].key_colors[:, i, 3].max())
@@ -450,7 +451,7 @@ def bake(model, options=None, progress=None):
                         options.basis.max_correctives, 100 * options.basis.tolerance)
         count = cells * len(rest32)
         total_max, total_sum, total_count = max(total_max, part_max), total_sum + part_sum, total_count + count
-        base_delta = _turned_back(base.local_shapes[i], _cell_turns(base.weights, key_turns)[:, i]) - fit.rest[None]
+        base_delta = _turned_back(base.local_shapes[i], base_turns[:, i]) - fit.rest[None]
         base_weights = np.clip(basis.coefficients(base_delta, base.weights)[0], 0.0, 1.0).astype(np.float32)
         lin = srgb_to_linear(np.concatenate([g.colors[:, i] for g in solutions] + [base.colors[:, i]]))
         parts.append(PartBake(
@@ -473,7 +474,7 @@ def bake(model, options=None, progress=None):
                 "meanError": total_sum / max(total_count, 1) / height, "cells": cells,
                 "met": bool(total_max <= tol_abs)}
     result = Bake(model=model, grid=grid, options=options, scale=scale, height=height * scale, key_views=key_views,
-                  poses=poses, parts=parts, base=base_view_defaults(model, base, key_turns, options, height, scale, domain),
+                  poses=poses, parts=parts, base=base_view_defaults(model, base, base_turns, options, height, scale, domain),
                   fidelity=fidelity, timings=timings)
     t4 = time.perf_counter()
     between = between_cell_errors(result, solver, options.between_cells)
