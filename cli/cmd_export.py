@@ -83,6 +83,9 @@ def add_parser(sub):
                    help="degrees between grid cells on every axis; must divide 180 (default 10)")
     p.add_argument("--roll", choices=("auto", "on", "off"), default="auto",
                    help="bake a roll axis: auto = when a key view has a nonzero roll (default auto)")
+    p.add_argument("--refine", choices=("auto", "off"), default="auto",
+                   help="auto (default): extra grid nodes where smooth mode would be over 1%% of the height off "
+                        "between cells (limited mode keeps --step); off: every interval --step")
     p.add_argument("--tolerance", type=positive_number, default=1e-3, metavar="FRACTION",
                    help="fidelity target for every vertex at every cell, as a fraction of the model height (default 0.001)")
     p.add_argument("--max-correctives", type=_count, default=8, metavar="N",
@@ -102,13 +105,15 @@ def export_options(args, part_names=None):
     """The library options for parsed arguments; `part_names`: the model's, to keep only its own
     per-part hide thresholds (a batch may name parts that only some of its models have)."""
     from toon25d.exporter import BakeOptions, ExportOptions, GlbOptions, GridOptions, MorphBasisOptions
+    from toon25d.exporter.grid_refine import RefineOptions
     every = [alpha for name, alpha in args.hide_threshold if name is None]
     parts = tuple((name, alpha) for name, alpha in args.hide_threshold
                   if name is not None and (part_names is None or name in part_names))
     return ExportOptions(
         bake=BakeOptions(grid=GridOptions(step=args.step, roll=args.roll),
                          basis=MorphBasisOptions(tolerance=args.tolerance, max_correctives=args.max_correctives),
-                         scale=args.scale, hide_threshold=every[-1] if every else None, part_hide_thresholds=parts),
+                         scale=args.scale, hide_threshold=every[-1] if every else None, part_hide_thresholds=parts,
+                         refine=RefineOptions(enabled=args.refine == "auto")),
         glb=GlbOptions(color_channels=not args.no_color_channels))
 
 

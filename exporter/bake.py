@@ -47,7 +47,7 @@ about 80% of the CPU time. More figures in `benchmarks/bench_export.py`.
 """
 import logging
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
@@ -55,6 +55,7 @@ from toon25d.core import SolveOptions, model_precompute
 from toon25d.core.polar_2x2 import rotation_2x2
 
 from .between_cells import BetweenCellsOptions, between_cell_errors
+from .grid_refine import RefineOptions, refine_grid, take_rows
 from .colors import srgb_to_linear
 from .fidelity import part_errors, part_radius as part_radius_of
 from .layering import LayeringOptions, depth_range, layer_z
@@ -93,6 +94,9 @@ class BakeOptions:
         The same per part name, over `hide_threshold`.
     between_cells : BetweenCellsOptions
         The check of smooth mode against the exact solver between cells.
+    refine : RefineOptions
+        Extra grid nodes where smooth mode needs them (`grid_refine`); limited
+        mode keeps the coarse step.
     """
 
     grid: GridOptions = field(default_factory=GridOptions)
@@ -104,6 +108,7 @@ class BakeOptions:
     hide_threshold: float = None
     part_hide_thresholds: tuple = ()
     between_cells: BetweenCellsOptions = field(default_factory=BetweenCellsOptions)
+    refine: RefineOptions = field(default_factory=RefineOptions)
 
     def __post_init__(self):
         for name, t in [("*", self.hide_threshold)] + list(self.part_hide_thresholds):
@@ -297,7 +302,13 @@ def _cell_turns(weights, key_turns):
     return np.stack([weights @ t for t in key_turns], axis=1)
 
 
-def solve_grid(solver, rotations, key_turns, fits, offsets, progress=None):
+def _chunks(solution, chunk):
+    """(start, ViewSolution) slices of a solved grid, as `ModelSolver.iter_evaluate` yields them."""
+    for s in range(0, len(solution.rolls), chunk):
+        yield s, take_rows(solution, slice(s, s + chunk))
+
+
+def solve_grid(solver, rotations, key_turns, fits, offsets, progress=None, solved=None):
     """Stage 1: every cell of every pose, chunk by chunk; each chunk's shapes go straight into the fits.
 
     Parameters
@@ -311,6 +322,8 @@ def solve_grid(solver, rotations, key_turns, fits, offsets, progress=None):
     offsets : list of int
         Each pose's first weight column.
     progress : callable, optional
+    solved : list of ViewSolution, optional
+        Per pose, the solver already run at these very cells (`grid_refine` keeps its nodes).
 
     Returns
     -------
@@ -321,7 +334,9 @@ def solve_grid(solver, rotations, key_turns, fits, offsets, progress=None):
     for p, pose in enumerate(solver.poses):
         g = GridSolution(anchors=np.zeros((N, P, 2)), depths=np.zeros((N, P)), colors=np.zeros((N, P, 4)),
                          rolls=np.zeros(N), turns=np.zeros((N, P)), view_weights=np.zeros((N, offsets[p + 1] - offsets[p])))
-        for s, sol in solver.iter_evaluate(rotations, time=pose.time):
+        chunks = solver.iter_evaluate(rotations, time=pose.time) if solved is None else \
+            _chunks(solved[p], solver.options.chunk)
+        for s, sol in chunks:
             e = s + len(sol.rolls)
             g.anchors[s:e], g.depths[s:e], g.colors[s:e], g.rolls[s:e] = sol.anchors, sol.depths, sol.colors, sol.rolls
             g.turns[s:e] = _cell_turns(sol.weights, key_turns)
@@ -408,19 +423,36 @@ def bake(model, options=None, progress=None):
     height = model.height
     scale = float(options.scale) if options.scale is not None else (1.0 / height if height > 0 else 1.0)
     P = len(model.parts)
-    N = grid.count
-    cells = N * len(solver.poses)
-    key_views, offsets = _key_views(model, solver)
-    tol_abs = options.basis.tolerance * height
     # Parts that turn alike (most of a body in an oblique key view) get the same bytes, so their
     # rotation tracks are written once: the turns are rounded to 1e-9 rad (a 1e-9 of the height).
     key_turns = [np.round(solver.key_turns(i), 9) for i in range(P)]
+    solved, refined = None, None
+    coarse_count = grid.count
+    if options.refine.enabled:
+        t = time.perf_counter()
+        refined = refine_grid(solver, grid, key_turns, height, options.hidden_alpha, options.refine,
+                              options.between_cells.pole)
+        if refined.extra_yaw or refined.extra_pitch:
+            options = replace(options, grid=replace(options.grid, extra_yaw=options.grid.extra_yaw + refined.extra_yaw,
+                                                    extra_pitch=options.grid.extra_pitch + refined.extra_pitch))
+            check_bake(model, options)
+            grid = view_grid(model, options.grid)
+        if refined.solutions is not None and len(refined.solutions[0].rolls) == grid.count:
+            solved = refined.solutions
+        timings["refine"] = time.perf_counter() - t
+    N = grid.count
+    cells = N * len(solver.poses)
+    if progress is not None and N != coarse_count:
+        # Callers size their progress bars by the coarse grid (`view_grid(model, options.grid)`).
+        report, progress = progress, lambda n: report(n * coarse_count / N)
+    key_views, offsets = _key_views(model, solver)
+    tol_abs = options.basis.tolerance * height
     # Key targets in the turned-back frame: each key shape without its own rigid turn.
     fits = [PartBasisFit(rest, _turned_back(solver.key_shapes(i), key_turns[i]) - rest[None], cells, tol_abs,
                          options.basis) for i, rest in enumerate(solver.rest_shapes)]
 
     t1 = time.perf_counter()
-    solutions = solve_grid(solver, grid.rotations(), key_turns, fits, offsets, progress)
+    solutions = solve_grid(solver, grid.rotations(), key_turns, fits, offsets, progress, solved)
     base = solver.evaluate(model.base_key_view.rotation, time=solver.poses[0].time)
     base_turns = _cell_turns(base.weights, key_turns)  # (1, P)
     for i, threshold in cutouts.items():

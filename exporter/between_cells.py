@@ -60,28 +60,11 @@ def sample_views(grid, count, seed, pole):
     return views
 
 
-def axis_neighbours(axis, angles):
-    """The two cells around each angle on one axis and their weights: (i0, i1, t), each (V,)."""
-    f = (np.asarray(angles, dtype=float) - axis.start) / axis.step
-    i0 = np.floor(f).astype(np.int64)
-    t = f - i0
-    i1 = i0 + 1
-    if axis.wrap:
-        return np.mod(i0, axis.count), np.mod(i1, axis.count), t
-    if axis.count == 1:
-        return np.zeros_like(i0), np.zeros_like(i0), np.zeros_like(t)
-    low, high = i0 < 0, i1 > axis.count - 1
-    t = np.where(low | high, 0.0, t)
-    i0 = np.clip(i0, 0, axis.count - 1)
-    i1 = np.where(high, i0, np.clip(i1, 0, axis.count - 1))
-    return i0, i1, t
-
-
 def smooth_cells(grid, views):
     """Smooth mode's cells and weights for every view: ((V, C) int, (V, C) float), C = 4 or 8."""
-    yaw = axis_neighbours(grid.yaw, views[:, 0])
-    pitch = axis_neighbours(grid.pitch, views[:, 1])
-    roll = axis_neighbours(grid.roll, views[:, 2]) if grid.roll_mode == "baked" else None
+    yaw = grid.yaw.neighbours(views[:, 0])
+    pitch = grid.pitch.neighbours(views[:, 1])
+    roll = grid.roll.neighbours(views[:, 2]) if grid.roll_mode == "baked" else None
     cells, weights = [], []
     for a in (0, 1):
         for b in (0, 1):

@@ -53,6 +53,7 @@ class ExportReport:
     timings: dict
     weight_range: tuple = (0.0, 0.0)
     between_cells: dict = None
+    refined: dict = None  # {"yaw": nodes, "pitch": nodes} when the grid got extra nodes for smooth mode
 
     @property
     def morph_targets(self):
@@ -62,6 +63,8 @@ class ExportReport:
     def summary(self):
         """One line: cells, parts, morph targets, error, size, time."""
         cells = f"{self.cells} cells" + (f" x {self.poses} poses" if self.poses > 1 else "")
+        if self.refined:
+            cells += f" (refined for smooth mode: {self.refined['yaw']} yaw x {self.refined['pitch']} pitch nodes)"
         flag = "" if self.met else f" (over the {100 * self.tolerance:.3g}% tolerance)"
         return (f"{self.source} -> {self.output}: {cells}, {self.parts} parts, "
                 f"{self.morph_targets} morph targets ({self.key_targets} key views x {self.parts} parts"
@@ -132,7 +135,9 @@ def export_model(source, output, options=None, progress=None):
         max_error=b.fidelity["maxError"], mean_error=b.fidelity["meanError"], tolerance=b.fidelity["tolerance"],
         met=b.fidelity["met"], size=len(data), seconds=seconds, roll_mode=b.grid.roll_mode,
         timings={k: round(v, 4) for k, v in b.timings.items()}, weight_range=weight_range(b),
-        between_cells=b.fidelity.get("betweenCells"))
+        between_cells=b.fidelity.get("betweenCells"),
+        refined={"yaw": b.grid.yaw.count, "pitch": b.grid.pitch.count}
+        if b.grid.yaw.nodes is not None or b.grid.pitch.nodes is not None else None)
 
 
 def weight_range(b):

@@ -152,8 +152,8 @@ def test_a_model_failing_late_is_told_and_fails_the_batch(tmp_path, jobs):
     assert done.returncode == 1, done.stderr
     lines = done.stdout.splitlines()
     assert len(lines) == 3, done.stdout
-    assert lines[0].startswith(f"{a} -> {out / 'a.glb'}: 684 cells")
-    assert lines[1].startswith(f"{b} -> {out / 'b.glb'}: 684 cells")
+    assert re.match(re.escape(f"{a} -> {out / 'a.glb'}: ") + r"\d+ cells", lines[0]), lines[0]
+    assert re.match(re.escape(f"{b} -> {out / 'b.glb'}: ") + r"\d+ cells", lines[1]), lines[1]
     assert lines[2] == f"{c} -> {out / 'c.glb'}: failed, not written: cannot write {out / 'c.glb'}: File too large"
     err = done.stderr.splitlines()
     assert err == [f"toon25d export: {c}: cannot write {out / 'c.glb'}: File too large",

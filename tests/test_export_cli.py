@@ -1,6 +1,7 @@
 """`toon25d export` and `toon25d inspect`: outputs, summaries, bad input, determinism, atomic writes."""
 import json
 import os
+import re
 import signal
 import subprocess
 import sys
@@ -48,15 +49,17 @@ def test_export_one_file_summary_and_inspect(tmp_path, model_file):
     line = done.stdout.strip()
     # One summary line: cells, parts, morph targets, errors, size, time.
     assert line.count("\n") == 0
-    for piece in ("684 cells", "2 parts", "morph targets", "2 key views", "correctives", "error max", "% of height", "MB", " s"):
+    assert re.search(r": \d+ cells", line), line  # 684 coarse cells, more where smooth mode needs extra nodes
+    for piece in ("2 parts", "morph targets", "2 key views", "correctives", "error max", "% of height", "MB", " s"):
         assert piece in line, piece
     assert done.stderr == ""  # not a terminal: no progress bar
     shown = cli("inspect", out)
     assert shown.returncode == 0, shown.stderr
-    assert "model 'twoview'" in shown.stdout and "684 cells" in shown.stdout and "glTF-Validator" in shown.stdout
-    assert "0 errors, 0 warnings" in shown.stdout
     d = json.loads(cli("inspect", out, "--json").stdout)
-    assert d["model"] == "twoview" and d["grid"]["cellCount"] == 684 and len(d["parts"]) == 2
+    cells = d["grid"]["cellCount"]
+    assert "model 'twoview'" in shown.stdout and f"{cells} cells" in shown.stdout and "glTF-Validator" in shown.stdout
+    assert "0 errors, 0 warnings" in shown.stdout
+    assert d["model"] == "twoview" and cells >= 684 and len(d["parts"]) == 2
     assert d["validator"]["available"] and d["validator"]["errors"] == 0 and d["validator"]["warnings"] == 0
     assert d["size"] == out.stat().st_size
     assert [k["name"] for k in d["keyViews"]] == ["front", "right"]
@@ -291,7 +294,7 @@ def test_main_in_process(tmp_path, model_file, capsys):
     assert main(["export", str(model_file), "-o", str(tmp_path / "m.glb")]) == 0
     assert main(["inspect", str(tmp_path / "m.glb"), "--no-validator"]) == 0
     out = capsys.readouterr().out
-    assert "684 cells" in out and "glTF-Validator" not in out
+    assert re.search(r"\d+ cells", out) and "glTF-Validator" not in out
 
 
 def test_inspect_without_validator_says_why(tmp_path, model_file):

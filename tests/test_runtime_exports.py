@@ -42,4 +42,5 @@ def test_every_sample_loads():
             name = f[:-len(".toon.json")]
             ch = load_character(sample_glb(name))
             assert ch.part_count == len(sample_model(name).parts)
-            assert ch.cell_count in (684, 24624)
+            g = ch.grid  # 684 coarse cells (24,624 with a roll axis), more where smooth mode needed extra nodes
+            assert ch.cell_count == g.yaw.count * g.pitch.count * g.roll.count and ch.cell_count >= 684

@@ -130,22 +130,14 @@ def test_smooth_mode_is_the_multilinear_blend_of_exact_cells(name):
 
 
 # The quality bar between cells: at random views more than 10 degrees from the poles, within 1% of
-# the height of the exact solver at the worst view and 0.3% at the 95th percentile. Each part's rigid
-# turn is in its node rotation (blended on the circle), which halved the error of the samples whose
-# parts swing (cat 19.4% -> 10.6%, mouse 13.6% -> 4.2%, chick 2.4% -> 1.3%: benchmarks/
-# bench_between_cells.py). What is left is not a rotation: the cat's and the mouse's tails curl (their
-# triangles turn by 67 to 407 degrees in the side view, and eq. 3 with alpha -4 hands the weight from
-# the front to the side within some 20 degrees of yaw), the turtle's rim bends near the top view, the
-# chick's wing flips at yaw 45. No blend of a 10-degree grid that is exact at its cells follows that
-# (at --step 5: cat 2.2%, turtle 1.0%, mouse 0.7%). The bake reports it per file (fidelity.betweenCells)
-# and names the part and the view. Strict: the day one passes, the expectation must be revisited.
-GRID_LIMITED = pytest.mark.xfail(strict=True, reason="the exact solution changes faster than a 10-degree grid "
-                                                     "interpolates (see the comment above)")
-
-
-@pytest.mark.parametrize("name", ["robot", "ghost", pytest.param("parade", marks=pytest.mark.slow),
-                                  pytest.param("chick", marks=GRID_LIMITED), pytest.param("mouse", marks=GRID_LIMITED),
-                                  pytest.param("turtle", marks=GRID_LIMITED), pytest.param("cat", marks=GRID_LIMITED)])
+# the height of the exact solver at the worst view and 0.3% at the 95th percentile (views of seed 2;
+# the bake's own refinement test uses other ones, seed 1). Each part's rigid turn is in its node
+# rotation (blended on the circle); what a 10-degree grid still cannot follow (the cat's and the
+# mouse's tails curl by up to 341 degrees within some 30 degrees of yaw, the turtle's rim bends near
+# the top view) gets extra grid nodes from the exporter (`grid_refine`). Without them: cat 10.6%,
+# mouse 4.2%, turtle 4.3%, chick 1.3% (test_grid_refine.py checks that the coarse grid misses).
+@pytest.mark.parametrize("name", ["robot", "ghost", "chick", "mouse", "turtle", "cat",
+                                  pytest.param("parade", marks=pytest.mark.slow)])
 def test_smooth_mode_between_cells_within_one_percent(name):
     ch = load_character(sample_glb(name))
     model = sample_model(name)

@@ -1,0 +1,335 @@
+"""grid_refine: extra grid nodes where smooth mode would cut a fast-bending part's arc.
+
+Smooth mode blends the cells around a view: anchors and shapes on straight lines,
+each part's rigid turn on the circle. That is only as good as the exact answer is
+straight over one step. A part that bends fast (the cat's tail curls 341 degrees
+between its front and right key views, and eq. 3 with alpha -4 hands over within
+about 30 degrees of yaw) is then off by up to 10% of the height on a 10-degree
+grid. No interpolation of per-part values on that grid follows it (measured on
+the cat: per-part turns in the node rotation 10.6%, Catmull-Rom blending 7.3%, the
+exact eq. 3 weights at run time with the turn exact 10.2%: the residual is bending).
+
+So the exporter halves the grid intervals where needed (5, 2.5, 1.25 degrees): the
+yaw and pitch axes get extra nodes, the grid stays a tensor grid, and limited mode
+still snaps to the coarse `step` (the paper's limited-style camera).
+
+Which intervals: at every node, divided second differences of what a player
+interpolates (anchor, turned-back vertices, and the turn times the part's reach)
+along yaw and along pitch estimate each cell's midpoint error, ``f'' h^2 / 8``.
+When to stop: the blend of the exact node values is measured against the exact
+solver at seeded random views (the same measure as the bake's between-cell check,
+without the file's float32 rounding, which is within 0.1% of the height); the
+loop stops once the largest error and the 95th percentile meet `RefineOptions`'s
+bars, or after `levels` halvings, or at `max_factor` times the coarse cells.
+Each level splits the cells whose estimate is over the max bar, and then, from the
+largest estimate down, enough cells to bring the area estimated over the p95 bar
+under `area`; a cell splits along the axis whose estimate is larger.
+
+Measured (2-core machine; default options; 300 other seeded random views at roll 0
+more than 10 degrees from the poles, percent of the height, max / p95):
+see benchmarks/bench_between_cells.py for the table and the file sizes.
+
+The node solutions are kept, so a bake without a roll axis solves no node twice.
+"""
+from dataclasses import dataclass
+
+import numpy as np
+
+from toon25d.core import euler_to_matrix
+from toon25d.core.polar_2x2 import rotation_2x2
+
+
+@dataclass(frozen=True)
+class RefineOptions:
+    """When and how far the exporter refines the grid for smooth mode.
+
+    Attributes
+    ----------
+    enabled : bool
+        False keeps the coarse grid (every interval `GridOptions.step`).
+    max_error : float
+        Bar for the largest between-cell error, a fraction of the model height.
+    p95_error : float
+        Bar for the 95th percentile of it.
+    area : float
+        Share of the (yaw, pitch) area that may stay estimated over `p95_error`.
+    levels : int
+        At most this many halvings of an interval (3: 10 -> 1.25 degrees).
+    max_factor : float
+        At most this many times the coarse grid's cells.
+    views : int
+        Seeded random views of the stopping test (split over the poses).
+    seed : int
+    """
+
+    enabled: bool = True
+    max_error: float = 0.008
+    p95_error: float = 0.0025
+    area: float = 0.04
+    levels: int = 3
+    max_factor: float = 12.0
+    views: int = 256
+    seed: int = 1
+
+    def __post_init__(self):
+        for name in ("max_error", "p95_error", "area"):
+            v = getattr(self, name)
+            if isinstance(v, bool) or not isinstance(v, (int, float)) or not 0.0 < v < 1.0:
+                raise ValueError(f"grid_refine: {name} must be a fraction in (0, 1), got {v!r}")
+        for name in ("levels", "views"):
+            v = getattr(self, name)
+            if isinstance(v, bool) or not isinstance(v, int) or v < 0:
+                raise ValueError(f"grid_refine: {name} must be a whole number, got {v!r}")
+        if isinstance(self.max_factor, bool) or not isinstance(self.max_factor, (int, float)) or self.max_factor < 1:
+            raise ValueError(f"grid_refine: max_factor must be at least 1, got {self.max_factor!r}")
+
+
+@dataclass
+class RefineResult:
+    """What `refine_grid` found.
+
+    Attributes
+    ----------
+    extra_yaw, extra_pitch : tuple of float
+        The extra nodes (degrees), for `GridOptions`.
+    levels : int
+        Halvings made.
+    max_error, p95_error : float
+        The final stopping test (fractions of the height).
+    solutions : list of ViewSolution or None
+        Per pose, the exact solver at every node of the refined (yaw, pitch) grid in cell order
+        (roll 0); None when the grid has a roll axis (its cells are not these).
+    """
+
+    extra_yaw: tuple
+    extra_pitch: tuple
+    levels: int
+    max_error: float
+    p95_error: float
+    solutions: list = None
+
+
+class _Nodes:
+    """The exact solver at the nodes of a (yaw, pitch) grid, per pose, grown as nodes are added."""
+
+    def __init__(self, solver, key_turns, hidden_alpha):
+        self.solver, self.key_turns, self.hidden_alpha = solver, key_turns, hidden_alpha
+        self.rows = {}  # (yaw, pitch) -> row
+        self.sols = [[] for _ in solver.poses]
+        self._cat = None
+
+    def ensure(self, yaw, pitch):
+        need = [(y, p) for y in yaw for p in pitch if (y, p) not in self.rows]
+        if not need:
+            return
+        a = np.array(need, dtype=float)
+        R = euler_to_matrix(a[:, 0], a[:, 1], np.zeros(len(a)))
+        for k, pose in enumerate(self.solver.poses):
+            self.sols[k].append(self.solver.evaluate(R, time=pose.time))
+        base = len(self.rows)
+        for n, key in enumerate(need):
+            self.rows[key] = base + n
+        self._cat = None
+
+    def table(self, k):
+        """Pose k's node values stacked over every solve so far (row order of `rows`)."""
+        if self._cat is None:
+            self._cat = [_concat(s) for s in self.sols]
+        return self._cat[k]
+
+    def index(self, yaw, pitch):
+        """(Ny, Np) rows of the grid's nodes."""
+        return np.array([[self.rows[(y, p)] for p in pitch] for y in yaw])
+
+
+def _concat(solutions):
+    if len(solutions) == 1:
+        return solutions[0]
+    from toon25d.core.solve import ViewSolution
+    cat = lambda name: np.concatenate([getattr(s, name) for s in solutions])
+    return ViewSolution(rotations=cat("rotations"), weights=cat("weights"), anchors=cat("anchors"),
+                        depths=cat("depths"), colors=cat("colors"), rolls=cat("rolls"), turns=cat("turns"),
+                        local_shapes=[np.concatenate([s.local_shapes[i] for s in solutions])
+                                      for i in range(len(solutions[0].local_shapes))])
+
+
+def _player_values(sol, key_turns):
+    """What a player interpolates, from a solution: anchors (N, P, 2), turns (N, P), turned-back shapes."""
+    turns = np.stack([sol.weights @ t for t in key_turns], axis=1)
+    shapes = [s @ np.swapaxes(rotation_2x2(-turns[:, i]), -1, -2) for i, s in enumerate(sol.local_shapes)]
+    return sol.anchors, turns, shapes
+
+
+def _second_differences(values, x, axis, wrap):
+    """Divided second differences of `values` along `axis` at nodes `x` (0 at a non-wrapping end)."""
+    v = np.moveaxis(values, axis, 0)
+    x = np.asarray(x, dtype=float)
+    if wrap:
+        xm, xp = np.roll(x, 1), np.roll(x, -1)
+        xm[0] -= 360.0
+        xp[-1] += 360.0
+        vm, vp = np.roll(v, 1, axis=0), np.roll(v, -1, axis=0)
+    else:
+        xm, xp = np.concatenate([x[:1], x[:-1]]), np.concatenate([x[1:], x[-1:]])
+        vm, vp = np.concatenate([v[:1], v[:-1]]), np.concatenate([v[1:], v[-1:]])
+    shape = (-1,) + (1,) * (v.ndim - 1)
+    ends = (xp - x == 0) | (x - xm == 0)
+    safe = lambda d: np.where(d == 0, 1.0, d).reshape(shape)
+    out = 2.0 * ((vp - v) / safe(xp - x) - (v - vm) / safe(x - xm)) / safe(xp - xm)
+    out[ends] = 0.0
+    return np.moveaxis(out, 0, axis)
+
+
+def _node_curvature(nodes, yaw, pitch, axis):
+    """(Ny, Np): the largest over parts and poses of |anchor''| + reach |turn''| + max |vertex''| along an axis."""
+    idx = nodes.index(yaw, pitch)
+    x, wrap = (yaw, True) if axis == 0 else (pitch, False)
+    out = np.zeros(idx.shape)
+    for k in range(len(nodes.sols)):
+        sol = nodes.table(k)
+        anchors, turns, shapes = _player_values(sol, nodes.key_turns)
+        shown = sol.colors[idx, :, 3] > nodes.hidden_alpha  # (Ny, Np, P)
+        c = np.linalg.norm(_second_differences(anchors[idx], x, axis, wrap), axis=-1)
+        for i, s in enumerate(shapes):
+            s = s[idx]  # (Ny, Np, n, 2)
+            reach = np.linalg.norm(s, axis=-1).max()
+            c[..., i] += reach * np.abs(_second_differences(turns[idx, i], x, axis, wrap))
+            c[..., i] += np.linalg.norm(_second_differences(s, x, axis, wrap), axis=-1).max(axis=-1)
+        out = np.maximum(out, np.where(shown, c, 0.0).max(axis=-1))
+    return out
+
+
+def _interval_estimates(curvature, x, wrap):
+    """(intervals, m): midpoint error estimates ``mean(f'') h^2 / 8`` from node curvatures (nodes, m)."""
+    ends = list(x) + ([x[0] + 360.0] if wrap else [])
+    h = np.diff(ends)
+    a = curvature if wrap else curvature[:-1]
+    b = np.roll(curvature, -1, axis=0) if wrap else curvature[1:]
+    return 0.5 * (a + b) * (h ** 2 / 8.0)[:, None]
+
+
+def smooth_errors(nodes, yaw, pitch, views, height):
+    """(V,) largest shown vertex error of the blend of the exact node values, / height (one pose per call)."""
+    out = []
+    Y = np.array(list(yaw) + [yaw[0] + 360.0])
+    Pt = np.array(pitch)
+    idx = nodes.index(yaw, pitch)
+    for k, v in views:
+        sol = nodes.table(k)
+        anchors, turns, shapes = _player_values(sol, nodes.key_turns)
+        a = np.clip(np.searchsorted(Y, v[:, 0], side="right") - 1, 0, len(yaw) - 1)
+        ty = (v[:, 0] - Y[a]) / (Y[a + 1] - Y[a])
+        b = np.clip(np.searchsorted(Pt, v[:, 1], side="right") - 1, 0, len(pitch) - 2)
+        tp = np.clip((v[:, 1] - Pt[b]) / (Pt[b + 1] - Pt[b]), 0.0, 1.0)
+        a1 = (a + 1) % len(yaw)
+        corners = [(idx[a, b], (1 - ty) * (1 - tp)), (idx[a, b + 1], (1 - ty) * tp),
+                   (idx[a1, b], ty * (1 - tp)), (idx[a1, b + 1], ty * tp)]
+        exact = nodes.solver.evaluate(euler_to_matrix(v[:, 0], v[:, 1], np.zeros(len(v))),
+                                      time=nodes.solver.poses[k].time)
+        worst = np.zeros(len(v))
+        for i in range(len(shapes)):
+            anchor = sum(w[:, None] * anchors[r, i] for r, w in corners)
+            c = sum(w * np.cos(turns[r, i]) for r, w in corners)
+            s = sum(w * np.sin(turns[r, i]) for r, w in corners)
+            local = sum(w[:, None, None] * shapes[i][r] for r, w in corners)
+            placed = anchor[:, None] + local @ np.swapaxes(rotation_2x2(np.arctan2(s, c)), -1, -2)
+            d = np.linalg.norm(placed - exact.shapes[i], axis=-1).max(axis=1) / height
+            shown = exact.colors[:, i, 3] > nodes.hidden_alpha
+            worst = np.maximum(worst, np.where(shown, d, 0.0))
+        out.append(worst)
+    return np.concatenate(out)
+
+
+def refine_grid(solver, grid, key_turns, height, hidden_alpha, options=None, pole=10.0, progress=None):
+    """Extra yaw and pitch nodes so that smooth mode meets the between-cell bars.
+
+    Parameters
+    ----------
+    solver : toon25d.core.ModelSolver
+    grid : toon25d.exporter.view_grid.ViewGrid
+        The coarse grid.
+    key_turns : list of P (K,) arrays
+        Each part's key turns (radians), as the bake's targets use them.
+    height : float
+        The model height (model units).
+    hidden_alpha : float
+    options : RefineOptions, optional
+    pole : float
+        The stopping test's views stay this far from the poles (degrees).
+    progress : callable, optional
+        Called with a message per level.
+
+    Returns
+    -------
+    result : RefineResult
+    """
+    options = RefineOptions() if options is None else options
+    yaw, pitch = [float(v) for v in grid.yaw.values], [float(v) for v in grid.pitch.values]
+    nodes = _Nodes(solver, key_turns, hidden_alpha)
+    rng = np.random.default_rng(options.seed)
+    S = len(solver.poses)
+    per_pose = max(1, options.views // S)
+    views = [(k, np.column_stack([rng.uniform(-180, 180, per_pose), rng.uniform(-90 + pole, 90 - pole, per_pose)]))
+             for k in range(S)]
+    coarse_cells = len(yaw) * len(pitch)
+    level, e = 0, np.zeros(1)
+    while True:
+        nodes.ensure(yaw, pitch)
+        e = smooth_errors(nodes, yaw, pitch, views, height) if options.views else np.zeros(1)
+        met = e.max() <= options.max_error and np.percentile(e, 95) <= options.p95_error
+        if met or level >= options.levels or not options.enabled:
+            break
+        new_yaw, new_pitch = _splits(nodes, yaw, pitch, height, pole, options)
+        cells = (len(yaw) + len(new_yaw)) * (len(pitch) + len(new_pitch))
+        if not (new_yaw or new_pitch) or cells > options.max_factor * coarse_cells:
+            break
+        yaw, pitch = sorted(yaw + new_yaw), sorted(pitch + new_pitch)
+        level += 1
+        if progress is not None:
+            progress(f"level {level}: {len(yaw)} x {len(pitch)} nodes")
+    coarse_yaw, coarse_pitch = set(float(v) for v in grid.yaw.values), set(float(v) for v in grid.pitch.values)
+    result = RefineResult(extra_yaw=tuple(y for y in yaw if y not in coarse_yaw),
+                          extra_pitch=tuple(p for p in pitch if p not in coarse_pitch), levels=level,
+                          max_error=float(e.max()), p95_error=float(np.percentile(e, 95)))
+    if grid.roll.count == 1:
+        order = nodes.index(yaw, pitch).ravel()  # cell order: yaw major, pitch minor
+        result.solutions = [take_rows(nodes.table(k), order) for k in range(S)]
+    return result
+
+
+def _splits(nodes, yaw, pitch, height, pole, options):
+    """The new yaw and pitch nodes (midpoints of the intervals to split)."""
+    Ey = _interval_estimates(_node_curvature(nodes, yaw, pitch, 0), yaw, True) / height  # (yaw intervals, Np)
+    Ep = _interval_estimates(_node_curvature(nodes, yaw, pitch, 1).T, pitch, False).T / height  # (Ny, pitch intervals)
+    Ey = np.maximum(Ey[:, :-1], Ey[:, 1:])  # per cell (yaw interval, pitch interval)
+    Ep = np.maximum(Ep, np.roll(Ep, -1, axis=0))
+    E = np.maximum(Ey, Ep)
+    Y = np.array(yaw + [yaw[0] + 360.0])
+    Pt = np.array(pitch)
+    lo, hi = np.clip(Pt[:-1], -90 + pole, 90 - pole), np.clip(Pt[1:], -90 + pole, 90 - pole)
+    area = np.diff(Y)[:, None] * (hi - lo)[None]
+    area = area / area.sum()
+    order = np.argsort(-E.ravel(), kind="stable")
+    Ef, Af = E.ravel()[order], area.ravel()[order]
+    mark = np.zeros(E.size, dtype=bool)
+    mark[order[Ef > options.max_error]] = True
+    over = np.where(Ef > options.p95_error, Af, 0.0)
+    excess = over.sum() - options.area
+    if excess > 0:
+        k = int(np.searchsorted(np.cumsum(over), excess)) + 1
+        mark[order[:k]] = True
+    mark = mark.reshape(E.shape)
+    split_yaw = np.any(mark & (Ey >= Ep), axis=1)
+    split_pitch = np.any(mark & (Ep > Ey), axis=0)
+    new_yaw = [float((Y[a] + Y[a + 1]) / 2) for a in np.flatnonzero(split_yaw)]
+    new_yaw = [y - 360.0 if y >= 180.0 else y for y in new_yaw]
+    new_pitch = [float((Pt[b] + Pt[b + 1]) / 2) for b in np.flatnonzero(split_pitch)]
+    return new_yaw, new_pitch
+
+
+def take_rows(sol, rows):
+    """The rows (an index array or a slice) of a ViewSolution."""
+    from toon25d.core.solve import ViewSolution
+    return ViewSolution(rotations=sol.rotations[rows], weights=sol.weights[rows], anchors=sol.anchors[rows],
+                        depths=sol.depths[rows], colors=sol.colors[rows], rolls=sol.rolls[rows], turns=sol.turns[rows],
+                        local_shapes=[s[rows] for s in sol.local_shapes])
