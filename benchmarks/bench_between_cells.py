@@ -11,18 +11,24 @@ for 1% max and 0.3% at the 95th percentile at the default 10-degree grid.
 
 Figures (the project's 2-core machine; 300 views, seed 2; percent of the height, max / p95).
 "Before" is the blend of the exact cells with no rigid turn (what the first exporter's files
-showed, up to their 0.1% at cells); "after" is this exporter's files, each part's rigid turn in
-its node rotation:
+showed, up to their 0.1% at cells); "turns" has each part's rigid turn in its node rotation on
+the coarse 10-degree grid (`--refine off`); "refined" is the default export, with extra grid
+nodes where smooth mode needs them (exporter/grid_refine.py), and its file size:
 
-    sample   before         after          bar: 1% / 0.3%
-    cat      18.13 / 4.82   10.57 / 3.37   missed
-    mouse    12.85 / 3.29    4.19 / 1.29   missed
-    turtle    4.32 / 1.81    4.32 / 1.80   missed (the rim bends near the top view; no turn)
-    chick     1.52 / 0.54    1.31 / 0.33   missed
-    parade    0.68 / 0.32    0.69 / 0.27   met
-    robot        -           0.37 / 0.19   met
-    ghost     0.12 / 0.10    0.12 / 0.10   met
-    at --step 5: cat 2.22 / 0.78, turtle 1.01 / 0.42, mouse 0.74 / 0.35, chick 0.24 / 0.12
+    sample   before         turns          refined        bar 1% / 0.3%   cells (coarse 684)   MB (coarse)
+    cat      18.13 / 4.82   10.57 / 3.37   0.22 / 0.17    met             4,590 (6.7x)        5.45 (0.97)
+    mouse    12.85 / 3.29    4.19 / 1.29   0.26 / 0.16    met             ~2,900 (4.3x)       2.77 (0.72)
+    turtle    4.32 / 1.81    4.32 / 1.80   0.33 / 0.19    met             ~6,400 (9.3x)       8.87 (1.12)
+    chick     1.52 / 0.54    1.31 / 0.33   0.31 / 0.24    met               817 (1.2x)        0.39 (0.34)
+    parade    0.68 / 0.32    0.69 / 0.27   0.69 / 0.27    met (no extra)    684               1.96
+    robot        -           0.37 / 0.19   0.37 / 0.19    met (no extra)    684               0.88
+    ghost     0.12 / 0.10    0.12 / 0.10   0.12 / 0.10    met (no extra)  24,624 (roll axis)  5.65
+
+Also tried on the cat (exact node values, no file): Catmull-Rom blending of the 10-degree cells
+7.3% max; the exact eq. 3 weights and turn at run time, with only the shape residual blended,
+10.2%: the error is the tail's bend, which only more nodes (or a skeleton) follow.
+
+    .venv/bin/python benchmarks/bench_between_cells.py --refine off    # the "turns" column
 """
 import argparse
 import json
@@ -35,6 +41,7 @@ import numpy as np
 from toon25d.core import read_model
 from toon25d.exporter import ExportOptions, export_model
 from toon25d.exporter.bake import BakeOptions
+from toon25d.exporter.grid_refine import RefineOptions
 from toon25d.exporter.view_grid import GridOptions
 from toon25d.reports.smooth_mode import player_errors
 from toon25d.runtime import load_character
@@ -46,6 +53,7 @@ def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--views", type=int, default=300)
     ap.add_argument("--step", type=float, default=10.0)
+    ap.add_argument("--refine", choices=("auto", "off"), default="auto")
     ap.add_argument("--json", action="store_true")
     args = ap.parse_args(argv)
     rng = np.random.default_rng(2)
@@ -57,13 +65,17 @@ def main(argv=None):
         for name in names:
             src = os.path.join(SAMPLES, f"{name}.toon.json")
             out = os.path.join(tmp, f"{name}.glb")
-            export_model(src, out, ExportOptions(bake=BakeOptions(grid=GridOptions(step=args.step))))
+            export_model(src, out, ExportOptions(bake=BakeOptions(grid=GridOptions(step=args.step),
+                                                                  refine=RefineOptions(enabled=args.refine == "auto"))))
             e = player_errors(load_character(out), read_model(src), views)
+            ch = load_character(out)
             rows[name] = {"max": 100 * float(e.max()), "p95": 100 * float(np.percentile(e, 95)),
+                          "cells": ch.cell_count, "mb": os.path.getsize(out) / 1e6,
                           "worst_view": [float(x) for x in views[int(np.argmax(e))]]}
             if not args.json:
                 r = rows[name]
-                print(f"{name:8s} max {r['max']:6.2f}%  p95 {r['p95']:5.2f}%   worst at {r['worst_view'][:2]}", flush=True)
+                print(f"{name:8s} max {r['max']:6.2f}%  p95 {r['p95']:5.2f}%  {r['cells']:6d} cells  {r['mb']:5.2f} MB"
+                      f"   worst at {[round(a, 1) for a in r['worst_view'][:2]]}", flush=True)
     if args.json:
         json.dump({"step": args.step, "views": args.views, "samples": rows}, sys.stdout, indent=1)
         print()
