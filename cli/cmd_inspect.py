@@ -101,10 +101,19 @@ def _weight_range(c):
 
 
 def _axis_text(name, a):
+    """One axis, e.g. ``yaw -180..170 step 10 (36, wraps)``; a refined axis also says its extra nodes."""
     if a["count"] == 1:
         return f"{name} held at {a['start']:g}"
-    end = a["start"] + a["step"] * (a["count"] - 1)
-    return f"{name} {a['start']:g}..{end:g} step {a['step']:g} ({a['count']}{', wraps' if a['wrap'] else ''})"
+    values = a.get("values")
+    if values is None:
+        end = a["start"] + a["step"] * (a["count"] - 1)
+        return f"{name} {a['start']:g}..{end:g} step {a['step']:g} ({a['count']}{', wraps' if a['wrap'] else ''})"
+    # The loader has checked the values (every coarse node among them, increasing).
+    coarse = round(360.0 / a["step"]) if a["wrap"] else round((values[-1] - a["start"]) / a["step"]) + 1
+    end = a["start"] + a["step"] * (coarse - 1)  # the last coarse node, as for a uniform axis
+    gaps = [b - v for v, b in zip(values, values[1:] + ([a["start"] + 360.0] if a["wrap"] else []))]
+    return (f"{name} {a['start']:g}..{end:g} step {a['step']:g} ({a['count']} cells, refined: "
+            f"{a['count'] - coarse} extra, finest {min(gaps):g}{', wraps' if a['wrap'] else ''})")
 
 
 def text_lines(d):

@@ -38,6 +38,7 @@ MAX_TARGETS = 256
 MAX_VERTICES = 2**21
 MAX_TRIANGLES = 2**22
 MAX_CELLS = 2**20
+MAX_AXIS_VALUES = 65536  # cells of one refined axis (the cell limit still bounds the whole grid)
 MAX_TABLE_FLOATS = 2**26  # all poses' per-cell tables together (256 MiB as float32)
 MAX_POSES = 256
 # Entries of any top-level glTF list (and of an animation's channels or samplers): far over what a
@@ -359,13 +360,22 @@ class _Reader:
             step = a.key("step").as_number()
             if not 0.1 <= step <= 360:
                 raise a.key("step").error(f"step {step:g} degrees is out of range (0.1 to 360)")
-            count = a.key("count").as_int(lo=1, hi=3601)
-            axis = Axis(a.key("start").as_number(-360, 360), step, count, a.key("wrap").as_bool())
-            if wrap_needed is not None and axis.wrap != wrap_needed:
+            refined = a.has("values")
+            # A refined axis may hold more cells than 360 / step: its extra nodes (the format's cap).
+            count = a.key("count").as_int(lo=1, hi=MAX_AXIS_VALUES if refined else 3601)
+            start = a.key("start").as_number(-360, 360)
+            wrap = a.key("wrap").as_bool()
+            if wrap_needed is not None and wrap != wrap_needed:
                 raise a.key("wrap").error(f"the {name} axis must {'' if wrap_needed else 'not '}wrap")
-            if axis.wrap and abs(count * step - 360.0) > 1e-6:
-                raise a.error(f"a wrapping axis must cover 360 degrees, {count} x {step:g} does not")
-            out[name] = axis
+            if not refined:
+                if wrap and abs(count * step - 360.0) > 1e-6:
+                    raise a.error(f"a wrapping axis must cover 360 degrees, {count} x {step:g} does not")
+                out[name] = Axis(start, step, count, wrap)
+                continue
+            coarse = round(360.0 / step)  # a refined axis: its coarse steps cover the circle
+            if wrap and abs(coarse * step - 360.0) > 1e-6:
+                raise a.error(f"a wrapping axis must cover 360 degrees, {coarse} coarse steps x {step:g} do not")
+            out[name] = self.refined_axis(a, start, step, count, wrap)
         if mode == "inPlane" and (out["roll"].count != 1 or out["roll"].start != 0.0):
             raise axes.key("roll").error("in inPlane roll mode the roll axis must be the single value 0")
         if mode == "baked" and not out["roll"].wrap:
@@ -378,6 +388,19 @@ class _Reader:
             raise ext.key("cellCount").error(f"{count}, but the axes make {grid.count} cells")
         self.cell_duration = ext.key("cellDuration").as_number(over=0.0)
         return grid
+
+    @staticmethod
+    def refined_axis(a, start, step, count, wrap):
+        """A refined axis: its "values", each a number, and the format's rules (`coarse_nodes`)."""
+        values_at = a.key("values")
+        n = len(values_at.as_list())
+        if n != count:  # (before the walk: count is capped, so the list is too)
+            raise values_at.error(f"{n} values, but count is {count} (one value per cell)")
+        values = [v.as_number() for v in values_at.items()]
+        try:
+            return Axis(start, step, count, wrap, tuple(values))
+        except ValueError as e:
+            raise values_at.error(str(e)) from None
 
     def key_views(self, ext):
         out = []

@@ -93,6 +93,26 @@ class GridFile:
     def axis(self, name):
         return self.extension["axes"][name]
 
+    def axis_values(self, name):
+        """The cells' angles on an axis: its "values" on a refined axis, else start + i * step."""
+        ax = self.axis(name)
+        if "values" in ax:
+            return np.array(ax["values"], dtype=float)
+        return ax["start"] + ax["step"] * np.arange(ax["count"])
+
+    def coarse_cells(self, name):
+        """Index of each coarse node start + m * step among the axis's cells (format page: limited mode)."""
+        ax = self.axis(name)
+        if "values" not in ax:
+            return np.arange(ax["count"])
+        values = self.axis_values(name)
+        n = round(360.0 / ax["step"]) if ax["wrap"] else round((values[-1] - ax["start"]) / ax["step"]) + 1
+        nodes = ax["start"] + ax["step"] * np.arange(n)
+        i = np.abs(values[None, :] - nodes[:, None]).argmin(axis=1)
+        if np.abs(values[i] - nodes).max() > 1e-6:
+            raise GlbFormatError(f"axes.{name}.values: a coarse node is missing")
+        return i
+
     def cell_angles(self, k):
         """(yaw, pitch, roll) of cell k, from the axes and the cell order."""
         a = self.extension["axes"]
@@ -100,19 +120,39 @@ class GridFile:
         i_roll = k % n_roll
         i_pitch = (k // n_roll) % n_pitch
         i_yaw = k // (n_roll * n_pitch)
-        return tuple(a[name]["start"] + i * a[name]["step"] for name, i in (("yaw", i_yaw), ("pitch", i_pitch), ("roll", i_roll)))
+        return tuple(float(self.axis_values(name)[i]) for name, i in (("yaw", i_yaw), ("pitch", i_pitch), ("roll", i_roll)))
 
     def cell_index(self, yaw, pitch, roll=0.0):
-        """Limited mode (format page 2.2): the nearest cell to canonical angles."""
+        """Limited mode (format page 2.2): the nearest coarse cell to canonical angles."""
         a = self.extension["axes"]
 
         def nearest(name, angle):
             ax = a[name]
-            i = int(np.round((angle - ax["start"]) / ax["step"]))
-            return i % ax["count"] if ax["wrap"] else min(max(i, 0), ax["count"] - 1)
+            coarse = self.coarse_cells(name)
+            m = int(np.round((angle - ax["start"]) / ax["step"]))
+            return int(coarse[m % len(coarse) if ax["wrap"] else min(max(m, 0), len(coarse) - 1)])
 
         i_roll = nearest("roll", roll) if self.extension["rollMode"] == "baked" else 0
         return (nearest("yaw", yaw) * a["pitch"]["count"] + nearest("pitch", pitch)) * a["roll"]["count"] + i_roll
+
+    def neighbours(self, name, angle):
+        """Smooth mode on one axis (format page 2.3): [(i0, 1 - t), (i1, t)], from the cells' angles."""
+        ax = self.axis(name)
+        values = self.axis_values(name)
+        n = len(values)
+        if ax["wrap"]:
+            a = ax["start"] + np.mod(angle - ax["start"], 360.0)
+            ends = np.append(values, ax["start"] + 360.0)  # the last interval wraps to cell 0
+            i0 = min(int(np.searchsorted(ends, a, side="right")) - 1, n - 1)
+            t = (a - ends[i0]) / (ends[i0 + 1] - ends[i0])
+            return [(i0, 1.0 - t), ((i0 + 1) % n, t)]
+        if angle <= values[0]:
+            return [(0, 1.0), (0, 0.0)]
+        if angle >= values[-1]:
+            return [(n - 1, 1.0), (n - 1, 0.0)]
+        i0 = int(np.searchsorted(values, angle, side="right")) - 1
+        t = (angle - values[i0]) / (values[i0 + 1] - values[i0])
+        return [(i0, 1.0 - t), (i0 + 1, t)]
 
     def local_vertices(self, pose, cell, part):
         """A part's vertices at a cell in its node frame: rest + sum_t w_t target_t, (n, 2)."""

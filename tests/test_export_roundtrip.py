@@ -118,12 +118,21 @@ def test_cell_lookup(files, name):
     ax = f.extension["axes"]
     assert f.cell_count == ax["yaw"]["count"] * ax["pitch"]["count"] * ax["roll"]["count"]
     rng = np.random.default_rng(0)
-    for k in rng.integers(0, f.cell_count, 50):
+    # Limited mode snaps to the coarse nodes only: on a refined axis ("values"), the cells at coarse nodes.
+    iy, ip, ir = np.meshgrid(f.coarse_cells("yaw"), f.coarse_cells("pitch"), f.coarse_cells("roll"), indexing="ij")
+    coarse = ((iy * ax["pitch"]["count"] + ip) * ax["roll"]["count"] + ir).ravel()
+    for k in coarse[rng.integers(0, len(coarse), 50)]:  # (uniform: coarse is every cell, in order)
         yaw, pitch, roll = f.cell_angles(int(k))
         assert f.cell_index(yaw, pitch, roll) == k
         # Half a step off, towards the cell: still the same cell (limited mode rounds).
         step = ax["yaw"]["step"]
         assert f.cell_index(yaw + 0.4 * step, pitch, roll) == k
+    # A cell at an extra node: limited mode reads the coarse cell within half a step.
+    for k in sorted(set(range(f.cell_count)) - set(coarse.tolist()))[:50]:
+        yaw, pitch, roll = f.cell_angles(k)
+        got = f.cell_angles(f.cell_index(yaw, pitch, roll))
+        assert all(abs(((g - a + 180.0) % 360.0) - 180.0) <= 0.5 * ax[n]["step"] + 1e-9
+                   for g, a, n in zip(got, (yaw, pitch, roll), ("yaw", "pitch", "roll"))), (k, got)
     # Yaw wraps: -180 and 180 are the same cell.
     assert f.cell_index(-180.0, 0.0) == f.cell_index(180.0, 0.0)
 
@@ -214,11 +223,8 @@ def test_smooth_mode_between_cells_within_one_percent(files):
     worst = 0.0
     for _ in range(40):
         yaw, pitch = rng.uniform(-180, 180), rng.uniform(-80, 80)
-        fy, fp = (yaw - ax["yaw"]["start"]) / ax["yaw"]["step"], (pitch - ax["pitch"]["start"]) / ax["pitch"]["step"]
-        iy, ip = int(np.floor(fy)), int(np.floor(fp))
-        ty, tp = fy - iy, fp - ip
-        cells = [((iy + a) % ax["yaw"]["count"], min(ip + b, ax["pitch"]["count"] - 1),
-                  (ty if a else 1 - ty) * (tp if b else 1 - tp)) for a in (0, 1) for b in (0, 1)]
+        # The cells' angles from the axes ("values" on a refined axis), not the runtime's lookup.
+        cells = [(cy, cp, wy * wp) for cy, wy in f.neighbours("yaw", yaw) for cp, wp in f.neighbours("pitch", pitch)]
         sol = solver.evaluate(euler_to_matrix(yaw, pitch, 0.0))
         for i in range(len(f.parts)):
             got = sum(w * placed(f, 0, i)[(cy * ax["pitch"]["count"] + cp)] for cy, cp, w in cells)

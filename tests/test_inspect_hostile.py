@@ -24,7 +24,7 @@ import time
 import pytest
 
 from sample_files import pack_glb, sample_glb, split_glb
-from test_runtime_loader import corpus
+from test_runtime_loader import axis_values, corpus, values_cases
 from toon25d.main import main
 
 EXT = "TOON25D_view_grid"
@@ -36,7 +36,7 @@ QUICK = 60  # seconds: a run takes one or two; a hang or a runaway allocation ta
 
 @pytest.fixture(scope="module")
 def good():
-    """(bytes, JSON dict, BIN) of a real export (the chick: 9 parts, 2 key views, 684 cells)."""
+    """(bytes, JSON dict, BIN) of a real export (the chick: 9 parts, 2 key views, 36 x 19 coarse cells)."""
     data = open(sample_glb("chick"), "rb").read()
     doc, bin_chunk = split_glb(data)
     return data, doc, bin_chunk
@@ -228,7 +228,7 @@ def test_huge_counts_are_refused_before_anything_is_allocated(good, tmp_path):
         cases.append((d, f"accessors[{a}].count: 2147483648 elements is over the"))
     d = copy.deepcopy(doc)
     d["extensions"][EXT]["cellCount"] = 10**12
-    cases.append((d, f"{X}.cellCount: 1000000000000, but the axes make 684 cells"))
+    cases.append((d, f"{X}.cellCount: 1000000000000, but the axes make {doc['extensions'][EXT]['cellCount']} cells"))
     for a in (pos,):
         d = copy.deepcopy(doc)
         d["accessors"][a]["count"] = 10**15
@@ -297,6 +297,25 @@ def test_fields_accepted_before_are_refused(good, tmp_path, capsys, name, change
     assert err.splitlines() == [err.strip()] and err.startswith(f"toon25d inspect: {path}: {where}"), err
 
 
+def test_bad_axis_values_are_one_located_line(good, tmp_path, capsys):
+    """A refined axis's "values" (format 2.1): wrong length, not increasing, not from start, a coarse node
+    missing, past start + 360, not numbers: each refused at its place, in process; a few as a user runs it."""
+    cases = values_cases(good[1])
+    assert len(cases) >= 15
+    path = tmp_path / "char.glb"
+    for k, (name, change, where) in enumerate(cases):
+        d = copy.deepcopy(good[1])
+        change(d)
+        path.write_bytes(pack_glb(d, good[2]))
+        where = where.format(X=X)
+        if k in (0, 2, 5, 8):
+            assert_refused(inspect(path, "--no-validator"), path, where)
+            continue
+        status, out, err = inspect_in_process(path, capsys, "--no-validator")
+        assert status == 1 and out == "", name
+        assert err.splitlines() == [err.strip()] and err.startswith(f"toon25d inspect: {path}: {where}"), (name, err)
+
+
 def test_trailing_bytes_are_refused(good, tmp_path):
     """Finding: bytes after the GLB's chunks were accepted (outside the header's length, or inside it)."""
     data = good[0]
@@ -363,7 +382,32 @@ def test_inspect_describes_what_the_loader_returns(good, tmp_path):
     assert [p["alphaMode"] for p in d["parts"]] == [p.alpha_mode for p in c.parts]
     assert [p["animationName"] for p in d["poses"]] == [p.animation_name for p in c.poses] == ["view_grid"]
     assert d["extensionsUsed"] == c.extensions_used and EXT in d["extensionsUsed"]
-    assert d["grid"]["cellCount"] == c.cell_count == 684
+    assert d["grid"]["cellCount"] == c.cell_count == c.grid.count
+    assert c.grid.count >= 36 * 19  # the coarse grid, and extra nodes where the exporter refined it
+
+
+def test_a_refined_axis_is_summed_up_in_one_line(good, tmp_path, capsys):
+    """The grid line says a refined axis's extra nodes and its finest interval; a uniform axis reads as before."""
+    from toon25d.cmd_inspect import _axis_text
+
+    uniform = {"start": -180.0, "step": 10.0, "count": 36, "wrap": True}
+    assert _axis_text("yaw", uniform) == "yaw -180..170 step 10 (36, wraps)"
+    assert _axis_text("pitch", {"start": -90.0, "step": 10.0, "count": 19, "wrap": False}) == \
+        "pitch -90..90 step 10 (19)"
+    yaw = dict(uniform, count=39, values=sorted([-180.0 + 10 * m for m in range(36)] + [35.0, 42.5, 175.0]))
+    assert _axis_text("yaw", yaw) == "yaw -180..170 step 10 (39 cells, refined: 3 extra, finest 2.5, wraps)"
+    pitch = {"start": -90.0, "step": 10.0, "count": 20, "wrap": False,
+             "values": sorted([-90.0 + 10 * m for m in range(19)] + [88.75])}
+    assert _axis_text("pitch", pitch) == "pitch -90..90 step 10 (20 cells, refined: 1 extra, finest 1.25)"
+    # Through the command, on a file whose pitch axis lists its values (none extra).
+    d = copy.deepcopy(good[1])
+    d["extensions"][EXT]["axes"]["pitch"]["values"] = axis_values(good[1], "pitch")
+    path = tmp_path / "char.glb"
+    path.write_bytes(pack_glb(d, good[2]))
+    status, out, err = inspect_in_process(path, capsys, "--no-validator")
+    n = len(d["extensions"][EXT]["axes"]["pitch"]["values"])
+    assert status == 0 and err == ""
+    assert f" x pitch -90..90 step 10 ({n} cells, refined: {n - 19} extra, finest " in out.splitlines()[1]
 
 
 # ---- the glTF-Validator ------------------------------------------------------------------------------

@@ -155,8 +155,12 @@ def corpus(good):
     # Every field of the extension against its schema (exporter/TOON25D_view_grid.schema.json), and
     # against the rest of the file.
     X = f"extensions.{EXT}"
+    N = doc["extensions"][EXT]["cellCount"]
     for path, value, where in EXTENSION_CASES:
-        json_case(f"extension {'.'.join(map(str, path))} = {value!r}"[:120], set_in_extension(path, value), where.format(X=X))
+        json_case(f"extension {'.'.join(map(str, path))} = {value!r}"[:120], set_in_extension(path, value),
+                  where.format(X=X, N=N))
+    for name, change, where in values_cases(doc):
+        json_case(f"axis values: {name}", change, where.format(X=X))
     json_case("extensionsUsed without the extension", lambda d: d["extensionsUsed"].remove(EXT),
               f"extensionsUsed: does not list {EXT}")
     def required_not_used(d):
@@ -219,6 +223,74 @@ def corpus(good):
     return out
 
 
+def axis_values(doc, name):
+    """An axis's cells' angles: its "values" (a refined axis), else start + i * step."""
+    ax = doc["extensions"][EXT]["axes"][name]
+    return list(ax.get("values") or [ax["start"] + i * ax["step"] for i in range(ax["count"])])
+
+
+def values_cases(doc):
+    """(name, change, expected "where: message" start) of bad "values" on a grid axis (format: 2.1).
+
+    Made from the file's own axes, refined or not: the cell count never changes, so every case reaches
+    the grid's checks (the cell count agrees with the tables).
+    """
+    yaw, pitch = axis_values(doc, "yaw"), axis_values(doc, "pitch")
+    n = len(yaw)
+    node = yaw.index(40.0)  # a coarse node with a neighbour on each side
+    cases = []
+
+    def case(name, axis, values, where, **fields):
+        def change(d):
+            ax = d["extensions"][EXT]["axes"][axis]
+            ax.update(fields)
+            if values is DROP:
+                ax.pop("values", None)
+            else:
+                ax["values"] = values
+        cases.append((name, change, where))
+
+    Y = "{X}.axes.yaw"
+    case("one too few", "yaw", yaw[:-1], f"{Y}.values: {n - 1} values, but count is {n} (one value per cell)")
+    case("one too many", "yaw", yaw + [175.0], f"{Y}.values: {n + 1} values, but count is {n} (one value per cell)")
+    case("not increasing", "yaw", yaw[:3] + [yaw[4], yaw[3]] + yaw[5:],
+         f"{Y}.values: values must increase: values[4] = {yaw[3]:g} after {yaw[4]:g}")
+    case("repeated", "yaw", yaw[:5] + [yaw[4]] + yaw[6:], f"{Y}.values: values must increase: values[5] = {yaw[4]:g}")
+    case("first is not start", "yaw", [-179.5] + yaw[1:], f"{Y}.values: values[0] is -179.5, but the axis starts at -180")
+    case("a coarse node missing", "yaw", yaw[:node] + [(yaw[node] + yaw[node + 1]) / 2] + yaw[node + 1:],
+         f"{Y}.values: the coarse node 40 (start + 22 x 10) is not one of the values")
+    case("last at start + 360", "yaw", yaw[:-1] + [180.0],
+         f"{Y}.values: a wrapping axis's values must stay under start + 360 = 180, values[{n - 1}] is 180")
+    case("past start + 360", "yaw", yaw[:-1] + [200.0], f"{Y}.values: a wrapping axis's values must stay under")
+    case("a string", "yaw", yaw[:3] + ["0"] + yaw[4:], f"{Y}.values[3]: expected a number, got a string")
+    case("null in the list", "yaw", yaw[:3] + [None] + yaw[4:], f"{Y}.values[3]: expected a number, got null")
+    case("a boolean", "yaw", yaw[:-1] + [True], f"{Y}.values[{n - 1}]: expected a number, got a boolean")
+    case("an object", "yaw", {"0": -180.0}, f"{Y}.values: expected a list, got an object")
+    case("null", "yaw", None, f"{Y}.values: expected a list, got null")
+    case("coarse steps short of 360", "yaw", yaw, f"{Y}: a wrapping axis must cover 360 degrees, 34 coarse steps x "
+                                                  f"10.5 do not", step=10.5)
+    case("uniform, short of 360", "yaw", DROP, f"{Y}: a wrapping axis must cover 360 degrees, {n} x 10.5 does not",
+         step=10.5)
+    P = "{X}.axes.pitch"
+    case("pitch ends off a coarse node", "pitch", pitch[:-1] + [89.5],
+         f"{P}.values: the last value 89.5 is not a coarse node (start + m x 10)")
+    case("pitch past its coarse nodes", "pitch", pitch[:-1] + [1e300], f"{P}.values: values[{len(pitch) - 1}] = 1e+300 "
+                                                                      f"is past the {len(pitch)} coarse nodes")
+    case("pitch coarse node missing", "pitch", [1.0 if v == 0.0 else v for v in pitch],
+         f"{P}.values: the coarse node 0 (start + 9 x 10) is not one of the values")
+    case("pitch of extra nodes only", "pitch", [-90.0 + 0.25 * i for i in range(len(pitch) - 1)] + [-70.0],
+         f"{P}.values: the coarse node -80 (start + 1 x 10) is not one of the values")
+
+    def over_the_cap(d):
+        # 65,537 yaw cells of one pitch: under the cell limit, over the axis's (its values never walked).
+        e = d["extensions"][EXT]
+        e["axes"]["yaw"].update(count=65537, values=[0.0])
+        e["axes"]["pitch"].update(count=1)
+        e["cellCount"] = e["fidelity"]["cells"] = 65537
+    cases.append(("a refined axis over 65536 cells", over_the_cap, f"{Y}.count: must be at most 65536, got 65537"))
+    return cases
+
+
 DROP = object()  # a field removed
 
 
@@ -236,8 +308,8 @@ def set_in_extension(path, value):
 
 
 # (path in the extension, new value or DROP, expected "where: message" start; {X} is the extension's place).
-# The chick: one pose, 684 cells (36 x 19 x 1), 2 key views (front, right), 9 parts; part 4 (eye_l) is the
-# only one whose color is animated.
+# The chick: one pose, N cells (36 x 19 x 1 coarse, more where the exporter refines the grid), 2 key views
+# (front, right), 9 parts; part 4 (eye_l) is the only one whose color is animated. {N} is its cell count.
 EXTENSION_CASES = [
     (("version",), "1", "{X}.version: expected a number, got a string"),
     (("version",), 1.5, "{X}.version: format version 1.5, this player reads version 1"),
@@ -259,7 +331,7 @@ EXTENSION_CASES = [
     (("cellOrder",), DROP, "{X}: missing required field 'cellOrder'"),
     (("cellCount",), "684", "{X}.cellCount: expected an integer, got a string"),
     (("cellCount",), DROP, "{X}: missing required field 'cellCount'"),
-    (("cellCount",), 10**12, "{X}.cellCount: 1000000000000, but the axes make 684 cells"),
+    (("cellCount",), 10**12, "{X}.cellCount: 1000000000000, but the axes make {N} cells"),
     (("cellDuration",), 0, "{X}.cellDuration: must be over 0, got 0"),
     (("sampleOffset",), 1.5, "{X}.sampleOffset: must be at most 1, got 1.5"),
     (("sampleOffset",), DROP, "{X}: missing required field 'sampleOffset'"),
@@ -302,7 +374,7 @@ EXTENSION_CASES = [
     (("parts", 0, "fidelity", "meanError"), 1.0, "{X}.parts[0].fidelity.meanError: 1 is over maxError"),
     (("fidelity",), DROP, "{X}: missing required field 'fidelity'"),
     (("fidelity", "tolerance"), 0, "{X}.fidelity.tolerance: must be over 0, got 0"),
-    (("fidelity", "cells"), 100, "{X}.fidelity.cells: 100, but 684 cells x 1 poses make 684"),
+    (("fidelity", "cells"), 100, "{X}.fidelity.cells: 100, but {N} cells x 1 poses make {N}"),
     (("fidelity", "betweenCells"), 1, "{X}.fidelity.betweenCells: expected an object, got an integer"),
     (("fidelity", "betweenCells", "views"), 0, "{X}.fidelity.betweenCells.views: must be at least 1, got 0"),
     (("fidelity", "betweenCells", "p95Error"), 1.0, "{X}.fidelity.betweenCells.p95Error: 1 is over maxError"),
@@ -361,6 +433,27 @@ def test_buffers_in_data_uris_and_side_files_load(good, tmp_path):
     (tmp_path / "char.glb").write_bytes(pack_glb(d))
     with pytest.raises(LoadError, match="outside the file's folder"):
         load_character(tmp_path / "char.glb")
+
+
+def test_axis_values_that_follow_the_rules_load(good):
+    """The uniform axes written out as "values" (one coarse node 1e-7 off, as a writer may round it) play the same."""
+    _, doc, bin_chunk = good
+    ref = load_bytes(pack_glb(doc, bin_chunk))
+    d = copy.deepcopy(doc)
+    axes = d["extensions"][EXT]["axes"]
+    for name in ("yaw", "pitch", "roll"):
+        axes[name]["values"] = axis_values(doc, name)
+    axes["pitch"]["values"][axes["pitch"]["values"].index(0.0)] += 1e-7
+    ch = load_bytes(pack_glb(d, bin_chunk))
+    for name in ("yaw", "pitch", "roll"):
+        assert list(getattr(ch.grid, name).values) == axes[name]["values"]
+    a, b = Player(ref), Player(ch)
+    rng = np.random.default_rng(4)
+    for yaw, pitch, roll in rng.uniform([-180, -89, -30], [180, 89, 30], (50, 3)):
+        for mode in ("smooth", "limited"):
+            fa, fb = a.update(yaw, pitch, roll, mode=mode), b.update(yaw, pitch, roll, mode=mode)
+            assert [k for k, w in fa.cells if w > 1e-6] == [k for k, w in fb.cells if w > 1e-6]
+            np.testing.assert_allclose(fb.values, fa.values, atol=1e-5)
 
 
 # ---- fuzzing -----------------------------------------------------------------------------------
