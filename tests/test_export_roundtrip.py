@@ -11,6 +11,7 @@ from toon25d.core import euler_to_matrix, matrix_to_euler, model_precompute, rea
 from reference_reader import read_glb
 from toon25d.exporter import BakeOptions, ExportOptions, GridOptions, MorphBasisOptions, export_model
 from toon25d.exporter.colors import linear_to_srgb
+from toon25d.exporter.grid_refine import RefineOptions
 from reference_reader import pose_shares
 
 CASES = [("sample", p) for p in SAMPLES] + [("built", n) for n in BUILT]
@@ -181,7 +182,9 @@ def test_roll_axis(files):
     assert f.cell_count == 36 * 19 * 36
     g, _ = files["twoview"]
     assert g.extension["rollMode"] == "inPlane"
-    assert g.extension["axes"]["roll"]["count"] == 1 and g.cell_count == 684
+    ax = g.extension["axes"]
+    # 684 coarse cells, or more where smooth mode needed extra nodes (grid_refine): roll count 1 either way.
+    assert ax["roll"]["count"] == 1 and g.cell_count == ax["yaw"]["count"] * ax["pitch"]["count"] >= 684
     # Rolls actually turn the parts: at the cell of roll 90 a part turns by 90 degrees plus its own
     # rigid turn, which the solver says (the ghost's key view at roll 90 is drawn upright, so there
     # the two cancel: the view keeps the drawing, as the artist asked).
@@ -234,7 +237,8 @@ def test_smooth_mode_between_cells_within_one_percent(files):
 
 def test_other_steps_and_forced_roll(tmp_path):
     """--step 30 and --roll on: the axes, the count and the solver agreement still hold."""
-    options = ExportOptions(bake=BakeOptions(grid=GridOptions(step=30.0, roll="on")))
+    # The coarse layout is what is under test here: no extra nodes (test_grid_refine.py has those).
+    options = ExportOptions(bake=BakeOptions(grid=GridOptions(step=30.0, roll="on"), refine=RefineOptions(enabled=False)))
     glb, report = export_doc(tmp_path, two_view_doc(), options)
     f = read_glb(glb)
     ax = f.extension["axes"]
