@@ -16,9 +16,9 @@ the coarse 10-degree grid (`--refine off`); "refined" is the default export, wit
 nodes where smooth mode needs them (exporter/grid_refine.py), and its file size:
 
     sample   before         turns          refined        bar 1% / 0.3%   cells (coarse 684)   MB (coarse)
-    cat      18.13 / 4.82   10.57 / 3.37   0.22 / 0.17    met             4,590 (6.7x)        5.45 (0.97)
-    mouse    12.85 / 3.29    4.19 / 1.29   0.26 / 0.16    met             ~2,900 (4.3x)       2.77 (0.72)
-    turtle    4.32 / 1.81    4.32 / 1.80   0.33 / 0.19    met             ~6,400 (9.3x)       8.87 (1.12)
+    cat      18.13 / 4.82   10.57 / 3.37   0.22 / 0.17    met             4,480 (6.5x)        5.45 (0.97)
+    mouse    12.85 / 3.29    4.19 / 1.29   0.26 / 0.16    met             3,080 (4.5x)        2.77 (0.72)
+    turtle    4.32 / 1.81    4.32 / 1.80   0.33 / 0.19    met             6,380 (9.3x)        8.87 (1.12)
     chick     1.52 / 0.54    1.31 / 0.33   0.31 / 0.24    met               817 (1.2x)        0.39 (0.34)
     parade    0.68 / 0.32    0.69 / 0.27   0.69 / 0.27    met (no extra)    684               1.96
     robot        -           0.37 / 0.19   0.37 / 0.19    met (no extra)    684               0.88
