@@ -12,12 +12,17 @@ engine and reports, exactly (floats as hex doubles), per file:
 4. the angle, rotation and pose-time helpers on given inputs.
 
 Python compares all of it against the Python reference runtime (`toon25d.runtime`:
-`load_character` reads the file, `Player` computes a frame) and numpy.
+`load_character` reads the file, `Player` computes a frame) and numpy. Besides the
+samples, one refined file (`REFINED`: the chick with extra grid nodes on both axes,
+docs/file-format.md's "values") goes through all of it; and hand-built axes
+(`HAND_AXES`, shared with test_preview_page.py) check the addon's axis lookups
+against the format's rules analytically (`check_axis_lookups`).
 
 What Godot 3 cannot show (so the Godot 4 node is checked by gdparse/gdlint only, in
 test_godot_addon.py): KHR_materials_unlit, the root extension and KHR_animation_pointer
 are ignored by its importer; GLTFDocumentExtension does not exist there.
 """
+import copy
 import json
 import math
 import os
@@ -55,6 +60,13 @@ ADDON = REPO / "runtime" / "godot" / "addons" / "toon25d"
 PORTABLE = ["view_table.gd", "gltf_tables.gd", "view_apply.gd"]
 ENGINE_CHECK = REPO / "runtime" / "godot" / "tests" / "engine_check.gd"
 SAMPLES = sorted((REPO / "samples").glob("*.toon.json"))
+# The refined file: a sample exported with extra grid nodes (the automatic refinement off, so that
+# the nodes are these): yaw 35 and 42.5 (between 30 and 50) and -125, pitch -45 and 5.
+REFINED = "chick_refined"
+REFINED_SOURCE = REPO / "samples" / "chick.toon.json"
+REFINED_EXTRA = {"extra_yaw": (35.0, 42.5, -125.0), "extra_pitch": (-45.0, 5.0)}
+# Views of the refined file inside its refined intervals (and on an extra node), besides FIXED_ANGLES.
+REFINED_ANGLES = [(37.5, 2.5, 0), (41, -44, 0), (-127, 7, 0), (44, 3, 20), (42.5, 2, 0), (-122.5, -47.5, -10)]
 
 # Godot 3 resamples translation/rotation tracks at animation/fps (a float time that
 # accumulates 1/fps), then interpolates linearly between those keys. A STEP cell of
@@ -145,9 +157,26 @@ def wrap_deg(a):
     return (a + 180.0) % 360.0 - 180.0
 
 
+def export_refined(out):
+    """`REFINED_SOURCE` exported to `out` with the `REFINED_EXTRA` grid nodes: a file whose yaw and
+    pitch axes carry "values"."""
+    from toon25d.exporter import ExportOptions, export_model
+    from toon25d.exporter.bake import BakeOptions
+    from toon25d.exporter.grid_refine import RefineOptions
+    from toon25d.exporter.view_grid import GridOptions
+
+    options = ExportOptions(bake=BakeOptions(grid=GridOptions(**REFINED_EXTRA), refine=RefineOptions(enabled=False)))
+    export_model(str(REFINED_SOURCE), str(out), options)
+    axes = glb_json(out)["extensions"]["TOON25D_view_grid"]["axes"]
+    assert "values" in axes["yaw"] and "values" in axes["pitch"], axes
+    return out
+
+
 def near_limited_tie(character, yaw, pitch, roll):
     """Whether a canonical angle is within 1e-6 degrees of a limited-mode rounding boundary
-    (where the last bit of a double decides the cell: such views are not compared)."""
+    (where the last bit of a double decides the cell: such views are not compared). Limited
+    mode snaps to the coarse nodes start + m * step on a refined axis too, so the boundaries
+    are the coarse step's either way."""
     axes = [(character.grid.yaw, yaw), (character.grid.pitch, pitch)]
     if character.grid.roll_mode == "baked":
         axes.append((character.grid.roll, roll))
@@ -202,6 +231,7 @@ def exported(tmp_path_factory):
     assert p.returncode == 0, p.stdout + p.stderr
     files = {path.name[:-len(".glb")]: path for path in sorted(out.glob("*.glb"))}
     assert sorted(files) == sorted(s.name[:-len(".toon.json")] for s in SAMPLES)
+    files[REFINED] = export_refined(out / f"{REFINED}.glb")
     return files
 
 
@@ -308,7 +338,7 @@ def job(exported, characters):
             t = float(rng.uniform(times[0] - span, times[-1] + 2 * span))
             for smooth in (False, True):
                 views.append({"matrix": R.tolist(), "time": t, "smooth": smooth})
-        for a in FIXED_ANGLES:
+        for a in FIXED_ANGLES + (REFINED_ANGLES if name == REFINED else []):
             t = float(rng.uniform(times[0] - span, times[-1] + 2 * span))
             for smooth in (False, True):
                 views.append({"angles": list(map(float, a)), "time": t, "smooth": smooth})
@@ -358,7 +388,7 @@ def report(project, job, tmp_path_factory):
     return rep
 
 
-NAMES = [s.name[:-len(".toon.json")] for s in SAMPLES]
+NAMES = [s.name[:-len(".toon.json")] for s in SAMPLES] + [REFINED]
 
 
 @pytest.fixture(params=NAMES)
@@ -571,3 +601,205 @@ def test_view_rotation_from_engine_nodes(report, job):
             if abs(case["expect"][1]) < 89:
                 d = [wrap_deg(a - e) for a, e in zip(got["angles"], case["expect"])]
                 assert max(map(abs, d)) < 1e-3, (case, got["angles"])
+
+
+# --- 5. refined axes, built by hand ---------------------------------------------------
+def _nodes(start, step, n, *extra):
+    return sorted([start + m * step for m in range(n)] + list(extra))
+
+
+# Axis objects as a file holds them (`extensions.TOON25D_view_grid.axes.<name>`): refined ones (extra
+# nodes inside coarse intervals, in the wrap interval, next to both ends of a clamped axis) and
+# uniform ones (the arithmetic path, unchanged). test_preview_page.py plays them in the web player.
+HAND_AXES = {
+    "yaw": {"start": -180.0, "step": 10.0, "count": 39, "wrap": True,
+            "values": _nodes(-180.0, 10.0, 36, 35.0, 42.5, -125.0)},
+    "yaw, nodes in the wrap interval": {"start": -180.0, "step": 30.0, "count": 14, "wrap": True,
+                                        "values": _nodes(-180.0, 30.0, 12, 155.0, 172.5)},
+    "pitch": {"start": -90.0, "step": 10.0, "count": 21, "wrap": False, "values": _nodes(-90.0, 10.0, 19, -45.0, 5.0)},
+    "pitch, refined at both ends": {"start": -90.0, "step": 15.0, "count": 15, "wrap": False,
+                                    "values": _nodes(-90.0, 15.0, 13, -88.75, 87.5)},
+    "roll": {"start": -180.0, "step": 45.0, "count": 9, "wrap": True, "values": _nodes(-180.0, 45.0, 8, -157.5)},
+    "uniform yaw": {"start": -180.0, "step": 10.0, "count": 36, "wrap": True},
+    "uniform pitch": {"start": -90.0, "step": 10.0, "count": 19, "wrap": False},
+}
+
+
+def _broken(name, **change):
+    ax = copy.deepcopy(HAND_AXES[name])
+    ax.update(change)
+    return ax
+
+
+_YAW = HAND_AXES["yaw"]["values"]
+_PITCH = HAND_AXES["pitch"]["values"]
+# Axes that break one of the format's rules for "values" (a reader refuses them).
+BROKEN_AXES = {
+    "fewer values than count": _broken("yaw", values=_YAW[:-1]),
+    "values[0] is not start": _broken("yaw", values=[-179.0] + _YAW[1:]),
+    "not increasing": _broken("yaw", values=_YAW[:5] + [_YAW[6], _YAW[5]] + _YAW[7:]),
+    "a repeated value": _broken("pitch", values=_PITCH[:3] + [_PITCH[2]] + _PITCH[4:]),
+    "a coarse node missing": _broken("yaw", values=[41.0 if v == 40.0 else v for v in _YAW]),
+    "wrap: a value at start + 360": _broken("yaw", count=40, values=_YAW + [180.0]),
+    "clamped: the last value off the coarse nodes": _broken("pitch", count=22, values=_PITCH + [93.0]),
+}
+
+
+def axis_values(axis):
+    """The cells' angles of an axis object (its "values", or start + i * step)."""
+    if "values" in axis:
+        return [float(v) for v in axis["values"]]
+    return [axis["start"] + i * axis["step"] for i in range(axis["count"])]
+
+
+def axis_probes(axis, seed):
+    """[(angle, expected)] for an axis: expected is ("node", i) at a cell's angle (also 360 away on a
+    wrapping axis), ("between", i0, i1, u) at u of the way from cell i0 to the next (on a wrapping axis
+    the last interval ends at start + 360, cell 0), ("end", i) beyond a clamped axis's ends, or None
+    (a random angle, checked by its bracket only)."""
+    values, start, n = axis_values(axis), axis["start"], axis["count"]
+    out = []
+    for i, v in enumerate(values):
+        out.append((v, ("node", i)))
+        if axis["wrap"]:
+            out += [(v + 360.0, ("node", i)), (v - 360.0, ("node", i)), (v + 720.0, ("node", i))]
+    uppers = values[1:] + ([start + 360.0] if axis["wrap"] else [])
+    for i, (lo, hi) in enumerate(zip(values, uppers)):
+        for u in (0.25, 0.5, 0.75, 1e-9):
+            out.append((lo + u * (hi - lo), ("between", i, (i + 1) % n, u)))
+    if not axis["wrap"]:
+        out += [(values[0] - 0.5, ("end", 0)), (values[0] - 200.0, ("end", 0)),
+                (values[-1] + 0.5, ("end", n - 1)), (values[-1] + 200.0, ("end", n - 1))]
+    rng = np.random.default_rng(seed)
+    out += [(float(a), None) for a in rng.uniform(-400.0, 400.0, 40)]
+    return out
+
+
+def check_axis_lookups(axis, probes, nearest, neighbours, cell_values, where):
+    """A runtime's lookups on one axis against the format's rules (docs/file-format.md 2; the
+    "Lookups" of the refined-axis change): `nearest` (limited: one index per probe), `neighbours`
+    (smooth: [[i0, w0], [i1, w1]] per probe) and `cell_values` (the angle of each cell)."""
+    values, start, step, n = axis_values(axis), axis["start"], axis["step"], axis["count"]
+    assert len(cell_values) == n, where
+    np.testing.assert_array_equal(cell_values, values, err_msg=where)
+    coarse_count = round(360.0 / step) if axis["wrap"] else round((values[-1] - start) / step) + 1
+    for (angle, expected), k, pair in zip(probes, nearest, neighbours, strict=True):
+        at = f"{where} at {angle!r}"
+        # Limited: the nearest coarse node start + m * step (ties up), never an extra node.
+        m = math.floor((angle - start) / step + 0.5)
+        m = m % coarse_count if axis["wrap"] else min(max(m, 0), coarse_count - 1)
+        assert 0 <= k < n and abs(values[k] - (start + m * step)) <= 1e-6, (at, k, m)
+        # Smooth: the two cells around the angle, linear between their angles.
+        (i0, w0), (i1, w1) = [(int(i), float(w)) for i, w in pair]
+        assert 0 <= i0 < n and 0 <= i1 < n and 0.0 <= w1 <= 1.0 and abs(w0 + w1 - 1.0) <= 1e-12, (at, pair)
+        if expected is not None and expected[0] == "node":
+            assert (i0, w0) == (expected[1], 1.0), (at, pair)  # on a node: that cell alone, exactly
+            continue
+        if expected is not None and expected[0] == "end":
+            assert (i0, w0, i1, w1) == (expected[1], 1.0, expected[1], 0.0), (at, pair)
+            continue
+        if expected is not None:
+            _, e0, e1, u = expected
+            assert (i0, i1) == (e0, e1), (at, pair)
+            assert abs(w1 - u) <= 1e-9, (at, pair, u)
+            continue
+        if not axis["wrap"] and (angle <= values[0] or angle >= values[-1]):
+            edge = 0 if angle <= values[0] else n - 1
+            assert (i0, w0, i1, w1) == (edge, 1.0, edge, 0.0), (at, pair)
+            continue
+        a = start + (angle - start) % 360.0 if axis["wrap"] else angle
+        lo = values[i0]
+        hi = values[i0 + 1] if i0 + 1 < n else start + 360.0
+        assert i1 == (i0 + 1) % n and lo <= a < hi, (at, pair)
+        assert abs(w1 - (a - lo) / (hi - lo)) <= 1e-12, (at, pair)
+
+
+AXIS_CHECK = """extends SceneTree
+
+const ViewTable = preload("res://addons/toon25d/view_table.gd")
+const GltfTables = preload("res://addons/toon25d/gltf_tables.gd")
+
+
+func _init():
+	var f := File.new()
+	f.open(OS.get_environment("TOON25D_JOB"), File.READ)
+	var job: Dictionary = JSON.parse(f.get_as_text()).result
+	f.close()
+	var out: Array = []
+	for case in job["cases"]:
+		var axis: Dictionary = GltfTables.axis_of(case["axis"])
+		if axis.has("error"):
+			out.append({"error": axis["error"]})
+			continue
+		var values: Array = []
+		for i in range(int(axis["count"])):
+			values.append(ViewTable.axis_value(axis, i))
+		var nearest: Array = []
+		var neighbours: Array = []
+		for a in case["angles"]:
+			nearest.append(ViewTable.axis_nearest(axis, float(a)))
+			neighbours.append(ViewTable.axis_neighbours(axis, float(a)))
+		out.append({"values": values, "nearest": nearest, "neighbours": neighbours})
+	var w := File.new()
+	w.open(job["out"], File.WRITE)
+	w.store_string(JSON.print(_enc(out)))
+	w.close()
+	quit()
+
+
+func _enc(v):
+	match typeof(v):
+		TYPE_REAL:
+			return "#d:" + var2bytes(v).hex_encode()
+		TYPE_ARRAY:
+			var out: Array = []
+			for x in v:
+				out.append(_enc(x))
+			return out
+		TYPE_DICTIONARY:
+			var d: Dictionary = {}
+			for k in v:
+				d[str(k)] = _enc(v[k])
+			return d
+	return v
+"""
+
+
+@pytest.fixture(scope="session")
+def axis_report(tmp_path_factory):
+    """The addon's axis_of / axis_value / axis_nearest / axis_neighbours on `HAND_AXES` and
+    `BROKEN_AXES`, in the engine: {name: result}."""
+    root = tmp_path_factory.mktemp("godot3_axes")
+    (root / "project.godot").write_text('config_version=4\n\n[application]\n\nconfig/name="toon25d axes"\n')
+    (root / "addons" / "toon25d").mkdir(parents=True)
+    for name in ("view_table.gd", "gltf_tables.gd"):
+        shutil.copy(ADDON / name, root / "addons" / "toon25d" / name)
+    (root / "axis_check.gd").write_text(AXIS_CHECK)
+    cases = {**HAND_AXES, **BROKEN_AXES}
+    probes = {name: axis_probes(ax, seed=k) for k, (name, ax) in enumerate(HAND_AXES.items())}
+    job = {"out": str(root / "report.json"),
+           "cases": [{"axis": ax, "angles": [a for a, _ in probes.get(name, [])]} for name, ax in cases.items()]}
+    (root / "job.json").write_text(json.dumps(job))
+    env = {"TOON25D_JOB": str(root / "job.json"), "PATH": "/usr/bin:/bin", "HOME": str(root)}
+    p = run_engine(["--path", root, "-s", "res://axis_check.gd"], 120, env=env, what="axis_check.gd")
+    out = root / "report.json"
+    assert p.returncode == 0 and out.exists(), \
+        f"axis check failed (rc {p.returncode})\n{p.stdout[-4000:]}\n{p.stderr[-4000:]}"
+    return {name: r for name, r in zip(cases, decode(json.loads(out.read_text())))}, probes
+
+
+def test_refined_axis_lookups_follow_the_format(axis_report):
+    """view_table.gd's lookups on hand-built axes: limited snaps to coarse nodes only; smooth weighs
+    1 on a node, linearly inside an interval, and across the wrap interval (last value to start + 360)."""
+    report, probes = axis_report
+    for name, axis in HAND_AXES.items():
+        r = report[name]
+        assert "error" not in r, f"{name}: {r['error']}"
+        check_axis_lookups(axis, probes[name], r["nearest"], r["neighbours"], r["values"], f"Godot, {name}")
+
+
+def test_refined_axis_rules_refuse_broken_values(axis_report):
+    """gltf_tables.gd refuses an axis whose "values" break a rule of the format."""
+    report, _ = axis_report
+    for name in BROKEN_AXES:
+        assert "error" in report[name], f"{name}: accepted: {report[name]}"

@@ -4,11 +4,15 @@ One headless browser for the module (Debian's chromium; `preview_browser`). The 
 what the EGL renderer of `toon25d.runtime` draws (silhouette IoU and colors inside the parts), play
 what the Python player computes, keep a clean console, answer drags, buttons and keys, request
 nothing from the network, show a hostile file's error in the page, and refuse every file the
-Python loader refuses, at the same place. A missing Chromium fails these tests (never a skip).
+Python loader refuses, at the same place. A refined file (test_godot_engine's: axes with "values")
+is played against the Python player, and its broken variants are refused with the Python loader's
+messages; the web player's axis lookups are checked on hand-built axes. A missing Chromium fails
+these tests (never a skip).
 """
 import base64
 import copy
 import json
+import math
 import os
 import pathlib
 import re
@@ -26,9 +30,12 @@ from scipy import ndimage
 
 from preview_browser import REPO, Missing, launch
 from sample_files import largest_sample, pack_glb, sample_glb, split_glb
+from test_godot_engine import (BROKEN_AXES, HAND_AXES, REFINED, REFINED_ANGLES, axis_probes, check_axis_lookups,
+                               export_refined)
 from toon25d.cmd_preview import glb_of, write_page
 from toon25d.preview_page import page_html, side_script
 from toon25d.runtime import ImageRenderer, LoadError, Player, RenderOptions, load_bytes, load_character
+from toon25d.runtime.view_cells import coarse_nodes
 
 SIZE = (256, 256)  # small viewports keep the module fast; the parts still cover thousands of pixels
 IOU_MIN = 0.97  # the issue's bar for the silhouette against the EGL render of the same view
@@ -54,11 +61,18 @@ def browser():
 
 
 @pytest.fixture(scope="module")
-def site(tmp_path_factory):
-    """A folder of pages: NAME.html (embedded .glb) for the samples the tests use."""
+def refined(tmp_path_factory):
+    """The refined file of test_godot_engine (the chick with "values" on its yaw and pitch axes)."""
+    return str(export_refined(tmp_path_factory.mktemp("refined") / f"{REFINED}.glb"))
+
+
+@pytest.fixture(scope="module")
+def site(tmp_path_factory, refined):
+    """A folder of pages: NAME.html (embedded .glb) for the samples the tests use, and the refined file's."""
     folder = tmp_path_factory.mktemp("preview-pages")
     for name in ("parade", "robot", "ghost", "cat", "chick"):
         write_page(glb_of(sample_glb(name)), str(folder / f"{name}.html"), embed=True)
+    write_page(glb_of(refined), str(folder / f"{REFINED}.html"), embed=True)
     return folder
 
 
@@ -133,15 +147,18 @@ def test_screenshots_match_the_egl_render(browser, site, tmp_path, name, views):
         page.close()
 
 
-def test_the_page_plays_what_the_python_player_computes(browser, site):
-    """The per-frame values of the JavaScript player against `toon25d.runtime.Player`."""
+def test_the_page_plays_what_the_python_player_computes(browser, site, refined):
+    """The per-frame values of the JavaScript player against `toon25d.runtime.Player` (a refined file too,
+    with views inside its refined intervals)."""
     rng = np.random.default_rng(14)
-    for name in ("parade", "robot", "ghost"):
-        character = load_character(sample_glb(name))
+    for name in ("parade", "robot", "ghost", REFINED):
+        character = load_character(refined if name == REFINED else sample_glb(name))
         player = Player(character)
         page = browser.open(url(site / f"{name}.html", ui=0), SIZE)
         views = np.column_stack([rng.uniform(-360, 360, 12), rng.uniform(-100, 100, 12), rng.uniform(-200, 200, 12),
                                  rng.uniform(-1, 3, 12)]).round(3)
+        if name == REFINED:
+            views = np.concatenate([views, [[y, p, r, 0.0] for y, p, r in REFINED_ANGLES]])
         calls = [[float(a) for a in v] + [mode] for v in views for mode in ("smooth", "limited")]
         got = page.eval("(() => { const a = toon25d.app, out = [];"
                         f" for (const [y, p, r, t, m] of {json.dumps(calls)}) {{"
@@ -159,6 +176,40 @@ def test_the_page_plays_what_the_python_player_computes(browser, site):
             np.testing.assert_allclose([w for _, w in js["weights"]], [w for _, w in weights], atol=1e-9)
             assert js["nearest"] == player.nearest_key_view(f)
         assert problems(page) == []
+        page.close()
+
+
+def test_refined_axis_lookups_follow_the_format(browser, site):
+    """player.js's axis lookups on test_godot_engine's hand-built axes (coarse nodes from load.js's
+    coarseNodes): limited snaps to coarse nodes only; smooth weighs 1 on a node, linearly inside an
+    interval, and across the wrap interval (last value to start + 360). load.js's coarseNodes refuses
+    the broken axes with view_cells.coarse_nodes' own messages."""
+    probes = {name: axis_probes(ax, seed=k) for k, (name, ax) in enumerate(HAND_AXES.items())}
+    axes = {**HAND_AXES, **BROKEN_AXES}
+    cases = [{"axis": ax, "angles": [a for a, _ in probes.get(name, [])]} for name, ax in axes.items()]
+    page = browser.open(url(site / "chick.html", ui=0), SIZE)
+    try:
+        got = page.eval(
+            "(async () => { const P = await import('toon25d-player'), L = await import('toon25d-load');"
+            f" return {json.dumps(cases)}.map(({{axis, angles}}) => {{ const a = {{ ...axis }};"
+            " if (a.values) {"
+            "   try { a.coarse = L.coarseNodes(a.start, a.step, a.count, a.wrap, a.values); }"
+            "   catch (e) { return { error: e instanceof RangeError ? e.message : `not a RangeError: ${e}` }; } }"
+            " return { values: Array.from({ length: a.count }, (_, i) => P.axisValue(a, i)),"
+            "   nearest: angles.map((x) => P.axisNearest(a, x)),"
+            "   neighbours: angles.map((x) => P.axisNeighbours(a, x)) }; }); })()")
+        report = dict(zip(axes, got))
+        for name, axis in HAND_AXES.items():
+            r = report[name]
+            assert "error" not in r, f"{name}: {r['error']}"
+            check_axis_lookups(axis, probes[name], r["nearest"], r["neighbours"], r["values"], f"web, {name}")
+        for name, axis in BROKEN_AXES.items():
+            with pytest.raises(ValueError) as e:
+                coarse_nodes(axis["start"], axis["step"], axis["count"], axis["wrap"],
+                             [float(v) for v in axis["values"]])
+            assert report[name] == {"error": str(e.value)}, name
+        assert problems(page) == []
+    finally:
         page.close()
 
 
@@ -407,6 +458,84 @@ def test_the_loader_refuses_what_the_python_loader_refuses(browser, site, good):
                 assert js[1] == want, f"case {k}: Python refuses at {want!r}, the page at {js[1]!r} ({js[2]})"
                 assert "unreadable file" not in js[2], js[2]  # every problem found by a located check
         assert refused > 60
+        assert problems(page) == []
+    finally:
+        page.close()
+
+
+def refined_cases(refined):
+    """{name: GLB bytes}: the refined file with its axes' "values" (and what they must agree with) broken,
+    or changed in ways a reader must still accept."""
+    doc, bin_chunk = split_glb(open(refined, "rb").read())
+    out = {}
+
+    def case(name, edit):
+        d = copy.deepcopy(doc)
+        ext = d["extensions"]["TOON25D_view_grid"]
+        edit(ext["axes"])
+        # The cell counts the axes make, so that the check reached is the axis's own (the tables then
+        # have the wrong length, which both loaders find later).
+        counts = [ext["axes"][a]["count"] for a in ("yaw", "pitch", "roll")]
+        if all(type(c) is int for c in counts) and math.prod(counts) <= 2**20:
+            ext["fidelity"]["cells"] = math.prod(counts) * len(ext["poses"])
+            ext["cellCount"] = math.prod(counts)
+        out[name] = pack_glb(d, bin_chunk)
+
+    def put(**fields):
+        axis = fields.pop("axis", "yaw")
+        return lambda axes: axes[axis].update(fields)
+
+    axes = doc["extensions"]["TOON25D_view_grid"]["axes"]
+    Y, P, n = axes["yaw"]["values"], axes["pitch"]["values"], axes["yaw"]["count"]
+    case("as is", lambda axes: None)
+    case("values not a list", put(values=5))
+    case("values an object", put(values={"0": -180.0}))
+    case("a value not a number", put(values=Y[:3] + ["x"] + Y[4:]))
+    case("a value null", put(axis="pitch", values=P[:-1] + [None]))
+    case("one value too few", put(values=Y[:-1]))
+    case("one value too many", put(values=Y + [175.0]))
+    case("count over the uniform cap", put(count=4000))
+    case("count over the refined cap", lambda axes: (axes["yaw"].update(count=70000),
+                                                     axes.update(pitch={"start": -90.0, "step": 10.0, "count": 1,
+                                                                        "wrap": False})))
+    case("count 0", put(count=0))
+    case("uniform count over its cap", lambda axes: (axes["yaw"].pop("values"), axes["yaw"].update(count=3602)))
+    case("uniform again", lambda axes: (axes["yaw"].pop("values"), axes["yaw"].update(count=36)))
+    case("values[0] is not start", put(values=[-179.5] + Y[1:]))
+    case("start moved", put(start=-170.0))
+    case("not increasing", put(values=Y[:5] + [Y[6], Y[5]] + Y[7:]))
+    case("a repeated value", put(axis="pitch", values=P[:3] + [P[2]] + P[4:]))
+    case("a coarse node moved", put(values=[41.0 if v == 40.0 else v for v in Y]))
+    case("a coarse node off by less than the tolerance", put(values=[40.0 + 5e-7 if v == 40.0 else v for v in Y]))
+    case("a coarse node off by more than the tolerance", put(values=[40.0 + 5e-6 if v == 40.0 else v for v in Y]))
+    case("wrap: a value at start + 360", put(count=n + 1, values=Y + [180.0]))
+    case("wrap: a step that does not divide 360", put(step=7.0))
+    case("wrap: a coarser step", put(step=20.0))
+    case("clamped: the last value off the coarse nodes", put(axis="pitch", count=len(P) + 1, values=P + [93.0]))
+    case("clamped: a shorter axis", put(axis="pitch", count=len(P) - 1, values=P[:-1]))
+    case("roll: the single value 0 as values", put(axis="roll", values=[0.0]))
+    case("roll: values with another value", put(axis="roll", values=[1.0]))
+    return out
+
+
+def test_refined_values_are_refused_like_the_python_loader(browser, site, refined):
+    """load.js reads an axis's "values" with the Python loader's rules: the same verdict on every broken
+    refined file, at the same place, with the same message."""
+    cases = refined_cases(refined)
+    page = browser.open(url(site / "chick.html", ui=0), SIZE)
+    try:
+        verdicts = js_verdicts(page, list(cases.values()))
+        refused = 0
+        for (name, data), js in zip(cases.items(), verdicts):
+            try:
+                c = load_bytes(data)
+            except LoadError as e:
+                refused += 1
+                assert not js[0], f"{name}: the Python loader refuses ({e}), the page accepts"
+                assert (js[1], js[2]) == (e.where, str(e)), name
+            else:
+                assert js[0] and js[2] == c.cell_count, f"{name}: the Python loader accepts, the page: {js}"
+        assert refused >= 18
         assert problems(page) == []
     finally:
         page.close()

@@ -44,6 +44,9 @@ const MAX_TARGETS = 256;
 const MAX_VERTICES = 2 ** 21;
 const MAX_TRIANGLES = 2 ** 22;
 const MAX_CELLS = 2 ** 20;
+const MAX_AXIS_VALUES = 65536; // cells of one refined axis (the cell limit still bounds the whole grid)
+// Degrees: how close a value must be to a coarse node to be it (view_cells.NODE_TOLERANCE).
+export const NODE_TOLERANCE = 1e-6;
 const MAX_TABLE_FLOATS = 2 ** 26;
 const MAX_POSES = 256;
 // Entries of any top-level glTF list (and of an animation's channels or samplers): load.py's MAX_ENTRIES.
@@ -509,6 +512,74 @@ function nodeMatrix(node) {
   return m;
 }
 
+// ---- view_cells: a refined axis's rules ---------------------------------------------------------
+
+/** Python's round() of a float to an integer: halves go to the even neighbour. */
+function pyRound(x) {
+  const r = Math.round(x); // halves up
+  return r - x === 0.5 && r % 2 !== 0 ? r - 1 : r;
+}
+
+/** The first index i with values[i] >= x (Python's bisect_left); values ascending. */
+function bisectLeft(values, x) {
+  let lo = 0, hi = values.length;
+  while (lo < hi) {
+    const mid = (lo + hi) >> 1;
+    if (values[mid] < x) lo = mid + 1;
+    else hi = mid;
+  }
+  return lo;
+}
+
+/**
+ * Check a refined axis's node angles against the format's rules (view_cells.coarse_nodes, message for message);
+ * the index of each coarse node: coarse[m] is the i with values[i] == start + m * step (within NODE_TOLERANCE).
+ * A broken rule throws a RangeError saying which value and how (the reader locates it at the axis's "values").
+ */
+export function coarseNodes(start, step, count, wrap, values) {
+  if (values.length !== count) throw new RangeError(`${values.length} values for ${count} cells (one per cell)`);
+  if (values[0] !== start) {
+    throw new RangeError(`values[0] is ${fmtG(values[0])}, but the axis starts at ${fmtG(start)}`);
+  }
+  for (let i = 1; i < count; i++) {
+    if (!(values[i] > values[i - 1])) {
+      throw new RangeError(`values must increase: values[${i}] = ${fmtG(values[i])} after ${fmtG(values[i - 1])}`);
+    }
+  }
+  let nCoarse;
+  if (wrap) {
+    if (!(values[count - 1] < start + 360.0)) {
+      throw new RangeError(`a wrapping axis's values must stay under start + 360 = ${fmtG(start + 360.0)}, `
+        + `values[${count - 1}] is ${fmtG(values[count - 1])}`);
+    }
+    nCoarse = pyRound(360.0 / step);
+    if (Math.abs(nCoarse * step - 360.0) > 1e-6) {
+      throw new RangeError(`a wrapping axis must cover 360 degrees, ${nCoarse} coarse steps x ${fmtG(step)} does not`);
+    }
+  } else {
+    nCoarse = pyRound((values[count - 1] - start) / step) + 1;
+    const end = start + (nCoarse - 1) * step;
+    if (Math.abs(values[count - 1] - end) > NODE_TOLERANCE) {
+      const last = fmtG(values[count - 1]);
+      throw new RangeError(`the last value ${last} is not a coarse node (start + m x ${fmtG(step)})`);
+    }
+  }
+  if (nCoarse > count) { // (strictly increasing values cannot hold more coarse nodes than cells)
+    throw new RangeError(`${nCoarse} coarse nodes of step ${fmtG(step)} do not fit in ${count} values`);
+  }
+  const coarse = [];
+  for (let m = 0; m < nCoarse; m++) {
+    const node = start + m * step;
+    let i = bisectLeft(values, node - NODE_TOLERANCE);
+    if (i + 1 < count && Math.abs(values[i + 1] - node) < Math.abs(values[i] - node)) i += 1; // the nearer of two
+    if (i >= count || Math.abs(values[i] - node) > NODE_TOLERANCE) {
+      throw new RangeError(`the coarse node ${fmtG(node)} (start + ${m} x ${fmtG(step)}) is not one of the values`);
+    }
+    coarse.push(i);
+  }
+  return coarse;
+}
+
 // ---- the reader -------------------------------------------------------------------------------
 
 /** An error record (load.py's `errors`): each of `names` a number >= 0, no mean or percentile over the max. */
@@ -756,15 +827,25 @@ class Reader {
       const a = axes.key(name);
       const step = a.key("step").asNumber();
       if (!(step >= 0.1 && step <= 360)) throw a.key("step").error(`step ${fmtG(step)} degrees is out of range (0.1 to 360)`);
-      const count = a.key("count").asInt(1, 3601);
+      const refined = a.has("values");
+      // A refined axis may hold more cells than 360 / step: its extra nodes (the format's cap).
+      const count = a.key("count").asInt(1, refined ? MAX_AXIS_VALUES : 3601);
       const axis = { start: a.key("start").asNumber(-360, 360), step, count, wrap: a.key("wrap").asBool() };
       if (wrapNeeded !== null && axis.wrap !== wrapNeeded) {
         throw a.key("wrap").error(`the ${name} axis must ${wrapNeeded ? "" : "not "}wrap`);
       }
-      if (axis.wrap && Math.abs(count * step - 360.0) > 1e-6) {
-        throw a.error(`a wrapping axis must cover 360 degrees, ${count} x ${fmtG(step)} does not`);
+      if (!refined) {
+        if (axis.wrap && Math.abs(count * step - 360.0) > 1e-6) {
+          throw a.error(`a wrapping axis must cover 360 degrees, ${count} x ${fmtG(step)} does not`);
+        }
+        out[name] = axis;
+        continue;
       }
-      out[name] = axis;
+      const coarse = pyRound(360.0 / step); // a refined axis: its coarse steps cover the circle
+      if (axis.wrap && Math.abs(coarse * step - 360.0) > 1e-6) {
+        throw a.error(`a wrapping axis must cover 360 degrees, ${coarse} coarse steps x ${fmtG(step)} do not`);
+      }
+      out[name] = this.refinedAxis(a, axis);
     }
     if (mode === "inPlane" && (out.roll.count !== 1 || out.roll.start !== 0.0)) {
       throw axes.key("roll").error("in inPlane roll mode the roll axis must be the single value 0");
@@ -776,6 +857,24 @@ class Reader {
     if (count !== grid.count) throw ext.key("cellCount").error(`${count}, but the axes make ${grid.count} cells`);
     this.cellDuration = ext.key("cellDuration").asNumber(null, null, 0.0);
     return grid;
+  }
+
+  /** A refined axis: its "values", each a number, and the format's rules (`coarseNodes`). */
+  refinedAxis(a, axis) {
+    const valuesAt = a.key("values");
+    const n = valuesAt.asList().length;
+    if (n !== axis.count) { // (before the walk: count is capped, so the list is too)
+      throw valuesAt.error(`${n} values, but count is ${axis.count} (one value per cell)`);
+    }
+    const values = valuesAt.items().map((v) => v.asNumber());
+    let coarse;
+    try {
+      coarse = coarseNodes(axis.start, axis.step, axis.count, axis.wrap, values);
+    } catch (e) {
+      if (e instanceof RangeError) throw valuesAt.error(e.message);
+      throw e;
+    }
+    return { ...axis, values, coarse };
   }
 
   keyViews(ext) {

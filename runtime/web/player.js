@@ -63,12 +63,59 @@ export function canonicalAngles(yaw, pitch, roll) {
   return [wrap180(yaw), Math.asin(Math.max(-1, Math.min(1, s))) / RAD, wrap180(roll)];
 }
 
-function nearest(axis, angle) {
+// An axis (load.js's grid): {start, step, count, wrap}, cell i at start + i * step; a refined axis also has
+// `values` (cell i at values[i], every coarse node start + m * step among them) and `coarse` (coarse[m]: the
+// index of node m). Limited mode snaps to the coarse nodes only; smooth mode blends between any two values.
+
+/** The angle of cell i of an axis, degrees. */
+export function axisValue(axis, i) {
+  return axis.values ? axis.values[i] : axis.start + i * axis.step;
+}
+
+/** Limited mode on one axis: the nearest (coarse) cell, wrapping or clamped (ties go up: floor(f + 0.5)). */
+export function axisNearest(axis, angle) {
   const i = Math.floor((angle - axis.start) / axis.step + 0.5);
+  if (axis.values) {
+    const M = axis.coarse.length;
+    return axis.coarse[axis.wrap ? ((i % M) + M) % M : Math.min(Math.max(i, 0), M - 1)];
+  }
   return axis.wrap ? ((i % axis.count) + axis.count) % axis.count : Math.min(Math.max(i, 0), axis.count - 1);
 }
 
-function neighbours(axis, angle) {
+/** The last index i with values[i] <= x (Python's bisect_right minus one); values ascending, values[0] <= x. */
+function lastAtOrBelow(values, x) {
+  let lo = 0, hi = values.length;
+  while (lo < hi) {
+    const mid = (lo + hi) >> 1;
+    if (x < values[mid]) hi = mid;
+    else lo = mid + 1;
+  }
+  return lo - 1;
+}
+
+function refinedNeighbours(axis, angle) {
+  const values = axis.values, n = axis.count;
+  if (axis.wrap) {
+    let a = (angle - axis.start) % 360; // Python's non-negative %: in [start, start + 360], the top by rounding only
+    if (a < 0) a += 360;
+    a = axis.start + a;
+    const i0 = lastAtOrBelow(values, a);
+    const v0 = values[i0];
+    const v1 = i0 + 1 < n ? values[i0 + 1] : axis.start + 360; // the last interval wraps to cell 0
+    const t = (a - v0) / (v1 - v0);
+    return [[i0, 1 - t], [(i0 + 1) % n, t]];
+  }
+  if (angle <= values[0]) return [[0, 1], [0, 0]];
+  if (angle >= values[n - 1]) return [[n - 1, 1], [n - 1, 0]];
+  const i0 = lastAtOrBelow(values, angle);
+  const v0 = values[i0];
+  const t = (angle - v0) / (values[i0 + 1] - v0);
+  return [[i0, 1 - t], [i0 + 1, t]];
+}
+
+/** Smooth mode on one axis: [[i0, 1 - t], [i1, t]], the two cells around the angle and their linear weights. */
+export function axisNeighbours(axis, angle) {
+  if (axis.values) return refinedNeighbours(axis, angle);
   const f = (angle - axis.start) / axis.step;
   const i0 = Math.floor(f);
   const t = f - i0;
@@ -83,16 +130,16 @@ function neighbours(axis, angle) {
 
 /** Limited mode: [[k, 1]], the nearest cell (file-format.md 2.2). */
 export function limitedCells(grid, yaw, pitch, roll) {
-  const ir = grid.rollMode === "baked" ? nearest(grid.roll, roll) : 0;
-  return [[(nearest(grid.yaw, yaw) * grid.pitch.count + nearest(grid.pitch, pitch)) * grid.roll.count + ir, 1]];
+  const ir = grid.rollMode === "baked" ? axisNearest(grid.roll, roll) : 0;
+  return [[(axisNearest(grid.yaw, yaw) * grid.pitch.count + axisNearest(grid.pitch, pitch)) * grid.roll.count + ir, 1]];
 }
 
 /** Smooth mode: the 4 (8 with a baked roll) cells around the view, multilinear weights (2.3). */
 export function smoothCells(grid, yaw, pitch, roll) {
-  const rolls = grid.rollMode === "baked" ? neighbours(grid.roll, roll) : [[0, 1]];
+  const rolls = grid.rollMode === "baked" ? axisNeighbours(grid.roll, roll) : [[0, 1]];
   const out = [];
-  for (const [iy, wy] of neighbours(grid.yaw, yaw)) {
-    for (const [ip, wp] of neighbours(grid.pitch, pitch)) {
+  for (const [iy, wy] of axisNeighbours(grid.yaw, yaw)) {
+    for (const [ip, wp] of axisNeighbours(grid.pitch, pitch)) {
       const base = (iy * grid.pitch.count + ip) * grid.roll.count;
       for (const [ir, wr] of rolls) out.push([base + ir, wy * wp * wr]);
     }

@@ -21,6 +21,8 @@ const CHUNK_JSON = 0x4E4F534A
 const CHUNK_BIN = 0x004E4942
 const COMPONENTS = {"SCALAR": 1, "VEC2": 2, "VEC3": 3, "VEC4": 4}
 const COMPONENT_BYTES = {5120: 1, 5121: 1, 5122: 2, 5123: 2, 5125: 4, 5126: 4}
+# Degrees: how close a refined axis's value must be to a coarse node to be it.
+const NODE_TOLERANCE = 1e-6
 
 
 static func _error(message: String) -> Dictionary:
@@ -205,6 +207,72 @@ static func decode_accessor(gltf: Dictionary, bin, index: int):
 	return out
 
 
+# One grid axis from its JSON object: {"start", "step", "count", "wrap"} (cell i
+# at start + i * step), and on a refined axis (one with "values") also "values"
+# (cell i's angle, degrees) and "coarse" (coarse[m]: the index of the coarse node
+# start + m * step), after the format's rules; {"error"} if they are broken.
+static func axis_of(ax: Dictionary) -> Dictionary:
+	var axis: Dictionary = {
+		"start": float(ax["start"]),
+		"step": float(ax["step"]),
+		"count": int(ax["count"]),
+		"wrap": bool(ax["wrap"])
+	}
+	if not ax.has("values"):
+		return axis
+	var why: String = _refine_axis(axis, ax["values"])
+	if why != "":
+		return _error(why)
+	return axis
+
+
+# Adds "values" and "coarse" to a refined axis; "" or what is wrong.
+static func _refine_axis(axis: Dictionary, values_json) -> String:
+	if typeof(values_json) != TYPE_ARRAY:
+		return "not a list"
+	var start: float = float(axis["start"])
+	var step: float = float(axis["step"])
+	var count: int = int(axis["count"])
+	var values: Array = []
+	for v in values_json:
+		values.append(float(v))
+	if values.size() != count:
+		return "%d values, but count is %d (one value per cell)" % [values.size(), count]
+	if not step > 0.0:
+		return "the axis's step is not over 0"
+	if float(values[0]) != start:
+		return "values[0] is not the start %s" % str(start)
+	for i in range(1, count):
+		if not float(values[i]) > float(values[i - 1]):
+			return "values must increase (values[%d])" % i
+	var last: float = float(values[count - 1])
+	var n_coarse: int = 0
+	if axis["wrap"]:
+		if not last < start + 360.0:
+			return "a wrapping axis's values must stay under start + 360"
+		n_coarse = int(round(360.0 / step))
+		if abs(n_coarse * step - 360.0) > 1e-6:
+			return "a wrapping axis must cover 360 degrees"
+	else:
+		n_coarse = int(round((last - start) / step)) + 1
+		if abs(last - (start + (n_coarse - 1) * step)) > NODE_TOLERANCE:
+			return "the last value is not a coarse node"
+	var coarse: Array = []
+	var i: int = 0
+	for m in range(n_coarse):
+		var node: float = start + m * step
+		while i < count and float(values[i]) < node - NODE_TOLERANCE:
+			i += 1
+		if i + 1 < count and abs(float(values[i + 1]) - node) < abs(float(values[i]) - node):
+			i += 1  # two values within the tolerance: the nearer is the node
+		if i >= count or abs(float(values[i]) - node) > NODE_TOLERANCE:
+			return "the coarse node %s is not one of the values" % str(node)
+		coarse.append(i)
+	axis["values"] = values
+	axis["coarse"] = coarse
+	return ""
+
+
 # The tables from the JSON and every needed accessor decoded ({index: floats}).
 static func build(gltf: Dictionary, decoded: Dictionary) -> Dictionary:
 	var ext: Dictionary = extension_of(gltf)
@@ -218,15 +286,10 @@ static func build(gltf: Dictionary, decoded: Dictionary) -> Dictionary:
 	var keys: int = cells + 1
 	var axes: Array = []
 	for name in ["yaw", "pitch", "roll"]:
-		var ax: Dictionary = ext["axes"][name]
-		axes.append(
-			{
-				"start": float(ax["start"]),
-				"step": float(ax["step"]),
-				"count": int(ax["count"]),
-				"wrap": bool(ax["wrap"])
-			}
-		)
+		var axis: Dictionary = axis_of(ext["axes"][name])
+		if axis.has("error"):
+			return _error("axes.%s.values: %s" % [name, axis["error"]])
+		axes.append(axis)
 	if int(axes[0]["count"]) * int(axes[1]["count"]) * int(axes[2]["count"]) != cells:
 		return _error("cellCount %d is not the product of the axes' counts" % cells)
 	var parts: Array = ext["parts"]

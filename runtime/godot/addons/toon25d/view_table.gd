@@ -14,7 +14,10 @@
 # stands in for them: everything here is computed in double precision.
 #
 # The tables (a Dictionary) come from gltf_tables.gd:
-#   axes: [yaw, pitch, roll], each {"start", "step", "count", "wrap"}
+#   axes: [yaw, pitch, roll], each {"start", "step", "count", "wrap"}: cell i at
+#     start + i * step; a refined axis also has "values" (cell i at values[i]) and
+#     "coarse" (coarse[m]: the index of the coarse node start + m * step). Limited
+#     mode snaps to the coarse nodes only; smooth mode blends between any two values.
 #   roll_baked: bool; cell_count: int; hidden_alpha: float
 #   part_count: int; target_counts: Array of int
 #   pose_times: Array; loop: bool; duration: float
@@ -91,10 +94,28 @@ static func relative_rotation(camera_axes: Array, character_axes: Array) -> Arra
 	return rows
 
 
-# Limited mode on one axis: the nearest cell (ties go up: floor(f + 0.5)).
+# The angle of cell i of an axis (degrees).
+static func axis_value(axis: Dictionary, i: int) -> float:
+	if axis.has("values"):
+		return float(axis["values"][i])
+	return float(axis["start"]) + i * float(axis["step"])
+
+
+# Limited mode on one axis: the nearest cell (ties go up: floor(f + 0.5)); on a
+# refined axis the nearest coarse node's cell.
 static func axis_nearest(axis: Dictionary, angle: float) -> int:
 	var n: int = int(axis["count"])
 	var i: int = int(floor((angle - float(axis["start"])) / float(axis["step"]) + 0.5))
+	if axis.has("coarse"):
+		var coarse: Array = axis["coarse"]
+		var m: int = coarse.size()
+		if axis["wrap"]:
+			return int(coarse[posmod(i, m)])
+		if i < 0:
+			return int(coarse[0])
+		if i > m - 1:
+			return int(coarse[m - 1])
+		return int(coarse[i])
 	if axis["wrap"]:
 		return posmod(i, n)
 	if i < 0:
@@ -104,8 +125,51 @@ static func axis_nearest(axis: Dictionary, angle: float) -> int:
 	return i
 
 
+# The last index i with values[i] <= x (ascending values, values[0] <= x).
+static func _last_at_or_below(values: Array, x: float) -> int:
+	var lo: int = 0
+	var hi: int = values.size()
+	while lo < hi:
+		var mid: int = (lo + hi) >> 1
+		if x < float(values[mid]):
+			hi = mid
+		else:
+			lo = mid + 1
+	return lo - 1
+
+
+# axis_neighbours on a refined axis: linear between the two values around the
+# angle; on a wrapping axis the last value's interval ends at start + 360 (cell 0).
+static func _refined_neighbours(axis: Dictionary, angle: float) -> Array:
+	var values: Array = axis["values"]
+	var n: int = int(axis["count"])
+	var start: float = float(axis["start"])
+	var i0: int = 0
+	var v0: float = 0.0
+	var t: float = 0.0
+	if axis["wrap"]:
+		var a: float = start + fposmod(angle - start, 360.0)
+		i0 = _last_at_or_below(values, a)
+		v0 = float(values[i0])
+		var v1: float = start + 360.0
+		if i0 + 1 < n:
+			v1 = float(values[i0 + 1])
+		t = (a - v0) / (v1 - v0)
+		return [[i0, 1.0 - t], [(i0 + 1) % n, t]]
+	if angle <= float(values[0]):
+		return [[0, 1.0], [0, 0.0]]
+	if angle >= float(values[n - 1]):
+		return [[n - 1, 1.0], [n - 1, 0.0]]
+	i0 = _last_at_or_below(values, angle)
+	v0 = float(values[i0])
+	t = (angle - v0) / (float(values[i0 + 1]) - v0)
+	return [[i0, 1.0 - t], [i0 + 1, t]]
+
+
 # Smooth mode on one axis: [[i0, 1 - t], [i1, t]].
 static func axis_neighbours(axis: Dictionary, angle: float) -> Array:
+	if axis.has("values"):
+		return _refined_neighbours(axis, angle)
 	var n: int = int(axis["count"])
 	var f: float = (angle - float(axis["start"])) / float(axis["step"])
 	var i0: int = int(floor(f))
