@@ -60,6 +60,7 @@ from .colors import srgb_to_linear
 from .fidelity import part_errors, part_radius as part_radius_of
 from .layering import LayeringOptions, depth_range, layer_z
 from .morph_basis import MorphBasisOptions, PartBasisFit
+from .turns import cell_turns, turned_back
 from .view_grid import GridOptions, view_grid
 
 log = logging.getLogger(__name__)
@@ -238,9 +239,6 @@ def _rot_from_quaternions(q):
     return np.stack([np.stack([c, -s], -1), np.stack([s, c], -1)], -2)
 
 
-def _turned_back(shapes, turns):
-    """Shapes (N, n, 2) turned by -turns (N,) radians about the origin."""
-    return shapes @ np.swapaxes(rotation_2x2(-np.asarray(turns, dtype=float)), -1, -2)
 
 
 def _hide_thresholds(model, options):
@@ -297,9 +295,6 @@ def _key_views(model, solver):
     return key_views, offsets
 
 
-def _cell_turns(weights, key_turns):
-    """(N, P) rigid turns of every part from (N, K) view weights and each part's (K,) key turns."""
-    return np.stack([weights @ t for t in key_turns], axis=1)
 
 
 def _chunks(solution, chunk):
@@ -323,7 +318,8 @@ def solve_grid(solver, rotations, key_turns, fits, offsets, progress=None, solve
         Each pose's first weight column.
     progress : callable, optional
     solved : list of ViewSolution, optional
-        Per pose, the solver already run at these very cells (`grid_refine` keeps its nodes).
+        Per pose, the solver already run at these very cells, its `local_shapes` already turned
+        back (`grid_refine` keeps its nodes so).
 
     Returns
     -------
@@ -339,10 +335,11 @@ def solve_grid(solver, rotations, key_turns, fits, offsets, progress=None, solve
         for s, sol in chunks:
             e = s + len(sol.rolls)
             g.anchors[s:e], g.depths[s:e], g.colors[s:e], g.rolls[s:e] = sol.anchors, sol.depths, sol.colors, sol.rolls
-            g.turns[s:e] = _cell_turns(sol.weights, key_turns)
+            g.turns[s:e] = cell_turns(sol.weights, key_turns)
             g.view_weights[s:e] = sol.weights[:, offsets[p]:offsets[p + 1]]
             for i, fit in enumerate(fits):
-                fit.add(p * N + s, _turned_back(sol.local_shapes[i], g.turns[s:e, i]), sol.weights)
+                shapes = sol.local_shapes[i] if solved is not None else turned_back(sol.local_shapes[i], g.turns[s:e, i])
+                fit.add(p * N + s, shapes, sol.weights)
             if progress is not None:
                 progress(e - s)
         out.append(g)
@@ -430,8 +427,9 @@ def bake(model, options=None, progress=None):
     coarse_count = grid.count
     if options.refine.enabled:
         t = time.perf_counter()
+        from .bake_limits import max_refine_nodes
         refined = refine_grid(solver, grid, key_turns, height, options.hidden_alpha, options.refine,
-                              options.between_cells.pole)
+                              options.between_cells.pole, max_nodes=max_refine_nodes(model, options))
         if refined.extra_yaw or refined.extra_pitch:
             options = replace(options, grid=replace(options.grid, extra_yaw=options.grid.extra_yaw + refined.extra_yaw,
                                                     extra_pitch=options.grid.extra_pitch + refined.extra_pitch))
@@ -448,13 +446,13 @@ def bake(model, options=None, progress=None):
     key_views, offsets = _key_views(model, solver)
     tol_abs = options.basis.tolerance * height
     # Key targets in the turned-back frame: each key shape without its own rigid turn.
-    fits = [PartBasisFit(rest, _turned_back(solver.key_shapes(i), key_turns[i]) - rest[None], cells, tol_abs,
+    fits = [PartBasisFit(rest, turned_back(solver.key_shapes(i), key_turns[i]) - rest[None], cells, tol_abs,
                          options.basis) for i, rest in enumerate(solver.rest_shapes)]
 
     t1 = time.perf_counter()
     solutions = solve_grid(solver, grid.rotations(), key_turns, fits, offsets, progress, solved)
     base = solver.evaluate(model.base_key_view.rotation, time=solver.poses[0].time)
-    base_turns = _cell_turns(base.weights, key_turns)  # (1, P)
+    base_turns = cell_turns(base.weights, key_turns)  # (1, P)
     for i, threshold in cutouts.items():
         for p, g in enumerate(solutions):
             _cut_out(g.colors[:, i], threshold, solver.poses[p].key_colors[:, i, 3].max())
@@ -483,7 +481,7 @@ def bake(model, options=None, progress=None):
                         options.basis.max_correctives, 100 * options.basis.tolerance)
         count = cells * len(rest32)
         total_max, total_sum, total_count = max(total_max, part_max), total_sum + part_sum, total_count + count
-        base_delta = _turned_back(base.local_shapes[i], base_turns[:, i]) - fit.rest[None]
+        base_delta = turned_back(base.local_shapes[i], base_turns[:, i]) - fit.rest[None]
         base_weights = np.clip(basis.coefficients(base_delta, base.weights)[0], 0.0, 1.0).astype(np.float32)
         lin = srgb_to_linear(np.concatenate([g.colors[:, i] for g in solutions] + [base.colors[:, i]]))
         parts.append(PartBake(

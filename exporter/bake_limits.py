@@ -35,7 +35,11 @@ are, by phase (the estimate is the largest phase):
 * the fidelity: every basis and the float32 file arrays (``4 C (T_i + 12 P)``)
   with, per part, ``24 min(4096, N) n_i`` of vertex errors;
 * the writer: the bases, the file arrays, and the file twice (its buffer and
-  the bytes), about ``4 C (14 P + sum T_i) + 8 sum n_i (T_i + 1)``.
+  the bytes), about ``4 C (14 P + sum T_i) + 8 sum n_i (T_i + 1)``;
+* the grid refinement (`grid_refine`, on by default): the turned-back shapes of
+  every (yaw, pitch) node of every pose, ``16 G S V`` with G = n_yaw n_pitch,
+  twice while a level's new nodes are merged; without a roll axis the bake keeps
+  them through the solve (it reuses them instead of solving the nodes again).
 
 The estimate is ``MARGIN`` (1.15) times the largest phase plus ``OVERHEAD``
 (32 MiB): what the sum leaves out (allocator slack, small arrays, modules imported
@@ -45,15 +49,16 @@ on first use). Against the peak resident memory of real bakes (the process's
 ==========================  ========  ==========  =========  ========
 model, grid                 cells     estimate    peak       ratio
 ==========================  ========  ==========  =========  ========
-parade, step 10             684       104 MiB     67 MiB     1.55
-parade, step 5              2,664     172 MiB     133 MiB    1.29
+parade, step 10             684       163 MiB     67 MiB     2.44
+parade, step 5              2,664     402 MiB     288 MiB    1.40
 mouse, step 2               16,380    313 MiB     254 MiB    1.23
 mouse, step 10, roll on     24,624    446 MiB     360 MiB    1.24
 40 parts x 2,001 vertices   84        1.70 GiB    1.62 GiB   1.05
 1 part x 20,001 vertices    684       2.74 GiB    1.32 GiB   2.08
 ==========================  ========  ==========  =========  ========
 
-So it is above the peak and within about twice it: an upper bound meant to refuse
+(The parade rows are with the grid refinement on, which keeps every node's shapes; the
+other rows were measured before it, without.) So it is above the peak and within about twice it: an upper bound meant to refuse
 only what would not fit, not a prediction. It overshoots most where core's
 ``200 B F_i`` (its documented bound) dominates, a part of tens of thousands of
 vertices. A million-vertex part at the default grid: about 137 GiB, the
@@ -136,7 +141,7 @@ def estimate_bake_memory(model, options):
     cells : int
         Cells of all poses.
     """
-    _, N, S, C, K, parts, caps = _sizes(model, options)
+    grid, N, S, C, K, parts, caps = _sizes(model, options)
     P = len(parts)
     V = sum(n for n, _ in parts)
     B = min(options.chunk, N)
@@ -156,9 +161,12 @@ def estimate_bake_memory(model, options):
     file_arrays = 4 * C * (sum(T) + 12 * P)
     fidelity = max([24 * min(FIDELITY_CHUNK, N) * n for n, _ in parts] or [0])
     file_bytes = 4 * C * (14 * P + sum(T)) + sum(8 * n * (t + 1) for (n, _), t in zip(parts, T))
+    nodes = 16 * grid.yaw.count * grid.pitch.count * S * V if options.refine.enabled else 0
+    reused = nodes if grid.roll.count == 1 else 0
     phases = {
         "precompute": systems + factoring,
-        "solve": kept + chunk,
+        "refine": systems + 2 * nodes + chunk,
+        "solve": kept + chunk + reused,
         "basis": kept + bases + fit,
         "fidelity": kept + bases + file_arrays + fidelity,
         "write": systems + cell_arrays + bases + file_arrays + 2 * file_bytes,
@@ -166,7 +174,9 @@ def estimate_bake_memory(model, options):
     phase = max(phases, key=phases.get)
     total = MARGIN * phases[phase] + OVERHEAD
     terms = {"precompute": {"systems": systems, "factoring": factoring},
-             "solve": {"remainder": remainder, "solver chunk": chunk, "systems": systems, "cell arrays": cell_arrays},
+             "refine": {"node shapes": 2 * nodes, "solver chunk": chunk, "systems": systems},
+             "solve": {"remainder": remainder, "solver chunk": chunk, "systems": systems, "cell arrays": cell_arrays,
+                       "node shapes": reused},
              "basis": {"remainder": remainder + fit, "bases": bases, "systems": systems, "cell arrays": cell_arrays},
              "fidelity": {"remainder": remainder, "bases": bases + file_arrays, "vertex errors": fidelity,
                           "systems": systems, "cell arrays": cell_arrays},
@@ -175,7 +185,28 @@ def estimate_bake_memory(model, options):
     return int(total), {k: int(v) for k, v in terms.items()}, C
 
 
+def max_refine_nodes(model, options):
+    """How many (yaw, pitch) nodes the grid refinement may grow to within the memory limit, or None (no limit).
+
+    Each node of each pose costs ``16 V`` bytes of turned-back shapes, twice while a level
+    merges, and a refined grid without a roll axis is baked with them kept (the
+    ``refine`` and ``solve`` phases of `estimate_bake_memory`); this divides what the
+    limit leaves over the coarse bake by the larger of the two, with the estimate's margin.
+    """
+    from dataclasses import replace
+    try:
+        limit, _ = memory_limit()
+    except ValueError:
+        return None
+    if limit is None:
+        return None
+    base, _, _ = estimate_bake_memory(model, replace(options, refine=replace(options.refine, enabled=False)))
+    per_node = 2 * 16 * len(model.poses) * sum(len(p.vertices) for p in model.parts) * MARGIN
+    return max(0, int((limit - base) // per_node)) if per_node > 0 else None
+
+
 _LABELS = {"remainder": "float32 remainder (8 bytes a cell and vertex)", "solver chunk": "the solver's chunk",
+           "node shapes": "the grid refinement's node shapes (--refine off drops them)",
            "systems": "ARAP systems", "bases": "morph weights"}
 
 
@@ -213,7 +244,7 @@ def check_bake(model, options):
         largest = sorted(terms.items(), key=lambda kv: -kv[1])[:3]
         detail = ", ".join(f"{_LABELS.get(name, name)} {format_bytes(b)}" for name, b in largest if b > 0)
         n_max = max(len(p.vertices) for p in model.parts)
-        if max(terms, key=terms.get) in ("remainder", "bases", "file", "cell arrays"):
+        if max(terms, key=terms.get) in ("remainder", "bases", "file", "cell arrays", "node shapes"):
             lower = (f"a coarser --step than {options.grid.step:g}"
                      + (", --roll off" if grid.roll_mode == "baked" else "") + " or fewer vertices lowers it")
         else:

@@ -38,6 +38,8 @@ import numpy as np
 from toon25d.core import euler_to_matrix
 from toon25d.core.polar_2x2 import rotation_2x2
 
+from .turns import cell_turns, turned_back
+
 
 @dataclass(frozen=True)
 class RefineOptions:
@@ -98,7 +100,8 @@ class RefineResult:
         The final stopping test (fractions of the height).
     solutions : list of ViewSolution or None
         Per pose, the exact solver at every node of the refined (yaw, pitch) grid in cell order
-        (roll 0); None when the grid has a roll axis (its cells are not these).
+        (roll 0), `turns` the parts' rigid turns and `local_shapes` turned back by them; None when
+        the grid has a roll axis (its cells are not these).
     """
 
     extra_yaw: tuple
@@ -116,26 +119,28 @@ class _Nodes:
         self.solver, self.key_turns, self.hidden_alpha = solver, key_turns, hidden_alpha
         self.rows = {}  # (yaw, pitch) -> row
         self.sols = [[] for _ in solver.poses]
-        self._cat = None
 
     def ensure(self, yaw, pitch):
+        """Solve the grid's nodes not solved yet; keep their shapes turned back (what a player blends)."""
         need = [(y, p) for y in yaw for p in pitch if (y, p) not in self.rows]
         if not need:
             return
         a = np.array(need, dtype=float)
         R = euler_to_matrix(a[:, 0], a[:, 1], np.zeros(len(a)))
         for k, pose in enumerate(self.solver.poses):
-            self.sols[k].append(self.solver.evaluate(R, time=pose.time))
+            for _, sol in self.solver.iter_evaluate(R, time=pose.time):  # chunk by chunk: one copy of the shapes
+                sol.turns = cell_turns(sol.weights, self.key_turns)
+                sol.local_shapes = [turned_back(s, sol.turns[:, i]) for i, s in enumerate(sol.local_shapes)]
+                self.sols[k].append(sol)
         base = len(self.rows)
         for n, key in enumerate(need):
             self.rows[key] = base + n
-        self._cat = None
 
     def table(self, k):
         """Pose k's node values stacked over every solve so far (row order of `rows`)."""
-        if self._cat is None:
-            self._cat = [_concat(s) for s in self.sols]
-        return self._cat[k]
+        if len(self.sols[k]) > 1:
+            self.sols[k] = [_concat(self.sols[k])]  # keep one copy
+        return self.sols[k][0]
 
     def index(self, yaw, pitch):
         """(Ny, Np) rows of the grid's nodes."""
@@ -153,11 +158,9 @@ def _concat(solutions):
                                       for i in range(len(solutions[0].local_shapes))])
 
 
-def _player_values(sol, key_turns):
-    """What a player interpolates, from a solution: anchors (N, P, 2), turns (N, P), turned-back shapes."""
-    turns = np.stack([sol.weights @ t for t in key_turns], axis=1)
-    shapes = [s @ np.swapaxes(rotation_2x2(-turns[:, i]), -1, -2) for i, s in enumerate(sol.local_shapes)]
-    return sol.anchors, turns, shapes
+def _player_values(sol):
+    """What a player interpolates at the nodes: anchors (N, P, 2), turns (N, P), turned-back shapes."""
+    return sol.anchors, sol.turns, sol.local_shapes
 
 
 def _second_differences(values, x, axis, wrap):
@@ -187,7 +190,7 @@ def _node_curvature(nodes, yaw, pitch, axis):
     out = np.zeros(idx.shape)
     for k in range(len(nodes.sols)):
         sol = nodes.table(k)
-        anchors, turns, shapes = _player_values(sol, nodes.key_turns)
+        anchors, turns, shapes = _player_values(sol)
         shown = sol.colors[idx, :, 3] > nodes.hidden_alpha  # (Ny, Np, P)
         c = np.linalg.norm(_second_differences(anchors[idx], x, axis, wrap), axis=-1)
         for i, s in enumerate(shapes):
@@ -216,7 +219,7 @@ def smooth_errors(nodes, yaw, pitch, views, height):
     idx = nodes.index(yaw, pitch)
     for k, v in views:
         sol = nodes.table(k)
-        anchors, turns, shapes = _player_values(sol, nodes.key_turns)
+        anchors, turns, shapes = _player_values(sol)
         a = np.clip(np.searchsorted(Y, v[:, 0], side="right") - 1, 0, len(yaw) - 1)
         ty = (v[:, 0] - Y[a]) / (Y[a + 1] - Y[a])
         b = np.clip(np.searchsorted(Pt, v[:, 1], side="right") - 1, 0, len(pitch) - 2)
@@ -240,7 +243,7 @@ def smooth_errors(nodes, yaw, pitch, views, height):
     return np.concatenate(out)
 
 
-def refine_grid(solver, grid, key_turns, height, hidden_alpha, options=None, pole=10.0, progress=None):
+def refine_grid(solver, grid, key_turns, height, hidden_alpha, options=None, pole=10.0, progress=None, max_nodes=None):
     """Extra yaw and pitch nodes so that smooth mode meets the between-cell bars.
 
     Parameters
@@ -258,6 +261,8 @@ def refine_grid(solver, grid, key_turns, height, hidden_alpha, options=None, pol
         The stopping test's views stay this far from the poles (degrees).
     progress : callable, optional
         Called with a message per level.
+    max_nodes : int, optional
+        At most this many (yaw, pitch) nodes (the memory limit's share, `bake_limits.max_refine_nodes`).
 
     Returns
     -------
@@ -281,7 +286,8 @@ def refine_grid(solver, grid, key_turns, height, hidden_alpha, options=None, pol
             break
         new_yaw, new_pitch = _splits(nodes, yaw, pitch, height, pole, options)
         cells = (len(yaw) + len(new_yaw)) * (len(pitch) + len(new_pitch))
-        if not (new_yaw or new_pitch) or cells > options.max_factor * coarse_cells:
+        if not (new_yaw or new_pitch) or cells > options.max_factor * coarse_cells \
+                or (max_nodes is not None and cells > max_nodes):
             break
         yaw, pitch = sorted(yaw + new_yaw), sorted(pitch + new_pitch)
         level += 1

@@ -274,4 +274,4 @@ def test_progress_bar_on_a_terminal(tmp_path):
     seen = b"".join(chunks)
     assert done.returncode == 0
     assert b"cell" in seen and b"684" in seen
-    assert " cells" in done.stdout and "Traceback" not in done.stderr
+    assert " cells" in done.stdout and b"Traceback" not in seen

@@ -21,6 +21,7 @@ from toon25d.core import ModelError, parse_model
 from toon25d.core.memory import format_bytes, memory_limit, parse_bytes
 from toon25d.exporter import BakeOptions, ExportOptions, GridOptions, export_bytes
 from toon25d.exporter.bake_limits import BakeLimitError, check_bake, estimate_bake_memory
+from toon25d.exporter.grid_refine import RefineOptions
 
 TOON25D = [sys.executable, "-m", "toon25d"]
 
@@ -180,7 +181,9 @@ def test_a_million_vertex_mesh_is_refused_before_the_bake_allocates(tmp_path):
     line = refused(res, "toon25d export: ", "the bake needs about")
     assert "684 cells x 1,000,001 vertices" in line
     assert "over the limit of 4 GiB (TOON25D_MEMORY_LIMIT=4GiB); fewer vertices per part lowers it (the largest has 1,000,001)" in line
-    assert "float32 remainder (8 bytes a cell and vertex) 5.1 GiB" in line
+    # The largest terms named: the refinement's node shapes (16 bytes x 684 nodes x 1,000,001 vertices, twice
+    # while a level merges) next to the solver's chunk.
+    assert "the grid refinement's node shapes (--refine off drops them) 20.4 GiB" in line, line
     assert not (tmp_path / "m.glb").exists()
 
 
@@ -311,7 +314,10 @@ def test_the_estimate_grows_with_cells_and_vertices():
     fine = estimate_bake_memory(model, BakeOptions(grid=GridOptions(step=5)))
     assert coarse[2] == 12 * 7 and fine[2] == 72 * 37
     assert fine[0] > coarse[0]
-    assert fine[1]["remainder"] == 8 * fine[2] * sum(len(p.vertices) for p in model.parts)
+    V = sum(len(p.vertices) for p in model.parts)
+    assert fine[1]["node shapes"] == 2 * 16 * fine[2] * V  # the refinement's phase is the largest here
+    plain = estimate_bake_memory(model, BakeOptions(grid=GridOptions(step=5), refine=RefineOptions(enabled=False)))
+    assert plain[1]["remainder"] == 8 * fine[2] * V and plain[0] < fine[0]
 
 
 def test_check_bake_refuses_in_the_library_too(monkeypatch):
