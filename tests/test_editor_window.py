@@ -63,7 +63,15 @@ class Editor(WindowProcess):
     def screenshot(self, name=None):
         n = self.state()["screenshots"]
         self.key("F12")
-        self.wait_for(lambda s: s["screenshots"] == n + 1, "a screenshot")
+        try:
+            self.wait_for(lambda s: s["screenshots"] > n, "a screenshot", timeout=20)
+        except AssertionError:
+            if self.proc.poll() is not None:
+                raise
+            # Seen once in CI: the session's first key reached the window before it took input (one
+            # frame drawn, no screenshot in 90 s). A person presses again; so does the test, once.
+            self.key("F12")
+            self.wait_for(lambda s: s["screenshots"] > n, "a screenshot")
         time.sleep(0.3)
         shot = self.shots / f"toon25d-edit-{n + 1:03d}.png"
         if name is not None and os.environ.get("TOON25D_DOC_SHOTS"):
