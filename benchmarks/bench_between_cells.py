@@ -15,14 +15,18 @@ showed, up to their 0.1% at cells); "turns" has each part's rigid turn in its no
 the coarse 10-degree grid (`--refine off`); "refined" is the default export, with extra grid
 nodes where smooth mode needs them (exporter/grid_refine.py), and its file size:
 
-    sample   before         turns          refined        bar 1% / 0.3%   cells (coarse 684)   MB (coarse)
-    cat      18.13 / 4.82   10.57 / 3.37   0.22 / 0.17    met             4,480 (6.5x)        5.45 (0.97)
-    mouse    12.85 / 3.29    4.19 / 1.29   0.26 / 0.16    met             3,080 (4.5x)        2.77 (0.72)
-    turtle    4.32 / 1.81    4.32 / 1.80   0.33 / 0.19    met             6,380 (9.3x)        8.87 (1.12)
-    chick     1.52 / 0.54    1.31 / 0.33   0.31 / 0.24    met               817 (1.2x)        0.39 (0.34)
-    parade    0.68 / 0.32    0.69 / 0.27   0.69 / 0.27    met (no extra)    684               1.96
+    sample   before         turns          refined        bar 1% / 0.3%   cells (coarse 684)   MB (coarse)   export s
+    cat      18.13 / 4.82   10.57 / 3.37   0.38 / 0.27    met             3,300 (4.8x)        4.06 (0.97)   2.78
+    mouse    12.85 / 3.29    4.19 / 1.29   0.30 / 0.24    met             2,059 (3.0x)        1.90 (0.72)   1.45
+    turtle    4.32 / 1.81    4.32 / 1.80   0.65 / 0.25    met             5,076 (7.4x)        6.95 (1.12)   3.23
+    chick     1.52 / 0.54    1.31 / 0.33   0.33 / 0.25    met               779 (1.1x)        0.38 (0.34)   0.36
+    parade    0.68 / 0.32    0.69 / 0.27   0.69 / 0.27    met (no extra)    684               1.96          0.96
     robot        -           0.37 / 0.19   0.37 / 0.19    met (no extra)    684               0.88
     ghost     0.12 / 0.10    0.12 / 0.10   0.12 / 0.10    met (no extra)  24,624 (roll axis)  5.65
+
+(Export times: `export_model` with the default options, best of 2-3, quiet machine.) Splitting
+every interval the estimates asked for in one go, instead of the worse half per round, met the
+bar too but with 35% more cells (cat 4,480, turtle 6,380).
 
 Also tried on the cat (exact node values, no file): Catmull-Rom blending of the 10-degree cells
 7.3% max; the exact eq. 3 weights and turn at run time, with only the shape residual blended,

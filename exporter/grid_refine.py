@@ -20,10 +20,15 @@ When to stop: the blend of the exact node values is measured against the exact
 solver at seeded random views (the same measure as the bake's between-cell check,
 without the file's float32 rounding, which is within 0.1% of the height); the
 loop stops once the largest error and the 95th percentile meet `RefineOptions`'s
-bars, or after `levels` halvings, or at `max_factor` times the coarse cells.
-Each level splits the cells whose estimate is over the max bar, and then, from the
+bars, or after `rounds` rounds, or at `max_factor` times the coarse cells.
+Each round marks the cells whose estimate is over the max bar, and then, from the
 largest estimate down, enough cells to bring the area estimated over the p95 bar
-under `area`; a cell splits along the axis whose estimate is larger.
+under `area` (the estimates scaled down first where the test views' measured 95th
+percentile is under their estimate's); a marked cell asks to split along the axis
+whose estimate is larger, no interval is halved more than `levels` times, and the
+round splits the worse half of the intervals asked for. Splitting all of them
+overshot: the turtle went to 9.3x the coarse cells (0.33% / 0.19% against the 1% /
+0.3% bar) where half-rounds stop at 7.4x (0.42% / 0.25% on the test views).
 
 Measured (2-core machine; default options; 300 other seeded random views at roll 0
 more than 10 degrees from the poles, percent of the height, max / p95):
@@ -57,6 +62,9 @@ class RefineOptions:
         Share of the (yaw, pitch) area that may stay estimated over `p95_error`.
     levels : int
         At most this many halvings of an interval (3: 10 -> 1.25 degrees).
+    rounds : int
+        At most this many rounds of splits; each splits the worse half of the intervals
+        the estimates call for, so that the grid grows no more than the bars need.
     max_factor : float
         At most this many times the coarse grid's cells.
     views : int
@@ -69,6 +77,7 @@ class RefineOptions:
     p95_error: float = 0.0025
     area: float = 0.04
     levels: int = 3
+    rounds: int = 10
     max_factor: float = 12.0
     views: int = 256
     seed: int = 1
@@ -78,7 +87,7 @@ class RefineOptions:
             v = getattr(self, name)
             if isinstance(v, bool) or not isinstance(v, (int, float)) or not 0.0 < v < 1.0:
                 raise ValueError(f"grid_refine: {name} must be a fraction in (0, 1), got {v!r}")
-        for name in ("levels", "views"):
+        for name in ("levels", "rounds", "views"):
             v = getattr(self, name)
             if isinstance(v, bool) or not isinstance(v, int) or v < 0:
                 raise ValueError(f"grid_refine: {name} must be a whole number, got {v!r}")
@@ -94,8 +103,8 @@ class RefineResult:
     ----------
     extra_yaw, extra_pitch : tuple of float
         The extra nodes (degrees), for `GridOptions`.
-    levels : int
-        Halvings made.
+    rounds : int
+        Rounds of splits made.
     max_error, p95_error : float
         The final stopping test (fractions of the height).
     solutions : list of ViewSolution or None
@@ -106,7 +115,7 @@ class RefineResult:
 
     extra_yaw: tuple
     extra_pitch: tuple
-    levels: int
+    rounds: int
     max_error: float
     p95_error: float
     solutions: list = None
@@ -277,25 +286,26 @@ def refine_grid(solver, grid, key_turns, height, hidden_alpha, options=None, pol
     views = [(k, np.column_stack([rng.uniform(-180, 180, per_pose), rng.uniform(-90 + pole, 90 - pole, per_pose)]))
              for k in range(S)]
     coarse_cells = len(yaw) * len(pitch)
-    level, e = 0, np.zeros(1)
+    finest = grid.yaw.step / 2 ** options.levels
+    rounds, e = 0, np.zeros(1)
     while True:
         nodes.ensure(yaw, pitch)
         e = smooth_errors(nodes, yaw, pitch, views, height) if options.views else np.zeros(1)
         met = e.max() <= options.max_error and np.percentile(e, 95) <= options.p95_error
-        if met or level >= options.levels or not options.enabled:
+        if met or rounds >= options.rounds or not options.enabled:
             break
-        new_yaw, new_pitch = _splits(nodes, yaw, pitch, height, pole, options)
+        new_yaw, new_pitch = _splits(nodes, yaw, pitch, height, pole, options, views, e, finest)
         cells = (len(yaw) + len(new_yaw)) * (len(pitch) + len(new_pitch))
         if not (new_yaw or new_pitch) or cells > options.max_factor * coarse_cells \
                 or (max_nodes is not None and cells > max_nodes):
             break
         yaw, pitch = sorted(yaw + new_yaw), sorted(pitch + new_pitch)
-        level += 1
+        rounds += 1
         if progress is not None:
-            progress(f"level {level}: {len(yaw)} x {len(pitch)} nodes")
+            progress(f"round {rounds}: {len(yaw)} x {len(pitch)} nodes")
     coarse_yaw, coarse_pitch = set(float(v) for v in grid.yaw.values), set(float(v) for v in grid.pitch.values)
     result = RefineResult(extra_yaw=tuple(y for y in yaw if y not in coarse_yaw),
-                          extra_pitch=tuple(p for p in pitch if p not in coarse_pitch), levels=level,
+                          extra_pitch=tuple(p for p in pitch if p not in coarse_pitch), rounds=rounds,
                           max_error=float(e.max()), p95_error=float(np.percentile(e, 95)))
     if grid.roll.count == 1:
         order = nodes.index(yaw, pitch).ravel()  # cell order: yaw major, pitch minor
@@ -303,13 +313,20 @@ def refine_grid(solver, grid, key_turns, height, hidden_alpha, options=None, pol
     return result
 
 
-def _splits(nodes, yaw, pitch, height, pole, options):
+def _splits(nodes, yaw, pitch, height, pole, options, views, measured, finest):
     """The new yaw and pitch nodes (midpoints of the intervals to split)."""
     Ey = _interval_estimates(_node_curvature(nodes, yaw, pitch, 0), yaw, True) / height  # (yaw intervals, Np)
     Ep = _interval_estimates(_node_curvature(nodes, yaw, pitch, 1).T, pitch, False).T / height  # (Ny, pitch intervals)
     Ey = np.maximum(Ey[:, :-1], Ey[:, 1:])  # per cell (yaw interval, pitch interval)
     Ep = np.maximum(Ep, np.roll(Ep, -1, axis=0))
     E = np.maximum(Ey, Ep)
+    if CALIBRATE and views is not None and measured is not None:
+        # The estimate's scale against the measured errors of the test views' cells (f'' h^2 / 8 is
+        # the midpoint error of a straight blend; a view's worst vertex is rarely at that bound).
+        at = np.concatenate([_cell_of(yaw, pitch, v) for _, v in views], axis=1)
+        est = E[at[0], at[1]]
+        if np.percentile(est, 95) > 0:
+            E = E * min(1.0, max(0.25, np.percentile(measured, 95) / np.percentile(est, 95)))
     Y = np.array(yaw + [yaw[0] + 360.0])
     Pt = np.array(pitch)
     lo, hi = np.clip(Pt[:-1], -90 + pole, 90 - pole), np.clip(Pt[1:], -90 + pole, 90 - pole)
@@ -325,12 +342,32 @@ def _splits(nodes, yaw, pitch, height, pole, options):
         k = int(np.searchsorted(np.cumsum(over), excess)) + 1
         mark[order[:k]] = True
     mark = mark.reshape(E.shape)
-    split_yaw = np.any(mark & (Ey >= Ep), axis=1)
-    split_pitch = np.any(mark & (Ep > Ey), axis=0)
-    new_yaw = [float((Y[a] + Y[a + 1]) / 2) for a in np.flatnonzero(split_yaw)]
+    # Each marked cell asks for its worse axis; an interval at the finest width is not split again.
+    wide_yaw, wide_pitch = np.diff(Y) > finest * 1.5, np.diff(Pt) > finest * 1.5
+    want_yaw = np.where(mark & (Ey >= Ep) & wide_yaw[:, None], E, 0.0).max(axis=1)
+    want_pitch = np.where(mark & (Ep > Ey) & wide_pitch[None, :], E, 0.0).max(axis=0)
+    # Split the worse half of what is asked for (by estimate), then measure again: a round
+    # that split everything asked for overshot the bars by 2x in cells (turtle, cat).
+    asked = np.concatenate([want_yaw, want_pitch])
+    n = int(np.count_nonzero(asked))
+    if n == 0:
+        return [], []
+    cut = np.sort(asked[asked > 0])[::-1][(n - 1) // 2]
+    new_yaw = [float((Y[a] + Y[a + 1]) / 2) for a in np.flatnonzero(want_yaw >= cut)]
     new_yaw = [y - 360.0 if y >= 180.0 else y for y in new_yaw]
-    new_pitch = [float((Pt[b] + Pt[b + 1]) / 2) for b in np.flatnonzero(split_pitch)]
+    new_pitch = [float((Pt[b] + Pt[b + 1]) / 2) for b in np.flatnonzero(want_pitch >= cut)]
     return new_yaw, new_pitch
+
+
+CALIBRATE = True
+
+
+def _cell_of(yaw, pitch, v):
+    """(2, V): the (yaw interval, pitch interval) of each view."""
+    Y = np.array(list(yaw) + [yaw[0] + 360.0])
+    a = np.clip(np.searchsorted(Y, v[:, 0], side="right") - 1, 0, len(yaw) - 1)
+    b = np.clip(np.searchsorted(np.array(pitch), v[:, 1], side="right") - 1, 0, len(pitch) - 2)
+    return np.stack([a, b])
 
 
 def take_rows(sol, rows):

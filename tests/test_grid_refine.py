@@ -80,9 +80,12 @@ def test_the_cat_needs_the_refinement_and_gets_it():
     assert coarse.extra_yaw == () and coarse.max_error > 0.05
     fine = refine_grid(solver, grid, key_turns, model.height, 0.5 / 255)
     assert fine.extra_yaw and fine.max_error <= RefineOptions().max_error and fine.p95_error <= RefineOptions().p95_error
-    # Every extra node halves an interval: a multiple of 10 / 2^levels, off the coarse nodes.
+    # Every extra node halves an interval, at most `levels` times: a multiple of 10 / 2^levels, off the
+    # coarse nodes.
+    finest = 10.0 / 2 ** RefineOptions().levels
     for a in fine.extra_yaw + fine.extra_pitch:
-        assert (a / (10.0 / 2 ** fine.levels)).is_integer() and not (a / 10.0).is_integer()
+        assert (a / finest).is_integer() and not (a / 10.0).is_integer()
+    assert 0 < fine.rounds <= RefineOptions().rounds
 
 
 def test_the_refined_bake_is_the_bake_of_its_nodes():
