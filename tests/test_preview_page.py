@@ -298,7 +298,7 @@ def test_buttons_keys_and_the_hud(browser, site):
         while info(page)["time"] < t0 + 0.1 and time.monotonic() < deadline:
             time.sleep(0.1)
         i = info(page)
-        assert i["playing"] and i["time"] > t0 + 0.1
+        assert i["playing"] and i["time"] >= t0 + 0.1  # the loop waits for exactly this
         assert len(i["poses"]) in (1, 2)
         page.key(" ")
         t1 = info(page)["time"]
