@@ -111,8 +111,8 @@ class Axis:
         return out
 
     def nearest(self, angle):
-        """Index of the nearest coarse cell (wrapping or clamping): array-friendly."""
-        m = np.round((np.asarray(angle, dtype=float) - self.start) / self.step).astype(np.int64)
+        """Index of the nearest coarse cell (wrapping or clamping; ties go up, as in every runtime): array-friendly."""
+        m = np.floor((np.asarray(angle, dtype=float) - self.start) / self.step + 0.5).astype(np.int64)
         M = self.coarse_count
         m = np.mod(m, M) if self.wrap else np.clip(m, 0, M - 1)
         if self.nodes is None:
