@@ -714,57 +714,6 @@ def check_axis_lookups(axis, probes, nearest, neighbours, cell_values, where):
         assert abs(w1 - (a - lo) / (hi - lo)) <= 1e-12, (at, pair)
 
 
-AXIS_CHECK = """extends SceneTree
-
-const ViewTable = preload("res://addons/toon25d/view_table.gd")
-const GltfTables = preload("res://addons/toon25d/gltf_tables.gd")
-
-
-func _init():
-	var f := File.new()
-	f.open(OS.get_environment("TOON25D_JOB"), File.READ)
-	var job: Dictionary = JSON.parse(f.get_as_text()).result
-	f.close()
-	var out: Array = []
-	for case in job["cases"]:
-		var axis: Dictionary = GltfTables.axis_of(case["axis"])
-		if axis.has("error"):
-			out.append({"error": axis["error"]})
-			continue
-		var values: Array = []
-		for i in range(int(axis["count"])):
-			values.append(ViewTable.axis_value(axis, i))
-		var nearest: Array = []
-		var neighbours: Array = []
-		for a in case["angles"]:
-			nearest.append(ViewTable.axis_nearest(axis, float(a)))
-			neighbours.append(ViewTable.axis_neighbours(axis, float(a)))
-		out.append({"values": values, "nearest": nearest, "neighbours": neighbours})
-	var w := File.new()
-	w.open(job["out"], File.WRITE)
-	w.store_string(JSON.print(_enc(out)))
-	w.close()
-	quit()
-
-
-func _enc(v):
-	match typeof(v):
-		TYPE_REAL:
-			return "#d:" + var2bytes(v).hex_encode()
-		TYPE_ARRAY:
-			var out: Array = []
-			for x in v:
-				out.append(_enc(x))
-			return out
-		TYPE_DICTIONARY:
-			var d: Dictionary = {}
-			for k in v:
-				d[str(k)] = _enc(v[k])
-			return d
-	return v
-"""
-
-
 @pytest.fixture(scope="session")
 def axis_report(tmp_path_factory):
     """The addon's axis_of / axis_value / axis_nearest / axis_neighbours on `HAND_AXES` and
@@ -772,20 +721,20 @@ def axis_report(tmp_path_factory):
     root = tmp_path_factory.mktemp("godot3_axes")
     (root / "project.godot").write_text('config_version=4\n\n[application]\n\nconfig/name="toon25d axes"\n')
     (root / "addons" / "toon25d").mkdir(parents=True)
-    for name in ("view_table.gd", "gltf_tables.gd"):
+    for name in PORTABLE:
         shutil.copy(ADDON / name, root / "addons" / "toon25d" / name)
-    (root / "axis_check.gd").write_text(AXIS_CHECK)
+    shutil.copy(ENGINE_CHECK, root / "engine_check.gd")
     cases = {**HAND_AXES, **BROKEN_AXES}
     probes = {name: axis_probes(ax, seed=k) for k, (name, ax) in enumerate(HAND_AXES.items())}
-    job = {"out": str(root / "report.json"),
-           "cases": [{"axis": ax, "angles": [a for a, _ in probes.get(name, [])]} for name, ax in cases.items()]}
+    job = {"out": str(root / "report.json"), "files": [],
+           "axes": [{"axis": ax, "angles": [a for a, _ in probes.get(name, [])]} for name, ax in cases.items()]}
     (root / "job.json").write_text(json.dumps(job))
     env = {"TOON25D_JOB": str(root / "job.json"), "PATH": "/usr/bin:/bin", "HOME": str(root)}
-    p = run_engine(["--path", root, "-s", "res://axis_check.gd"], 120, env=env, what="axis_check.gd")
+    p = run_engine(["--path", root, "-s", "res://engine_check.gd"], 120, env=env, what="engine_check.gd (axes)")
     out = root / "report.json"
     assert p.returncode == 0 and out.exists(), \
         f"axis check failed (rc {p.returncode})\n{p.stdout[-4000:]}\n{p.stderr[-4000:]}"
-    return {name: r for name, r in zip(cases, decode(json.loads(out.read_text())))}, probes
+    return {name: r for name, r in zip(cases, decode(json.loads(out.read_text()))["axes"])}, probes
 
 
 def test_refined_axis_lookups_follow_the_format(axis_report):

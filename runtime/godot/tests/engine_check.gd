@@ -12,7 +12,9 @@
 #   3. evaluates every view with view_table.gd, applies it to the imported nodes
 #      with view_apply.gd and reports both what was computed and what the nodes
 #      hold afterwards;
-#   4. runs the angle, rotation and pose-time helpers on the job's inputs.
+#   4. runs the angle, rotation and pose-time helpers on the job's inputs;
+#   5. reads the job's grid axes with gltf_tables.gd and looks angles up on them
+#      with view_table.gd (cell angles, limited and smooth mode).
 # It writes one JSON report; floats are written exactly, as "#d:" + the hex of
 # the double (Godot 3's JSON.print keeps only 6 decimals). Nothing is compared
 # here: the Python test compares the report against its own reading of the file.
@@ -31,6 +33,7 @@ func _init():
 		report["files"].append(_check_file(f))
 	report["functions"] = _check_functions(job.get("functions", {}))
 	report["bases"] = _check_bases(job.get("bases", []))
+	report["axes"] = _check_axes(job.get("axes", []))
 	var out := File.new()
 	out.open(job["out"], File.WRITE)
 	out.store_string(JSON.print(_enc(report)))
@@ -297,6 +300,27 @@ func _check_functions(fn: Dictionary) -> Dictionary:
 	for c in fn.get("srgb", []):
 		lin.append(ViewTable.srgb_to_linear(float(c)))
 	out["srgb_to_linear"] = lin
+	return out
+
+
+# Each case's axis as gltf_tables.gd reads it (or its error), its cells' angles, and
+# view_table.gd's limited (nearest) and smooth (neighbours) lookups of the case's angles.
+func _check_axes(cases: Array) -> Array:
+	var out: Array = []
+	for case in cases:
+		var axis: Dictionary = GltfTables.axis_of(case["axis"])
+		if axis.has("error"):
+			out.append({"error": axis["error"]})
+			continue
+		var values: Array = []
+		for i in range(int(axis["count"])):
+			values.append(ViewTable.axis_value(axis, i))
+		var nearest: Array = []
+		var neighbours: Array = []
+		for a in case["angles"]:
+			nearest.append(ViewTable.axis_nearest(axis, float(a)))
+			neighbours.append(ViewTable.axis_neighbours(axis, float(a)))
+		out.append({"values": values, "nearest": nearest, "neighbours": neighbours})
 	return out
 
 
