@@ -41,6 +41,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from toon25d.core import euler_to_matrix
+from toon25d.core.solve import ViewSolution
 from toon25d.core.polar_2x2 import rotation_2x2
 
 from .turns import cell_turns, turned_back
@@ -159,7 +160,6 @@ class _Nodes:
 def _concat(solutions):
     if len(solutions) == 1:
         return solutions[0]
-    from toon25d.core.solve import ViewSolution
     cat = lambda name: np.concatenate([getattr(s, name) for s in solutions])
     return ViewSolution(rotations=cat("rotations"), weights=cat("weights"), anchors=cat("anchors"),
                         depths=cat("depths"), colors=cat("colors"), rolls=cat("rolls"), turns=cat("turns"),
@@ -221,7 +221,10 @@ def _interval_estimates(curvature, x, wrap):
 
 
 def smooth_errors(nodes, yaw, pitch, views, height):
-    """(V,) largest shown vertex error of the blend of the exact node values, / height (one pose per call)."""
+    """(V,) largest shown vertex error of the blend of the exact node values, / height.
+
+    `views` is a list of (pose index, (n, 2) yaw and pitch) pairs; the errors come in that order.
+    """
     out = []
     Y = np.array(list(yaw) + [yaw[0] + 360.0])
     Pt = np.array(pitch)
@@ -229,9 +232,8 @@ def smooth_errors(nodes, yaw, pitch, views, height):
     for k, v in views:
         sol = nodes.table(k)
         anchors, turns, shapes = _player_values(sol)
-        a = np.clip(np.searchsorted(Y, v[:, 0], side="right") - 1, 0, len(yaw) - 1)
+        a, b = _cell_of(yaw, pitch, v)
         ty = (v[:, 0] - Y[a]) / (Y[a + 1] - Y[a])
-        b = np.clip(np.searchsorted(Pt, v[:, 1], side="right") - 1, 0, len(pitch) - 2)
         tp = np.clip((v[:, 1] - Pt[b]) / (Pt[b + 1] - Pt[b]), 0.0, 1.0)
         a1 = (a + 1) % len(yaw)
         corners = [(idx[a, b], (1 - ty) * (1 - tp)), (idx[a, b + 1], (1 - ty) * tp),
@@ -252,7 +254,7 @@ def smooth_errors(nodes, yaw, pitch, views, height):
     return np.concatenate(out)
 
 
-def refine_grid(solver, grid, key_turns, height, hidden_alpha, options=None, pole=10.0, progress=None, max_nodes=None):
+def refine_grid(solver, grid, key_turns, height, hidden_alpha, options=None, pole=10.0, max_nodes=None):
     """Extra yaw and pitch nodes so that smooth mode meets the between-cell bars.
 
     Parameters
@@ -268,8 +270,6 @@ def refine_grid(solver, grid, key_turns, height, hidden_alpha, options=None, pol
     options : RefineOptions, optional
     pole : float
         The stopping test's views stay this far from the poles (degrees).
-    progress : callable, optional
-        Called with a message per level.
     max_nodes : int, optional
         At most this many (yaw, pitch) nodes (the memory limit's share, `bake_limits.max_refine_nodes`).
 
@@ -301,8 +301,6 @@ def refine_grid(solver, grid, key_turns, height, hidden_alpha, options=None, pol
             break
         yaw, pitch = sorted(yaw + new_yaw), sorted(pitch + new_pitch)
         rounds += 1
-        if progress is not None:
-            progress(f"round {rounds}: {len(yaw)} x {len(pitch)} nodes")
     coarse_yaw, coarse_pitch = set(float(v) for v in grid.yaw.values), set(float(v) for v in grid.pitch.values)
     result = RefineResult(extra_yaw=tuple(y for y in yaw if y not in coarse_yaw),
                           extra_pitch=tuple(p for p in pitch if p not in coarse_pitch), rounds=rounds,
@@ -320,13 +318,12 @@ def _splits(nodes, yaw, pitch, height, pole, options, views, measured, finest):
     Ey = np.maximum(Ey[:, :-1], Ey[:, 1:])  # per cell (yaw interval, pitch interval)
     Ep = np.maximum(Ep, np.roll(Ep, -1, axis=0))
     E = np.maximum(Ey, Ep)
-    if CALIBRATE and views is not None and measured is not None:
-        # The estimate's scale against the measured errors of the test views' cells (f'' h^2 / 8 is
-        # the midpoint error of a straight blend; a view's worst vertex is rarely at that bound).
-        at = np.concatenate([_cell_of(yaw, pitch, v) for _, v in views], axis=1)
-        est = E[at[0], at[1]]
-        if np.percentile(est, 95) > 0:
-            E = E * min(1.0, max(0.25, np.percentile(measured, 95) / np.percentile(est, 95)))
+    # The estimate's scale against the measured errors of the test views' cells (f'' h^2 / 8 is
+    # the midpoint error of a straight blend; a view's worst vertex is rarely at that bound).
+    at = np.concatenate([_cell_of(yaw, pitch, v) for _, v in views], axis=1)
+    est = E[at[0], at[1]]
+    if np.percentile(est, 95) > 0:
+        E = E * min(1.0, max(0.25, np.percentile(measured, 95) / np.percentile(est, 95)))
     Y = np.array(yaw + [yaw[0] + 360.0])
     Pt = np.array(pitch)
     lo, hi = np.clip(Pt[:-1], -90 + pole, 90 - pole), np.clip(Pt[1:], -90 + pole, 90 - pole)
@@ -359,9 +356,6 @@ def _splits(nodes, yaw, pitch, height, pole, options, views, measured, finest):
     return new_yaw, new_pitch
 
 
-CALIBRATE = True
-
-
 def _cell_of(yaw, pitch, v):
     """(2, V): the (yaw interval, pitch interval) of each view."""
     Y = np.array(list(yaw) + [yaw[0] + 360.0])
@@ -372,7 +366,6 @@ def _cell_of(yaw, pitch, v):
 
 def take_rows(sol, rows):
     """The rows (an index array or a slice) of a ViewSolution."""
-    from toon25d.core.solve import ViewSolution
     return ViewSolution(rotations=sol.rotations[rows], weights=sol.weights[rows], anchors=sol.anchors[rows],
                         depths=sol.depths[rows], colors=sol.colors[rows], rolls=sol.rolls[rows], turns=sol.turns[rows],
                         local_shapes=[s[rows] for s in sol.local_shapes])
