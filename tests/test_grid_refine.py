@@ -9,6 +9,7 @@ from toon25d.exporter.export import export_bytes
 from toon25d.exporter.grid_refine import RefineOptions, _second_differences, refine_grid
 from toon25d.exporter.view_grid import Axis, GridOptionError, GridOptions, view_grid
 
+from glb_compare import assert_same_character
 from sample_files import sample_model as _model
 
 
@@ -89,8 +90,10 @@ def test_the_cat_needs_the_refinement_and_gets_it():
 
 
 def test_the_refined_bake_is_the_bake_of_its_nodes():
-    """The bake reuses the refinement's node solutions: the file is byte for byte the file of the same
-    extra nodes given explicitly, without refinement (the solver run afresh at every cell)."""
+    """The bake reuses the refinement's node solutions: the file is the file of the same extra nodes
+    given explicitly, without refinement (the solver run afresh at every cell). The two solve the
+    same cells in other chunks, so another BLAS may round a few values to the neighbouring float32:
+    the same character within float32 rounding, not the same bytes (glb_compare says why)."""
     model = _model("chick")
     refined = bake(model)
     assert refined.grid.yaw.nodes is not None
@@ -99,7 +102,7 @@ def test_the_refined_bake_is_the_bake_of_its_nodes():
                            refine=RefineOptions(enabled=False))
     a, _ = export_bytes(model, ExportOptions(bake=BakeOptions()))
     b, _ = export_bytes(model, ExportOptions(bake=explicit))
-    assert a == b
+    assert_same_character(a, b)
 
 
 def test_a_model_that_needs_no_refinement_keeps_the_coarse_grid():

@@ -17,6 +17,11 @@ cd "$(dirname "$0")/.."
 
 want_test=0
 [ "${1:-}" = "--test" ] && want_test=1
+# The Python stack is locked (requirements/lock.txt, made by tools/lock.sh): every machine gets
+# the versions the suite passed with. TOON25D_UNLOCKED=1 installs the newest versions pip
+# resolves today instead (the check that the suite still passes on them; see README).
+unlocked=0
+[ "${TOON25D_UNLOCKED:-0}" = 1 ] && unlocked=1
 
 log() { printf 'setup: %s\n' "$*" >&2; }
 
@@ -65,12 +70,22 @@ if [ ! -x .venv/bin/python ]; then
 fi
 extras="runtime"
 [ "$want_test" = 1 ] && extras="runtime,test"
-log "installing toon25d[$extras] into .venv"
-if ! .venv/bin/python -m pip install -q --disable-pip-version-check -e ".[$extras]" >.venv/pip-install.log 2>&1; then
+if [ "$unlocked" = 1 ]; then
+  log "installing toon25d[$extras] into .venv, UNLOCKED: the newest versions pip resolves"
+  pip_args=(--upgrade --upgrade-strategy eager)
+else
+  log "installing toon25d[$extras] into .venv (locked: requirements/lock.txt)"
+  # As constraints (they pin without installing), and in PIP_CONSTRAINT so that the isolated
+  # build of the editable install uses the locked setuptools too.
+  export PIP_CONSTRAINT="$PWD/requirements/lock.txt"
+  pip_args=(-c requirements/lock.txt)
+fi
+if ! .venv/bin/python -m pip install -q --disable-pip-version-check "${pip_args[@]}" -e ".[$extras]" >.venv/pip-install.log 2>&1; then
   cat .venv/pip-install.log >&2
   log "pip install failed (log: .venv/pip-install.log)"
   exit 1
 fi
+unset PIP_CONSTRAINT
 .venv/bin/python -c "import toon25d.core" || { log "toon25d did not install"; exit 1; }
 
 if [ "$want_test" = 1 ] && [ -f tools/gltf-validator/package-lock.json ]; then
@@ -91,23 +106,30 @@ fi
 # numpy). Chosen over Debian's `blender` package: Debian 12 has Blender 3.4, whose glTF importer
 # predates KHR_animation_pointer (the color channels), and it is a desktop application that
 # brings some 150 packages; the wheel is one pinned LTS release on any Debian, without root.
-# About 380 MB to download, 1 GB installed, 20 s on a fast link.
-if [ "$want_test" = 1 ] && ! .venv-blender/bin/python -c "import bpy" 2>/dev/null; then
-  py311=$(command -v python3.11 || command -v python3)
-  if ! "$py311" -c 'import sys; sys.exit(sys.version_info[:2] != (3, 11))'; then
-    log "the bpy 4.2 wheel needs Python 3.11 ($py311 is not): install python3.11"
-    exit 1
+# About 380 MB to download, 1 GB installed, 20 s on a fast link. Locked like .venv
+# (requirements/blender-lock.txt, from requirements/blender.in); the lock installed last is
+# recorded in .venv-blender/installed-from, so a changed lock reinstalls.
+if [ "$want_test" = 1 ]; then
+  if [ "$unlocked" = 1 ]; then blender_req=requirements/blender.in; else blender_req=requirements/blender-lock.txt; fi
+  blender_want="$blender_req $(sha256sum "$blender_req" | cut -d' ' -f1)"
+  if ! .venv-blender/bin/python -c "import bpy" 2>/dev/null \
+      || [ "$(cat .venv-blender/installed-from 2>/dev/null)" != "$blender_want" ]; then
+    py311=$(command -v python3.11 || command -v python3)
+    if ! "$py311" -c 'import sys; sys.exit(sys.version_info[:2] != (3, 11))'; then
+      log "the bpy 4.2 wheel needs Python 3.11 ($py311 is not): install python3.11"
+      exit 1
+    fi
+    log "installing Blender 4.2 LTS (pip bpy, about 380 MB) into .venv-blender from $blender_req"
+    rm -rf .venv-blender
+    "$py311" -m venv .venv-blender
+    if ! .venv-blender/bin/python -m pip install -q --disable-pip-version-check -r "$blender_req" \
+        >.venv-blender/pip-install.log 2>&1; then
+      cat .venv-blender/pip-install.log >&2
+      log "pip install bpy failed (log: .venv-blender/pip-install.log)"
+      exit 1
+    fi
+    .venv-blender/bin/python -c "import bpy" || { log "bpy did not install"; exit 1; }
+    printf '%s\n' "$blender_want" > .venv-blender/installed-from
   fi
-  log "installing Blender 4.2 LTS (pip bpy, about 380 MB) into .venv-blender"
-  rm -rf .venv-blender
-  "$py311" -m venv .venv-blender
-  # numpy 1.26: Blender 4.2's own (the wheel does not pin it).
-  if ! .venv-blender/bin/python -m pip install -q --disable-pip-version-check "bpy==4.2.23" "numpy==1.26.4" \
-      >.venv-blender/pip-install.log 2>&1; then
-    cat .venv-blender/pip-install.log >&2
-    log "pip install bpy failed (log: .venv-blender/pip-install.log)"
-    exit 1
-  fi
-  .venv-blender/bin/python -c "import bpy" || { log "bpy did not install"; exit 1; }
 fi
 log "ready"
