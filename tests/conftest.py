@@ -12,3 +12,23 @@ import pathlib
 
 HERE = pathlib.Path(__file__).parent
 REPO = HERE.parent
+
+import pytest
+
+# Outside tools some tests drive for real, each a marker (pyproject.toml registers them). CI and
+# `bash tools/test.sh` run them all, and a missing tool fails with what to install; a contributor
+# without them runs everything else with `bash tools/test.sh --without-tools` (-m "not needs_tool").
+TOOL_MARKERS = {
+    "needs_blender": "Blender 4.2 as the bpy module in .venv-blender",
+    "needs_browser": "Chromium driven by puppeteer-core (Node, tools/web)",
+    "needs_godot": "the Godot 3 headless server (godot3-server)",
+    "needs_inkscape": "Inkscape",
+    "needs_node": "Node with tools/web or tools/gltf-validator installed (three.js, the Khronos glTF-Validator)",
+    "needs_window": "an X display: Xvfb and xdotool",
+}
+
+
+def pytest_collection_modifyitems(config, items):
+    for item in items:
+        if any(item.get_closest_marker(name) for name in TOOL_MARKERS):
+            item.add_marker(pytest.mark.needs_tool)

@@ -15,6 +15,8 @@ from toon25d.authoring import import_drawing
 from toon25d.authoring.export_svg import export_svg
 from toon25d.core import read_model
 
+pytestmark = pytest.mark.needs_inkscape
+
 
 def inkscape_plain(source, out):
     """Run Inkscape: select everything, objects to paths, save as plain SVG."""

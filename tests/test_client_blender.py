@@ -34,6 +34,8 @@ from sample_files import REPO, split_glb
 from toon25d.exporter.colors import srgb_to_linear
 from toon25d.runtime import load_character
 
+pytestmark = pytest.mark.needs_blender
+
 BLENDER_PYTHON = os.path.join(REPO, ".venv-blender", "bin", "python")
 PLAYER = os.path.join(REPO, "tools", "blender", "play_cells.py")
 SETUP = "run bash tools/setup.sh --test (it installs the bpy wheel into .venv-blender)"

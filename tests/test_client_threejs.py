@@ -29,6 +29,8 @@ from client_cells import CLIENT_MODELS, client_model, file_cells, pick_cells, vi
 from sample_files import REPO, split_glb
 from toon25d.runtime import load_character
 
+pytestmark = pytest.mark.needs_node
+
 WEB = os.path.join(REPO, "tools", "web")
 PLAYER = os.path.join(WEB, "play_cells.mjs")
 SETUP = "run bash tools/setup.sh --test (it installs Node's packages with npm ci --prefix tools/web)"

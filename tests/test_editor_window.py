@@ -18,6 +18,8 @@ import pytest
 from xwindow import WindowProcess, display, need  # noqa: F401  (display is a fixture)
 from toon25d.core import parse_model, read_model
 
+pytestmark = pytest.mark.needs_window
+
 REPO = Path(__file__).resolve().parent.parent
 SIZE = 640
 DOCS = REPO / "docs" / "editor"

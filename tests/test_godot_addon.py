@@ -86,6 +86,7 @@ def test_the_checks_catch_engine_specific_code():
 
 
 @pytest.mark.parametrize("name", PORTABLE + ["<broken>"])
+@pytest.mark.needs_godot
 def test_shared_scripts_parse_in_godot3(name, tmp_path):
     if GODOT3 is None:
         pytest.fail("Godot 3 server is not installed (godot3-server): run bash tools/setup.sh --test")

@@ -44,7 +44,7 @@ from toon25d.runtime.load import load_character
 from toon25d.runtime.pose_timeline import pose_shares as ref_pose_shares
 
 GODOT3 = shutil.which("godot3-server")
-pytestmark = pytest.mark.slow
+pytestmark = [pytest.mark.slow, pytest.mark.needs_godot]
 
 
 @pytest.fixture(scope="session", autouse=True)

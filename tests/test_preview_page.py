@@ -37,6 +37,8 @@ from toon25d.preview_page import page_html, side_script
 from toon25d.runtime import ImageRenderer, LoadError, Player, RenderOptions, load_bytes, load_character
 from toon25d.runtime.view_cells import coarse_nodes
 
+pytestmark = pytest.mark.needs_browser
+
 SIZE = (256, 256)  # small viewports keep the module fast; the parts still cover thousands of pixels
 IOU_MIN = 0.97  # the bar for the silhouette against the EGL render of the same view
 COLOR_MAX = 3  # the bar (8-bit levels) for colors inside the parts

@@ -11,6 +11,8 @@ import pytest
 from conftest import REPO
 from toon25d.preview_page import MODULES
 
+pytestmark = pytest.mark.needs_node
+
 WEB = REPO / "runtime" / "web"
 VENDOR = WEB / "vendor"
 TOOLS = REPO / "tools" / "web"

@@ -21,6 +21,8 @@ from xwindow import TIMEOUT, WindowProcess, display, need  # noqa: F401  (displa
 from toon25d.runtime import load_character
 from toon25d.runtime.view_controls import DRAG_DEGREES_PER_PIXEL
 
+pytestmark = pytest.mark.needs_window
+
 
 class Viewer(WindowProcess):
     """`toon25d view` in a subprocess, its window id, and its trace."""

@@ -272,14 +272,53 @@ def test_some_parts_have_a_given_anchor(models):
 
 # -- the generator and the README ----------------------------------------------
 
-def test_make_all_regenerates_every_file_byte_for_byte(tmp_path):
+# The generators print every number rounded to samples/_rig.py's DECIMALS (4) places. The committed
+# files were made on one Python stack; another BLAS may group the meshing and ARAP work differently
+# and move a value that lies on a rounding edge by one unit of the last printed place, never more.
+LAST_PLACE = 1e-4
+
+
+def _sample_differences(made, kept, path="", out=None):
+    """Where two sample documents differ beyond one unit of the last printed place (every string,
+    integer and triangle index exactly)."""
+    out = [] if out is None else out
+    if isinstance(kept, dict) and isinstance(made, dict) and made.keys() == kept.keys():
+        for key in kept:
+            _sample_differences(made[key], kept[key], f"{path}.{key}", out)
+    elif isinstance(kept, list) and isinstance(made, list) and len(made) == len(kept):
+        for i, (a, b) in enumerate(zip(made, kept)):
+            _sample_differences(a, b, f"{path}[{i}]", out)
+    elif isinstance(kept, float) or isinstance(made, float):
+        if type(made) not in (int, float) or not abs(made - kept) <= LAST_PLACE * (1 + 1e-9):
+            out.append(f"{path}: {made!r}, committed {kept!r}")
+    elif type(made) is not type(kept) or made != kept:
+        out.append(f"{path}: {str(made)[:60]}, committed {str(kept)[:60]}")
+    return out
+
+
+def test_make_all_regenerates_every_file(tmp_path):
+    """The committed files: the same bytes on the stack that made them (the lock); on another stack,
+    a number on a rounding edge may move by one unit of its last place, and nothing else may change."""
     result = subprocess.run([sys.executable, str(SAMPLES / "make_all.py"), "--out", str(tmp_path)],
                             capture_output=True, text=True, timeout=600)
     assert result.returncode == 0, result.stderr
     made = sorted(p.name for p in tmp_path.iterdir())
     assert made == sorted(p.name for p in PATHS)
     for path in PATHS:
-        assert (tmp_path / path.name).read_bytes() == path.read_bytes(), path.name
+        if (tmp_path / path.name).read_bytes() != path.read_bytes():
+            diffs = _sample_differences(json.loads((tmp_path / path.name).read_text()), json.loads(path.read_text()))
+            assert not diffs, f"{path.name}: " + "; ".join(diffs[:10])
+
+
+def test_the_sample_comparison_allows_only_the_last_place():
+    kept = {"name": "cat", "parts": [{"triangles": [[0, 1, 2]], "vertices": [[1.0, 2.5]]}]}
+    assert _sample_differences(json.loads(json.dumps(kept)), kept) == []
+    near = json.loads(json.dumps(kept)); near["parts"][0]["vertices"][0][1] = 2.5001
+    assert _sample_differences(near, kept) == []
+    far = json.loads(json.dumps(kept)); far["parts"][0]["vertices"][0][1] = 2.5003
+    assert _sample_differences(far, kept) == [".parts[0].vertices[0][1]: 2.5003, committed 2.5"]
+    other = json.loads(json.dumps(kept)); other["parts"][0]["triangles"][0][2] = 3
+    assert len(_sample_differences(other, kept)) == 1
 
 
 def test_readme_table_matches_the_files():

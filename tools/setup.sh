@@ -9,14 +9,27 @@
 #                                # and puppeteer-core for the preview tests,
 #                                # Blender (pip bpy, .venv-blender) for the
 #                                # Blender client tests
+#   bash tools/setup.sh --test-without-tools
+#                                # only the Python side of the tests (for
+#                                # pytest -m "not needs_tool": no Node,
+#                                # browser, Inkscape, Godot, X or Blender)
+#
+# Python packages come from the lock (requirements/lock.txt and blender-lock.txt, made by
+# tools/lock.sh); with TOON25D_UNLOCKED=1 in the environment, the newest versions instead.
 #
 # Idempotent: it installs only what is missing. Debian packages need root
 # (or sudo); everything Python goes into ./.venv (Blender's bpy into ./.venv-blender).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
-want_test=0
-[ "${1:-}" = "--test" ] && want_test=1
+want_test=0      # the test suite's Python packages
+want_tools=0     # and the outside tools it drives
+case "${1:-}" in
+  "") ;;
+  --test) want_test=1; want_tools=1 ;;
+  --test-without-tools) want_test=1 ;;
+  *) printf 'setup: unknown option %s (use --test or --test-without-tools)\n' "$1" >&2; exit 2 ;;
+esac
 # The Python stack is locked (requirements/lock.txt, made by tools/lock.sh): every machine gets
 # the versions the suite passed with. TOON25D_UNLOCKED=1 installs the newest versions pip
 # resolves today instead (the check that the suite still passes on them; see README).
@@ -32,7 +45,7 @@ python3 -c 'import ensurepip, venv' 2>/dev/null || apt_missing+=(python3-venv)
 have_lib 'libEGL_mesa.so' || apt_missing+=(libegl-mesa0 libegl1)
 have_lib 'libGL.so.1' || apt_missing+=(libgl1)
 have_lib 'libgallium\|swrast_dri' || [ -e /usr/lib/x86_64-linux-gnu/dri/swrast_dri.so ] || apt_missing+=(libgl1-mesa-dri)
-if [ "$want_test" = 1 ]; then
+if [ "$want_tools" = 1 ]; then
   command -v node >/dev/null || apt_missing+=(nodejs)
   command -v npm >/dev/null || apt_missing+=(npm)
   command -v Xvfb >/dev/null || apt_missing+=(xvfb)
@@ -88,13 +101,13 @@ fi
 unset PIP_CONSTRAINT
 .venv/bin/python -c "import toon25d.core" || { log "toon25d did not install"; exit 1; }
 
-if [ "$want_test" = 1 ] && [ -f tools/gltf-validator/package-lock.json ]; then
+if [ "$want_tools" = 1 ] && [ -f tools/gltf-validator/package-lock.json ]; then
   if [ ! -d tools/gltf-validator/node_modules/gltf-validator ]; then
     log "installing the Khronos glTF-Validator (npm ci)"
     npm ci --prefix tools/gltf-validator --no-audit --no-fund --loglevel=error >&2
   fi
 fi
-if [ "$want_test" = 1 ] && [ -f tools/web/package-lock.json ]; then
+if [ "$want_tools" = 1 ] && [ -f tools/web/package-lock.json ]; then
   if [ ! -d tools/web/node_modules/puppeteer-core ] || [ ! -d tools/web/node_modules/three ]; then
     log "installing puppeteer-core and three.js for the preview tests (npm ci)"
     # puppeteer-core drives the system Chromium: it never downloads a browser.
@@ -109,7 +122,7 @@ fi
 # About 380 MB to download, 1 GB installed, 20 s on a fast link. Locked like .venv
 # (requirements/blender-lock.txt, from requirements/blender.in); the lock installed last is
 # recorded in .venv-blender/installed-from, so a changed lock reinstalls.
-if [ "$want_test" = 1 ]; then
+if [ "$want_tools" = 1 ]; then
   if [ "$unlocked" = 1 ]; then blender_req=requirements/blender.in; else blender_req=requirements/blender-lock.txt; fi
   blender_want="$blender_req $(sha256sum "$blender_req" | cut -d' ' -f1)"
   if ! .venv-blender/bin/python -c "import bpy" 2>/dev/null \
