@@ -11,6 +11,7 @@ import os
 import sys
 
 from toon25d.errors import UserError
+from toon25d.output_paths import check_not_inputs, same_file
 
 
 def add_parser(sub):
@@ -124,8 +125,13 @@ def make_autosave(autosave_path):
 def run(args):
     if not os.path.isdir(args.screenshot_dir):
         raise UserError(f"--screenshot-dir {args.screenshot_dir}: no such folder")
-    session = open_session(args.model)
     target, autosave_path = save_paths(args.model, args.save_svg)
+    if args.trace is not None:
+        # The trace is appended to: onto the model (or the file it saves to) it would corrupt it.
+        check_not_inputs([args.trace], [args.model], "--trace")
+        if same_file(args.trace, target):
+            raise UserError(f"{target}: --trace {args.trace} is the file the editor saves to; give another trace path")
+    session = open_session(args.model)
     try:
         import pyglet  # noqa: F401
     except ImportError as e:

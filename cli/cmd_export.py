@@ -5,11 +5,13 @@ OUT/<name>.glb, the name being the source file's without .toon.json). Every mode
 before anything is baked: if one is invalid its located problems are printed, nothing is written and
 the exit status is 1. Then the models are baked and written one by one (or, with -j N, by N worker
 processes); one that fails, in its bake or in its write (a full disk, say), does not stop the
-others. stdout gets one line per model, in input order: its summary (SRC -> OUT: cells, parts, ...)
-once OUT is written, or SRC -> OUT: failed, not written: REASON. If any failed, stderr says each
-reason and how many failed, and the exit status is 1; the files of the models that did not fail
-stay, being whole, valid files, each the same as an export of its own would write. Files are written
-atomically: OUT is whole or as it was. A progress bar on stderr when it is a terminal.
+others, even one that kills its worker process (the models lost with the worker are exported again,
+each in a worker of its own). stdout gets one line per model, in input order: its summary (SRC ->
+OUT: cells, parts, ...) once OUT is written, or SRC -> OUT: failed, not written: REASON. If any
+failed, stderr says each reason and how many failed, and the exit status is 1; the files of the
+models that did not fail stay, being whole, valid files, each the same as an export of its own would
+write. Files are written atomically: OUT is whole or as it was. A progress bar on stderr when it is
+a terminal.
 
 Ctrl-C (status 130) and SIGTERM (status 143) stop the export: the file being written is removed, the
 workers stop, each model not yet written gets a line SRC -> OUT: not written (interrupted or
@@ -241,7 +243,10 @@ class _Outcomes:
 
 
 def run(args):
+    from toon25d.output_paths import check_not_inputs
+
     outputs = plan_outputs(args.models, args.output)
+    check_not_inputs(outputs, args.models)
     # Validate everything first: an invalid model means nothing is written at all.
     models, bad = [], 0
     for path in args.models:
@@ -285,31 +290,68 @@ def _export_here(models, outputs, options, outcomes, quiet):
         outcomes.told(k, status, text)
 
 
+def _worker_pool(workers):
+    return ProcessPoolExecutor(max_workers=workers, mp_context=multiprocessing.get_context("spawn"),
+                               initializer=_worker_start, initargs=(os.getpid(),))
+
+
 def _export_in_workers(sources, outputs, options, jobs, outcomes, quiet):
     """-j N: N spawned workers; summaries in input order (deterministic logs), each as soon as its
-    model and those before it are done. Any exception here (Ctrl-C, SIGTERM) stops the workers first."""
+    model and those before it are done. Any exception here (Ctrl-C, SIGTERM) stops the workers first.
+
+    A worker that dies (the kernel's out-of-memory killer, a crash) breaks the whole pool: every
+    model not yet done, on any worker, is lost with it, and which one killed its worker cannot be
+    told. Each lost model is exported again, one at a time, in a worker of its own: the others are
+    written, and only a model whose own worker dies fails (``its worker process died``).
+    """
     from concurrent.futures.process import BrokenProcessPool
 
     from tqdm import tqdm
-    pool = ProcessPoolExecutor(max_workers=min(jobs, len(sources)), mp_context=multiprocessing.get_context("spawn"),
-                               initializer=_worker_start, initargs=(os.getpid(),))
+    jobs_of = list(zip(sources, outputs, options))
+    pools = [_worker_pool(min(jobs, len(sources)))]
+    broken = False
     try:
         with tqdm(total=len(sources), unit="model", disable=quiet, file=sys.stderr) as bar:
             # Submitted from this (the main) thread, which spawns the workers: their parent-death
             # signal is tied to this thread, which lives as long as the command.
-            futures = [pool.submit(_export_one, job) for job in zip(sources, outputs, options)]
-            for future in futures:
-                future.add_done_callback(lambda _: bar.update(1))
+            futures = []
+            for job in jobs_of:
+                try:
+                    future = pools[0].submit(_export_one, job)
+                except BrokenProcessPool:  # a worker died already: the rest is exported alone below
+                    future = None
+                else:
+                    future.add_done_callback(lambda f: _count_done(f, bar))
+                futures.append(future)
             for k, future in enumerate(futures):
                 try:
+                    if future is None:
+                        raise BrokenProcessPool("not submitted")
                     status, text = _result(future)
                 except BrokenProcessPool:
-                    status, text = "failed", "its worker process died"
+                    broken = True
+                    pools.append(_worker_pool(1))
+                    try:
+                        status, text = _result(pools[-1].submit(_export_one, jobs_of[k]))
+                    except BrokenProcessPool:
+                        status, text = "failed", "its worker process died"
+                    pools[-1].shutdown()
+                    bar.update(1)
                 outcomes.told(k, status, text)
     except BaseException:
-        _stop_workers(pool)
+        _stop_workers(pools)
         raise
-    pool.shutdown()
+    for pool in pools:
+        pool.shutdown()
+    if broken:
+        _remove_stale_temporaries(outputs)  # what the dead workers were writing (they are reaped by now)
+
+
+def _count_done(future, bar):
+    """A done future's step of the progress bar; a model lost with a broken pool counts once it is exported again."""
+    from concurrent.futures.process import BrokenProcessPool
+    if future.cancelled() or not isinstance(future.exception(), BrokenProcessPool):
+        bar.update(1)
 
 
 def _result(future):
@@ -323,7 +365,7 @@ def _result(future):
             pass
 
 
-def _stop_workers(pool):
+def _stop_workers(pools):
     """Stop every worker now (SIGTERM: a worker removes the file it is writing, then exits) and wait for them."""
     workers = multiprocessing.active_children()
     for p in workers:
@@ -335,7 +377,8 @@ def _stop_workers(pool):
         if p.is_alive():
             p.kill()
             p.join(1.0)
-    pool.shutdown(wait=False, cancel_futures=True)
+    for pool in pools:
+        pool.shutdown(wait=False, cancel_futures=True)
 
 
 # -- in each worker process ---------------------------------------------------------------------

@@ -15,10 +15,12 @@ def run(args):
     from toon25d.atomic_text import check_output_folder, write_bytes_atomically
     from toon25d.authoring.export_svg import export_svg
     from toon25d.inputs import read_source
+    from toon25d.output_paths import check_not_inputs
 
     if not args.output.lower().endswith(".svg"):
         raise UserError(f"-o {args.output}: the drawing's name should end in .svg")
     check_output_folder(args.output)
+    check_not_inputs([args.output], [args.model])
     model = read_source(args.model)
     data = export_svg(model)
     write_bytes_atomically(args.output, data)

@@ -10,6 +10,7 @@ import sys
 from pathlib import Path
 
 from toon25d.errors import UserError
+from toon25d.output_paths import check_not_inputs
 
 
 def add_parser(sub):
@@ -63,6 +64,7 @@ def run(args):
     for r in args.report:
         if Path(r).is_dir():
             raise UserError(f"--report {r} is a folder; give a file name")
+    check_not_inputs(args.report, sorted(str(p) for p in samples.glob("*.toon.json")), "--report")
     try:
         result = write_paper_reproduction(out, samples_dir=samples, report_copies=args.report, quick=args.quick,
                                           bench=args.bench, command=_command_line(args))

@@ -99,6 +99,15 @@ def _check_output(args):
     raise UserError(f"--turntable {t}: give a .gif, or a .png name with a %d field")
 
 
+def output_paths(args, kind):
+    """(option, the files the render would write): the PNG, the GIF or every frame of a PNG sequence."""
+    if kind == "png":
+        return "-o", [args.output]
+    if kind == "gif":
+        return "--turntable", [args.turntable]
+    return "--turntable", [args.turntable % k for k in range(args.frames)]
+
+
 def check_memory(size, samples, kind, frames=1):
     """Refuse (UserError) a render whose framebuffer or whole memory would be over its limit."""
     from toon25d.core.memory import format_bytes, memory_limit
@@ -126,6 +135,7 @@ def check_memory(size, samples, kind, frames=1):
 
 def run(args):
     from toon25d.inputs import open_character
+    from toon25d.output_paths import check_not_inputs
     from toon25d.runtime import RenderError, RenderOptions
     from toon25d.runtime.atomic_files import WriteError, save_gif, save_png, save_png_sequence
     from toon25d.runtime.images import ImageRenderer
@@ -137,6 +147,8 @@ def run(args):
     if args.samples < 0:
         raise UserError(f"--samples {args.samples}: must be 0 or more")
     check_memory(args.size, args.samples, kind, args.frames)
+    option, outputs = output_paths(args, kind)
+    check_not_inputs(outputs, [args.file], option)
     character = open_character(args.file)
     options = RenderOptions(size=args.size, mode=args.mode, samples=args.samples, background=background,
                             fit=args.fit, zoom=args.zoom)

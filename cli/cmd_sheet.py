@@ -16,6 +16,7 @@ def add_parser(sub):
 
 
 def run(args):
+    from toon25d.output_paths import check_not_inputs
     from toon25d.reports.contact_sheet import render_sheet
 
     if not 32 <= args.size <= 4096:
@@ -25,6 +26,7 @@ def run(args):
     folder = os.path.dirname(os.path.abspath(args.output))
     if not os.path.isdir(folder):
         raise UserError(f"cannot write {args.output}: no folder {folder}")
+    check_not_inputs([args.output], [args.model])
     model = read_source(args.model)
     image = render_sheet(model, size=args.size, columns=args.columns)
     write_png_atomically(image, args.output)
