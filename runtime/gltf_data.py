@@ -136,6 +136,28 @@ class GltfData:
         return data[offset:offset + length], stride
 
     # ---- accessors --------------------------------------------------------
+    def check_room(self, elements, at, what):
+        """Refuse, before a caller allocates for them, `elements` components more than the file may still read.
+
+        Parameters
+        ----------
+        elements : int
+            Components the caller is about to read (and allocate for).
+        at : At
+            Where the request comes from, for the error.
+        what : str
+            How the figure is made (``"200 morph targets x 2097150 vertices x 3"``), for the error.
+
+        Raises
+        ------
+        LoadError
+            Located at `at`.
+        """
+        left = MAX_TOTAL_ELEMENTS - self.elements_read
+        if elements > left:
+            raise at.error(f"{what} is {elements} components to read, over the {left} that the player still "
+                           f"reads from this file (it reads {MAX_TOTAL_ELEMENTS} in all)")
+
     def accessor_at(self, index):
         return self.doc.key("accessors").item(index, "accessor")
 

@@ -177,6 +177,7 @@ class _Reader:
         self.part_count = len(parts_at)
         root = ext.key("root").as_index("nodes", doc)
         n_nodes = len(doc.key("nodes").as_list())
+        self.parent = self.node_parents()  # (before anything walks the hierarchy)
         root_node = doc.key("nodes").item(root, "node")
         children = [c.as_int() for c in root_node.key("children", []).items(0, n_nodes)]
         key_views = self.key_views(ext)
@@ -450,6 +451,9 @@ class _Reader:
         if idx.max() >= n:
             raise prim.key("indices", None).error(f"index {int(idx.max())} is out of range for {n} vertices")
         targets_at = prim.key("targets", []).items(0, MAX_TARGETS)
+        # Before the targets' table is allocated (T x n x 2 floats): each target is n VEC3s to read.
+        self.data.check_room(len(targets_at) * n * 3, prim.key("targets", []),
+                             f"{len(targets_at)} morph targets x {n} vertices x 3")
         targets = np.zeros((len(targets_at), n, 2))
         for t, tg in enumerate(targets_at):
             a = tg.key("POSITION").as_int(lo=0)
@@ -612,7 +616,15 @@ class _Reader:
             raise node.error("the camera must look straight down -Z (no rotation)")
         return Camera(xmag, ymag, znear, zfar, world)
 
-    def world_matrix(self, node_index):
+    def node_parents(self):
+        """Each node's parent (child index -> parent index), the hierarchy checked to be what glTF
+        requires, a forest: every child in range, no node with two parents or listed twice, and no
+        cycle (a player that walks the nodes from a scene, as every glTF reader does, would never stop).
+
+        Returns
+        -------
+        parent : dict of int to int
+        """
         nodes = self.doc.key("nodes").items()
         parent = {}
         for i, n in enumerate(nodes):
@@ -620,16 +632,32 @@ class _Reader:
                 ci = c.as_int(lo=0)
                 if ci >= len(nodes):
                     raise c.error(f"child {ci} out of range (the file has {len(nodes)} nodes)")
+                if ci == i:
+                    raise n.key("children").error(f"node {i} is its own child: the node hierarchy has a cycle")
                 if ci in parent:  # (so the children of all nodes together are at most the nodes)
                     raise c.error(f"node {ci} has two parents" if parent[ci] != i else f"node {ci} is listed twice")
                 parent[ci] = i
+        # With at most one parent each, a cycle is a walk up the parents that comes back to a node
+        # of the same walk; each node is walked through once (the walk stops at a node seen before).
+        walk_of = {}
+        for start in range(len(nodes)):
+            path, i = [], start
+            while i is not None and i not in walk_of:
+                walk_of[i] = start
+                path.append(i)
+                i = parent.get(i)
+            if i is not None and walk_of[i] == start:
+                ring = path[path.index(i):][::-1]  # each node the parent of the next
+                chain = " -> ".join(str(k) for k in ring + ring[:1])
+                raise nodes[ring[0]].key("children").error(
+                    f"node {chain} (each a child of the one before): the node hierarchy has a cycle")
+        return parent
+
+    def world_matrix(self, node_index):
+        nodes = self.doc.key("nodes").items()
         m = np.eye(4)
-        seen = set()
         i = node_index
-        while i is not None:
-            if i in seen:
-                raise nodes[i].error("the node hierarchy has a cycle")
-            seen.add(i)
+        while i is not None:  # (node_parents has refused every cycle)
             m = _node_matrix(nodes[i]) @ m
-            i = parent.get(i)
+            i = self.parent.get(i)
         return m
