@@ -8,13 +8,14 @@ on 127.0.0.1 and reloads whenever FILE is saved (a drawing or model is exported 
 that fails keeps the last good version on screen and shows the error in the page. See
 docs/preview.md.
 """
-import http.server
+import asyncio
+import http
 import json
 import os
-import socketserver
 import sys
 import threading
 import time
+import urllib.parse
 from dataclasses import dataclass
 
 from toon25d.argtypes import positive_number, whole_number
@@ -23,8 +24,11 @@ from toon25d.inputs import is_source, read_source
 
 DEFAULT_PORT = 8725
 POLL_SECONDS = 0.25  # how often the server checks FILE (SourceWatcher debounces the saves)
-MAX_CONNECTIONS = 16  # requests handled at once; more wait for a free slot
-REQUEST_TIMEOUT = 10.0  # seconds a connection may sit idle
+HEAD_SECONDS = 5.0  # a request's line and headers must all arrive within this: a slow or idle client holds nothing longer
+SEND_SECONDS = 30.0  # a response must be taken within this (a 512 MiB .glb takes a second over loopback)
+MAX_HEAD_BYTES = 16 * 2**10  # a request's line and headers (a browser's are under 2 KiB)
+MAX_CONNECTIONS = 256  # open at once (file descriptors); a new client past it closes the oldest
+LINGER_SECONDS = 1.0  # after a response, what the client still sends is read (and dropped) this long at most
 
 
 @dataclass(frozen=True)
@@ -45,6 +49,7 @@ def glb_of(path):
     UserError
     """
     from toon25d.runtime import LoadError, load_bytes
+    from toon25d.runtime.glb_container import MAX_FILE_BYTES, NotARegularFile, read_regular
 
     path = os.fspath(path)
     if not os.path.exists(path):
@@ -59,8 +64,10 @@ def glb_of(path):
             raise UserError(f"{path}: {e}") from None
         return Glb(data, model.name, len(model.parts))
     try:
-        with open(path, "rb") as f:
-            data = f.read()
+        # Stat'ed first and opened non-blocking: a FIFO or a device is refused, never read.
+        data = read_regular(path, MAX_FILE_BYTES)
+    except NotARegularFile as e:
+        raise UserError(f"{path}: {e}") from None
     except OSError as e:
         raise UserError(f"{path}: cannot read: {e.strerror or e}") from None
     try:
@@ -150,79 +157,179 @@ class ServedState:
             return self.glb, self.version, self.error
 
 
-class _Handler(http.server.BaseHTTPRequestHandler):
-    """GET and HEAD of three paths: the page, the `.glb` and the state; nothing else is served."""
-
-    server_version = "toon25d-preview"
-    timeout = REQUEST_TIMEOUT
-
-    def _host_ok(self):
-        # A page elsewhere on the web must not reach this server through a name that resolves to
-        # 127.0.0.1 (DNS rebinding): only the loopback names are accepted.
-        host = (self.headers.get("Host") or "").rsplit(":", 1)[0].strip("[]").lower()
-        return host in ("127.0.0.1", "localhost", "::1")
-
-    def _send(self, status, body, kind):
-        self.send_response(status)
-        self.send_header("Content-Type", kind)
-        self.send_header("Content-Length", str(len(body)))
-        self.send_header("Cache-Control", "no-store")
-        self.send_header("X-Content-Type-Options", "nosniff")
-        self.end_headers()
-        if self.command != "HEAD":
-            self.wfile.write(body)
-
-    def do_GET(self):
-        state = self.server.state
-        if not self._host_ok():
-            self._send(403, b"forbidden host\n", "text/plain; charset=utf-8")
-            return
-        path = self.path.split("?", 1)[0].split("#", 1)[0]
-        glb, version, error = state.snapshot()
-        if path in ("/", "/index.html"):
-            self._send(200, state.page(), "text/html; charset=utf-8")
-        elif path == f"/{state.glb_name}":
-            self._send(200, glb.data, "model/gltf-binary")
-        elif path == "/state":
-            body = json.dumps({"version": version, "error": error, "model": glb.name}).encode("utf-8")
-            self._send(200, body, "application/json")
-        else:
-            self._send(404, b"not found\n", "text/plain; charset=utf-8")
-
-    do_HEAD = do_GET
-
-    def log_message(self, format, *args):  # noqa: A002  the terminal is for reload messages
-        pass
+def _host_ok(headers):
+    """Whether the request names a loopback host: a page elsewhere on the web must not reach this
+    server through a name that resolves to 127.0.0.1 (DNS rebinding)."""
+    host = (headers.get("host") or "").rsplit(":", 1)[0].strip("[]").lower()
+    return host in ("127.0.0.1", "localhost", "::1")
 
 
-class _Server(socketserver.ThreadingMixIn, http.server.HTTPServer):
-    daemon_threads = True
-    allow_reuse_address = True
+def _parse_head(head):
+    """(method, path, headers) of a request head, or None if it is not one.
 
-    def __init__(self, address, state):
+    The path is the request target's, its query and fragment dropped and percent-decoded as
+    `toon25d.preview_page.file_url` encodes it; header names are lower case.
+    """
+    lines = head.decode("latin-1").split("\r\n")  # latin-1 decodes any byte
+    parts = lines[0].split(" ")
+    if len(parts) != 3 or not parts[2].startswith("HTTP/") or not parts[1].startswith("/"):
+        return None
+    headers = {}
+    for line in lines[1:]:
+        if not line:
+            continue
+        name, sep, value = line.partition(":")
+        if not sep or not name or name != name.strip():
+            return None
+        headers[name.lower()] = value.strip()
+    target = parts[1].split("?", 1)[0].split("#", 1)[0]
+    return parts[0], urllib.parse.unquote(target, errors="replace"), headers
+
+
+class PreviewServer:
+    """The `--serve` HTTP server: GET and HEAD of three paths, the page, the `.glb` and the state.
+
+    It runs an asyncio event loop on a thread of its own, so a connection costs a socket and a
+    coroutine, not a thread: clients that send slowly or not at all (Slowloris, a browser's spare
+    connections) hold no slot another request needs. Each connection must send its whole request
+    head within `head_seconds` and take its response within `send_seconds`, or it is closed; with
+    `max_connections` open, a new client closes the oldest. Every response closes its connection
+    (HTTP/1.0).
+
+    Parameters
+    ----------
+    state : ServedState
+    port : int
+        On 127.0.0.1; 0 for any free one (`port` then says which).
+    head_seconds, send_seconds : float
+    max_connections : int
+
+    Raises
+    ------
+    OSError
+        The port cannot be bound.
+    """
+
+    def __init__(self, state, port, head_seconds=HEAD_SECONDS, send_seconds=SEND_SECONDS,
+                 max_connections=MAX_CONNECTIONS):
         self.state = state
-        self.slots = threading.BoundedSemaphore(MAX_CONNECTIONS)
-        super().__init__(address, _Handler)
-
-    def process_request(self, request, client_address):
-        self.slots.acquire()  # bounded: at most MAX_CONNECTIONS threads at once
+        self.head_seconds, self.send_seconds, self.max_connections = head_seconds, send_seconds, max_connections
+        self._open = {}  # task -> writer, oldest first
+        self.loop = asyncio.new_event_loop()
         try:
-            super().process_request(request, client_address)
+            self._server = self.loop.run_until_complete(asyncio.start_server(
+                self._client, "127.0.0.1", port, limit=MAX_HEAD_BYTES, reuse_address=True))
         except BaseException:
-            self.slots.release()
+            self.loop.close()
             raise
+        self.port = self._server.sockets[0].getsockname()[1]
+        self._thread = threading.Thread(target=self.loop.run_forever, name="toon25d-preview-server", daemon=True)
 
-    def handle_error(self, request, client_address):
-        # A browser that closes a connection early (a reload during a transfer) is not an error
-        # worth a traceback in the artist's terminal; anything else is printed as usual.
-        if not isinstance(sys.exc_info()[1], (ConnectionError, TimeoutError)):
-            super().handle_error(request, client_address)
+    def start(self):
+        self._thread.start()
 
-    def process_request_thread(self, request, client_address):
+    def close(self):
+        """Stop serving: close the listening socket and every connection, end the thread."""
+        if self.loop.is_closed():
+            return
+        if self._thread.is_alive():
+            future = asyncio.run_coroutine_threadsafe(self._shutdown(), self.loop)
+            future.result(timeout=10)
+            self.loop.call_soon_threadsafe(self.loop.stop)
+            self._thread.join(timeout=10)
+        else:
+            self.loop.run_until_complete(self._shutdown())
+        self.loop.close()
+
+    async def _shutdown(self):
+        self._server.close()
+        tasks = list(self._open)
+        for task in tasks:
+            task.cancel()
+        await asyncio.gather(*tasks, return_exceptions=True)
+        await self._server.wait_closed()
+
+    async def _client(self, reader, writer):
+        task = asyncio.current_task()
+        self._open[task] = writer
+        if len(self._open) > self.max_connections:  # always room for a new client: the oldest goes
+            oldest = next(iter(self._open))
+            self._open.pop(oldest)
+            oldest.cancel()
         try:
-            super().process_request_thread(request, client_address)
+            await self._answer(reader, writer)
+            await self._close_gently(reader, writer)
+        except (ConnectionError, TimeoutError):
+            pass  # a browser that closed early (a reload during a transfer), or a client too slow
         finally:
-            self.slots.release()
+            self._open.pop(task, None)
+            writer.transport.abort()
+
+    async def _answer(self, reader, writer):
+        """Read one request head (bounded in time and size) and send its response."""
+        try:
+            head = await asyncio.wait_for(reader.readuntil(b"\r\n\r\n"), self.head_seconds)
+        except TimeoutError:
+            await self._send(writer, 408, b"the request took too long to arrive\n")
+            return
+        except asyncio.LimitOverrunError:
+            await self._send(writer, 431, b"the request's headers are too long\n")
+            return
+        except asyncio.IncompleteReadError:
+            return  # closed before a whole request
+        request = _parse_head(head)
+        if request is None:
+            await self._send(writer, 400, b"not an HTTP request\n")
+            return
+        method, path, headers = request
+        bare = method == "HEAD"
+        if method not in ("GET", "HEAD"):
+            await self._send(writer, 501, b"only GET and HEAD are served\n")
+        elif not _host_ok(headers):
+            await self._send(writer, 403, b"forbidden host\n", bare=bare)
+        elif path in ("/", "/index.html"):
+            await self._send(writer, 200, self.state.page(), "text/html; charset=utf-8", bare)
+        elif path == f"/{self.state.glb_name}":
+            glb, _, _ = self.state.snapshot()
+            await self._send(writer, 200, glb.data, "model/gltf-binary", bare)
+        elif path == "/state":
+            glb, version, error = self.state.snapshot()
+            body = json.dumps({"version": version, "error": error, "model": glb.name}).encode("utf-8")
+            await self._send(writer, 200, body, "application/json", bare)
+        else:
+            await self._send(writer, 404, b"not found\n", bare=bare)
+
+    async def _send(self, writer, status, body, kind="text/plain; charset=utf-8", bare=False):
+        """One response (the head alone for HEAD), handed to the socket within `send_seconds`."""
+        head = (f"HTTP/1.0 {status} {http.HTTPStatus(status).phrase}\r\nServer: toon25d-preview\r\n"
+                f"Content-Type: {kind}\r\nContent-Length: {len(body)}\r\nCache-Control: no-store\r\n"
+                f"X-Content-Type-Options: nosniff\r\nConnection: close\r\n\r\n").encode("latin-1")
+        writer.write(head if bare else head + body)
+        await asyncio.wait_for(self._flushed(writer), self.send_seconds)
+
+    @staticmethod
+    async def _flushed(writer):
+        await writer.drain()
+        # drain returns below the buffer's low-water mark: wait until the socket has taken it all.
+        while writer.transport.get_write_buffer_size():
+            await asyncio.sleep(0.005)
+
+    @staticmethod
+    async def _close_gently(reader, writer):
+        """End the response and read what the client still sends until it closes, for at most
+        `LINGER_SECONDS`: closing with unread data would reset the connection, and the client could
+        lose the response (a 431 to headers it is still sending)."""
+        if writer.can_write_eof():
+            writer.write_eof()
+
+        async def drop_the_rest():
+            while await reader.read(65536):
+                pass
+
+        try:
+            await asyncio.wait_for(drop_the_rest(), LINGER_SECONDS)
+        except TimeoutError:
+            pass
 
 
 def serve(path, port=DEFAULT_PORT, view=(0.0, 0.0, 0.0), mode="smooth", time_=0.0, seconds=None, log=None):
@@ -241,12 +348,12 @@ def serve(path, port=DEFAULT_PORT, view=(0.0, 0.0, 0.0), mode="smooth", time_=0.
     first = watcher.load_now()
     state = ServedState(first, f"{stem(path)}.glb", view, mode, time_)
     try:
-        server = _Server(("127.0.0.1", port), state)
+        server = PreviewServer(state, port)
     except OSError as e:
+        watcher.close()
         raise UserError(f"cannot serve on 127.0.0.1:{port}: {e.strerror or e} (try another --port, or --port 0)") from None
-    thread = threading.Thread(target=server.serve_forever, kwargs={"poll_interval": 0.2}, daemon=True)
-    thread.start()
-    url = f"http://127.0.0.1:{server.server_address[1]}/"
+    server.start()
+    url = f"http://127.0.0.1:{server.port}/"
     print(f"serving {path} at {url} (Ctrl+C to stop)", flush=True)
     deadline = None if seconds is None else time.monotonic() + seconds
     try:
@@ -259,8 +366,7 @@ def serve(path, port=DEFAULT_PORT, view=(0.0, 0.0, 0.0), mode="smooth", time_=0.
         pass
     finally:
         watcher.close()
-        server.shutdown()
-        server.server_close()
+        server.close()
     print("stopped", file=log, flush=True)
     return 0
 

@@ -6,7 +6,7 @@ K for the key views, L for limited / smooth, space to play poses, T for a
 turntable, R to reset, S for a screenshot, H for the HUD; see docs/player.md.
 With --watch it reloads FILE whenever the file is saved (a drawing is imported
 again); a save that fails keeps the last good model on screen and shows the
-error in the window.
+error in the window, and a load that never ends is stopped at the next save.
 """
 import os
 import sys
@@ -68,4 +68,7 @@ def run(args):
         if type(e).__module__.startswith("pyglet"):
             raise UserError(f"cannot open a window: {e} (set DISPLAY, or use toon25d render)") from None
         raise
+    finally:
+        if watcher is not None:
+            watcher.close()  # its loader process, also when no window opened
     return 0

@@ -15,6 +15,8 @@ import base64
 import functools
 import html
 import json
+import re
+import urllib.parse
 from importlib import resources
 
 from toon25d import __version__
@@ -44,9 +46,27 @@ def import_map():
     return json.dumps({"imports": {name: _data_url(web_file(path)) for name, path in MODULES}}, indent=1)
 
 
+# The template's places, filled in one pass: a value is never read again as template text (a
+# model named "@CONFIG@" stays a name).
+_PLACEHOLDER = re.compile(r"@(GENERATOR|TITLE|IMPORTMAP|CONFIG|EMBED)@")
+
+
 def _script_json(value):
-    """JSON safe inside a <script> element (no ``</script>`` can close it early)."""
-    return json.dumps(value).replace("<", "\\u003c").replace(">", "\\u003e").replace("&", "\\u0026")
+    """JSON safe inside a <script> element and in a classic script.
+
+    ``<``, ``>`` and ``&`` are escaped, so no ``</script>`` or ``<!--`` can close or change the
+    element; ``ensure_ascii`` escapes everything else outside ASCII, U+2028 and U+2029 (line ends
+    to older JavaScript) included.
+    """
+    text = json.dumps(value, ensure_ascii=True)
+    return text.replace("<", "\\u003c").replace(">", "\\u003e").replace("&", "\\u0026")
+
+
+def file_url(name):
+    """The relative URL of a file beside the page: every character but letters, digits and
+    ``_.-~`` percent-encoded (UTF-8), so ``my drawing.glb``, ``a#b.glb`` or ``q?x.glb`` reach the file
+    (a server decodes the path with `urllib.parse.unquote`)."""
+    return urllib.parse.quote(name, safe="")
 
 
 def page_html(title, glb_name, glb=None, script=None, serve_version=None, view=(0.0, 0.0, 0.0), mode="smooth",
@@ -58,7 +78,8 @@ def page_html(title, glb_name, glb=None, script=None, serve_version=None, view=(
     title : str
         The model's name, for the title.
     glb_name : str
-        The `.glb`'s file name (shown with errors; fetched over http(s) when not embedded).
+        The `.glb`'s file name (shown with errors; fetched over http(s) when not embedded). The
+        config holds it, and `script`, as URLs (`file_url`); the page shows them decoded.
     glb : bytes, optional
         Embed these bytes (base64) instead of reading a file beside the page.
     script : str, optional
@@ -75,22 +96,23 @@ def page_html(title, glb_name, glb=None, script=None, serve_version=None, view=(
     -------
     text : str
     """
-    config = {"glb": glb_name, "script": script, "serve": serve_version is not None,
+    config = {"glb": file_url(glb_name), "script": None if script is None else file_url(script),
+              "serve": serve_version is not None,
               "version": serve_version, "view": [float(a) for a in view], "mode": mode, "time": float(time)}
     embed = ""
     if glb is not None:
         embed = (f'<script type="application/octet-stream" id="toon25d-glb">'
                  f'{base64.b64encode(bytes(glb)).decode("ascii")}</script>\n')
-    text = web_file("page.html").decode("utf-8")
-    for key, value in (("@GENERATOR@", html.escape(f"toon25d {__version__}")),
-                       ("@TITLE@", html.escape(f"{title}: toon25d preview")),
-                       ("@IMPORTMAP@", import_map()), ("@CONFIG@", _script_json(config)), ("@EMBED@", embed)):
-        text = text.replace(key, value, 1)
-    return text
+    values = {"GENERATOR": html.escape(f"toon25d {__version__}"), "TITLE": html.escape(f"{title}: toon25d preview"),
+              "IMPORTMAP": import_map(), "CONFIG": _script_json(config), "EMBED": embed}
+    return _PLACEHOLDER.sub(lambda m: values[m.group(1)], web_file("page.html").decode("utf-8"))
 
 
 def side_script(glb, glb_name):
     """``NAME.glb.js``: the bytes of a `.glb` as a classic script, for a page opened from ``file://``."""
     payload = base64.b64encode(bytes(glb)).decode("ascii")
-    return (f"/* toon25d preview: the bytes of {glb_name} for a page opened from file:// */\n"
+    # The comment names the file as its JSON string does (ASCII, as the file is written), with no
+    # "*/" that would end the comment early.
+    shown = _script_json(glb_name)[1:-1].replace("*/", "*\\/")
+    return (f"/* toon25d preview: the bytes of {shown} for a page opened from file:// */\n"
             f"globalThis.TOON25D_GLB = {{\"name\": {_script_json(glb_name)}, \"base64\": \"{payload}\"}};\n")

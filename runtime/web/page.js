@@ -2,7 +2,8 @@
 //
 // Where the bytes come from (the page's config, written by `toon25d preview`):
 // - embedded: a <script type="application/octet-stream" id="toon25d-glb"> holding base64;
-// - beside the page: over http(s) the page fetches NAME.glb from its own folder; from file://,
+// - beside the page: over http(s) the page fetches NAME.glb from its own folder (the config holds
+//   the file's URL, percent-encoded: `my drawing.glb` is `my%20drawing.glb`); from file://,
 //   where browsers let a page read no file, it loads NAME.glb.js, a classic script beside it
 //   holding the same bytes (the one kind of file a file:// page may still load);
 // - `toon25d preview --serve`: like beside, and the page asks the server every half second
@@ -56,12 +57,21 @@ function base64Bytes(text) {
   return out;
 }
 
+/** A file's name as the user knows it: the config holds the URLs beside the page, percent-encoded. */
+function fileName(url) {
+  try {
+    return decodeURIComponent(url);
+  } catch {
+    return url;
+  }
+}
+
 function sideScript(src) {
   return new Promise((resolve, reject) => {
     const s = document.createElement("script");
     s.src = src;
     s.onload = () => resolve();
-    s.onerror = () => reject(new Error(`cannot read ${src} beside the page`));
+    s.onerror = () => reject(new Error(`cannot read ${fileName(src)} beside the page`));
     document.head.appendChild(s);
   });
 }
@@ -73,12 +83,12 @@ async function readBytes(config) {
   if (location.protocol === "file:") {
     await sideScript(config.script);
     const held = globalThis.TOON25D_GLB;
-    if (!held || typeof held.base64 !== "string") throw new Error(`${config.script} does not hold a .glb`);
+    if (!held || typeof held.base64 !== "string") throw new Error(`${fileName(config.script)} does not hold a .glb`);
     return base64Bytes(held.base64);
   }
   const url = config.serve ? `${config.glb}?v=${config.version}` : config.glb;
   const response = await fetch(url, { cache: "no-store" });
-  if (!response.ok) throw new Error(`cannot read ${config.glb}: ${response.status} ${response.statusText}`);
+  if (!response.ok) throw new Error(`cannot read ${fileName(config.glb)}: ${response.status} ${response.statusText}`);
   return new Uint8Array(await response.arrayBuffer());
 }
 
@@ -432,7 +442,7 @@ export async function start() {
     character = loadGlb(bytes);
     api.timings.loadMs = performance.now() - t0;
   } catch (e) {
-    showError(e instanceof LoadError ? `${config.glb}: ${e.message}` : `${config.glb}: ${e.message || e}`);
+    showError(e instanceof LoadError ? `${fileName(config.glb)}: ${e.message}` : `${fileName(config.glb)}: ${e.message || e}`);
     return;
   }
   let app;
@@ -443,7 +453,7 @@ export async function start() {
     app.dirty = false;
     api.timings.renderMs = performance.now() - t0;
   } catch (e) {
-    showError(`cannot draw ${config.glb}: ${e.message || e}`);
+    showError(`cannot draw ${fileName(config.glb)}: ${e.message || e}`);
     return;
   }
   // Milliseconds since navigation start (the HTML parsed, three.js and the modules evaluated,
