@@ -184,10 +184,14 @@ def _part_order(c, drawn):
         listed = json.loads(text)
         if not isinstance(listed, list) or not all(isinstance(n, str) for n in listed):
             raise ValueError
-    except ValueError:
+    except (ValueError, RecursionError):  # RecursionError: nested deeper than Python's JSON decoder goes
         c.warnings.append("data-toon25d-parts is not a JSON list of names: the base view's order is used")
         return drawn
-    return [n for n in listed if n in drawn] + [n for n in drawn if n not in listed]
+    # Sets: the list may be as long as the file; a name listed twice counts once.
+    drawn_names = set(drawn)
+    ordered = list(dict.fromkeys(n for n in listed if n in drawn_names))
+    placed = set(ordered)
+    return ordered + [n for n in drawn if n not in placed]
 
 
 def _check_views(c, pose, p):
@@ -407,7 +411,7 @@ def _kept_mesh(c, part, origin, where):
             raise ValueError
         if len(np.unique(triangles)) != len(vertices):
             raise ValueError
-    except (ValueError, KeyError, IndexError):
+    except (ValueError, KeyError, IndexError, OverflowError):  # OverflowError: an index too large for int64
         c.warnings.append(f"{where}: data-toon25d-mesh does not parse; the part is meshed anew")
         return None
     if np.any(triangle_signed_areas(vertices, triangles) <= 0):

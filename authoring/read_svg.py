@@ -17,9 +17,11 @@ Design notes
   inch, as SVG says) with y up (y negated); the caller moves the origin.
 """
 import io
+import itertools
 import math
 import os
 import re
+import stat
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -38,6 +40,39 @@ MAX_BYTES = 64 * 1024 * 1024
 _KEY = "data-toon25d-key"
 # Page coordinates past this cannot be meshed at any useful edge length (and the model format refuses them).
 MAX_COORDINATE = 1e9
+
+# Limits on what a drawing may hold, checked before anything costly: each bounds time or memory that
+# grows with it, and each is far above a real character (the largest sample, parade, is 27 parts in
+# 8 views: 1.2 MB, 225 elements, 118 path numbers in its longest path). See docs/authoring.md, "Limits".
+#
+# Markup tags ('<' in the file), counted before parsing: libxml2 keeps about 130 bytes an element.
+MAX_TAGS = 200_000
+# Elements once parsed: svgelements reads every one, at about 0.1 ms each.
+MAX_ELEMENTS = 50_000
+# Attributes on one element (an Inkscape page has about 25): lxml lists them in quadratic time.
+MAX_ATTRIBUTES = 256
+# Numbers in one shape's path data or points (about 5,000 curves or 15,000 straight segments):
+# svgelements parses, bounds and flattens every segment in Python, about 0.5 ms a curve.
+MAX_SHAPE_NUMBERS = 30_000
+# Numbers in every shape's path data and points together (the same cost, summed over the file).
+MAX_DRAWING_NUMBERS = 150_000
+# Numbers in the transforms from the root down to one element: svgelements joins and parses them
+# again for every element below (a transform has 1 to 6).
+MAX_TRANSFORM_NUMBERS = 600
+# Class names in all class attributes together: each one looks up the element's style rules.
+MAX_CLASS_NAMES = 100_000
+# Key views in one pose (each pair is compared for the same rotation) and in all poses.
+MAX_VIEWS = 100
+MAX_KEY_VIEWS = 1_000
+# Shapes (parts) in one view, and in all views and poses together: each is meshed or matched.
+MAX_PARTS = 1_000
+MAX_DRAWN_PARTS = 10_000
+# Links in a gradient's href chain (editors write one or two: stops, and a gradient that uses them).
+MAX_GRADIENT_LINKS = 64
+# Points of one part's outlines once its curves are flattened (a smooth outline is about 1,000),
+# and of every part in every view together: the meshing and matching work on these points.
+MAX_PART_POINTS = 50_000
+MAX_DRAWING_POINTS = 4_000_000
 
 
 @dataclass
@@ -136,8 +171,11 @@ class _Reader:
         self.problems = []
         self.warnings = []
         self.not_drawn = []
+        self.clones = False  # a <use> is among the not drawn
         self.stroked = []
         self.user_units = None  # page units -> the root's user units (set with the geometry)
+        self.ids = None  # id -> first element with it (built on the first gradient fill)
+        self.points = 0  # flattened outline points so far, of every part
 
     def problem(self, where, message, line=None):
         self.problems.append(DrawingProblem(self.source, where, message, line))
@@ -164,6 +202,11 @@ def read_svg(data, source="<drawing>"):
     if len(data) > MAX_BYTES:
         r.problem("", f"file too large for a drawing ({len(data)} bytes, the limit is {MAX_BYTES})")
         return Drawing(source, [], False, {}, r.problems, r.warnings)
+    tags = data.count(b"<")
+    if tags > MAX_TAGS:
+        r.problem("", f"too much markup for a drawing: {tags:,} tags ('<'), the limit is {MAX_TAGS:,} (a character "
+                      "has hundreds; hint: delete what the drawing does not need, such as traced or hidden layers)")
+        return Drawing(source, [], False, {}, r.problems, r.warnings)
     # Internal entities only (old Illustrator files declare their namespaces as entities); libxml2 caps
     # their expansion, and nothing external is ever loaded.
     parser = etree.XMLParser(resolve_entities="internal", no_network=True, huge_tree=False, remove_comments=True)
@@ -178,6 +221,8 @@ def read_svg(data, source="<drawing>"):
                       f"in the SVG namespace")
         return Drawing(source, [], False, {}, r.problems, r.warnings)
 
+    if not _within_limits(root, r):
+        return Drawing(source, [], False, {}, r.problems, r.warnings)
     shapes = _geometry(root, r)
     if shapes is None:
         return Drawing(source, [], False, {}, r.problems, r.warnings)
@@ -213,7 +258,10 @@ def read_svg(data, source="<drawing>"):
                       "'side yaw=90', holding the parts as filled shapes")
     if r.not_drawn:
         r.warnings.append("not drawn (only filled shapes become parts): " + ", ".join(r.not_drawn[:8])
-                          + (f" and {len(r.not_drawn) - 8} more" if len(r.not_drawn) > 8 else ""))
+                          + (f" and {len(r.not_drawn) - 8} more" if len(r.not_drawn) > 8 else "")
+                          + (" (hint: a clone is not a part, and never moves the shape it shows; Inkscape's "
+                             "Edit > Clone > Unlink Clone makes it a path, to label as a part of its own)"
+                             if r.clones else ""))
     if r.stroked:
         r.warnings.append("strokes are not drawn (only fills): " + ", ".join(r.stroked[:8])
                           + (f" and {len(r.stroked) - 8} more" if len(r.stroked) > 8 else ""))
@@ -221,12 +269,30 @@ def read_svg(data, source="<drawing>"):
 
 
 def read_svg_file(path):
-    """`read_svg` of a file (only regular files are opened)."""
+    """`read_svg` of a file (only regular files are read).
+
+    The file is opened without blocking and checked once open, so a FIFO, a
+    device or a link to one is refused without waiting on it, even if the path
+    changes between a check and the open.
+    """
     path = os.fspath(path)
+
+    def refused(message):
+        return Drawing(path, [], False, {}, [DrawingProblem(path, "", message)], [])
+
     if not os.path.isfile(path):
-        return Drawing(path, [], False, {}, [DrawingProblem(path, "", "no such file (or not a regular file)")], [])
-    with open(path, "rb") as f:
-        data = f.read(MAX_BYTES + 1)
+        return refused("no such file (or not a regular file)")
+    try:
+        fd = os.open(path, os.O_RDONLY | getattr(os, "O_NONBLOCK", 0) | getattr(os, "O_NOCTTY", 0))
+    except OSError as e:
+        return refused(f"cannot open the file: {e.strerror}")
+    with open(fd, "rb") as f:
+        if not stat.S_ISREG(os.fstat(f.fileno()).st_mode):
+            return refused("no such file (or not a regular file)")
+        try:
+            data = f.read(MAX_BYTES + 1)
+        except OSError as e:
+            return refused(f"cannot read the file: {e.strerror}")
     return read_svg(data, path)
 
 
@@ -323,6 +389,139 @@ def _describe(element):
     return f"<{tag} id={ident!r}>" if ident else f"<{tag}>"
 
 
+# -- limits -----------------------------------------------------------------
+
+_NUMBER = re.compile(r"[-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?")
+_WORD = re.compile(r"\S+")
+# Shapes in any namespace, as `_part_elements` takes them (lxml's "{*}" matches none too).
+_SHAPE_PATTERNS = tuple(f"{{*}}{tag}" for tag in sorted(SHAPE_TAGS))
+_NOT_DRAWN_PATTERNS = tuple(f"{{*}}{tag}" for tag in sorted(NOT_DRAWN_TAGS))
+
+
+def _count_at_most(items, limit):
+    """How many `items` there are, counted no further than ``limit + 1`` (a huge input costs no more)."""
+    return sum(1 for _ in itertools.islice(items, limit + 1))
+
+
+def _style_transforms(element):
+    """The ``transform`` declarations of an element's style (svgelements applies them as the attribute)."""
+    style = element.get("style")
+    if not style or "transform" not in style:
+        return ""
+    return " ".join(value for key, _, value in (item.partition(":") for item in style.split(";"))
+                    if key.strip() == "transform")
+
+
+def _within_limits(root, r):
+    """Whether the drawing is within the limits of this module (`MAX_ELEMENTS` to `MAX_DRAWN_PARTS`).
+
+    One pass over the XML tree, before svgelements reads anything: what is
+    over a limit becomes one located problem (the first found), and the
+    reading stops there.
+    """
+    from lxml import etree
+
+    numbers = classes = 0
+    chains = {}  # element -> numbers in the transforms from the root down to it
+    for count, element in enumerate(root.iter(), 1):
+        if count > MAX_ELEMENTS:
+            r.problem("", f"too many elements: over {MAX_ELEMENTS:,}, the limit (a character has hundreds; hint: "
+                          "delete what the drawing does not need, such as traced or hidden layers)")
+            return False
+        if not isinstance(element.tag, str):
+            continue
+        line = element.sourceline
+        attributes = len(element.attrib)
+        if attributes > MAX_ATTRIBUTES:
+            r.problem(_describe(element), f"{attributes:,} attributes, over the limit of {MAX_ATTRIBUTES} on one "
+                                          "element (hint: delete the ones the drawing does not need)", line)
+            return False
+        transform = (element.get("transform") or "") + " " + _style_transforms(element)
+        chain = chains.get(element.getparent(), 0)
+        if transform.strip():
+            chain += _count_at_most(_NUMBER.finditer(transform), MAX_TRANSFORM_NUMBERS)
+        if chain > MAX_TRANSFORM_NUMBERS:
+            r.problem(_describe(element), f"its transforms and its groups' hold over {MAX_TRANSFORM_NUMBERS} numbers "
+                                          "together, the limit (hint: Inkscape's Object > Transform, or ungrouping, "
+                                          "joins transforms)", line)
+            return False
+        if chain and len(element):
+            chains[element] = chain
+        names = element.get("class")
+        if names:
+            classes += _count_at_most(_WORD.finditer(names), MAX_CLASS_NAMES - classes)
+            if classes > MAX_CLASS_NAMES:
+                r.problem(_describe(element), f"over {MAX_CLASS_NAMES:,} class names in the drawing's class "
+                                              "attributes together, the limit (editors write one or two an element)",
+                          line)
+                return False
+        tag = etree.QName(element).localname
+        geometry = element.get("d") if tag == "path" else element.get("points") if tag in ("polygon", "polyline") \
+            else None
+        if tag in SHAPE_TAGS and geometry:
+            found = _count_at_most(_NUMBER.finditer(geometry), MAX_SHAPE_NUMBERS)
+            if found > MAX_SHAPE_NUMBERS:
+                r.problem(_describe(element), f"over {MAX_SHAPE_NUMBERS:,} numbers in its "
+                                              f"{'path data' if tag == 'path' else 'points'}, the limit for one shape "
+                                              "(hint: Inkscape's Path > Simplify, or split the shape)", line)
+                return False
+            numbers += found
+            if numbers > MAX_DRAWING_NUMBERS:
+                r.problem(_describe(element), f"over {MAX_DRAWING_NUMBERS:,} numbers in the path data and points of "
+                                              "every shape up to here, the limit for a drawing (hint: Path > "
+                                              "Simplify, or delete shapes the drawing does not need)", line)
+                return False
+    return _within_view_limits(root, r)
+
+
+def _within_view_limits(root, r):
+    """Whether the views and their shapes are within `MAX_VIEWS`, `MAX_KEY_VIEWS`, `MAX_PARTS`, `MAX_DRAWN_PARTS`.
+
+    The groups are found as `read_svg` finds them; every shape under a view
+    counts (an upper bound on its parts).
+    """
+    from lxml import etree
+
+    poses, loose = [], []
+    for child in root:
+        if not isinstance(child.tag, str) or etree.QName(child).localname != "g":
+            continue
+        label = _group_label(child)
+        if label.startswith("#"):
+            continue
+        if label.split()[:1] == ["pose"]:
+            poses.append((child, [g for g in child if isinstance(g.tag, str) and g.tag == f"{{{SVG_NS}}}g"
+                                  and not _group_label(g).startswith("#")]))
+        else:
+            loose.append(child)
+    key_views = 0
+    for group, views in ([(None, loose)] if loose else []) + poses:
+        where = f"pose group {_group_label(group)!r}" if group is not None else ""
+        if len(views) > MAX_VIEWS:
+            r.problem(where, f"{len(views):,} views, over the limit of {MAX_VIEWS} in one pose (a turnaround has "
+                             "up to about 16)", group.sourceline if group is not None else None)
+            return False
+        key_views += len(views)
+        if key_views > MAX_KEY_VIEWS:
+            r.problem(where, f"over {MAX_KEY_VIEWS:,} views in all poses together, the limit",
+                      group.sourceline if group is not None else None)
+            return False
+    drawn = 0
+    for view in loose + [v for _, views in poses for v in views]:
+        shapes = _count_at_most(view.iter(*_SHAPE_PATTERNS), MAX_PARTS)
+        if shapes > MAX_PARTS:
+            r.problem(f"layer {_describe(view)}", f"over {MAX_PARTS:,} shapes in one view, the limit for its parts "
+                                                  "(hint: join the shapes of one part into one path with Path > "
+                                                  "Combine)", view.sourceline)
+            return False
+        drawn += shapes
+        if drawn > MAX_DRAWN_PARTS:
+            r.problem(f"layer {_describe(view)}", f"over {MAX_DRAWN_PARTS:,} shapes in the views up to here, the limit "
+                                                  "for the parts of every view and pose together", view.sourceline)
+            return False
+    return True
+
+
 # -- structure --------------------------------------------------------------
 
 def _pose(group, label, r, shapes):
@@ -379,10 +578,13 @@ def _part_elements(group, r, hidden=False, opacity=1.0):
         if tag in SHAPE_TAGS:
             yield child, child, child_hidden, child_opacity
         elif tag == "g":
-            inner = [e for e in child.iter() if isinstance(e.tag, str) and etree.QName(e).localname in SHAPE_TAGS]
+            # Two shapes are enough to know (lxml's filter runs in C: nested groups cost no Python loop).
+            inner = list(itertools.islice(child.iter(*_SHAPE_PATTERNS), 2))
             if (_label(child) or child.get("data-name")) and len(inner) == 1:
                 # A labelled group around one shape is that part (Inkscape's groups keep their label).
                 shape = inner[0]
+                for other in child.iter(*_NOT_DRAWN_PATTERNS):
+                    _not_drawn(other, r)
                 chain_hidden, chain_opacity = child_hidden, child_opacity
                 for e in shape.iterancestors():
                     if e is child:
@@ -393,7 +595,19 @@ def _part_elements(group, r, hidden=False, opacity=1.0):
             else:
                 yield from _part_elements(child, r, child_hidden, child_opacity)
         elif tag in NOT_DRAWN_TAGS:
-            r.not_drawn.append(f"{_describe(child)} (line {child.sourceline})")
+            _not_drawn(child, r)
+
+
+def _not_drawn(element, r):
+    from lxml import etree
+
+    entry = f"{_describe(element)} (line {element.sourceline}"
+    if etree.QName(element).localname == "use":
+        r.clones = True
+        href = element.get(f"{{{XLINK_NS}}}href") or element.get("href")
+        if href:
+            entry += f", a clone of {href[:80]!r}"
+    r.not_drawn.append(entry + ")")
 
 
 def _style(element):
@@ -430,26 +644,51 @@ def _data_attributes(element):
 
 # -- geometry ---------------------------------------------------------------
 
+def _svgelements_names():
+    """The attribute (and style property) names svgelements reads, and the ones read here from its shapes."""
+    import svgelements as se
+
+    names = {value for name, value in vars(se).items() if name.startswith("SVG_ATTR_") and isinstance(value, str)}
+    return frozenset(names | {se.SVG_HREF, se.XLINK_HREF, "fill-rule", _KEY})
+
+
 def _geometry(root, r):
-    """svgelements' shapes for every shape element, by key (hidden ones included)."""
+    """svgelements' shapes for every shape element, by key (hidden ones included).
+
+    svgelements reads a copy of the tree without what it must not see:
+    ``<use>`` elements (clones are not parts, and svgelements would expand
+    them, exponentially for nested ones, giving each copy the key of the shape
+    it clones), and the attributes and style properties it does not read
+    (every element inherits its groups' attributes there, so unread ones would
+    only cost time).
+    """
     import copy
 
     import svgelements as se
     from lxml import etree
 
+    names = _svgelements_names()
     doc = copy.deepcopy(root)
+    clones = []
     for k, element in enumerate(doc.iter()):
         if not isinstance(element.tag, str):
             continue
+        if element.tag == f"{{{SVG_NS}}}use":
+            clones.append(element)
+        for name in [name for name in element.attrib.keys() if name not in names]:
+            del element.attrib[name]
         element.set(_KEY, str(k))
         # svgelements skips what is not rendered; hidden parts still have shapes.
         style = element.get("style")
         if style is not None:
-            element.set("style", re.sub(r"(display\s*:\s*none|visibility\s*:\s*(hidden|collapse))\s*;?", "", style))
+            style = re.sub(r"(display\s*:\s*none|visibility\s*:\s*(hidden|collapse))\s*;?", "", style)
+            element.set("style", ";".join(item for item in style.split(";") if item.split(":")[0].strip() in names))
         if element.get("display") == "none":
             del element.attrib["display"]
         if element.get("visibility") in ("hidden", "collapse"):
             del element.attrib["visibility"]
+    for element in clones:
+        element.getparent().remove(element)
     keyed = {}
     for k, element in enumerate(root.iter()):
         if isinstance(element.tag, str):
@@ -520,7 +759,12 @@ def _fill(element, shape, where, line, r):
         return None
     value = str(value).strip()
     if value.startswith("url("):
-        stop = _first_gradient_stop(element, value)
+        try:
+            stop = _first_gradient_stop(element, value, r)
+        except _ChainTooLong:
+            r.problem(where, f"fill {value[:80]}: the gradient's href chain is longer than {MAX_GRADIENT_LINKS} links, "
+                             "the limit (editors write one or two: a gradient with the stops, one that uses them)", line)
+            return None
         if stop is None:
             r.problem(where, f"fill {value} names no gradient with stops", line)
             return None
@@ -543,18 +787,34 @@ def _fill(element, shape, where, line, r):
     return np.array([c.red / 255.0, c.green / 255.0, c.blue / 255.0, alpha])
 
 
-def _first_gradient_stop(element, url):
+class _ChainTooLong(ValueError):
+    """A gradient href chain over `MAX_GRADIENT_LINKS` links."""
+
+
+def _first_gradient_stop(element, url, r):
+    """The (color, opacity) of the first stop along a gradient's href chain, or None.
+
+    Raises
+    ------
+    _ChainTooLong
+    """
     m = re.fullmatch(r"url\(\s*['\"]?#([^'\")]+)['\"]?\s*\)", url)
     if m is None:
         return None
-    root = element.getroottree().getroot()
+    if r.ids is None:
+        # One index for every fill (a search of the tree per link would be quadratic in long chains).
+        r.ids = {}
+        for e in element.getroottree().getroot().iter():
+            if isinstance(e.tag, str) and e.get("id") is not None:
+                r.ids.setdefault(e.get("id"), e)
     ident, seen = m.group(1), set()
     while ident and ident not in seen:
+        if len(seen) >= MAX_GRADIENT_LINKS:
+            raise _ChainTooLong(url)
         seen.add(ident)
-        found = root.xpath("//*[@id=$i]", i=ident)
-        if not found:
+        grad = r.ids.get(ident)
+        if grad is None:
             return None
-        grad = found[0]
         stops = [s for s in grad if isinstance(s.tag, str) and s.tag == f"{{{SVG_NS}}}stop"]
         if stops:
             s = stops[0]
@@ -589,6 +849,29 @@ def _loops(shape, matrix, where, line, r):
         r.problem(where, "the shape has no area (zero size)", line)
         return None
     step = size / 300.0
+    # How many points each curve flattens to, all counted before any is made (a path of many
+    # curves, or of curves much longer than the shape is wide, asks for millions).
+    counts = []
+    for seg in segments:
+        if isinstance(seg, (se.Move, se.Close, se.Line)):
+            counts.append(1)
+            continue
+        est = _rough_length(seg)
+        if not math.isfinite(est):
+            r.problem(where, "a curve or arc of the outline has no finite points (an arc radius or a control point "
+                             "too large?): redraw it", line)
+            return None
+        counts.append(max(8, min(2000, int(math.ceil(est / step)))))
+    total = sum(counts)
+    if total > MAX_PART_POINTS:
+        r.problem(where, f"the outline's curves flatten to {total:,} points, over the limit of {MAX_PART_POINTS:,} "
+                         "for one part (hint: Inkscape's Path > Simplify)", line)
+        return None
+    r.points += total
+    if r.points > MAX_DRAWING_POINTS:
+        r.problem(where, f"the outlines of the parts up to here flatten to over {MAX_DRAWING_POINTS:,} points, the "
+                         "limit for a drawing (hint: Path > Simplify, or fewer views or parts)", line)
+        return None
     loops, points, nodes, start = [], [], [], None
     closed_flags = []
 
@@ -606,7 +889,7 @@ def _loops(shape, matrix, where, line, r):
         loops.append((p[keep], n[keep]))
         closed_flags.append(closed)
 
-    for seg in segments:
+    for seg, count in zip(segments, counts):
         if isinstance(seg, se.Move):
             finish(False)
             points, nodes = [], []
@@ -620,10 +903,12 @@ def _loops(shape, matrix, where, line, r):
             points.append((seg.end.x, -seg.end.y))
             nodes.append(True)
         else:
-            est = _rough_length(seg)
-            count = max(8, min(2000, int(math.ceil(est / step))))
             t = np.linspace(0.0, 1.0, count + 1)[1:]
             pts = np.asarray(seg.npoint(t), dtype=float)
+            if not np.all(np.isfinite(pts)):
+                r.problem(where, "a curve or arc of the outline has no finite points (an arc radius or a control "
+                                 "point too large?): redraw it", line)
+                return None
             for k, (x, y) in enumerate(pts):
                 points.append((x, -y))
                 nodes.append(k == len(pts) - 1)
