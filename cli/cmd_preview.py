@@ -7,6 +7,11 @@ bytes for a page opened from file://) or, with --embed, into it. With --serve th
 on 127.0.0.1 and reloads whenever FILE is saved (a drawing or model is exported again); a save
 that fails keeps the last good version on screen and shows the error in the page. See
 docs/preview.md.
+
+The server (`PreviewServer`) is an asyncio event loop on its own thread, with a deadline for each
+request's head: slow or idle clients cannot hold what other requests need. The reloads are the
+watcher's (`toon25d.source_watcher.SourceWatcher`), in a loader process the server's loop never
+waits on.
 """
 import asyncio
 import http
@@ -334,6 +339,9 @@ class PreviewServer:
 
 def serve(path, port=DEFAULT_PORT, view=(0.0, 0.0, 0.0), mode="smooth", time_=0.0, seconds=None, log=None):
     """Serve FILE's page on 127.0.0.1:`port` until Ctrl+C (or `seconds`), reloading FILE on every save.
+
+    The first version is loaded here (an error raises `UserError`); the later ones by the
+    watcher's loader process, polled every `POLL_SECONDS`.
 
     Returns
     -------

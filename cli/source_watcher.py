@@ -204,16 +204,18 @@ class SourceWatcher:
         loader = self._loader_ready()
         if loader is None:
             return _ThreadJob(self.load, self.path, sig, now)
-        return _ProcessJob(loader, self.load, self.path, sig, now)
+        return _ProcessJob(loader, self.path, sig, now)
 
     def _loader_ready(self):
         """The loader process (started if need be), or None when `load` does not pickle."""
-        if self._loader is None or not self._loader.alive():
+        if self._loader is not None and (self._loader.load is not self.load or not self._loader.alive()):
+            self._loader.kill()  # `load` was replaced, or the process died
+            self._loader = None
+        if self._loader is None:
             try:
-                pickle.dumps(self.load)
+                self._loader = _Loader(self.load)
             except (pickle.PicklingError, TypeError, AttributeError):
                 return None
-            self._loader = _Loader(self.load)
         return self._loader
 
     def _stop_job(self):
@@ -254,41 +256,49 @@ _STARTED = "toon25d-loader: started"  # sent when a load begins: a new loader fi
 
 
 def _loader_main(conn):
-    """The loader process: ``(load, path)`` in, `_STARTED` then `_load_lines` out, one at a time,
-    until the pipe closes.
+    """The loader process: ``(path, pickled load)`` in, `_STARTED` then `_load_lines` out, one at a
+    time, until the pipe closes.
 
     A path of None only imports `load`'s module (the warm-up, while no save is waiting).
     """
     signal.signal(signal.SIGINT, signal.SIG_IGN)  # Ctrl+C is the parent's; it stops this process
     while True:
         try:
-            load, path = conn.recv()
+            path, pickled = conn.recv()
         except (EOFError, OSError):
             return  # the parent is gone
-        except Exception as e:  # noqa: BLE001  `load` failed to import here: say so, keep serving
-            load, path = None, f"cannot load in the loader process: {type(e).__name__}: {e}"
+        try:
+            load = pickle.loads(pickled)
+        except Exception as e:  # noqa: BLE001  `load`'s module does not import here: say so, keep serving
+            load = f"cannot load in the loader process: {type(e).__name__}: {e}"
         if path is None:
             continue
-        conn.send(_STARTED)
-        result = [path] if load is None else _load_lines(load, path)
         try:
-            conn.send(result)
-        except (pickle.PicklingError, TypeError, AttributeError) as e:
-            conn.send([f"the loaded model cannot be handed over: {e}"])
+            conn.send(_STARTED)
+            result = [load] if isinstance(load, str) else _load_lines(load, path)
+            try:
+                conn.send(result)
+            except (pickle.PicklingError, TypeError, AttributeError) as e:
+                conn.send([f"the loaded model cannot be handed over: {e}"])
         except OSError:
-            return
+            return  # the parent closed the pipe
 
 
 class _Loader:
-    """A loader process (spawned: it shares no lock or thread with the window or the server)."""
+    """A loader process for one `load` (spawned: it shares no lock or thread with the window or
+    the server)."""
 
     def __init__(self, load):
+        self.load, self.pickled = load, pickle.dumps(load)
         context = multiprocessing.get_context("spawn")
         self.conn, child = context.Pipe()
         self.process = context.Process(target=_loader_main, args=(child,), name="toon25d-reload", daemon=True)
         self.process.start()
         child.close()
-        self.conn.send((load, None))
+        self.conn.send((None, self.pickled))
+
+    def send(self, path):
+        self.conn.send((path, self.pickled))
 
     def alive(self):
         return self.process.is_alive()
@@ -303,10 +313,10 @@ class _ProcessJob:
     """One load in the loader process. Its deadline counts from when the load began there (a
     loader started for it imports its modules first) or, until then, from when it was sent."""
 
-    def __init__(self, loader, load, path, sig, started):
+    def __init__(self, loader, path, sig, started):
         self.loader, self.sig, self.started = loader, sig, started
         self.value = self._pending = object()
-        loader.conn.send((load, path))
+        loader.send(path)
 
     def done(self, now):
         conn = self.loader.conn

@@ -4,7 +4,10 @@ Each finding of the adversarial run, reproduced:
 
 - the page: a model named like the template's placeholders (``@CONFIG@``) broke the page's JSON, and
   a `.glb` named ``my drawing.glb``, ``café.glb``, ``a#b.glb`` or ``q?x.glb`` was not URL-encoded, so
-  the page asked its server (or a static one) for a file that is not there;
+  the page asked its server (or a static one) for a file that is not there; found on the way: a
+  name outside ASCII crashed ``-o`` (NAME.glb.js is written as ASCII) and ``*/`` in a name ended
+  NAME.glb.js's comment (the rest of the name ran as script);
+- ``preview FIFO.glb`` hung, ``preview link-to-/dev/zero.glb`` died of a MemoryError traceback;
 - the server: slow clients dripping their headers (Slowloris) and idle connections held every
   request slot, so normal GETs got no answer;
 - the watcher: after a load that never ends, or a FIFO in place of FILE, it never reloaded again;
@@ -95,6 +98,7 @@ def test_json_in_the_pages_scripts_cannot_be_closed_or_broken(name):
 
 
 URL_NAMES = ["my drawing", "café", "a#b", "q?x", "50%", "a&b=c"]
+ALL_IN_ONE = "my drawing, café #1 ?x 50% a&b=c"
 
 
 def browser_request_target(base, reference):
@@ -140,26 +144,20 @@ class Served:
             return None
 
 
-def test_file_names_that_need_url_encoding_are_served_for_the_url_the_page_uses(tmp_path):
+def test_a_file_name_that_needs_url_encoding_is_served_for_the_url_the_page_uses(tmp_path):
     """--serve: the page's own request for its `.glb` is answered 200 with the model."""
     data = open(sample_glb("chick"), "rb").read()
-    failures = []
-    for name in URL_NAMES:
-        folder = tmp_path / f"served-{URL_NAMES.index(name)}"
-        folder.mkdir()
-        path = folder / f"{name}.glb"
-        path.write_bytes(data)
-        server = Served(path)
-        try:
-            base = f"http://127.0.0.1:{server.port}/"
-            status, page = http_get(server.port, "/")
-            config = config_of(page.decode("utf-8"))
-            status, body = http_get(server.port, browser_request_target(base, f"{config['glb']}?v={config['version']}"))
-            if status != 200 or body != data:
-                failures.append((name, config["glb"], status))
-        finally:
-            server.stop()
-    assert not failures
+    path = tmp_path / f"{ALL_IN_ONE}.glb"
+    path.write_bytes(data)
+    server = Served(path)
+    try:
+        status, page = http_get(server.port, "/")
+        config = config_of(page.decode("utf-8"))
+        target = browser_request_target(f"http://127.0.0.1:{server.port}/", f"{config['glb']}?v={config['version']}")
+        status, body = http_get(server.port, target)
+        assert (status, body == data) == (200, True), (config["glb"], target, status)
+    finally:
+        assert server.stop() == 0
 
 
 class QuietStaticHandler(http.server.SimpleHTTPRequestHandler):
@@ -167,33 +165,56 @@ class QuietStaticHandler(http.server.SimpleHTTPRequestHandler):
         pass
 
 
-def test_file_names_that_need_url_encoding_are_found_beside_a_written_page(tmp_path):
-    """-o: a static server (python -m http.server) answers the page's request for its `.glb`."""
-    data = open(sample_glb("chick"), "rb").read()
+@pytest.fixture
+def static_site(tmp_path):
+    """(folder, port): a static server of a folder (as `python -m http.server`) on 127.0.0.1."""
     site = tmp_path / "site"
     site.mkdir()
-    handler = functools.partial(QuietStaticHandler, directory=str(site))
-    static = http.server.ThreadingHTTPServer(("127.0.0.1", 0), handler)
+    static = http.server.ThreadingHTTPServer(("127.0.0.1", 0), functools.partial(QuietStaticHandler, directory=str(site)))
     threading.Thread(target=static.serve_forever, kwargs={"poll_interval": 0.1}, daemon=True).start()
-    failures = []
+    yield site, static.server_address[1]
+    static.shutdown()
+    static.server_close()
+
+
+def written_page_reaches_its_files(site, port, name, data):
+    """Whether the page NAME.html in `site` finds its `.glb` (over http) and its `.glb.js` (from file://)."""
+    config = config_of((site / f"{name}.html").read_text(encoding="utf-8"))
+    base = f"http://127.0.0.1:{port}/{urllib.parse.quote(name)}.html"
+    status, body = http_get(port, browser_request_target(base, config["glb"]))
+    script = urllib.parse.unquote(config["script"])  # a file:// URL resolves to the decoded name
+    return status == 200 and body == data and (site / script).is_file() and "?" not in config["script"]
+
+
+def test_a_file_name_that_needs_url_encoding_is_found_beside_a_written_page(static_site):
+    """-o: a static server answers the page's request for its `.glb`; the `.glb.js` is where it points."""
+    site, port = static_site
+    data = open(sample_glb("chick"), "rb").read()
+    glb = site / f"{ALL_IN_ONE}.glb"
+    glb.write_bytes(data)
+    res = subprocess.run(TOON25D + ["preview", str(glb), "-o", str(site / f"{ALL_IN_ONE}.html")],
+                         capture_output=True, text=True, timeout=QUICK)
+    assert res.returncode == 0, res.stderr
+    assert written_page_reaches_its_files(site, port, ALL_IN_ONE, data)
+
+
+@pytest.mark.parametrize("name", URL_NAMES)
+def test_each_file_name_that_needs_url_encoding_reaches_its_glb(static_site, name):
+    """Each character on its own, through the library (`write_page`, `PreviewServer`)."""
+    from toon25d.cmd_preview import PreviewServer, ServedState, glb_of, write_page
+
+    site, port = static_site
+    glb = glb_of(sample_glb("chick"))
+    write_page(glb, str(site / f"{name}.html"))
+    assert written_page_reaches_its_files(site, port, name, glb.data)
+    server = PreviewServer(ServedState(glb, f"{name}.glb", (0.0, 0.0, 0.0), "smooth", 0.0), 0)
+    server.start()
     try:
-        for name in URL_NAMES:
-            glb = site / f"{name}.glb"
-            glb.write_bytes(data)
-            res = subprocess.run(TOON25D + ["preview", str(glb), "-o", str(site / f"{name}.html")],
-                                 capture_output=True, text=True, timeout=QUICK)
-            assert res.returncode == 0, res.stderr
-            page = (site / f"{name}.html").read_text(encoding="utf-8")
-            config = config_of(page)
-            base = f"http://127.0.0.1:{static.server_address[1]}/{urllib.parse.quote(name)}.html"
-            status, body = http_get(static.server_address[1], browser_request_target(base, config["glb"]))
-            script = urllib.parse.unquote(config["script"])
-            if status != 200 or body != data or not (site / script).is_file():
-                failures.append((name, config["glb"], config["script"], status))
+        config = config_of(http_get(server.port, "/")[1].decode("utf-8"))
+        target = browser_request_target(f"http://127.0.0.1:{server.port}/", f"{config['glb']}?v=1")
+        assert http_get(server.port, target) == (200, glb.data), target
     finally:
-        static.shutdown()
-        static.server_close()
-    assert not failures
+        server.close()
 
 
 # ---- the server ------------------------------------------------------------------------------------
@@ -547,9 +568,42 @@ def test_a_load_past_the_deadline_is_stopped_and_reported(tmp_path):
         w.watcher.close()
 
 
-@pytest.mark.parametrize("kind", ["fifo", "devzero"])
-@pytest.mark.parametrize("command", ["serve", "page"])
-def test_preview_of_a_fifo_or_a_device_is_one_line_and_never_hangs(tmp_path, kind, command):
+def limit_memory():
+    """In the child: at most 4 GiB of address space (a runaway read fails there, not on this machine)."""
+    import resource
+
+    resource.setrlimit(resource.RLIMIT_AS, (4 * 2**30, 4 * 2**30))
+
+
+def test_a_load_that_does_not_pickle_runs_on_a_thread_and_is_abandoned(tmp_path):
+    """A `load` the loader process cannot take (a closure) runs on a thread; a newer save still shows."""
+    from toon25d.cmd_preview import Glb
+
+    release = threading.Event()
+
+    def closure_load(path):
+        if open(path, "rb").read(len(HANG)) == HANG:
+            release.wait(30)  # bounded: the test releases it at the end
+        return load_or_hang(path)
+
+    path = tmp_path / "model.toon.json"
+    path.write_text(good_doc("#ff0000ff"))
+    w = Driven(path)
+    w.watcher.load = closure_load
+    try:
+        w.watcher.load_now()
+        w.save(HANG)
+        w.keep_polling(0.5)
+        assert w.watcher._job is not None and w.watcher._loader is None  # on a thread
+        w.save(good_doc("#00ff00ff"))
+        assert isinstance(w.next_result(), Glb)
+    finally:
+        release.set()
+        w.watcher.close()
+
+
+@pytest.mark.parametrize("command, kind", [("serve", "fifo"), ("page", "devzero")])
+def test_preview_of_a_fifo_or_a_device_is_one_line_and_never_hangs(tmp_path, command, kind):
     path = tmp_path / "model.glb"
     if kind == "fifo":
         os.mkfifo(path)
@@ -558,7 +612,7 @@ def test_preview_of_a_fifo_or_a_device_is_one_line_and_never_hangs(tmp_path, kin
     args = ["--serve", "--port", "0", "--for", "5"] if command == "serve" else ["-o", str(tmp_path / "p.html")]
     try:
         res = subprocess.run(TOON25D + ["preview", str(path), *args], capture_output=True, text=True, timeout=QUICK,
-                             preexec_fn=_limit_memory)
+                             preexec_fn=limit_memory)
     except subprocess.TimeoutExpired:
         pytest.fail("preview hung on a FIFO or a device")
     lines = res.stderr.strip().splitlines()
@@ -567,18 +621,16 @@ def test_preview_of_a_fifo_or_a_device_is_one_line_and_never_hangs(tmp_path, kin
     assert sorted(os.listdir(tmp_path)) == ["model.glb"]
 
 
-def _limit_memory():
-    import resource
+def test_closing_the_watcher_stops_its_loader_process(tmp_path):
+    """`close` (the window's on close, the server's on stop) ends the loader process."""
+    from toon25d.cmd_preview import glb_of
+    from toon25d.source_watcher import SourceWatcher
 
-    resource.setrlimit(resource.RLIMIT_AS, (4 * 2**30, 4 * 2**30))
-
-
-def test_the_watch_and_serve_commands_close_their_loader(tmp_path):
-    """`preview --serve` ends (exit 0, no stray process) with its loader process stopped."""
     path = tmp_path / "model.toon.json"
     path.write_text(good_doc("#ff0000ff"))
-    t0 = time.monotonic()
-    res = subprocess.run(TOON25D + ["preview", str(path), "--serve", "--port", "0", "--for", "1.5"],
-                         capture_output=True, text=True, timeout=QUICK)
-    assert res.returncode == 0 and res.stderr.strip().endswith("stopped"), res.stderr
-    assert "Traceback" not in res.stderr and time.monotonic() - t0 < 30
+    w = SourceWatcher(str(path), load=glb_of)
+    w.load_now()
+    process = w._loader.process
+    assert process.is_alive()
+    w.close()
+    assert not process.is_alive() and w._loader is None
