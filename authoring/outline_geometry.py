@@ -1,6 +1,10 @@
 """Plain array functions on closed outlines (polygons as (m, 2) point arrays, no repeated last point)."""
 import numpy as np
 
+# Point-edge pairs compared at once: the (points, edges) temporaries stay near 32 MB each however
+# long an outline is (every point's result is the same for any split of the points).
+PAIRS_AT_ONCE = 2048 * 2048
+
 
 def polygon_area(outline):
     """Signed area of a closed polygon (positive when counter-clockwise).
@@ -115,14 +119,20 @@ def distance_to_loops(points, loops):
         ab = b - a
         length2 = np.maximum((ab * ab).sum(-1), 1e-300)
         # Chunks keep the (q, m) temporaries small for big drawings.
-        for lo in range(0, len(points), 2048):
-            p = points[lo:lo + 2048]
+        rows = _rows_at_once(len(a))
+        for lo in range(0, len(points), rows):
+            p = points[lo:lo + rows]
             ap = p[:, None, :] - a[None]
             t = np.clip((ap * ab).sum(-1) / length2, 0.0, 1.0)
             nearest = a[None] + t[..., None] * ab[None]
             d = np.linalg.norm(p[:, None, :] - nearest, axis=-1).min(axis=1)
-            best[lo:lo + 2048] = np.minimum(best[lo:lo + 2048], d)
+            best[lo:lo + rows] = np.minimum(best[lo:lo + rows], d)
     return best
+
+
+def _rows_at_once(edges):
+    """Points to compare with `edges` edges at once: 2048, fewer for outlines longer than that."""
+    return max(1, min(2048, PAIRS_AT_ONCE // max(1, edges)))
 
 
 def inside_loops(points, loops):
@@ -138,12 +148,14 @@ def inside_loops(points, loops):
     inside : (q,) bool array
     """
     count = np.zeros(len(points), dtype=np.int64)
-    x, y = points[:, 0:1], points[:, 1:2]
     for outline in loops:
         ax, ay = outline[:, 0], outline[:, 1]
         bx, by = np.roll(ax, -1), np.roll(ay, -1)
-        crosses = (ay > y) != (by > y)
-        with np.errstate(divide="ignore", invalid="ignore"):
-            xcross = ax + (y - ay) * (bx - ax) / (by - ay)
-        count += (crosses & (x < xcross)).sum(axis=1)
+        rows = _rows_at_once(len(outline))
+        for lo in range(0, len(points), rows):
+            x, y = points[lo:lo + rows, 0:1], points[lo:lo + rows, 1:2]
+            crosses = (ay > y) != (by > y)
+            with np.errstate(divide="ignore", invalid="ignore"):
+                xcross = ax + (y - ay) * (bx - ax) / (by - ay)
+            count[lo:lo + rows] += (crosses & (x < xcross)).sum(axis=1)
     return count % 2 == 1

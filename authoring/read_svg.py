@@ -61,6 +61,9 @@ MAX_DRAWING_NUMBERS = 150_000
 MAX_TRANSFORM_NUMBERS = 600
 # Class names in all class attributes together: each one looks up the element's style rules.
 MAX_CLASS_NAMES = 100_000
+# Characters in all <style> sheets together (Illustrator writes a few kilobytes): each selector of
+# each rule is merged into that selector's properties.
+MAX_STYLESHEET = 256 * 1024
 # Key views in one pose (each pair is compared for the same rotation) and in all poses.
 MAX_VIEWS = 100
 MAX_KEY_VIEWS = 1_000
@@ -69,9 +72,12 @@ MAX_PARTS = 1_000
 MAX_DRAWN_PARTS = 10_000
 # Links in a gradient's href chain (editors write one or two: stops, and a gradient that uses them).
 MAX_GRADIENT_LINKS = 64
+# Subpaths (outlines and holes) of one part: they are nested by testing every pair.
+MAX_PART_LOOPS = 200
 # Points of one part's outlines once its curves are flattened (a smooth outline is about 1,000),
-# and of every part in every view together: the meshing and matching work on these points.
-MAX_PART_POINTS = 50_000
+# and of every part in every view together: the meshing and matching work on these points, and
+# the import's outline distance compares every drawn point with every boundary edge.
+MAX_PART_POINTS = 20_000
 MAX_DRAWING_POINTS = 4_000_000
 
 
@@ -392,7 +398,6 @@ def _describe(element):
 # -- limits -----------------------------------------------------------------
 
 _NUMBER = re.compile(r"[-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?")
-_WORD = re.compile(r"\S+")
 # Shapes in any namespace, as `_part_elements` takes them (lxml's "{*}" matches none too).
 _SHAPE_PATTERNS = tuple(f"{{*}}{tag}" for tag in sorted(SHAPE_TAGS))
 _NOT_DRAWN_PATTERNS = tuple(f"{{*}}{tag}" for tag in sorted(NOT_DRAWN_TAGS))
@@ -401,15 +406,6 @@ _NOT_DRAWN_PATTERNS = tuple(f"{{*}}{tag}" for tag in sorted(NOT_DRAWN_TAGS))
 def _count_at_most(items, limit):
     """How many `items` there are, counted no further than ``limit + 1`` (a huge input costs no more)."""
     return sum(1 for _ in itertools.islice(items, limit + 1))
-
-
-def _style_transforms(element):
-    """The ``transform`` declarations of an element's style (svgelements applies them as the attribute)."""
-    style = element.get("style")
-    if not style or "transform" not in style:
-        return ""
-    return " ".join(value for key, _, value in (item.partition(":") for item in style.split(";"))
-                    if key.strip() == "transform")
 
 
 def _within_limits(root, r):
@@ -421,8 +417,7 @@ def _within_limits(root, r):
     """
     from lxml import etree
 
-    numbers = classes = 0
-    chains = {}  # element -> numbers in the transforms from the root down to it
+    numbers = classes = sheets = 0
     for count, element in enumerate(root.iter(), 1):
         if count > MAX_ELEMENTS:
             r.problem("", f"too many elements: over {MAX_ELEMENTS:,}, the limit (a character has hundreds; hint: "
@@ -436,24 +431,19 @@ def _within_limits(root, r):
             r.problem(_describe(element), f"{attributes:,} attributes, over the limit of {MAX_ATTRIBUTES} on one "
                                           "element (hint: delete the ones the drawing does not need)", line)
             return False
-        transform = (element.get("transform") or "") + " " + _style_transforms(element)
-        chain = chains.get(element.getparent(), 0)
-        if transform.strip():
-            chain += _count_at_most(_NUMBER.finditer(transform), MAX_TRANSFORM_NUMBERS)
-        if chain > MAX_TRANSFORM_NUMBERS:
-            r.problem(_describe(element), f"its transforms and its groups' hold over {MAX_TRANSFORM_NUMBERS} numbers "
-                                          "together, the limit (hint: Inkscape's Object > Transform, or ungrouping, "
-                                          "joins transforms)", line)
-            return False
-        if chain and len(element):
-            chains[element] = chain
         names = element.get("class")
-        if names:
-            classes += _count_at_most(_WORD.finditer(names), MAX_CLASS_NAMES - classes)
+        if names is not None:
+            classes += names.count(" ") + 1  # svgelements splits at every space
             if classes > MAX_CLASS_NAMES:
                 r.problem(_describe(element), f"over {MAX_CLASS_NAMES:,} class names in the drawing's class "
                                               "attributes together, the limit (editors write one or two an element)",
                           line)
+                return False
+        if _svgelements_tag(element) == "style" and element.text:
+            sheets += len(element.text)
+            if sheets > MAX_STYLESHEET:
+                r.problem(_describe(element), f"over {MAX_STYLESHEET:,} characters in the drawing's <style> sheets "
+                                              "together, the limit (editors write a few thousand)", line)
                 return False
         tag = etree.QName(element).localname
         geometry = element.get("d") if tag == "path" else element.get("points") if tag in ("polygon", "polyline") \
@@ -642,6 +632,196 @@ def _data_attributes(element):
             if isinstance(k, str) and k.startswith("data-toon25d-") and k != _KEY}
 
 
+# -- stylesheets -------------------------------------------------------------
+
+def _strip_css_comments(text):
+    """``re.sub(svgelements.REGEX_CSS_COMMENT, "", text)`` in linear time (the pattern is quadratic on an
+    unclosed ``/*``): ``/* ... */``, and ``//`` to the end of its line."""
+    out, i, n = [], 0, len(text)
+    unclosed = False  # no '*/' after some '/*': every later '/*' is no comment either
+    while True:
+        j = text.find("/", i)
+        if j < 0 or j + 1 >= n:
+            out.append(text[i:])
+            return "".join(out)
+        after = text[j + 1]
+        if after == "*" and not unclosed:
+            end = text.find("*/", j + 2)
+            if end >= 0:
+                out.append(text[i:j])
+                i = end + 2
+                continue
+            unclosed = True
+        if after == "/":
+            end = text.find("\n", j + 2)
+            out.append(text[i:j])
+            i = n if end < 0 else end
+            continue
+        out.append(text[i:j + 1])
+        i = j + 1
+
+
+def _css_rules(text):
+    """``re.findall(svgelements.REGEX_CSS_STYLE, text)`` in linear time (the pattern is quadratic on text
+    without braces): (selectors, declarations) pairs, as ``SELECTORS { DECLARATIONS }`` matches."""
+    rules, p, n = [], 0, len(text)
+    while p < n:
+        q = text.find("{", p)
+        if q < 0:
+            break
+        if q == p:
+            p += 1
+            continue
+        r = text.find("}", q + 1)
+        if r < 0:
+            break
+        if r == q + 1:
+            p = q + 1
+            continue
+        body = text[q + 1:r]
+        lead = len(body) - len(body.lstrip())
+        rules.append((text[p:q], body[min(lead, len(body) - 1):]))
+        p = r + 1
+    return rules
+
+
+def _declaration(item, names):
+    """What one ';'-separated style item sets, as svgelements reads it: ``KEY:VALUE`` (exactly one ':')."""
+    parts = item.split(":")
+    if len(parts) == 2:
+        key = parts[0].strip()
+        if key in names:
+            return {key: parts[1].strip()}
+    return {}
+
+
+class _Rules:
+    """One selector's declarations, as svgelements keeps them: the text of its rules joined by ';'.
+
+    The text may be as long as the sheet, so it is kept as what matters of
+    it: its ';'-separated items' count, the first and last items verbatim
+    (svgelements runs the ``*`` rules' last item into the tag rules' first),
+    and what the items between set (`middle`, the last of each property wins).
+    """
+
+    __slots__ = ("count", "first", "middle", "last")
+
+    def __init__(self, count, first, middle, last):
+        self.count, self.first, self.middle, self.last = count, first, middle, last
+
+    @classmethod
+    def of(cls, text, names):
+        items = text.split(";")
+        middle = {}
+        for item in items[1:-1]:
+            middle.update(_declaration(item, names))
+        return cls(len(items), items[0], middle, items[-1])
+
+    def every(self, names):
+        """What all the items set."""
+        if self.count == 1:
+            return _declaration(self.first, names)
+        return {**_declaration(self.first, names), **self.middle, **_declaration(self.last, names)}
+
+    def but_last(self, names):
+        return {} if self.count == 1 else {**_declaration(self.first, names), **self.middle}
+
+    def but_first(self, names):
+        return {} if self.count == 1 else {**self.middle, **_declaration(self.last, names)}
+
+    def then(self, other, names):
+        """This text with `other` appended as svgelements appends a rule: a ';' between, unless it ends with one."""
+        if self.count >= 2 and self.last == "":
+            return _Rules(self.count - 1 + other.count, self.first, {**self.middle, **other.but_last(names)}, other.last)
+        return _Rules(self.count + other.count, self.first, {**self.but_first(names), **other.but_last(names)},
+                      other.last)
+
+    def run_into(self, other, names):
+        """What this text followed directly by `other` sets (svgelements' ``*`` rules, then the tag's)."""
+        return {**self.but_last(names), **_declaration(self.last + other.first, names), **other.but_first(names)}
+
+
+def _apply_stylesheets(doc, names):
+    """Give every element of svgelements' copy its stylesheet properties inline, then empty the sheets.
+
+    svgelements joins the text of every rule that matches an element into its
+    style and parses that text again for each element: a long sheet times many
+    elements takes hours, and its patterns take quadratic time on some text.
+    Here each rule is parsed once (`_css_rules`), and each element gets, as
+    its inline style, the properties svgelements would have given it (among
+    `names`, the ones it reads): the rules of the sheets before it in the
+    document, in svgelements' order (``*``, its tag, ``#id``, then for each
+    class ``.class`` and ``tag.class``, then its own style), the last of each
+    property winning; nothing for an element under ``display:none`` (nor for
+    the sheets there). The class attributes go too.
+    """
+    from lxml import etree
+
+    rules = {}
+    joined = {}  # (the * rules, a tag's rules) -> what they set run together
+    hidden = set()  # elements svgelements does not look into (display:none)
+    display = {None: None}
+    for event, element in etree.iterwalk(doc, events=("start", "end")):
+        if not isinstance(element.tag, str):
+            continue
+        parent = element.getparent()
+        if event == "end":
+            if element not in hidden and _svgelements_tag(element) == "style":
+                text = _strip_css_comments(element.text or "").strip()
+                for selectors, body in _css_rules(text):
+                    parsed = _Rules.of(body.strip(), names)
+                    for selector in selectors.strip().split(","):
+                        selector = selector.strip()
+                        rules[selector] = rules[selector].then(parsed, names) if selector in rules else parsed
+            continue
+        if parent in hidden:
+            hidden.add(element)
+            continue
+        if rules:
+            tag = _svgelements_tag(element)
+            star, own = rules.get("*"), rules.get(tag)
+            if star is not None and own is not None:
+                if (star, own) not in joined:
+                    joined[(star, own)] = star.run_into(own, names)
+                css = dict(joined[(star, own)])
+            elif star is not None or own is not None:
+                css = (star if star is not None else own).every(names)
+            else:
+                css = {}
+            matched = [rules.get("#" + element.get("id"))] if element.get("id") is not None else []
+            for name in (element.get("class") or "").split(" ") if element.get("class") is not None else ():
+                matched += [rules.get("." + name), rules.get(f"{tag}.{name}")]
+            for selected in matched:
+                if selected is not None:
+                    css.update(selected.every(names))
+            if css:
+                inline = element.get("style")
+                text = ";".join(f"{key}:{value}" for key, value in css.items())
+                element.set("style", text + (";" + inline if inline else "") if inline is not None else text)
+        if element.get("class") is not None:
+            del element.attrib["class"]
+        own_display = _declarations_of(element.get("style"), names).get("display", element.get("display"))
+        display[element] = own_display if own_display is not None else display.get(parent)
+        if display[element] is not None and display[element].lower() == "none":
+            hidden.add(element)
+    for element in doc.iter():
+        if isinstance(element.tag, str) and _svgelements_tag(element) == "style":
+            element.text = None
+
+
+def _declarations_of(style, names):
+    out = {}
+    for item in (style or "").split(";"):
+        out.update(_declaration(item, names))
+    return out
+
+
+def _svgelements_tag(element):
+    """An element's tag as svgelements names it (it cuts 28 characters off what starts like the SVG namespace)."""
+    tag = element.tag
+    return tag[28:] if tag.startswith("{http://www.w3.org/2000/svg") else tag
+
+
 # -- geometry ---------------------------------------------------------------
 
 def _svgelements_names():
@@ -658,9 +838,10 @@ def _geometry(root, r):
     svgelements reads a copy of the tree without what it must not see:
     ``<use>`` elements (clones are not parts, and svgelements would expand
     them, exponentially for nested ones, giving each copy the key of the shape
-    it clones), and the attributes and style properties it does not read
-    (every element inherits its groups' attributes there, so unread ones would
-    only cost time).
+    it clones); the attributes and style properties it does not read (every
+    element inherits its groups' attributes there, so unread ones would only
+    cost time); and the stylesheets, applied here once (`_apply_stylesheets`)
+    instead of there for every element.
     """
     import copy
 
@@ -689,6 +870,9 @@ def _geometry(root, r):
             del element.attrib["visibility"]
     for element in clones:
         element.getparent().remove(element)
+    _apply_stylesheets(doc, names)
+    if not _within_transform_limit(doc, names, r):
+        return None
     keyed = {}
     for k, element in enumerate(root.iter()):
         if isinstance(element.tag, str):
@@ -709,6 +893,31 @@ def _geometry(root, r):
         r.problem("", f"the SVG's geometry does not parse: {type(e).__name__}: {e}")
         return None
     return {element: parsed.get(key) for element, key in keyed.items()}
+
+
+def _within_transform_limit(doc, names, r):
+    """Whether no element of svgelements' copy has over `MAX_TRANSFORM_NUMBERS` numbers in its transforms
+    and its groups' (svgelements joins them into one text for each element, and parses it there).
+
+    An element's transform is its style's (stylesheets applied) or else its
+    attribute, as svgelements takes it.
+    """
+    chains = {None: 0}  # element -> numbers in the transforms from the root down to it
+    for element in doc.iter():
+        if not isinstance(element.tag, str):
+            continue
+        transform = _declarations_of(element.get("style"), names).get("transform", element.get("transform"))
+        chain = chains.get(element.getparent(), 0)
+        if transform:
+            chain += _count_at_most(_NUMBER.finditer(transform), MAX_TRANSFORM_NUMBERS)
+        if chain > MAX_TRANSFORM_NUMBERS:
+            r.problem(_describe(element), f"its transforms and its groups' hold over {MAX_TRANSFORM_NUMBERS} numbers "
+                                          "together, the limit (hint: Inkscape's Object > Transform, or ungrouping, "
+                                          "joins transforms)", element.sourceline)
+            return False
+        if chain and len(element):
+            chains[element] = chain
+    return True
 
 
 def _part(element, name_from, hidden, opacity, order, where, r, shapes):
@@ -847,6 +1056,11 @@ def _loops(shape, matrix, where, line, r):
         return None
     if not size > 0:
         r.problem(where, "the shape has no area (zero size)", line)
+        return None
+    moves = sum(1 for seg in segments if isinstance(seg, se.Move))
+    if moves > MAX_PART_LOOPS:
+        r.problem(where, f"{moves:,} subpaths in one part, over the limit of {MAX_PART_LOOPS} (hint: a part is an "
+                         "outline with its holes; split the shape, or Path > Union)", line)
         return None
     step = size / 300.0
     # How many points each curve flattens to, all counted before any is made (a path of many
