@@ -6,6 +6,11 @@ view. Each part keeps its base mesh (``data-toon25d-mesh``) and each view its
 vertices (``data-toon25d-vertices``), in page units, so an unchanged drawing
 imports back to the same model and an edited outline changes only its own
 part in its own view. Numbers are written with ``repr`` (exact doubles).
+
+Names are written as they are: the model reader refuses every name the drawing could
+not carry back (`toon25d.core.read_model.name_problem`). Element ids are made of the
+names; where two come out the same (``a/b`` and ``a_b``), the later ones get ``-2``,
+``-3``... (document order), so every id is unique and the same model gives the same ids.
 """
 import json
 from xml.sax.saxutils import quoteattr
@@ -13,6 +18,7 @@ from xml.sax.saxutils import quoteattr
 import numpy as np
 
 from toon25d.core import NAMED_VIEWS, area_centroid, euler_to_matrix, model_precompute
+from toon25d.core.read_model import name_problem
 
 from .boundary_loops import boundary_loops, nest_loops
 
@@ -54,7 +60,14 @@ def export_svg(model):
     -------
     svg : bytes
         UTF-8; the same model gives the same bytes.
+
+    Raises
+    ------
+    ValueError
+        A name the drawing cannot carry (only a `Model` built without `read_model` or
+        `parse_model` has one).
     """
+    _check_names(model)
     all_points = np.vstack([s for pose in model.poses for v in pose.views for s in v.shapes])
     lo, hi = all_points.min(axis=0), all_points.max(axis=0)
     size = float(max(hi - lo)) or 1.0
@@ -80,15 +93,16 @@ def export_svg(model):
            + ">"]
     base_pose_views = [v.name for v in model.poses[0].views]
     base_index = base_pose_views.index(model.base_view)
+    pose_ids, view_ids, part_ids = _element_ids(model)
     for p, pose in enumerate(model.poses):
         indent = "  "
         if model.posed:
-            out.append(f'  <g inkscape:groupmode="layer" id={quoteattr(_id("pose", pose.name))} '
+            out.append(f'  <g inkscape:groupmode="layer" id={quoteattr(pose_ids[p])} '
                        f'inkscape:label={quoteattr(f"pose {pose.name} t={_f(pose.time)}")} '
                        f'data-name={quoteattr(f"pose {pose.name} t={_f(pose.time)}")}>')
             indent = "    "
         for j, view in enumerate(pose.views):
-            vid = _id(pose.name if model.posed else "view", view.name)
+            vid = view_ids[p, j]
             out.append(f'{indent}<g inkscape:groupmode="layer" id={quoteattr(vid)} '
                        f'inkscape:label={quoteattr(_label(view))} data-name={quoteattr(_label(view))}>')
             solution = solver.evaluate(view.rotation[None], time=pose.time)
@@ -104,7 +118,7 @@ def export_svg(model):
                 style = f"fill:{_hex(color)};fill-opacity:{_f(part.color[3] if view.hidden[i] else color[3])}"
                 if view.hidden[i]:
                     style += ";display:none"
-                attrs = [f'id={quoteattr(_id(vid, part.name))}', f'inkscape:label={quoteattr(part.name)}',
+                attrs = [f'id={quoteattr(part_ids[p, j, i])}', f'inkscape:label={quoteattr(part.name)}',
                          f'data-name={quoteattr(part.name)}', f'style="{style}"', f'd="{d}"']
                 is_base = p == 0 and j == base_index
                 if is_base:
@@ -129,6 +143,69 @@ def export_svg(model):
     return ("\n".join(out) + "\n").encode("utf-8")
 
 
+def _check_names(model):
+    """Raise ValueError for a name the drawing cannot carry back (`name_problem`)."""
+    named = [("model", model.name, "name", True)]
+    named += [("part", part.name, f"parts[{i}].name", True) for i, part in enumerate(model.parts)]
+    for p, pose in enumerate(model.poses):
+        where = f"poses[{p}]." if model.posed else ""
+        if model.posed:
+            named.append(("pose", pose.name, f"poses[{p}].name", True))
+        named += [("view", view.name, f"{where}views[{j}].name", not model.posed) for j, view in enumerate(pose.views)]
+    for kind, name, where, top_level in named:
+        problem = name_problem(name, kind, top_level)
+        if problem is not None:
+            raise ValueError(f"{where}: {problem}")
+
+
 def _id(prefix, name):
     safe = "".join(ch if ch.isalnum() or ch in "-_." else "_" for ch in name)
     return f"{prefix}-{safe}"
+
+
+def _element_ids(model):
+    """Unique ids for the pose groups, view layers and part paths, made of their names.
+
+    Returns
+    -------
+    pose_ids : list of str
+        By pose (used only when the model is posed).
+    view_ids : dict
+        ``(pose, view)`` to id.
+    part_ids : dict
+        ``(pose, view, part)`` to id; a part's id starts with its view's.
+    """
+    groups, keys = [], []
+    for p, pose in enumerate(model.poses):
+        if model.posed:
+            groups.append(_id("pose", pose.name))
+            keys.append(p)
+        for j, view in enumerate(pose.views):
+            groups.append(_id(pose.name if model.posed else "view", view.name))
+            keys.append((p, j))
+    used = set()
+    unique = dict(zip(keys, _unique_ids(groups, used)))
+    pose_ids = [unique.get(p) for p in range(len(model.poses))]
+    view_keys = [k for k in keys if isinstance(k, tuple)]
+    part_keys = [(p, j, i) for p, j in view_keys for i in range(len(model.parts))]
+    paths = _unique_ids([_id(unique[p, j], model.parts[i].name) for p, j, i in part_keys], used)
+    return pose_ids, {k: unique[k] for k in view_keys}, dict(zip(part_keys, paths))
+
+
+def _unique_ids(natural, used):
+    """`natural` ids made unique, in order: the first of each that `used` does not hold keeps it,
+    the others get the first ``-2``, ``-3``... that is neither used nor another natural id.
+    `used` gains every id returned."""
+    reserved = set(natural)
+    next_suffix = {}
+    out = []
+    for ident in natural:
+        if ident in used:
+            k = next_suffix.get(ident, 2)
+            while f"{ident}-{k}" in used or f"{ident}-{k}" in reserved:
+                k += 1
+            next_suffix[ident] = k + 1
+            ident = f"{ident}-{k}"
+        used.add(ident)
+        out.append(ident)
+    return out

@@ -1,4 +1,5 @@
 """Located problems in a source model."""
+import unicodedata
 from dataclasses import dataclass
 
 
@@ -10,7 +11,17 @@ class Problem:
     message: str
 
     def __str__(self):
-        return f"{self.path}: {self.message}" if self.path else self.message
+        return _one_line(f"{self.path}: {self.message}" if self.path else self.message)
+
+
+def _one_line(text):
+    """`text` with every line break, other control character and lone surrogate written as an
+    escape (``\\n``, ``\\x00``, ``\\ud800``): a problem prints as one line that any terminal and
+    UTF-8 can show, whatever the file's keys held."""
+    if text.isprintable():
+        return text
+    return "".join(ch.encode("unicode_escape").decode("ascii")
+                   if unicodedata.category(ch) in ("Cc", "Zl", "Zp", "Cs") else ch for ch in text)
 
 
 class ModelError(ValueError):

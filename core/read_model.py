@@ -8,8 +8,11 @@ unique one, by index otherwise; unknown names get the closest known one as a hin
 import difflib
 import json
 import math
+import os
 import re
+import stat
 import sys
+import unicodedata
 
 import numpy as np
 
@@ -51,6 +54,10 @@ TIME_SPACING = 1e-7
 MAX_NESTING = 32
 # The largest integer a float64 holds (an integer past it cannot be a coordinate or a time).
 _MAX_INT = int(sys.float_info.max)
+# Source files bigger than this are refused before they are read: a character is kilobytes to a
+# few megabytes (the largest sample is 0.5 MB, a million-vertex mesh 63 MB), and at 64 MiB the
+# worst JSON ([{}, {}, ...]) decodes to under 2 GB of Python objects.
+MAX_FILE_BYTES = 64 * 2**20
 
 
 def read_model(path):
@@ -71,10 +78,11 @@ def read_model(path):
     """
     path = str(path)
     try:
-        with open(path, "rb") as f:
-            raw = f.read()
+        raw = read_regular_file(path, MAX_FILE_BYTES)
     except OSError as e:
         raise ModelError([Problem("", f"cannot read file: {e.strerror or e}")], source=path) from None
+    except NotARegularFile as e:
+        raise ModelError([Problem("", str(e))], source=path) from None
     deep = _too_deep(raw)
     if deep is not None:
         raise ModelError([Problem("", deep)], source=path)
@@ -91,6 +99,73 @@ def read_model(path):
     except ValueError as e:
         raise ModelError([Problem("", str(e))], source=path) from None
     return parse_model(data, source=path)
+
+
+class NotARegularFile(ValueError):
+    """`read_regular_file` refused a path: a folder, FIFO, device or socket, or a file over the limit."""
+
+
+def _file_kind(mode):
+    if stat.S_ISDIR(mode):
+        return "a folder"
+    if stat.S_ISFIFO(mode):
+        return "a FIFO"
+    if stat.S_ISCHR(mode) or stat.S_ISBLK(mode):
+        return "a device"
+    if stat.S_ISSOCK(mode):
+        return "a socket"
+    return "not a regular file"
+
+
+def read_regular_file(path, limit):
+    """The bytes of a regular file of at most `limit` bytes, never blocking on or reading anything else.
+
+    The path is stat'ed before it is opened (opening a FIFO would block, a device such as
+    /dev/zero never ends), opened non-blocking, and checked again on the open descriptor (the
+    path may have been swapped in between); at most ``limit + 1`` bytes are ever read.
+
+    Parameters
+    ----------
+    path : str
+    limit : int
+        The largest size accepted (bytes).
+
+    Returns
+    -------
+    data : bytes
+
+    Raises
+    ------
+    NotARegularFile
+        Not a regular file, or over `limit` bytes.
+    OSError
+        The file cannot be opened or read.
+    """
+    st = os.stat(path)
+    if not stat.S_ISREG(st.st_mode):
+        raise NotARegularFile(f"is {_file_kind(st.st_mode)}, not a regular file")
+    flags = os.O_RDONLY | getattr(os, "O_NONBLOCK", 0) | getattr(os, "O_CLOEXEC", 0) | getattr(os, "O_BINARY", 0)
+    fd = os.open(path, flags)
+    try:
+        st = os.fstat(fd)
+        if not stat.S_ISREG(st.st_mode):
+            raise NotARegularFile(f"is {_file_kind(st.st_mode)}, not a regular file")
+        too_big = f"over the {limit}-byte limit (a source model is kilobytes to a few megabytes)"
+        if st.st_size > limit:
+            raise NotARegularFile(f"is {st.st_size} bytes, {too_big}")
+        chunks, got = [], 0
+        # Up to one byte past the limit: a file that grows while it is read is refused, not read on.
+        while got <= limit:
+            block = os.read(fd, min(limit + 1 - got, 2**24))
+            if not block:
+                break
+            chunks.append(block)
+            got += len(block)
+        if got > limit:
+            raise NotARegularFile(f"grew past {limit} bytes while it was read, {too_big}")
+        return b"".join(chunks)
+    finally:
+        os.close(fd)
 
 
 def _reject_constant(name):
@@ -121,6 +196,87 @@ def _too_deep(raw, limit=MAX_NESTING):
     column = len(raw[start:pos].decode("utf-8", "replace")) + 1
     return (f"invalid JSON: nested deeper than {limit} levels at line {line} column {column} "
             f"(a source model nests at most 9)")
+
+
+# The view and pose labels of a drawing (`toon25d export-svg` writes them, `toon25d import` reads
+# them back): a view's name is the first word of its layer's label, a pose's the second.
+_VIEW_LABEL = "'NAME yaw=Y pitch=P roll=R'"
+_POSE_LABEL = "'pose NAME t=T'"
+# What a few characters are called in messages; the others by their Unicode name.
+_CHARACTER_NAMES = {0x00: "NUL", 0x09: "a tab", 0x0A: "a line break", 0x0D: "a carriage return",
+                    0x20: "a space", 0x85: "a next-line break", 0x2028: "a line separator",
+                    0x2029: "a paragraph separator"}
+
+
+def name_problem(name, kind, top_level=True):
+    """Why `name` cannot name a model, part, view or pose, or None when it can.
+
+    Every name must come back unchanged from the drawing ``toon25d export-svg`` writes
+    (``toon25d import`` of it) and print on one line: it is one line of text that UTF-8 and
+    XML can hold (no control characters, line or paragraph separators, lone surrogates,
+    U+FFFE or U+FFFF), with no space at either end (a drawing's labels are trimmed). A view's or
+    a pose's name is one word of its layer label (``NAME yaw=Y pitch=P roll=R``,
+    ``pose NAME t=T``): no spaces; a view's name has no ``=`` (an angle), does not start with
+    ``#`` (a layer the importer skips), and in ``views`` is not ``pose`` (a pose group).
+
+    Parameters
+    ----------
+    name : str
+    kind : {"model", "part", "view", "pose"}
+    top_level : bool
+        For a view: whether it is in the model's ``views`` (rather than a pose's).
+
+    Returns
+    -------
+    problem : str or None
+        What is wrong and what to use instead.
+    """
+    for k, ch in enumerate(name):
+        category = unicodedata.category(ch)
+        at = f"{_character(ch)} at character {k + 1}"
+        if category == "Cs":
+            return f"{name!r} holds {at}, which is not text (UTF-8 cannot encode it): remove it"
+        if category in ("Cc", "Zl", "Zp"):
+            return f"{name!r} holds {at}: a name is one line of printable text; remove it"
+        if ch in "\ufffe\uffff":
+            return (f"{name!r} holds {at}, a noncharacter that XML (the drawing toon25d export-svg writes) "
+                    f"cannot hold: remove it")
+    for end, ch in (("starts", name[:1]), ("ends", name[-1:])):
+        if ch.isspace():
+            return (f"{name!r} {end} with {_character(ch)}: a name has no space at either end (a drawing's "
+                    f"labels are trimmed: toon25d export-svg, then import, would drop it); remove it")
+    if kind in ("view", "pose"):
+        label = _VIEW_LABEL if kind == "view" else _POSE_LABEL
+        space = next((ch for ch in name if ch.isspace()), None)
+        if space is not None:
+            one_word = "_".join(name.split())
+            return (f"{name!r} holds {_character(space)}: a {kind}'s name is one word of its drawing layer's "
+                    f"label ({label}); use '_' or '-' instead, e.g. {one_word!r}")
+    if kind == "view":
+        if "=" in name:
+            return (f"{name!r} holds '=': in a drawing layer's label ({_VIEW_LABEL}) KEY=VALUE is an angle; "
+                    f"use '-' or '_' instead, e.g. {name.replace('=', '-')!r}")
+        if name.startswith("#"):
+            return (f"{name!r} starts with '#': a drawing layer labelled '#...' is a note that toon25d import "
+                    f"skips; remove the '#', e.g. {name.lstrip('#') or 'view'!r}")
+        if top_level and name == "pose":
+            return (f"'pose' cannot name a view in 'views': a drawing layer labelled 'pose ...' is a pose group "
+                    f"({_POSE_LABEL}); use another name, e.g. 'pose_view'")
+    return None
+
+
+def _character(ch):
+    """A character as messages write it: ``a tab (U+0009)``, ``U+00A0 (no-break space)``."""
+    code = ord(ch)
+    if code in _CHARACTER_NAMES:
+        return f"{_CHARACTER_NAMES[code]} (U+{code:04X})"
+    category = unicodedata.category(ch)
+    if category == "Cs":
+        return f"a lone surrogate (U+{code:04X})"
+    if category == "Cc":
+        return f"the control character U+{code:04X}"
+    name = unicodedata.name(ch, "")
+    return f"U+{code:04X} ({name.lower()})" if name else f"U+{code:04X}"
 
 
 def parse_model(data, source=""):
@@ -270,6 +426,14 @@ class _Checker:
             self.fail(path, f"expected a non-empty string, got {_kind(value)}")
         return value
 
+    def name(self, value, path, kind, top_level=True):
+        """A non-empty string that can name a `kind` (`name_problem`)."""
+        name = self.string(value, path)
+        problem = name_problem(name, kind, top_level)
+        if problem is not None:
+            self.fail(path, problem)
+        return name
+
     def list(self, value, path):
         if not isinstance(value, list) or not value:
             self.fail(path, f"expected a non-empty list, got {_kind(value)}")
@@ -378,7 +542,7 @@ class _Checker:
             self.note("format", f"expected {FORMAT!r}, got {data['format']!r}")
         if "version" in data and (data["version"] != VERSION or isinstance(data["version"], bool)):
             self.note("version", f"expected {VERSION}, got {data['version']!r} (this toon25d reads version {VERSION})")
-        name = self._try(self.string, data["name"], "name") if "name" in data else None
+        name = self._try(self.name, data["name"], "name", "model") if "name" in data else None
         alpha = -4.0
         if "alpha" in data:
             alpha = self._try(self.number, data["alpha"], "alpha")
@@ -451,14 +615,14 @@ class _Checker:
         if parts_list is None:
             return None
         out = _Parts()
-        labels = _labels(parts_list)
+        labels = _labels(parts_list, "part")
         meshes = []
         for i, p in enumerate(parts_list):
             path = f"parts[{labels[i]}]"
             if self._try(self.obj, p, path, _PART_FIELDS, ("name", "mesh")) is None:
                 out.complete = False
                 continue
-            name = self._try(self.string, p["name"], _join(path, "name")) if "name" in p else None
+            name = self._try(self.name, p["name"], _join(path, "name"), "part") if "name" in p else None
             if name is None:
                 out.complete = False
             elif name in out.meshes:
@@ -520,6 +684,8 @@ class _Checker:
                 self.note(f"{path}[{k}]", f"repeats a vertex: {t}")
             else:
                 out[k] = t
+        if self.clean_since(start):
+            self.repeated_triangles(out, path)
         self.cap(start, path)
         if not self.clean_since(start):
             raise _Invalid
@@ -532,6 +698,17 @@ class _Checker:
             if len(unused):
                 self.fail(path, f"vertices {_some(unused)} are in no triangle (every vertex must be)")
         return out
+
+    def repeated_triangles(self, triangles, path):
+        """Note every triangle on the same three vertices as an earlier one (in any order: a copy,
+        rotated or turned over); the mesh would hold the same area twice."""
+        corners = np.sort(triangles, axis=1)
+        _, first, group = np.unique(corners, axis=0, return_index=True, return_inverse=True)
+        original = first[group.ravel()]
+        for k in np.flatnonzero(original != np.arange(len(triangles))):
+            self.note(f"{path}[{k}]", f"the same triangle as triangles[{original[k]}] "
+                                      f"({triangles[k].tolist()} and {triangles[original[k]].tolist()}): "
+                                      f"give each triangle once")
 
     def base_orientation(self, vertices, triangles, path):
         areas = triangle_signed_areas(vertices, triangles)
@@ -554,12 +731,12 @@ class _Checker:
     def poses(self, pose_list, parts, base_view):
         """Check every pose; returns (name, time, views) for each pose that is an object."""
         out, last, seen = [], None, set()
-        labels = _labels(pose_list)
+        labels = _labels(pose_list, "pose")
         for i, p in enumerate(pose_list):
             path = f"poses[{labels[i]}]"
             if self._try(self.obj, p, path, _POSE_FIELDS, ("name", "time", "views")) is None:
                 continue
-            name = self._try(self.string, p["name"], _join(path, "name")) if "name" in p else None
+            name = self._try(self.name, p["name"], _join(path, "name"), "pose") if "name" in p else None
             if name is not None and name in seen:
                 self.note(_join(path, "name"), f"duplicate pose name {name!r}")
             seen.add(name)
@@ -577,15 +754,16 @@ class _Checker:
             vpath = _join(path, "views")
             view_list = self._try(self.list, p["views"], vpath) if "views" in p else None
             if view_list is not None:
-                views = self.views(view_list, vpath, parts, base_view, first_pose=(i == 0))
+                views = self.views(view_list, vpath, parts, base_view, first_pose=(i == 0), in_pose=True)
             out.append((name, time, views))
         return out
 
-    def views(self, view_list, vpath, parts, base_view, first_pose=True, base_path=None):
+    def views(self, view_list, vpath, parts, base_view, first_pose=True, base_path=None, in_pose=False):
         """Check one list of key views; returns the views, or None when anything so far is wrong.
 
         `base_view` is the base view's name (None: the first view; `_UNKNOWN`: no view is the
-        base); a name that is missing is reported at `base_path` (default `vpath`).
+        base); a name that is missing is reported at `base_path` (default `vpath`). `in_pose`:
+        the views are a pose's (where a view may be named 'pose').
         """
         names = [_name_of(v) for v in view_list]
         base_index = None
@@ -595,17 +773,18 @@ class _Checker:
             if base_view in names:
                 base_index = names.index(base_view)
             else:
-                known = [n for n in names if n is not None]
+                known = [n for n in names if n is not None and name_problem(n, "view", not in_pose) is None]
                 self.note(base_path or vpath, f"no view named {base_view!r}{_did_you_mean(base_view, known)} "
                                               f"(views: {', '.join(known)})")
-        labels = _labels(view_list)
+        labels = _labels(view_list, "view", not in_pose)
         raw, seen = [], set()
         for j, v in enumerate(view_list):
             path = f"{vpath}[{labels[j]}]"
             if self._try(self.obj, v, path, _VIEW_FIELDS, ("name", "rotation", "parts")) is None:
                 raw.append(None)
                 continue
-            name = self._try(self.string, v["name"], _join(path, "name")) if "name" in v else None
+            name = self._try(self.name, v["name"], _join(path, "name"), "view", not in_pose) \
+                if "name" in v else None
             if name is not None and name in seen:
                 self.note(_join(path, "name"), f"duplicate view name {name!r}")
             seen.add(name)
@@ -799,18 +978,20 @@ def _name_of(item):
     return name if isinstance(name, str) and name else None
 
 
-def _labels(items):
+def _labels(items, kind, top_level=True):
     """How each item of a named list is written in paths: its name, or its index.
 
-    The index stands in where the name is missing, duplicated, or would be misread in a path
-    (all digits, brackets, control characters, surrounding spaces).
+    The index stands in where the name is missing, duplicated, would be misread in a path
+    (all digits, brackets, control characters, surrounding spaces), or cannot name a `kind`
+    (`name_problem`: the problem is then reported at ``LIST[INDEX].name``).
     """
     names = [_name_of(item) for item in items]
     count = {}
     for name in names:
         count[name] = count.get(name, 0) + 1
     return [name if name is not None and count[name] == 1 and not name.isdigit() and name.isprintable()
-            and name == name.strip() and "[" not in name and "]" not in name else str(i)
+            and name == name.strip() and "[" not in name and "]" not in name
+            and name_problem(name, kind, top_level) is None else str(i)
             for i, name in enumerate(names)]
 
 
