@@ -219,7 +219,7 @@ class PreviewServer:
                  max_connections=MAX_CONNECTIONS):
         self.state = state
         self.head_seconds, self.send_seconds, self.max_connections = head_seconds, send_seconds, max_connections
-        self._open = {}  # task -> writer, oldest first
+        self._open = {}  # the connections' tasks (the values unused), oldest first
         self.loop = asyncio.new_event_loop()
         try:
             self._server = self.loop.run_until_complete(asyncio.start_server(
@@ -256,7 +256,7 @@ class PreviewServer:
 
     async def _client(self, reader, writer):
         task = asyncio.current_task()
-        self._open[task] = writer
+        self._open[task] = None
         if len(self._open) > self.max_connections:  # always room for a new client: the oldest goes
             oldest = next(iter(self._open))
             self._open.pop(oldest)
