@@ -4,8 +4,19 @@ Boundary edges have one triangle only, so they are never flipped: the result is
 a constrained Delaunay triangulation of whatever outline (holes included) the
 starting triangulation covers. Everything is plain arithmetic in a fixed order,
 so the same input gives the same triangles, bit for bit.
+
+Point location (`FlipTriangulation.insert`) tests only the triangles whose
+bounding box holds the point, and every near-flat one: a triangle that is not
+near-flat cannot pass the containment test for a point outside its box (its
+barycentric coordinates would be off by more than rounding), so this finds the
+same triangle as testing them all, in time that grows with the mesh only
+through four comparisons a triangle.
 """
 import numpy as np
+
+# A triangle whose doubled area is under this times its longest edge squared is near-flat: its
+# containment test is tried for every point (rounding could pass it anywhere), not only inside its box.
+NEAR_FLAT = 1e-6
 
 
 def _incircle(a, b, c, d):
@@ -32,6 +43,9 @@ class FlipTriangulation:
         self.edge = {}
         for k, t in enumerate(self.tris):
             self._register(k)
+        # Point location's copy of the triangles, their boxes and near-flat marks (see `insert`); built on
+        # the first insertion and dropped by anything else that changes the triangles.
+        self._located = None
 
     def _register(self, k):
         a, b, c = self.tris[k]
@@ -46,9 +60,21 @@ class FlipTriangulation:
                 del self.edge[e]
 
     def insert(self, index):
-        """Split the triangle that strictly contains point `index` into three."""
+        """Split the triangle that strictly contains point `index` into three.
+
+        The first triangle (in index order) whose test passes, as if every
+        triangle were tested: only those whose box holds the point, or that are
+        near-flat, can pass.
+        """
         q = self.p[index]
-        tri = np.array(self.tris)
+        if self._located is None:
+            self._locate_all()
+        rows, boxes, near_flat = self._located
+        count = len(self.tris)
+        box = boxes[:count]
+        candidates = np.flatnonzero(((box[:, 0] <= q[0]) & (box[:, 1] <= q[1]) & (box[:, 2] >= q[0])
+                                     & (box[:, 3] >= q[1])) | near_flat[:count])
+        tri = rows[candidates]
         a, b, c = (self.p[tri[:, k]] for k in range(3))
 
         def side(u, v):
@@ -60,7 +86,7 @@ class FlipTriangulation:
         inside = np.all(s > 1e-6, axis=1) & ~flat
         if not inside.any():
             return False
-        k = int(np.flatnonzero(inside)[0])
+        k = int(candidates[np.flatnonzero(inside)[0]])
         a, b, c = self.tris[k]
         self._unregister(k)
         self.tris[k] = [a, b, index]
@@ -68,7 +94,38 @@ class FlipTriangulation:
         self.tris.append([c, a, index])
         for t in (k, len(self.tris) - 2, len(self.tris) - 1):
             self._register(t)
+        self._located_update((k, len(self.tris) - 2, len(self.tris) - 1))
         return True
+
+    def _locate_all(self):
+        """Point location's arrays for every triangle, with room to grow."""
+        count = len(self.tris)
+        rows = np.zeros((max(2 * count, 16), 3), dtype=np.int64)
+        self._located = (rows, np.zeros((len(rows), 4)), np.zeros(len(rows), dtype=bool))
+        if count:
+            rows[:count] = np.array(self.tris, dtype=np.int64)
+            self._located_update(np.arange(count))
+
+    def _located_update(self, changed):
+        """Refresh point location's row, box and near-flat mark of the triangles `changed`."""
+        rows, boxes, near_flat = self._located
+        changed = np.asarray(changed, dtype=np.int64)
+        if len(self.tris) > len(rows):
+            grown = max(2 * len(rows), len(self.tris))
+            rows = np.concatenate([rows, np.zeros((grown - len(rows), 3), dtype=np.int64)])
+            boxes = np.concatenate([boxes, np.zeros((grown - len(boxes), 4))])
+            near_flat = np.concatenate([near_flat, np.zeros(grown - len(near_flat), dtype=bool)])
+            self._located = (rows, boxes, near_flat)
+        rows[changed] = [self.tris[k] for k in changed]
+        corners = self.p[rows[changed]]  # (k, 3, 2)
+        boxes[changed, :2] = corners.min(axis=1)
+        boxes[changed, 2:] = corners.max(axis=1)
+        u = corners[:, 1] - corners[:, 0]
+        v = corners[:, 2] - corners[:, 0]
+        w = corners[:, 2] - corners[:, 1]
+        area2 = np.abs(u[:, 0] * v[:, 1] - u[:, 1] * v[:, 0])
+        longest2 = np.maximum(np.maximum((u * u).sum(1), (v * v).sum(1)), (w * w).sum(1))
+        near_flat[changed] = ~(area2 >= NEAR_FLAT * longest2)
 
     def insert_on_boundary(self, index):
         """Split the boundary edge that point `index` lies on (earcut leaves out collinear outline points).
@@ -93,6 +150,7 @@ class FlipTriangulation:
                 continue
             tri = self.tris[k]
             c = tri[(tri.index(b) + 1) % 3]
+            self._located = None
             self._unregister(k)
             self.tris[k] = [a, index, c]
             self.tris.append([index, b, c])
@@ -146,6 +204,7 @@ class FlipTriangulation:
     def _flip(self, k, m, u, v):
         """Replace edge (u, v) shared by triangles k and m with the edge between their apexes."""
         w, x = self._apexes(k, m, u, v)
+        self._located = None
         self._unregister(k)
         self._unregister(m)
         self.tris[k] = [u, x, w]

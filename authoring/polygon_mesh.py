@@ -14,6 +14,11 @@ Design notes
   loops' vertex indices; `Mesh.loop_params` each boundary vertex's place on
   its loop, for matching other outlines to it.
 * Deterministic: the same outline gives the same arrays, bit for bit.
+* Bounded: `outline_mesh` estimates its vertex count from the loops' lengths
+  and area (`estimate_mesh_vertices`) before it allocates anything, and
+  refuses a mesh over `MAX_MESH_VERTICES`; the interior grid is laid only
+  inside the outline, row by row, so an outline whose bounding box is far
+  larger than its area (a sliver under a skew) costs what its mesh costs.
 """
 import math
 from dataclasses import dataclass, field
@@ -24,11 +29,19 @@ import numpy as np
 from toon25d.core import area_centroid, triangle_signed_areas
 
 from .delaunay_refine import FlipTriangulation
-from .outline_geometry import closed_arc_length, counter_clockwise, distance_to_loops, inside_loops, polygon_area, resample_closed
+from .outline_geometry import closed_arc_length, counter_clockwise, polygon_area, resample_closed
+
+# The most vertices one mesh may have: 45 times the largest part of the samples (222 vertices), and
+# meshing grows faster than its size (about 5 s for this many on the project's 2-core machine).
+MAX_MESH_VERTICES = 10_000
+# The hexagonal grid's cell: one interior point per h^2 sqrt(3)/2 of area.
+HEX_CELL = math.sqrt(3) / 2
+# Interior points closer than this many edge lengths to a loop are left out (they would make slivers).
+LOOP_CLEARANCE = 0.55
 
 
 class MeshingError(ValueError):
-    """An outline that cannot be meshed (too small for the edge length, or degenerate)."""
+    """An outline that cannot be meshed (too small for the edge length, degenerate, or too big a mesh)."""
 
 
 @dataclass
@@ -96,7 +109,14 @@ def polygon_mesh(outline, triangles=200, smoothing=4):
     Returns
     -------
     mesh : Mesh
+
+    Raises
+    ------
+    MeshingError
+        A triangle count under 1 or over twice `MAX_MESH_VERTICES`.
     """
+    if not 1 <= triangles <= 2 * MAX_MESH_VERTICES:
+        raise MeshingError(f"polygon_mesh: the triangle count must be 1 to {2 * MAX_MESH_VERTICES:,}, got {triangles}")
     outline = counter_clockwise(outline)
     area = polygon_area(outline)
     perimeter = float(np.linalg.norm(np.diff(np.vstack([outline, outline[:1]]), axis=0), axis=1).sum())
@@ -137,9 +157,13 @@ def outline_mesh(loops, edge_length, nodes=None, smoothing=4):
     Raises
     ------
     MeshingError
+        A bad edge length, a mesh that would have more than `MAX_MESH_VERTICES`
+        vertices (checked before anything is allocated), or an outline that
+        does not triangulate.
     """
     if not (edge_length > 0 and math.isfinite(edge_length)):
         raise MeshingError(f"outline_mesh: edge length must be a positive number, got {edge_length}")
+    check_mesh_size(loops, edge_length, nodes)
     resampled, params = [], []
     for k, loop in enumerate(loops):
         loop = np.asarray(loop, dtype=float)
@@ -158,6 +182,104 @@ def outline_mesh(loops, edge_length, nodes=None, smoothing=4):
     mesh.loop_params = params
     return mesh
 
+
+def estimate_mesh_vertices(loops, edge_length, nodes=None):
+    """About how many vertices `outline_mesh` makes of these loops, from their lengths and area alone.
+
+    Boundary: each loop cut into pieces of about the edge length h between its
+    nodes, ``max(3, L_k / h + nodes_k)`` (each piece rounds up by one point at
+    most); interior: one hexagonal-grid point per cell of ``h^2 sqrt(3) / 2``,
+    ``A / (h^2 sqrt(3) / 2)`` with A the outline's area less its holes'. So
+    it is an upper bound: the mesh has fewer vertices, by the grid points kept
+    0.55 h off the loops, about ``0.5 L / h`` to ``1.2 L / h`` for L the loops'
+    length (a square 30 edges across: estimate 1,163, mesh 1,033). Nothing of
+    the mesh's size is allocated.
+
+    Parameters
+    ----------
+    loops : list of (m_k, 2) arrays
+        The outline, then its holes.
+    edge_length : float
+    nodes : list of (m_k,) bool arrays, optional
+        As for `outline_mesh`: points that must become vertices.
+
+    Returns
+    -------
+    estimate : float
+        Possibly ``inf`` (an edge length too small to count with).
+    """
+    h = float(edge_length)
+    marks, lengths, area = _mesh_terms(loops, nodes)
+    with np.errstate(over="ignore"):
+        boundary = float(np.maximum(3.0, lengths / h + marks).sum())
+        return boundary + area / h / h / HEX_CELL
+
+
+def _mesh_terms(loops, nodes):
+    """Per loop its node count and length (arrays), and the filled area (the outline's less the holes')."""
+    marks, lengths, area = [], [], 0.0
+    for k, loop in enumerate(loops):
+        loop = np.asarray(loop, dtype=float)
+        marks.append(1 if nodes is None else max(1, int(np.count_nonzero(nodes[k]))))
+        lengths.append(closed_arc_length(loop)[1])
+        # About the first point: the shoelace of a tiny loop far from the origin cancels to noise otherwise.
+        size = abs(polygon_area(loop - loop[0])) if len(loop) >= 3 else 0.0
+        area += size if k == 0 else -size
+    return np.array(marks, dtype=float), np.array(lengths, dtype=float), max(area, 0.0)
+
+
+def check_mesh_size(loops, edge_length, nodes=None):
+    """Refuse an outline whose mesh would have more than `MAX_MESH_VERTICES` vertices (before meshing it).
+
+    Raises
+    ------
+    MeshingError
+        Naming the estimate, the limit, the outline's size and an edge length
+        that would fit, or, when the nodes alone are over the limit, saying to
+        simplify the path.
+    """
+    estimate = estimate_mesh_vertices(loops, edge_length, nodes)
+    if estimate <= MAX_MESH_VERTICES:
+        return
+    extent = np.ptp(np.asarray(loops[0], dtype=float), axis=0)
+    head = (f"outline_mesh: at edge length {edge_length:.3g} this outline ({extent[0]:.3g} x {extent[1]:.3g}) "
+            f"would make a mesh of about {estimate:.3g} vertices, over the limit of {MAX_MESH_VERTICES:,}")
+    fits = shortest_edge_length(loops, nodes)
+    if fits is None:
+        marks, _, _ = _mesh_terms(loops, nodes)
+        raise MeshingError(f"{head} (hint: its {int(marks.sum()):,} nodes alone are too many: simplify the path, "
+                           "e.g. Inkscape's Path > Simplify)")
+    raise MeshingError(f"{head} (hint: a longer edge length: --edge {_round_up(fits)} or more)")
+
+
+def shortest_edge_length(loops, nodes=None):
+    """An edge length at which `estimate_mesh_vertices` is surely within `MAX_MESH_VERTICES`.
+
+    Solves ``N + L / h + A / (h^2 sqrt(3) / 2) = limit`` for h, with N the
+    nodes plus 3 a loop (what ``max(3, ...)`` adds at most) and L the loops'
+    length: the estimate at that h is at most the limit.
+
+    Returns
+    -------
+    edge_length : float or None
+        None when the nodes alone are over the limit.
+    """
+    marks, lengths, area = _mesh_terms(loops, nodes)
+    spare = MAX_MESH_VERTICES - float(marks.sum()) - 3.0 * len(marks)
+    if not spare > 0:
+        return None
+    a, b = area / HEX_CELL, float(lengths.sum())
+    root = b + math.sqrt(b * b + 4.0 * a * spare)
+    if not root > 0:
+        return None  # loops of no length and no area: only their nodes count
+    # a x^2 + b x - spare = 0 for x = 1/h, in the form that does not cancel.
+    return root / (2.0 * spare)
+
+
+def _round_up(value):
+    """Two significant digits, rounded up (an edge length to suggest that surely fits)."""
+    scale = 10.0 ** (math.floor(math.log10(value)) - 1)
+    return f"{math.ceil(value / scale) * scale:.3g}"
 
 def _resample_between_nodes(loop, marks, spacing):
     """Boundary points: every node, and points evenly spaced between neighbouring nodes.
@@ -258,6 +380,14 @@ def _smooth_interior(points, faces, n_boundary):
 def _hex_grid(boundaries, spacing):
     """Interior Steiner points on a hexagonal grid, inside the outline, away from every loop.
 
+    The grid is centred on the outline's bounding box, but only the stretches of
+    each row inside the loops are laid out (where the row crosses them), so the
+    work follows the outline's area and length, not its bounding box. Which
+    points are inside is decided exactly as `outline_geometry.inside_loops`
+    does (the same crossings, an odd count to the right), and which are too near
+    a loop exactly as `outline_geometry.distance_to_loops` would (the same
+    distances, to the edges near enough to matter).
+
     Returns
     -------
     points : (q, 2) array
@@ -269,13 +399,116 @@ def _hex_grid(boundaries, spacing):
     dy = spacing * math.sqrt(3) / 2
     rows = int(math.ceil((hi[1] - lo[1]) / dy / 2)) + 1
     cols = int(math.ceil((hi[0] - lo[0]) / spacing / 2)) + 1
-    r = np.arange(-rows, rows + 1)
-    c = np.arange(-cols, cols + 1)
-    shift = np.where(r % 2 == 1, 0.5 * spacing, 0.0)
-    xs = center[0] + c[None, :] * spacing + shift[:, None]
-    ys = np.broadcast_to(center[1] + r[:, None] * dy, xs.shape)
-    pts = np.stack([xs.ravel(), ys.ravel()], axis=1)
-    pts = pts[inside_loops(pts, boundaries)]
+    a = np.vstack(boundaries)
+    b = np.vstack([np.roll(loop, -1, axis=0) for loop in boundaries])
+    row, cross = _row_crossings(a, b, center[1], dy, rows)
+    if len(row) == 0:
+        return np.zeros((0, 2))
+    # Sorted by row, then x: every row crosses the loops an even number of times, so the inside stretches
+    # are the pairs (0, 1), (2, 3), ... of the whole sorted list.
+    order = np.lexsort((cross, row))
+    row, cross = row[order], cross[order]
+    start_row, start_x, end_x = row[0::2], cross[0::2], cross[1::2]
+    shift = np.where(start_row % 2 == 1, 0.5 * spacing, 0.0)
+    # Columns of each stretch, one more each side than its ends (rounding), within the grid.
+    first = np.maximum(np.ceil((start_x - center[0] - shift) / spacing) - 1, -cols).astype(np.int64)
+    last = np.minimum(np.floor((end_x - center[0] - shift) / spacing) + 1, cols).astype(np.int64)
+    count = np.maximum(last - first + 1, 0)
+    stretch = np.repeat(np.arange(len(first)), count)
+    c = first[stretch] + (np.arange(len(stretch)) - np.repeat(np.cumsum(count) - count, count))
+    r = start_row[stretch]
+    # Neighbouring stretches may share a column: each grid point once, in row-major order.
+    order = np.lexsort((c, r))
+    r, c = r[order], c[order]
+    once = np.ones(len(r), dtype=bool)
+    once[1:] = (r[1:] != r[:-1]) | (c[1:] != c[:-1])
+    r, c = r[once], c[once]
+    # The same arithmetic as a full grid's `center + c * spacing + shift` (so the same bits).
+    xs = center[0] + c * spacing + np.where(r % 2 == 1, 0.5 * spacing, 0.0)
+    ys = center[1] + r * dy
+    pts = np.stack([xs, ys], axis=1)
+    pts = pts[_inside(row, cross, r, xs)]
     if len(pts):
-        pts = pts[distance_to_loops(pts, boundaries) > 0.55 * spacing]
+        pts = pts[_clear_of_loops(pts, a, b, LOOP_CLEARANCE * spacing, spacing)]
     return pts
+
+
+def _row_crossings(a, b, y0, dy, rows):
+    """Where the grid's rows ``y0 + r dy`` (``|r| <= rows``) cross the edges a -> b.
+
+    The crossing test and its x are `outline_geometry.inside_loops`'s:
+    ``(ay > y) != (by > y)`` and ``ax + (y - ay) (bx - ax) / (by - ay)``.
+
+    Returns
+    -------
+    row : (k,) int array
+    x : (k,) float array
+    """
+    low = np.minimum(a[:, 1], b[:, 1])
+    high = np.maximum(a[:, 1], b[:, 1])
+    # Rows each edge may cross, one more each way than its ends (rounding); the exact test picks among them.
+    first = np.maximum(np.floor((low - y0) / dy) - 1, -rows)
+    last = np.minimum(np.ceil((high - y0) / dy) + 1, rows)
+    count = np.maximum(last - first + 1, 0).astype(np.int64)
+    edge = np.repeat(np.arange(len(a)), count)
+    r = first.astype(np.int64)[edge] + (np.arange(len(edge)) - np.repeat(np.cumsum(count) - count, count))
+    y = y0 + r * dy
+    ax, ay, bx, by = a[edge, 0], a[edge, 1], b[edge, 0], b[edge, 1]
+    crosses = (ay > y) != (by > y)
+    ax, ay, bx, by, y, r = ax[crosses], ay[crosses], bx[crosses], by[crosses], y[crosses], r[crosses]
+    return r, ax + (y - ay) * (bx - ax) / (by - ay)
+
+
+def _inside(row, cross, r, x):
+    """Whether each point (row r, x) has an odd number of its row's crossings to its right.
+
+    Parameters
+    ----------
+    row, cross : (k,) arrays
+        The crossings, sorted by row, then x.
+    r, x : (q,) arrays
+        The points.
+    """
+    # Crossings at or left of x in its row: those of rows before it, subtracted from those up to x.
+    both_row = np.concatenate([row, r])
+    both_x = np.concatenate([cross, x])
+    is_point = np.concatenate([np.zeros(len(row), dtype=bool), np.ones(len(r), dtype=bool)])
+    order = np.lexsort((is_point, both_x, both_row))  # a crossing equal to x counts as left of it
+    upto = np.cumsum(~is_point[order])
+    at_or_left = np.empty(len(both_row), dtype=np.int64)
+    at_or_left[order] = upto
+    before_row = np.searchsorted(row, r, side="left")
+    left = at_or_left[len(row):] - before_row
+    right = (np.searchsorted(row, r, side="right") - before_row) - left
+    return right % 2 == 1
+
+
+def _clear_of_loops(points, a, b, clearance, spacing):
+    """Whether each point is farther than `clearance` from every edge a -> b.
+
+    Distances are `outline_geometry.distance_to_loops`'s, computed only for the
+    edges that could be that near: a k-d tree of points along every edge, at
+    most an edge length apart, finds them.
+    """
+    from scipy.spatial import cKDTree  # on first use: it adds a third of a second to every command's start
+
+    ab = b - a
+    length2 = np.maximum((ab * ab).sum(-1), 1e-300)
+    length = np.sqrt((ab * ab).sum(-1))
+    # Marks along every edge no more than `spacing` apart: any point of an edge is within spacing / 2 of one.
+    pieces = np.maximum(np.ceil(length / spacing), 1).astype(np.int64)
+    edge = np.repeat(np.arange(len(a)), pieces)
+    t = (np.arange(len(edge)) - np.repeat(np.cumsum(pieces) - pieces, pieces) + 0.5) / pieces[edge]
+    marks = a[edge] + t[:, None] * ab[edge]
+    # Farther than this from every mark is farther than `clearance` from every edge, rounding included.
+    scale = float(np.abs(np.vstack([points, a])).max())
+    reach = (clearance + 0.5 * spacing) * (1 + 1e-9) + 1e-12 * scale
+    near = cKDTree(points).sparse_distance_matrix(cKDTree(marks), reach, output_type="ndarray")
+    p, e = points[near["i"]], edge[near["j"]]
+    ap = p - a[e]
+    t = np.clip((ap * ab[e]).sum(-1) / length2[e], 0.0, 1.0)
+    nearest = a[e] + t[..., None] * ab[e]
+    d = np.linalg.norm(p - nearest, axis=-1)
+    clear = np.ones(len(points), dtype=bool)
+    clear[near["i"][d <= clearance]] = False
+    return clear

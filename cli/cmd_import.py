@@ -43,6 +43,7 @@ def run(args):
     from toon25d.document_text import document_json
     from toon25d.atomic_text import check_output_folder, write_bytes_atomically
     from toon25d.authoring import DrawingError, import_drawing
+    from toon25d.authoring.boundary_loops import LoopLimitError
 
     if not args.output.endswith(".json"):
         raise UserError(f"-o {args.output}: the model's name should end in .toon.json")
@@ -54,6 +55,9 @@ def run(args):
             print(problem, file=sys.stderr)
         raise UserError(f"{len(e.problems)} problem{'s' if len(e.problems) != 1 else ''} in {args.drawing}; "
                         "nothing written") from None
+    except LoopLimitError as e:
+        # The nesting's own bound (a kept mesh with that many boundary loops): the file, not the part.
+        raise UserError(f"{args.drawing}: {e}; nothing written") from None
     except OSError as e:
         raise UserError(f"{args.drawing}: {e.strerror or e}") from None
     for warning in result.warnings:
