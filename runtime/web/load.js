@@ -631,6 +631,7 @@ class Reader {
     this.partCount = partsAt.length;
     const root = ext.key("root").asIndex("nodes", doc);
     const nNodes = doc.key("nodes").asList().length;
+    this.parent = this.nodeParents(); // (before anything walks the hierarchy)
     const rootNode = doc.key("nodes").item(root, "node");
     const children = rootNode.key("children", []).items(0, nNodes).map((c) => c.asInt());
     const keyViews = this.keyViews(ext);
@@ -1137,27 +1138,53 @@ class Reader {
     return { xmag, ymag, znear, zfar, world };
   }
 
-  worldMatrix(nodeIndex) {
+  /**
+   * Each node's parent (child index -> parent index), the hierarchy checked to be a forest, as
+   * glTF requires: every child in range, no node with two parents or listed twice, no cycle.
+   * (runtime/load.py node_parents; the same checks in the same order, the same messages.)
+   * @returns {Map<number, number>}
+   */
+  nodeParents() {
     const nodes = this.doc.key("nodes").items();
     const parent = new Map();
     nodes.forEach((n, i) => {
       for (const c of n.key("children", []).items(0, nodes.length)) {
         const ci = c.asInt(0);
         if (ci >= nodes.length) throw c.error(`child ${ci} out of range (the file has ${nodes.length} nodes)`);
+        if (ci === i) throw n.key("children").error(`node ${i} is its own child: the node hierarchy has a cycle`);
         if (parent.has(ci)) { // (so the children of all nodes together are at most the nodes)
           throw c.error(parent.get(ci) !== i ? `node ${ci} has two parents` : `node ${ci} is listed twice`);
         }
         parent.set(ci, i);
       }
     });
+    // With at most one parent each, a cycle is a walk up the parents that comes back to a node of
+    // the same walk; each node is walked through once (a walk stops at a node seen before).
+    const walkOf = new Map();
+    for (let start = 0; start < nodes.length; start++) {
+      const path = [];
+      let i = start;
+      while (i !== undefined && !walkOf.has(i)) {
+        walkOf.set(i, start);
+        path.push(i);
+        i = parent.get(i);
+      }
+      if (i !== undefined && walkOf.get(i) === start) {
+        const ring = path.slice(path.indexOf(i)).reverse(); // each node the parent of the next
+        const chain = ring.concat(ring.slice(0, 1)).join(" -> ");
+        throw nodes[ring[0]].key("children").error(`node ${chain} (each a child of the one before): the node hierarchy has a cycle`);
+      }
+    }
+    return parent;
+  }
+
+  worldMatrix(nodeIndex) {
+    const nodes = this.doc.key("nodes").items();
     let m = identity();
-    const seen = new Set();
     let i = nodeIndex;
-    while (i !== undefined) {
-      if (seen.has(i)) throw nodes[i].error("the node hierarchy has a cycle");
-      seen.add(i);
+    while (i !== undefined) { // (nodeParents has refused every cycle)
       m = matMul(nodeMatrix(nodes[i]), m);
-      i = parent.get(i);
+      i = this.parent.get(i);
     }
     return m;
   }
