@@ -26,6 +26,7 @@ from dataclasses import dataclass
 from toon25d.argtypes import positive_number, whole_number
 from toon25d.errors import UserError
 from toon25d.inputs import is_source, read_source
+from toon25d.output_paths import check_not_inputs
 
 DEFAULT_PORT = 8725
 POLL_SECONDS = 0.25  # how often the server checks FILE (SourceWatcher debounces the saves)
@@ -416,6 +417,7 @@ def run(args):
         raise UserError("--port and --for are for --serve")
     if not args.output.lower().endswith((".html", ".htm")):
         raise UserError(f"-o {args.output}: the page must be an .html file")
+    check_not_inputs([args.output], [args.file])
     if is_source(args.file):
         print(f"exporting {args.file} ...", file=sys.stderr, flush=True)
     glb = glb_of(args.file)

@@ -13,6 +13,7 @@ import sys
 
 from toon25d.errors import UserError
 from toon25d.inputs import is_source, open_character
+from toon25d.output_paths import check_not_inputs
 from toon25d.source_watcher import SourceWatcher
 
 
@@ -41,6 +42,8 @@ def add_parser(sub):
 def run(args):
     if not os.path.isdir(args.screenshot_dir):
         raise UserError(f"--screenshot-dir {args.screenshot_dir}: no such folder")
+    if args.trace is not None:  # (appended to, line by line)
+        check_not_inputs([args.trace], [args.file], "--trace")
     watcher = None
     if args.watch:
         if not os.path.exists(args.file):

@@ -91,6 +91,8 @@ SAME = [
     ("paper report", _samples, "same",
      ["paper", "figures", "--samples", "s", "--quick", "--no-bench", "--report", "{output}"], "--report"),
     ("edit trace", _model, "same", ["edit", "{input}", "--trace", "{output}", "--frames", "1"], "--trace"),
+    ("view trace", _model, "same", ["view", "{input}", "--trace", "{output}", "--frames", "1"], "--trace"),
+    ("preview page", _glb_named("x.html"), "same", ["preview", "{input}", "-o", "{output}"], "-o"),
 ]
 
 
