@@ -37,7 +37,8 @@ def _make(kind, folder):
     """The hostile input of `kind` in `folder`, named like a source model (plain /dev/zero for 'devzero')."""
     if kind == "devzero":
         return "/dev/zero"
-    path = folder / "m.toon.json"
+    path = folder / ("m.svg" if kind.startswith("svg-") else "m.toon.json")
+    kind = kind.removeprefix("svg-")
     if kind == "link":
         os.symlink("/dev/zero", path)
     elif kind == "fifo":
@@ -106,13 +107,18 @@ EXPECTED = {
     "fifo": "is a FIFO, not a regular file",
     "folder": "is a folder, not a regular file",
     "sparse": f"is {SPARSE_BYTES} bytes, over the {MAX_FILE_BYTES}-byte limit",
+    # Drawings are read by the authoring package's reader, which takes regular files only already
+    # ("no such file (or not a regular file)"; `validate` reads any MODEL as a source model).
+    "svg-link": "not a regular file",
+    "svg-fifo": "not a regular file",
 }
 
 
 @pytest.mark.parametrize("kind", list(EXPECTED))
 def test_every_command_refuses_an_input_that_is_not_a_regular_file(tmp_path, kind):
     """Was: MemoryError tracebacks (devzero, link, sparse), hangs (fifo); folder: 'cannot read file:
-    Is a directory'. Now: exit 1, the one located line, nothing written, in bounded time."""
+    Is a directory'; drawings: refused already (kept here so that they stay so). Now: exit 1, the one
+    located line, nothing written, in bounded time."""
     model = _make(kind, tmp_path)
     out = tmp_path / "out"
     out.mkdir()
