@@ -27,6 +27,7 @@ import numpy as np
 
 from toon25d.core import (KeyView, Model, ModelError, Part, Pose, SolveOptions, area_centroid, euler_to_matrix,
                           matrix_to_euler, model_precompute, parse_model, tol)
+from toon25d.core.read_model import name_problem
 
 from .arap_deform import arap_deform_precompute
 
@@ -494,7 +495,7 @@ class EditSession:
             while f"key{k}" in names:
                 k += 1
             name = f"key{k}"
-        _check_view_name("add key view", name, names)
+        _check_view_name("add key view", name, names, self.posed)
         sol = self.solver().evaluate(R[None], time=self.poses[pose].time)
         entries = []
         for i, part in enumerate(self.parts):
@@ -519,7 +520,7 @@ class EditSession:
 
     def rename_key_view(self, pose, view, name):
         views = self.poses[pose].views
-        _check_view_name("rename key view", name, {v.name for k, v in enumerate(views) if k != view})
+        _check_view_name("rename key view", name, {v.name for k, v in enumerate(views) if k != view}, self.posed)
         renamed = [copy.copy(v) for v in views]
         renamed[view].name = name
         changes = [("views", pose, renamed)]
@@ -674,13 +675,17 @@ def _find_entry(document, pose_key, view_key, part):
     return None
 
 
-def _check_view_name(what, name, taken):
-    """A key view's name: not empty, no spaces (a drawing's layer label is 'NAME yaw=...'), not taken."""
+def _check_view_name(what, name, taken, posed):
+    """A key view's name: not empty, one the source reader accepts (no spaces, no '=', no leading '#',
+    not 'pose' outside a pose: what a drawing's layer label can carry back), not taken."""
     if not isinstance(name, str) or not name.strip():
         raise EditError(f"{what}: the name is empty")
     if any(ch.isspace() for ch in name):
         raise EditError(f"{what}: {name!r} has a space (a drawing's layer label puts angles after the name); "
                         "use _ instead")
+    problem = name_problem(name, "view", top_level=not posed)
+    if problem is not None:
+        raise EditError(f"{what}: {problem}")
     if name in taken:
         raise EditError(f"{what}: {name!r} is taken")
 

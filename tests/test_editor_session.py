@@ -142,6 +142,17 @@ def test_key_views_delete_rename_and_their_undo():
         s.rename_key_view(0, j, "front")
 
 
+@pytest.mark.parametrize("name", ["a=b", "#sketch", "pose", "tab\there", "nul\x00"])
+def test_a_key_view_name_the_reader_refuses_is_refused_in_the_editor(name):
+    """The editor names views only as the source reader (and so a drawing's layer label) can carry them."""
+    s, doc = session()
+    with pytest.raises(EditError, match="rename key view: "):
+        s.rename_key_view(0, s.view_index(0, "right"), name)
+    with pytest.raises(EditError, match="add key view: "):
+        s.add_key_view(0, 30.0, 0.0, 0.0, name=name)
+    assert s.document() == doc  # nothing changed
+
+
 def test_colors_opacity_hidden_and_depth_bias():
     s, doc = session()
     i, j = s.part_index("muzzle"), s.view_index(0, "right")
