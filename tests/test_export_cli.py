@@ -41,6 +41,7 @@ def model_file(tmp_path):
     return write_doc(tmp_path, two_view_doc())
 
 
+@pytest.mark.needs_node  # (the Khronos glTF-Validator runs in Node)
 def test_export_one_file_summary_and_inspect(tmp_path, model_file):
     out = tmp_path / "char.glb"
     done = cli("export", model_file, "-o", out)

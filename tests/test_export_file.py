@@ -42,6 +42,7 @@ def _validate(path):
         pytest.fail(f"glTF-Validator unavailable: {e}")
 
 
+@pytest.mark.needs_node  # (the Khronos glTF-Validator runs in Node)
 @pytest.mark.parametrize("kind,name", CASES, ids=[n for _, n in CASES])
 def test_validator_no_errors_no_warnings(exported, kind, name):
     report = _validate(exported[name][0])
@@ -57,6 +58,7 @@ def test_validator_no_errors_no_warnings(exported, kind, name):
     assert [EXTENSION_NAME in m["message"] for m in unsupported] == [True]
 
 
+@pytest.mark.needs_node  # (the Khronos glTF-Validator runs in Node)
 def test_validator_catches_a_broken_file(exported, tmp_path):
     """The validator check can fail: a file whose POSITION bounds are wrong gets an error."""
     glb = exported["twoview"][0]

@@ -348,6 +348,7 @@ def test_every_file_the_loader_refuses_is_one_located_line(good, tmp_path, capsy
 
 # ---- accepted -------------------------------------------------------------------------------------
 
+@pytest.mark.needs_node  # (the Khronos glTF-Validator runs in Node)
 def test_a_data_uri_buffer_is_accepted(good, tmp_path):
     """Finding: inspect refused a valid file whose buffer is a base64 data: URI."""
     data, doc, bin_chunk = good
@@ -412,6 +413,7 @@ def test_a_refined_axis_is_summed_up_in_one_line(good, tmp_path, capsys):
 
 # ---- the glTF-Validator ------------------------------------------------------------------------------
 
+@pytest.mark.needs_node  # (the Khronos glTF-Validator runs in Node)
 def test_the_validator_reads_only_regular_files_in_the_folder(good, box):
     """Finding: the validator's externalResourceFunction opened any URI, even of unused buffers (/dev/zero: 4.9 GB).
 
@@ -458,6 +460,7 @@ def test_the_validator_reads_only_regular_files_in_the_folder(good, box):
         assert not fifo.close(), "the validator opened the FIFO"
 
 
+@pytest.mark.needs_node  # (the Khronos glTF-Validator runs in Node)
 def test_the_validator_refuses_a_fifo_as_the_file(box):
     from toon25d.exporter import validate_glb
 

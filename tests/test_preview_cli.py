@@ -251,6 +251,7 @@ def test_serve_stops_by_itself_after_for_seconds(tmp_path):
     assert time.monotonic() - t0 < 30
 
 
+@pytest.mark.needs_node
 def test_a_missing_chromium_fails_the_browser_tests(tmp_path):
     """Without Chromium on PATH the browser tests fail with what to install: never a skip."""
     bin_dir = tmp_path / "bin"
