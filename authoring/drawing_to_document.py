@@ -24,11 +24,11 @@ import numpy as np
 from toon25d.core import area_centroid, estimate_anchors_3d, euler_to_matrix, triangle_signed_areas
 
 from .arap_deform import arap_deform_precompute
-from .boundary_loops import boundary_loops, nest_loops
+from .boundary_loops import MAX_LOOPS, LoopLimitError, boundary_loops, nest_loops
 from .errors import DrawingProblem
 from .match_outline import MatchError, match_outline
 from .outline_geometry import distance_to_loops, polygon_area
-from .polygon_mesh import Mesh, MeshingError, outline_mesh
+from .polygon_mesh import MAX_MESH_VERTICES, Mesh, MeshingError, outline_mesh
 from .read_svg import PRESET_ANGLES, DrawnPart, DrawnView
 
 # An outline within this fraction of the drawing's height of a kept mesh's
@@ -399,18 +399,32 @@ def _concatenate(pieces):
 
 
 def _kept_mesh(c, part, origin, where):
-    """The mesh an `export-svg` kept in ``data-toon25d-mesh``, in model units, or None."""
+    """The mesh an `export-svg` kept in ``data-toon25d-mesh``, in model units, or None.
+
+    A kept mesh that does not parse, or is over the mesher's limits
+    (`polygon_mesh.MAX_MESH_VERTICES`, `boundary_loops.MAX_LOOPS`), is a
+    warning: the part is meshed anew from its outline, which those limits bound.
+    """
     text = part.data.get("mesh")
     if text is None:
         return None
     try:
         vtext, ttext = text.split(";")
+        # One ',' a vertex as export-svg writes them: a text of far more is refused before it is parsed.
+        if vtext.count(",") > MAX_MESH_VERTICES:
+            raise _KeptMeshTooLarge
         vertices = _parse_points(vtext, part.data["matrix"]) - origin
+        if len(vertices) > MAX_MESH_VERTICES:
+            raise _KeptMeshTooLarge
         triangles = np.array([[int(i) for i in t.split(",")] for t in ttext.split()], dtype=np.int64)
         if triangles.ndim != 2 or triangles.shape[1] != 3 or triangles.min() < 0 or triangles.max() >= len(vertices):
             raise ValueError
         if len(np.unique(triangles)) != len(vertices):
             raise ValueError
+    except _KeptMeshTooLarge:
+        c.warnings.append(f"{where}: data-toon25d-mesh has over {MAX_MESH_VERTICES:,} vertices, the mesher's limit; "
+                          "the part is meshed anew")
+        return None
     except (ValueError, KeyError, IndexError, OverflowError):  # OverflowError: an index too large for int64
         c.warnings.append(f"{where}: data-toon25d-mesh does not parse; the part is meshed anew")
         return None
@@ -418,10 +432,19 @@ def _kept_mesh(c, part, origin, where):
         return None
     loops = boundary_loops(triangles)
     # Order the loops as the outline's subpaths are ordered (outlines, each followed by its holes).
-    polygons = nest_loops([vertices[l] for l in loops])
+    try:
+        polygons = nest_loops([vertices[l] for l in loops])
+    except LoopLimitError:
+        c.warnings.append(f"{where}: data-toon25d-mesh has over {MAX_LOOPS:,} boundary loops, the limit; the part "
+                          "is meshed anew")
+        return None
     ordered = [loops[i] for outer, holes in polygons for i in [outer] + holes]
     params = [np.arange(len(l), dtype=float) for l in ordered]
     return Mesh(vertices, triangles, sum(len(l) for l in ordered), ordered, params)
+
+
+class _KeptMeshTooLarge(ValueError):
+    """A ``data-toon25d-mesh`` over `MAX_MESH_VERTICES`."""
 
 
 def _parse_points(text, matrix):

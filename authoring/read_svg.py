@@ -28,6 +28,7 @@ import numpy as np
 
 from toon25d.core import NAMED_VIEWS
 
+from .boundary_loops import MAX_LOOPS
 from .errors import DrawingProblem
 
 SVG_NS = "http://www.w3.org/2000/svg"
@@ -72,8 +73,9 @@ MAX_PARTS = 1_000
 MAX_DRAWN_PARTS = 10_000
 # Links in a gradient's href chain (editors write one or two: stops, and a gradient that uses them).
 MAX_GRADIENT_LINKS = 64
-# Subpaths (outlines and holes) of one part: they are nested by testing every pair.
-MAX_PART_LOOPS = 200
+# Subpaths (outlines and holes) of one part: the nesting's own limit (`boundary_loops.MAX_LOOPS`),
+# checked here before any curve is flattened, so that it is located.
+MAX_PART_LOOPS = MAX_LOOPS
 # Points of one part's outlines once its curves are flattened (a smooth outline is about 1,000),
 # and of every part in every view together: the meshing and matching work on these points, and
 # the import's outline distance compares every drawn point with every boundary edge.
@@ -1059,8 +1061,9 @@ def _loops(shape, matrix, where, line, r):
         return None
     moves = sum(1 for seg in segments if isinstance(seg, se.Move))
     if moves > MAX_PART_LOOPS:
-        r.problem(where, f"{moves:,} subpaths in one part, over the limit of {MAX_PART_LOOPS} (hint: a part is an "
-                         "outline with its holes; split the shape, or Path > Union)", line)
+        r.problem(where, f"{moves:,} subpaths (outlines and holes) in one part, over the limit of "
+                         f"{MAX_PART_LOOPS:,} (hint: split the part, or join its pieces, e.g. Inkscape's "
+                         "Path > Union)", line)
         return None
     step = size / 300.0
     # How many points each curve flattens to, all counted before any is made (a path of many
