@@ -131,6 +131,11 @@ def drawing_to_document(drawing, options=None):
     if c.problems:
         return None, {}, c.problems
     base_view = views0[base_index]
+    if not base_view.parts:
+        c.problem(_where(poses[0], base_view, None, drawing.posed), "the base view draws no parts (hint: every part "
+                  "is drawn in the base view, the first view layer unless data-toon25d-base names another)",
+                  base_view.line)
+        return None, {}, c.problems
     part_names = _part_order(c, [part.name for part in base_view.parts])
     for p, pose in enumerate(poses):
         for view in pose.views:

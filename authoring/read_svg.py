@@ -400,7 +400,7 @@ def _describe(element):
 # -- limits -----------------------------------------------------------------
 
 _NUMBER = re.compile(r"[-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?")
-# Shapes in any namespace, as `_part_elements` takes them (lxml's "{*}" matches none too).
+# Shapes in any namespace, as `_part_elements` takes them (lxml's "{*}" also matches no namespace).
 _SHAPE_PATTERNS = tuple(f"{{*}}{tag}" for tag in sorted(SHAPE_TAGS))
 _NOT_DRAWN_PATTERNS = tuple(f"{{*}}{tag}" for tag in sorted(NOT_DRAWN_TAGS))
 
@@ -411,7 +411,8 @@ def _count_at_most(items, limit):
 
 
 def _within_limits(root, r):
-    """Whether the drawing is within the limits of this module (`MAX_ELEMENTS` to `MAX_DRAWN_PARTS`).
+    """Whether the drawing is within the limits on elements, attributes, class names, stylesheets, path
+    numbers (then `_within_view_limits`' on views and parts).
 
     One pass over the XML tree, before svgelements reads anything: what is
     over a limit becomes one located problem (the first found), and the
@@ -856,7 +857,7 @@ def _geometry(root, r):
     for k, element in enumerate(doc.iter()):
         if not isinstance(element.tag, str):
             continue
-        if element.tag == f"{{{SVG_NS}}}use":
+        if _svgelements_tag(element) == "use":  # what svgelements would expand (no namespace too)
             clones.append(element)
         for name in [name for name in element.attrib.keys() if name not in names]:
             del element.attrib[name]

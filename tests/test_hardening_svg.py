@@ -161,6 +161,14 @@ def test_a_clone_never_moves_the_shape_it_clones(where):
     assert any("<use id='clone'>" in w and "Unlink Clone" in w for w in warnings), warnings
 
 
+def test_clones_without_a_namespace_are_never_expanded_either():
+    """svgelements expands a <use> of no namespace as it does one of SVG's."""
+    defs, bomb = use_bomb(2, 30)
+    defs, bomb = (x.replace("<use ", '<use xmlns="" ') for x in (defs, bomb))
+    document, _ = imported(svg(f"<defs>{defs}</defs>" + layer("front", BODY + bomb)))
+    assert document == imported(svg(layer("front", BODY)))[0]
+
+
 def test_solve_of_a_drawing_with_a_clone_puts_the_original_where_it_is_drawn(tmp_path):
     """The battery's command: `solve DRAWING --view 0,0,0` put the body at x 80..180."""
     path = tmp_path / "cloned.svg"
@@ -267,6 +275,23 @@ def test_100000_parts_are_located(tmp_path):
 def test_10000_parts_over_20_views_are_located(tmp_path):
     views = "".join(layer(f"v{k} yaw={k * 15}", rects(501)) for k in range(20))
     refused(tmp_path, svg(views), f"over {rs.MAX_DRAWN_PARTS:,} shapes in the views up to here")
+
+
+def test_20000_views_are_located(tmp_path):
+    """Was: no answer in 60 s (every pair of views compared for the same rotation)."""
+    views = layer("front", BODY) + "".join(layer(f"v{k} yaw={k * 0.01}", "") for k in range(1, 20_000))
+    refused(tmp_path, svg(views), f"20,000 views, over the limit of {rs.MAX_VIEWS} in one pose")
+
+
+def test_1100_views_in_all_poses_are_located(tmp_path):
+    poses = "".join(f'<g inkscape:label="pose p{p} t={p}">' + layer("front", BODY)
+                    + "".join(layer(f"v{k} yaw={k}", "") for k in range(1, 100)) + "</g>" for p in range(11))
+    refused(tmp_path, svg(poses), "pose group 'pose p10 t=10'", f"over {rs.MAX_KEY_VIEWS:,} views in all poses")
+
+
+def test_a_base_view_without_parts_is_located(tmp_path):
+    """Was: ValueError (need at least one array to concatenate) from `drawing_to_document._origin`."""
+    refused(tmp_path, svg(layer("front", "") + layer("right", "")), "view 'front': the base view draws no parts")
 
 
 def test_an_element_with_100000_attributes_is_located(tmp_path):
