@@ -14,6 +14,10 @@ through four comparisons a triangle.
 """
 import numpy as np
 
+# The most in-circle tests `polygon_mesh` lets one `flip_to_delaunay` make: 5 times what a square of
+# 10,000 vertices needs (about 20 a triangle); an outline many edges long and few wide needs hundreds a
+# triangle (its flips grow with the square of its length in edges), and this many take about 10 s.
+MAX_FLIP_TESTS = 2_000_000
 # A triangle whose doubled area is under this times its longest edge squared is near-flat: its
 # containment test is tried for every point (rounding could pass it anywhere), not only inside its box.
 NEAR_FLAT = 1e-6
@@ -46,6 +50,8 @@ class FlipTriangulation:
         # Point location's copy of the triangles, their boxes and near-flat marks (see `insert`); built on
         # the first insertion and dropped by anything else that changes the triangles.
         self._located = None
+        # The boundary edges for `insert_on_boundary` (flips and interior splits leave them as they are).
+        self._boundary = None
 
     def _register(self, k):
         a, b, c = self.tris[k]
@@ -130,50 +136,96 @@ class FlipTriangulation:
     def insert_on_boundary(self, index):
         """Split the boundary edge that point `index` lies on (earcut leaves out collinear outline points).
 
+        The first boundary edge (in the edge table's order) that the point lies
+        on, as if every edge were tried: a vectorized test with some slack picks
+        the few it could be, the exact test decides among them, and where two
+        or more pass (a degenerate outline) every edge is tried in order.
+
         Returns
         -------
         inserted : bool
             False when the point is on no boundary edge.
         """
         q = self.p[index]
-        for (a, b), k in list(self.edge.items()):
-            if (b, a) in self.edge:
-                continue  # interior edge
-            pa, pb = self.p[a], self.p[b]
-            ab = pb - pa
-            length2 = float(ab @ ab)
-            t = float((q - pa) @ ab) / length2 if length2 > 0 else -1.0
-            if not 0.0 < t < 1.0:
-                continue
-            off = abs(float(ab[0] * (q[1] - pa[1]) - ab[1] * (q[0] - pa[0])))
-            if off > 1e-9 * length2:
-                continue
-            tri = self.tris[k]
-            c = tri[(tri.index(b) + 1) % 3]
-            self._located = None
-            self._unregister(k)
-            self.tris[k] = [a, index, c]
-            self.tris.append([index, b, c])
-            self._register(k)
-            self._register(len(self.tris) - 1)
-            return True
-        return False
+        if self._boundary is None:
+            edges = [e for e in self.edge if (e[1], e[0]) not in self.edge]
+            self._boundary = [np.array(edges, dtype=np.int64).reshape(-1, 2), len(edges)]
+        edges, count = self._boundary
+        pa, pb = self.p[edges[:count, 0]], self.p[edges[:count, 1]]
+        ab = pb - pa
+        length2 = (ab * ab).sum(1)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            t = ((q - pa) * ab).sum(1) / length2
+        off = np.abs(ab[:, 0] * (q[1] - pa[:, 1]) - ab[:, 1] * (q[0] - pa[:, 0]))
+        near = np.flatnonzero((t > -1e-9) & (t < 1 + 1e-9) & (off <= 2e-9 * length2))
+        on = [j for j in near if self._on_edge(q, *edges[j])]
+        if len(on) > 1:
+            on = [next(((a, b) for (a, b) in self.edge if (b, a) not in self.edge and self._on_edge(q, a, b)))]
+            j = int(np.flatnonzero((edges[:count, 0] == on[0][0]) & (edges[:count, 1] == on[0][1]))[0])
+        elif on:
+            j = int(on[0])
+        else:
+            return False
+        a, b = int(edges[j, 0]), int(edges[j, 1])
+        k = self.edge[(a, b)]
+        tri = self.tris[k]
+        c = tri[(tri.index(b) + 1) % 3]
+        self._located = None
+        self._unregister(k)
+        self.tris[k] = [a, index, c]
+        self.tris.append([index, b, c])
+        self._register(k)
+        self._register(len(self.tris) - 1)
+        # The boundary edge a -> b is now a -> index -> b (splits are the only changes to the boundary).
+        if count == len(edges):
+            edges = np.concatenate([edges, np.zeros((max(count, 16), 2), dtype=np.int64)])
+        edges[j] = (a, index)
+        edges[count] = (index, b)
+        self._boundary = [edges, count + 1]
+        return True
 
-    def flip_to_delaunay(self):
-        """Lawson flips until every interior edge is locally Delaunay."""
+    def _on_edge(self, q, a, b):
+        """Whether point q lies strictly inside the edge a -> b (the test `insert_on_boundary` applies)."""
+        pa, pb = self.p[a], self.p[b]
+        ab = pb - pa
+        length2 = float(ab @ ab)
+        t = float((q - pa) @ ab) / length2 if length2 > 0 else -1.0
+        if not 0.0 < t < 1.0:
+            return False
+        off = abs(float(ab[0] * (q[1] - pa[1]) - ab[1] * (q[0] - pa[0])))
+        return off <= 1e-9 * length2
+
+    def flip_to_delaunay(self, max_tests=None):
+        """Lawson flips until every interior edge is locally Delaunay.
+
+        Parameters
+        ----------
+        max_tests : int, optional
+            Stop after this many in-circle tests (see `MAX_FLIP_TESTS`).
+
+        Returns
+        -------
+        done : bool
+            False when it stopped at `max_tests` (still a triangulation, not yet Delaunay).
+        """
         scale = float(np.ptp(self.p, axis=0).max()) ** 4
         stack = sorted(self.edge)
+        tests = 0
         while stack:
             u, v = stack.pop()
             k = self.edge.get((u, v))
             m = self.edge.get((v, u))
             if k is None or m is None:
                 continue
+            if max_tests is not None and tests >= max_tests:
+                return False
+            tests += 1
             w, x = self._apexes(k, m, u, v)
             if _incircle(self.p[u], self.p[v], self.p[w], self.p[x]) <= 1e-12 * scale:
                 continue
             self._flip(k, m, u, v)
             stack.extend([(u, x), (x, v), (v, w), (w, u)])
+        return True
 
     def flip_degenerate(self):
         """Flip the long edge of every zero-area triangle (three collinear outline points from earcut).

@@ -21,6 +21,9 @@ import numpy as np
 from .arap_deform import arap_deform_precompute, flipped_triangles
 from .outline_geometry import closed_arc_length, point_at_arc_length
 
+# Shift-vertex pairs `best_cyclic_shift` compares at once (each shift's cost is the same for any split).
+SHIFT_PAIRS_AT_ONCE = 1 << 18
+
 
 class MatchError(ValueError):
     """A drawn outline that cannot be laid onto the mesh without flipping triangles.
@@ -197,6 +200,11 @@ def best_cyclic_shift(mesh_points, points, u, coarse=360, fine=64, turn_penalty=
     base = normalized(mesh_points[None])[0]
 
     def cost(shifts):
+        # A few shifts at a time: the (shifts, vertices, 2) temporaries stay near 4 MB for a long loop.
+        rows = max(1, SHIFT_PAIRS_AT_ONCE // len(u))
+        return np.concatenate([cost_of(shifts[k:k + rows]) for k in range(0, len(shifts), rows)])
+
+    def cost_of(shifts):
         moved = normalized(point_at_arc_length(points, ((u[None] + shifts[:, None]) * total).ravel())
                            .reshape(len(shifts), len(u), 2))
         dot = (moved * base).sum(axis=(1, 2))

@@ -28,7 +28,7 @@ import numpy as np
 
 from toon25d.core import area_centroid, triangle_signed_areas
 
-from .delaunay_refine import FlipTriangulation
+from .delaunay_refine import MAX_FLIP_TESTS, FlipTriangulation
 from .outline_geometry import closed_arc_length, counter_clockwise, polygon_area, resample_closed
 
 # The most vertices one mesh may have: 45 times the largest part of the samples (222 vertices), and
@@ -333,13 +333,13 @@ def _mesh_loops(boundaries, spacing, smoothing):
     used[:nb] = True
     for k in range(nb, len(points)):
         used[k] = tri.insert(k)
-    tri.flip_to_delaunay()
+    _flip_to_delaunay(tri, spacing)
     faces = tri.array()
     points, faces = _drop_unused(points, faces, used)
     for _ in range(smoothing):
         points = _smooth_interior(points, faces, nb)
         tri = FlipTriangulation(points, faces)
-        tri.flip_to_delaunay()
+        _flip_to_delaunay(tri, spacing)
         faces = tri.array()
     areas = signed_areas(points, faces)
     if not np.all(areas > 1e-6 * spacing * spacing):
@@ -353,6 +353,14 @@ def _mesh_loops(boundaries, spacing, smoothing):
     loops = [np.arange(starts[k], starts[k + 1]) for k in range(len(boundaries))]
     params = [np.arange(len(b)) / len(b) for b in boundaries]
     return Mesh(points, faces, nb, loops, params)
+
+
+def _flip_to_delaunay(tri, spacing):
+    """`FlipTriangulation.flip_to_delaunay` within `MAX_FLIP_TESTS`, else a `MeshingError`."""
+    if not tri.flip_to_delaunay(MAX_FLIP_TESTS):
+        raise MeshingError(f"outline_mesh: at edge length {spacing:.3g} the outline is too long and thin to mesh: "
+                           f"its triangles need more than {MAX_FLIP_TESTS:,} flip tests (hint: a longer edge "
+                           "length, or the part split in shorter pieces)")
 
 
 def _drop_unused(points, faces, used):

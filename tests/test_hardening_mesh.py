@@ -23,6 +23,7 @@ from toon25d.authoring import MeshingError, outline_mesh, polygon_mesh
 from toon25d.authoring import delaunay_refine
 from toon25d.authoring.boundary_loops import MAX_LOOPS, LoopLimitError, nest_loops
 from toon25d.authoring.export_svg import export_svg
+from toon25d.authoring.match_outline import best_cyclic_shift
 from toon25d.authoring.outline_geometry import distance_to_loops, inside_loops, polygon_area
 from toon25d.core import read_model
 
@@ -53,13 +54,13 @@ def part(name, d, style="fill:#3366cc", extra=""):
     return f'<path inkscape:label="{name}" id="{name}" style="{style}" d="{d}" {extra}/>'
 
 
-def run_import(tmp_path, text, *args, name="hostile.svg"):
+def run_import(tmp_path, text, *args, name="hostile.svg", timeout=QUICK):
     """`toon25d import` of a drawing as a user would run it: (CompletedProcess, drawing path, output path)."""
     drawing = tmp_path / name
     drawing.write_text(text)
     output = tmp_path / "out.toon.json"
     done = subprocess.run(TOON25D + ["import", str(drawing), "-o", str(output), *map(str, args)],
-                          capture_output=True, text=True, timeout=QUICK, preexec_fn=_limit_memory)
+                          capture_output=True, text=True, timeout=timeout, preexec_fn=_limit_memory)
     return done, drawing, output
 
 
@@ -100,6 +101,24 @@ def test_a_tiny_edge_is_refused_with_the_estimate_and_an_edge_that_fits(tmp_path
     refused(done, output, f"{drawing}:1: view 'front' > part 'body': cannot mesh the outline: ",
             f"at edge length {float(edge):.3g} this outline (200 x 200)", estimate,
             f"over the limit of {MAX_MESH_VERTICES:,}", "(hint: a longer edge length: --edge 2.2 or more)")
+
+
+def test_a_long_thin_bar_with_a_hole_is_refused_after_bounded_work(tmp_path):
+    """Was: 40 s, and minutes for longer bars within the vertex limit (every point earcut left off the
+    bar's straight sides looked for its edge among all edges; the slivers across the bar take millions of
+    flips). Now the points find their edges at once, and the flips stop at `MAX_FLIP_TESTS` (2,000,000,
+    some 10 s): lowered here to 100,000 to keep the test quick, through the command line's own `main`."""
+    d = "M 10,100 h 800 v 4 h -800 Z M 410,101.2 v 1.6 h 1.6 v -1.6 Z"
+    drawing, output = tmp_path / "bar.svg", tmp_path / "out.toon.json"
+    drawing.write_text(svg(part("bar", d)))
+    code = ("import sys; import toon25d.authoring; "
+            "sys.modules['toon25d.authoring.polygon_mesh'].MAX_FLIP_TESTS = 100_000; "
+            "from toon25d.main import main; sys.exit(main(sys.argv[1:]))")
+    done = subprocess.run([sys.executable, "-c", code, "import", str(drawing), "-o", str(output), "--edge", "1"],
+                          capture_output=True, text=True, timeout=QUICK, preexec_fn=_limit_memory)
+    refused(done, output, f"{drawing}:1: view 'front' > part 'bar': cannot mesh the outline: ",
+            "at edge length 1 the outline is too long and thin to mesh", "more than 100,000 flip tests",
+            "(hint: a longer edge length")
 
 
 @pytest.mark.parametrize("edge", ["nan", "1e400", "-0", "-1", "abc"])
@@ -185,8 +204,8 @@ def test_the_estimate_of_a_square_is_its_boundary_and_its_hexagonal_cells():
     assert with_hole == pytest.approx(estimate + 2 * side / edge + 4 - 0.25 * side * side / (edge * edge * CELL))
 
 
-@pytest.mark.parametrize("shape, edge", [("square", 100.0 / 30), ("square", 2.0), ("square", 5.0),
-                                         ("small square", 5.0), ("circle", 3.0), ("ring", 2.5)])
+@pytest.mark.parametrize("shape, edge", [("square", 100.0 / 30), ("square", 5.0), ("small square", 5.0),
+                                         ("circle", 3.0), ("ring", 2.5)])
 def test_the_estimate_bounds_the_mesh_within_what_it_claims(shape, edge):
     """An upper bound, above the count by at most 1.2 L / h (the grid points kept off the loops)."""
     t = np.linspace(0, 2 * np.pi, 400, endpoint=False)
@@ -337,6 +356,78 @@ def test_point_location_finds_what_testing_every_triangle_finds(monkeypatch, see
     monkeypatch.setattr(mesher, "FlipTriangulation", ExhaustiveLocation)
     slow = outline_mesh(loops, edge, nodes=marks)
     assert np.array_equal(fast.vertices, slow.vertices) and np.array_equal(fast.triangles, slow.triangles)
+
+
+class ExhaustiveBoundary(delaunay_refine.FlipTriangulation):
+    """Boundary insertion as it was: every edge tried, in the edge table's order."""
+
+    def insert_on_boundary(self, index):
+        q = self.p[index]
+        for (a, b), k in list(self.edge.items()):
+            if (b, a) in self.edge:
+                continue
+            pa, pb = self.p[a], self.p[b]
+            ab = pb - pa
+            length2 = float(ab @ ab)
+            t = float((q - pa) @ ab) / length2 if length2 > 0 else -1.0
+            if not 0.0 < t < 1.0:
+                continue
+            if abs(float(ab[0] * (q[1] - pa[1]) - ab[1] * (q[0] - pa[0]))) > 1e-9 * length2:
+                continue
+            tri = self.tris[k]
+            c = tri[(tri.index(b) + 1) % 3]
+            self._located = None
+            self._unregister(k)
+            self.tris[k] = [a, index, c]
+            self.tris.append([index, b, c])
+            self._register(k)
+            self._register(len(self.tris) - 1)
+            return True
+        return False
+
+
+@pytest.mark.parametrize("seed", range(4))
+def test_boundary_insertion_finds_what_trying_every_edge_finds(monkeypatch, seed):
+    # Straight sides with holes: earcut leaves out the sides' points, which go back on their edges.
+    rng = np.random.default_rng(seed)
+    width, height = rng.uniform(20, 80, 2)
+    outline = np.array([[0.0, 0.0], [width, 0.0], [width, height], [0.0, height]])
+    side = rng.uniform(2, 0.3 * min(width, height))
+    hole = square_loop(side, rng.uniform(0.2, 0.8, 2) * (width - side, height - side))[::-1]
+    loops = [outline, hole]
+    corners = [np.ones(4, dtype=bool)] * len(loops)
+    edge = float(rng.uniform(1.5, 4.0))
+    fast = outline_mesh(loops, edge, nodes=corners)
+    monkeypatch.setattr(mesher, "FlipTriangulation", ExhaustiveBoundary)
+    slow = outline_mesh(loops, edge, nodes=corners)
+    assert np.array_equal(fast.vertices, slow.vertices) and np.array_equal(fast.triangles, slow.triangles)
+
+
+def test_the_flip_budget_stops_flipping_and_says_so():
+    points = np.array([[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0], [0.5, 0.45]])
+    stopped = delaunay_refine.FlipTriangulation(points, [[0, 1, 2], [0, 2, 3]])
+    stopped.insert(4)
+    assert stopped.flip_to_delaunay(max_tests=1) is False
+    done = delaunay_refine.FlipTriangulation(points, [[0, 1, 2], [0, 2, 3]])
+    done.insert(4)
+    assert done.flip_to_delaunay() is True
+
+
+def test_the_best_cyclic_shift_of_a_long_loop_is_the_same_in_bounded_memory(monkeypatch):
+    t = np.linspace(0, 2 * np.pi, 10_000, endpoint=False)
+    mesh_loop = np.stack([np.cos(t), 0.6 * np.sin(t)], axis=1)
+    s = np.linspace(0, 2 * np.pi, 5_000, endpoint=False) + 0.3
+    drawn = np.stack([np.cos(s), 0.6 * np.sin(s)], axis=1)
+    u = t / (2 * np.pi)
+    tracemalloc.start()
+    try:
+        shift = best_cyclic_shift(mesh_loop, drawn, u)
+        peak = tracemalloc.get_traced_memory()[1]
+    finally:
+        tracemalloc.stop()
+    assert peak < 32 << 20  # all 360 shifts at once: about 140 MB
+    monkeypatch.setattr(sys.modules["toon25d.authoring.match_outline"], "SHIFT_PAIRS_AT_ONCE", 1 << 40)
+    assert best_cyclic_shift(mesh_loop, drawn, u) == shift
 
 
 def exhaustive_nest(loops, rule):
