@@ -14,6 +14,7 @@ import sys
 import threading
 import time
 
+from toon25d.core.read_model import file_kind
 from toon25d.errors import UserError
 from toon25d.inputs import load_file
 
@@ -32,18 +33,6 @@ def _signature(path):
     return (st.st_mtime_ns, st.st_size, st.st_ino)
 
 
-def _kind(mode):
-    if stat.S_ISDIR(mode):
-        return "a folder"
-    if stat.S_ISFIFO(mode):
-        return "a FIFO"
-    if stat.S_ISCHR(mode) or stat.S_ISBLK(mode):
-        return "a device"
-    if stat.S_ISSOCK(mode):
-        return "a socket"
-    return "not a regular file"
-
-
 def file_problem(path):
     """Why FILE is not loaded, seen from its stat alone (nothing is opened), or None.
 
@@ -57,7 +46,7 @@ def file_problem(path):
     except OSError as e:
         return f"cannot read the file: {e.strerror or e}"
     if not stat.S_ISREG(st.st_mode):
-        return f"is {_kind(st.st_mode)}, not a regular file"
+        return f"is {file_kind(st.st_mode)}, not a regular file"
     if st.st_size > MAX_WATCHED_BYTES:
         return f"is {st.st_size} bytes, over the {MAX_WATCHED_BYTES}-byte limit of a watched file"
     return None

@@ -105,7 +105,8 @@ class NotARegularFile(ValueError):
     """`read_regular_file` refused a path: a folder, FIFO, device or socket, or a file over the limit."""
 
 
-def _file_kind(mode):
+def file_kind(mode):
+    """What a file of stat mode `mode` is, for messages: ``a folder``, ``a FIFO``, ``a device``, ``a socket``."""
     if stat.S_ISDIR(mode):
         return "a folder"
     if stat.S_ISFIFO(mode):
@@ -143,13 +144,13 @@ def read_regular_file(path, limit):
     """
     st = os.stat(path)
     if not stat.S_ISREG(st.st_mode):
-        raise NotARegularFile(f"is {_file_kind(st.st_mode)}, not a regular file")
+        raise NotARegularFile(f"is {file_kind(st.st_mode)}, not a regular file")
     flags = os.O_RDONLY | getattr(os, "O_NONBLOCK", 0) | getattr(os, "O_CLOEXEC", 0) | getattr(os, "O_BINARY", 0)
     fd = os.open(path, flags)
     try:
         st = os.fstat(fd)
         if not stat.S_ISREG(st.st_mode):
-            raise NotARegularFile(f"is {_file_kind(st.st_mode)}, not a regular file")
+            raise NotARegularFile(f"is {file_kind(st.st_mode)}, not a regular file")
         too_big = f"over the {limit}-byte limit (a source model is kilobytes to a few megabytes)"
         if st.st_size > limit:
             raise NotARegularFile(f"is {st.st_size} bytes, {too_big}")
