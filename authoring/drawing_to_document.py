@@ -28,7 +28,7 @@ from .boundary_loops import MAX_LOOPS, LoopLimitError, boundary_loops, nest_loop
 from .errors import DrawingProblem
 from .match_outline import MatchError, match_outline
 from .outline_geometry import distance_to_loops, polygon_area
-from .polygon_mesh import MAX_MESH_VERTICES, Mesh, MeshingError, outline_mesh
+from .polygon_mesh import MAX_MESH_VERTICES, Mesh, MeshingError, estimate_mesh_vertices, outline_mesh
 from .read_svg import PRESET_ANGLES, DrawnPart, DrawnView
 
 # An outline within this fraction of the drawing's height of a kept mesh's
@@ -41,6 +41,12 @@ UNCHANGED = 1e-5
 OUTLINE_TOLERANCE = 0.0025
 # --depth order: one step of stacking is this fraction of the height.
 ORDER_STEP = 0.01
+# Vertices of all the parts' meshes together, and those times the key views (every view holds every
+# vertex: the model's size): the mesher's own limit is one mesh's. Meshing costs about 0.7 ms a
+# vertex and a view's matching about 0.04 ms; the largest sample has 3,438 vertices, 27,504 in all
+# its views (parade).
+MAX_MODEL_VERTICES = 32_768
+MAX_VIEW_VERTICES = 262_144
 
 
 @dataclass(frozen=True)
@@ -93,6 +99,9 @@ class _Converter:
         self.warnings = []
         self.inferred = []
         self.origin = np.zeros(2)
+        self.vertices = 0  # in the meshes of the parts done
+        self.vertex_limit = MAX_MODEL_VERTICES  # lowered for many key views (`MAX_VIEW_VERTICES`)
+        self.over_limit = False
 
     def problem(self, where, message, line=None):
         self.problems.append(DrawingProblem(self.d.source, where, message, line))
@@ -164,10 +173,14 @@ def drawing_to_document(drawing, options=None):
 
     geometry = {}
     base_parts = {part.name: part for part in base_view.parts}
+    c.vertex_limit = min(MAX_MODEL_VERTICES, MAX_VIEW_VERTICES // sum(len(pose.views) for pose in poses))
     for name in part_names:
         g = _part_geometry(c, name, base_parts[name], origin, height, poses, base_index)
+        if c.over_limit:
+            return None, geometry, c.problems  # every part after it would be over too: one line says it
         if g is not None:
             geometry[name] = g
+            c.vertices += len(g.mesh.vertices)
     if c.problems:
         return None, geometry, c.problems
     document = _document(c, poses, base_index, part_names, geometry, origin, height)
@@ -348,6 +361,8 @@ def _base_mesh(c, part, origin, height, poses, base_index, scale=1.0):
     kept = _kept_mesh(c, part, origin, where)
     _, organized = _organize(loops, rule)
     if kept is not None:
+        if not _within_vertex_limit(c, where, part.line, len(kept.vertices)):
+            return None
         mesh = kept
         deform = arap_deform_precompute(mesh.vertices, mesh.triangles, np.concatenate(mesh.loops))
         drawn = [(pts, nodes) for pts, nodes, _ in organized]
@@ -369,16 +384,20 @@ def _base_mesh(c, part, origin, height, poses, base_index, scale=1.0):
             except MatchError:
                 pass  # remesh below
     edge = c.o.edge_length
-    pieces = []
     polygons, _ = _organize(loops, rule)
-    k = 0
+    k, plan = 0, []
     for outer, holes in polygons:
         poly = organized[k:k + 1 + len(holes)]
         k += 1 + len(holes)
         area = abs(polygon_area(poly[0][0])) - sum(abs(polygon_area(h[0])) for h in poly[1:])
         e = edge if edge is not None else scale * min(height / 30.0, math.sqrt(max(area, 1e-300)) / 5.0)
+        plan.append(([p for p, _, _ in poly], e, [n for _, n, _ in poly]))
+    if not _within_vertex_limit(c, where, part.line, sum(estimate_mesh_vertices(*piece) for piece in plan)):
+        return None
+    pieces = []
+    for piece_loops, e, piece_nodes in plan:
         try:
-            pieces.append(outline_mesh([p for p, _, _ in poly], e, nodes=[n for _, n, _ in poly]))
+            pieces.append(outline_mesh(piece_loops, e, nodes=piece_nodes))
         except MeshingError as err:
             c.problem(where, str(err).replace("outline_mesh: ", "cannot mesh the outline: "), part.line)
             return None
@@ -388,6 +407,21 @@ def _base_mesh(c, part, origin, height, poses, base_index, scale=1.0):
     g.shapes[(0, base_index)] = mesh.vertices
     g.drawn[(0, base_index)] = loops
     return g
+
+
+def _within_vertex_limit(c, where, line, count):
+    """Whether a part's mesh of about `count` vertices keeps the model within `c.vertex_limit`
+    (an estimate past counting is left to the mesher, which names an edge length that fits)."""
+    total = c.vertices + count
+    if total <= c.vertex_limit or not math.isfinite(total):
+        return True
+    views = "" if c.vertex_limit == MAX_MODEL_VERTICES else \
+        f" ({MAX_VIEW_VERTICES:,} vertices in all its key views together)"
+    c.problem(where, f"the model's meshes would have about {total:,.0f} vertices with this part's, over the limit "
+                     f"of {c.vertex_limit:,}{views} (hint: a longer edge length with --edge, or fewer parts or views)",
+              line)
+    c.over_limit = True
+    return False
 
 
 def _concatenate(pieces):

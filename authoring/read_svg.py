@@ -68,9 +68,10 @@ MAX_STYLESHEET = 256 * 1024
 # Key views in one pose (each pair is compared for the same rotation) and in all poses.
 MAX_VIEWS = 100
 MAX_KEY_VIEWS = 1_000
-# Shapes (parts) in one view, and in all views and poses together: each is meshed or matched.
-MAX_PARTS = 1_000
-MAX_DRAWN_PARTS = 10_000
+# Shapes (parts) in one view, and in all views and poses together: each is meshed or matched, at
+# about 10 to 40 ms for even the smallest.
+MAX_PARTS = 256
+MAX_DRAWN_PARTS = 2_048
 # Links in a gradient's href chain (editors write one or two: stops, and a gradient that uses them).
 MAX_GRADIENT_LINKS = 64
 # Subpaths (outlines and holes) of one part: the nesting's own limit (`boundary_loops.MAX_LOOPS`),
@@ -80,7 +81,7 @@ MAX_PART_LOOPS = MAX_LOOPS
 # and of every part in every view together: the meshing and matching work on these points, and
 # the import's outline distance compares every drawn point with every boundary edge.
 MAX_PART_POINTS = 20_000
-MAX_DRAWING_POINTS = 4_000_000
+MAX_DRAWING_POINTS = 1_000_000
 
 
 @dataclass

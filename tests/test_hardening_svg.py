@@ -71,11 +71,11 @@ def in_child(fn):
     return answer
 
 
-def import_in_child(source):
+def import_in_child(source, options=None):
     """`import_drawing(source)` in a child: ("ok", document, warnings) or ("refused", problems, [])."""
     def run():
         try:
-            result = import_drawing(source)
+            result = import_drawing(source, options)
             return "ok", result.document, result.warnings
         except DrawingError as e:
             return "refused", [str(p) for p in e.problems], []
@@ -83,11 +83,11 @@ def import_in_child(source):
     return in_child(run)
 
 
-def refused(tmp_path, data, *fragments, name="hostile.svg"):
+def refused(tmp_path, data, *fragments, name="hostile.svg", options=None):
     """The one problem importing `data` from a file gives; it names the file and holds every fragment."""
     path = tmp_path / name
     path.write_bytes(data)
-    answer = import_in_child(str(path))
+    answer = import_in_child(str(path), options)
     assert answer[0] == "refused", f"imported: {answer[2]}"
     problems = answer[1]
     assert len(problems) == 1, problems
@@ -272,9 +272,48 @@ def test_100000_parts_are_located(tmp_path):
     refused(tmp_path, svg(layer("front", rects(100_000))), f"too many elements: over {rs.MAX_ELEMENTS:,}")
 
 
-def test_10000_parts_over_20_views_are_located(tmp_path):
-    views = "".join(layer(f"v{k} yaw={k * 15}", rects(501)) for k in range(20))
-    refused(tmp_path, svg(views), f"over {rs.MAX_DRAWN_PARTS:,} shapes in the views up to here")
+def test_2304_parts_over_9_views_are_located(tmp_path):
+    """Was: no answer in 60 s (each part meshed, each drawing of it matched)."""
+    views = "".join(layer(f"v{k} yaw={k * 15}", rects(256)) for k in range(9))
+    refused(tmp_path, svg(views), "layer <g id='Lv8 yaw=120'>", f"over {rs.MAX_DRAWN_PARTS:,} shapes in the views")
+
+
+def squares(n, side=100):
+    return "".join(f'<rect id="s{k}" x="{k * (side + 10)}" y="0" width="{side}" height="{side}" fill="#000"/>'
+                   for k in range(n))
+
+
+def test_meshes_over_the_model_limit_are_located(tmp_path):
+    """Each mesh under the mesher's own limit, but together over the model's: refused at the part that
+    passes it, before it is meshed (the limit lowered here, so that the parts before it mesh quickly)."""
+    from toon25d.authoring import ImportOptions
+    from toon25d.authoring import drawing_to_document as dd
+
+    path = tmp_path / "squares.svg"
+    path.write_bytes(svg(layer("front", squares(6))))
+
+    def run():
+        dd.MAX_MODEL_VERTICES = 2_000  # in the child only
+        try:
+            import_drawing(str(path), ImportOptions(edge_length=5.0))  # about 450 vertices a square
+        except DrawingError as e:
+            return [str(p) for p in e.problems]
+        return []
+
+    problems = in_child(run)
+    assert len(problems) == 1 and problems[0].startswith(f"{path}:1: view 'front' > part 's4': the model's meshes "
+                                                         "would have about 2,"), problems
+    assert "over the limit of 2,000 (hint: a longer edge length with --edge" in problems[0]
+    assert dd.MAX_MODEL_VERTICES == 32_768
+
+
+def test_meshes_over_the_limit_in_all_views_are_located(tmp_path):
+    from toon25d.authoring import ImportOptions
+    from toon25d.authoring.drawing_to_document import MAX_VIEW_VERTICES
+
+    views = layer("front", squares(1)) + "".join(layer(f"v{k} yaw={k}", "") for k in range(1, 100))
+    refused(tmp_path, svg(views), "view 'front' > part 's0'", f"({MAX_VIEW_VERTICES:,} vertices in all its key views",
+            options=ImportOptions(edge_length=2.0))
 
 
 def test_20000_views_are_located(tmp_path):
@@ -463,7 +502,8 @@ def test_limits_are_far_above_the_largest_sample():
     drawing = rs.read_svg(data)
     assert not drawing.problems
     views = drawing.poses[0].views
-    assert len(views) * 10 <= rs.MAX_VIEWS and sum(len(v.parts) for v in views) * 40 <= rs.MAX_DRAWN_PARTS
+    assert len(views) * 10 <= rs.MAX_VIEWS and sum(len(v.parts) for v in views) * 9 <= rs.MAX_DRAWN_PARTS
+    assert max(len(v.parts) for v in views) * 9 <= rs.MAX_PARTS
     assert data.count(b"<") * 100 <= rs.MAX_TAGS and data.count(b"<") * 50 <= rs.MAX_ELEMENTS
     points = sum(len(p) for v in views for part in v.parts for p, _ in part.loops)
     assert points * 100 <= rs.MAX_DRAWING_POINTS
