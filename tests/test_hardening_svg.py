@@ -371,8 +371,9 @@ def test_a_long_universal_style_rule_costs_nothing():
 
 
 def test_a_stylesheet_without_braces_costs_nothing():
-    """Was: 36 s for 32 kB (svgelements' rule pattern is quadratic on text without braces)."""
-    document, _ = imported(svg("<style>" + "a" * 32768 + "</style>" + layer("front", BODY)))
+    """Was: 26 to 36 s for 32 kB, so about 2 minutes for these 64 kB (svgelements' rule pattern is quadratic
+    on text without braces)."""
+    document, _ = imported(svg("<style>" + "a" * 65536 + "</style>" + layer("front", BODY)))
     assert document == imported(svg(layer("front", BODY)))[0]
 
 
