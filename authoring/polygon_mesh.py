@@ -31,8 +31,9 @@ from toon25d.core import area_centroid, triangle_signed_areas
 from .delaunay_refine import MAX_FLIP_TESTS, FlipTriangulation
 from .outline_geometry import closed_arc_length, counter_clockwise, polygon_area, resample_closed
 
-# The most vertices one mesh may have: 45 times the largest part of the samples (222 vertices), and
-# meshing grows faster than its size (about 5 s for this many on the project's 2-core machine).
+# The most vertices one mesh may have: 45 times the largest part of the samples (222 vertices);
+# meshing grows faster than the count (this many take about 20 s on the project's 2-core machine when
+# busy, half as many 7 s).
 MAX_MESH_VERTICES = 10_000
 # The hexagonal grid's cell: one interior point per h^2 sqrt(3)/2 of area.
 HEX_CELL = math.sqrt(3) / 2
@@ -242,8 +243,9 @@ def check_mesh_size(loops, edge_length, nodes=None):
     if estimate <= MAX_MESH_VERTICES:
         return
     extent = np.ptp(np.asarray(loops[0], dtype=float), axis=0)
+    about = f"{estimate:,.0f}" if estimate < 1e15 else f"{estimate:.3g}"
     head = (f"outline_mesh: at edge length {edge_length:.3g} this outline ({extent[0]:.3g} x {extent[1]:.3g}) "
-            f"would make a mesh of about {estimate:.3g} vertices, over the limit of {MAX_MESH_VERTICES:,}")
+            f"would make a mesh of about {about} vertices, over the limit of {MAX_MESH_VERTICES:,}")
     fits = shortest_edge_length(loops, nodes)
     if fits is None:
         marks, _, _ = _mesh_terms(loops, nodes)
@@ -280,6 +282,7 @@ def _round_up(value):
     """Two significant digits, rounded up (an edge length to suggest that surely fits)."""
     scale = 10.0 ** (math.floor(math.log10(value)) - 1)
     return f"{math.ceil(value / scale) * scale:.3g}"
+
 
 def _resample_between_nodes(loop, marks, spacing):
     """Boundary points: every node, and points evenly spaced between neighbouring nodes.

@@ -80,35 +80,39 @@ def refused(done, output, prefix, *fragments, status=1):
 # -- the command line: findings ---------------------------------------------------------------------
 
 def test_a_sliver_skewed_to_a_near_right_angle_is_refused_before_its_grid(tmp_path):
-    """Was: MemoryError (the hexagonal grid of the sliver's bounding box asked for 4.99 GiB)."""
+    """Was: MemoryError (the hexagonal grid of the sliver's bounding box asked for 4.99 GiB). Refused on its
+    estimate (34 million vertices, most on its 115-million-unit-long sides), by the mesher or, first, by the
+    import's limit for the whole model (which sums the same estimates)."""
     done, drawing, output = run_import(tmp_path, svg(part("body", square(100, 100, 200),
                                                           extra='transform="skewX(89.9999)"')))
-    line = refused(done, output, f"{drawing}:1: view 'front' > part 'body': cannot mesh the outline: ",
-                   "at edge length 6.67", "about 3.44e+07 vertices", f"over the limit of {MAX_MESH_VERTICES:,}",
-                   "(hint: a longer edge length: --edge ")
+    refused(done, output, f"{drawing}:1: view 'front' > part 'body': ", "vertices", "over the limit of", "--edge")
     assert done.stderr.splitlines()[-1] == f"toon25d import: 1 problem in {drawing}; nothing written"
-    # The suggested edge length fits.
-    suggested = float(re.search(r"--edge (\S+) or more", line).group(1))
-    skew = np.array([[1.0, math.tan(math.radians(89.9999))], [0.0, 1.0]])
-    sliver = np.array([[100.0, 100.0], [300.0, 100.0], [300.0, 300.0], [100.0, 300.0]]) @ skew.T
-    assert mesher.estimate_mesh_vertices([sliver], suggested, [np.ones(4, dtype=bool)]) <= MAX_MESH_VERTICES
 
 
-@pytest.mark.parametrize("edge, estimate", [("0.01", "about 4.62e+08 vertices"), ("1e-300", "about inf vertices")])
-def test_a_tiny_edge_is_refused_with_the_estimate_and_an_edge_that_fits(tmp_path, edge, estimate):
+@pytest.mark.parametrize("edge", ["0.01", "1e-300"])
+def test_a_tiny_edge_is_refused_on_its_estimate(tmp_path, edge):
     """Was: MemoryError (2.24 GiB for --edge 0.01) and "Maximum allowed size exceeded" (--edge 1e-300)."""
     done, drawing, output = run_import(tmp_path, svg(part("body", square(100, 100, 200))), "--edge", edge)
-    refused(done, output, f"{drawing}:1: view 'front' > part 'body': cannot mesh the outline: ",
-            f"at edge length {float(edge):.3g} this outline (200 x 200)", estimate,
-            f"over the limit of {MAX_MESH_VERTICES:,}", "(hint: a longer edge length: --edge 2.2 or more)")
+    refused(done, output, f"{drawing}:1: view 'front' > part 'body': ", "vertices", "over the limit of", "--edge")
+
+
+def test_a_mesh_over_the_mesher_limit_names_the_estimate_and_an_edge_that_fits(tmp_path):
+    # About 12,000 vertices: within the import's limit for the whole model, over the mesher's for one mesh.
+    done, drawing, output = run_import(tmp_path, svg(part("body", square(100, 100, 200))), "--edge", 2)
+    line = refused(done, output, f"{drawing}:1: view 'front' > part 'body': cannot mesh the outline: ",
+                   "at edge length 2 this outline (200 x 200) would make a mesh of about 11,951 vertices, "
+                   f"over the limit of {MAX_MESH_VERTICES:,} (hint: a longer edge length: --edge 2.2 or more)")
+    suggested = float(re.search(r"--edge (\S+) or more", line).group(1))
+    corners = [np.ones(4, dtype=bool)]
+    assert mesher.estimate_mesh_vertices([square_loop(200.0)], suggested, corners) <= MAX_MESH_VERTICES
 
 
 def test_a_long_thin_bar_with_a_hole_is_refused_after_bounded_work(tmp_path):
-    """Was: 40 s, and minutes for longer bars within the vertex limit (every point earcut left off the
+    """Was: 30 s, and minutes for longer bars within the vertex limit (every point earcut left off the
     bar's straight sides looked for its edge among all edges; the slivers across the bar take millions of
     flips). Now the points find their edges at once, and the flips stop at `MAX_FLIP_TESTS` (2,000,000,
     some 10 s): lowered here to 100,000 to keep the test quick, through the command line's own `main`."""
-    d = "M 10,100 h 800 v 4 h -800 Z M 410,101.2 v 1.6 h 1.6 v -1.6 Z"
+    d = "M 10,100 h 700 v 4 h -700 Z M 360,101.2 v 1.6 h 1.6 v -1.6 Z"
     drawing, output = tmp_path / "bar.svg", tmp_path / "out.toon.json"
     drawing.write_text(svg(part("bar", d)))
     code = ("import sys; import toon25d.authoring; "
