@@ -56,7 +56,7 @@ def run(args):
         raise UserError(f"{len(e.problems)} problem{'s' if len(e.problems) != 1 else ''} in {args.drawing}; "
                         "nothing written") from None
     except LoopLimitError as e:
-        # The nesting's own bound (a kept mesh with that many boundary loops): the file, not the part.
+        # A backstop: the reader refuses a part of that many subpaths first, located (read_svg.MAX_PART_LOOPS).
         raise UserError(f"{args.drawing}: {e}; nothing written") from None
     except OSError as e:
         raise UserError(f"{args.drawing}: {e.strerror or e}") from None
