@@ -9,6 +9,13 @@ Design notes
   transforms, arcs and curves, units, ``viewBox``, CSS styles and inherited
   fills. Hidden elements are made visible in the copy svgelements reads (it
   skips them otherwise) and each shape is keyed back to its XML element.
+  That copy holds no clones (``<use>`` is never expanded: a clone is not a
+  part), only the attributes svgelements reads, and the stylesheets already
+  applied (`_apply_stylesheets`): svgelements' own handling of those costs
+  time that grows with their product.
+* Every limit (the ``MAX_*`` constants below, docs/authoring.md "Limits") is
+  checked before the work it bounds, most in one pass over the XML tree
+  before svgelements reads anything.
 * Curves are flattened finely (a step of 1/300 of the shape's size, at least
   8 points a segment); the path's nodes are kept as marks, because outlines
   are matched node to node across views.
