@@ -389,7 +389,9 @@ def _base_mesh(c, part, origin, height, poses, base_index, scale=1.0):
     for outer, holes in polygons:
         poly = organized[k:k + 1 + len(holes)]
         k += 1 + len(holes)
-        area = abs(polygon_area(poly[0][0])) - sum(abs(polygon_area(h[0])) for h in poly[1:])
+        # Each loop's area about its own first point: about the origin, a tiny loop far from it
+        # cancels to nothing (and the default edge to 1e-151).
+        area = abs(polygon_area(poly[0][0] - poly[0][0][0])) - sum(abs(polygon_area(h[0] - h[0][0])) for h in poly[1:])
         e = edge if edge is not None else scale * min(height / 30.0, math.sqrt(max(area, 1e-300)) / 5.0)
         plan.append(([p for p, _, _ in poly], e, [n for _, n, _ in poly]))
     if not _within_vertex_limit(c, where, part.line, sum(estimate_mesh_vertices(*piece) for piece in plan)):

@@ -131,14 +131,14 @@ def test_an_edge_that_is_no_length_is_an_argument_error(tmp_path, edge):
     refused(done, output, "toon25d import: error: argument --edge: expected a", status=2)
 
 
-def test_a_tiny_part_beside_a_big_one_is_meshed_or_located(tmp_path):
-    """Was: "Maximum allowed size exceeded" (the default edge of a part whose area rounds to nothing)."""
+def test_a_tiny_part_beside_a_big_one_is_meshed(tmp_path):
+    """Was: "Maximum allowed size exceeded", then a refusal with a 10^300-vertex estimate: the speck's
+    area, taken about the origin, cancelled to nothing and so did its default edge. About its own
+    first point the area is the speck's, and so is the edge."""
     done, drawing, output = run_import(tmp_path, svg(part("body", square(0, 0, 400))
                                                      + part("speck", square(10, 10, 1e-9), "fill:#111111")))
-    if done.returncode == 0:
-        assert output.exists() and read_model(str(output)).parts
-    else:
-        refused(done, output, f"{drawing}:1: view 'front' > part 'speck': ")
+    assert done.returncode == 0, done.stderr
+    assert [p.name for p in read_model(str(output)).parts] == ["body", "speck"]
 
 
 def test_a_square_drawn_twice_under_evenodd_fills_nothing_and_is_refused(tmp_path):
