@@ -97,6 +97,19 @@ def _locate(drawing, problem):
                 part = next((p for p in view.parts if p.name == part_name), None)
                 line = part.line if part is not None else line
             return DrawingProblem(drawing.source, where, problem.message, line)
+    m = re.match(r"parts\[([^\]]+)\]\.mesh\b", path)
+    if m and drawing.poses and drawing.poses[0].views:
+        # The mesh is the base view's shape (the first view, or data-toon25d-base): its kept
+        # data-toon25d-mesh, or the mesher's.
+        views = drawing.poses[0].views
+        base = next((v for v in views if v.name == drawing.root.get("base")), views[0])
+        part = _pick(base.parts, m.group(1))
+        if part is not None:
+            where = (f"pose {drawing.poses[0].name!r} > " if drawing.posed else "") + \
+                f"view {base.name!r} > part {part.name!r}"
+            return DrawingProblem(drawing.source, where, f"{path[m.end() - len('mesh'):]}: {problem.message} "
+                                  f"(hint: a data-toon25d-mesh kept on this element is out of date: delete "
+                                  f"the attribute and the part is meshed anew)", part.line)
     return DrawingProblem(drawing.source, "", str(problem))
 
 

@@ -166,7 +166,8 @@ def test_a_square_drawn_twice_the_same_way_under_nonzero_is_the_square(tmp_path)
 
 @pytest.mark.parametrize("copy", ["same", "rotated"])
 def test_a_kept_mesh_with_a_repeated_triangle_is_refused(tmp_path, copy):
-    """Was: accepted (the model reader now refuses repeated triangles; the import reports it on one line)."""
+    """Was: accepted (the model reader now refuses repeated triangles; the import reports it at the base
+    view's element, with its line, and says to delete the stale kept mesh)."""
     text = export_svg(read_model("samples/ghost.toon.json")).decode()
     mesh = re.search(r'data-toon25d-mesh="[^";]*;([^"]*)"', text)
     triangles = mesh.group(1).split()
@@ -174,8 +175,10 @@ def test_a_kept_mesh_with_a_repeated_triangle_is_refused(tmp_path, copy):
     extra = triangles[0] if copy == "same" else f"{b},{c},{a}"
     text = text[:mesh.start(1)] + " ".join(triangles + [extra]) + text[mesh.end(1):]
     done, drawing, output = run_import(tmp_path, text)
-    refused(done, output, f"{drawing}: ", f"parts[body].mesh.triangles[{len(triangles)}]: the same triangle as "
-                                          "triangles[0]")
+    line = text[:text.index('data-toon25d-mesh=')].count("\n") + 1  # the kept mesh's element
+    refused(done, output, f"{drawing}:", f"view 'front' > part 'body': mesh.triangles[{len(triangles)}]: the same "
+                                         "triangle as triangles[0]", "delete the attribute")
+    assert re.search(rf"^{re.escape(str(drawing))}:(\d+): ", done.stderr, re.M).group(1) == str(line)
 
 
 def test_100000_subpaths_are_refused_within_seconds(tmp_path):
