@@ -345,7 +345,14 @@ def _simple(c, where, line, loops, rule="evenodd"):
         polygons = nest_loops([pts for pts, _ in loops], rule)
         for outer, holes in polygons:
             poly = Polygon(loops[outer][0], [loops[h][0] for h in holes])
-            if not poly.is_valid:
+            shell = Polygon(loops[outer][0])
+            if any(Polygon(loops[h][0]).equals(shell) for h in holes):
+                # A subpath drawn again over its outline cancels it (even-odd, or windings +1 and -1).
+                c.problem(where, "the shape fills nothing: a subpath is drawn again exactly over its outline "
+                                 "(hint: delete the copy, e.g. with Path > Break Apart, then delete one of the two)",
+                          line)
+                ok = False
+            elif not poly.is_valid:
                 c.problem(where, f"the outline's subpaths cross or touch each other ({shapely.is_valid_reason(poly)})"
                                  " (hint: a hole must lie inside its outline without touching it)", line)
                 ok = False

@@ -145,14 +145,14 @@ def test_a_square_drawn_twice_under_evenodd_fills_nothing_and_is_refused(tmp_pat
     """Was: accepted as a mesh (two copies of the square, one over the other); even-odd fills nothing there."""
     done, drawing, output = run_import(tmp_path, svg(part("body", square(100, 100, 200) * 2,
                                                           "fill:#3366cc;fill-rule:evenodd")))
-    refused(done, output, f"{drawing}:1: view 'front' > part 'body': ", "touch")
+    refused(done, output, f"{drawing}:1: view 'front' > part 'body': ", "fills nothing")
 
 
 def test_a_square_drawn_twice_the_other_way_under_nonzero_is_refused(tmp_path):
     """Was: accepted as two meshes over each other; windings +1 and -1 fill nothing."""
     back = "M 100,100 v 200 h 200 v -200 Z"
     done, drawing, output = run_import(tmp_path, svg(part("body", square(100, 100, 200) + back)))
-    refused(done, output, f"{drawing}:1: view 'front' > part 'body': ", "touch")
+    refused(done, output, f"{drawing}:1: view 'front' > part 'body': ", "fills nothing")
 
 
 def test_a_square_drawn_twice_the_same_way_under_nonzero_is_the_square(tmp_path):
