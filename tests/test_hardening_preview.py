@@ -23,7 +23,6 @@ import http.server
 import json
 import os
 import re
-import signal
 import socket
 import subprocess
 import sys
@@ -35,6 +34,7 @@ import pytest
 
 from factory import two_view_doc
 from sample_files import sample_glb
+from test_preview_cli import Served
 
 TOON25D = [sys.executable, "-m", "toon25d"]
 ANSWER_SECONDS = 3.0  # a normal GET must be answered within this while slow clients hold connections
@@ -120,30 +120,6 @@ def http_get(port, target, timeout=10):
         c.close()
 
 
-class Served:
-    """A `toon25d preview FILE --serve` process on a free port (stopped by `stop`, or by --for)."""
-
-    def __init__(self, path, seconds=120):
-        self.proc = subprocess.Popen(TOON25D + ["preview", str(path), "--serve", "--port", "0", "--for", str(seconds)],
-                                     stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-        self.err = []
-        threading.Thread(target=lambda: self.err.extend(self.proc.stderr), daemon=True).start()
-        line = self.proc.stdout.readline()
-        m = re.search(r"at http://127\.0\.0\.1:(\d+)/ \(Ctrl\+C to stop\)", line)
-        assert m, (line, self.err)
-        self.port = int(m.group(1))
-
-    def stop(self):
-        if self.proc.poll() is None:
-            self.proc.send_signal(signal.SIGINT)
-        try:
-            return self.proc.wait(timeout=20)
-        except subprocess.TimeoutExpired:
-            self.proc.kill()
-            self.proc.wait()
-            return None
-
-
 def test_a_file_name_that_needs_url_encoding_is_served_for_the_url_the_page_uses(tmp_path):
     """--serve: the page's own request for its `.glb` is answered 200 with the model."""
     data = open(sample_glb("chick"), "rb").read()
@@ -222,7 +198,7 @@ def test_each_file_name_that_needs_url_encoding_reaches_its_glb(static_site, nam
 @pytest.fixture(scope="module")
 def served():
     """One `preview --serve` of the chick for the slow-client tests (stops by itself within 90 s)."""
-    server = Served(sample_glb("chick"), seconds=90)
+    server = Served(sample_glb("chick"))
     yield server
     assert server.stop() == 0
     assert "Traceback" not in "".join(server.err)
