@@ -13,8 +13,14 @@ extends Node3D
 ## plugin before importing, or reimport) and stored on the imported scene; without
 ## them the node reads [member glb_path] at run time.
 ##
-## The per-frame logic is view_table.gd (shared with the Godot 3 tests); this
-## node only connects it to the scene tree.
+## Two renderers play the same tables: GPU (the default) blends them in a vertex
+## shader, one mesh per character, so a frame costs the node its angles, its
+## billboard and two shader parameters; NODES sets every part's node, morph
+## weights and material from GDScript (view_table.gd and view_apply.gd, shared
+## with the Godot 3 tests), and honours views edited in [signal view_computed].
+##
+## Characters that were not imported in the editor (mods, downloads) load at
+## run time with [method load_glb].
 
 ## Emitted with the computed view before it is applied: handlers may edit the
 ## Dictionary (see view_table.gd evaluate()) to override any part's values.
@@ -24,10 +30,13 @@ signal view_applied(view: Dictionary)
 
 enum Mode { SMOOTH, LIMITED }
 enum UpdateMode { PROCESS, PHYSICS, MANUAL }
+enum Renderer { GPU, NODES }
 
 const ViewTable = preload("view_table.gd")
 const ViewApply = preload("view_apply.gd")
 const TablesLoader = preload("tables_loader.gd")
+const GpuCharacter = preload("gpu_character.gd")
+const DataScript = preload("toon25d_data.gd")
 
 ## The imported toon25d .glb (a PackedScene). Instanced as a child when the node
 ## is ready; leave empty if the imported scene is already a child.
@@ -40,6 +49,12 @@ const TablesLoader = preload("tables_loader.gd")
 ## SMOOTH: multilinear blend of the neighbouring cells. LIMITED: the nearest
 ## cell (with the default 10-degree grid, the paper's limited-style camera).
 @export var mode: Mode = Mode.SMOOTH
+## GPU: the tables blended in a vertex shader, one mesh (two draw calls) per
+## character, a few microseconds of CPU a frame. NODES: every part's node set from
+## GDScript (about 48 us per part), for games that edit the view in
+## [signal view_computed] or animate the part nodes themselves. Set it before the
+## node is ready (or call [method load_glb] after changing it).
+@export var renderer: Renderer = Renderer.GPU
 ## When the view is updated: every frame, every physics tick, or only when
 ## game code calls [method advance].
 @export var update_mode: UpdateMode = UpdateMode.PROCESS:
@@ -75,12 +90,21 @@ const TablesLoader = preload("tables_loader.gd")
 var character: Node3D
 ## The character's model root (the node made from the file's root node).
 var model_root: Node3D
+## The character's data (typed tables and meshes), null until the node is ready.
+var data: Toon25DData
 ## The tables (see gltf_tables.gd), empty until the node is ready.
 var tables: Dictionary = {}
-## The last view applied (see view_table.gd evaluate()).
+## The last view applied: with NODES the full view (see view_table.gd
+## evaluate()); with GPU the angles, the mode and the pose time only.
 var last_view: Dictionary = {}
+## The renderer actually playing (GPU falls back to NODES for data it cannot
+## play, with a warning).
+var active_renderer: Renderer = Renderer.GPU
 
 var _binding: Dictionary = {}
+var _gpu: MeshInstance3D
+var _gpu_materials: Array = []
+var _load_error: String = ""
 
 
 func _ready() -> void:
@@ -102,7 +126,7 @@ func _physics_process(delta: float) -> void:
 
 ## Whether the tables are loaded and bound to the character's nodes.
 func is_ready_to_play() -> bool:
-	return not _binding.is_empty()
+	return _gpu != null or not _binding.is_empty()
 
 
 ## Advance the pose time by [param delta] seconds (times [member pose_speed],
@@ -120,6 +144,9 @@ func advance(delta: float) -> void:
 func update_view() -> void:
 	if not is_ready_to_play():
 		return
+	if _gpu != null:
+		_update_gpu()
+		return
 	var view: Dictionary = compute_view()
 	view_computed.emit(view)
 	apply_view(view)
@@ -127,29 +154,80 @@ func update_view() -> void:
 
 
 ## The view for the current camera (or angles), pose time and mode, without
-## applying it. Updates [member yaw], [member pitch] and [member roll] when
-## [member use_camera] is on.
+## applying it: the full view of view_table.gd evaluate() (every part's values),
+## whichever renderer plays. Updates [member yaw], [member pitch] and
+## [member roll] when [member use_camera] is on.
 func compute_view() -> Dictionary:
 	var smooth: bool = mode == Mode.SMOOTH
+	if _update_angles():
+		return ViewTable.evaluate_canonical(tables, yaw, pitch, roll, pose_time, smooth)
+	return ViewTable.evaluate(tables, yaw, pitch, roll, pose_time, smooth)
+
+
+# With use_camera and a camera: yaw, pitch, roll from it (canonical); true.
+# Otherwise false (the angle properties are the inputs, not yet canonical).
+func _update_angles() -> bool:
 	var cam: Camera3D = get_camera()
-	if use_camera and cam != null:
-		var rows: Array = ViewTable.relative_rotation(
-			_axes(cam.global_transform.basis.orthonormalized()),
-			_axes(global_transform.basis.orthonormalized())
-		)
-		var a: Array = ViewTable.matrix_to_angles(rows)
+	if not use_camera or cam == null:
+		return false
+	# R = C^T M: character to camera. Basis columns are the axes, so row i column j
+	# of R is r[j][i]; the angles follow view_table.gd matrix_to_angles.
+	var r: Basis = (
+		cam.global_transform.basis.orthonormalized().transposed()
+		* global_transform.basis.orthonormalized()
+	)
+	var s: float = clampf(r.y.z, -1.0, 1.0)
+	pitch = asin(s) * ViewTable.RAD2DEG
+	if absf(absf(s) - 1.0) < ViewTable.GIMBAL:
+		yaw = atan2(r.z.x, r.x.x) * ViewTable.RAD2DEG
+		roll = 0.0
+	else:
+		yaw = atan2(-r.x.z, r.z.z) * ViewTable.RAD2DEG
+		roll = atan2(-r.y.x, r.y.y) * ViewTable.RAD2DEG
+	return true
+
+
+# The GPU renderer's frame: the angles and the pose time into the two materials.
+func _update_gpu() -> void:
+	if not _update_angles():
+		var a: Array = ViewTable.canonical_angles(yaw, pitch, roll)
 		yaw = a[0]
 		pitch = a[1]
 		roll = a[2]
-		return ViewTable.evaluate_canonical(tables, yaw, pitch, roll, pose_time, smooth)
-	return ViewTable.evaluate(tables, yaw, pitch, roll, pose_time, smooth)
+	var t: float = pose_time
+	if data.loop and data.duration > 0.0 and data.pose_times.size() > 1:
+		t = data.pose_times[0] + fposmod(t - data.pose_times[0], data.duration)
+	var v := Vector4(yaw, pitch, roll, t)
+	var smooth: bool = mode == Mode.SMOOTH
+	for m in _gpu_materials:
+		m.set_shader_parameter("view", v)
+		m.set_shader_parameter("smooth_mode", smooth)
+	var watched: bool = has_connections("view_computed") or has_connections("view_applied")
+	if watched:
+		last_view = {
+			"yaw": yaw, "pitch": pitch, "roll": roll, "pose_time": pose_time, "smooth": smooth
+		}
+		view_computed.emit(last_view)
+	_billboard()
+	if watched:
+		view_applied.emit(last_view)
 
 
 ## Apply a view (from [method compute_view], edited or not) to the parts, and
 ## turn the character to face the camera when [member billboard] is on.
 func apply_view(view: Dictionary) -> void:
+	if _gpu != null:
+		push_warning(
+			"Toon25DCharacter %s: apply_view() needs renderer NODES (the GPU renderer plays the tables)"
+			% name
+		)
+		return
 	ViewApply.apply(_binding, view, apply_colors)
 	last_view = view
+	_billboard()
+
+
+func _billboard() -> void:
 	var cam: Camera3D = get_camera()
 	if billboard and cam != null and character != null:
 		# The drawing lies in the character's XY plane, +Z toward the viewer: give it
@@ -177,10 +255,6 @@ func set_view_angles(new_yaw: float, new_pitch: float, new_roll: float) -> void:
 	roll = new_roll
 
 
-func _axes(b: Basis) -> Array:
-	return [[b.x.x, b.x.y, b.x.z], [b.y.x, b.y.y, b.y.z], [b.z.x, b.z.y, b.z.z]]
-
-
 func _sync_processing() -> void:
 	if not is_inside_tree():
 		return
@@ -197,27 +271,37 @@ func _load() -> void:
 		add_child(character)
 	if character == null:
 		for c in get_children():
-			if c is Node3D:
+			if c is Node3D and c != _gpu:
 				character = c as Node3D
 				break
 	if character == null:
-		push_error("Toon25DCharacter %s: no character (set character_scene)" % name)
+		if glb_path != "":
+			var err: Error = load_glb(glb_path)
+			if err != OK:
+				push_error("Toon25DCharacter %s: %s" % [name, _load_error])
+			return
+		push_error("Toon25DCharacter %s: no character (set character_scene or glb_path)" % name)
 		return
 	model_root = _find_meta(character)
+	var stored: Variant = null
 	if model_root != null:
-		tables = model_root.get_meta(TablesLoader.META)
+		stored = model_root.get_meta(TablesLoader.META)
+	if stored is Toon25DData:
+		data = stored
+	elif stored is Dictionary:
+		# Imported by an older addon (tables only): the NODES renderer plays them.
+		tables = stored
 	elif glb_path != "":
-		tables = TablesLoader.read_glb_file(glb_path)
-		if tables.has("error"):
-			push_error("Toon25DCharacter %s: %s" % [name, tables["error"]])
-			tables = {}
+		var got: Variant = DataScript.from_file(glb_path)
+		if got is String:
+			push_error("Toon25DCharacter %s: %s" % [name, got])
 			return
-		tables = TablesLoader.packed(tables)
-		model_root = _find_parts_parent(character, tables["part_names"])
-		var paths: Array = []
-		for n in tables["part_names"]:
+		data = got
+		model_root = _find_parts_parent(character, Array(data.part_names))
+		var paths := PackedStringArray()
+		for n in data.part_names:
 			paths.append(String(n).validate_node_name())
-		tables["part_paths"] = paths
+		data.part_paths = paths
 	else:
 		push_error(
 			(
@@ -228,6 +312,100 @@ func _load() -> void:
 				% name
 			)
 		)
+		return
+	_play()
+
+
+## Load a toon25d .glb at run time and play it, replacing the current character:
+## [param source] is a path (res://, user:// or a file system path) or the file's
+## bytes (a PackedByteArray). For characters that were not imported in the editor
+## (mods, downloads). Returns OK, or an error code with the reason pushed as an
+## error (and in [method get_load_error]); the current character stays on error.
+func load_glb(source: Variant) -> Error:
+	var got: Variant = null
+	if source is PackedByteArray:
+		got = DataScript.from_bytes(source)
+	elif source is String:
+		got = DataScript.from_file(source)
+	else:
+		got = "load_glb takes a path or a PackedByteArray, not %s" % type_string(typeof(source))
+	if got is String:
+		_load_error = got
+		push_error("Toon25DCharacter %s: %s" % [name, got])
+		return ERR_INVALID_DATA
+	var new_character: Node3D = null
+	var new_root: Node3D = null
+	if renderer == Renderer.NODES or got.gpu_problem() != "":
+		var bytes: PackedByteArray = source if source is PackedByteArray else FileAccess.get_file_as_bytes(source)
+		var doc := GLTFDocument.new()
+		var state := GLTFState.new()
+		if doc.append_from_buffer(bytes, "", state) != OK:
+			_load_error = "the .glb does not import (GLTFDocument.append_from_buffer failed)"
+			push_error("Toon25DCharacter %s: %s" % [name, _load_error])
+			return ERR_INVALID_DATA
+		new_character = doc.generate_scene(state) as Node3D
+		new_root = _find_parts_parent(new_character, Array(got.part_names))
+		var paths := PackedStringArray()
+		for n in got.part_names:
+			paths.append(String(n).validate_node_name())
+		got.part_paths = paths
+	else:
+		new_character = Node3D.new()
+		new_character.name = String(got.model).validate_node_name() if got.model != "" else "Character"
+	_unload()
+	character = new_character
+	model_root = new_root
+	data = got
+	add_child(character)
+	_play()
+	if is_ready_to_play() and update_mode != UpdateMode.MANUAL and is_inside_tree():
+		update_view()
+	return OK
+
+
+## The reason the last [method load_glb] failed ("" after a success).
+func get_load_error() -> String:
+	return _load_error
+
+
+func _unload() -> void:
+	if _gpu != null:
+		_gpu.queue_free()
+		_gpu = null
+	_gpu_materials = []
+	_binding = {}
+	if character != null:
+		character.queue_free()
+	character = null
+	model_root = null
+	data = null
+	tables = {}
+	last_view = {}
+
+
+# Bind the data (or legacy tables) to a renderer.
+func _play() -> void:
+	_load_error = ""
+	if data != null:
+		tables = data.tables()
+	var why: String = "no typed data (reimport the .glb with this addon)" if data == null else data.gpu_problem()
+	if renderer == Renderer.GPU and why == "":
+		active_renderer = Renderer.GPU
+		_gpu = GpuCharacter.instance(data)
+		for s in range(_gpu.mesh.get_surface_count()):
+			_gpu_materials.append(_gpu.get_surface_override_material(s))
+		# The GPU mesh replaces the part nodes: it takes the model root's place (the
+		# shader applies the root's own transform), and the part nodes are hidden.
+		var parent: Node = character if model_root == null else model_root.get_parent()
+		parent.add_child(_gpu)
+		if model_root != null:
+			model_root.visible = false
+		return
+	if renderer == Renderer.GPU:
+		push_warning("Toon25DCharacter %s: GPU renderer unavailable (%s): NODES plays" % [name, why])
+	active_renderer = Renderer.NODES
+	if model_root == null:
+		push_error("Toon25DCharacter %s: the part nodes were not found" % name)
 		return
 	_binding = ViewApply.bind(model_root, tables, true)
 	if _binding.has("error"):

@@ -1,14 +1,16 @@
 @tool
 extends GLTFDocumentExtension
-## Reads the TOON25D_view_grid tables when a toon25d .glb is imported and stores
-## them on the imported model root node (metadata "toon25d_view_grid"), where a
-## Toon25DCharacter finds them. The editor plugin (plugin.gd) registers it.
+## Reads a toon25d .glb's data (the TOON25D_view_grid tables and the part meshes,
+## a Toon25DData) when it is imported and stores it on the imported model root node
+## (metadata "toon25d_view_grid"), where a Toon25DCharacter finds it. The editor
+## plugin (plugin.gd) registers it; a game may too, to import files at run time.
 ##
 ## The tables come from the file's own accessors (animation samplers, color table),
 ## so they are exact whatever the animation import settings are. Files without
 ## the extension are skipped.
 
 const TablesLoader = preload("tables_loader.gd")
+const DataScript = preload("toon25d_data.gd")
 const EXTENSION = "TOON25D_view_grid"
 
 
@@ -26,20 +28,42 @@ func _import_post(state: GLTFState, _root: Node) -> Error:
 	var buffers: Array = state.get_buffers()
 	if buffers.size() > 0:
 		bin = buffers[0]
-	var tables: Dictionary = TablesLoader.read(gltf, bin)
-	if tables.has("error"):
-		push_warning(
-			"toon25d: %s: %s (no view tables stored)" % [state.scene_name, tables["error"]]
-		)
+	var got: Variant = DataScript.from_gltf(gltf, bin)
+	if got is String:
+		push_warning("toon25d: %s: %s (no view tables stored)" % [state.scene_name, got])
 		return OK
-	var model_root: Node = state.get_scene_node(int(tables["root"]))
+	var data: Toon25DData = got
+	var root_index: int = int(gltf["extensions"][EXTENSION]["root"])
+	var model_root: Node = state.get_scene_node(root_index)
 	if model_root == null:
 		push_warning("toon25d: %s: the root node was not imported" % state.scene_name)
 		return OK
-	var paths: Array = []
-	for n in tables["part_nodes"]:
-		var node: Node = state.get_scene_node(int(n))
-		paths.append(str(model_root.get_path_to(node)) if node != null else "")
-	tables["part_paths"] = paths
-	model_root.set_meta(TablesLoader.META, TablesLoader.packed(tables))
+	var ext_parts: Array = gltf["extensions"][EXTENSION]["parts"]
+	var gltf_nodes: Array = gltf.get("nodes", [])
+	var paths := PackedStringArray()
+	for part in ext_parts:
+		# Godot replaces the mesh nodes it made (ImporterMeshInstance3D) before this
+		# runs, so the state's node may be freed: then the node is found by its name.
+		var node: Node = state.get_scene_node(int(part["node"]))
+		if not is_instance_valid(node):
+			var gltf_name: String = str(gltf_nodes[int(part["node"])].get("name", ""))
+			node = model_root.find_child(gltf_name.validate_node_name(), true, false)
+		paths.append(_path_below(model_root, node))
+	data.part_paths = paths
+	model_root.set_meta(TablesLoader.META, data)
 	return OK
+
+
+# The path of node below root, from the nodes' names (the scene is not in a tree yet,
+# so Node.get_path_to() does not apply); the node's own name if it is not below root.
+static func _path_below(root: Node, node: Node) -> String:
+	if node == null:
+		return ""
+	var names: Array = []
+	var n: Node = node
+	while n != null and n != root:
+		names.push_front(str(n.name))
+		n = n.get_parent()
+	if n == null:
+		return str(node.name)
+	return "/".join(names)

@@ -1,0 +1,137 @@
+extends Node3D
+# Godot 4.6 engine check for the toon25d addon (run by tests/test_godot4_engine.py in the
+# official web build, from a PCK the test writes with this script as the main scene).
+#
+# The job (res://job.json) lists .glb files (res://NAME.glb) and views. Per file:
+#   1. the import extension: GLTFDocument.append_from_buffer + generate_scene with the
+#      addon's GLTFDocumentExtension registered; the Toon25DData it stores on the model root;
+#   2. a Toon25DCharacter with renderer NODES on the imported scene, and one loaded at run
+#      time with load_glb(bytes), played at every view (angles given, use_camera off,
+#      MANUAL updates): the view it computed and what its part nodes hold afterwards;
+#   3. the same file with renderer GPU: which renderer plays, and compute_view() at the views.
+# One line "TOON25D_JSON {...}" per file (floats at full precision), then "TOON25D_DONE".
+# Nothing is compared here: the Python test compares against toon25d.runtime.
+
+const Extension = preload("res://addons/toon25d/toon25d_gltf_extension.gd")
+const CharacterScript = preload("res://addons/toon25d/toon25d_character.gd")
+const ViewTable = preload("res://addons/toon25d/view_table.gd")
+const TablesLoader = preload("res://addons/toon25d/tables_loader.gd")
+
+
+func _ready() -> void:
+	var job: Dictionary = JSON.parse_string(FileAccess.get_file_as_string("res://job.json"))
+	GLTFDocument.register_gltf_document_extension(Extension.new())
+	for f in job["files"]:
+		var result: Dictionary = _check_file(f)
+		print("TOON25D_JSON ", JSON.stringify(result, "", false, true))
+	print("TOON25D_DONE")
+
+
+func _import(bytes: PackedByteArray) -> Node3D:
+	var doc := GLTFDocument.new()
+	var state := GLTFState.new()
+	if doc.append_from_buffer(bytes, "", state) != OK:
+		return null
+	return doc.generate_scene(state) as Node3D
+
+
+func _check_file(f: Dictionary) -> Dictionary:
+	var out: Dictionary = {"name": f["name"]}
+	var bytes: PackedByteArray = FileAccess.get_file_as_bytes(f["res"])
+	var scene: Node3D = _import(bytes)
+	if scene == null:
+		out["error"] = "import failed"
+		return out
+	var nodes_char: Toon25DCharacter = _character(Toon25DCharacter.Renderer.NODES)
+	nodes_char.add_child(scene)
+	add_child(nodes_char)
+	out["nodes_renderer"] = nodes_char.active_renderer
+	out["meta_is_data"] = nodes_char.data != null
+	out["part_paths"] = Array(nodes_char.data.part_paths)
+	out["views"] = _play(nodes_char, f["views"], true)
+	# Run-time loading: the same file's bytes, no editor import.
+	var loaded: Toon25DCharacter = _character(Toon25DCharacter.Renderer.NODES)
+	add_child(loaded)
+	out["load_glb"] = loaded.load_glb(bytes)
+	out["loaded_views"] = _play(loaded, f["views"], true)
+	var gpu_char: Toon25DCharacter = _character(Toon25DCharacter.Renderer.GPU)
+	gpu_char.add_child(_import(bytes))
+	add_child(gpu_char)
+	out["gpu_renderer"] = gpu_char.active_renderer
+	out["gpu_views"] = _play(gpu_char, f["views"], false)
+	for c in [nodes_char, loaded, gpu_char]:
+		remove_child(c)
+		c.queue_free()
+	return out
+
+
+func _character(renderer: int) -> Toon25DCharacter:
+	var c: Toon25DCharacter = CharacterScript.new()
+	c.renderer = renderer
+	c.use_camera = false
+	c.billboard = false
+	c.pose_playing = false
+	c.update_mode = Toon25DCharacter.UpdateMode.MANUAL
+	return c
+
+
+func _play(c: Toon25DCharacter, views: Array, read_nodes: bool) -> Array:
+	var out: Array = []
+	for v in views:
+		var a: Array = []
+		if v.has("matrix"):
+			a = ViewTable.matrix_to_angles(v["matrix"])
+		else:
+			a = v["angles"]
+		c.yaw = a[0]
+		c.pitch = a[1]
+		c.roll = a[2]
+		c.pose_time = v["time"]
+		c.mode = Toon25DCharacter.Mode.SMOOTH if v["smooth"] else Toon25DCharacter.Mode.LIMITED
+		var entry: Dictionary = {}
+		if read_nodes:
+			c.update_view()
+			entry["view"] = _slim(c.last_view)
+			entry["applied"] = _read_nodes(c)
+		else:
+			entry["view"] = _slim(c.compute_view())
+		out.append(entry)
+	return out
+
+
+func _slim(view: Dictionary) -> Dictionary:
+	var out: Dictionary = {}
+	for key in [
+		"yaw", "pitch", "roll", "root_roll", "cells", "poses", "translation", "roll_deg",
+		"visible", "weights", "color", "color_linear"
+	]:
+		out[key] = view.get(key)
+	return out
+
+
+func _read_nodes(c: Toon25DCharacter) -> Dictionary:
+	var parts: Array = []
+	var root: Node3D = c.model_root
+	for i in range(c.data.part_count()):
+		var node: Node3D = root.get_node(NodePath(c.data.part_paths[i]))
+		var xf: Transform3D = node.transform
+		var entry: Dictionary = {
+			"origin": [xf.origin.x, xf.origin.y, xf.origin.z],
+			"roll": atan2(xf.basis.x.y, xf.basis.x.x),
+			"scale": [xf.basis.x.length(), xf.basis.y.length(), xf.basis.z.length()],
+			"visible": node.visible,
+		}
+		var w: Array = []
+		var mi := node as MeshInstance3D
+		if mi != null and mi.mesh != null:
+			for t in range(mi.mesh.get_blend_shape_count()):
+				w.append(mi.get_blend_shape_value(t))
+			var m: Material = mi.material_override
+			entry["override"] = m != null
+			if m is BaseMaterial3D:
+				var col: Color = (m as BaseMaterial3D).albedo_color
+				entry["albedo"] = [col.r, col.g, col.b, col.a]
+		entry["weights"] = w
+		parts.append(entry)
+	var rb: Basis = root.transform.basis
+	return {"parts": parts, "root_roll": atan2(rb.x.y, rb.x.x)}
