@@ -1,4 +1,4 @@
-"""three.js plays a posed file's pose blend: runtime/web/pose_blend.js (docs/file-format.md section 5's
+"""three.js plays a posed file's pose blend: runtime/web/pose_blend.mjs (docs/file-format.md section 5's
 recipe) and the plain AnimationMixer blend, both with the real three.js (tools/web/play_poses.mjs:
 GLTFLoader in Node), against the Python reference Player (`toon25d.runtime.frame_update.Player`) and
 the exact solver.
@@ -162,9 +162,9 @@ def report(name, **figures):
 
 
 def test_docs_hold_the_module_verbatim():
-    """docs/file-format.md section 5 gives the recipe to copy: its js block is pose_blend.js's code
+    """docs/file-format.md section 5 gives the recipe to copy: its js block is pose_blend.mjs's code
     (all of the module after its header comment), so the tested code is the documented code."""
-    with open(os.path.join(REPO, "runtime", "web", "pose_blend.js")) as f:
+    with open(os.path.join(REPO, "runtime", "web", "pose_blend.mjs")) as f:
         lines = f.read().split("\n")
     code = "\n".join(lines[next(n for n, line in enumerate(lines) if not line.startswith("//")):]).strip()
     with open(os.path.join(REPO, "docs", "file-format.md")) as f:
@@ -173,7 +173,7 @@ def test_docs_hold_the_module_verbatim():
     blocks = [b for b in re.findall(r"```js\n(.*?)```", section, re.S) if "createPoseBlend" in b]
     assert len(blocks) == 1, "section 5 has one js block with createPoseBlend"
     body = "\n".join(line for line in blocks[0].split("\n") if not line.startswith("// ")).strip()
-    assert body == code, "docs/file-format.md section 5's code is not runtime/web/pose_blend.js's"
+    assert body == code, "docs/file-format.md section 5's code is not runtime/web/pose_blend.mjs's"
 
 
 def test_there_is_a_posed_sample():
@@ -182,7 +182,7 @@ def test_there_is_a_posed_sample():
 
 
 def test_recipe_pose_shares_are_the_players(played):
-    """pose_blend.js's poseShares (a port of pose_timeline.pose_shares): the same poses, the same
+    """pose_blend.mjs's poseShares (a port of pose_timeline.pose_shares): the same poses, the same
     weights, at every time asked (outside [0, duration) too)."""
     for frame, shares in zip(played.frames, played.out["shares"]):
         assert [p for p, _ in shares] == [p for p, _ in frame.poses]

@@ -7,10 +7,10 @@
 //
 // QUERIES (the argument, or stdin when it is left out) is JSON: a list of {"cells": [[k, w], ...],
 // "time": t}, the grid cells and their weights and the time in seconds. Every query is played by
-//   - "recipe": runtime/web/pose_blend.js's createPoseBlend(gltf).apply(cells, time), the format's
+//   - "recipe": runtime/web/pose_blend.mjs's createPoseBlend(gltf).apply(cells, time), the format's
 //     blend (docs/file-format.md section 5);
 //   - "mixer" (queries on one cell only; null for the others): one AnimationMixer on the scene playing every pose's
-//     clip, each action's effective weight its pose's share at the time (pose_blend.js's poseShares),
+//     clip, each action's effective weight its pose's share at the time (pose_blend.mjs's poseShares),
 //     seeked to (k + 0.5) * cellDuration: the plain AnimationMixer blend.
 // For every part node (the extension's parts, in order) and query it records the node's local
 // position, quaternion (x, y, z, w), scale, morphTargetInfluences, the material's color (linear) and
@@ -19,7 +19,7 @@
 import { readFileSync } from "node:fs";
 import * as THREE from "three";
 import { GLTFLoader } from "three/examples/jsm/loaders/GLTFLoader.js";
-import { createPoseBlend } from "../../runtime/web/pose_blend.js";
+import { createPoseBlend } from "../../runtime/web/pose_blend.mjs";
 
 const [file, queriesArg] = process.argv.slice(2);
 if (!file) {

@@ -1,4 +1,4 @@
-// pose_blend.js: a posed toon25d .glb's pose blend in three.js, the file format's way.
+// pose_blend.mjs: a posed toon25d .glb's pose blend in three.js, the file format's way.
 //
 // docs/file-format.md section 5: at time t a posed file shows its two neighbouring poses blended
 // linearly (translations, morph weights, colors), the part rotations blended on the circle (the
@@ -9,7 +9,7 @@
 // keys and the file's color table; no mixer.
 //
 //   import { GLTFLoader } from "three/examples/jsm/loaders/GLTFLoader.js";
-//   import { createPoseBlend } from "./pose_blend.js";
+//   import { createPoseBlend } from "./pose_blend.mjs";
 //   const gltf = await new GLTFLoader().loadAsync("robot.glb");
 //   const blend = await createPoseBlend(gltf);
 //   blend.apply(k, t);                      // cell k (section 2.2) at time t, seconds
@@ -24,6 +24,8 @@
 //
 // No imports: it calls only methods of the objects GLTFLoader returns (three.js r152 or later, for
 // Color.setRGB's color space; tested with 0.170.0), so it never pulls in a second copy of three.
+// .mjs: an ES module in Node and browsers alike, and not one of the preview page's modules (the
+// page's player.js blends poses itself).
 // docs/file-format.md section 5 holds the code below verbatim (a test checks it).
 
 /** The poses around time t as [pose index, weight] pairs, weights summing to 1 (section 5). */
