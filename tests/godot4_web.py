@@ -233,8 +233,10 @@ def run_project(files, timeout=240, size=(256, 256), browser=None, screenshot=No
         site.put_pck(files)
         if own:
             browser = Browser()
-        opened = browser.call("open", url=site.url, width=size[0], height=size[1], wait="window.__done",
-                              timeoutMs=timeout * 1000, timeout=timeout + 30)
+        # The page's own deadline ends the wait, so that what was printed before a hang comes back.
+        wait = f"window.__done || performance.now() > {timeout * 1000}"
+        opened = browser.call("open", url=site.url, width=size[0], height=size[1], wait=wait,
+                              timeoutMs=timeout * 1000 + 20000, timeout=timeout + 60)
         page = opened["page"]
         got = browser.call("eval", page=page, expr="({p: window.__prints, e: window.__errors, d: window.__done})",
                            timeout=120)

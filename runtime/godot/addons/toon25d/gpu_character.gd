@@ -37,22 +37,25 @@ static func shared_resources(data) -> Dictionary:
 		return data.gpu_cache
 	var tables_tex: ImageTexture = _float_texture(data.gpu_table, Image.FORMAT_RGBAF, 4)
 	var deltas_tex: ImageTexture = _float_texture(data.mesh_deltas, Image.FORMAT_RGBAF, 4)
-	# One R32F row set: the refined axes' values, their coarse nodes' cells, the pose times.
+	# One float list (4 a texel): the refined axes' values, their coarse nodes' cells, the pose times.
 	var values := PackedFloat32Array()
-	var values_at := Vector3i(-1, -1, -1)
-	var coarse_at := Vector3i(-1, -1, -1)
-	var coarse_count := Vector3i(0, 0, 0)
+	var values_at := Vector3(-1, -1, -1)
+	var coarse_at := Vector3(-1, -1, -1)
+	var coarse_count := Vector3(0, 0, 0)
 	for a in range(3):
 		if data.axis_values[a].size() > 0:
 			values_at[a] = values.size()
-			values.append_array(PackedFloat32Array(data.axis_values[a]))
+			# (PackedFloat32Array(a PackedFloat64Array) is empty in Godot 4.6: copy by value.)
+			for v in data.axis_values[a]:
+				values.append(v)
 			coarse_at[a] = values.size()
 			coarse_count[a] = data.axis_coarse[a].size()
 			for c in data.axis_coarse[a]:
 				values.append(float(c))
 	var pose_times_at: int = values.size()
-	values.append_array(PackedFloat32Array(data.pose_times))
-	var values_tex: ImageTexture = _float_texture(values, Image.FORMAT_RF, 1)
+	for t in data.pose_times:
+		values.append(t)
+	var values_tex: ImageTexture = _float_texture(values, Image.FORMAT_RGBAF, 4)
 	var n_poses: int = data.pose_times.size()
 	var span: float = 0.0
 	if data.loop and data.duration > 0.0 and n_poses > 1:
@@ -64,11 +67,11 @@ static func shared_resources(data) -> Dictionary:
 		"texture_width": WIDTH,
 		"axis_start": Vector3(data.axis_start[0], data.axis_start[1], data.axis_start[2]),
 		"axis_step": Vector3(data.axis_step[0], data.axis_step[1], data.axis_step[2]),
-		"axis_count": Vector3i(data.axis_count[0], data.axis_count[1], data.axis_count[2]),
-		"axis_wrap": Vector3i(data.axis_wrap[0], data.axis_wrap[1], data.axis_wrap[2]),
-		"values_at": values_at,
-		"coarse_at": coarse_at,
-		"coarse_count": coarse_count,
+		"axis_count_f": Vector3(data.axis_count[0], data.axis_count[1], data.axis_count[2]),
+		"axis_wrap_f": Vector3(data.axis_wrap[0], data.axis_wrap[1], data.axis_wrap[2]),
+		"values_at_f": values_at,
+		"coarse_at_f": coarse_at,
+		"coarse_count_f": coarse_count,
 		"roll_baked": data.roll_baked,
 		"cell_count": data.cell_count,
 		"record": data.gpu_record,

@@ -16,5 +16,6 @@ void vertex() {
 }
 
 void fragment() {
-	ALBEDO = srgb_to_linear(v_color.rgb);
+	// The table is sRGB: the Compatibility renderer draws in sRGB, the others in linear.
+	ALBEDO = OUTPUT_IS_SRGB ? clamp(v_color.rgb, 0.0, 1.0) : srgb_to_linear(v_color.rgb);
 }

@@ -16,17 +16,18 @@
 
 uniform highp sampler2D tables : filter_nearest;   // RGBA32F, Toon25DData.gpu_table
 uniform highp sampler2D deltas : filter_nearest;   // RGBA32F, Toon25DData.mesh_deltas
-uniform highp sampler2D values : filter_nearest;   // R32F: refined axes, coarse nodes, pose times
+uniform highp sampler2D values : filter_nearest;   // RGBA32F, 4 a texel: refined axes, coarse nodes, pose times
 uniform int texture_width = 4096;
 uniform vec4 view = vec4(0.0);                     // yaw, pitch, roll (degrees), pose time
 uniform bool smooth_mode = true;
 uniform vec3 axis_start;
 uniform vec3 axis_step;
-uniform ivec3 axis_count;
-uniform ivec3 axis_wrap;
-uniform ivec3 values_at = ivec3(-1);    // a refined axis's first value in `values`, or -1
-uniform ivec3 coarse_at = ivec3(-1);    // its coarse nodes' cells in `values`
-uniform ivec3 coarse_count = ivec3(0);
+// Integers as floats: Godot 4.6's web build did not pass ivec3 uniforms (measured).
+uniform vec3 axis_count_f;
+uniform vec3 axis_wrap_f;
+uniform vec3 values_at_f = vec3(-1.0);  // a refined axis's first value in `values`, or -1
+uniform vec3 coarse_at_f = vec3(-1.0);  // its coarse nodes' cells in `values`
+uniform vec3 coarse_count_f = vec3(0.0);
 uniform bool roll_baked = false;
 uniform int cell_count;
 uniform int record;                     // texels per (pose, cell) record
@@ -45,70 +46,78 @@ vec4 fetch(sampler2D tex, int i) {
 }
 
 float value_at(int i) {
-	return texelFetch(values, ivec2(i % texture_width, i / texture_width), 0).r;
+	int texel = i / 4;
+	return texelFetch(values, ivec2(texel % texture_width, texel / texture_width), 0)[i % 4];
 }
 
+int axis_count_of(int a) { return int(axis_count_f[a] + 0.5); }
+bool axis_wraps(int a) { return axis_wrap_f[a] > 0.5; }
+int values_at_of(int a) { return int(floor(values_at_f[a] + 0.5)); }
+
 float axis_angle(int a, int i) {
-	return values_at[a] >= 0 ? value_at(values_at[a] + i) : axis_start[a] + float(i) * axis_step[a];
+	return values_at_of(a) >= 0 ? value_at(values_at_of(a) + i) : axis_start[a] + float(i) * axis_step[a];
 }
 
 // The last i with values[i] <= x on a refined axis (values[0] <= x).
 int last_at_or_below(int a, float x) {
 	int lo = 0;
-	int hi = axis_count[a];
+	int hi = axis_count_of(a);
 	for (int it = 0; it < 32 && lo < hi; it++) {
 		int mid = (lo + hi) / 2;
-		if (x < value_at(values_at[a] + mid)) { hi = mid; } else { lo = mid + 1; }
+		if (x < value_at(values_at_of(a) + mid)) { hi = mid; } else { lo = mid + 1; }
 	}
 	return lo - 1;
 }
 
 // Limited mode: the nearest cell (ties go up); on a refined axis the nearest coarse node's.
 int axis_nearest(int a, float angle) {
-	int n = axis_count[a];
+	int n = axis_count_of(a);
 	int i = int(floor((angle - axis_start[a]) / axis_step[a] + 0.5));
-	if (values_at[a] >= 0) {
-		int m = coarse_count[a];
-		i = axis_wrap[a] != 0 ? ((i % m) + m) % m : clamp(i, 0, m - 1);
-		return int(value_at(coarse_at[a] + i) + 0.5);
+	if (values_at_of(a) >= 0) {
+		int m = int(coarse_count_f[a] + 0.5);
+		i = axis_wraps(a) ? ((i % m) + m) % m : clamp(i, 0, m - 1);
+		return int(value_at(int(coarse_at_f[a] + 0.5) + i) + 0.5);
 	}
-	return axis_wrap[a] != 0 ? ((i % n) + n) % n : clamp(i, 0, n - 1);
+	return axis_wraps(a) ? ((i % n) + n) % n : clamp(i, 0, n - 1);
 }
 
-// Smooth mode: the two cells around the angle, i0 and i1, with weight 1 - t and t.
-void axis_neighbours(int a, float angle, out int i0, out int i1, out float t) {
-	int n = axis_count[a];
-	if (values_at[a] >= 0) {
+// Smooth mode: the two cells around the angle, i0 and i1, with weights 1 - t and t, as
+// vec3(i0, i1, t) (Godot's shader compiler does not take array elements as out arguments).
+vec3 axis_neighbours(int a, float angle) {
+	int n = axis_count_of(a);
+	int i0;
+	int i1;
+	float t;
+	if (values_at_of(a) >= 0) {
 		float start = axis_start[a];
-		if (axis_wrap[a] != 0) {
+		if (axis_wraps(a)) {
 			float x = start + mod(angle - start, 360.0);
 			i0 = clamp(last_at_or_below(a, x), 0, n - 1);
 			float v0 = axis_angle(a, i0);
 			float v1 = i0 + 1 < n ? axis_angle(a, i0 + 1) : start + 360.0;
 			t = (x - v0) / (v1 - v0);
 			i1 = (i0 + 1) % n;
-			return;
+			return vec3(float(i0), float(i1), t);
 		}
-		if (angle <= axis_angle(a, 0)) { i0 = 0; i1 = 0; t = 0.0; return; }
-		if (angle >= axis_angle(a, n - 1)) { i0 = n - 1; i1 = n - 1; t = 0.0; return; }
+		if (angle <= axis_angle(a, 0)) { return vec3(0.0, 0.0, 0.0); }
+		if (angle >= axis_angle(a, n - 1)) { return vec3(float(n - 1), float(n - 1), 0.0); }
 		i0 = last_at_or_below(a, angle);
 		float v0 = axis_angle(a, i0);
 		t = (angle - v0) / (axis_angle(a, i0 + 1) - v0);
 		i1 = i0 + 1;
-		return;
+		return vec3(float(i0), float(i1), t);
 	}
 	float f = (angle - axis_start[a]) / axis_step[a];
 	int j = int(floor(f));
 	t = f - float(j);
-	if (axis_wrap[a] != 0) {
+	if (axis_wraps(a)) {
 		i0 = ((j % n) + n) % n;
 		i1 = (i0 + 1) % n;
-		return;
+		return vec3(float(i0), float(i1), t);
 	}
-	if (j < 0) { i0 = 0; i1 = 0; t = 0.0; return; }
-	if (j >= n - 1) { i0 = n - 1; i1 = n - 1; t = 0.0; return; }
-	i0 = j;
-	i1 = j + 1;
+	if (j < 0) { return vec3(0.0, 0.0, 0.0); }
+	if (j >= n - 1) { return vec3(float(n - 1), float(n - 1), 0.0); }
+	return vec3(float(j), float(j + 1), t);
 }
 
 vec3 srgb_to_linear(vec3 c) {
@@ -124,10 +133,11 @@ void blend_vertex(vec2 rest, int part_at, int delta_at, int targets, out vec3 pl
 	for (int a = 0; a < 3; a++) {
 		float angle = a == 0 ? view.x : (a == 1 ? view.y : (roll_baked ? view.z : 0.0));
 		if (smooth_mode) {
-			float t;
-			axis_neighbours(a, angle, ci[2 * a], ci[2 * a + 1], t);
-			cw[2 * a] = 1.0 - t;
-			cw[2 * a + 1] = t;
+			vec3 nb = axis_neighbours(a, angle);
+			ci[2 * a] = int(nb.x + 0.5);
+			ci[2 * a + 1] = int(nb.y + 0.5);
+			cw[2 * a] = 1.0 - nb.z;
+			cw[2 * a + 1] = nb.z;
 		} else {
 			ci[2 * a] = axis_nearest(a, angle);
 			ci[2 * a + 1] = ci[2 * a];
@@ -164,8 +174,8 @@ void blend_vertex(vec2 rest, int part_at, int delta_at, int targets, out vec3 pl
 	vec3 tr = vec3(0.0);
 	vec2 rv = vec2(0.0);
 	color = vec4(0.0);
-	int n_pitch = axis_count[1];
-	int n_roll = axis_count[2];
+	int n_pitch = axis_count_of(1);
+	int n_roll = axis_count_of(2);
 	for (int q = 0; q < 2; q++) {
 		float share = q == 0 ? 1.0 - u : u;
 		if (share == 0.0) { continue; }
