@@ -9,13 +9,17 @@ extends Node3D
 #      time with load_glb(bytes), played at every view (angles given, use_camera off,
 #      MANUAL updates): the view it computed and what its part nodes hold afterwards;
 #   3. the same file with renderer GPU: which renderer plays, and compute_view() at the views.
-# One line "TOON25D_JSON {...}" per file (floats at full precision), then "TOON25D_DONE".
+# Then the job's camera placements (a real Camera3D and the character node placed and turned:
+# the angles the node computes, its billboard, its signals), and its hostile files (each file's
+# bytes through Toon25DData.from_bytes and load_glb: what they say; the game goes on).
+# One line "TOON25D_JSON {...}" per file, camera and hostile file (floats at full precision),
+# then "TOON25D_DONE".
 # Nothing is compared here: the Python test compares against toon25d.runtime.
 
 const Extension = preload("res://addons/toon25d/toon25d_gltf_extension.gd")
 const CharacterScript = preload("res://addons/toon25d/toon25d_character.gd")
 const ViewTable = preload("res://addons/toon25d/view_table.gd")
-const TablesLoader = preload("res://addons/toon25d/tables_loader.gd")
+const DataScript = preload("res://addons/toon25d/toon25d_data.gd")
 
 
 func _ready() -> void:
@@ -24,7 +28,80 @@ func _ready() -> void:
 	for f in job["files"]:
 		var result: Dictionary = _check_file(f)
 		print("TOON25D_JSON ", JSON.stringify(result, "", false, true))
+	for placement in job.get("cameras", []):
+		print("TOON25D_JSON ", JSON.stringify(_check_camera(job["camera_file"], placement), "", false, true))
+	for h in job.get("hostile", []):
+		print("TOON25D_JSON ", JSON.stringify(_check_hostile(h), "", false, true))
 	print("TOON25D_DONE")
+
+
+# A camera at eye looking at origin (with up), the character at origin turned by angle
+# degrees about axis, use_camera and billboard on: what the node computes and shows.
+func _check_camera(res: String, pl: Dictionary) -> Dictionary:
+	var cam := Camera3D.new()
+	add_child(cam)
+	var origin := _vec(pl["origin"])
+	cam.look_at_from_position(_vec(pl["eye"]), origin, _vec(pl["up"]))
+	cam.current = true
+	var out: Dictionary = {"camera": true}
+	for renderer in [Toon25DCharacter.Renderer.GPU, Toon25DCharacter.Renderer.NODES]:
+		var c: Toon25DCharacter = CharacterScript.new()
+		c.renderer = renderer
+		c.update_mode = Toon25DCharacter.UpdateMode.MANUAL
+		c.pose_playing = false
+		var counts: Array = [0, 0]
+		c.view_computed.connect(func(_v): counts[0] += 1)
+		c.view_applied.connect(func(_v): counts[1] += 1)
+		c.load_glb(res)
+		add_child(c)
+		c.global_transform = Transform3D(
+			Basis(_vec(pl["axis"]).normalized(), deg_to_rad(float(pl["angle"]))), origin
+		)
+		c.advance(0.0)
+		var b: Basis = c.character.global_transform.basis
+		var key: String = "gpu" if renderer == Toon25DCharacter.Renderer.GPU else "nodes"
+		out[key] = {
+			"angles": [c.yaw, c.pitch, c.roll],
+			"node_basis": _basis(c.global_transform.basis),
+			"camera_basis": _basis(cam.global_transform.basis),
+			"billboard_basis": _basis(b),
+			"signals": counts,
+			"renderer": c.active_renderer,
+		}
+		remove_child(c)
+		c.free()
+	remove_child(cam)
+	cam.free()
+	return out
+
+
+func _check_hostile(h: Dictionary) -> Dictionary:
+	var bytes: PackedByteArray = FileAccess.get_file_as_bytes(h["res"])
+	var got: Variant = DataScript.from_bytes(bytes)
+	var c: Toon25DCharacter = CharacterScript.new()
+	c.update_mode = Toon25DCharacter.UpdateMode.MANUAL
+	add_child(c)
+	var err: Error = c.load_glb(bytes)
+	var out: Dictionary = {
+		"hostile": h["name"],
+		"refused": got is String,
+		"message": got if got is String else "",
+		"load_glb": err,
+		"load_error": c.get_load_error(),
+		"ready": c.is_ready_to_play(),
+	}
+	remove_child(c)
+	c.free()
+	return out
+
+
+func _vec(a: Array) -> Vector3:
+	return Vector3(float(a[0]), float(a[1]), float(a[2]))
+
+
+# Columns (the axes), as rows of a list: [[x], [y], [z]].
+func _basis(b: Basis) -> Array:
+	return [[b.x.x, b.x.y, b.x.z], [b.y.x, b.y.y, b.y.z], [b.z.x, b.z.y, b.z.z]]
 
 
 func _import(bytes: PackedByteArray) -> Node3D:

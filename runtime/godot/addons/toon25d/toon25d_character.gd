@@ -108,7 +108,8 @@ var _load_error: String = ""
 
 
 func _ready() -> void:
-	_load()
+	if not is_ready_to_play():  # load_glb() before the node entered the tree has loaded it
+		_load()
 	_sync_processing()
 	if update_mode != UpdateMode.MANUAL:
 		update_view()

@@ -1,0 +1,345 @@
+"""The Godot addon in Godot 4.6 itself: the official web build in headless Chromium (tests/godot4_web.py).
+
+Every sample is exported (once per session) and goes into a project PCK with the addon and a check
+script, which the engine runs:
+
+1. `runtime/godot/tests/engine_check4.gd`: the import extension (GLTFDocument with the addon's
+   GLTFDocumentExtension registered) and a `Toon25DCharacter` on the imported scene (NODES
+   renderer), the same file loaded at run time with `load_glb(bytes)`, and the GPU renderer, at
+   seeded random views in both modes and at every pose time; real `Camera3D` placements
+   (`use_camera`, the billboard, the signals); hostile files. Python compares every value with
+   the reference player (`toon25d.runtime`), with the Godot 3 tests' tolerances
+   (tests/test_godot_engine.py: the same double-precision formulas).
+2. `runtime/godot/tests/engine_render4.gd`: pictures drawn by Godot (both renderers) against the
+   project's own renderer (`toon25d.runtime.offscreen`) at the same views, in pixels.
+
+Godot 4.6's web build, Node and Chromium are required: missing, the tests fail with what to
+install (never a silent skip).
+"""
+import base64
+import io
+import json
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+from PIL import Image
+
+import godot4_web as gw
+from preview_browser import Browser, Missing
+from sample_files import sample_glb, split_glb
+from test_godot_engine import (ANGLE_ATOL, FIXED_ANGLES, NAMED_PLACEMENTS, NODE_ATOL, NODE_ROLL_ATOL, REFINED,
+                               REFINED_ANGLES, SAMPLES, _compare_view, export_refined, random_rotations, wrap_deg)
+from toon25d.runtime.angles import matrix_angles
+from toon25d.runtime.frame_update import Player
+from toon25d.runtime.load import load_character
+
+pytestmark = [pytest.mark.slow, pytest.mark.needs_godot, pytest.mark.needs_browser]
+
+SEED = 46
+RANDOM_VIEWS = 6  # random rotations per file, each in both modes (the Godot 3 tests cover more)
+CHECK_TIMEOUT = 420  # seconds: every sample imported three times and played (about 150 s here)
+RENDER_TIMEOUT = 300
+RENDER_FILES = ["chick", "robot", "parade", REFINED]
+RENDER_VIEWS = [((0, 0, 0), 0.1, True), ((30, 10, 5), 0.3, True), ((160, 30, 0), 0.6, True),
+                ((-100, -20, 0), 0.9, False), ((37.5, 2.5, 20), 0.45, True)]
+RENDER_SIZE = (256, 256)
+BACKGROUND = (1.0, 0.0, 1.0)  # magenta: in no sample, so the silhouette shows
+# A pixel disagrees when a channel differs by more than this (8-bit): rasterization of the same
+# edges by two GL implementations (llvmpipe, SwiftShader) differs by whole pixels along edges.
+PIXEL_TOLERANCE = 24
+# Share of disagreeing pixels allowed: measured at most 0.10% (parade, front) at 256 x 256,
+# where a silhouette's edge is about 2% of the pixels; 0.5% fails on any shifted or recolored part.
+MAX_DISAGREEING = 0.005
+# Camera placements: the character's angles from float32 node transforms (Godot's Basis).
+CAMERA_ANGLE_ATOL = 2e-4  # degrees: asin/atan2 of float32 products (1e-7 rad, amplified near the poles)
+
+
+def engine_or_fail():
+    missing = gw.engine_missing()
+    if missing:
+        pytest.fail(missing)
+    try:
+        Browser().close()
+    except Missing as e:
+        pytest.fail(str(e))
+
+
+@pytest.fixture(scope="session")
+def exported4(tmp_path_factory):
+    """Every sample exported with the defaults (shared with other modules: sample_files), and the
+    refined chick: {name: path}."""
+    engine_or_fail()
+    files = {s.name[:-len(".toon.json")]: Path(sample_glb(s.name[:-len(".toon.json")])) for s in SAMPLES}
+    files[REFINED] = export_refined(tmp_path_factory.mktemp("godot4_glb") / f"{REFINED}.glb")
+    return files
+
+
+@pytest.fixture(scope="session")
+def characters4(exported4):
+    return {name: load_character(path) for name, path in exported4.items()}
+
+
+def hostile_files(data):
+    """(name, bytes): the Python loader's corpus of broken files (tests/test_runtime_loader.py),
+    made from `data` (a good file's bytes)."""
+    from test_runtime_loader import corpus
+    doc, bin_chunk = split_glb(data)
+    return [(name, broken) for name, broken, _ in corpus((data, doc, bin_chunk))]
+
+
+@pytest.fixture(scope="session")
+def job4(exported4, characters4):
+    rng = np.random.default_rng(SEED)
+    files = []
+    for name, path in exported4.items():
+        c = characters4[name]
+        times = [p.time for p in c.poses]
+        span = (c.duration if c.loop else times[-1] - times[0]) or 1.0
+        views = []
+        for R in random_rotations(rng, RANDOM_VIEWS):
+            t = float(rng.uniform(times[0] - span, times[-1] + 2 * span))
+            views += [{"matrix": R.tolist(), "time": t, "smooth": s} for s in (False, True)]
+        for a in FIXED_ANGLES[:6] + (REFINED_ANGLES if name == REFINED else []):
+            t = float(rng.uniform(times[0] - span, times[-1] + 2 * span))
+            views += [{"angles": list(map(float, a)), "time": t, "smooth": s} for s in (False, True)]
+        files.append({"name": name, "res": f"res://{name}.glb", "views": views})
+    cameras = [dict(eye=eye, up=up, axis=[0, 1, 0], angle=angle, origin=[0, 0, 0], expect=expect)
+               for eye, up, angle, expect in NAMED_PLACEMENTS]
+    for _ in range(6):
+        origin = rng.uniform(-3, 3, 3)
+        eye = origin + rng.normal(size=3) * 4
+        cameras.append(dict(eye=eye.tolist(), up=[0, 1, 0], axis=rng.normal(size=3).tolist(),
+                            angle=float(rng.uniform(-180, 180)), origin=origin.tolist(), expect=None))
+    hostile = hostile_files(exported4["chick"].read_bytes())
+    return {"files": files, "cameras": cameras, "camera_file": "res://chick.glb",
+            "hostile": [{"name": n, "res": f"res://hostile/{i}.glb"} for i, (n, _) in enumerate(hostile)],
+            "_hostile_bytes": [d for _, d in hostile]}
+
+
+def run_check(job, files):
+    extra = {"job.json": json.dumps(job).encode()}
+    extra.update(files)
+    script = (gw.REPO / "runtime" / "godot" / "tests" / "engine_check4.gd").read_text()
+    run = gw.run_project(gw.project_files("engine_check4.gd", script, extra), timeout=CHECK_TIMEOUT)
+    assert run.done, f"engine_check4.gd did not finish\n{run.log()}"
+    return run
+
+
+@pytest.fixture(scope="session")
+def report4(exported4, job4):
+    """The check in three engine runs (one holding everything runs out of the web build's memory):
+    the samples, the largest sample (ghost: 24,624 cells), the cameras and hostile files."""
+    results, runs = [], []
+    big = [f for f in job4["files"] if f["name"] == "ghost"]
+    for files in ([f for f in job4["files"] if f["name"] != "ghost"], big):
+        run = run_check({"files": files}, {f"{f['name']}.glb": exported4[f["name"]].read_bytes() for f in files})
+        results += run.results
+        runs.append(run)
+    extra = {f"hostile/{i}.glb": data for i, data in enumerate(job4["_hostile_bytes"])}
+    extra["chick.glb"] = exported4["chick"].read_bytes()
+    run = run_check({"files": [], "cameras": job4["cameras"], "camera_file": job4["camera_file"],
+                     "hostile": job4["hostile"]}, extra)
+    results += run.results
+    runs.append(run)
+    files = {r["name"]: r for r in results if "name" in r}
+    cameras = [r for r in results if r.get("camera")]
+    hostile = [r for r in results if "hostile" in r]
+    return {"files": files, "cameras": cameras, "hostile": hostile, "runs": runs}
+
+
+NAMES = [s.name[:-len(".toon.json")] for s in SAMPLES] + [REFINED]
+
+
+@pytest.fixture(params=NAMES)
+def name(request):
+    return request.param
+
+
+def test_pck_round_trip():
+    """The PCK writer's layout: header fields, every file back with its MD5 (no engine needed)."""
+    files = {"project.godot": b"config_version=5\n", "a/b.gd": b"extends Node\n" * 7, "odd.bin": bytes(range(13))}
+    data = gw.write_pck(files)
+    assert data[:4] == b"GDPC"
+    assert list(np.frombuffer(data[4:24], "<u4")) == [3, 4, 6, 0, 2]
+    assert gw.read_pck(data) == files
+    corrupt = bytearray(data)
+    corrupt[104] ^= 0xFF  # the first file's first byte (after the 104-byte header)
+    with pytest.raises(ValueError, match="MD5"):
+        gw.read_pck(bytes(corrupt))
+
+
+def test_the_engine_is_godot_4_6(report4):
+    for run in report4["runs"]:
+        first = run.prints[0]
+        assert first.startswith("Godot Engine v4.6.stable.official"), first
+        assert not [e for e in run.errors if e.startswith(("SCRIPT ERROR", "Parse Error"))], run.log()
+
+
+def test_import_extension_stores_typed_data(report4, name):
+    r = report4["files"][name]
+    assert r["meta_is_data"], f"{name}: the import extension stored no Toon25DData"
+    assert all(p for p in r["part_paths"]), r["part_paths"]
+
+
+def _views_match(c, job_views, got_views, where):
+    player = Player(c)
+    assert len(got_views) == len(job_views)
+    compared = 0
+    for n, (v, got) in enumerate(zip(job_views, got_views)):
+        compared += _compare_view(c, player, v, got["view"], f"{where} view {n} ({'smooth' if v['smooth'] else 'limited'})")
+    assert compared >= len(job_views) - 2, f"{where}: only {compared} of {len(job_views)} views compared"
+
+
+def test_node_views_match_the_reference(report4, job4, characters4, name):
+    """Toon25DCharacter (NODES, imported scene) computes the reference player's frame."""
+    views = next(f["views"] for f in job4["files"] if f["name"] == name)
+    _views_match(characters4[name], views, report4["files"][name]["views"], name)
+
+
+def test_gpu_renderer_plays_and_computes_the_same_views(report4, job4, characters4, name):
+    r = report4["files"][name]
+    assert r["gpu_renderer"] == 0, f"{name}: the GPU renderer fell back to NODES"
+    assert r["nodes_renderer"] == 1
+    views = next(f["views"] for f in job4["files"] if f["name"] == name)
+    _views_match(characters4[name], views, r["gpu_views"], f"{name} (GPU node)")
+
+
+def _nodes_hold(c, got_views, where):
+    for n, got in enumerate(got_views):
+        view, applied = got["view"], got["applied"]
+        for i, part in enumerate(applied["parts"]):
+            w = f"{where} view {n} part {c.parts[i].name}"
+            np.testing.assert_allclose(part["origin"], view["translation"][i], rtol=0,
+                                       atol=NODE_ATOL * max(1.0, np.abs(view["translation"][i]).max()), err_msg=w)
+            assert abs(wrap_deg(math.degrees(part["roll"]) - view["roll_deg"][i])) < NODE_ROLL_ATOL, w
+            assert part["visible"] == view["visible"][i], w
+            np.testing.assert_allclose(part["weights"], view["weights"][i], rtol=0,
+                                       atol=NODE_ATOL * max(1.0, np.abs(view["weights"][i]).max()), err_msg=w)
+            assert part.get("override"), f"{w}: no material of its own"
+            np.testing.assert_allclose(part["albedo"], view["color"][i], rtol=0, atol=NODE_ATOL, err_msg=w)
+        expected_root = math.radians(view["root_roll"]) if c.grid.roll_mode == "inPlane" else 0.0
+        assert abs(wrap_deg(math.degrees(applied["root_roll"] - expected_root))) < NODE_ROLL_ATOL, where
+
+
+def test_applied_views_are_on_the_nodes(report4, characters4, name):
+    _nodes_hold(characters4[name], report4["files"][name]["views"], name)
+
+
+def test_run_time_loading_plays_like_the_import(report4, characters4, name):
+    """load_glb(bytes): no editor import, the same views, on nodes generated at run time."""
+    r = report4["files"][name]
+    assert r["load_glb"] == 0
+    assert [v["view"] for v in r["loaded_views"]] == [v["view"] for v in r["views"]]
+    _nodes_hold(characters4[name], r["loaded_views"], f"{name} (load_glb)")
+
+
+def test_camera_placements(report4, job4):
+    """A real Camera3D and a placed, turned character: the node's angles are those of C^T M, the
+    billboard takes the camera's axes, and both signals fire once per update, with both renderers."""
+    assert len(report4["cameras"]) == len(job4["cameras"])
+    for pl, got in zip(job4["cameras"], report4["cameras"]):
+        for key in ("gpu", "nodes"):
+            g = got[key]
+            C = np.array(g["camera_basis"]).T
+            M = np.array(g["node_basis"]).T
+            ref = matrix_angles(C.T @ M)
+            np.testing.assert_allclose(g["angles"], ref, rtol=0, atol=CAMERA_ANGLE_ATOL, err_msg=f"{pl} {key}")
+            if pl["expect"] is not None:
+                d = [wrap_deg(a - b) for a, b in zip(g["angles"], pl["expect"])]
+                if abs(pl["expect"][1]) == 90:
+                    d[0] = d[2] = 0.0  # at the poles yaw and roll trade off (the check above holds them)
+                np.testing.assert_allclose(d, 0, atol=1e-3, err_msg=f"{pl} {key}")
+            np.testing.assert_allclose(np.array(g["billboard_basis"]), np.array(g["camera_basis"]), atol=1e-5,
+                                       err_msg=f"{pl} {key}: the billboard")
+            assert g["signals"] == [1, 1], (pl, key, g["signals"])
+        assert got["gpu"]["renderer"] == 0 and got["nodes"]["renderer"] == 1
+
+
+# What the GDScript reader must refuse (it plays the tables and meshes; metadata it does not read,
+# such as 'generator' or 'fidelity', the Python loader checks for tools).
+MUST_REFUSE = ("not a GLB", "truncated", "JSON", "version", "cellCount", "values", "count", "accessor", "extension")
+
+
+def test_hostile_files_are_refused_without_crashing(report4, job4):
+    got = report4["hostile"]
+    assert len(got) == len(job4["hostile"]), "the engine stopped in the middle of the hostile files"
+    refused = [g for g in got if g["refused"]]
+    for g in got:
+        assert g["refused"] == (g["load_glb"] != 0), g
+        if g["refused"]:
+            assert g["message"] and "\n" not in g["message"], g
+            assert not g["ready"], g
+        else:
+            assert g["ready"], g
+    names = [g["hostile"] for g in refused]
+    print(f"the GDScript reader refuses {len(refused)} of {len(got)} files the Python loader refuses")
+    for word in MUST_REFUSE:
+        cases = [g for g in got if word.lower() in g["hostile"].lower()]
+        for g in cases:
+            assert g["refused"], f"{g['hostile']}: accepted by the GDScript reader"
+    assert names, "nothing refused"
+
+
+# --- pixels ---------------------------------------------------------------------------------
+@pytest.fixture(scope="session")
+def renders4(exported4, characters4):
+    files = []
+    for name in RENDER_FILES:
+        c = characters4[name]
+        files.append({"name": name, "res": f"res://{name}.glb", "renderers": [0, 1], "center": [0.0, 0.0],
+                      "half": 0.7 * c.height,
+                      "views": [{"angles": list(a), "time": t, "smooth": s} for a, t, s in RENDER_VIEWS]})
+    job = {"size": list(RENDER_SIZE), "background": list(BACKGROUND), "files": files}
+    extra = {"job.json": json.dumps(job).encode()}
+    for name in RENDER_FILES:
+        extra[f"{name}.glb"] = exported4[name].read_bytes()
+    script = (gw.REPO / "runtime" / "godot" / "tests" / "engine_render4.gd").read_text()
+    run = gw.run_project(gw.project_files("engine_render4.gd", script, extra), timeout=RENDER_TIMEOUT)
+    assert run.done, run.log()
+    images = {}
+    for line in run.prints:
+        if line.startswith("TOON25D_PNG "):
+            _, shot, b64 = line.split(" ", 2)
+            images[int(shot)] = np.asarray(Image.open(io.BytesIO(base64.b64decode(b64))).convert("RGB"))
+    shots = [(f["name"], r, v) for f in files for r in f["renderers"] for v in f["views"]]
+    return {"shots": shots, "images": images, "info": {i["shot"]: i for i in run.results}, "files": files}
+
+
+def own_render(c, view, half):
+    from toon25d.runtime.offscreen import Offscreen
+    from toon25d.runtime.view_camera import ViewCamera
+    off = Offscreen(c, RENDER_SIZE, samples=0)
+    try:
+        off.set_camera(ViewCamera(c, RENDER_SIZE, frame=(np.zeros(2), half)))
+        frame = Player(c).update(*view["angles"], view["time"], "smooth" if view["smooth"] else "limited")
+        return np.asarray(off.image(frame, background=(*BACKGROUND, 1.0)).convert("RGB"))
+    finally:
+        off.release()
+
+
+def disagreeing(a, b):
+    return float((np.abs(a.astype(int) - b.astype(int)).max(axis=2) > PIXEL_TOLERANCE).mean())
+
+
+@pytest.mark.parametrize("renderer", [0, 1], ids=["gpu", "nodes"])
+def test_godot_draws_what_the_player_draws(renders4, characters4, renderer, tmp_path):
+    """Godot's own pictures (silhouette and interior colors) against the project's renderer."""
+    worst = 0.0
+    for n, (name, r, view) in enumerate(renders4["shots"]):
+        if r != renderer:
+            continue
+        assert renders4["info"][n]["renderer"] == renderer, (name, renders4["info"][n])
+        c = characters4[name]
+        half = next(f["half"] for f in renders4["files"] if f["name"] == name)
+        ref = own_render(c, view, half)
+        got = renders4["images"][n]
+        share = disagreeing(got, ref)
+        worst = max(worst, share)
+        if share > MAX_DISAGREEING:
+            Image.fromarray(np.concatenate([got, ref], axis=1)).save(tmp_path / f"{name}_{n}.png")
+        assert share <= MAX_DISAGREEING, f"{name} {view}: {share:.3%} of the pixels disagree (see {tmp_path})"
+        # Not the background alone: the character is there.
+        assert (np.abs(got.astype(int) - np.array(BACKGROUND) * 255).max(axis=2) > PIXEL_TOLERANCE).mean() > 0.05
+    print(f"renderer {renderer}: at most {worst:.3%} of the pixels disagree")
