@@ -1,46 +1,202 @@
-"""The Godot addon's per-frame cost in a real engine (Debian's Godot 3.2 server build).
+"""Benchmark: crowds of toon25d characters in Godot 4.6 (its web build in headless Chromium).
 
-The engine tests (tests/test_godot_engine.py) run `runtime/godot/tests/engine_check.gd` on every
-sample exported with the defaults; the check also times the addon's shared logic per file
-(`evaluate` in smooth and limited mode, `apply` to the nodes). This runs that test module with
-TOON25D_GODOT_TIMING set, so the engine check writes its timings, and prints them:
+Run:  .venv/bin/python benchmarks/bench_godot.py [--counts 1 10 100 300] [--json]
 
-    .venv/bin/python benchmarks/bench_godot.py [--json]
+Needs what `bash tools/setup.sh --test` installs (Godot 4.6's web build in tools/godot-web,
+Chromium and tools/web's driver).
 
-Needs what `bash tools/setup.sh --test` installs (godot3-server). GDScript in Godot 3.2's
-headless server is an interpreter: these are upper bounds for a Godot 4 game.
+FIGURES
+
+What it measures: the parade (27 parts, 684 cells), exported with the defaults, imported once per
+renderer with the addon's GLTFDocument extension, then N Toon25DCharacters of it (each its own
+duplicate of the imported scene; the GPU renderer's mesh and textures shared through the one
+Toon25DData) on a grid, with use_camera and billboard on and update_mode MANUAL, in front of a
+Camera3D that orbits the crowd (it moves every frame, so every character's view changes every
+frame). `runtime/godot/tests/bench_crowd4.gd` times each frame's `advance(1/60)` calls in GDScript
+(Time.get_ticks_usec) and divides by N: the CPU cost per character per frame, median and 90th
+percentile over the updated frames. Frame rate: frames over wall time, each frame ended at
+RenderingServer.frame_post_draw (so it includes drawing), in alternating bursts of static frames
+(the same characters drawn, never advanced: the baseline) and updated frames; the ratio is the
+median updated burst over the median static one. WebGL here is SwiftShader on the CPU, so the
+absolute frame rates say little about a GPU; the microseconds (GDScript in the wasm engine, which
+Chromium compiles ahead) and the ratio are the figures. A profile of the GPU renderer's update
+(its pieces timed in a copy of the node's code) follows the table.
 """
 import argparse
+import contextlib
+import io
 import json
 import os
-import subprocess
+import statistics
 import sys
 import tempfile
+import time
 
-REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+HERE = os.path.dirname(os.path.abspath(__file__))
+REPO = os.path.dirname(HERE)
+# The harness is a test helper in tests/ (not a package): on the path, as the other benchmarks do.
+sys.path.insert(0, os.path.join(REPO, "tests"))
+
+SCRIPT = os.path.join(REPO, "runtime", "godot", "tests", "bench_crowd4.gd")
+MODEL = os.path.join(REPO, "samples", "parade.toon.json")
+GOAL_US = 50.0  # the GPU renderer's CPU budget per character per frame
+RENDERERS = {"GPU": 0, "NODES": 1}
+
+
+def export(model, folder):
+    """The model exported with the defaults to folder/character.glb; its path."""
+    from toon25d.main import main as toon25d_main
+
+    out = os.path.join(folder, "character.glb")
+    with contextlib.redirect_stdout(io.StringIO()) as said:  # its summary line, kept out of --json
+        code = toon25d_main(["export", model, "-o", out])
+    if code:
+        sys.exit(f"bench_godot: toon25d export failed: {said.getvalue()}")
+    return out
+
+
+def plan(counts, nodes_counts, drawn_max, frames, drawn_frames, bursts, profiles, proposed=True):
+    """The jobs for bench_crowd4.gd, one per engine run: per renderer and N an undrawn case (the
+    CPU figures), for the GPU renderer one more with the proposed update (bench_crowd4.gd's
+    ProposedCharacter), and for N up to drawn_max a drawn one (the frame rates). A renderer's crowds up
+    to 100 share a run, each larger crowd has its own, the profiles join the first: the browser
+    driver gives up on a page after 180 s (puppeteer's protocol timeout), so every run stays
+    well under it."""
+    runs = []
+    for renderer, ns in (("GPU", counts), ("NODES", nodes_counts)):
+        small, large = [], []
+        for n in ns:
+            cases = []
+            if n <= drawn_max:
+                cases.append({"renderer": RENDERERS[renderer], "count": n, "drawn": True,
+                              "frames": drawn_frames, "bursts": bursts, "warmup": 3})
+            cases.append({"renderer": RENDERERS[renderer], "count": n, "drawn": False,
+                          "frames": frames, "bursts": 2, "warmup": 10})
+            if renderer == "GPU" and proposed:
+                cases.append(dict(cases[-1], proposed=True))
+            if n <= 100:
+                small += cases
+            else:
+                large.append(cases)
+        runs += ([small] if small else []) + large
+    jobs = [{"glb": "res://character.glb", "cases": cases} for cases in runs]
+    if profiles:
+        if not jobs:
+            jobs.append({"glb": "res://character.glb", "cases": []})
+        jobs[0]["profiles"] = [{"count": n, "frames": 60} for n in profiles]
+    return jobs
+
+
+def _name(r):
+    name = r["renderer"] if r["active"] == r["renderer"] else f"{r['renderer']}->{r['active']}"
+    return name + "*" if r.get("proposed") else name
+
+
+def tables(results):
+    """The printed tables: the CPU per character (undrawn cases), the frame rates (drawn cases)."""
+    cases = [r for r in results if not r.get("profile")]
+    lines = ["advance() per character per frame, render loop off (us; crowd ms a frame):",
+             f"  {'renderer':8s} {'N':>4s} {'median':>8s} {'p90':>8s} {'min':>7s} {'crowd ms':>9s} {'frames':>6s}"]
+    for r in cases:
+        if r["drawn"]:
+            continue
+        crowd = statistics.median(r["update_us_per_frame"]) / 1000
+        lines.append(f"  {_name(r):8s} {r['count']:4d} {r['us_per_char_median']:8.1f} {r['us_per_char_p90']:8.1f}"
+                     f" {r['us_per_char_min']:7.1f} {crowd:9.2f} {r['frames']:6d}")
+    lines += ["drawn every frame (SwiftShader): advance() us per character, frames per second:",
+              f"  {'renderer':8s} {'N':>4s} {'median':>8s} {'p90':>8s} {'fps':>7s} {'static':>7s} {'ratio':>6s}"]
+    for r in cases:
+        if not r["drawn"]:
+            continue
+        fu, fs = statistics.median(r["fps_update"]), statistics.median(r["fps_static"])
+        lines.append(f"  {_name(r):8s} {r['count']:4d} {r['us_per_char_median']:8.1f} {r['us_per_char_p90']:8.1f}"
+                     f" {fu:7.2f} {fs:7.2f} {fu / fs:6.2f}")
+    return "\n".join(lines)
+
+
+def profile_lines(results):
+    """The GPU renderer's update by piece (the profiles)."""
+    lines = []
+    for r in results:
+        if not r.get("profile"):
+            continue
+        lines.append(f"GPU advance() by piece, N={r['count']}, {r['frames']} undrawn frames, us per character"
+                     f" (each piece includes one clock reading, {r['clock_us']:.2f} us):")
+        for k in ("pose_time", "get_camera", "angles", "time_wrap", "set_shader_parameter", "has_connections",
+                  "billboard"):
+            lines.append(f"  {k:22s} {r[k]:7.2f}")
+        lines.append(f"  {'(timed copy, whole)':22s} {r['copy']:7.2f}")
+        lines.append(f"  advance() {r['advance']:.2f}, again in the same frame {r['advance_again']:.2f};"
+                     f" the proposed update (a copy) {r['proposed']:.2f}")
+    return "\n".join(lines)
 
 
 def main(argv=None):
+    from godot4_web import engine_missing, project_files, run_project
+    from preview_browser import Browser, Missing
+
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    ap.add_argument("--json", action="store_true")
+    ap.add_argument("model", nargs="?", default=MODEL, help="a source model (default: the parade)")
+    ap.add_argument("--counts", type=int, nargs="+", default=[1, 10, 100, 300], help="crowd sizes (GPU)")
+    ap.add_argument("--nodes-counts", type=int, nargs="*", default=[1, 10, 100, 300],
+                    help="crowd sizes for the NODES renderer (default: as --counts)")
+    ap.add_argument("--drawn-max", type=int, default=10,
+                    help="the largest N also run drawn (default 10: SwiftShader draws a GPU parade in ~85 ms)")
+    ap.add_argument("--frames", type=int, default=60, help="updated frames a burst, undrawn (default 60, 2 bursts)")
+    ap.add_argument("--drawn-frames", type=int, default=12, help="frames a burst, drawn (default 12)")
+    ap.add_argument("--bursts", type=int, default=2, help="static / updated burst pairs, drawn (default 2)")
+    ap.add_argument("--profile", type=int, nargs="*", default=[1, 100],
+                    help="profile the GPU update at these N (default 1 100)")
+    ap.add_argument("--no-proposed", action="store_true", help="leave out the GPU* (proposed update) cases")
+    ap.add_argument("--size", type=int, nargs=2, default=[480, 320], help="viewport pixels (default 480 320)")
+    ap.add_argument("--timeout", type=int, default=170,
+                    help="seconds one engine run may take (default 170: the driver's limit is 180)")
+    ap.add_argument("--json", action="store_true", help="print the raw figures")
     args = ap.parse_args(argv)
-    with tempfile.TemporaryDirectory() as tmp:
-        out = os.path.join(tmp, "timing.json")
-        env = dict(os.environ, TOON25D_GODOT_TIMING=out)
-        run = subprocess.run([sys.executable, "-m", "pytest", "-q", "-p", "no:cacheprovider",
-                              os.path.join(REPO, "tests", "test_godot_engine.py"), "-k", "test_angle_and_time_helpers"],
-                             cwd=REPO, env=env, capture_output=True, text=True)
-        if not os.path.exists(out):
-            sys.exit(f"bench_godot: the engine check did not run:\n{run.stdout[-3000:]}{run.stderr[-3000:]}")
-        with open(out) as f:
-            timing = json.load(f)
+    missing = engine_missing()
+    if missing:
+        sys.exit(f"bench_godot: {missing}")
+    start = time.time()
+    jobs = plan(args.counts, args.nodes_counts, args.drawn_max, args.frames, args.drawn_frames, args.bursts,
+                args.profile, not args.no_proposed)
+    results, engine_errors = [], 0
+    with tempfile.TemporaryDirectory() as folder:
+        glb = export(args.model, folder)
+        with open(glb, "rb") as f:
+            glb_bytes = f.read()
+        with open(SCRIPT, encoding="utf-8") as f:
+            script = f.read()
+        try:
+            browser = Browser()
+        except Missing as e:
+            sys.exit(f"bench_godot: {e}")
+        try:
+            for spec in jobs:
+                extra = {"character.glb": glb_bytes, "job.json": json.dumps(spec).encode()}
+                files = project_files("bench_crowd4.gd", script, extra, size=tuple(args.size))
+                run = run_project(files, timeout=args.timeout, size=tuple(args.size), browser=browser)
+                # The engine's own ERROR lines are counted, not fatal: the glTF import prints some.
+                fatal = [e for e in run.errors if e.startswith(("SCRIPT ERROR", "USER ERROR", "Parse Error"))]
+                if not run.done or fatal:
+                    sys.exit(f"bench_godot: the engine did not finish {json.dumps(spec)}:\n{run.log()}")
+                results += run.results
+                engine_errors += sum(e.startswith("ERROR") for e in run.errors)
+        finally:
+            browser.close()
+    result = {"model": os.path.relpath(args.model, REPO), "size": args.size, "jobs": jobs,
+              "load_average": os.getloadavg()[0], "wall_s": time.time() - start,
+              "engine_errors": engine_errors, "cases": results}
     if args.json:
-        print(json.dumps(timing, indent=1))
+        print(json.dumps(result, indent=1))
         return
-    print("Godot 3.2 GDScript per frame, as engine_check.gd times it:")
-    for name, t in sorted(timing.items()):
-        print(f"  {name:8s} evaluate smooth {t['evaluate_smooth_us']:7.0f} us, limited {t['evaluate_limited_us']:7.0f} us,"
-              f" apply {t['apply_us']:6.0f} us ({t['runs']} runs)")
+    print(f"Godot 4.6 web build, headless Chromium (SwiftShader), {args.size[0]}x{args.size[1]},"
+          f" {os.path.basename(args.model)}; load average {result['load_average']:.1f}, {result['wall_s']:.0f} s")
+    print(tables(results))
+    print(f"GPU*: the proposed update (bench_crowd4.gd ProposedCharacter). Goal: GPU at most {GOAL_US:.0f} us"
+          f" per character per frame. Engine ERROR lines: {result['engine_errors']} (the glTF import's)")
+    prof = profile_lines(results)
+    if prof:
+        print(prof)
 
 
 if __name__ == "__main__":
