@@ -2,25 +2,56 @@
 
 Run:  .venv/bin/python benchmarks/bench_godot.py [--counts 1 10 100 300] [--json]
 
-Needs what `bash tools/setup.sh --test` installs (Godot 4.6's web build in tools/godot-web,
-Chromium and tools/web's driver).
+Needs what `bash tools/setup.sh --test` installs: Godot 4.6's web build (tools/godot-web),
+Chromium and the browser driver (tools/web). About 3 minutes on the project's machine.
 
-FIGURES
-
-What it measures: the parade (27 parts, 684 cells), exported with the defaults, imported once per
-renderer with the addon's GLTFDocument extension, then N Toon25DCharacters of it (each its own
+What it measures: the parade (27 parts, 684 cells), exported with the defaults, imported with the
+addon's GLTFDocument extension once per renderer, then N Toon25DCharacters of it (each its own
 duplicate of the imported scene; the GPU renderer's mesh and textures shared through the one
-Toon25DData) on a grid, with use_camera and billboard on and update_mode MANUAL, in front of a
-Camera3D that orbits the crowd (it moves every frame, so every character's view changes every
-frame). `runtime/godot/tests/bench_crowd4.gd` times each frame's `advance(1/60)` calls in GDScript
+Toon25DData) on a grid, use_camera and billboard on, update_mode MANUAL, before a Camera3D that
+orbits the crowd and bobs (it moves every frame, so every character's view changes every frame).
+`runtime/godot/tests/bench_crowd4.gd` times each frame's `advance(1/60)` calls in GDScript
 (Time.get_ticks_usec) and divides by N: the CPU cost per character per frame, median and 90th
-percentile over the updated frames. Frame rate: frames over wall time, each frame ended at
-RenderingServer.frame_post_draw (so it includes drawing), in alternating bursts of static frames
-(the same characters drawn, never advanced: the baseline) and updated frames; the ratio is the
-median updated burst over the median static one. WebGL here is SwiftShader on the CPU, so the
-absolute frame rates say little about a GPU; the microseconds (GDScript in the wasm engine, which
-Chromium compiles ahead) and the ratio are the figures. A profile of the GPU renderer's update
-(its pieces timed in a copy of the node's code) follows the table.
+percentile over 120 frames.
+
+The crowds are timed with the render loop off (RenderingServer.render_loop_enabled: the same
+scene, camera and calls, each frame ended at SceneTree.process_frame, the drawing skipped),
+because SwiftShader draws one GPU-renderer parade in about 85 ms (the vertex shader's table
+lookups on the CPU): 100 or 300 of them would take 8 to 25 s a frame. The small crowds (N up to
+--drawn-max, 10) also run drawn: alternating bursts of static frames (the same characters drawn,
+never advanced: the baseline) and updated frames, each frame ended at frame_post_draw; fps is the
+median burst and the ratio updated over static. On software WebGL drawing dominates (the GPU
+renderer's ratio is 1 within the noise) and the browser's GPU process competes with the engine for
+the two cores (drawn advance() times run higher than undrawn ones): the undrawn microseconds are
+the figure. GPU* rows run the proposed update (bench_crowd4.gd ProposedCharacter, a subclass of
+the node overriding _update_gpu); the profile times the pieces of the node's GPU update in a copy.
+Each renderer's crowds run in engine runs of their own, every one under the browser driver's
+180 s limit on a page (puppeteer's protocol timeout).
+
+Measured on the project's machine (2 cores, no GPU, WebGL on SwiftShader, Chromium headless),
+480x320, two runs at load averages 4.6 and 4.6 (others' jobs on the same cores):
+
+    advance() per character per frame, undrawn, us: median (p90)
+      N     GPU                    GPU* (proposed)      NODES
+      1     140 (182) / 70 (130)   - / 40 (91)          1513 (2124) / 1098 (1537)
+      10    37 (47) / 24 (54)      - / 18 (43)          1164 (1771) / 749 (919)
+      100   26 (40) / 18 (22)      - / 12 (18)          1143 (1419) / 858 (1219)
+      300   21 (27) / 15 (22)      - / 10 (12)          1036 (1343) / 831 (1186)
+    drawn, fps updated / static (ratio): GPU N=1 8.9/9.5 (0.94), 10.9/10.3 (1.06); N=10 1.7/1.4,
+      1.3/1.3 (1.02); NODES N=1 22.7/33.3 (0.68), 20.9/34.4 (0.61); N=10 4.9/11.1 (0.44),
+      6.9/13.9 (0.49)
+
+The GPU renderer is within the 50 us goal from N=10 up (a 300-character crowd: 4.5 to 6.4 ms of
+GDScript a frame; NODES: 250 to 310 ms). A lone character's frame costs 70 to 140 us: the frame's
+first pass over the characters runs cold (the profile: advance() 82 us at N=1, called again in
+the same frame 22 us), a fixed cost per frame, not per character. Where a warm update goes (the
+profile, N=100, us per character net of the clock): the billboard 4.2 (turning the character's
+root marks its 27 hidden part nodes' transforms changed too), the four set_shader_parameter
+calls 3.0, the angles 2.0, the rest (two get_camera calls, has_connections with String names,
+the time wrap, the calls between advance, update_view, _update_gpu and _billboard) about 1 each.
+The proposed update (turn the GPU mesh instead of the root; one get_camera and one read of each
+transform; StringName literals; smooth_mode written only when the mode changes) draws the same
+pixels and costs a third less (GPU* rows).
 """
 import argparse
 import contextlib
@@ -95,14 +126,17 @@ def _name(r):
 def tables(results):
     """The printed tables: the CPU per character (undrawn cases), the frame rates (drawn cases)."""
     cases = [r for r in results if not r.get("profile")]
-    lines = ["advance() per character per frame, render loop off (us; crowd ms a frame):",
-             f"  {'renderer':8s} {'N':>4s} {'median':>8s} {'p90':>8s} {'min':>7s} {'crowd ms':>9s} {'frames':>6s}"]
+    lines = ["advance() per character per frame, render loop off, us (then: the transform notifications"
+             " after it, us per character; the crowd's advance() calls, ms a frame):",
+             f"  {'renderer':8s} {'N':>4s} {'median':>8s} {'p90':>8s} {'min':>7s} {'notify':>7s} {'crowd ms':>9s}"
+             f" {'frames':>6s}"]
     for r in cases:
         if r["drawn"]:
             continue
         crowd = statistics.median(r["update_us_per_frame"]) / 1000
+        notify = statistics.median(r["notify_us_per_frame"]) / r["count"]
         lines.append(f"  {_name(r):8s} {r['count']:4d} {r['us_per_char_median']:8.1f} {r['us_per_char_p90']:8.1f}"
-                     f" {r['us_per_char_min']:7.1f} {crowd:9.2f} {r['frames']:6d}")
+                     f" {r['us_per_char_min']:7.1f} {notify:7.1f} {crowd:9.2f} {r['frames']:6d}")
     lines += ["drawn every frame (SwiftShader): advance() us per character, frames per second:",
               f"  {'renderer':8s} {'N':>4s} {'median':>8s} {'p90':>8s} {'fps':>7s} {'static':>7s} {'ratio':>6s}"]
     for r in cases:

@@ -32,6 +32,7 @@ const PIECES = [
 ]
 
 var cam: Camera3D
+var stamp: FrameStamp
 var center := Vector3.ZERO
 var radius: float = 10.0
 var orbit: float = 0.0
@@ -47,6 +48,9 @@ func _ready() -> void:
 	cam.far = 1000.0
 	add_child(cam)
 	cam.current = true
+	stamp = FrameStamp.new()
+	stamp.process_priority = -1000000  # the first _process of every frame
+	add_child(stamp)
 	var bytes: PackedByteArray = FileAccess.get_file_as_bytes(job["glb"])
 	var templates: Dictionary = {}  # renderer: [imported scene, import ms]
 	for case in job["cases"]:
@@ -129,9 +133,12 @@ func _next_frame(drawn: bool) -> void:
 		await get_tree().process_frame
 
 
-# One burst of frames, static (no updates) or updated: [wall us, the update us of each frame].
+# One burst of frames, static (no updates) or updated: [wall us, the update us of each frame,
+# the notification us of each updated frame (undrawn: from the end of the updates to the
+# first _process, the scene tree's transform notifications of the nodes the updates moved)].
 func _burst(chars: Array, frames: int, update: bool, drawn: bool) -> Array:
 	var per_frame: Array = []
+	var notify: Array = []
 	await _next_frame(drawn)
 	var start: int = Time.get_ticks_usec()
 	for f in range(frames):
@@ -140,15 +147,21 @@ func _burst(chars: Array, frames: int, update: bool, drawn: bool) -> Array:
 			var t0: int = Time.get_ticks_usec()
 			for c in chars:
 				c.advance(DELTA)
-			per_frame.append(Time.get_ticks_usec() - t0)
-		await _next_frame(drawn)
-	return [Time.get_ticks_usec() - start, per_frame]
+			var t1: int = Time.get_ticks_usec()
+			per_frame.append(t1 - t0)
+			await _next_frame(drawn)
+			if not drawn:  # (drawn frames resume after drawing: the stamp is the next frame's)
+				notify.append(stamp.at - t1)
+		else:
+			await _next_frame(drawn)
+	return [Time.get_ticks_usec() - start, per_frame, notify]
 
 
 # Prints {"renderer", "active" (the renderer playing), "proposed" (the characters are
 # ProposedCharacter and its update ran), "count", "drawn", "frames" (updated,
 # timed), "us_per_char_median", "us_per_char_p90", "us_per_char_min", "update_us_per_frame"
-# (the whole crowd's advance() calls, per updated frame), "fps_update", "fps_static" (per burst; static
+# (the whole crowd's advance() calls, per updated frame), "notify_us_per_frame" (undrawn: the
+# transform notifications after them, per updated frame; see _burst), "fps_update", "fps_static" (per burst; static
 # bursts in drawn cases only), "create_us_per_char", "import_ms", "shared_data" (every
 # character holds the same Toon25DData)}.
 func _case(template: Node3D, case: Dictionary, import_ms: float) -> void:
@@ -171,6 +184,7 @@ func _case(template: Node3D, case: Dictionary, import_ms: float) -> void:
 			c.advance(DELTA)
 		await _next_frame(drawn)
 	var update_us: Array = []
+	var notify_us: Array = []
 	var fps_static: Array = []
 	var fps_update: Array = []
 	for b in range(int(case["bursts"])):
@@ -180,6 +194,7 @@ func _case(template: Node3D, case: Dictionary, import_ms: float) -> void:
 		var u: Array = await _burst(chars, frames, true, drawn)
 		fps_update.append(frames * 1e6 / u[0])
 		update_us.append_array(u[1])
+		notify_us.append_array(u[2])
 	RenderingServer.render_loop_enabled = true
 	var per_char: Array = []
 	for t in update_us:
@@ -196,6 +211,7 @@ func _case(template: Node3D, case: Dictionary, import_ms: float) -> void:
 		"us_per_char_p90": _quantile(per_char, 0.9),
 		"us_per_char_min": per_char[0],
 		"update_us_per_frame": update_us,
+		"notify_us_per_frame": notify_us,
 		"fps_update": fps_update,
 		"fps_static": fps_static,
 		"create_us_per_char": create_us / n,
@@ -418,3 +434,12 @@ class ProposedCharacter extends "res://addons/toon25d/toon25d_character.gd":
 			)
 		if watched:
 			view_applied.emit(last_view)
+
+
+# The time of the frame's first _process call: the scene tree calls it after the process_frame
+# signal (where undrawn frames run their updates) and the transform notifications that follow.
+class FrameStamp extends Node:
+	var at: int = 0
+
+	func _process(_delta: float) -> void:
+		at = Time.get_ticks_usec()
