@@ -21,6 +21,8 @@ const CharacterScript = preload("res://addons/toon25d/toon25d_character.gd")
 const ViewTable = preload("res://addons/toon25d/view_table.gd")
 const DataScript = preload("res://addons/toon25d/toon25d_data.gd")
 
+var _kept: Array = []
+
 
 func _ready() -> void:
 	var job: Dictionary = JSON.parse_string(FileAccess.get_file_as_string("res://job.json"))
@@ -69,7 +71,7 @@ func _check_camera(res: String, pl: Dictionary) -> Dictionary:
 			"renderer": c.active_renderer,
 		}
 		remove_child(c)
-		c.free()
+		_kept.append(c)  # not freed: see _check_file
 	remove_child(cam)
 	cam.free()
 	return out
@@ -80,8 +82,8 @@ func _check_hostile(h: Dictionary) -> Dictionary:
 	var got: Variant = DataScript.from_bytes(bytes)
 	var c: Toon25DCharacter = CharacterScript.new()
 	c.update_mode = Toon25DCharacter.UpdateMode.MANUAL
-	add_child(c)
 	var err: Error = c.load_glb(bytes)
+	add_child(c)
 	var out: Dictionary = {
 		"hostile": h["name"],
 		"refused": got is String,
@@ -91,7 +93,7 @@ func _check_hostile(h: Dictionary) -> Dictionary:
 		"ready": c.is_ready_to_play(),
 	}
 	remove_child(c)
-	c.free()
+	_kept.append(c)
 	return out
 
 
@@ -125,20 +127,22 @@ func _check_file(f: Dictionary) -> Dictionary:
 	out["nodes_renderer"] = nodes_char.active_renderer
 	out["meta_is_data"] = nodes_char.data != null
 	out["part_paths"] = Array(nodes_char.data.part_paths)
-	out["views"] = _play(nodes_char, f["views"], true)
+	_play(nodes_char, f, "views", true)
 	# Run-time loading: the same file's bytes, no editor import.
 	var loaded: Toon25DCharacter = _character(Toon25DCharacter.Renderer.NODES)
-	add_child(loaded)
 	out["load_glb"] = loaded.load_glb(bytes)
-	out["loaded_views"] = _play(loaded, f["views"], true)
+	add_child(loaded)
+	_play(loaded, f, "loaded_views", true)
 	var gpu_char: Toon25DCharacter = _character(Toon25DCharacter.Renderer.GPU)
 	gpu_char.add_child(_import(bytes))
 	add_child(gpu_char)
 	out["gpu_renderer"] = gpu_char.active_renderer
-	out["gpu_views"] = _play(gpu_char, f["views"], false)
+	_play(gpu_char, f, "gpu_views", false)
+	# Kept, out of the tree: freeing imported scenes crashed the web build at a later import
+	# ("null function", measured with two files in one run).
 	for c in [nodes_char, loaded, gpu_char]:
 		remove_child(c)
-		c.queue_free()
+		_kept.append(c)
 	return out
 
 
@@ -152,9 +156,12 @@ func _character(renderer: int) -> Toon25DCharacter:
 	return c
 
 
-func _play(c: Toon25DCharacter, views: Array, read_nodes: bool) -> Array:
-	var out: Array = []
-	for v in views:
+# Plays every view of f and prints one line per view (a line per file would be megabytes):
+# {"view_of": file name, "set": which character, "i": view index, "entry": {...}}.
+func _play(c: Toon25DCharacter, f: Dictionary, set_name: String, read_nodes: bool) -> void:
+	var views: Array = f["views"]
+	for i in range(views.size()):
+		var v: Dictionary = views[i]
 		var a: Array = []
 		if v.has("matrix"):
 			a = ViewTable.matrix_to_angles(v["matrix"])
@@ -172,8 +179,8 @@ func _play(c: Toon25DCharacter, views: Array, read_nodes: bool) -> Array:
 			entry["applied"] = _read_nodes(c)
 		else:
 			entry["view"] = _slim(c.compute_view())
-		out.append(entry)
-	return out
+		var line: Dictionary = {"view_of": f["name"], "set": set_name, "i": i, "entry": entry}
+		print("TOON25D_JSON ", JSON.stringify(line, "", false, true))
 
 
 func _slim(view: Dictionary) -> Dictionary:

@@ -337,7 +337,9 @@ func load_glb(source: Variant) -> Error:
 	var new_character: Node3D = null
 	var new_root: Node3D = null
 	if renderer == Renderer.NODES or got.gpu_problem() != "":
-		var bytes: PackedByteArray = source if source is PackedByteArray else FileAccess.get_file_as_bytes(source)
+		var bytes: PackedByteArray = (
+			source if source is PackedByteArray else FileAccess.get_file_as_bytes(source)
+		)
 		var doc := GLTFDocument.new()
 		var state := GLTFState.new()
 		if doc.append_from_buffer(bytes, "", state) != OK:
@@ -389,7 +391,9 @@ func _play() -> void:
 	_load_error = ""
 	if data != null:
 		tables = data.tables()
-	var why: String = "no typed data (reimport the .glb with this addon)" if data == null else data.gpu_problem()
+	var why: String = "no typed data (reimport the .glb with this addon)"
+	if data != null:
+		why = data.gpu_problem()
 	if renderer == Renderer.GPU and why == "":
 		active_renderer = Renderer.GPU
 		_gpu = GpuCharacter.instance(data)

@@ -232,6 +232,7 @@ func _set_tables(t: Dictionary) -> String:
 
 
 # The part meshes (POSITION, indices, POSITION morph targets) into the mesh_* arrays.
+# gdlint: disable=max-returns
 func _set_meshes(gltf: Dictionary, bin: PackedByteArray, t: Dictionary) -> String:
 	var nodes: Array = gltf.get("nodes", [])
 	var meshes: Array = gltf.get("meshes", [])
