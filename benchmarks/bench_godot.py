@@ -3,7 +3,7 @@
 Run:  .venv/bin/python benchmarks/bench_godot.py [--counts 1 10 100 300] [--json]
 
 Needs what `bash tools/setup.sh --test` installs: Godot 4.6's web build (tools/godot-web),
-Chromium and the browser driver (tools/web). About 3 minutes on the project's machine.
+Chromium and the browser driver (tools/web). 2.5 to 3.5 minutes on the project's machine.
 
 What it measures: the parade (27 parts, 684 cells), exported with the defaults, imported with the
 addon's GLTFDocument extension once per renderer, then N Toon25DCharacters of it (each its own
@@ -16,11 +16,12 @@ percentile over 120 frames.
 
 The crowds are timed with the render loop off (RenderingServer.render_loop_enabled: the same
 scene, camera and calls, each frame ended at SceneTree.process_frame, the drawing skipped),
-because SwiftShader draws one GPU-renderer parade in about 85 ms (the vertex shader's table
-lookups on the CPU): 100 or 300 of them would take 8 to 25 s a frame. The small crowds (N up to
+because SwiftShader draws one GPU-renderer parade in 40 to 90 ms, with the machine's load (the
+vertex shader's table lookups, on the CPU: a 64x64 viewport draws it no faster): 100 or 300 of
+them would take 4 to 27 s a frame. The small crowds (N up to
 --drawn-max, 10) also run drawn: alternating bursts of static frames (the same characters drawn,
 never advanced: the baseline) and updated frames, each frame ended at frame_post_draw; fps is the
-median burst and the ratio updated over static. On software WebGL drawing dominates (the GPU
+median burst, the ratio the median of the back-to-back pairs' updated over static. On software WebGL drawing dominates (the GPU
 renderer's ratio is 1 within the noise) and the browser's GPU process competes with the engine for
 the two cores (drawn advance() times run higher than undrawn ones): the undrawn microseconds are
 the figure. GPU* rows run the proposed update (bench_crowd4.gd ProposedCharacter, a subclass of
@@ -29,29 +30,32 @@ Each renderer's crowds run in engine runs of their own, every one under the brow
 180 s limit on a page (puppeteer's protocol timeout).
 
 Measured on the project's machine (2 cores, no GPU, WebGL on SwiftShader, Chromium headless),
-480x320, two runs at load averages 4.6 and 4.6 (others' jobs on the same cores):
+480x320, two runs at load averages 3.7 and 3.6 (others' jobs on the same cores), us per character
+per frame, median (p90), run 1 / run 2:
 
-    advance() per character per frame, undrawn, us: median (p90)
-      N     GPU                    GPU* (proposed)      NODES
-      1     140 (182) / 70 (130)   - / 40 (91)          1513 (2124) / 1098 (1537)
-      10    37 (47) / 24 (54)      - / 18 (43)          1164 (1771) / 749 (919)
-      100   26 (40) / 18 (22)      - / 12 (18)          1143 (1419) / 858 (1219)
-      300   21 (27) / 15 (22)      - / 10 (12)          1036 (1343) / 831 (1186)
-    drawn, fps updated / static (ratio): GPU N=1 8.9/9.5 (0.94), 10.9/10.3 (1.06); N=10 1.7/1.4,
-      1.3/1.3 (1.02); NODES N=1 22.7/33.3 (0.68), 20.9/34.4 (0.61); N=10 4.9/11.1 (0.44),
-      6.9/13.9 (0.49)
+    advance(), undrawn    GPU                  GPU* (proposed)      NODES
+      N = 1               90 (130) / 75 (100)  85 (110) / 70 (96)   1250 (1748) / 1533 (2281)
+      N = 10              27 (39) / 27 (39)    21 (30) / 21 (52)    784 (1096) / 912 (1243)
+      N = 100             17 (20) / 21 (28)    11 (16) / 16 (21)    713 (816) / 777 (899)
+      N = 300             16 (21) / 17 (23)    11 (14) / 14 (16)    810 (978) / 826 (1137)
+    the transform notifications after advance() (N = 100, 300): GPU 4.7 to 6.6, GPU* 0.7 to 1.1,
+      NODES 8.5 to 9.8; a 300-character crowd's advance() calls: GPU 4.9 / 5.0 ms a frame, GPU*
+      3.2 / 4.1 ms, NODES 243 / 248 ms
+    drawn, fps updated / static (ratio): GPU N=1 20.2 / 20.9 (0.96), 10.6 / 11.0 (0.95); N=10
+      2.61 / 2.65 (0.99), 1.37 / 1.36 (1.02); NODES N=1 26.2 / 38.3 (0.68), 20.4 / 28.7 (0.73);
+      N=10 4.44 / 10.47 (0.39), 4.39 / 8.40 (0.53)
 
-The GPU renderer is within the 50 us goal from N=10 up (a 300-character crowd: 4.5 to 6.4 ms of
-GDScript a frame; NODES: 250 to 310 ms). A lone character's frame costs 70 to 140 us: the frame's
-first pass over the characters runs cold (the profile: advance() 82 us at N=1, called again in
-the same frame 22 us), a fixed cost per frame, not per character. Where a warm update goes (the
-profile, N=100, us per character net of the clock): the billboard 4.2 (turning the character's
-root marks its 27 hidden part nodes' transforms changed too), the four set_shader_parameter
-calls 3.0, the angles 2.0, the rest (two get_camera calls, has_connections with String names,
-the time wrap, the calls between advance, update_view, _update_gpu and _billboard) about 1 each.
-The proposed update (turn the GPU mesh instead of the root; one get_camera and one read of each
-transform; StringName literals; smooth_mode written only when the mode changes) draws the same
-pixels and costs a third less (GPU* rows).
+The GPU renderer is within the 50 us goal from N=10 up, 40 to 50 times cheaper than NODES. A lone
+character costs 70 to 90 us: the frame's first pass over the characters costs about 70 us more
+than a second pass in the same frame (the profile, N=1: advance() 93 us, called again 24 us), a
+cost per frame, not per character (caches gone cold in the idle between frames, most likely). Where a warm update goes (the profile, N=100, us per character net of the clock): the
+billboard 3.6 (turning the character's root also marks its 27 hidden part nodes' transforms
+changed, which costs the scene tree 5 more after the scripts: the notify figure), the four
+set_shader_parameter calls 2.4, the angles 2.0, the two get_camera calls, the time wrap,
+has_connections with String names and the pose time 0.5 to 1.1 each. The proposed update (turn the
+GPU mesh instead of the root; one get_camera and one read of each transform; StringName literals;
+smooth_mode written only when the mode changes) drew the same pixels (1 and 4 characters, 7 orbit
+frames, 320x240) and costs 18 to 35% less in advance(), about 80% less in notifications (GPU*).
 """
 import argparse
 import contextlib
@@ -87,29 +91,32 @@ def export(model, folder):
 
 
 def plan(counts, nodes_counts, drawn_max, frames, drawn_frames, bursts, profiles, proposed=True):
-    """The jobs for bench_crowd4.gd, one per engine run: per renderer and N an undrawn case (the
-    CPU figures), for the GPU renderer one more with the proposed update (bench_crowd4.gd's
-    ProposedCharacter), and for N up to drawn_max a drawn one (the frame rates). A renderer's crowds up
-    to 100 share a run, each larger crowd has its own, the profiles join the first: the browser
-    driver gives up on a page after 180 s (puppeteer's protocol timeout), so every run stays
-    well under it."""
+    """The jobs for bench_crowd4.gd, one per engine run.
+
+    Per renderer and N an undrawn case (the CPU figures: `frames` updated frames, twice), for the
+    GPU renderer one more with the proposed update (bench_crowd4.gd's ProposedCharacter), and for
+    N up to drawn_max a drawn one (the frame rates: `bursts` pairs of static and updated bursts of
+    drawn_frames / N frames, at least 8). Per renderer one run holds the undrawn crowds up to 100
+    (and, the first, the profiles), one the drawn crowds, one each larger crowd: the browser
+    driver gives up on a page after 180 s (puppeteer's protocol timeout), so each run stays well
+    under it.
+    """
     runs = []
     for renderer, ns in (("GPU", counts), ("NODES", nodes_counts)):
-        small, large = [], []
+        small, drawn, large = [], [], []
         for n in ns:
-            cases = []
             if n <= drawn_max:
-                cases.append({"renderer": RENDERERS[renderer], "count": n, "drawn": True,
-                              "frames": drawn_frames, "bursts": bursts, "warmup": 3})
-            cases.append({"renderer": RENDERERS[renderer], "count": n, "drawn": False,
-                          "frames": frames, "bursts": 2, "warmup": 10})
+                drawn.append({"renderer": RENDERERS[renderer], "count": n, "drawn": True,
+                              "frames": max(8, drawn_frames // n), "bursts": bursts, "warmup": 3})
+            cases = [{"renderer": RENDERERS[renderer], "count": n, "drawn": False,
+                      "frames": frames, "bursts": 2, "warmup": 10}]
             if renderer == "GPU" and proposed:
                 cases.append(dict(cases[-1], proposed=True))
             if n <= 100:
                 small += cases
             else:
                 large.append(cases)
-        runs += ([small] if small else []) + large
+        runs += [cases for cases in [small, drawn] + large if cases]
     jobs = [{"glb": "res://character.glb", "cases": cases} for cases in runs]
     if profiles:
         if not jobs:
@@ -121,6 +128,12 @@ def plan(counts, nodes_counts, drawn_max, frames, drawn_frames, bursts, profiles
 def _name(r):
     name = r["renderer"] if r["active"] == r["renderer"] else f"{r['renderer']}->{r['active']}"
     return name + "*" if r.get("proposed") else name
+
+
+def fps_ratio(r):
+    """Updated over static frame rate: the median of the back-to-back burst pairs' (a shared
+    machine's load hits both of a pair alike)."""
+    return statistics.median(u / s for u, s in zip(r["fps_update"], r["fps_static"]))
 
 
 def tables(results):
@@ -144,7 +157,7 @@ def tables(results):
             continue
         fu, fs = statistics.median(r["fps_update"]), statistics.median(r["fps_static"])
         lines.append(f"  {_name(r):8s} {r['count']:4d} {r['us_per_char_median']:8.1f} {r['us_per_char_p90']:8.1f}"
-                     f" {fu:7.2f} {fs:7.2f} {fu / fs:6.2f}")
+                     f" {fu:7.2f} {fs:7.2f} {fps_ratio(r):6.2f}")
     return "\n".join(lines)
 
 
@@ -160,8 +173,7 @@ def profile_lines(results):
                   "billboard"):
             lines.append(f"  {k:22s} {r[k]:7.2f}")
         lines.append(f"  {'(timed copy, whole)':22s} {r['copy']:7.2f}")
-        lines.append(f"  advance() {r['advance']:.2f}, again in the same frame {r['advance_again']:.2f};"
-                     f" the proposed update (a copy) {r['proposed']:.2f}")
+        lines.append(f"  advance() {r['advance']:.2f}, called again in the same frame {r['advance_again']:.2f}")
     return "\n".join(lines)
 
 
@@ -177,8 +189,9 @@ def main(argv=None):
     ap.add_argument("--drawn-max", type=int, default=10,
                     help="the largest N also run drawn (default 10: SwiftShader draws a GPU parade in ~85 ms)")
     ap.add_argument("--frames", type=int, default=60, help="updated frames a burst, undrawn (default 60, 2 bursts)")
-    ap.add_argument("--drawn-frames", type=int, default=12, help="frames a burst, drawn (default 12)")
-    ap.add_argument("--bursts", type=int, default=2, help="static / updated burst pairs, drawn (default 2)")
+    ap.add_argument("--drawn-frames", type=int, default=30,
+                    help="frames a drawn burst times N (default 30: 30 frames at N=1, 8 at least)")
+    ap.add_argument("--bursts", type=int, default=3, help="static / updated burst pairs, drawn (default 3)")
     ap.add_argument("--profile", type=int, nargs="*", default=[1, 100],
                     help="profile the GPU update at these N (default 1 100)")
     ap.add_argument("--no-proposed", action="store_true", help="leave out the GPU* (proposed update) cases")
@@ -193,7 +206,7 @@ def main(argv=None):
     start = time.time()
     jobs = plan(args.counts, args.nodes_counts, args.drawn_max, args.frames, args.drawn_frames, args.bursts,
                 args.profile, not args.no_proposed)
-    results, engine_errors = [], 0
+    results, engine_errors, run_s = [], 0, []
     with tempfile.TemporaryDirectory() as folder:
         glb = export(args.model, folder)
         with open(glb, "rb") as f:
@@ -208,7 +221,9 @@ def main(argv=None):
             for spec in jobs:
                 extra = {"character.glb": glb_bytes, "job.json": json.dumps(spec).encode()}
                 files = project_files("bench_crowd4.gd", script, extra, size=tuple(args.size))
+                t0 = time.time()
                 run = run_project(files, timeout=args.timeout, size=tuple(args.size), browser=browser)
+                run_s.append(round(time.time() - t0, 1))
                 # The engine's own ERROR lines are counted, not fatal: the glTF import prints some.
                 fatal = [e for e in run.errors if e.startswith(("SCRIPT ERROR", "USER ERROR", "Parse Error"))]
                 if not run.done or fatal:
@@ -219,12 +234,13 @@ def main(argv=None):
             browser.close()
     result = {"model": os.path.relpath(args.model, REPO), "size": args.size, "jobs": jobs,
               "load_average": os.getloadavg()[0], "wall_s": time.time() - start,
-              "engine_errors": engine_errors, "cases": results}
+              "run_s": run_s, "engine_errors": engine_errors, "cases": results}
     if args.json:
         print(json.dumps(result, indent=1))
         return
     print(f"Godot 4.6 web build, headless Chromium (SwiftShader), {args.size[0]}x{args.size[1]},"
-          f" {os.path.basename(args.model)}; load average {result['load_average']:.1f}, {result['wall_s']:.0f} s")
+          f" {os.path.basename(args.model)}; load average {result['load_average']:.1f}, {result['wall_s']:.0f} s"
+          f" (engine runs: {', '.join(f'{t:.0f}' for t in run_s)} s)")
     print(tables(results))
     print(f"GPU*: the proposed update (bench_crowd4.gd ProposedCharacter). Goal: GPU at most {GOAL_US:.0f} us"
           f" per character per frame. Engine ERROR lines: {result['engine_errors']} (the glTF import's)")

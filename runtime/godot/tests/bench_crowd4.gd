@@ -20,15 +20,21 @@ extends Node3D
 # so that its frame rate includes drawing. An undrawn case runs its updated frames with
 # RenderingServer.render_loop_enabled off (the same scene, camera and calls, the drawing
 # skipped, each frame ended at SceneTree.process_frame): for the crowds that software WebGL
-# would take seconds a frame to draw.
+# would take seconds a frame to draw. Undrawn frames also time the scene tree's transform
+# notifications that follow the updates in the same process step (FrameStamp).
 
 const Extension = preload("res://addons/toon25d/toon25d_gltf_extension.gd")
 const CharacterScript = preload("res://addons/toon25d/toon25d_character.gd")
 const ViewTable = preload("res://addons/toon25d/view_table.gd")
 const DELTA = 1.0 / 60.0
 const PIECES = [
-	"pose_time", "get_camera", "angles", "time_wrap", "set_shader_parameter",
-	"has_connections", "billboard",
+	"pose_time",
+	"get_camera",
+	"angles",
+	"time_wrap",
+	"set_shader_parameter",
+	"has_connections",
+	"billboard",
 ]
 
 var cam: Camera3D
@@ -36,6 +42,7 @@ var stamp: FrameStamp
 var center := Vector3.ZERO
 var radius: float = 10.0
 var orbit: float = 0.0
+var camera_xf: Transform3D  # (the profile reads the moved camera's transform into it)
 
 
 func _ready() -> void:
@@ -63,7 +70,9 @@ func _ready() -> void:
 	for p in job.get("profiles", []):
 		if not templates.has(Toon25DCharacter.Renderer.GPU):
 			templates[Toon25DCharacter.Renderer.GPU] = [_import(bytes), 0.0]
-		await _profile(templates[Toon25DCharacter.Renderer.GPU][0], int(p["count"]), int(p["frames"]))
+		await _profile(
+			templates[Toon25DCharacter.Renderer.GPU][0], int(p["count"]), int(p["frames"])
+		)
 	for r in templates:
 		templates[r][0].free()
 	print("TOON25D_DONE")
@@ -158,12 +167,12 @@ func _burst(chars: Array, frames: int, update: bool, drawn: bool) -> Array:
 
 
 # Prints {"renderer", "active" (the renderer playing), "proposed" (the characters are
-# ProposedCharacter and its update ran), "count", "drawn", "frames" (updated,
-# timed), "us_per_char_median", "us_per_char_p90", "us_per_char_min", "update_us_per_frame"
-# (the whole crowd's advance() calls, per updated frame), "notify_us_per_frame" (undrawn: the
-# transform notifications after them, per updated frame; see _burst), "fps_update", "fps_static" (per burst; static
-# bursts in drawn cases only), "create_us_per_char", "import_ms", "shared_data" (every
-# character holds the same Toon25DData)}.
+# ProposedCharacter and its update ran), "count", "drawn", "frames" (updated, timed),
+# "us_per_char_median", "us_per_char_p90", "us_per_char_min", "update_us_per_frame" (the
+# whole crowd's advance() calls, per updated frame), "notify_us_per_frame" (undrawn: the
+# transform notifications after them, per updated frame; see _burst), "fps_update",
+# "fps_static" (per burst; static bursts in drawn cases only), "create_us_per_char",
+# "import_ms", "shared_data" (every character holds the same Toon25DData)}.
 func _case(template: Node3D, case: Dictionary, import_ms: float) -> void:
 	var renderer: int = int(case["renderer"])
 	var n: int = int(case["count"])
@@ -235,16 +244,16 @@ func _quantile(sorted: Array, q: float) -> float:
 	return lerpf(sorted[lo], sorted[hi], at - lo)
 
 
-# Where the GPU renderer's advance() goes (undrawn frames, as the undrawn cases): per frame, the node's own
-# advance() on every character, then a copy of its _update_gpu with a clock around each
-# piece, then the proposed variant (_proposed_update) on every character, then advance()
-# again (the camera's moved transform computed before them). Prints {"profile": true,
-# "count", "frames", "advance" (us per character), "advance_again", "copy" (the timed
-# copy, whole), every piece of PIECES (us per character, one clock reading included),
-# "proposed" (us per character), "clock_us" (one Time.get_ticks_usec() call)}.
+# Where the GPU renderer's advance() goes (undrawn frames, as the undrawn cases): per frame
+# the node's own advance() on every character, a copy of its _update_gpu with a clock around
+# each piece on every character, then advance() again (the camera's moved transform computed
+# before them). Prints {"profile": true, "count", "frames", "advance" (us per character),
+# "advance_again" (the same frame's second call), "copy" (the timed copy, whole), every
+# piece of PIECES (us per character, one clock reading included), "clock_us" (one
+# Time.get_ticks_usec() call)}.
 func _profile(template: Node3D, n: int, frames: int) -> void:
 	var chars: Array = _crowd(template, Toon25DCharacter.Renderer.GPU, n)
-	var sums: Dictionary = {"advance": 0.0, "advance_again": 0.0, "copy": 0.0, "proposed": 0.0}
+	var sums: Dictionary = {"advance": 0.0, "advance_again": 0.0, "copy": 0.0}
 	for k in PIECES:
 		sums[k] = 0.0
 	var warmup: int = 5
@@ -253,7 +262,7 @@ func _profile(template: Node3D, n: int, frames: int) -> void:
 		_move_camera()
 		# The moved camera's global transform computed here, so that no one of the loops
 		# pays it (it is the frame's, not a character's).
-		var _cam_xf: Transform3D = cam.global_transform
+		camera_xf = cam.global_transform
 		var t0: int = Time.get_ticks_usec()
 		for c in chars:
 			c.advance(DELTA)
@@ -265,16 +274,12 @@ func _profile(template: Node3D, n: int, frames: int) -> void:
 			_timed_update(c, pieces)
 		var t2: int = Time.get_ticks_usec()
 		for c in chars:
-			_proposed_update(c)
-		var t3: int = Time.get_ticks_usec()
-		for c in chars:
 			c.advance(DELTA)
-		var t4: int = Time.get_ticks_usec()
+		var t3: int = Time.get_ticks_usec()
 		if f >= warmup:
-			sums["advance_again"] += float(t4 - t3) / n
+			sums["advance_again"] += float(t3 - t2) / n
 			sums["advance"] += float(t1 - t0) / n
 			sums["copy"] += float(t2 - t1) / n
-			sums["proposed"] += float(t3 - t2) / n
 			for k in PIECES:
 				sums[k] += float(pieces[k]) / n
 		await get_tree().process_frame
@@ -346,46 +351,12 @@ func _timed_update(c: Toon25DCharacter, pieces: Dictionary) -> void:
 		push_warning("bench_crowd4: a character's view signals are connected")
 
 
-# The proposed _update_gpu: the same results (angles, pose time, the view parameter, the
-# billboard) with the camera looked up once, the node's transform read once, StringName
-# literals for the signal names (a String converts to a StringName on every call), and
-# smooth_mode left alone (it changes only with the mode: the node would set it in mode's
-# setter).
-func _proposed_update(c: Toon25DCharacter) -> void:
-	if c.pose_playing:
-		c.pose_time += DELTA * c.pose_speed
-	var camera: Camera3D = c.get_camera()
-	var own: Transform3D = c.global_transform
-	var cb: Basis = camera.global_transform.basis.orthonormalized()
-	var r: Basis = cb.transposed() * own.basis.orthonormalized()
-	var s: float = clampf(r.y.z, -1.0, 1.0)
-	c.pitch = asin(s) * ViewTable.RAD2DEG
-	if absf(absf(s) - 1.0) < ViewTable.GIMBAL:
-		c.yaw = atan2(r.z.x, r.x.x) * ViewTable.RAD2DEG
-		c.roll = 0.0
-	else:
-		c.yaw = atan2(-r.x.z, r.z.z) * ViewTable.RAD2DEG
-		c.roll = atan2(-r.y.x, r.y.y) * ViewTable.RAD2DEG
-	var data: Toon25DData = c.data
-	var pt: float = c.pose_time
-	if data.loop and data.duration > 0.0 and data.pose_times.size() > 1:
-		pt = data.pose_times[0] + fposmod(pt - data.pose_times[0], data.duration)
-	var v := Vector4(c.yaw, c.pitch, c.roll, pt)
-	for m in c._gpu_materials:
-		m.set_shader_parameter(&"view", v)
-	var watched: bool = c.has_connections(&"view_computed") or c.has_connections(&"view_applied")
-	if c.billboard and c.character != null:
-		var sc: Vector3 = own.basis.get_scale()
-		c.character.global_transform = Transform3D(Basis(cb.x * sc.x, cb.y * sc.y, cb.z * sc.z), own.origin)
-	if watched:
-		push_warning("bench_crowd4: a character's view signals are connected")
-
-
 # The proposed GPU update as the node's own code (the same members, no outside access): the
 # camera looked up and the transforms read once, StringName literals for the signal names,
 # smooth_mode written only when the mode changed, the billboard turning the GPU mesh rather
 # than the character's root (the same drawing; the hidden part nodes stay put).
-class ProposedCharacter extends "res://addons/toon25d/toon25d_character.gd":
+class ProposedCharacter:
+	extends "res://addons/toon25d/toon25d_character.gd"
 	var _smooth_written: int = -1
 
 	func _update_gpu() -> void:
@@ -422,7 +393,11 @@ class ProposedCharacter extends "res://addons/toon25d/toon25d_character.gd":
 		var watched: bool = has_connections(&"view_computed") or has_connections(&"view_applied")
 		if watched:
 			last_view = {
-				"yaw": yaw, "pitch": pitch, "roll": roll, "pose_time": pose_time, "smooth": smooth == 1
+				"yaw": yaw,
+				"pitch": pitch,
+				"roll": roll,
+				"pose_time": pose_time,
+				"smooth": smooth == 1
 			}
 			view_computed.emit(last_view)
 		if billboard and cam != null and _gpu != null:
@@ -438,7 +413,8 @@ class ProposedCharacter extends "res://addons/toon25d/toon25d_character.gd":
 
 # The time of the frame's first _process call: the scene tree calls it after the process_frame
 # signal (where undrawn frames run their updates) and the transform notifications that follow.
-class FrameStamp extends Node:
+class FrameStamp:
+	extends Node
 	var at: int = 0
 
 	func _process(_delta: float) -> void:
