@@ -23,6 +23,7 @@ import shutil
 import struct
 import tempfile
 import threading
+import time
 from pathlib import Path
 
 from preview_browser import Browser, BrowserError, Missing
@@ -231,7 +232,7 @@ class Run:
         return [e for e in self.errors if e.startswith(("SCRIPT ERROR", "ERROR", "USER ERROR", "Parse Error"))]
 
 
-def run_project(files, timeout=240, size=(256, 256), browser=None, screenshot=None, keep_page=False):
+def run_project(files, timeout=240, size=(256, 256), browser=None, screenshot=None):
     """Run a project (`project_files`) in Godot 4.6 in Chromium until it prints ``TOON25D_DONE``.
 
     Returns a `Run`; with `screenshot` (a path) the canvas is saved there first.
@@ -242,11 +243,17 @@ def run_project(files, timeout=240, size=(256, 256), browser=None, screenshot=No
         site.put_pck(files)
         if own:
             browser = Browser()
-        # The page's own deadline ends the wait, so that what was printed before a hang comes back.
-        wait = f"window.__done || performance.now() > {timeout * 1000}"
+        # Opened without waiting, then polled, so that a page that dies leaves what it printed
+        # (tools/web/drive.mjs sets puppeteer's protocol timeout past the 180 s default for this).
         try:
-            opened = browser.call("open", url=site.url, width=size[0], height=size[1], wait=wait,
-                                  timeoutMs=timeout * 1000 + 20000, timeout=timeout + 60)
+            opened = browser.call("open", url=site.url, width=size[0], height=size[1], wait="true",
+                                  timeoutMs=60000, timeout=90)
+            deadline = time.monotonic() + timeout
+            # An eval waits while the engine holds the page's thread (one long frame): up to the deadline.
+            while not browser.call("eval", page=opened["page"], expr="window.__done", timeout=timeout + 30):
+                if time.monotonic() > deadline:
+                    break
+                time.sleep(1.0)
         except BrowserError as e:
             # The page died (the web build's memory, a crash): what it printed until then.
             lines = list(site.server.lines)

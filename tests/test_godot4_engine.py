@@ -42,11 +42,12 @@ RANDOM_VIEWS = 6  # random rotations per file, each in both modes (the Godot 3 t
 CHECK_TIMEOUT = 420  # seconds: every sample imported three times and played (about 150 s here)
 RENDER_TIMEOUT = 300
 FILES_PER_RUN = 1
-# ghost (24,624 baked-roll cells): three GLTFDocument imports of it end the page (Godot bakes every
-# animation track; measured: the tab dies). Its tables go through the pixel test's single import.
+# ghost (24,624 baked-roll cells): its check takes over 4 minutes in the web build (Godot bakes
+# every animation track of three imports; the GDScript GPU table of 590,000 texels). The Godot 3
+# tests cover its tables; here it is left out.
 TOO_BIG_FOR_THE_WEB_BUILD = {"ghost"}
 HOSTILE_PER_RUN = 60
-RENDER_FILES = ["chick", "robot", "parade", "ghost", REFINED]
+RENDER_FILES = ["chick", "robot", "parade", REFINED]
 RENDER_VIEWS = [((0, 0, 0), 0.1, True), ((30, 10, 5), 0.3, True), ((160, 30, 0), 0.6, True),
                 ((-100, -20, 0), 0.9, False), ((37.5, 2.5, 20), 0.45, True)]
 RENDER_SIZE = (256, 256)

@@ -41,7 +41,9 @@ if (process.getuid && process.getuid() === 0) args.push("--no-sandbox");
 
 let browser;
 try {
-  browser = await puppeteer.launch({ executablePath, headless: true, args, defaultViewport: null, pipe: true });
+  // protocolTimeout: a long-running page (the Godot 4 engine tests) must not meet puppeteer's 180 s default.
+  browser = await puppeteer.launch({ executablePath, headless: true, args, defaultViewport: null, pipe: true,
+                                     protocolTimeout: 30 * 60 * 1000 });
 } catch (e) {
   out({ ready: false, error: String(e && e.message || e) });
   process.exit(3);

@@ -27,13 +27,17 @@ var _kept: Array = []
 func _ready() -> void:
 	var job: Dictionary = JSON.parse_string(FileAccess.get_file_as_string("res://job.json"))
 	GLTFDocument.register_gltf_document_extension(Extension.new())
+	# A frame between items: the page's JavaScript gets the thread back (the test polls it).
 	for f in job["files"]:
 		var result: Dictionary = _check_file(f)
 		print("TOON25D_JSON ", JSON.stringify(result, "", false, true))
+		await get_tree().process_frame
 	for placement in job.get("cameras", []):
 		print("TOON25D_JSON ", JSON.stringify(_check_camera(job["camera_file"], placement), "", false, true))
+		await get_tree().process_frame
 	for h in job.get("hostile", []):
 		print("TOON25D_JSON ", JSON.stringify(_check_hostile(h), "", false, true))
+		await get_tree().process_frame
 	print("TOON25D_DONE")
 
 
@@ -60,7 +64,9 @@ func _check_camera(res: String, pl: Dictionary) -> Dictionary:
 			Basis(_vec(pl["axis"]).normalized(), deg_to_rad(float(pl["angle"]))), origin
 		)
 		c.advance(0.0)
-		var b: Basis = c.character.global_transform.basis
+		# What is drawn: the GPU mesh (GPU) or the imported scene (NODES) faces the camera.
+		var drawn: Node3D = c.gpu_mesh if c.gpu_mesh != null else c.character
+		var b: Basis = drawn.global_transform.basis
 		var key: String = "gpu" if renderer == Toon25DCharacter.Renderer.GPU else "nodes"
 		out[key] = {
 			"angles": [c.yaw, c.pitch, c.roll],

@@ -101,9 +101,16 @@ var last_view: Dictionary = {}
 ## play, with a warning).
 var active_renderer: Renderer = Renderer.GPU
 
+## The GPU renderer's mesh (a child of this node, turned to face the camera), or
+## null with NODES. The imported scene stays in the tree, hidden and unmoved.
+var gpu_mesh: MeshInstance3D
+
 var _binding: Dictionary = {}
-var _gpu: MeshInstance3D
 var _gpu_materials: Array = []
+var _gpu_smooth: int = -1
+# The GPU mesh's place under the billboard: the imported scene's transforms from its
+# root down to where the model root hangs (identity for a run-time load).
+var _gpu_chain: Transform3D = Transform3D.IDENTITY
 var _load_error: String = ""
 
 
@@ -127,7 +134,7 @@ func _physics_process(delta: float) -> void:
 
 ## Whether the tables are loaded and bound to the character's nodes.
 func is_ready_to_play() -> bool:
-	return _gpu != null or not _binding.is_empty()
+	return gpu_mesh != null or not _binding.is_empty()
 
 
 ## Advance the pose time by [param delta] seconds (times [member pose_speed],
@@ -145,7 +152,7 @@ func advance(delta: float) -> void:
 func update_view() -> void:
 	if not is_ready_to_play():
 		return
-	if _gpu != null:
+	if gpu_mesh != null:
 		_update_gpu()
 		return
 	var view: Dictionary = compute_view()
@@ -160,22 +167,20 @@ func update_view() -> void:
 ## [member roll] when [member use_camera] is on.
 func compute_view() -> Dictionary:
 	var smooth: bool = mode == Mode.SMOOTH
-	if _update_angles():
+	if _update_angles(get_camera(), global_transform):
 		return ViewTable.evaluate_canonical(tables, yaw, pitch, roll, pose_time, smooth)
 	return ViewTable.evaluate(tables, yaw, pitch, roll, pose_time, smooth)
 
 
 # With use_camera and a camera: yaw, pitch, roll from it (canonical); true.
 # Otherwise false (the angle properties are the inputs, not yet canonical).
-func _update_angles() -> bool:
-	var cam: Camera3D = get_camera()
+func _update_angles(cam: Camera3D, own: Transform3D) -> bool:
 	if not use_camera or cam == null:
 		return false
 	# R = C^T M: character to camera. Basis columns are the axes, so row i column j
 	# of R is r[j][i]; the angles follow view_table.gd matrix_to_angles.
 	var r: Basis = (
-		cam.global_transform.basis.orthonormalized().transposed()
-		* global_transform.basis.orthonormalized()
+		cam.global_transform.basis.orthonormalized().transposed() * own.basis.orthonormalized()
 	)
 	var s: float = clampf(r.y.z, -1.0, 1.0)
 	pitch = asin(s) * ViewTable.RAD2DEG
@@ -188,9 +193,15 @@ func _update_angles() -> bool:
 	return true
 
 
-# The GPU renderer's frame: the angles and the pose time into the two materials.
+# The GPU renderer's frame: the angles and the pose time into the two materials, and
+# the mesh turned to the camera. Measured costs per character (benchmarks/bench_godot.py)
+# shaped it: one camera lookup and one read of our transform, StringName literals, the
+# mode written only when it changes, and the GPU mesh turned rather than the imported
+# scene (turning that marks its hidden part nodes moved too).
 func _update_gpu() -> void:
-	if not _update_angles():
+	var cam: Camera3D = get_camera()
+	var own: Transform3D = global_transform
+	if not _update_angles(cam, own):
 		var a: Array = ViewTable.canonical_angles(yaw, pitch, roll)
 		yaw = a[0]
 		pitch = a[1]
@@ -199,17 +210,23 @@ func _update_gpu() -> void:
 	if data.loop and data.duration > 0.0 and data.pose_times.size() > 1:
 		t = data.pose_times[0] + fposmod(t - data.pose_times[0], data.duration)
 	var v := Vector4(yaw, pitch, roll, t)
-	var smooth: bool = mode == Mode.SMOOTH
 	for m in _gpu_materials:
-		m.set_shader_parameter("view", v)
-		m.set_shader_parameter("smooth_mode", smooth)
-	var watched: bool = has_connections("view_computed") or has_connections("view_applied")
+		m.set_shader_parameter(&"view", v)
+	var smooth: int = 1 if mode == Mode.SMOOTH else 0
+	if smooth != _gpu_smooth:
+		for m in _gpu_materials:
+			m.set_shader_parameter(&"smooth_mode", smooth == 1)
+		_gpu_smooth = smooth
+	var watched: bool = has_connections(&"view_computed") or has_connections(&"view_applied")
 	if watched:
 		last_view = {
-			"yaw": yaw, "pitch": pitch, "roll": roll, "pose_time": pose_time, "smooth": smooth
+			"yaw": yaw, "pitch": pitch, "roll": roll, "pose_time": pose_time, "smooth": smooth == 1
 		}
 		view_computed.emit(last_view)
-	_billboard()
+	if billboard and cam != null:
+		gpu_mesh.global_transform = _billboard_transform(cam, own) * _gpu_chain
+	else:
+		gpu_mesh.transform = character.transform * _gpu_chain
 	if watched:
 		view_applied.emit(last_view)
 
@@ -217,7 +234,7 @@ func _update_gpu() -> void:
 ## Apply a view (from [method compute_view], edited or not) to the parts, and
 ## turn the character to face the camera when [member billboard] is on.
 func apply_view(view: Dictionary) -> void:
-	if _gpu != null:
+	if gpu_mesh != null:
 		push_warning(
 			"Toon25DCharacter %s: apply_view() needs renderer NODES (the GPU renderer plays the tables)"
 			% name
@@ -231,13 +248,15 @@ func apply_view(view: Dictionary) -> void:
 func _billboard() -> void:
 	var cam: Camera3D = get_camera()
 	if billboard and cam != null and character != null:
-		# The drawing lies in the character's XY plane, +Z toward the viewer: give it
-		# the camera's axes (a screen-aligned billboard), keeping our origin and scale.
-		var s: Vector3 = global_transform.basis.get_scale()
-		var c: Basis = cam.global_transform.basis.orthonormalized()
-		character.global_transform = Transform3D(
-			Basis(c.x * s.x, c.y * s.y, c.z * s.z), global_transform.origin
-		)
+		character.global_transform = _billboard_transform(cam, global_transform)
+
+
+# The drawing lies in the character's XY plane, +Z toward the viewer: the camera's axes
+# (a screen-aligned billboard), keeping our origin and scale.
+func _billboard_transform(cam: Camera3D, own: Transform3D) -> Transform3D:
+	var s: Vector3 = own.basis.get_scale()
+	var c: Basis = cam.global_transform.basis.orthonormalized()
+	return Transform3D(Basis(c.x * s.x, c.y * s.y, c.z * s.z), own.origin)
 
 
 ## The camera played against.
@@ -272,7 +291,7 @@ func _load() -> void:
 		add_child(character)
 	if character == null:
 		for c in get_children():
-			if c is Node3D and c != _gpu:
+			if c is Node3D and c != gpu_mesh:
 				character = c as Node3D
 				break
 	if character == null:
@@ -372,9 +391,9 @@ func get_load_error() -> String:
 
 
 func _unload() -> void:
-	if _gpu != null:
-		_gpu.queue_free()
-		_gpu = null
+	if gpu_mesh != null:
+		gpu_mesh.queue_free()
+		gpu_mesh = null
 	_gpu_materials = []
 	_binding = {}
 	if character != null:
@@ -396,15 +415,22 @@ func _play() -> void:
 		why = data.gpu_problem()
 	if renderer == Renderer.GPU and why == "":
 		active_renderer = Renderer.GPU
-		_gpu = GpuCharacter.instance(data)
-		for s in range(_gpu.mesh.get_surface_count()):
-			_gpu_materials.append(_gpu.get_surface_override_material(s))
+		gpu_mesh = GpuCharacter.instance(data)
+		for s in range(gpu_mesh.mesh.get_surface_count()):
+			_gpu_materials.append(gpu_mesh.get_surface_override_material(s))
 		# The GPU mesh replaces the part nodes: it takes the model root's place (the
 		# shader applies the root's own transform), and the part nodes are hidden.
-		var parent: Node = character if model_root == null else model_root.get_parent()
-		parent.add_child(_gpu)
+		_gpu_chain = Transform3D.IDENTITY
 		if model_root != null:
+			var n: Node = model_root.get_parent()
+			while n != null and n != character:
+				if n is Node3D:
+					_gpu_chain = (n as Node3D).transform * _gpu_chain
+				n = n.get_parent()
 			model_root.visible = false
+		_gpu_smooth = -1
+		add_child(gpu_mesh)
+		gpu_mesh.transform = character.transform * _gpu_chain
 		return
 	if renderer == Renderer.GPU:
 		push_warning("Toon25DCharacter %s: GPU renderer unavailable (%s): NODES plays" % [name, why])

@@ -42,12 +42,11 @@ func _import_post(state: GLTFState, _root: Node) -> Error:
 	var gltf_nodes: Array = gltf.get("nodes", [])
 	var paths := PackedStringArray()
 	for part in ext_parts:
-		# Godot replaces the mesh nodes it made (ImporterMeshInstance3D) before this
-		# runs, so the state's node may be freed: then the node is found by its name.
-		var node: Node = state.get_scene_node(int(part["node"]))
-		if not is_instance_valid(node):
-			var gltf_name: String = str(gltf_nodes[int(part["node"])].get("name", ""))
-			node = model_root.find_child(gltf_name.validate_node_name(), true, false)
+		# By name: Godot replaces the mesh nodes it made (ImporterMeshInstance3D) before
+		# this runs, and the state still lists the freed ones (asking for them logs
+		# ObjectDB errors).
+		var gltf_name: String = str(gltf_nodes[int(part["node"])].get("name", ""))
+		var node: Node = model_root.find_child(gltf_name.validate_node_name(), true, false)
 		paths.append(_path_below(model_root, node))
 	data.part_paths = paths
 	model_root.set_meta(TablesLoader.META, data)
