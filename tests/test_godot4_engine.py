@@ -41,7 +41,7 @@ SEED = 46
 RANDOM_VIEWS = 6  # random rotations per file, each in both modes (the Godot 3 tests cover more)
 CHECK_TIMEOUT = 420  # seconds: every sample imported three times and played (about 150 s here)
 RENDER_TIMEOUT = 300
-FILES_PER_RUN = 1
+FILES_PER_RUN = 2
 # ghost (24,624 baked-roll cells): its check takes over 4 minutes in the web build (Godot bakes
 # every animation track of three imports; the GDScript GPU table of 590,000 texels). The Godot 3
 # tests cover its tables; here it is left out.
@@ -140,8 +140,7 @@ def report4(exported4, job4):
     """The check in several engine runs (one holding everything runs out of the web build's memory,
     measured: aborted after 7 files): the samples two at a time, then the cameras and hostile files."""
     results, runs = [], []
-    # One file a run: each is imported three times, the web build's memory is fixed, and the check
-    # keeps every character (freeing imported scenes crashed a later import, measured).
+    # Two files a run: each is imported three times, and the web build's memory is fixed.
     for at in range(0, len(job4["files"]), FILES_PER_RUN):
         files = job4["files"][at:at + FILES_PER_RUN]
         run = run_check({"files": files}, {f"{f['name']}.glb": exported4[f["name"]].read_bytes() for f in files})
@@ -188,6 +187,20 @@ def test_pck_round_trip():
     corrupt[104] ^= 0xFF  # the first file's first byte (after the 104-byte header)
     with pytest.raises(ValueError, match="MD5"):
         gw.read_pck(bytes(corrupt))
+
+
+def test_freed_characters_do_not_break_later_imports(exported4):
+    """Import, play, free, import the next: with both renderers, every step (a regression: the
+    extension read freed nodes from GLTFState and the import after a free crashed the engine)."""
+    names = ["chick", "cat", "robot", "chick"]
+    extra = {"job.json": json.dumps({"files": names}).encode()}
+    extra.update({f"{n}.glb": exported4[n].read_bytes() for n in set(names)})
+    script = (gw.REPO / "runtime" / "godot" / "tests" / "engine_free4.gd").read_text()
+    run = gw.run_project(gw.project_files("engine_free4.gd", script, extra), timeout=CHECK_TIMEOUT)
+    assert run.done, run.log()
+    steps = [p for p in run.prints if p.startswith(("imported", "freed"))]
+    assert steps == [s for r in (1, 0) for n in names for s in (f"imported {n} {r}", f"freed {n}")], steps
+    assert not [e for e in run.errors if "slot >= slot_max" in e], "ObjectDB errors: freed objects were read"
 
 
 def test_the_engine_is_godot_4_6(report4):
@@ -368,3 +381,54 @@ def test_godot_draws_what_the_player_draws(renders4, characters4, renderer, tmp_
         # Not the background alone: the character is there.
         assert (np.abs(got.astype(int) - np.array(BACKGROUND) * 255).max(axis=2) > PIXEL_TOLERANCE).mean() > 0.05
     print(f"renderer {renderer}: at most {worst:.3%} of the pixels disagree")
+
+
+# --- the engine's own animations -------------------------------------------------------------
+ANIM_FILES = ["chick", "robot"]  # one pose; two poses (view_grid:walk ... in Godot without the colon)
+ANIM_CELLS = 12
+
+
+def godot_animation_name(name):
+    """Godot's name for a glTF animation: it drops ``: . @ / " %`` (docs/godot.md)."""
+    return "".join(ch for ch in name if ch not in ':.@/"%')
+
+
+def test_engine_animations_hold_the_tables_at_mid_cell(exported4, characters4):
+    """The "simplest player": Godot 4.6's own import, its AnimationPlayer sought to the middle of
+    cells, leaves every part node on the file's tables (translation, roll, visibility, weights)."""
+    rng = np.random.default_rng(SEED + 1)
+    files = []
+    for name in ANIM_FILES:
+        c = characters4[name]
+        gltf = split_glb(exported4[name].read_bytes())[0]
+        ext = gltf["extensions"]["TOON25D_view_grid"]
+        anims = [godot_animation_name(gltf["animations"][p["animation"]]["name"]) for p in ext["poses"]]
+        cells = sorted({0, c.cell_count - 1} | set(int(k) for k in rng.choice(c.cell_count, ANIM_CELLS, replace=False)))
+        files.append({"name": name, "res": f"res://{name}.glb", "animations": anims,
+                      "cell_duration": ext["cellDuration"], "cells": cells})
+    extra = {"job.json": json.dumps({"files": files}).encode()}
+    extra.update({f"{n}.glb": exported4[n].read_bytes() for n in ANIM_FILES})
+    script = (gw.REPO / "runtime" / "godot" / "tests" / "engine_anim4.gd").read_text()
+    run = gw.run_project(gw.project_files("engine_anim4.gd", script, extra), timeout=CHECK_TIMEOUT)
+    assert run.done, run.log()
+    names = {r["animations_of"]: r["names"] for r in run.results if "animations_of" in r}
+    got = [r for r in run.results if "anim_of" in r]
+    for f in files:
+        assert set(f["animations"]) <= set(names[f["name"]]), (f["animations"], names[f["name"]])
+        assert len([g for g in got if g["anim_of"] == f["name"]]) == len(f["animations"]) * len(f["cells"])
+    for g in got:
+        c = characters4[g["anim_of"]]
+        pose = c.poses[g["pose"]]
+        k = g["cell"]
+        for i, part in enumerate(g["parts"]):
+            where = f"{g['anim_of']} pose {g['pose']} cell {k} part {c.parts[i].name}"
+            visible = bool(pose.visible[k, i])
+            np.testing.assert_allclose(part["scale"], [float(visible)] * 3, rtol=0, atol=NODE_ATOL, err_msg=where)
+            if not visible:
+                continue  # a hidden part's other tracks hold whatever the file keeps there
+            np.testing.assert_allclose(part["origin"], pose.translation[k, i], rtol=0, atol=NODE_ATOL, err_msg=where)
+            np.testing.assert_allclose(part["weights"], pose.weights[k, i, :len(c.parts[i].targets)],
+                                       rtol=0, atol=NODE_ATOL, err_msg=where)
+            x, y, z, w = part["quat"]
+            assert abs(x) < NODE_ATOL and abs(y) < NODE_ATOL, where
+            assert abs(wrap_deg(math.degrees(2 * math.atan2(z, w) - pose.roll[k, i]))) < NODE_ROLL_ATOL, where

@@ -21,8 +21,6 @@ const CharacterScript = preload("res://addons/toon25d/toon25d_character.gd")
 const ViewTable = preload("res://addons/toon25d/view_table.gd")
 const DataScript = preload("res://addons/toon25d/toon25d_data.gd")
 
-var _kept: Array = []
-
 
 func _ready() -> void:
 	var job: Dictionary = JSON.parse_string(FileAccess.get_file_as_string("res://job.json"))
@@ -77,7 +75,7 @@ func _check_camera(res: String, pl: Dictionary) -> Dictionary:
 			"renderer": c.active_renderer,
 		}
 		remove_child(c)
-		_kept.append(c)  # not freed: see _check_file
+		c.free()
 	remove_child(cam)
 	cam.free()
 	return out
@@ -99,7 +97,7 @@ func _check_hostile(h: Dictionary) -> Dictionary:
 		"ready": c.is_ready_to_play(),
 	}
 	remove_child(c)
-	_kept.append(c)
+	c.free()
 	return out
 
 
@@ -144,11 +142,9 @@ func _check_file(f: Dictionary) -> Dictionary:
 	add_child(gpu_char)
 	out["gpu_renderer"] = gpu_char.active_renderer
 	_play(gpu_char, f, "gpu_views", false)
-	# Kept, out of the tree: freeing imported scenes crashed the web build at a later import
-	# ("null function", measured with two files in one run).
 	for c in [nodes_char, loaded, gpu_char]:
 		remove_child(c)
-		_kept.append(c)
+		c.free()
 	return out
 
 

@@ -4,8 +4,9 @@
 # Why: the NODES renderer sets every part's node, morph weights and material from
 # GDScript, about 48 us per part per frame in Godot 4.6's web build (1.3 ms for a
 # 27-part character). Here the CPU sets one vec4 per material per frame (the view's
-# angles and the pose time) and the GPU does the rest: a character costs its angles,
-# its billboard and two uniform writes (benchmarks/bench_godot.py).
+# angles and the pose time; the mode only when it changes) and the GPU does the rest: a
+# character costs its angles, its billboard and two uniform writes, about 15-25 us in
+# crowds of 10 to 300 (benchmarks/bench_godot.py).
 #
 # shared(data) builds, once per Toon25DData, what every instance of that character
 # shares: the textures (tables, deltas, refined axes and pose times), the mesh (surface
