@@ -386,11 +386,15 @@ def test_godot_draws_what_the_player_draws(renders4, characters4, renderer, tmp_
 # --- the engine's own animations -------------------------------------------------------------
 ANIM_FILES = ["chick", "robot"]  # one pose; two poses (view_grid:walk ... in Godot without the colon)
 ANIM_CELLS = 12
+# Degrees: Godot's glTF import turns rotations within about 4e-7 rad of identity into the identity
+# (measured: a roll of -3.8e-7 rad came back 0), more than a float32 round trip (NODE_ROLL_ATOL).
+ANIM_ROLL_ATOL = 1e-4
 
 
 def godot_animation_name(name):
-    """Godot's name for a glTF animation: it drops ``: . @ / " %`` (docs/godot.md)."""
-    return "".join(ch for ch in name if ch not in ':.@/"%')
+    """Godot 4's name for a glTF animation: ``: . @ / " %`` become ``_`` (Godot 3 dropped them;
+    docs/godot.md)."""
+    return "".join("_" if ch in ':.@/"%' else ch for ch in name)
 
 
 def test_engine_animations_hold_the_tables_at_mid_cell(exported4, characters4):
@@ -418,8 +422,8 @@ def test_engine_animations_hold_the_tables_at_mid_cell(exported4, characters4):
         assert len([g for g in got if g["anim_of"] == f["name"]]) == len(f["animations"]) * len(f["cells"])
     for g in got:
         c = characters4[g["anim_of"]]
-        pose = c.poses[g["pose"]]
-        k = g["cell"]
+        pose = c.poses[int(g["pose"])]
+        k = int(g["cell"])
         for i, part in enumerate(g["parts"]):
             where = f"{g['anim_of']} pose {g['pose']} cell {k} part {c.parts[i].name}"
             visible = bool(pose.visible[k, i])
@@ -431,4 +435,4 @@ def test_engine_animations_hold_the_tables_at_mid_cell(exported4, characters4):
                                        rtol=0, atol=NODE_ATOL, err_msg=where)
             x, y, z, w = part["quat"]
             assert abs(x) < NODE_ATOL and abs(y) < NODE_ATOL, where
-            assert abs(wrap_deg(math.degrees(2 * math.atan2(z, w) - pose.roll[k, i]))) < NODE_ROLL_ATOL, where
+            assert abs(wrap_deg(math.degrees(2 * math.atan2(z, w) - pose.roll[k, i]))) < ANIM_ROLL_ATOL, where
