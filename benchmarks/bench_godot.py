@@ -24,38 +24,29 @@ never advanced: the baseline) and updated frames, each frame ended at frame_post
 median burst, the ratio the median of the back-to-back pairs' updated over static. On software WebGL drawing dominates (the GPU
 renderer's ratio is 1 within the noise) and the browser's GPU process competes with the engine for
 the two cores (drawn advance() times run higher than undrawn ones): the undrawn microseconds are
-the figure. GPU* rows run the proposed update (bench_crowd4.gd ProposedCharacter, a subclass of
-the node overriding _update_gpu); the profile times the pieces of the node's GPU update in a copy.
+the figure.
 Each renderer's crowds run in engine runs of their own, every one under the browser driver's
 180 s limit on a page (puppeteer's protocol timeout).
 
 Measured on the project's machine (2 cores, no GPU, WebGL on SwiftShader, Chromium headless),
-480x320, two runs at load averages 3.7 and 3.6 (others' jobs on the same cores), us per character
-per frame, median (p90), run 1 / run 2:
+480x320, load average 1.6, 135 s:
 
-    advance(), undrawn    GPU                  GPU* (proposed)      NODES
-      N = 1               90 (130) / 75 (100)  85 (110) / 70 (96)   1250 (1748) / 1533 (2281)
-      N = 10              27 (39) / 27 (39)    21 (30) / 21 (52)    784 (1096) / 912 (1243)
-      N = 100             17 (20) / 21 (28)    11 (16) / 16 (21)    713 (816) / 777 (899)
-      N = 300             16 (21) / 17 (23)    11 (14) / 14 (16)    810 (978) / 826 (1137)
-    the transform notifications after advance() (N = 100, 300): GPU 4.7 to 6.6, GPU* 0.7 to 1.1,
-      NODES 8.5 to 9.8; a 300-character crowd's advance() calls: GPU 4.9 / 5.0 ms a frame, GPU*
-      3.2 / 4.1 ms, NODES 243 / 248 ms
-    drawn, fps updated / static (ratio): GPU N=1 20.2 / 20.9 (0.96), 10.6 / 11.0 (0.95); N=10
-      2.61 / 2.65 (0.99), 1.37 / 1.36 (1.02); NODES N=1 26.2 / 38.3 (0.68), 20.4 / 28.7 (0.73);
-      N=10 4.44 / 10.47 (0.39), 4.39 / 8.40 (0.53)
+    advance() per character per frame, render loop off, us: median (p90); notifications after it
+      N     GPU                  NODES
+      1     115 (161), 60        1310 (1771), 60
+      10    31 (42), 8           804 (1108), 14
+      100   20 (25), 1.8         711 (771), 8
+      300   12 (14), 0.8         738 (843), 9     (the crowd: GPU 3.5 ms, NODES 221 ms a frame)
+    drawn, fps updated / static (ratio): GPU N=1 14.9/16.7 (0.97), N=10 2.56/2.42 (1.00);
+      NODES N=1 35.9/57.8 (0.69), N=10 7.2/16.6 (0.43)
 
-The GPU renderer is within the 50 us goal from N=10 up, 40 to 50 times cheaper than NODES. A lone
-character costs 70 to 90 us: the frame's first pass over the characters costs about 70 us more
-than a second pass in the same frame (the profile, N=1: advance() 93 us, called again 24 us), a
-cost per frame, not per character (caches gone cold in the idle between frames, most likely). Where a warm update goes (the profile, N=100, us per character net of the clock): the
-billboard 3.6 (turning the character's root also marks its 27 hidden part nodes' transforms
-changed, which costs the scene tree 5 more after the scripts: the notify figure), the four
-set_shader_parameter calls 2.4, the angles 2.0, the two get_camera calls, the time wrap,
-has_connections with String names and the pose time 0.5 to 1.1 each. The proposed update (turn the
-GPU mesh instead of the root; one get_camera and one read of each transform; StringName literals;
-smooth_mode written only when the mode changes) drew the same pixels (1 and 4 characters, 7 orbit
-frames, 320x240) and costs 18 to 35% less in advance(), about 80% less in notifications (GPU*).
+The GPU renderer is within the 50 us goal from N=10 up. A lone character's frame costs about
+115 us: the frame's first pass over the characters runs cold (measured: the same advance() called
+again in the same frame costs about 24 us), a cost per frame, not per character. The node's GPU
+update was shaped by an earlier profile of it: one camera lookup and one read of each transform,
+StringName literals, the mode written only when it changes, and the GPU mesh turned to the camera
+rather than the imported scene (turning that marked its 27 hidden part nodes moved too: 5 us of
+notifications per character, now under 2).
 """
 import argparse
 import contextlib
@@ -90,16 +81,14 @@ def export(model, folder):
     return out
 
 
-def plan(counts, nodes_counts, drawn_max, frames, drawn_frames, bursts, profiles, proposed=True):
+def plan(counts, nodes_counts, drawn_max, frames, drawn_frames, bursts):
     """The jobs for bench_crowd4.gd, one per engine run.
 
-    Per renderer and N an undrawn case (the CPU figures: `frames` updated frames, twice), for the
-    GPU renderer one more with the proposed update (bench_crowd4.gd's ProposedCharacter), and for
+    Per renderer and N an undrawn case (the CPU figures: `frames` updated frames, twice), and for
     N up to drawn_max a drawn one (the frame rates: `bursts` pairs of static and updated bursts of
-    drawn_frames / N frames, at least 8). Per renderer one run holds the undrawn crowds up to 100
-    (and, the first, the profiles), one the drawn crowds, one each larger crowd: the browser
-    driver gives up on a page after 180 s (puppeteer's protocol timeout), so each run stays well
-    under it.
+    drawn_frames / N frames, at least 8). Per renderer one run holds the undrawn crowds up to 100,
+    one the drawn crowds, one each larger crowd: short runs keep the engine's memory and a failed
+    run's cost small.
     """
     runs = []
     for renderer, ns in (("GPU", counts), ("NODES", nodes_counts)):
@@ -110,24 +99,18 @@ def plan(counts, nodes_counts, drawn_max, frames, drawn_frames, bursts, profiles
                               "frames": max(8, drawn_frames // n), "bursts": bursts, "warmup": 3})
             cases = [{"renderer": RENDERERS[renderer], "count": n, "drawn": False,
                       "frames": frames, "bursts": 2, "warmup": 10}]
-            if renderer == "GPU" and proposed:
-                cases.append(dict(cases[-1], proposed=True))
             if n <= 100:
                 small += cases
             else:
                 large.append(cases)
         runs += [cases for cases in [small, drawn] + large if cases]
     jobs = [{"glb": "res://character.glb", "cases": cases} for cases in runs]
-    if profiles:
-        if not jobs:
-            jobs.append({"glb": "res://character.glb", "cases": []})
-        jobs[0]["profiles"] = [{"count": n, "frames": 60} for n in profiles]
     return jobs
 
 
 def _name(r):
     name = r["renderer"] if r["active"] == r["renderer"] else f"{r['renderer']}->{r['active']}"
-    return name + "*" if r.get("proposed") else name
+    return name
 
 
 def fps_ratio(r):
@@ -138,7 +121,7 @@ def fps_ratio(r):
 
 def tables(results):
     """The printed tables: the CPU per character (undrawn cases), the frame rates (drawn cases)."""
-    cases = [r for r in results if not r.get("profile")]
+    cases = list(results)
     lines = ["advance() per character per frame, render loop off, us (then: the transform notifications"
              " after it, us per character; the crowd's advance() calls, ms a frame):",
              f"  {'renderer':8s} {'N':>4s} {'median':>8s} {'p90':>8s} {'min':>7s} {'notify':>7s} {'crowd ms':>9s}"
@@ -161,21 +144,6 @@ def tables(results):
     return "\n".join(lines)
 
 
-def profile_lines(results):
-    """The GPU renderer's update by piece (the profiles)."""
-    lines = []
-    for r in results:
-        if not r.get("profile"):
-            continue
-        lines.append(f"GPU advance() by piece, N={r['count']}, {r['frames']} undrawn frames, us per character"
-                     f" (each piece includes one clock reading, {r['clock_us']:.2f} us):")
-        for k in ("pose_time", "get_camera", "angles", "time_wrap", "set_shader_parameter", "has_connections",
-                  "billboard"):
-            lines.append(f"  {k:22s} {r[k]:7.2f}")
-        lines.append(f"  {'(timed copy, whole)':22s} {r['copy']:7.2f}")
-        lines.append(f"  advance() {r['advance']:.2f}, called again in the same frame {r['advance_again']:.2f}")
-    return "\n".join(lines)
-
 
 def main(argv=None):
     from godot4_web import engine_missing, project_files, run_project
@@ -192,9 +160,6 @@ def main(argv=None):
     ap.add_argument("--drawn-frames", type=int, default=30,
                     help="frames a drawn burst times N (default 30: 30 frames at N=1, 8 at least)")
     ap.add_argument("--bursts", type=int, default=3, help="static / updated burst pairs, drawn (default 3)")
-    ap.add_argument("--profile", type=int, nargs="*", default=[1, 100],
-                    help="profile the GPU update at these N (default 1 100)")
-    ap.add_argument("--no-proposed", action="store_true", help="leave out the GPU* (proposed update) cases")
     ap.add_argument("--size", type=int, nargs=2, default=[480, 320], help="viewport pixels (default 480 320)")
     ap.add_argument("--timeout", type=int, default=170,
                     help="seconds one engine run may take (default 170: the driver's limit is 180)")
@@ -204,8 +169,7 @@ def main(argv=None):
     if missing:
         sys.exit(f"bench_godot: {missing}")
     start = time.time()
-    jobs = plan(args.counts, args.nodes_counts, args.drawn_max, args.frames, args.drawn_frames, args.bursts,
-                args.profile, not args.no_proposed)
+    jobs = plan(args.counts, args.nodes_counts, args.drawn_max, args.frames, args.drawn_frames, args.bursts)
     results, engine_errors, run_s = [], 0, []
     with tempfile.TemporaryDirectory() as folder:
         glb = export(args.model, folder)
@@ -242,11 +206,8 @@ def main(argv=None):
           f" {os.path.basename(args.model)}; load average {result['load_average']:.1f}, {result['wall_s']:.0f} s"
           f" (engine runs: {', '.join(f'{t:.0f}' for t in run_s)} s)")
     print(tables(results))
-    print(f"GPU*: the proposed update (bench_crowd4.gd ProposedCharacter). Goal: GPU at most {GOAL_US:.0f} us"
-          f" per character per frame. Engine ERROR lines: {result['engine_errors']} (the glTF import's)")
-    prof = profile_lines(results)
-    if prof:
-        print(prof)
+    print(f"Goal: GPU at most {GOAL_US:.0f} us per character per frame."
+          f" Engine ERROR lines: {result['engine_errors']}")
 
 
 if __name__ == "__main__":

@@ -4,10 +4,8 @@ extends Node3D
 # advance() in GDScript, and the frame rate against the same crowd drawn static.
 #
 # The job (res://job.json): {"glb": res path, "cases": [{"renderer": 0 GPU / 1 NODES,
-# "count", "drawn", "frames", "bursts", "warmup", "proposed" (optional: ProposedCharacter)}],
-# "profiles": [{"count", "frames"}]}.
-# Per case it prints "TOON25D_JSON {...}" (see _case), per profile one more (see _profile),
-# then "TOON25D_DONE".
+# "count", "drawn", "frames", "bursts", "warmup"}]}.
+# Per case it prints "TOON25D_JSON {...}" (see _case), then "TOON25D_DONE".
 #
 # Every character: use_camera and billboard on, update_mode MANUAL, its own instance of the
 # imported scene (imported once per renderer, then duplicated: the Toon25DData on the model
@@ -27,15 +25,6 @@ const Extension = preload("res://addons/toon25d/toon25d_gltf_extension.gd")
 const CharacterScript = preload("res://addons/toon25d/toon25d_character.gd")
 const ViewTable = preload("res://addons/toon25d/view_table.gd")
 const DELTA = 1.0 / 60.0
-const PIECES = [
-	"pose_time",
-	"get_camera",
-	"angles",
-	"time_wrap",
-	"set_shader_parameter",
-	"has_connections",
-	"billboard",
-]
 
 var cam: Camera3D
 var stamp: FrameStamp
@@ -67,12 +56,6 @@ func _ready() -> void:
 			var scene: Node3D = _import(bytes)
 			templates[renderer] = [scene, (Time.get_ticks_usec() - t0) / 1000.0]
 		await _case(templates[renderer][0], case, templates[renderer][1])
-	for p in job.get("profiles", []):
-		if not templates.has(Toon25DCharacter.Renderer.GPU):
-			templates[Toon25DCharacter.Renderer.GPU] = [_import(bytes), 0.0]
-		await _profile(
-			templates[Toon25DCharacter.Renderer.GPU][0], int(p["count"]), int(p["frames"])
-		)
 	for r in templates:
 		templates[r][0].free()
 	print("TOON25D_DONE")
@@ -89,13 +72,13 @@ func _import(bytes: PackedByteArray) -> Node3D:
 
 
 # N characters on a square grid on the ground (XZ), the camera's orbit fitted around them.
-func _crowd(template: Node3D, renderer: int, n: int, proposed: bool = false) -> Array:
+func _crowd(template: Node3D, renderer: int, n: int) -> Array:
 	var chars: Array = []
 	var cols: int = ceili(sqrt(float(n)))
 	var rows: int = ceili(float(n) / cols)
 	var spacing: float = 1.0
 	for i in range(n):
-		var c: Toon25DCharacter = ProposedCharacter.new() if proposed else CharacterScript.new()
+		var c: Toon25DCharacter = CharacterScript.new()
 		c.renderer = renderer
 		c.use_camera = true
 		c.billboard = true
@@ -166,8 +149,7 @@ func _burst(chars: Array, frames: int, update: bool, drawn: bool) -> Array:
 	return [Time.get_ticks_usec() - start, per_frame, notify]
 
 
-# Prints {"renderer", "active" (the renderer playing), "proposed" (the characters are
-# ProposedCharacter and its update ran), "count", "drawn", "frames" (updated, timed),
+# Prints {"renderer", "active" (the renderer playing), "count", "drawn", "frames" (updated, timed),
 # "us_per_char_median", "us_per_char_p90", "us_per_char_min", "update_us_per_frame" (the
 # whole crowd's advance() calls, per updated frame), "notify_us_per_frame" (undrawn: the
 # transform notifications after them, per updated frame; see _burst), "fps_update",
@@ -178,9 +160,8 @@ func _case(template: Node3D, case: Dictionary, import_ms: float) -> void:
 	var n: int = int(case["count"])
 	var drawn: bool = bool(case["drawn"])
 	var frames: int = int(case["frames"])
-	var proposed: bool = bool(case.get("proposed", false))
 	var t0: int = Time.get_ticks_usec()
-	var chars: Array = _crowd(template, renderer, n, proposed)
+	var chars: Array = _crowd(template, renderer, n)
 	var create_us: float = float(Time.get_ticks_usec() - t0)
 	var shared: bool = true
 	for c in chars:
@@ -212,7 +193,6 @@ func _case(template: Node3D, case: Dictionary, import_ms: float) -> void:
 	var out: Dictionary = {
 		"renderer": _renderer_name(renderer),
 		"active": _renderer_name(chars[0].active_renderer),
-		"proposed": proposed and chars[0].get("_smooth_written") != -1,
 		"count": n,
 		"drawn": drawn,
 		"frames": update_us.size(),
@@ -242,173 +222,6 @@ func _quantile(sorted: Array, q: float) -> float:
 	var lo: int = floori(at)
 	var hi: int = mini(lo + 1, sorted.size() - 1)
 	return lerpf(sorted[lo], sorted[hi], at - lo)
-
-
-# Where the GPU renderer's advance() goes (undrawn frames, as the undrawn cases): per frame
-# the node's own advance() on every character, a copy of its _update_gpu with a clock around
-# each piece on every character, then advance() again (the camera's moved transform computed
-# before them). Prints {"profile": true, "count", "frames", "advance" (us per character),
-# "advance_again" (the same frame's second call), "copy" (the timed copy, whole), every
-# piece of PIECES (us per character, one clock reading included), "clock_us" (one
-# Time.get_ticks_usec() call)}.
-func _profile(template: Node3D, n: int, frames: int) -> void:
-	var chars: Array = _crowd(template, Toon25DCharacter.Renderer.GPU, n)
-	var sums: Dictionary = {"advance": 0.0, "advance_again": 0.0, "copy": 0.0}
-	for k in PIECES:
-		sums[k] = 0.0
-	var warmup: int = 5
-	RenderingServer.render_loop_enabled = false
-	for f in range(frames + warmup):
-		_move_camera()
-		# The moved camera's global transform computed here, so that no one of the loops
-		# pays it (it is the frame's, not a character's).
-		camera_xf = cam.global_transform
-		var t0: int = Time.get_ticks_usec()
-		for c in chars:
-			c.advance(DELTA)
-		var t1: int = Time.get_ticks_usec()
-		var pieces: Dictionary = {}
-		for k in PIECES:
-			pieces[k] = 0
-		for c in chars:
-			_timed_update(c, pieces)
-		var t2: int = Time.get_ticks_usec()
-		for c in chars:
-			c.advance(DELTA)
-		var t3: int = Time.get_ticks_usec()
-		if f >= warmup:
-			sums["advance_again"] += float(t3 - t2) / n
-			sums["advance"] += float(t1 - t0) / n
-			sums["copy"] += float(t2 - t1) / n
-			for k in PIECES:
-				sums[k] += float(pieces[k]) / n
-		await get_tree().process_frame
-	RenderingServer.render_loop_enabled = true
-	var out: Dictionary = {"profile": true, "count": n, "frames": frames}
-	for k in sums:
-		out[k] = sums[k] / frames
-	var reads: int = 20000
-	var c0: int = Time.get_ticks_usec()
-	var dummy: int = 0
-	for i in range(reads):
-		dummy += Time.get_ticks_usec()
-	out["clock_us"] = float(Time.get_ticks_usec() - c0) / reads
-	print("TOON25D_JSON ", JSON.stringify(out))
-	_free_crowd(chars)
-
-
-# toon25d_character.gd advance() -> update_view() -> _update_gpu() -> _billboard(), the same
-# calls in the same order (use_camera on, a camera, no signal connected), each piece timed
-# into pieces (us, summed over the characters).
-func _timed_update(c: Toon25DCharacter, pieces: Dictionary) -> void:
-	var t: int = Time.get_ticks_usec()
-	if c.pose_playing:
-		c.pose_time += DELTA * c.pose_speed
-	var t1: int = Time.get_ticks_usec()
-	pieces["pose_time"] += t1 - t
-	var camera: Camera3D = c.get_camera()
-	var t2: int = Time.get_ticks_usec()
-	pieces["get_camera"] += t2 - t1
-	var r: Basis = (
-		camera.global_transform.basis.orthonormalized().transposed()
-		* c.global_transform.basis.orthonormalized()
-	)
-	var s: float = clampf(r.y.z, -1.0, 1.0)
-	c.pitch = asin(s) * ViewTable.RAD2DEG
-	if absf(absf(s) - 1.0) < ViewTable.GIMBAL:
-		c.yaw = atan2(r.z.x, r.x.x) * ViewTable.RAD2DEG
-		c.roll = 0.0
-	else:
-		c.yaw = atan2(-r.x.z, r.z.z) * ViewTable.RAD2DEG
-		c.roll = atan2(-r.y.x, r.y.y) * ViewTable.RAD2DEG
-	var t3: int = Time.get_ticks_usec()
-	pieces["angles"] += t3 - t2
-	var data: Toon25DData = c.data
-	var pt: float = c.pose_time
-	if data.loop and data.duration > 0.0 and data.pose_times.size() > 1:
-		pt = data.pose_times[0] + fposmod(pt - data.pose_times[0], data.duration)
-	var v := Vector4(c.yaw, c.pitch, c.roll, pt)
-	var smooth: bool = c.mode == Toon25DCharacter.Mode.SMOOTH
-	var t4: int = Time.get_ticks_usec()
-	pieces["time_wrap"] += t4 - t3
-	for m in c._gpu_materials:
-		m.set_shader_parameter("view", v)
-		m.set_shader_parameter("smooth_mode", smooth)
-	var t5: int = Time.get_ticks_usec()
-	pieces["set_shader_parameter"] += t5 - t4
-	var watched: bool = c.has_connections("view_computed") or c.has_connections("view_applied")
-	var t6: int = Time.get_ticks_usec()
-	pieces["has_connections"] += t6 - t5
-	var cam2: Camera3D = c.get_camera()
-	if c.billboard and cam2 != null and c.character != null:
-		var sc: Vector3 = c.global_transform.basis.get_scale()
-		var cb: Basis = cam2.global_transform.basis.orthonormalized()
-		c.character.global_transform = Transform3D(
-			Basis(cb.x * sc.x, cb.y * sc.y, cb.z * sc.z), c.global_transform.origin
-		)
-	pieces["billboard"] += Time.get_ticks_usec() - t6
-	if watched:
-		push_warning("bench_crowd4: a character's view signals are connected")
-
-
-# The proposed GPU update as the node's own code (the same members, no outside access): the
-# camera looked up and the transforms read once, StringName literals for the signal names,
-# smooth_mode written only when the mode changed, the billboard turning the GPU mesh rather
-# than the character's root (the same drawing; the hidden part nodes stay put).
-class ProposedCharacter:
-	extends "res://addons/toon25d/toon25d_character.gd"
-	var _smooth_written: int = -1
-
-	func _update_gpu() -> void:
-		var cam: Camera3D = get_camera() if use_camera or billboard else null
-		var own: Transform3D = global_transform
-		var cb := Basis.IDENTITY
-		if cam != null:
-			cb = cam.global_transform.basis.orthonormalized()
-		if use_camera and cam != null:
-			var r: Basis = cb.transposed() * own.basis.orthonormalized()
-			var s: float = clampf(r.y.z, -1.0, 1.0)
-			pitch = asin(s) * ViewTable.RAD2DEG
-			if absf(absf(s) - 1.0) < ViewTable.GIMBAL:
-				yaw = atan2(r.z.x, r.x.x) * ViewTable.RAD2DEG
-				roll = 0.0
-			else:
-				yaw = atan2(-r.x.z, r.z.z) * ViewTable.RAD2DEG
-				roll = atan2(-r.y.x, r.y.y) * ViewTable.RAD2DEG
-		else:
-			var a: Array = ViewTable.canonical_angles(yaw, pitch, roll)
-			yaw = a[0]
-			pitch = a[1]
-			roll = a[2]
-		var t: float = pose_time
-		if data.loop and data.duration > 0.0 and data.pose_times.size() > 1:
-			t = data.pose_times[0] + fposmod(t - data.pose_times[0], data.duration)
-		var v := Vector4(yaw, pitch, roll, t)
-		var smooth: int = 1 if mode == Mode.SMOOTH else 0
-		for m in _gpu_materials:
-			m.set_shader_parameter(&"view", v)
-			if smooth != _smooth_written:
-				m.set_shader_parameter(&"smooth_mode", smooth == 1)
-		_smooth_written = smooth
-		var watched: bool = has_connections(&"view_computed") or has_connections(&"view_applied")
-		if watched:
-			last_view = {
-				"yaw": yaw,
-				"pitch": pitch,
-				"roll": roll,
-				"pose_time": pose_time,
-				"smooth": smooth == 1
-			}
-			view_computed.emit(last_view)
-		if billboard and cam != null and _gpu != null:
-			# The GPU mesh turns alone: turning the character's root would also mark its
-			# hidden part nodes' transforms changed, every frame.
-			var sc: Vector3 = own.basis.get_scale()
-			_gpu.global_transform = Transform3D(
-				Basis(cb.x * sc.x, cb.y * sc.y, cb.z * sc.z), own.origin
-			)
-		if watched:
-			view_applied.emit(last_view)
 
 
 # The time of the frame's first _process call: the scene tree calls it after the process_frame
