@@ -47,6 +47,7 @@ FILES_PER_RUN = 2
 # tests cover its tables; here it is left out.
 TOO_BIG_FOR_THE_WEB_BUILD = {"ghost"}
 HOSTILE_PER_RUN = 60
+PAIR_VIEWS = [[0.0, 0.0, 0.0], [100.0, 0.0, 0.0]]  # the chick's front and right side: its eye_l fades
 RENDER_FILES = ["chick", "robot", "parade", REFINED]
 RENDER_VIEWS = [((0, 0, 0), 0.1, True), ((30, 10, 5), 0.3, True), ((160, 30, 0), 0.6, True),
                 ((-100, -20, 0), 0.9, False), ((37.5, 2.5, 20), 0.45, True)]
@@ -146,7 +147,8 @@ def report4(exported4, job4):
         run = run_check({"files": files}, {f"{f['name']}.glb": exported4[f["name"]].read_bytes() for f in files})
         results += run.results
         runs.append(run)
-    run = run_check({"files": [], "cameras": job4["cameras"], "camera_file": job4["camera_file"]},
+    run = run_check({"files": [], "cameras": job4["cameras"], "camera_file": job4["camera_file"],
+                     "pair_file": job4["camera_file"], "pair_views": PAIR_VIEWS},
                     {"chick.glb": exported4["chick"].read_bytes()})
     results += run.results
     runs.append(run)
@@ -164,8 +166,10 @@ def report4(exported4, job4):
             assert r["i"] == len(got), r
             got.append(r["entry"])
     cameras = [r for r in results if r.get("camera")]
+    pair = next((r for r in results if r.get("pair")), None)
+    modes = next((r for r in results if r.get("modes")), None)
     hostile = [r for r in results if "hostile" in r]
-    return {"files": files, "cameras": cameras, "hostile": hostile, "runs": runs}
+    return {"files": files, "cameras": cameras, "hostile": hostile, "runs": runs, "pair": pair, "modes": modes}
 
 
 NAMES = [s.name[:-len(".toon.json")] for s in SAMPLES if s.name[:-len(".toon.json")] not in {"ghost"}] + [REFINED]
@@ -288,6 +292,37 @@ def test_camera_placements(report4, job4):
                                        err_msg=f"{pl} {key}: the billboard")
             assert g["signals"] == [1, 1], (pl, key, g["signals"])
         assert got["gpu"]["renderer"] == 0 and got["nodes"]["renderer"] == 1
+
+
+def test_two_instances_show_their_own_colors(report4):
+    """Two instances of one character at two views: each has its own materials, holding its own
+    view's colors (NODES) or its own view (GPU)."""
+    pair = report4["pair"]
+    assert pair is not None
+    a, b = pair["nodes"]
+    assert not set(a["material_ids"]) & set(b["material_ids"]), "the instances share materials"
+    for inst in (a, b):
+        np.testing.assert_allclose(inst["albedo"], inst["computed"], rtol=0, atol=NODE_ATOL)
+    assert not np.allclose(a["albedo"], b["albedo"], atol=1e-3), "the two views have the same colors"
+    ga, gb = pair["gpu"]
+    assert not {m["id"] for m in ga["materials"]} & {m["id"] for m in gb["materials"]}
+    for inst, view in zip((ga, gb), PAIR_VIEWS):
+        for m in inst["materials"]:
+            np.testing.assert_allclose(m["view"][:3], view, rtol=0, atol=1e-4)  # float32 uniforms
+    assert not np.allclose(ga["computed"], gb["computed"], atol=1e-3)
+
+
+def test_update_modes(report4):
+    """PROCESS and PHYSICS advance the pose time and update by themselves; MANUAL waits for
+    advance(); pose_playing off keeps the time while updating."""
+    m = report4["modes"]
+    assert m is not None
+    for mode in ("process", "physics"):
+        assert m[mode]["pose_time"] > 0 and m[mode]["updates"] >= 2, (mode, m[mode])
+        assert m[mode]["after_advance"] == pytest.approx(m[mode]["pose_time"] + 0.25)
+    assert m["manual"] == {"pose_time": 0.0, "updates": 0, "after_advance": 0.25}, m["manual"]
+    assert m["paused"]["pose_time"] == 0.0 and m["paused"]["updates"] >= 2, m["paused"]
+    assert m["paused"]["after_advance"] == 0.0
 
 
 # What the GDScript reader must refuse (the corpus's names): what it needs to play, the container,

@@ -33,6 +33,9 @@ func _ready() -> void:
 	for placement in job.get("cameras", []):
 		print("TOON25D_JSON ", JSON.stringify(_check_camera(job["camera_file"], placement), "", false, true))
 		await get_tree().process_frame
+	if job.has("pair_file"):
+		print("TOON25D_JSON ", JSON.stringify(_check_pair(job["pair_file"], job["pair_views"]), "", false, true))
+		print("TOON25D_JSON ", JSON.stringify(await _check_modes(job["pair_file"]), "", false, true))
 	for h in job.get("hostile", []):
 		print("TOON25D_JSON ", JSON.stringify(_check_hostile(h), "", false, true))
 		await get_tree().process_frame
@@ -78,6 +81,85 @@ func _check_camera(res: String, pl: Dictionary) -> Dictionary:
 		c.free()
 	remove_child(cam)
 	cam.free()
+	return out
+
+
+# Two instances of one character at two views, with both renderers: each shows its own colors
+# (NODES: its own material copies; GPU: its own two materials, with its own view).
+func _check_pair(res: String, views: Array) -> Dictionary:
+	var out: Dictionary = {"pair": true}
+	for renderer in [Toon25DCharacter.Renderer.GPU, Toon25DCharacter.Renderer.NODES]:
+		var got: Array = []
+		var chars: Array = []
+		for v in views:
+			var c: Toon25DCharacter = _character(renderer)
+			c.load_glb(res)
+			add_child(c)
+			chars.append(c)
+		for i in range(views.size()):
+			var c: Toon25DCharacter = chars[i]
+			c.yaw = views[i][0]
+			c.pitch = views[i][1]
+			c.roll = views[i][2]
+			c.update_view()
+		for c in chars:
+			var entry: Dictionary = {"computed": c.compute_view()["color"]}
+			if c.gpu_mesh != null:
+				var mats: Array = []
+				for s in range(c.gpu_mesh.mesh.get_surface_count()):
+					var m: ShaderMaterial = c.gpu_mesh.get_surface_override_material(s)
+					var v: Vector4 = m.get_shader_parameter("view")
+					mats.append({"id": m.get_instance_id(), "view": [v.x, v.y, v.z, v.w]})
+				entry["materials"] = mats
+			else:
+				var albedo: Array = []
+				var ids: Array = []
+				for i in range(c.data.part_count()):
+					var node: MeshInstance3D = c.model_root.get_node(NodePath(c.data.part_paths[i]))
+					var m: BaseMaterial3D = node.material_override
+					albedo.append([m.albedo_color.r, m.albedo_color.g, m.albedo_color.b, m.albedo_color.a])
+					ids.append(m.get_instance_id())
+				entry["albedo"] = albedo
+				entry["material_ids"] = ids
+			got.append(entry)
+		for c in chars:
+			remove_child(c)
+			c.free()
+		out["gpu" if renderer == Toon25DCharacter.Renderer.GPU else "nodes"] = got
+	return out
+
+
+# The update modes: PROCESS and PHYSICS advance the pose time and update by themselves over a few
+# frames, MANUAL does nothing until advance(); pose_playing off stops the time.
+func _check_modes(res: String) -> Dictionary:
+	var out: Dictionary = {"modes": true}
+	var cases: Array = [
+		["process", Toon25DCharacter.UpdateMode.PROCESS, true],
+		["physics", Toon25DCharacter.UpdateMode.PHYSICS, true],
+		["manual", Toon25DCharacter.UpdateMode.MANUAL, true],
+		["paused", Toon25DCharacter.UpdateMode.PROCESS, false],
+	]
+	var chars: Array = []
+	for case in cases:
+		var c: Toon25DCharacter = CharacterScript.new()
+		c.update_mode = case[1]
+		c.pose_playing = case[2]
+		c.use_camera = false
+		c.load_glb(res)
+		var counts: Array = [0]
+		c.view_applied.connect(func(_v): counts[0] += 1)
+		add_child(c)
+		chars.append([case[0], c, counts])
+	for i in range(10):
+		await get_tree().physics_frame
+		await get_tree().process_frame
+	for entry in chars:
+		var c: Toon25DCharacter = entry[1]
+		out[entry[0]] = {"pose_time": c.pose_time, "updates": entry[2][0]}
+		c.advance(0.25)
+		out[entry[0]]["after_advance"] = c.pose_time
+		remove_child(c)
+		c.free()
 	return out
 
 
