@@ -326,12 +326,17 @@ def test_update_modes(report4):
 
 
 # What the GDScript reader must refuse (the corpus's names): what it needs to play, the container,
-# the JSON, the extension's grid and tables, the meshes. Metadata it does not read ('generator',
+# the JSON, the extension's grid, tables and played fields, the node tree, the meshes. Metadata it does not read ('generator',
 # 'fidelity', ...) the Python loader checks for tools; the GDScript reader accepts such files.
 MUST_REFUSE = ("truncated", "bad magic", "JSON chunk length", "JSON not JSON", "JSON a list", "JSON NaN",
                "JSON nested", "no extension", "extension version 2", "cell count mismatch", "axis values: one too",
                "axis values: not increasing", "axis values: repeated", "axis values: a coarse node missing",
-               "index out of range", "attributes without POSITION", "missing channel", "accessor count 2^")
+               "index out of range", "attributes without POSITION", "missing channel", "accessor count 2^",
+               "GLB version 1", "absurd buffer", "glTF 3", "required extension",
+               "yaw axis that does not wrap", "unknown roll mode", "extension axes.roll.wrap",
+               "extension cellDuration", "extension hiddenAlpha", "extension poses = []", "extension loop",
+               "extension duration", "a child listed twice", "LINEAR sampler", "camera with a cycle", "NaN vertex")
+MUST_REFUSE_EXACTLY = {"trailing bytes"}  # (not "trailing bytes inside the length": the JSON still parses)
 
 
 def test_hostile_files_are_refused_without_crashing(report4, job4):
@@ -348,7 +353,7 @@ def test_hostile_files_are_refused_without_crashing(report4, job4):
     names = [g["hostile"] for g in refused]
     print(f"the GDScript reader refuses {len(refused)} of {len(got)} files the Python loader refuses")
     for g in got:
-        if g["hostile"].startswith(MUST_REFUSE):
+        if g["hostile"].startswith(MUST_REFUSE) or g["hostile"] in MUST_REFUSE_EXACTLY:
             assert g["refused"], f"{g['hostile']}: accepted by the GDScript reader"
     assert names, "nothing refused"
 

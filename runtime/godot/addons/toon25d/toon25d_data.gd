@@ -25,6 +25,8 @@ const GltfTables = preload("gltf_tables.gd")
 
 ## Texels per row of the GPU textures (WebGL 2 and every desktop GPU allow 4096).
 const TEXTURE_WIDTH = 4096
+## The largest binary buffer the reader takes (the Python player's cap on a file).
+const MAX_BUFFER_BYTES = 512 * 1024 * 1024
 ## The most morph targets a part may have for the GPU renderer (its vertex
 ## shader blends them in a fixed-size array); beyond it the node uses NODES.
 const MAX_GPU_TARGETS = 64
@@ -163,6 +165,10 @@ static func from_file(path: String) -> Variant:
 
 ## The data of a toon25d .glb file's bytes, or a String saying what is wrong.
 static func from_bytes(data: PackedByteArray) -> Variant:
+	if data.size() >= 12 and data.decode_u32(4) != 2:
+		return "GLB version %d: this reader knows version 2" % data.decode_u32(4)
+	if data.size() >= 12 and data.decode_u32(8) != data.size():
+		return "the GLB header says %d bytes, the file has %d" % [data.decode_u32(8), data.size()]
 	var glb: Dictionary = GltfTables.split_glb(data)
 	if glb.has("error"):
 		return str(glb["error"])
@@ -178,17 +184,92 @@ static func from_bytes(data: PackedByteArray) -> Variant:
 ## The data of a parsed glTF document and the bytes of its buffer 0, or a
 ## String saying what is wrong.
 static func from_gltf(gltf: Dictionary, bin: PackedByteArray) -> Variant:
+	var why: String = _structure_problem(gltf)
+	if why != "":
+		return why
 	var t: Dictionary = TablesLoader.read(gltf, bin)
 	if t.has("error"):
 		return str(t["error"])
 	var d := Toon25DData.new()
-	var why: String = d._set_tables(t)
+	why = d._set_tables(t)
 	if why == "":
 		why = d._set_meshes(gltf, bin, t)
 	if why != "":
 		return why
 	d._set_gpu_table()
 	return d
+
+
+# What the reader checks besides what it reads (a player's structural rules, as the Python
+# and web loaders check them): the glTF version, required extensions, the grid's roll mode
+# and yaw wrap, STEP samplers, a node tree without cycles or shared children. Metadata that
+# a player does not read (generator, fidelity, key-view records) is not checked here.
+# gdlint: disable=max-returns
+static func _structure_problem(gltf: Dictionary) -> String:
+	var asset: Variant = gltf.get("asset", {})
+	if typeof(asset) != TYPE_DICTIONARY or not str(asset.get("version", "")).begins_with("2."):
+		return "asset.version: not a glTF 2 file"
+	for r in gltf.get("extensionsRequired", []):
+		if str(r) != "KHR_materials_unlit":
+			return "extensionsRequired: requires %s, which this reader does not support" % str(r)
+	var ext: Dictionary = GltfTables.extension_of(gltf)
+	if ext.is_empty():
+		return ""  # the tables reader says so
+	if not ["baked", "inPlane"].has(str(ext.get("rollMode", ""))):
+		return "%s.rollMode: expected baked or inPlane" % GltfTables.EXTENSION
+	var x: String = GltfTables.EXTENSION
+	var axes: Variant = ext.get("axes", {})
+	if typeof(axes) == TYPE_DICTIONARY:
+		for name in ["yaw", "pitch", "roll"]:
+			if typeof(axes.get(name)) == TYPE_DICTIONARY:
+				if typeof(axes[name].get("wrap")) != TYPE_BOOL:
+					return "%s.axes.%s.wrap: expected true or false" % [x, name]
+		if typeof(axes.get("yaw")) == TYPE_DICTIONARY and not axes["yaw"]["wrap"]:
+			return "%s.axes.yaw.wrap: the yaw axis must wrap" % x
+	# The fields a player reads, typed and in range.
+	var hidden: Variant = ext.get("hiddenAlpha")
+	if not (hidden is float or hidden is int) or hidden < 0.0 or hidden > 1.0:
+		return "%s.hiddenAlpha: expected a number from 0 to 1" % x
+	if typeof(ext.get("loop", false)) != TYPE_BOOL:
+		return "%s.loop: expected true or false" % x
+	var dur: Variant = ext.get("duration", 0.0)
+	if not (dur is float or dur is int) or dur < 0.0:
+		return "%s.duration: expected a number of at least 0" % x
+	var cell_s: Variant = ext.get("cellDuration", 1.0)
+	if not (cell_s is float or cell_s is int) or not cell_s > 0.0:
+		return "%s.cellDuration: expected a number over 0" % x
+	if typeof(ext.get("poses")) != TYPE_ARRAY or ext["poses"].is_empty():
+		return "%s.poses: expected at least one pose" % x
+	var buffers: Array = gltf.get("buffers", [])
+	if buffers.size() > 0 and typeof(buffers[0]) == TYPE_DICTIONARY and not buffers[0].has("uri"):
+		var length: Variant = buffers[0].get("byteLength", 0)
+		if not (length is float or length is int) or length < 0 or length > MAX_BUFFER_BYTES:
+			return "buffers[0].byteLength: not a length this reader takes"
+	var animations: Array = gltf.get("animations", [])
+	for a in range(animations.size()):
+		var samplers: Array = animations[a].get("samplers", [])
+		for i in range(samplers.size()):
+			if str(samplers[i].get("interpolation", "LINEAR")) != "STEP":
+				return "animations[%d].samplers[%d]: not STEP (the view tables are steps)" % [a, i]
+	var nodes: Array = gltf.get("nodes", [])
+	var parent: Dictionary = {}
+	for n in range(nodes.size()):
+		for c in nodes[n].get("children", []):
+			var child: int = int(c)
+			if child < 0 or child >= nodes.size():
+				return "nodes[%d].children: node %d does not exist" % [n, child]
+			if parent.has(child):
+				return "nodes[%d].children: node %d already has a parent" % [n, child]
+			parent[child] = n
+	for n in range(nodes.size()):
+		var seen: int = 0
+		var at: int = n
+		while parent.has(at):
+			at = int(parent[at])
+			seen += 1
+			if seen > nodes.size():
+				return "nodes[%d]: its parents make a cycle" % n
+	return ""
 
 
 func _set_tables(t: Dictionary) -> String:
@@ -285,6 +366,8 @@ func _set_meshes(gltf: Dictionary, bin: PackedByteArray, t: Dictionary) -> Strin
 		for v in range(n):
 			var x: float = pos[3 * v]
 			var y: float = pos[3 * v + 1]
+			if not (is_finite(x) and is_finite(y)):
+				return "%s: vertex %d is not a finite number" % [where, v]
 			mesh_rest.append(Vector2(x, y))
 			mesh_info.append(i)
 			mesh_info.append(mesh_deltas.size() / 4)
