@@ -1,9 +1,9 @@
-# toon25d tables in Godot 4: gltf_tables.gd with a fast accessor decoder, a .glb
-# reader, and the compact (packed) form the import extension stores on the model
-# root node as metadata.
+# toon25d tables in Godot 4: gltf_tables.gd with a fast accessor decoder (Toon25DData
+# reads a file through it), and the metadata key the import extension stores the data
+# under on the model root node.
 #
-# Godot 4 only (PackedByteArray.slice / to_float32_array, FileAccess,
-# JSON.parse_string); the shared logic it wraps is gltf_tables.gd.
+# Godot 4 only (PackedByteArray.slice / to_float32_array); the shared logic it wraps is
+# gltf_tables.gd.
 
 const GltfTables = preload("gltf_tables.gd")
 
@@ -18,52 +18,13 @@ static func read(gltf: Dictionary, bin: PackedByteArray) -> Dictionary:
 		return need
 	var decoded: Dictionary = {}
 	for a in need["accessors"]:
-		decoded[a] = _decode(gltf, bin, int(a))
+		decoded[a] = decode(gltf, bin, int(a))
 	return GltfTables.build(gltf, decoded)
-
-
-# Tables from a .glb file (res://, user:// or a file system path), or {"error"}.
-static func read_glb_file(path: String) -> Dictionary:
-	if not FileAccess.file_exists(path):
-		return {"error": "%s: no such file" % path}
-	var data: PackedByteArray = FileAccess.get_file_as_bytes(path)
-	var glb: Dictionary = GltfTables.split_glb(data)
-	if glb.has("error"):
-		return {"error": "%s: %s" % [path, glb["error"]]}
-	var gltf = JSON.parse_string(glb["json_text"])
-	if typeof(gltf) != TYPE_DICTIONARY:
-		return {"error": "%s: the JSON chunk does not parse" % path}
-	var bin: PackedByteArray = PackedByteArray()
-	if glb["bin"] != null:
-		bin = glb["bin"]
-	var tables: Dictionary = read(gltf, bin)
-	if tables.has("error"):
-		return {"error": "%s: %s" % [path, tables["error"]]}
-	return tables
-
-
-# The same tables with every float table as a PackedFloat32Array (the file's
-# values are float32: nothing is lost but the rolls' last bits): small in a
-# saved scene and fast to index.
-static func packed(tables: Dictionary) -> Dictionary:
-	var out: Dictionary = tables.duplicate()
-	var poses: Array = []
-	for pose in tables["poses"]:
-		var p: Dictionary = pose.duplicate()
-		for key in ["translation", "roll", "weights"]:
-			var arrays: Array = []
-			for a in pose[key]:
-				arrays.append(PackedFloat32Array(a))
-			p[key] = arrays
-		p["colors"] = PackedFloat32Array(pose["colors"])
-		poses.append(p)
-	out["poses"] = poses
-	return out
 
 
 # A float accessor that is tightly packed is one slice of the buffer; anything
 # else goes through the generic (StreamPeerBuffer) decoder.
-static func _decode(gltf: Dictionary, bin: PackedByteArray, index: int):
+static func decode(gltf: Dictionary, bin: PackedByteArray, index: int):
 	var accessors: Array = gltf.get("accessors", [])
 	if index < 0 or index >= accessors.size():
 		return null

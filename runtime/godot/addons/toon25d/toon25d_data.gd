@@ -346,7 +346,7 @@ func _set_meshes(gltf: Dictionary, bin: PackedByteArray, t: Dictionary) -> Strin
 		if mat >= 0 and mat < materials.size():
 			blend = str(materials[mat].get("alphaMode", "OPAQUE")) == "BLEND"
 		part_blends.append(1 if blend else 0)
-		var pos: Variant = TablesLoader._decode(gltf, bin, int(prim["attributes"].get("POSITION", -1)))
+		var pos: Variant = TablesLoader.decode(gltf, bin, int(prim["attributes"].get("POSITION", -1)))
 		var idx: Variant = GltfTables.decode_accessor(gltf, bin, int(prim.get("indices", -1)))
 		if pos == null or idx == null:
 			return "%s: its POSITION or indices accessor is missing or out of its buffer" % where
@@ -357,7 +357,7 @@ func _set_meshes(gltf: Dictionary, bin: PackedByteArray, t: Dictionary) -> Strin
 			return "%s: its mesh has %d morph targets, the tables %d" % [where, targets.size(), n_targets]
 		var deltas: Array = []
 		for target in targets:
-			var d: Variant = TablesLoader._decode(gltf, bin, int(target.get("POSITION", -1)))
+			var d: Variant = TablesLoader.decode(gltf, bin, int(target.get("POSITION", -1)))
 			if d == null or d.size() != pos.size():
 				return "%s: a morph target's POSITION accessor is missing or the wrong size" % where
 			deltas.append(d)
