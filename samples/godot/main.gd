@@ -4,7 +4,8 @@ extends Node3D
 ## Drag with the mouse or use the arrow keys to orbit (it orbits by itself when
 ## left alone); Space switches both characters between smooth and limited mode;
 ## hold T to tint the robot (a view override: game code editing the computed
-## view in the view_computed signal before it is applied).
+## view in the view_computed signal before it is applied, which is why the robot
+## plays with the NODES renderer; the chick plays with the default, GPU).
 
 const ORBIT_SPEED = 90.0  # degrees per second, arrow keys
 const AUTO_SPEED = 20.0  # degrees per second, when left alone
