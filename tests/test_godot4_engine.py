@@ -28,6 +28,7 @@ from PIL import Image
 
 import godot4_web as gw
 from preview_browser import Browser, Missing
+from client_cells import client_model
 from sample_files import sample_glb, split_glb
 from test_godot_engine import (ANGLE_ATOL, FIXED_ANGLES, NAMED_PLACEMENTS, NODE_ATOL, NODE_ROLL_ATOL, REFINED,
                                REFINED_ANGLES, SAMPLES, _compare_view, export_refined, random_rotations, wrap_deg)
@@ -48,7 +49,7 @@ FILES_PER_RUN = 2
 TOO_BIG_FOR_THE_WEB_BUILD = {"ghost"}
 HOSTILE_PER_RUN = 60
 PAIR_VIEWS = [[0.0, 0.0, 0.0], [100.0, 0.0, 0.0]]  # the chick's front and right side: its eye_l fades
-RENDER_FILES = ["chick", "robot", "parade", REFINED]
+RENDER_FILES = ["chick", "robot", "parade", REFINED, "pebble"]
 RENDER_VIEWS = [((0, 0, 0), 0.1, True), ((30, 10, 5), 0.3, True), ((160, 30, 0), 0.6, True),
                 ((-100, -20, 0), 0.9, False), ((37.5, 2.5, 20), 0.45, True)]
 RENDER_SIZE = (256, 256)
@@ -75,11 +76,12 @@ def engine_or_fail():
 
 @pytest.fixture(scope="session")
 def exported4(tmp_path_factory):
-    """Every sample exported with the defaults (shared with other modules: sample_files), and the
-    refined chick: {name: path}."""
+    """Every sample exported with the defaults (shared with other modules: sample_files), the
+    refined chick and the drawing sample (samples/drawings/pebble.svg): {name: path}."""
     engine_or_fail()
     files = {s.name[:-len(".toon.json")]: Path(sample_glb(s.name[:-len(".toon.json")])) for s in SAMPLES}
     files[REFINED] = export_refined(tmp_path_factory.mktemp("godot4_glb") / f"{REFINED}.glb")
+    files["pebble"] = Path(client_model("pebble")[1])  # the SVG sample, imported and exported
     return files
 
 
@@ -172,7 +174,8 @@ def report4(exported4, job4):
     return {"files": files, "cameras": cameras, "hostile": hostile, "runs": runs, "pair": pair, "modes": modes}
 
 
-NAMES = [s.name[:-len(".toon.json")] for s in SAMPLES if s.name[:-len(".toon.json")] not in {"ghost"}] + [REFINED]
+NAMES = [n for n in (s.name[:-len(".toon.json")] for s in SAMPLES) if n not in TOO_BIG_FOR_THE_WEB_BUILD]
+NAMES += [REFINED, "pebble"]
 
 
 @pytest.fixture(params=NAMES)
