@@ -17,9 +17,11 @@ Godot 4.6's web build, Node and Chromium are required: missing, the tests fail w
 install (never a silent skip).
 """
 import base64
+import concurrent.futures
 import io
 import json
 import math
+import multiprocessing
 from pathlib import Path
 
 import numpy as np
@@ -388,16 +390,31 @@ def renders4(exported4, characters4):
     return {"shots": shots, "images": images, "info": info, "files": files}
 
 
-def own_render(c, view, half):
+def own_renders(shots):
+    """The project's own pictures of `shots` ([(glb path, view, half)]), as (h, w, 3) uint8 arrays.
+
+    Drawn in a spawned process: a GL context (Mesa's llvmpipe) maps gigabytes of address space
+    that would stay in this one, and later tests fork children under an address-space limit
+    (tests/test_hardening_svg.py)."""
+    context = multiprocessing.get_context("spawn")
+    with concurrent.futures.ProcessPoolExecutor(1, mp_context=context) as pool:
+        return pool.submit(_draw_shots, shots).result(timeout=600)
+
+
+def _draw_shots(shots):
     from toon25d.runtime.offscreen import Offscreen
     from toon25d.runtime.view_camera import ViewCamera
-    off = Offscreen(c, RENDER_SIZE, samples=0)
-    try:
-        off.set_camera(ViewCamera(c, RENDER_SIZE, frame=(np.zeros(2), half)))
-        frame = Player(c).update(*view["angles"], view["time"], "smooth" if view["smooth"] else "limited")
-        return np.asarray(off.image(frame, background=(*BACKGROUND, 1.0)).convert("RGB"))
-    finally:
-        off.release()
+    out = []
+    for path, view, half in shots:
+        c = load_character(path)
+        off = Offscreen(c, RENDER_SIZE, samples=0)
+        try:
+            off.set_camera(ViewCamera(c, RENDER_SIZE, frame=(np.zeros(2), half)))
+            frame = Player(c).update(*view["angles"], view["time"], "smooth" if view["smooth"] else "limited")
+            out.append(np.asarray(off.image(frame, background=(*BACKGROUND, 1.0)).convert("RGB")))
+        finally:
+            off.release()
+    return out
 
 
 def disagreeing(a, b):
@@ -405,16 +422,14 @@ def disagreeing(a, b):
 
 
 @pytest.mark.parametrize("renderer", [0, 1], ids=["gpu", "nodes"])
-def test_godot_draws_what_the_player_draws(renders4, characters4, renderer, tmp_path):
+def test_godot_draws_what_the_player_draws(renders4, exported4, renderer, tmp_path):
     """Godot's own pictures (silhouette and interior colors) against the project's renderer."""
     worst = 0.0
-    for n, (name, r, view) in enumerate(renders4["shots"]):
-        if r != renderer:
-            continue
+    mine = [(n, name, view) for n, (name, r, view) in enumerate(renders4["shots"]) if r == renderer]
+    halves = {f["name"]: f["half"] for f in renders4["files"]}
+    refs = own_renders([(str(exported4[name]), view, halves[name]) for _, name, view in mine])
+    for (n, name, view), ref in zip(mine, refs):
         assert renders4["info"][n]["renderer"] == renderer, (name, renders4["info"][n])
-        c = characters4[name]
-        half = next(f["half"] for f in renders4["files"] if f["name"] == name)
-        ref = own_render(c, view, half)
         got = renders4["images"][n]
         share = disagreeing(got, ref)
         worst = max(worst, share)
@@ -427,7 +442,7 @@ def test_godot_draws_what_the_player_draws(renders4, characters4, renderer, tmp_
 
 
 # --- the engine's own animations -------------------------------------------------------------
-ANIM_FILES = ["chick", "robot"]  # one pose; two poses (view_grid:walk ... in Godot without the colon)
+ANIM_FILES = ["chick", "robot"]  # one pose; two poses (view_grid:left_step is view_grid_left_step in Godot 4)
 ANIM_CELLS = 12
 # Degrees: Godot's glTF import turns rotations within about 4e-7 rad of identity into the identity
 # (measured: a roll of -3.8e-7 rad came back 0), more than a float32 round trip (NODE_ROLL_ATOL).
