@@ -318,10 +318,7 @@ func _load() -> void:
 			return
 		data = got
 		model_root = _find_parts_parent(character, Array(data.part_names))
-		var paths := PackedStringArray()
-		for n in data.part_names:
-			paths.append(String(n).validate_node_name())
-		data.part_paths = paths
+		data.use_part_names_as_paths()
 	else:
 		push_error(
 			(
@@ -367,10 +364,7 @@ func load_glb(source: Variant) -> Error:
 			return ERR_INVALID_DATA
 		new_character = doc.generate_scene(state) as Node3D
 		new_root = _find_parts_parent(new_character, Array(got.part_names))
-		var paths := PackedStringArray()
-		for n in got.part_names:
-			paths.append(String(n).validate_node_name())
-		got.part_paths = paths
+		got.use_part_names_as_paths()
 	else:
 		new_character = Node3D.new()
 		new_character.name = String(got.model).validate_node_name() if got.model != "" else "Character"

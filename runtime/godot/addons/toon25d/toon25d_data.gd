@@ -92,6 +92,15 @@ func part_count() -> int:
 	return part_names.size()
 
 
+## Part paths for a scene that Godot made without the import extension: each part
+## node is the model root's child named after the part (as Godot names it).
+func use_part_names_as_paths() -> void:
+	var paths := PackedStringArray()
+	for n in part_names:
+		paths.append(n.validate_node_name())
+	part_paths = paths
+
+
 ## Whether the GPU renderer can play this character ("" or why not).
 func gpu_problem() -> String:
 	for i in range(target_counts.size()):
