@@ -114,8 +114,14 @@ def export_svg(model):
                 pts = page(shape)
                 d = " ".join("M " + " L ".join(f"{_f(x)},{_f(y)}" for x, y in pts[l]) + " Z" for l in loops[i])
                 color = view.colors[i]
+                alpha = part.color[3] if view.hidden[i] else color[3]
+                if part.vertex_colors is not None:
+                    # A gradient part is written flat, in its vertices' mean color: the colors are the mesh's,
+                    # and no SVG gradient holds any per-vertex colors.
+                    mean = part.vertex_colors.mean(axis=0)
+                    color, alpha = color[:3] * mean[:3], alpha * mean[3]
                 # A hidden part's alpha is 0 in the model; the drawing keeps the part's own (display:none hides it).
-                style = f"fill:{_hex(color)};fill-opacity:{_f(part.color[3] if view.hidden[i] else color[3])}"
+                style = f"fill:{_hex(color)};fill-opacity:{_f(alpha)}"
                 if view.hidden[i]:
                     style += ";display:none"
                 attrs = [f'id={quoteattr(part_ids[p, j, i])}', f'inkscape:label={quoteattr(part.name)}',

@@ -187,6 +187,8 @@ class PartBake:
     base_weights : (T,) float32
     fidelity : dict
         maxError, meanError, keyOnlyMaxError (fractions of the model height), met.
+    vertex_colors : (n, 4) array or None
+        sRGB, straight alpha: the source part's per-vertex colors (a gradient), or None.
     """
 
     name: str
@@ -205,6 +207,7 @@ class PartBake:
     distortions: list
     fidelity: dict
     radius: float = 0.0
+    vertex_colors: np.ndarray = None
 
 
 @dataclass
@@ -490,14 +493,17 @@ def bake(model, options=None, progress=None):
             key_targets=len(basis.key_targets), correctives=len(basis.correctives), weights=weights32,
             base_weights=base_weights,
             color_varies=bool(np.ptp(lin, axis=0).max() > COLOR_VARIES),
-            # Where a part is shown at all (hidden cells have scale 0, whatever their alpha).
-            translucent=bool(np.any(lin[:, 3][lin[:, 3] > options.hidden_alpha] < 1.0 - COLOR_VARIES)),
+            # Where a part is shown at all (hidden cells have scale 0, whatever their alpha); a vertex
+            # color's alpha under 1 (a gradient's stop-opacity) makes it translucent too.
+            translucent=bool(np.any(lin[:, 3][lin[:, 3] > options.hidden_alpha] < 1.0 - COLOR_VARIES)
+                             or (part.vertex_colors is not None
+                                 and np.any(part.vertex_colors[:, 3] < 1.0 - COLOR_VARIES))),
             depth_bias=float(part.depth_bias) * scale,
             anchors3d=[(ps.anchors_3d[i] * scale).tolist() for ps in solver.poses],
             distortions=[(ps.distortions[j, i] * scale).tolist() for ps in solver.poses for j in range(len(ps.key_names))],
             fidelity={"maxError": part_max / height, "meanError": part_sum / count / height,
                       "keyOnlyMaxError": basis.key_only_max / height, "met": bool(part_max <= tol_abs)},
-            radius=radius))
+            radius=radius, vertex_colors=part.vertex_colors))
     timings["fidelity"] = time.perf_counter() - t3
 
     fidelity = {"tolerance": options.basis.tolerance, "maxError": total_max / height,

@@ -66,6 +66,20 @@ def _alpha_mode(part, options):
     return pygltflib.OPAQUE
 
 
+def _vertex_colors(buf, colors):
+    """A part's ``COLOR_0`` accessor: linear RGB(A) floats, VEC3 where every alpha is 1, VEC4 otherwise.
+
+    glTF 3.7.2.1 allows float or normalized unsigned byte or short. Not 8 bits: the colors are
+    linear, where 8 bits would band the dark end of a gradient (the sRGB step near black is 1/3295
+    linear). Not 16 bits: a VEC3 of them is 6 bytes, and glTF aligns every vertex attribute's
+    elements to 4 bytes (a stride of 8 would pad it to the size of a VEC4).
+    """
+    lin = srgb_to_linear(np.asarray(colors, dtype=float))
+    opaque = bool(np.all(lin[:, 3] >= 1.0))
+    values = (lin[:, :3] if opaque else lin).astype(np.float32)
+    return buf.accessor(values, "VEC3" if opaque else "VEC4", target=pygltflib.ARRAY_BUFFER)
+
+
 def build_gltf(bake, options=None):
     """The glTF document of a bake (pygltflib, with its binary blob set).
 
@@ -111,7 +125,10 @@ def build_gltf(bake, options=None):
             doubleSided=True, extensions={UNLIT: {}})
         gltf.materials.append(material)
         materials.append(len(gltf.materials) - 1)
-        prim = pygltflib.Primitive(attributes=pygltflib.Attributes(POSITION=position), indices=indices,
+        attributes = pygltflib.Attributes(POSITION=position)
+        if part.vertex_colors is not None:
+            attributes.COLOR_0 = _vertex_colors(buf, part.vertex_colors)
+        prim = pygltflib.Primitive(attributes=attributes, indices=indices,
                                    material=materials[-1], mode=pygltflib.TRIANGLES, targets=targets)
         gltf.meshes.append(pygltflib.Mesh(name=part.name, primitives=[prim],
                                           weights=[float(w) for w in part.base_weights],

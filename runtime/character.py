@@ -33,6 +33,9 @@ class PartMesh:
         The mesh's default morph weights (``mesh.weights``; empty when absent).
     info : dict
         The part's raw entry of the extension's ``parts`` (checked), for display.
+    vertex_colors : (n, 4) float array or None
+        The mesh's ``COLOR_0`` as sRGB, straight alpha (alpha 1 for a VEC3), which the
+        part's color multiplies; None without one.
     """
 
     name: str
@@ -44,6 +47,7 @@ class PartMesh:
     alpha_mode: str = "OPAQUE"
     base_weights: np.ndarray = field(default_factory=lambda: np.zeros(0))
     info: dict = field(default_factory=dict)
+    vertex_colors: np.ndarray = None
 
 
 @dataclass(frozen=True)

@@ -93,6 +93,47 @@ def pack_meshes(character):
     return GpuMeshes(vertices, np.concatenate(indices), first, count, deltas.reshape(rows, DELTA_WIDTH, 4), commands)
 
 
+COLOR_DTYPE = np.dtype([("color", "<f4", 4), ("plain", "<i4")])
+
+
+def pack_vertex_colors(character):
+    """Every vertex's color, in `pack_meshes`' vertex order: a second vertex buffer (20 bytes a vertex).
+
+    Parameters
+    ----------
+    character : Character
+
+    Returns
+    -------
+    colors : (V,) COLOR_DTYPE array
+        ``color``: the part's vertex colors (sRGB, straight alpha), white where
+        it has none; ``plain``: 1 where it has none (the shader then draws the
+        part's color alone, bit for bit as without this buffer).
+    """
+    parts = character.parts
+    out = np.zeros(sum(len(p.rest) for p in parts), dtype=COLOR_DTYPE)
+    v0 = 0
+    for p in parts:
+        n = len(p.rest)
+        if p.vertex_colors is None:
+            out["color"][v0:v0 + n] = 1.0
+            out["plain"][v0:v0 + n] = 1
+        else:
+            out["color"][v0:v0 + n] = p.vertex_colors
+        v0 += n
+    return out
+
+
+def translucent_vertex_colors(character):
+    """(P,) bool: parts whose vertex colors have an alpha under 1 (drawn with the translucent parts)."""
+    return np.array([p.vertex_colors is not None and bool(np.any(p.vertex_colors[:, 3] < OPAQUE_VERTEX_ALPHA))
+                     for p in character.parts], dtype=bool)
+
+
+# A vertex alpha at or over this draws opaque (as `renderer.OPAQUE_ALPHA`: no visible difference in 8 bits).
+OPAQUE_VERTEX_ALPHA = 1.0 - 0.5 / 255
+
+
 def static_vertices(frame, character):
     """(V, 3) float32: every vertex placed (x, y in the root frame, layer z) at one frame, on the CPU.
 

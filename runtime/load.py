@@ -21,6 +21,7 @@ import re
 import numpy as np
 
 from .character import Camera, Character, KeyView, PartMesh, PoseTables
+from .colors import linear_to_srgb
 from .errors import LoadError
 from .glb_container import MAX_FILE_BYTES, NotARegularFile, parse_glb, read_regular
 from .gltf_data import FLOAT, INDEX_TYPES, GltfData
@@ -450,6 +451,21 @@ class _Reader:
             raise prim.error(f"{len(idx)} indices is not a positive multiple of 3 (triangles)")
         if idx.max() >= n:
             raise prim.key("indices", None).error(f"index {int(idx.max())} is out of range for {n} vertices")
+        vertex_colors = None
+        if attrs.has("COLOR_0"):
+            # glTF 3.7.2.1: float, or normalized unsigned byte or short; linear. Kept as sRGB straight alpha,
+            # the space of the player's colors.
+            color_at = attrs.key("COLOR_0")
+            lin = self.data.accessor(color_at.as_int(lo=0), ("VEC3", "VEC4"), FRACTIONS, count=n,
+                                     used_as=f"{where}.attributes.COLOR_0", allow_normalized=True)
+            acc = self.data.accessor_at(color_at.as_int(lo=0))
+            if acc.key("componentType").as_int() != FLOAT and not acc.key("normalized", False).as_bool():
+                raise color_at.error("COLOR_0 of integer components must be normalized (glTF 3.7.2.1)")
+            if lin.min() < -1e-6 or lin.max() > 1 + 1e-6:
+                raise color_at.error("COLOR_0 must lie in 0..1")
+            rgba = np.ones((n, 4))
+            rgba[:, :lin.shape[1]] = np.clip(lin, 0.0, 1.0)
+            vertex_colors = linear_to_srgb(rgba)
         targets_at = prim.key("targets", []).items(0, MAX_TARGETS)
         # Before the targets' table is allocated (T x n x 2 floats): each target is n VEC3s to read.
         self.data.check_room(len(targets_at) * n * 3, prim.key("targets", []),
@@ -475,7 +491,7 @@ class _Reader:
         alpha_mode = mat.key("alphaMode", "OPAQUE").as_str(("OPAQUE", "BLEND", "MASK"))
         return PartMesh(info["name"], pos[:, :2].copy(), idx.reshape(-1, 3), targets, target_names,
                         alpha_mode == "BLEND", alpha_mode=alpha_mode, base_weights=base_weights,
-                        info=dict(p.as_dict()))
+                        info=dict(p.as_dict()), vertex_colors=vertex_colors)
 
     # ---- poses and their tables ---------------------------------------------
     def poses(self, ext, meta, parts, key_views, max_targets):

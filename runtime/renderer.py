@@ -26,7 +26,7 @@ import numpy as np
 
 from . import part_table as pt
 from .gl_context import RenderError, check_version
-from .gpu_layout import DELTA_WIDTH, pack_meshes
+from .gpu_layout import DELTA_WIDTH, pack_meshes, pack_vertex_colors, translucent_vertex_colors
 from .shaders import source
 
 # Uniform-block binding point of the part values: not 0, which pyglet's window block uses.
@@ -34,7 +34,7 @@ PARTS_BINDING = 7
 OPAQUE_ALPHA = 1.0 - 0.5 / 255  # at or over this a part is drawn opaque (no visible difference in 8 bits)
 
 
-def draw_lists(values, hidden_alpha):
+def draw_lists(values, hidden_alpha, translucent=None):
     """Which parts a frame draws, in which order: the two multi-draws' part indices.
 
     Parameters
@@ -43,6 +43,8 @@ def draw_lists(values, hidden_alpha):
         `Frame.values` (the `part_table` layout).
     hidden_alpha : float
         At or under this alpha a part is not drawn.
+    translucent : (P,) bool array, optional
+        Parts drawn with the translucent ones whatever their alpha (vertex colors with an alpha under 1).
 
     Returns
     -------
@@ -54,7 +56,10 @@ def draw_lists(values, hidden_alpha):
     """
     order = np.argsort(values[:, pt.Z], kind="stable")  # farthest first; ties: later part on top
     alpha = values[order, pt.A]
-    return order[alpha >= OPAQUE_ALPHA][::-1], order[(alpha > hidden_alpha) & (alpha < OPAQUE_ALPHA)]
+    opaque = alpha >= OPAQUE_ALPHA
+    if translucent is not None:
+        opaque &= ~np.asarray(translucent, dtype=bool)[order]
+    return order[opaque][::-1], order[(alpha > hidden_alpha) & ~opaque]
 
 
 class Renderer:
@@ -87,7 +92,11 @@ class Renderer:
                                    fragment_shader=source("part.frag.glsl"))
         self.vbo = ctx.buffer(m.vertices.tobytes())
         self.ibo = ctx.buffer(m.indices.astype(np.uint32).tobytes())
-        self.vao = ctx.vertex_array(self.program, [(self.vbo, "2f 4i", "a_rest", "a_info")], self.ibo, index_element_size=4)
+        self.cbo = ctx.buffer(pack_vertex_colors(character).tobytes())
+        self.vao = ctx.vertex_array(self.program, [(self.vbo, "2f 4i", "a_rest", "a_info"),
+                                                   (self.cbo, "4f 1i", "a_color", "a_plain")],
+                                    self.ibo, index_element_size=4)
+        self.translucent_parts = translucent_vertex_colors(character)
         h, w, _ = m.deltas.shape
         self.delta_texture = ctx.texture((w, h), 4, m.deltas.tobytes(), dtype="f4")
         self.delta_texture.filter = (moderngl.NEAREST, moderngl.NEAREST)
@@ -126,7 +135,7 @@ class Renderer:
         self.slot = (self.slot + 1) % self.RING
         part_buffer, indirect = self.part_buffers[self.slot], self.indirects[self.slot]
         part_buffer.write(v)
-        opaque, translucent = draw_lists(v, self.character.hidden_alpha)
+        opaque, translucent = draw_lists(v, self.character.hidden_alpha, self.translucent_parts)
         n_o, n_t = len(opaque), len(translucent)
         cmd = self._cmd
         cmd[:n_o] = self.commands[opaque]
@@ -154,5 +163,6 @@ class Renderer:
         return self.last_counts
 
     def release(self):
-        for obj in [self.vao, self.vbo, self.ibo, self.delta_texture, self.program] + self.part_buffers + self.indirects:
+        for obj in [self.vao, self.vbo, self.cbo, self.ibo, self.delta_texture, self.program] + self.part_buffers + \
+                self.indirects:
             obj.release()

@@ -12,6 +12,8 @@
 
 in vec2 a_rest;
 in ivec4 a_info;          // part, first delta texel, target pairs, stride (part's vertex count)
+in vec4 a_color;          // the vertex's color (COLOR_0 as sRGB, straight alpha); white without one
+in int a_plain;           // 1 where the part has no vertex colors
 
 layout(std140) uniform Parts {
     vec4 u_parts[PART_COUNT * PART_VEC4S];
@@ -20,6 +22,8 @@ uniform sampler2D u_deltas;
 uniform mat4 u_mvp;       // projection * view * root (root: the in-plane roll)
 
 flat out vec4 v_color;    // the part's output color: sRGB, premultiplied alpha
+out vec4 v_vertex_color;  // times this (straight alpha), interpolated, unless v_plain
+flat out int v_plain;
 
 void main() {
     int base = a_info.x * PART_VEC4S;
@@ -45,4 +49,8 @@ void main() {
     // here rather than per fragment.
     float alpha = clamp(t2.x, 0.0, 1.0);
     v_color = vec4(clamp(t1.yzw, 0.0, 1.0) * alpha, alpha);
+    // glTF multiplies the material's color by COLOR_0 in linear light; here both are sRGB and the
+    // product is taken there, which is the same where the part's color is white (a gradient part's).
+    v_vertex_color = a_color;
+    v_plain = a_plain;
 }
