@@ -925,6 +925,7 @@ class Reader {
     let max = 0;
     for (let k = 0; k < idx.length; k++) if (idx[k] > max) max = idx[k];
     if (max >= n) throw prim.key("indices", null).error(`index ${max} is out of range for ${n} vertices`);
+    const colors = attrs.has("COLOR_0") ? this.vertexColors(attrs.key("COLOR_0"), n, `${where}.attributes.COLOR_0`) : null;
     const targetsAt = prim.key("targets", []).items(0, MAX_TARGETS);
     const targets = targetsAt.map((tg) => {
       const a = tg.key("POSITION").asInt(0);
@@ -949,7 +950,31 @@ class Reader {
     const translucent = mat.key("alphaMode", "OPAQUE").asStr(["OPAQUE", "BLEND", "MASK"]) === "BLEND";
     const rest = new Float32Array(2 * n);
     for (let k = 0; k < n; k++) { rest[2 * k] = pos.data[3 * k]; rest[2 * k + 1] = pos.data[3 * k + 1]; }
-    return { name: info.name, rest, triangles: Uint32Array.from(idx), targets, targetNames, translucent, vertexCount: n };
+    return { name: info.name, rest, triangles: Uint32Array.from(idx), targets, targetNames, translucent, vertexCount: n, colors };
+  }
+
+  /**
+   * A part's COLOR_0 (glTF: linear RGB or RGBA, float or normalized unsigned byte / short, one per
+   * vertex) as a Float32Array of n RGBA values in 0..1 (alpha 1 for VEC3); the material's color
+   * multiplies it.
+   */
+  vertexColors(at, n, usedAs) {
+    // The same checks and messages as load.py's.
+    const index = at.asInt(0);
+    const values = this.data.accessor(index, ["VEC3", "VEC4"], { components: FRACTIONS, count: n, usedAs, allowNormalized: true });
+    const acc = this.doc.key("accessors").item(index, "accessor");
+    if (acc.key("componentType").asInt() !== FLOAT && !acc.key("normalized", false).asBool()) {
+      throw at.error("COLOR_0 of integer components must be normalized (glTF 3.7.2.1)");
+    }
+    const d = values.data, m = values.ncomp;
+    let lo = Infinity, hi = -Infinity;
+    for (let k = 0; k < d.length; k++) { if (d[k] < lo) lo = d[k]; if (d[k] > hi) hi = d[k]; }
+    if (lo < -1e-6 || hi > 1 + 1e-6) throw at.error("COLOR_0 must lie in 0..1");
+    const out = new Float32Array(4 * n).fill(1);
+    for (let k = 0; k < n; k++) {
+      for (let c = 0; c < m; c++) out[4 * k + c] = Math.min(1, Math.max(0, d[k * m + c]));
+    }
+    return out;
   }
 
   poses(ext, meta, parts, keyViews, maxTargets) {

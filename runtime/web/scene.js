@@ -4,7 +4,8 @@
 // renderer does on the GPU: one mesh per part under a root node, the rest shape with its morph
 // targets (relative deltas, every part padded to the same target count so that all parts share
 // one shader program), node translation (anchor, layer z), rotation about +Z (the part's roll),
-// morph weights, and an unlit material whose color comes from the file's sRGB color table.
+// morph weights, and an unlit material whose color comes from the file's sRGB color table, times
+// the part's vertex colors (COLOR_0, linear) where it has them.
 // Draw order is the frame's: opaque parts nearest first with depth writes, translucent parts
 // farthest first without, blended over what is behind (three.js sorts by renderOrder).
 
@@ -36,6 +37,17 @@ function makeCamera(ch) {
   camera.matrix.fromArray(ch.camera.world); // glTF's column-major world matrix of the camera node
   camera.updateMatrixWorld(true);
   return camera;
+}
+
+/**
+ * A part's COLOR_0 (load.js: linear RGBA per vertex, or null) as the geometry's "color" attribute;
+ * true when it has one. three.js multiplies a material's color (and opacity) by it, as glTF says the
+ * base color factor multiplies COLOR_0; a part without vertex colors keeps materials without them.
+ */
+function setVertexColors(geometry, part) {
+  if (!part.colors) return false;
+  geometry.setAttribute("color", new THREE.BufferAttribute(part.colors, 4));
+  return true;
 }
 
 function indexAttribute(triangles, vertexCount) {
@@ -75,9 +87,11 @@ export class CharacterScene {
         });
         geometry.morphTargetsRelative = true; // targets are deltas from the rest shape
       }
-      const opaque = new THREE.MeshBasicMaterial({ side: THREE.DoubleSide, depthFunc: THREE.LessDepth });
+      const vertexColors = setVertexColors(geometry, part);
+      const opaque = new THREE.MeshBasicMaterial({ side: THREE.DoubleSide, depthFunc: THREE.LessDepth, vertexColors });
       const translucent = new THREE.MeshBasicMaterial({
         side: THREE.DoubleSide, transparent: true, depthWrite: false, depthFunc: THREE.LessEqualDepth, forceSinglePass: true,
+        vertexColors,
       });
       const mesh = new THREE.Mesh(geometry, opaque);
       mesh.name = part.name;
@@ -167,9 +181,10 @@ export function staticGroup(character, frame) {
     geometry.setAttribute("position", new THREE.BufferAttribute(pos, 3));
     geometry.setIndex(indexAttribute(part.triangles, n));
     const opaque = alpha >= OPAQUE_ALPHA;
+    const vertexColors = setVertexColors(geometry, part);
     const material = new THREE.MeshBasicMaterial(opaque
-      ? { side: THREE.DoubleSide, depthFunc: THREE.LessDepth }
-      : { side: THREE.DoubleSide, transparent: true, depthWrite: false, depthFunc: THREE.LessEqualDepth, forceSinglePass: true, opacity: alpha });
+      ? { side: THREE.DoubleSide, depthFunc: THREE.LessDepth, vertexColors }
+      : { side: THREE.DoubleSide, transparent: true, depthWrite: false, depthFunc: THREE.LessEqualDepth, forceSinglePass: true, opacity: alpha, vertexColors });
     material.color.setRGB(v[o + R], v[o + G], v[o + B], THREE.SRGBColorSpace);
     const mesh = new THREE.Mesh(geometry, material);
     mesh.frustumCulled = false;

@@ -15,7 +15,8 @@
 // the CPU-morphed vertices in the root node's frame: the node matrix applied to
 // position + sum_t w_t * morphAttributes.position[t] (relative targets, as glTF's are).
 // With --color-tracks the clips are played a second time after color_tracks.mjs's addColorTracks,
-// and the colors are recorded again under "recipe".
+// and the colors are recorded again under "recipe". Per part it also records the vertex colors
+// (COLOR_0) three.js holds and whether the material uses them (`vertexColors`), before and after.
 //
 // GLTFLoader.parse needs an ArrayBuffer (not a Node Buffer); no other shim is needed for files
 // without textures (images would need a DOM or ImageBitmap loader, which toon25d files never use).
@@ -82,6 +83,16 @@ function play(clip, poseCells, record) {
   return rows;
 }
 
+// A part's vertex colors as three.js holds them: whether its material multiplies by them
+// (GLTFLoader sets vertexColors where the primitive has COLOR_0) and the geometry's "color"
+// attribute (itemSize and values, linear), when it has one.
+function vertexColorsOf(mesh) {
+  const attr = mesh.geometry.attributes.color;
+  const out = { vertexColors: mesh.material.vertexColors };
+  if (attr) out.colorAttribute = { itemSize: attr.itemSize, normalized: attr.normalized, values: Array.from(attr.array) };
+  return out;
+}
+
 const colorOf = (mesh) => ({ color: mesh.material.color.toArray(), opacity: mesh.material.opacity });
 const everything = (mesh) => ({
   position: mesh.position.toArray(),
@@ -104,6 +115,7 @@ const out = {
     color: mesh.material.color.toArray(),
     opacity: mesh.material.opacity,
     transparent: mesh.material.transparent,
+    ...vertexColorsOf(mesh),
   })),
   poses: grid.poses.map((pose, p) => {
     const clip = gltf.animations[pose.animation];
@@ -116,7 +128,9 @@ const out = {
 if (colorTracks) {
   await addColorTracks(gltf);
   grid.poses.forEach((pose, p) => {
-    out.poses[p].recipe = play(gltf.animations[pose.animation], cells[p], colorOf);
+    out.poses[p].recipe = play(gltf.animations[pose.animation], cells[p], (mesh) => ({
+      ...colorOf(mesh), vertexColors: mesh.material.vertexColors,
+    }));
   });
 }
 process.stdout.write(JSON.stringify(out));
