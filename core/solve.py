@@ -21,6 +21,14 @@ from .view_weights import view_weights
 WEIGHT_METHODS = ("frobenius", "rivers", "rademacher", "koyama")
 ANCHOR_METHODS = ("distorted", "3d", "2d")
 SHAPE_METHODS = ("arap", "linear")
+VISIBILITY_METHODS = ("cut", "fade")
+
+# A part shows where the key views that draw it hold at least this share of the weight: the
+# views that draw it then outweigh the views that hide it (or leave it out).
+SHOWN_SHARE = 0.5
+# A view halfway between a view that draws a part and one that hides it sums to one half only
+# within rounding (a few 1e-16): such a tie shows the part, whichever way the sum rounded.
+SHARE_TIE = 1e-12
 
 
 @dataclass(frozen=True)
@@ -37,6 +45,11 @@ class SolveOptions:
         Eq. (5) or linear vertex blending.
     arap_method : {"auto", "dense", "sparse"}
         How the ARAP global step is factored.
+    visibility : {"cut", "fade"}
+        How colors blend (`blend_colors`): "cut" shows a part where the key views that draw it
+        hold at least half the weight, in the blend of those views' colors only, so a part drawn
+        opaque is never see-through; "fade" is eq. (7) as written, every color (alpha too)
+        blended over every key view, so a hidden part fades through what covers it.
     chunk : int
         Views evaluated together; bounds memory at about
         ``chunk * triangles * 200`` bytes.
@@ -47,10 +60,12 @@ class SolveOptions:
     shapes: str = "arap"
     arap_method: str = "auto"
     chunk: int = 256
+    visibility: str = "cut"
 
     def __post_init__(self):
         for name, allowed in (("weights", WEIGHT_METHODS), ("anchors", ANCHOR_METHODS),
-                              ("shapes", SHAPE_METHODS), ("arap_method", ("auto", "dense", "sparse"))):
+                              ("shapes", SHAPE_METHODS), ("arap_method", ("auto", "dense", "sparse")),
+                              ("visibility", VISIBILITY_METHODS)):
             if getattr(self, name) not in allowed:
                 raise ValueError(f"SolveOptions: {name} must be one of {', '.join(allowed)}; got {getattr(self, name)!r}")
         if not (isinstance(self.chunk, int) and self.chunk >= 1):
@@ -154,6 +169,12 @@ class ModelSolver:
         """Names of every key view, pose by pose, in weight-column order."""
         return [name for pose in self.poses for name in pose.key_names]
 
+    @cached_property
+    def key_colors(self):
+        """Every key view's part colors, pose by pose, in weight-column order: (K_total, P, 4), sRGB,
+        straight alpha (0 where the view hides or leaves out the part)."""
+        return np.concatenate([pose.key_colors for pose in self.poses])
+
     def key_shapes(self, part):
         """Part `part`'s key shapes of every pose, in weight-column order: (K_total, n, 2), the
         roll-compensated frame of `ViewSolution.local_shapes`."""
@@ -244,7 +265,6 @@ class ModelSolver:
         weights = np.zeros((N, K_total))
         anchors = np.zeros((N, P, 2))
         depths = np.zeros((N, P))
-        colors = np.zeros((N, P, 4))
         turns = np.zeros((N, P))
         turn_cos, turn_sin = np.zeros((N, P)), np.zeros((N, P))
         blending = sum(1 for _, share in shares if share != 0.0) > 1  # at a pose's own time: no blend
@@ -264,7 +284,6 @@ class ModelSolver:
             if given.any():
                 d[:, given] = w @ pose.key_depths[:, given]
             depths += share * d
-            colors += share * (w @ pose.key_colors.reshape(len(w[0]), -1)).reshape(N, P, 4)
             for i, blend in enumerate(pose.blends):
                 shape = blend.solve(w) if self.options.shapes == "arap" else blend.solve_linear(w)
                 turn = blend.turns(w)
@@ -282,8 +301,9 @@ class ModelSolver:
             for i in range(P):
                 local[i] = local[i] @ np.swapaxes(rotation_2x2(turns[:, i]), -1, -2)
         depths += np.array([p.depth_bias for p in self.model.parts])[None]
-        # Convex weights keep colors in 0..1 but for rounding (~2e-16): clip it away.
-        np.clip(colors, 0.0, 1.0, out=colors)
+        # Over every pose's key views at once: between two poses a part shows where the views
+        # that draw it, in both poses together, hold half the weight.
+        colors = blend_colors(weights, self.key_colors, self.options.visibility)
         _, _, rolls = matrix_to_euler(R)
         return ViewSolution(rotations=R, weights=weights, anchors=anchors, depths=depths, colors=colors,
                             rolls=np.atleast_1d(rolls), local_shapes=local, turns=turns)
@@ -297,6 +317,57 @@ class ModelSolver:
         if method == "rademacher":
             return rademacher_weights(R, pose.key_rotations)
         return koyama_weights(R, pose.key_rotations, self.model.alpha)
+
+
+def blend_colors(weights, key_colors, visibility="cut"):
+    """Every part's color in many views from the key views' colors (eq. (7), or its cut form).
+
+    With ``"cut"`` a key view *draws* a part where its alpha there is over 0 (a view that hides
+    the part, or leaves it out, has alpha 0). The part shows where the views that draw it hold at
+    least `SHOWN_SHARE` of the weight, in the weight-normalized blend of their colors only; it is
+    hidden (alpha 0) elsewhere. So a part drawn opaque has alpha exactly 1 wherever it shows, a
+    translucent one its drawn alpha, and at a key view the color is that view's. The RGB of a
+    hidden part is still the drawing views' blend (so a player blending a hidden and a shown cell
+    does not shift its hue), or, where no weighted view draws it, eq. (7)'s.
+
+    Parameters
+    ----------
+    weights : (N, K) array
+        Convex view weights (rows sum to 1).
+    key_colors : (K, P, 4) array
+        sRGB, straight alpha, per key view and part.
+    visibility : {"cut", "fade"}
+        ``"fade"``: eq. (7) as written, every channel blended linearly over every key view.
+
+    Returns
+    -------
+    colors : (N, P, 4) array
+        sRGB, straight alpha, in 0..1.
+    """
+    weights = np.asarray(weights, dtype=float)
+    key_colors = np.asarray(key_colors, dtype=float)
+    if visibility not in VISIBILITY_METHODS:
+        raise ValueError(f"blend_colors: visibility must be one of {', '.join(VISIBILITY_METHODS)}; got {visibility!r}")
+    K, P = key_colors.shape[:2]
+    N = len(weights)
+    faded = (weights @ key_colors.reshape(K, -1)).reshape(N, P, 4)
+    if visibility == "fade":
+        colors = faded
+    else:
+        alpha = key_colors[..., 3]
+        drawn = alpha > 0.0  # (K, P)
+        share = weights @ drawn.astype(float)  # (N, P): the weight of the views that draw each part
+        drawn_sum = (weights @ (key_colors * drawn[..., None]).reshape(K, -1)).reshape(N, P, 4)
+        anywhere = share > 0.0
+        colors = np.where(anywhere[..., None], drawn_sum / np.where(anywhere, share, 1.0)[..., None], faded)
+        # The normalized alpha lies between the drawing views' alphas; held there exactly, so that a
+        # part drawn at one alpha (1 for opaque) has exactly that alpha, not 1 - 1e-16.
+        lowest = np.where(drawn, alpha, np.inf).min(axis=0)
+        highest = np.where(drawn, alpha, -np.inf).max(axis=0)
+        held = np.clip(colors[..., 3], np.minimum(lowest, highest), highest)  # parts drawn nowhere: any, hidden below
+        colors[..., 3] = np.where((share >= SHOWN_SHARE - SHARE_TIE) & anywhere, held, 0.0)
+    # Convex weights keep colors in 0..1 but for rounding (~2e-16): clip it away.
+    return np.clip(colors, 0.0, 1.0)
 
 
 def _unroll(points, center, roll_degrees):
@@ -346,7 +417,8 @@ def model_precompute(model, options=None, systems=None, blends=None):
                 pose_blends.append(given_blends[i])
                 continue
             key_local = np.stack([_unroll(v.shapes[i], v.anchors[i], v.roll) for v in views])
-            pose_blends.append(arap_blend_precompute(systems[i], key_local))
+            # A key shape with every triangle clockwise was validated as drawn mirrored (entry "mirrored").
+            pose_blends.append(arap_blend_precompute(systems[i], key_local, turn_over=True))
         poses.append(PoseSolver(
             name=pose.name, time=pose.time, key_names=[v.name for v in views],
             key_rotations=key_rotations, key_rolls=np.array([v.roll for v in views]),

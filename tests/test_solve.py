@@ -88,7 +88,9 @@ def test_hidden_part_has_alpha_zero_in_that_view_and_fades_between():
     doc = two_view_doc()
     doc["views"][1]["parts"]["ear"]["hidden"] = True
     model = parse_model(doc)
-    sol = model_precompute(model).evaluate(np.stack([key_rotations(model)[1], euler_to_matrix(45.0, 0, 0)]))
+    # Eq. (7) as written (SolveOptions visibility "fade"); the default cut is tests/test_no_ghosts.py's.
+    sol = model_precompute(model, SolveOptions(visibility="fade")).evaluate(
+        np.stack([key_rotations(model)[1], euler_to_matrix(45.0, 0, 0)]))
     assert sol.colors[0, 1, 3] == 0.0
     assert 0.0 < sol.colors[1, 1, 3] < 1.0
 
