@@ -39,6 +39,9 @@ UNCHANGED = 1e-5
 # outline (a fraction of the height): half the 0.5% a key view may differ from
 # its drawing, so matched views (whose boundaries are as fine) stay inside it.
 OUTLINE_TOLERANCE = 0.0025
+# Another view's gradient "differs" from the base view's where its colors at the view's vertices are
+# this far from the base's at the same vertices (0..1 per channel): 5 of 255, a visible step.
+GRADIENT_DIFFERS = 5.0 / 255.0
 # --depth order: one step of stacking is this fraction of the height.
 ORDER_STEP = 0.01
 # Vertices of all the parts' meshes together, and those times the key views (every view holds every
@@ -643,6 +646,9 @@ def _document(c, poses, base_index, part_names, geometry, origin, height):
             if value is not None and value != 0:
                 entry["depth_bias"] = value
         entry["mesh"] = {"vertices": g.mesh.vertices.tolist(), "triangles": g.mesh.triangles.tolist()}
+        vertex_colors = _gradient_colors(c, poses, base_index, bp, g, origin)
+        if vertex_colors is not None:
+            entry["mesh"]["colors"] = vertex_colors
         parts.append(entry)
     out_poses = []
     for p, pose in enumerate(poses):
@@ -700,7 +706,7 @@ def _entry(c, pose, view, part, shape, base_part, is_base, origin):
     entry = {}
     if not is_base:
         entry["vertices"] = shape.tolist()
-    color = _color(part.color)
+    color = _color(_view_color(part, base_part, shape, origin))
     if color != _color(base_part.color):
         entry["color"] = color
     if part.hidden:
@@ -718,6 +724,58 @@ def _entry(c, pose, view, part, shape, base_part, is_base, origin):
         if value is not None:
             entry["depth"] = value
     return entry
+
+
+def _gradient_colors(c, poses, base_index, base_part, g, origin):
+    """The part's vertex colors (a list of ``#rrggbb[aa]``) from its base view's gradient, or None.
+
+    Every view plays the base view's gradient (the colors are the mesh's). One
+    warning a part names the views that draw another one: a flat fill, or a
+    gradient whose colors at the view's vertices differ from the base view's
+    by over `GRADIENT_DIFFERS` (a gradient that moved with its shape does not).
+    """
+    base_colors = base_part.gradient.colors(g.mesh.vertices + origin) if base_part.gradient is not None else None
+    others = []
+    for p, pose in enumerate(poses):
+        for j, view in enumerate(pose.views):
+            if p == 0 and j == base_index:
+                continue
+            part = next((q for q in view.parts if q.name == base_part.name), None)
+            if part is None or part.mirrored or getattr(part, "is_line", False) or (p, j) not in g.shapes:
+                continue
+            if base_colors is None:
+                if part.gradient is not None:
+                    others.append(f"{view.name!r} (a gradient, played as its mean color)")
+            elif part.gradient is None:
+                others.append(f"{view.name!r} (a flat color)")
+            elif np.abs(part.gradient.colors(g.shapes[(p, j)] + origin) - base_colors).max() > GRADIENT_DIFFERS:
+                others.append(f"{view.name!r} (another gradient)")
+    if others:
+        where = _where(poses[0], poses[0].views[base_index], base_part, c.d.posed)
+        kind = "a gradient" if base_colors is not None else "a flat color"
+        c.warnings.append(f"{where}: the base view fills it with {kind}, which every view plays; these views fill "
+                          f"it otherwise: {', '.join(others[:8])}{' and more' if len(others) > 8 else ''} (hint: "
+                          "give the part the same fill in every view)")
+    if base_colors is None:
+        return None
+    return [_hex_color(rgba) for rgba in base_colors]
+
+
+def _view_color(part, base_part, shape, origin):
+    """A drawn part's color in its view: white with its alpha where the base view's gradient colors the
+    mesh; a gradient's mean color at the view's vertices where the base view is flat."""
+    if base_part.gradient is not None:
+        return np.array([1.0, 1.0, 1.0, part.color[3]])
+    if part.gradient is not None and not getattr(part, "is_line", False):
+        mean = part.gradient.colors(np.asarray(shape) + origin).mean(axis=0)
+        return mean * [1.0, 1.0, 1.0, part.color[3]]
+    return part.color
+
+
+def _hex_color(rgba):
+    """``#rrggbb``, or ``#rrggbbaa`` where alpha is under 1 (8 bits a channel, as SVG's colors)."""
+    q = [int(round(min(1.0, max(0.0, float(v))) * 255)) for v in rgba]
+    return "#" + "".join(f"{v:02x}" for v in (q if q[3] < 255 else q[:3]))
 
 
 def _infer_missing(c, pose, views, part_names, geometry, p, base_parts):

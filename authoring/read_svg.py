@@ -37,6 +37,7 @@ from toon25d.core import NAMED_VIEWS
 
 from .boundary_loops import MAX_LOOPS
 from .errors import DrawingProblem
+from .svg_gradients import GradientError, PlacedGradient, gradient_id, read_gradient
 
 SVG_NS = "http://www.w3.org/2000/svg"
 INKSCAPE_NS = "http://www.inkscape.org/namespaces/inkscape"
@@ -115,6 +116,8 @@ class DrawnPart:
         `loops` moved to the model's origin (set by `drawing_to_document`).
     mirrored : bool
         Made by ``--mirror`` from another view's part.
+    gradient : svg_gradients.PlacedGradient or None
+        A gradient fill (then `color` is white with the fill's opacity).
     """
 
     name: str
@@ -128,6 +131,7 @@ class DrawnPart:
     model_loops: list = None
     mirrored: bool = False
     fill_rule: str = "nonzero"
+    gradient: object = None
 
 
 @dataclass
@@ -946,7 +950,7 @@ def _part(element, name_from, hidden, opacity, order, where, r, shapes):
     if shape is None:
         r.problem(where, "the shape has no geometry (an empty path, or a zero-size rect/circle)", line)
         return None
-    fill = _fill(element, shape, where, line, r)
+    fill, gradient = _fill(element, shape, where, line, r)
     if fill is None:
         return None
     stroke = shape.values.get("stroke")
@@ -965,46 +969,91 @@ def _part(element, name_from, hidden, opacity, order, where, r, shapes):
     data["matrix"] = np.array([[matrix.a, matrix.c, matrix.e], [-matrix.b, -matrix.d, -matrix.f]])
     rule = str(shape.values.get("fill-rule", "nonzero")).strip()
     return DrawnPart(name, element.get("id") or "", line, loops, fill * [1, 1, 1, opacity], hidden, data, order,
-                     fill_rule=rule if rule in ("evenodd", "nonzero") else "nonzero")
+                     fill_rule=rule if rule in ("evenodd", "nonzero") else "nonzero", gradient=gradient)
 
 
 def _fill(element, shape, where, line, r):
-    """The part's sRGB straight-alpha color (fill-opacity included, element opacity not)."""
+    """The part's sRGB straight-alpha color (fill-opacity included, element opacity not) and its gradient.
+
+    Returns
+    -------
+    color : (4,) array or None
+        None after a located problem. A gradient fill's color is white with
+        the fill's opacity: the gradient's colors go on the mesh's vertices
+        (`drawing_to_document`), and glTF multiplies the two.
+    gradient : svg_gradients.PlacedGradient or None
+    """
     import svgelements as se
 
     value = shape.values.get("fill")
     if value is None or str(value).strip() in ("none", "transparent"):
         r.problem(where, "the shape has no fill (fill:none): parts are filled shapes (hint: give it a fill color; "
                          "hide it with display:none if it should not show in this view)", line)
-        return None
+        return None, None
     value = str(value).strip()
-    if value.startswith("url("):
-        try:
-            stop = _first_gradient_stop(element, value, r)
-        except _ChainTooLong:
-            r.problem(where, f"fill {value[:80]}: the gradient's href chain is longer than {MAX_GRADIENT_LINKS} links, "
-                             "the limit (editors write one or two: a gradient with the stops, one that uses them)", line)
-            return None
-        if stop is None:
-            r.problem(where, f"fill {value} names no gradient with stops", line)
-            return None
-        r.warnings.append(f"{where} (line {line}): gradient fill {value}: its first stop's color is used")
-        color, stop_opacity = stop
-    else:
-        color, stop_opacity = value, 1.0
     try:
-        c = se.Color(color)
+        fill_opacity = min(1.0, max(0.0, float(shape.values.get("fill-opacity", 1.0))))
+    except (TypeError, ValueError):
+        fill_opacity = 1.0
+    if value.startswith("url("):
+        gradient = _gradient_fill(element, shape, value, fill_opacity, where, line, r)
+        if gradient is None:
+            return None, None
+        return np.array([1.0, 1.0, 1.0, fill_opacity]), gradient
+    try:
+        c = se.Color(value)
         if c.value is None:
             raise ValueError
     except (ValueError, TypeError):
-        r.problem(where, f"fill {color!r} is not a color (expected #rrggbb, rgb(), or a color name)", line)
+        r.problem(where, f"fill {value!r} is not a color (expected #rrggbb, rgb(), or a color name)", line)
+        return None, None
+    return np.array([c.red / 255.0, c.green / 255.0, c.blue / 255.0, (c.alpha / 255.0) * fill_opacity]), None
+
+
+def _gradient_fill(element, shape, url, fill_opacity, where, line, r):
+    """A ``url(#id)`` fill's gradient placed on its element (`svg_gradients.PlacedGradient`), or None after a
+    located problem."""
+    import svgelements as se
+
+    ident = gradient_id(url)
+    if ident is None:
+        r.problem(where, f"fill {url[:80]!r} is not a gradient reference (expected url(#id))", line)
         return None
+    _index_ids(element, r)
     try:
-        fill_opacity = float(shape.values.get("fill-opacity", 1.0))
-    except (TypeError, ValueError):
-        fill_opacity = 1.0
-    alpha = (c.alpha / 255.0) * min(1.0, max(0.0, fill_opacity)) * stop_opacity
-    return np.array([c.red / 255.0, c.green / 255.0, c.blue / 255.0, alpha])
+        gradient = read_gradient(r.ids, ident, MAX_GRADIENT_LINKS, _viewport(element))
+    except GradientError as e:
+        r.problem(where, f"fill {url[:80]}: {e}", line)
+        return None
+    matrix = (shape.transform if shape.transform is not None else se.Matrix()) * r.user_units
+    to_page = np.array([[matrix.a, matrix.c, matrix.e], [-matrix.b, -matrix.d, -matrix.f]])
+    box = shape.bbox(transformed=False)
+    bbox = np.array(box, dtype=float) if box is not None else np.zeros(4)
+    return PlacedGradient(gradient, to_page, bbox, fill_opacity)
+
+
+def _index_ids(element, r):
+    """Build `r.ids` (id -> first element with it) once, on the first gradient fill: a search of the
+    tree per link would be quadratic in long chains."""
+    if r.ids is None:
+        r.ids = {}
+        for e in element.getroottree().getroot().iter():
+            if isinstance(e.tag, str) and e.get("id") is not None:
+                r.ids.setdefault(e.get("id"), e)
+
+
+def _viewport(element):
+    """The root's viewport size in user units (its viewBox, else its width and height), for percentages
+    in a userSpaceOnUse gradient; None where neither gives one."""
+    root = element.getroottree().getroot()
+    box = [v for v in re.split(r"[\s,]+", (root.get("viewBox") or "").strip()) if v]
+    try:
+        if len(box) == 4:
+            return float(box[2]), float(box[3])
+        return (float(re.sub(r"[a-z%]+$", "", (root.get("width") or "").strip())),
+                float(re.sub(r"[a-z%]+$", "", (root.get("height") or "").strip())))
+    except ValueError:
+        return None
 
 
 class _ChainTooLong(ValueError):

@@ -22,6 +22,9 @@ class Part:
         The shape in the base view (model units, y up).
     triangles : (F, 3) int array
         Counter-clockwise in the base view; the same in every view.
+    vertex_colors : (n, 4) array or None
+        sRGB, straight alpha, 0..1: a color per vertex (a gradient fill), which
+        the part's color multiplies in every view; None for a flat part.
     """
 
     name: str
@@ -29,6 +32,7 @@ class Part:
     depth_bias: float
     vertices: np.ndarray
     triangles: np.ndarray
+    vertex_colors: np.ndarray = None
 
 
 @dataclass(frozen=True)

@@ -27,7 +27,7 @@ VERSION = 1
 
 _TOP_FIELDS = {"format", "version", "name", "base_view", "alpha", "parts", "views", "poses", "loop", "duration"}
 _PART_FIELDS = {"name", "color", "depth_bias", "mesh"}
-_MESH_FIELDS = {"vertices", "triangles"}
+_MESH_FIELDS = {"vertices", "triangles", "colors"}
 _VIEW_FIELDS = {"name", "rotation", "parts"}
 _ENTRY_FIELDS = {"vertices", "transform", "anchor", "color", "depth", "hidden"}
 _TRANSFORM_FIELDS = {"translate", "rotate", "scale"}
@@ -638,7 +638,7 @@ class _Checker:
                 out.names.append(name)
                 out.meshes[name] = None if mesh is None else Part(
                     name=name, color=np.ones(4) if color is None else color, depth_bias=bias or 0.0,
-                    vertices=mesh[0], triangles=mesh[1])
+                    vertices=mesh[0], triangles=mesh[1], vertex_colors=mesh[2])
         # The height is known only when every mesh is: a part left out could be the tallest.
         if meshes and len(meshes) == len(parts_list) and all(v is not None for _, v in meshes):
             ys = np.concatenate([v[:, 1] for _, v in meshes])
@@ -667,9 +667,28 @@ class _Checker:
         triangles = self._try(self.triangles, value["triangles"], tpath, n) if "triangles" in value else None
         if vertices is not None and triangles is not None:
             self.base_orientation(vertices, triangles, tpath)
+        colors = self._try(self.vertex_colors, value["colors"], _join(path, "colors"), n) if "colors" in value \
+            else None
         if not self.clean_since(start):
             raise _Invalid
-        return vertices, triangles
+        return vertices, triangles, colors
+
+    def vertex_colors(self, value, path, n):
+        """A mesh's ``colors``: one color a vertex (as a part's color is written), as (n, 4) sRGB straight alpha."""
+        if not isinstance(value, list):
+            self.fail(path, f"expected a list of colors, one a vertex, got {_kind(value)}")
+        if n is not None and len(value) != n:
+            self.fail(path, f"expected {n} colors (one a vertex of mesh.vertices), got {len(value)}")
+        start = len(self.problems)
+        out = np.ones((len(value), 4))
+        for k, c in enumerate(value):
+            rgba = self._try(self.color, c, f"{path}[{k}]")
+            if rgba is not None:
+                out[k] = rgba
+        self.cap(start, path)
+        if not self.clean_since(start):
+            raise _Invalid
+        return out
 
     def triangles(self, value, path, n):
         if not isinstance(value, list) or not value:
