@@ -26,6 +26,7 @@ from toon25d.core import area_centroid, estimate_anchors_3d, euler_to_matrix, tr
 from .arap_deform import arap_deform_precompute
 from .boundary_loops import MAX_LOOPS, LoopLimitError, boundary_loops, nest_loops
 from .errors import DrawingProblem
+from .line_art import LINE_SPACING, line_mesh, line_plan, line_vertices, resample_line
 from .match_outline import MatchError, match_outline
 from .outline_geometry import distance_to_loops, polygon_area
 from .polygon_mesh import MAX_MESH_VERTICES, Mesh, MeshingError, estimate_mesh_vertices, outline_mesh
@@ -83,11 +84,33 @@ class ImportOptions:
             raise ValueError(f"import: edge length must be a positive number, got {self.edge_length}")
 
 
+@dataclass(frozen=True)
+class LineGeometry:
+    """How a line part's strip is built (the same in every view).
+
+    Attributes
+    ----------
+    plans : list of (S_i,) int arrays
+        Samples per span between nodes, per subpath (`line_plan`).
+    closed : list of bool
+    stroke : DrawnStroke
+        The base view's stroke (its join, cap and miter limit hold in every view).
+    scale : list of (M_i,) arrays
+        Offset factors (`line_mesh`).
+    """
+
+    plans: list
+    closed: list
+    stroke: object
+    scale: list
+
+
 @dataclass
 class PartGeometry:
     """A part's mesh and where each view's drawing of it came from."""
 
     mesh: Mesh
+    line: LineGeometry = None  # a line part (a stroke without a fill)
     deform: object = None
     kept: bool = False  # the mesh came from the drawing's data-toon25d-mesh
     shapes: dict = field(default_factory=dict)  # (pose index, view index) -> (n, 2) vertices
@@ -99,7 +122,7 @@ class _Converter:
         self.d = drawing
         self.o = options
         self.problems = []
-        self.warnings = []
+        self.warnings = drawing.warnings  # the drawing's own list: a failed import reports them too
         self.inferred = []
         self.origin = np.zeros(2)
         self.vertices = 0  # in the meshes of the parts done
@@ -188,7 +211,6 @@ def drawing_to_document(drawing, options=None):
         return None, geometry, c.problems
     document = _document(c, poses, base_index, part_names, geometry, origin, height)
     drawing.inferred[:] = c.inferred
-    drawing.warnings.extend(c.warnings)
     return document, geometry, c.problems
 
 
@@ -280,8 +302,25 @@ def _part_geometry(c, name, base_part, origin, height, poses, base_index):
     """
     others = [(p, j, pose, view, part) for p, pose in enumerate(poses) for j, view in enumerate(pose.views)
               for part in view.parts if part.name == name and not (p == 0 and j == base_index)]
+    mixed = False
+    for p, j, pose, view, part in others:
+        if part.is_line != base_part.is_line:
+            mixed = True
+            drawn, base = ("a line (a stroke without a fill)", "a filled shape") if part.is_line else \
+                ("a filled shape", "a line (a stroke without a fill)")
+            c.problem(_where(pose, view, part, c.d.posed), f"drawn as {drawn} here and as {base} in the base view "
+                      "(hint: draw the part the same way in every view: fill:none and a stroke for a line)",
+                      part.line)
+    if mixed:
+        return None
+    if base_part.is_line:
+        g = _line_geometry(c, base_part, height, others)
+        g.shapes[(0, base_index)] = g.mesh.vertices
+        return g
     scale, g = 1.0, None
+    warned = len(c.warnings)
     for attempt in range(6):
+        del c.warnings[warned:]  # each attempt matches every view again: keep only the last one's warnings
         before = len(c.problems)
         g = _base_mesh(c, base_part, origin, height, poses, base_index, scale)
         if g is None:
@@ -297,6 +336,44 @@ def _part_geometry(c, name, base_part, origin, height, poses, base_index):
             return g
         scale *= 0.7
     return g
+
+
+def _line_geometry(c, base_part, height, others):
+    """A line part's strip: its centre line resampled alike in every view, then widened.
+
+    The base view fixes the samples per span between nodes (`line_plan`); a
+    view with as many nodes is sampled node to node, any other by arc length.
+    """
+    stroke = base_part.stroke
+    spacing = LINE_SPACING * height
+    plans = [line_plan(pts, nodes, closed, spacing) for (pts, nodes), closed
+             in zip(base_part.model_loops, base_part.closed)]
+    centre = [resample_line(pts, nodes, closed, plan) for (pts, nodes), closed, plan
+              in zip(base_part.model_loops, base_part.closed, plans)]
+    vertices, triangles, scale = line_mesh(centre, base_part.closed, stroke.width, stroke.join, stroke.cap,
+                                           stroke.miter_limit)
+    mesh = Mesh(vertices, triangles, len(vertices), [np.arange(len(vertices))], [np.zeros(len(vertices))])
+    g = PartGeometry(mesh, line=LineGeometry(plans, base_part.closed, stroke, scale))
+    for p, j, pose, view, part in others:
+        where = _where(pose, view, part, c.d.posed)
+        if list(part.closed) != list(base_part.closed):
+            c.problem(where, f"{_describe_lines(part.closed)} here, {_describe_lines(base_part.closed)} in the base "
+                             "view (hint: draw the same subpaths, open or closed alike, in every view)", part.line)
+            continue
+        lines = [resample_line(pts, nodes, closed, plan) for (pts, nodes), closed, plan
+                 in zip(part.model_loops, part.closed, plans)]
+        width = part.stroke.width if part.stroke is not None else stroke.width
+        g.shapes[(p, j)] = line_vertices(lines, part.closed, width, stroke.join, stroke.cap, stroke.miter_limit,
+                                         scale)
+    return g
+
+
+def _describe_lines(closed):
+    opened = sum(1 for k in closed if not k)
+    shut = len(closed) - opened
+    text = [f"{opened} open line{'s' if opened != 1 else ''}"] if opened else []
+    text += [f"{shut} closed line{'s' if shut != 1 else ''}"] if shut else []
+    return " and ".join(text)
 
 
 def _part_distance(g):
@@ -537,7 +614,10 @@ def _match_view(c, g, part, origin, height, pose, view, key):
     if kept is not None:
         try:
             vertices = _parse_points(kept, part.data["matrix"]) - origin
-            if len(vertices) == len(g.mesh.vertices) and _same_loops(g.mesh, drawn, vertices, height):
+            same_size = len(vertices) == len(g.mesh.vertices)
+            # A kept shape turned over runs its boundary the other way round.
+            as_kept = _reversed_loops(drawn) if same_size and _all_clockwise(vertices, g.mesh.triangles) else drawn
+            if same_size and _same_loops(g.mesh, as_kept, vertices, height):
                 g.shapes[key] = vertices
                 return
         except (ValueError, KeyError):
@@ -548,24 +628,127 @@ def _match_view(c, g, part, origin, height, pose, view, key):
                          f"{_describe_structure(base_structure)} in the base view (hint: draw the same outlines and "
                          "holes in every view)", part.line)
         return
-    if not part.mirrored:
-        from .match_outline import loop_node_count, start_node_offset
+    from .match_outline import loop_node_count, mirror_evidence, mirror_loops, start_node_offset
 
-        for k, ((pts, nodes), idx, params) in enumerate(zip(drawn, g.mesh.loops, g.mesh.loop_params)):
+    # Drawn mirrored (Flip Horizontal): matched onto the mirrored mesh, every triangle turned over alike.
+    # A --mirror view is the mirror of a drawn view already, matched as it is.
+    evidence = None if part.mirrored else mirror_evidence(g.mesh, drawn, _flipped_against_base(c, part))
+    turned = evidence is not None and evidence.mirrored
+    by_arc_length = part.mirrored
+    if turned and _faces_away(c, view):
+        # Seen from behind every outline is the mirror image of the front's: a volume, not a part turning
+        # over. Matched as drawn, by arc length (its mirrored nodes run backwards), with no start warning.
+        turned, by_arc_length = False, True
+    forced = _forced_reading(c, where, part)
+    if forced is not None:
+        turned, by_arc_length = forced, part.mirrored
+    if not part.mirrored and not by_arc_length:
+        # The start is checked in the reading's own frame: a mirrored outline against the mirrored base.
+        for k, ((pts, nodes), idx, params) in enumerate(zip(mirror_loops(drawn) if turned else drawn, g.mesh.loops,
+                                                            g.mesh.loop_params)):
             if int(nodes.sum()) == loop_node_count(params):
                 off = start_node_offset(g.mesh.vertices[idx], params, pts, nodes)
                 if off:
+                    mirrored = (" (the outline is drawn mirrored, so counted from the node that mirrors the base "
+                                "view's first one)" if turned else "")
                     c.warnings.append(f"{where} (line {part.line}): the outline seems to start {off} node"
-                                      f"{'s' if off != 1 else ''} along from where the base view's starts, so the "
-                                      "part will spin between the views (hint: start the path at the matching node)")
+                                      f"{'s' if off != 1 else ''} along from where the base view's starts{mirrored}, "
+                                      "so the part will spin between the views (hint: start the path at the matching "
+                                      "node)")
                     break
     try:
-        # A mirrored outline's nodes run backwards: match it by arc length, not node to node.
-        g.shapes[key] = match_outline(g.mesh, drawn, g.deform, by_arc_length=part.mirrored)
+        # A --mirror outline's nodes run backwards: match it by arc length, not node to node.
+        g.shapes[key] = match_outline(g.mesh, drawn, g.deform, by_arc_length=by_arc_length, mirrored=turned)
+        return
     except MatchError as e:
-        c.problem(where, f"the outline cannot be laid onto the part's mesh without flipping {len(e.flipped)} of "
-                         f"{len(g.mesh.triangles)} triangles (hint: start the path at the node that matches the base "
-                         "view's first node, give it as many nodes as the base view's outline, or bend it less)", part.line)
+        failed = e
+    if not part.mirrored and forced is None:
+        # The other reading, where only it lays the mesh down without a flip (a foot turned the other
+        # way that the shape alone did not tell): taken, and said.
+        try:
+            g.shapes[key] = match_outline(g.mesh, drawn, g.deform, mirrored=not turned)
+            c.warnings.append(f"{where} (line {part.line}): the outline could only be laid onto the part's mesh "
+                              + ("as drawn, not mirrored" if turned else "mirrored: the part turns over (through "
+                                 "edge-on) between this view and the base view")
+                              + " (hint: if it should not, draw it as the base view's outline is drawn)")
+            return
+        except MatchError:
+            pass
+    c.problem(where, _flip_message(c, g, drawn, failed, turned), part.line)
+
+
+# Flipped triangles a match error names the drawn nodes near (the nearest first).
+FLIP_NODES_SHOWN = 4
+
+
+def _flip_message(c, g, drawn, error, turned):
+    """Why a view's outline cannot be laid onto the mesh: the drawn nodes near the flipped triangles,
+    in the drawing's own coordinates (page units, y down, as Inkscape shows them), and what to change."""
+    tri = g.mesh.triangles[error.flipped]
+    centers = error.vertices[tri].mean(axis=1)  # (k, 2) model units, where the best attempt put them
+    nodes = np.vstack([pts[marks] for pts, marks in drawn])
+    distance = np.linalg.norm(centers[:, None, :] - nodes[None, :, :], axis=2)  # (k, nodes)
+    nearest = np.unique(distance.argmin(axis=1))
+    # The nodes nearest to most flipped triangles first: where the outline bends too hard.
+    votes = np.bincount(distance.argmin(axis=1), minlength=len(nodes))[nearest]
+    shown = nearest[np.argsort(-votes, kind="stable")][:FLIP_NODES_SHOWN]
+    at = ", ".join(f"x={nodes[k, 0] + c.origin[0]:.1f}, y={-(nodes[k, 1] + c.origin[1]):.1f}" for k in shown)
+    more = f" and {len(nearest) - len(shown)} more" if len(nearest) > len(shown) else ""
+    node_word = "node" if len(nearest) == 1 else "nodes"
+    reading = " (read as drawn mirrored: the base view's outline turned over)" if turned else ""
+    return (f"the outline cannot be laid onto the part's mesh{reading} without flipping {len(error.flipped)} of "
+            f"{len(g.mesh.triangles)} triangles, near the {node_word} at {at}{more} (hint: move those nodes so the "
+            "outline bends less there, or draw it with the base view's nodes: as many, the same one first)")
+
+
+def _forced_reading(c, where, part):
+    """The element's ``data-toon25d-mirrored`` ("true": turned over, "false": as drawn), or None."""
+    text = part.data.get("mirrored")
+    if text is None:
+        return None
+    word = text.strip().lower()
+    if word in ("true", "yes", "1"):
+        return True
+    if word in ("false", "no", "0"):
+        return False
+    c.problem(where, f"data-toon25d-mirrored={text!r}: expected true or false", part.line)
+    return None
+
+
+def _faces_away(c, view):
+    """Whether a view sees the base view's picture plane from behind (its x axis on screen reversed)."""
+    base_name = c.d.root.get("base")
+    views = c.d.poses[0].views
+    base = next((v for v in views if v.name == base_name), views[0])
+    relative = euler_to_matrix(*view.angles) @ euler_to_matrix(*base.angles).T
+    # The base plane's x and y axes as the view sees them: a negative determinant is the plane's back.
+    return bool(np.linalg.det(relative[:2, :2]) < -1e-9)
+
+
+def _flipped_against_base(c, part):
+    """Whether the element's transform flips it where the base view's drawing of the part does not."""
+    base_name = c.d.root.get("base")
+    views = c.d.poses[0].views
+    base = next((v for v in views if v.name == base_name), views[0])
+    base_part = next((q for q in base.parts if q.name == part.name), None)
+    if base_part is None or "matrix" not in part.data or "matrix" not in base_part.data:
+        return False
+    return bool(np.linalg.det(part.data["matrix"][:, :2]) * np.linalg.det(base_part.data["matrix"][:, :2]) < 0)
+
+
+def _all_clockwise(vertices, triangles):
+    """Whether a shape is the mesh turned over (every triangle clockwise)."""
+    return len(triangles) > 0 and bool(np.all(triangle_signed_areas(vertices, triangles) < 0))
+
+
+def _turned_over(g, key):
+    """Whether a part's shape in a view is its mesh turned over: written ``"mirrored": true`` in the document."""
+    return _all_clockwise(g.shapes[key], g.mesh.triangles)
+
+
+def _reversed_loops(drawn):
+    """Drawn loops run the other way round, each from the same first point."""
+    return [(np.vstack([pts[:1], pts[:0:-1]]), np.concatenate([nodes[:1], nodes[:0:-1]])) for pts, nodes in drawn]
 
 
 def _describe_structure(structure):
@@ -626,7 +809,8 @@ def _mirror_views(c, poses, src, dst):
             view.parts.append(DrawnPart(mirror_partner(part.name, part_names), part.element, part.line, part.loops,
                                         part.color, part.hidden, data, part.order,
                                         model_loops=[(pts @ flip, nodes) for pts, nodes in part.model_loops],
-                                        mirrored=True, fill_rule=part.fill_rule))
+                                        mirrored=True, fill_rule=part.fill_rule, stroke=part.stroke,
+                                        closed=part.closed))
         pose.views.append(view)
 
 
@@ -649,6 +833,9 @@ def _document(c, poses, base_index, part_names, geometry, origin, height):
         vertex_colors = _gradient_colors(c, poses, base_index, bp, g, origin)
         if vertex_colors is not None:
             entry["mesh"]["colors"] = vertex_colors
+        if g.line is not None:
+            entry["line"] = _line_entry(g.line.stroke, closed=g.line.closed,
+                                        samples=[len(k) for k in g.line.scale])
         parts.append(entry)
     out_poses = []
     for p, pose in enumerate(poses):
@@ -661,6 +848,8 @@ def _document(c, poses, base_index, part_names, geometry, origin, height):
                 if name in drawn:
                     entries[name] = _entry(c, pose, view, drawn[name], geometry[name].shapes[(p, j)],
                                            base_parts[name], p == 0 and j == base_index, origin)
+                    if _turned_over(geometry[name], (p, j)):
+                        entries[name]["mirrored"] = True  # drawn flipped: the part turns over (item 5)
                 else:
                     entries[name] = None  # inferred below
                 if c.o.depth == "order" and name in drawn:
@@ -670,6 +859,7 @@ def _document(c, poses, base_index, part_names, geometry, origin, height):
             views.append({"name": view.name, "rotation": rot, "parts": entries})
         _infer_missing(c, pose, views, part_names, geometry, p, base_parts)
         out_poses.append({"name": pose.name, "time": pose.time, "views": views})
+    _add_outlines(c, poses, out_poses, parts, base_index, geometry, origin)
     doc = {"format": "toon25d/model", "version": 1, "name": _model_name(c)}
     if c.d.root.get("base") is not None:
         doc["base_view"] = c.d.root["base"]
@@ -689,6 +879,86 @@ def _document(c, poses, base_index, part_names, geometry, origin, height):
     else:
         doc["views"] = out_poses[0]["views"]
     return doc
+
+
+def _line_entry(stroke, of=None, closed=None, samples=None):
+    """A part's ``line`` record: what `export-svg` needs to write the stroke back."""
+    entry = {"of": of} if of is not None else {}
+    entry.update({"width": stroke.width, "join": stroke.join, "cap": stroke.cap, "miter_limit": stroke.miter_limit})
+    if closed is not None:
+        entry["closed"] = [bool(k) for k in closed]
+        entry["samples"] = [int(k) for k in samples]
+    return entry
+
+
+def outline_name(name):
+    """The name of the outline part of a stroked part `name`."""
+    return f"{name} outline"
+
+
+def _add_outlines(c, poses, out_poses, parts, base_index, geometry, origin):
+    """Give every stroked filled part an outline part, right after it (so drawn just over it).
+
+    The outline's vertices in every view come from its fill's vertices there
+    (`line_vertices` of the fill mesh's boundary loops), so it follows the
+    fill through matched, inferred and mirrored views alike; it has the fill's
+    anchor (hence the same 3D anchor and depth: ties go to the later part).
+    """
+    base_view = poses[0].views[base_index]
+    base_parts = {part.name: part for part in base_view.parts}
+    names = {entry["name"] for entry in parts}
+    k = 0
+    while k < len(parts):
+        name = parts[k]["name"]
+        bp = base_parts.get(name)
+        k += 1
+        if bp is None or bp.stroke is None or bp.is_line:
+            continue
+        new = outline_name(name)
+        if new in names:
+            c.problem(_where(poses[0], base_view, bp, c.d.posed), f"its outline would be named {new!r}, the name of "
+                      "another part (hint: rename that part)", bp.line)
+            continue
+        g = geometry[name]
+        loops = list(g.mesh.loops)
+        stroke = bp.stroke
+        vertices, triangles, scale = line_mesh([g.mesh.vertices[l] for l in loops], True, stroke.width, stroke.join,
+                                               "butt", stroke.miter_limit)
+        mesh = Mesh(vertices, triangles, len(vertices), [np.arange(len(vertices))], [np.zeros(len(vertices))])
+        og = PartGeometry(mesh, line=LineGeometry(None, [True] * len(loops), stroke, scale))
+        entry = {"name": new, "color": _color(stroke.color)}
+        if "depth_bias" in parts[k - 1]:
+            entry["depth_bias"] = parts[k - 1]["depth_bias"]
+        entry["mesh"] = {"vertices": vertices.tolist(), "triangles": triangles.tolist()}
+        entry["line"] = _line_entry(stroke, of=name)
+        parts.insert(k, entry)
+        names.add(new)
+        k += 1
+        for p, (pose, out_pose) in enumerate(zip(poses, out_poses)):
+            for j, (view, out_view) in enumerate(zip(pose.views, out_pose["views"])):
+                fill = out_view["parts"][name]
+                drawn = next((part for part in view.parts if part.name == name), None)
+                shape = g.shapes[(p, j)]
+                view_stroke = drawn.stroke if drawn is not None else None
+                width = view_stroke.width if view_stroke is not None else stroke.width
+                og.shapes[(p, j)] = line_vertices([shape[l] for l in loops], True, width, stroke.join, "butt",
+                                                  stroke.miter_limit, scale)
+                e = {}
+                if not (p == 0 and j == base_index):
+                    e["vertices"] = og.shapes[(p, j)].tolist()
+                color = _color(view_stroke.color) if view_stroke is not None else entry["color"]
+                if color != entry["color"]:
+                    e["color"] = color
+                if fill.get("hidden") or view_stroke is None:
+                    e["hidden"] = True
+                # The fill's anchor, so both have one 3D anchor (and depth).
+                e["anchor"] = fill["anchor"] if "anchor" in fill else area_centroid(shape, g.mesh.triangles).tolist()
+                if "depth" in fill:
+                    e["depth"] = fill["depth"]
+                if width != stroke.width:
+                    e["line_width"] = width
+                out_view["parts"][new] = e
+        geometry[new] = og
 
 
 def _model_name(c):
@@ -741,7 +1011,7 @@ def _gradient_colors(c, poses, base_index, base_part, g, origin):
             if p == 0 and j == base_index:
                 continue
             part = next((q for q in view.parts if q.name == base_part.name), None)
-            if part is None or part.mirrored or getattr(part, "is_line", False) or (p, j) not in g.shapes:
+            if part is None or part.mirrored or part.is_line or (p, j) not in g.shapes:
                 continue
             if base_colors is None:
                 if part.gradient is not None:
@@ -766,7 +1036,7 @@ def _view_color(part, base_part, shape, origin):
     mesh; a gradient's mean color at the view's vertices where the base view is flat."""
     if base_part.gradient is not None:
         return np.array([1.0, 1.0, 1.0, part.color[3]])
-    if part.gradient is not None and not getattr(part, "is_line", False):
+    if part.gradient is not None and not part.is_line:
         mean = part.gradient.colors(np.asarray(shape) + origin).mean(axis=0)
         return mean * [1.0, 1.0, 1.0, part.color[3]]
     return part.color
@@ -780,6 +1050,8 @@ def _hex_color(rgba):
 
 def _infer_missing(c, pose, views, part_names, geometry, p, base_parts):
     rotations = [euler_to_matrix(*v.angles) for v in pose.views]
+    ys = np.concatenate([pts[:, 1] for part in base_parts.values() for pts, _ in part.model_loops])
+    height = float(ys.max() - ys.min()) or 1.0
     for i, name in enumerate(part_names):
         missing = [j for j, v in enumerate(views) if v["parts"][name] is None]
         if not missing:
@@ -803,12 +1075,63 @@ def _infer_missing(c, pose, views, part_names, geometry, p, base_parts):
             g.shapes[(p, j)] = shape
             entry = {"vertices": shape.tolist(), "hidden": True}
             near_entry = views[near]["parts"][name]
+            if near_entry.get("mirrored"):
+                entry["mirrored"] = True  # a turned copy of a shape turned over is turned over too
             if "color" in near_entry:
                 entry["color"] = near_entry["color"]
             if "depth" in near_entry:
                 entry["depth"] = near_entry["depth"]
             views[j]["parts"][name] = entry
-            c.inferred.append((pose.views[j].name, name))
+            # Camera z grows toward the viewer: a part whose 3D anchor sits well in front of the turning
+            # point in this view is on the side that faces it, where it would be seen.
+            nearer = float((rotations[j] @ anchor_3d)[2]) / height
+            left_out = InferredPart(pose.views[j].name, name, pose.name if c.d.posed else None,
+                                    pose.views[near].name, nearer > FACING_DEPTH)
+            c.inferred.append(left_out)
+            if left_out.facing:
+                c.warnings.append(f"{left_out.where()} leaves out part {name!r}, though its place (from the views "
+                                  f"that draw it) is {100 * nearer:.0f}% of the height in front of the turning "
+                                  f"point, on the side that faces this view: hidden there, shaped as in view "
+                                  f"{left_out.shape_view!r} (hint: draw it in layer {left_out.view!r}, or draw it "
+                                  "there with display:none if it is covered on purpose)")
+
+
+# A part left out of a view whose inferred anchor is this fraction of the height or more in front of the
+# turning point (toward that view's camera) is on the side the view shows: likely forgotten, not covered.
+FACING_DEPTH = 0.05
+
+
+class InferredPart(tuple):
+    """A part left out of a view (hidden there, its shape and anchor inferred): ``(view, part)`` as a
+    tuple, with where its shape came from.
+
+    Attributes
+    ----------
+    view, part : str
+    pose : str or None
+        The pose's name in a posed drawing, else None.
+    shape_view : str
+        The drawn view (of the same pose) whose shape it takes.
+    facing : bool
+        Whether its anchor lies on the side that faces the view (`FACING_DEPTH`): likely a mistake.
+    """
+
+    def __new__(cls, view, part, pose, shape_view, facing):
+        self = super().__new__(cls, (view, part))
+        self.pose, self.shape_view, self.facing = pose, shape_view, bool(facing)
+        return self
+
+    @property
+    def view(self):
+        return self[0]
+
+    @property
+    def part(self):
+        return self[1]
+
+    def where(self):
+        """``view 'back'``, or ``pose 'walk' > view 'back'`` in a posed drawing."""
+        return (f"pose {self.pose!r} > " if self.pose is not None else "") + f"view {self.view!r}"
 
 
 def _color(rgba):

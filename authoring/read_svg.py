@@ -116,6 +116,12 @@ class DrawnPart:
         `loops` moved to the model's origin (set by `drawing_to_document`).
     mirrored : bool
         Made by ``--mirror`` from another view's part.
+    fill_rule : {"nonzero", "evenodd"}
+    stroke : DrawnStroke or None
+        The shape's stroke (its outline), if it has one.
+    closed : list of bool or None
+        A line part (a stroke without a fill): per entry of `loops`, whether
+        that subpath is closed; None for a filled part.
     gradient : svg_gradients.PlacedGradient or None
         A gradient fill (then `color` is white with the fill's opacity).
     """
@@ -131,7 +137,37 @@ class DrawnPart:
     model_loops: list = None
     mirrored: bool = False
     fill_rule: str = "nonzero"
+    stroke: "DrawnStroke" = None
+    closed: list = None
     gradient: object = None
+
+    @property
+    def is_line(self):
+        """A stroke without a fill: the part is its line."""
+        return self.closed is not None
+
+
+@dataclass(frozen=True)
+class DrawnStroke:
+    """A shape's stroke as drawn in one view.
+
+    Attributes
+    ----------
+    width : float
+        User units (the shape's transforms applied).
+    color : (4,) array
+        sRGB straight alpha: stroke color times stroke-opacity times the
+        opacities of the shape and its groups.
+    join : {"miter", "round", "bevel"}
+    cap : {"butt", "round", "square"}
+    miter_limit : float
+    """
+
+    width: float
+    color: np.ndarray
+    join: str = "miter"
+    cap: str = "butt"
+    miter_limit: float = 4.0
 
 
 @dataclass
@@ -192,7 +228,6 @@ class _Reader:
         self.warnings = []
         self.not_drawn = []
         self.clones = False  # a <use> is among the not drawn
-        self.stroked = []
         self.user_units = None  # page units -> the root's user units (set with the geometry)
         self.ids = None  # id -> first element with it (built on the first gradient fill)
         self.points = 0  # flattened outline points so far, of every part
@@ -282,9 +317,6 @@ def read_svg(data, source="<drawing>"):
                           + (" (hint: a clone is not a part, and never moves the shape it shows; Inkscape's "
                              "Edit > Clone > Unlink Clone makes it a path, to label as a part of its own)"
                              if r.clones else ""))
-    if r.stroked:
-        r.warnings.append("strokes are not drawn (only fills): " + ", ".join(r.stroked[:8])
-                          + (f" and {len(r.stroked) - 8} more" if len(r.stroked) > 8 else ""))
     return Drawing(source, poses, posed, root_data, r.problems, r.warnings)
 
 
@@ -950,26 +982,91 @@ def _part(element, name_from, hidden, opacity, order, where, r, shapes):
     if shape is None:
         r.problem(where, "the shape has no geometry (an empty path, or a zero-size rect/circle)", line)
         return None
-    fill, gradient = _fill(element, shape, where, line, r)
-    if fill is None:
-        return None
-    stroke = shape.values.get("stroke")
-    if stroke not in (None, "none", "") and _property(element, "stroke") not in (None, "none"):
-        r.stroked.append(f"{name!r} (line {line})")
+    matrix = (shape.transform if shape.transform is not None else se.Matrix()) * r.user_units
+    stroke = _stroke(element, shape, matrix, opacity, where, line, r)
+    fill_value = shape.values.get("fill")
+    line_part = stroke is not None and (fill_value is None or str(fill_value).strip() in ("none", "transparent"))
+    if line_part:
+        fill, gradient = np.ones(4), None  # a line part's color is its stroke's
+    else:
+        fill, gradient = _fill(element, shape, where, line, r)
+        if fill is None:
+            return None
     for effect in ("filter", "clip-path", "mask"):
         if any(_property(e, effect) not in (None, "none") for e in [element, *element.iterancestors()]):
             r.not_drawn.append(f"the {effect} of {name!r} (line {line})")
-    matrix = (shape.transform if shape.transform is not None else se.Matrix()) * r.user_units
-    loops = _loops(shape, matrix, where, line, r)
+    loops = _loops(shape, matrix, where, line, r, allow_open=line_part)
     if loops is None:
         return None
+    closed = None
+    if line_part:
+        closed = [c for _, _, c in loops]
+        loops = [(p, n) for p, n, _ in loops]
+        stroke = DrawnStroke(stroke.width, stroke.color, stroke.join, stroke.cap, stroke.miter_limit)
     data = _data_attributes(element)
     if name_from is not element:
         data = {**_data_attributes(name_from), **data}
     data["matrix"] = np.array([[matrix.a, matrix.c, matrix.e], [-matrix.b, -matrix.d, -matrix.f]])
     rule = str(shape.values.get("fill-rule", "nonzero")).strip()
-    return DrawnPart(name, element.get("id") or "", line, loops, fill * [1, 1, 1, opacity], hidden, data, order,
-                     fill_rule=rule if rule in ("evenodd", "nonzero") else "nonzero", gradient=gradient)
+    color = stroke.color if line_part else fill * [1, 1, 1, opacity]
+    return DrawnPart(name, element.get("id") or "", line, loops, color, hidden, data, order,
+                     fill_rule=rule if rule in ("evenodd", "nonzero") else "nonzero", stroke=stroke, closed=closed,
+                     gradient=gradient)
+
+
+_JOINS = ("miter", "round", "bevel")
+_CAPS = ("butt", "round", "square")
+
+
+def _stroke(element, shape, matrix, opacity, where, line, r):
+    """The shape's `DrawnStroke`, or None when it has none (or a zero width)."""
+    import svgelements as se
+
+    value = shape.values.get("stroke")
+    if value is None or str(value).strip() in ("none", "transparent", ""):
+        return None
+    value = str(value).strip()
+    stop_opacity = 1.0
+    if value.startswith("url("):
+        try:
+            stop = _first_gradient_stop(element, value, r)
+        except _ChainTooLong:
+            stop = None
+        if stop is None:
+            r.warnings.append(f"{where} (line {line}): stroke {value[:80]} names no gradient with stops: "
+                              "the outline is left out")
+            return None
+        r.warnings.append(f"{where} (line {line}): gradient stroke {value[:80]}: its first stop's color is used")
+        value, stop_opacity = stop[0], stop[1]
+    try:
+        c = se.Color(value)
+        if c.value is None:
+            raise ValueError
+    except (ValueError, TypeError):
+        r.problem(where, f"stroke {value!r} is not a color (expected #rrggbb, rgb(), or a color name)", line)
+        return None
+    try:
+        width = float(shape.stroke_width if shape.stroke_width is not None else 1.0)
+    except (TypeError, ValueError):
+        width = 1.0
+    # The transforms scale the width (by the square root of their area scale).
+    width *= math.sqrt(abs(matrix.a * matrix.d - matrix.b * matrix.c))
+    if not (math.isfinite(width) and width > 0):
+        return None
+    try:
+        stroke_opacity = min(1.0, max(0.0, float(shape.values.get("stroke-opacity", 1.0))))
+    except (TypeError, ValueError):
+        stroke_opacity = 1.0
+    join = str(shape.values.get("stroke-linejoin", "miter")).strip()
+    cap = str(shape.values.get("stroke-linecap", "butt")).strip()
+    try:
+        limit = float(shape.values.get("stroke-miterlimit", 4.0))
+    except (TypeError, ValueError):
+        limit = 4.0
+    alpha = (c.alpha / 255.0) * stroke_opacity * stop_opacity * opacity
+    color = np.array([c.red / 255.0, c.green / 255.0, c.blue / 255.0, alpha])
+    return DrawnStroke(width, color, join if join in _JOINS else "miter", cap if cap in _CAPS else "butt",
+                       limit if math.isfinite(limit) and limit >= 1.0 else 4.0)
 
 
 def _fill(element, shape, where, line, r):
@@ -1098,8 +1195,12 @@ def _first_gradient_stop(element, url, r):
     return None
 
 
-def _loops(shape, matrix, where, line, r):
-    """Closed subpaths as dense y-up points (user units) with node marks."""
+def _loops(shape, matrix, where, line, r, allow_open=False):
+    """Closed subpaths as dense y-up points (user units) with node marks.
+
+    With `allow_open` (a line part), open subpaths too, each entry then
+    ``(points, nodes, closed)``.
+    """
     import svgelements as se
 
     path = se.Path(shape)
@@ -1190,6 +1291,14 @@ def _loops(shape, matrix, where, line, r):
     finish(False)
     good = []
     for (p, n), closed in zip(loops, closed_flags):
+        if allow_open:
+            if len(p) >= (3 if closed else 2):
+                n = n.copy()
+                n[0] = True
+                if not closed:
+                    n[-1] = True
+                good.append((p, n, closed))
+            continue
         if not closed:
             r.problem(where, "an open path: every outline of a part must be closed (hint: close it with 'z', "
                              "Inkscape: Path > Join, or draw the last node on the first)", line)
@@ -1198,7 +1307,8 @@ def _loops(shape, matrix, where, line, r):
             continue
         good.append((p, n))
     if not good:
-        r.problem(where, "the shape has no closed outline with an area", line)
+        r.problem(where, "the line has no length" if allow_open else "the shape has no closed outline with an area",
+                  line)
         return None
     return good
 

@@ -25,6 +25,12 @@ class Part:
     vertex_colors : (n, 4) array or None
         sRGB, straight alpha, 0..1: a color per vertex (a gradient fill), which
         the part's color multiplies in every view; None for a flat part.
+    line : dict or None
+        Line art (a stroke drawn as this strip mesh): ``width`` (model units,
+        in the base view), ``join``, ``cap``, ``miter_limit``; ``of``: the
+        filled part it outlines; or, for a line of its own, ``closed`` and
+        ``samples`` per subpath. Only `export-svg` reads it: to everything
+        else the part is a mesh like any other.
     """
 
     name: str
@@ -33,6 +39,7 @@ class Part:
     vertices: np.ndarray
     triangles: np.ndarray
     vertex_colors: np.ndarray = None
+    line: dict = None
 
 
 @dataclass(frozen=True)
@@ -55,6 +62,8 @@ class KeyView:
     depths : (P,) array
         Per-view depths, NaN where the part gives none.
     hidden : (P,) bool array
+    line_widths : (P,) array or None
+        Line art's stroke width in this view (model units), NaN for other parts.
     """
 
     name: str
@@ -67,6 +76,7 @@ class KeyView:
     colors: np.ndarray
     depths: np.ndarray
     hidden: np.ndarray
+    line_widths: np.ndarray = None
 
 
 @dataclass(frozen=True)

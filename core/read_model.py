@@ -26,10 +26,13 @@ FORMAT = "toon25d/model"
 VERSION = 1
 
 _TOP_FIELDS = {"format", "version", "name", "base_view", "alpha", "parts", "views", "poses", "loop", "duration"}
-_PART_FIELDS = {"name", "color", "depth_bias", "mesh"}
+_PART_FIELDS = {"name", "color", "depth_bias", "mesh", "line"}
+_LINE_FIELDS = {"of", "width", "join", "cap", "miter_limit", "closed", "samples"}
+_LINE_JOINS = ("miter", "round", "bevel")
+_LINE_CAPS = ("butt", "round", "square")
 _MESH_FIELDS = {"vertices", "triangles", "colors"}
 _VIEW_FIELDS = {"name", "rotation", "parts"}
-_ENTRY_FIELDS = {"vertices", "transform", "anchor", "color", "depth", "hidden"}
+_ENTRY_FIELDS = {"vertices", "transform", "anchor", "color", "depth", "hidden", "line_width", "mirrored"}
 _TRANSFORM_FIELDS = {"translate", "rotate", "scale"}
 _POSE_FIELDS = {"name", "time", "views"}
 # Coordinates past this (model units) would overflow the areas and 2x2 maps of eq. (5).
@@ -351,9 +354,10 @@ class _Parts:
 class _Entry:
     """A view's entry for one part, as far as it could be checked; None marks what was invalid."""
 
-    def __init__(self, shape, where, anchor, color, depth, hidden):
+    def __init__(self, shape, where, anchor, color, depth, hidden, mirrored=False):
         self.shape, self.where, self.anchor = shape, where, anchor
         self.color, self.depth, self.hidden = color, depth, hidden
+        self.mirrored = mirrored  # drawn turned over: every triangle clockwise, on purpose
 
 
 class _Checker:
@@ -633,12 +637,13 @@ class _Checker:
             bias = self._try(self.number, p.get("depth_bias", 0.0), _join(path, "depth_bias"), MAX_COORDINATE,
                              "in magnitude (model units)")
             mesh = self._try(self.mesh, p["mesh"], _join(path, "mesh")) if "mesh" in p else None
+            line = self._try(self.line, p["line"], _join(path, "line")) if "line" in p else None
             meshes.append((_join(path, "mesh.vertices"), None if mesh is None else mesh[0]))
             if name is not None:
                 out.names.append(name)
                 out.meshes[name] = None if mesh is None else Part(
                     name=name, color=np.ones(4) if color is None else color, depth_bias=bias or 0.0,
-                    vertices=mesh[0], triangles=mesh[1], vertex_colors=mesh[2])
+                    vertices=mesh[0], triangles=mesh[1], vertex_colors=mesh[2], line=line)
         # The height is known only when every mesh is: a part left out could be the tallest.
         if meshes and len(meshes) == len(parts_list) and all(v is not None for _, v in meshes):
             ys = np.concatenate([v[:, 1] for _, v in meshes])
@@ -652,6 +657,30 @@ class _Checker:
             self.problems = [p for p in self.problems if id(p) not in summed]
             self.note("parts", "every part's mesh is clockwise: was the model drawn with y down "
                                "(SVG/screen coordinates) or flipped? Source models use y up")
+        return out
+
+    def line(self, value, path):
+        """A part's ``line`` record (line art: what export-svg writes back as a stroke), as a dict."""
+        self.obj(value, path, _LINE_FIELDS, required=("width",))
+        out = {"width": self.number(value["width"], _join(path, "width"), MAX_COORDINATE, "(model units)")}
+        if not out["width"] > 0:
+            self.fail(_join(path, "width"), f"expected a positive width, got {out['width']}")
+        if "of" in value:
+            out["of"] = self.string(value["of"], _join(path, "of"))
+        for key, allowed, default in (("join", _LINE_JOINS, "miter"), ("cap", _LINE_CAPS, "butt")):
+            got = value.get(key, default)
+            if got not in allowed:
+                self.fail(_join(path, key), f"expected one of {', '.join(allowed)}, got {got!r}")
+            out[key] = got
+        out["miter_limit"] = self.number(value.get("miter_limit", 4.0), _join(path, "miter_limit"), 1e6, "")
+        for key, kind in (("closed", bool), ("samples", int)):
+            if key in value:
+                items = value[key]
+                if not isinstance(items, list) or not all(isinstance(v, kind) and not (kind is int and
+                                                                                  isinstance(v, bool))
+                                                          for v in items):
+                    self.fail(_join(path, key), f"expected a list of {kind.__name__}s, got {_kind(items)}")
+                out[key] = list(items)
         return out
 
     def mesh(self, value, path):
@@ -874,6 +903,8 @@ class _Checker:
                 anchors=np.array([area_centroid(e.shape, p.triangles) if e.anchor is None else e.anchor
                                   for p, e in zip(meshes, entries)]),
                 colors=colors, depths=np.array([np.nan if e.depth is None else e.depth for e in entries]),
+                line_widths=np.array([np.nan if getattr(e, "line_width", None) is None else e.line_width
+                                      for e in entries]),
                 hidden=hidden))
         return views
 
@@ -918,11 +949,22 @@ class _Checker:
         color = self._try(self.color, entry["color"], _join(path, "color")) if "color" in entry else None
         depth = self._try(self.number, entry["depth"], _join(path, "depth"), MAX_COORDINATE,
                           "in magnitude (model units)") if "depth" in entry else None
+        width = self._try(self.number, entry["line_width"], _join(path, "line_width"), MAX_COORDINATE,
+                          "(model units)") if "line_width" in entry else None
         hide = entry.get("hidden", False)
         if not isinstance(hide, bool):
             self.note(_join(path, "hidden"), f"expected true or false, got {_kind(hide)}")
             hide = False
-        return _Entry(shape, where, anchor, color, depth, hide)
+        mirrored = entry.get("mirrored", False)
+        if not isinstance(mirrored, bool):
+            self.note(_join(path, "mirrored"), f"expected true or false, got {_kind(mirrored)}")
+            mirrored = False
+        if mirrored and is_base:
+            self.note(_join(path, "mirrored"), "the base view's shape is the part's mesh, never mirrored; leave this out")
+            mirrored = False
+        e = _Entry(shape, where, anchor, color, depth, hide, mirrored)
+        e.line_width = width
+        return e
 
     def orientation(self, path, parts, got):
         """Report flipped triangles of one non-base view: per triangle, per part, or for the whole view."""
@@ -932,6 +974,16 @@ class _Checker:
             if e.shape is None or part is None:
                 continue
             areas = triangle_signed_areas(e.shape, part.triangles)
+            if e.mirrored:
+                # Turned over on purpose: every triangle must be clockwise, none left as drawn.
+                unturned = np.flatnonzero(areas >= 0)
+                if len(unturned):
+                    k = unturned[0]
+                    more = f", and {len(unturned) - 1} more: {_some(unturned[1:])}" if len(unturned) > 1 else ""
+                    self.note(e.where, f"the shape is marked mirrored but triangle {k} "
+                                       f"{part.triangles[k].tolist()} is not (a mirrored shape has every triangle "
+                                       f"clockwise){more}")
+                continue
             clockwise = areas < 0
             flips[pname] = (np.flatnonzero(areas <= 0), clockwise.sum() >= _MIRRORED_SHARE * len(areas), clockwise)
         # A view drawn in screen coordinates mirrors every part: say so once, not once per part.

@@ -196,7 +196,8 @@ def test_import_cli_writes_the_same_bytes_twice_and_validates(tmp_path):
     assert a.read_bytes() == b.read_bytes()
     line = r.stdout.strip()
     assert re.search(r"15 parts, 4 views, 1 pose, \d+ triangles, outline distance max 0\.\d+% of the height", line)
-    assert "view 'back' does not draw part 'belly'" in r.stderr
+    assert ("toon25d import: note: view 'back' leaves out 'belly': hidden there, shaped as in view 'right', "
+            "placed where the other views put it\n") in r.stderr
     assert run_cli("validate", a).returncode == 0
 
 
@@ -320,7 +321,13 @@ BAD = {
     "huge coordinates": (simple_drawing(front_extra='<path inkscape:label="arm" fill="red" d="M 0,0 L 1e300,0 L 0,9 Z"/>'),
                          ["part 'arm'", "coordinates out of range"]),
     "no fill": (simple_drawing(front_extra='<rect inkscape:label="box" x="1" y="1" width="9" height="9" '
-                                           'style="fill:none;stroke:#000"/>'), ["part 'box'", "no fill"]),
+                                           'style="fill:none;stroke:none"/>'), ["part 'box'", "no fill"]),
+    # A stroke without a fill is a line part; a line drawn in one view must be one in every view.
+    "line here, fill in base": (simple_drawing(front_extra='<rect inkscape:label="box" x="1" y="1" width="9" '
+                                               'height="9" style="fill:#f00"/>',
+                                               side_extra='<rect inkscape:label="box" x="1" y="1" width="9" '
+                                               'height="9" style="fill:none;stroke:#000"/>'),
+                                ["part 'box'", "drawn as a line", "a filled shape in the base view"]),
 }
 
 
