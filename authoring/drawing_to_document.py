@@ -25,6 +25,7 @@ from toon25d.core import area_centroid, estimate_anchors_3d, euler_to_matrix, tr
 
 from .arap_deform import arap_deform_precompute
 from .boundary_loops import MAX_LOOPS, LoopLimitError, boundary_loops, nest_loops
+from .drawn_stacking import disagreeing_pairs, drawn_depths
 from .errors import DrawingProblem
 from .line_art import LINE_SPACING, line_mesh, line_plan, line_vertices, resample_line
 from .match_outline import MatchError, match_outline
@@ -45,6 +46,13 @@ OUTLINE_TOLERANCE = 0.0025
 GRADIENT_DIFFERS = 5.0 / 255.0
 # --depth order: one step of stacking is this fraction of the height.
 ORDER_STEP = 0.01
+# --depth drawn: two overlapping parts are at least this fraction of the height apart in
+# depth, in a key view, in their drawn order (half an --depth order step: enough that
+# the blend of two key views that agree keeps the order, small beside a part's size).
+DRAWN_GAP = 0.005
+# --depth drawn: shapes overlap when they share more than this fraction of the height
+# squared (2.5 px^2 on a 500 px character): touching outlines do not count.
+OVERLAP_AREA = 1e-5
 # Vertices of all the parts' meshes together, and those times the key views (every view holds every
 # vertex: the model's size): the mesher's own limit is one mesh's. Meshing costs about 0.7 ms a
 # vertex and a view's matching about 0.04 ms; the largest sample has 3,438 vertices, 27,504 in all
@@ -53,16 +61,21 @@ MAX_MODEL_VERTICES = 32_768
 MAX_VIEW_VERTICES = 262_144
 
 
+DEPTH_MODES = ("drawn", "anchors", "order")
+
+
 @dataclass(frozen=True)
 class ImportOptions:
     """How a drawing becomes a model; every field has a default.
 
     Attributes
     ----------
-    depth : {"anchors", "order"}
+    depth : {"drawn", "anchors", "order"}
+        "drawn" (the default): depth from the 3D anchors, moved as little as
+        needed in each key view for overlapping parts to stack as drawn;
         "anchors" (the paper's): depth from the 3D anchors, the stacking order
-        ignored; "order": each view's stacking order becomes per-view depths,
-        so every key view stacks exactly as drawn.
+        ignored; "order": each view's stacking order becomes per-view depths
+        (ranks), so every key view stacks as drawn, overlapping or not.
     edge_length : float or None
         Target mesh edge length in model units (the drawing's user units). Default: per
         part, the smaller of 1/30 of the drawing's height and 1/5 of the
@@ -73,13 +86,13 @@ class ImportOptions:
         ``left``/``right`` suffixes.
     """
 
-    depth: str = "anchors"
+    depth: str = "drawn"
     edge_length: float = None
     mirror: tuple = ()
 
     def __post_init__(self):
-        if self.depth not in ("anchors", "order"):
-            raise ValueError(f"import: depth must be 'anchors' or 'order', got {self.depth!r}")
+        if self.depth not in DEPTH_MODES:
+            raise ValueError(f"import: depth must be one of {', '.join(DEPTH_MODES)}, got {self.depth!r}")
         if self.edge_length is not None and not (math.isfinite(self.edge_length) and self.edge_length > 0):
             raise ValueError(f"import: edge length must be a positive number, got {self.edge_length}")
 
@@ -692,13 +705,14 @@ def _flip_message(c, g, drawn, error, turned):
     # The nodes nearest to most flipped triangles first: where the outline bends too hard.
     votes = np.bincount(distance.argmin(axis=1), minlength=len(nodes))[nearest]
     shown = nearest[np.argsort(-votes, kind="stable")][:FLIP_NODES_SHOWN]
-    at = ", ".join(f"x={nodes[k, 0] + c.origin[0]:.1f}, y={-(nodes[k, 1] + c.origin[1]):.1f}" for k in shown)
+    # Back to the drawing's own coordinates (page units, y down), as Inkscape's node toolbar shows them.
+    at = ", ".join(f"({nodes[k, 0] + c.origin[0]:.1f}, {-(nodes[k, 1] + c.origin[1]):.1f})" for k in shown)
     more = f" and {len(nearest) - len(shown)} more" if len(nearest) > len(shown) else ""
     node_word = "node" if len(nearest) == 1 else "nodes"
     reading = " (read as drawn mirrored: the base view's outline turned over)" if turned else ""
     return (f"the outline cannot be laid onto the part's mesh{reading} without flipping {len(error.flipped)} of "
-            f"{len(g.mesh.triangles)} triangles, near the {node_word} at {at}{more} (hint: move those nodes so the "
-            "outline bends less there, or draw it with the base view's nodes: as many, the same one first)")
+            f"{len(g.mesh.triangles)} triangles, near the {node_word} at x, y = {at}{more} (hint: move those nodes "
+            "so the outline bends less there, or draw it with the base view's nodes: as many, the same one first)")
 
 
 def _forced_reading(c, where, part):
@@ -858,6 +872,8 @@ def _document(c, poses, base_index, part_names, geometry, origin, height):
                    else {"yaw": view.angles[0], "pitch": view.angles[1], "roll": view.angles[2]})
             views.append({"name": view.name, "rotation": rot, "parts": entries})
         _infer_missing(c, pose, views, part_names, geometry, p, base_parts)
+        if c.o.depth == "drawn":
+            _stack_as_drawn(c, pose, p, views, part_names, geometry, base_parts, height)
         out_poses.append({"name": pose.name, "time": pose.time, "views": views})
     _add_outlines(c, poses, out_poses, parts, base_index, geometry, origin)
     doc = {"format": "toon25d/model", "version": 1, "name": _model_name(c)}
@@ -953,8 +969,9 @@ def _add_outlines(c, poses, out_poses, parts, base_index, geometry, origin):
                     e["hidden"] = True
                 # The fill's anchor, so both have one 3D anchor (and depth).
                 e["anchor"] = fill["anchor"] if "anchor" in fill else area_centroid(shape, g.mesh.triangles).tolist()
-                if "depth" in fill:
-                    e["depth"] = fill["depth"]
+                for key in ("depth", "depth_offset"):
+                    if key in fill:
+                        e[key] = fill[key]
                 if width != stroke.width:
                     e["line_width"] = width
                 out_view["parts"][new] = e
@@ -1132,6 +1149,93 @@ class InferredPart(tuple):
     def where(self):
         """``view 'back'``, or ``pose 'walk' > view 'back'`` in a posed drawing."""
         return (f"pose {self.pose!r} > " if self.pose is not None else "") + f"view {self.view!r}"
+
+
+def _stack_as_drawn(c, pose, p, views, part_names, geometry, base_parts, height):
+    """``--depth drawn``: every part's depth in every view, the anchors' moved to keep the drawn stacking.
+
+    In each view, the depth of a part's 3D anchor (eq. (1), from its anchors
+    in all the pose's views, as the solver finds it), then `drawn_depths` over
+    the pairs of parts that are shown there and overlap; the difference is the
+    entry's ``depth_offset``, which the solver blends with the view weights
+    and adds to the anchor's depth in every view. Depths given in the drawing
+    (``data-toon25d-depth``) stand in for the anchors' (and are moved
+    themselves). Where the anchors and the drawing disagree, one line says
+    where.
+    """
+    rotations = np.array([euler_to_matrix(*v.angles) for v in pose.views])
+    entries = [[views[j]["parts"][name] for name in part_names] for j in range(len(views))]
+    anchors = np.array([[np.array(e["anchor"]) if "anchor" in e else
+                         area_centroid(geometry[name].shapes[(p, j)], geometry[name].mesh.triangles)
+                         for e, name in zip(entries[j], part_names)] for j in range(len(views))])
+    anchors_3d = estimate_anchors_3d(rotations, anchors)
+    bias = np.array([_bias_of(base_parts[name]) for name in part_names])
+    gap = DRAWN_GAP * height
+    disagree = []
+    for j, view in enumerate(pose.views):
+        anchor_z = rotations[j][2] @ anchors_3d.T + bias
+        z = anchor_z.copy()
+        for k, e in enumerate(entries[j]):
+            if "depth" in e:
+                z[k] = e["depth"] + bias[k]
+        drawn = [part for part in view.parts if not part.hidden]
+        index = {name: k for k, name in enumerate(part_names)}
+        order = [index[part.name] for part in drawn]
+        shapes = [_footprint(geometry[part_names[k]], (p, j)) for k in order]
+        pairs = []
+        for b in range(len(order)):
+            for a in range(b):
+                if shapes[a] is not None and shapes[b] is not None and _overlap(shapes[a], shapes[b], height):
+                    pairs.append((a, b))
+        zs = z[order]
+        d = drawn_depths(zs, np.array(pairs, dtype=np.int64).reshape(-1, 2), gap)
+        z[order] = d
+        for a, b in disagreeing_pairs(zs, pairs):
+            disagree.append(f"{part_names[order[b]]!r} over {part_names[order[a]]!r} in {view.name!r}")
+        for k, e in enumerate(entries[j]):
+            if "depth" in e:
+                e["depth"] = float(z[k] - bias[k])
+            elif z[k] != anchor_z[k]:
+                e["depth_offset"] = float(z[k] - anchor_z[k])
+    if disagree:
+        shown = "; ".join(disagree[:6]) + (f" and {len(disagree) - 6} more" if len(disagree) > 6 else "")
+        posed = f"pose {pose.name!r}: " if c.d.posed else ""
+        c.warnings.append(f"note: {posed}stacked as drawn where the 3D anchors would stack the other way round: "
+                          f"{shown} (--depth anchors stacks by the anchors alone)")
+
+
+def _bias_of(part):
+    try:
+        value = float(part.data.get("depth-bias", 0.0))
+    except ValueError:
+        return 0.0
+    return value if math.isfinite(value) else 0.0
+
+
+def _footprint(g, key):
+    """The part's shape in one view as a shapely geometry (its outline loops, or its strip's triangles)."""
+    import shapely
+
+    shape = g.shapes.get(key)
+    if shape is None:
+        return None
+    if g.line is not None or not g.mesh.loops:
+        tris = shapely.polygons(shape[g.mesh.triangles])
+        return shapely.union_all(tris[shapely.area(tris) > 0])
+    solid = [shapely.Polygon(shape[l]) for l in g.mesh.loops if polygon_area(shape[l]) > 0]
+    holes = [shapely.Polygon(shape[l]) for l in g.mesh.loops if polygon_area(shape[l]) < 0]
+    out = shapely.union_all([shapely.make_valid(q) for q in solid])
+    if holes:
+        out = out.difference(shapely.union_all([shapely.make_valid(q) for q in holes]))
+    return out
+
+
+def _overlap(a, b, height):
+    ax0, ay0, ax1, ay1 = a.bounds
+    bx0, by0, bx1, by1 = b.bounds
+    if ax1 < bx0 or bx1 < ax0 or ay1 < by0 or by1 < ay0:
+        return False
+    return a.intersection(b).area > OVERLAP_AREA * height * height
 
 
 def _color(rgba):

@@ -24,9 +24,10 @@ def add_parser(sub):
 
 def add_import_options(p):
     """The import options (other commands read drawings with the defaults)."""
-    p.add_argument("--depth", choices=("anchors", "order"), default="anchors",
-                   help="anchors: depth from the 3D anchors (the paper's); order: each view stacks exactly as drawn "
-                        "(default anchors)")
+    p.add_argument("--depth", choices=("drawn", "anchors", "order"), default="drawn",
+                   help="drawn: depth from the 3D anchors, kept in the drawn stacking where parts overlap in a key "
+                        "view; anchors: from the 3D anchors alone (the paper's); order: the drawn stacking as ranks "
+                        "in every key view (default drawn)")
     p.add_argument("--edge", type=positive_number, default=None, metavar="LENGTH",
                    help="target mesh edge length in drawing units (default: fitted to each part)")
     p.add_argument("--mirror", type=_mirror, action="append", default=[], metavar="A:B",
@@ -44,6 +45,7 @@ def run(args):
     from toon25d.atomic_text import check_output_folder, write_bytes_atomically
     from toon25d.authoring import DrawingError, import_drawing
     from toon25d.authoring.boundary_loops import LoopLimitError
+    from toon25d.inputs import print_warnings
 
     if not args.output.endswith(".json"):
         raise UserError(f"-o {args.output}: the model's name should end in .toon.json")
@@ -51,6 +53,9 @@ def run(args):
     try:
         result = import_drawing(args.drawing, import_options(args))
     except DrawingError as e:
+        # What was found before the import stopped helps as much as when it succeeds (a spin warning
+        # names the view whose match then failed).
+        print_warnings(e.warnings, "toon25d import: warning: ")
         for problem in e.problems:
             print(problem, file=sys.stderr)
         raise UserError(f"{len(e.problems)} problem{'s' if len(e.problems) != 1 else ''} in {args.drawing}; "
@@ -60,11 +65,47 @@ def run(args):
         raise UserError(f"{args.drawing}: {e}; nothing written") from None
     except OSError as e:
         raise UserError(f"{args.drawing}: {e.strerror or e}") from None
-    for warning in result.warnings:
-        print(f"toon25d import: warning: {warning}", file=sys.stderr)
-    for view, part in result.inferred:
-        print(f"toon25d import: {args.drawing}: view {view!r} does not draw part {part!r}: hidden there, "
-              "its shape and anchor inferred", file=sys.stderr)
+    print_warnings(result.warnings, "toon25d import: warning: ")
+    for line in left_out_notes(result.inferred):
+        print(f"toon25d import: note: {line}", file=sys.stderr)
     write_bytes_atomically(args.output, document_json(result.document).encode("utf-8"))
     print(result.summary(args.drawing, args.output))
     return 0
+
+
+def left_out_notes(inferred):
+    """One line per view on the parts a drawing leaves out of it on purpose (covered there).
+
+    A part left out of a view is hidden there, shaped as in the nearest view that draws it and
+    placed where its 3D anchor projects. That is the way to draw a part the view does not show,
+    so it is a note, not a warning; a part left out on the side that faces the view is likely
+    forgotten, and the importer warns about it instead (`InferredPart.facing`), so it is not here.
+
+    Parameters
+    ----------
+    inferred : list of InferredPart
+        `ImportResult.inferred`, in the import's order (pose, then part).
+
+    Returns
+    -------
+    lines : list of str
+        ``view 'back' leaves out 'belly', 'tail': hidden there, shaped as in view 'right', placed where
+        the other views put them``; a part shaped from another view than the others of its line names
+        that view after it.
+    """
+    views = {}
+    for item in inferred:
+        if not item.facing:
+            views.setdefault(item.where(), []).append(item)
+    lines = []
+    for where, items in views.items():
+        sources = list(dict.fromkeys(item.shape_view for item in items))
+        if len(sources) == 1:
+            names = ", ".join(repr(item.part) for item in items)
+            shaped = f", shaped as in view {sources[0]!r}"
+        else:
+            names = ", ".join(f"{item.part!r} (shaped as in view {item.shape_view!r})" for item in items)
+            shaped = ""
+        lines.append(f"{where} leaves out {names}: hidden there{shaped}, placed where the other views put "
+                     f"{'it' if len(items) == 1 else 'them'}")
+    return lines

@@ -62,6 +62,9 @@ class KeyView:
     depths : (P,) array
         Per-view depths, NaN where the part gives none.
     hidden : (P,) bool array
+    depth_offsets : (P,) array or None
+        Added to each part's 3D-anchor depth in this view (the solver blends
+        them with the view weights); 0 for parts that give none.
     line_widths : (P,) array or None
         Line art's stroke width in this view (model units), NaN for other parts.
     """
@@ -77,6 +80,7 @@ class KeyView:
     depths: np.ndarray
     hidden: np.ndarray
     line_widths: np.ndarray = None
+    depth_offsets: np.ndarray = None
 
 
 @dataclass(frozen=True)

@@ -32,7 +32,7 @@ _LINE_JOINS = ("miter", "round", "bevel")
 _LINE_CAPS = ("butt", "round", "square")
 _MESH_FIELDS = {"vertices", "triangles", "colors"}
 _VIEW_FIELDS = {"name", "rotation", "parts"}
-_ENTRY_FIELDS = {"vertices", "transform", "anchor", "color", "depth", "hidden", "line_width", "mirrored"}
+_ENTRY_FIELDS = {"vertices", "transform", "anchor", "color", "depth", "hidden", "line_width", "depth_offset", "mirrored"}
 _TRANSFORM_FIELDS = {"translate", "rotate", "scale"}
 _POSE_FIELDS = {"name", "time", "views"}
 # Coordinates past this (model units) would overflow the areas and 2x2 maps of eq. (5).
@@ -905,6 +905,7 @@ class _Checker:
                 colors=colors, depths=np.array([np.nan if e.depth is None else e.depth for e in entries]),
                 line_widths=np.array([np.nan if getattr(e, "line_width", None) is None else e.line_width
                                       for e in entries]),
+                depth_offsets=np.array([getattr(e, "depth_offset", None) or 0.0 for e in entries]),
                 hidden=hidden))
         return views
 
@@ -949,6 +950,8 @@ class _Checker:
         color = self._try(self.color, entry["color"], _join(path, "color")) if "color" in entry else None
         depth = self._try(self.number, entry["depth"], _join(path, "depth"), MAX_COORDINATE,
                           "in magnitude (model units)") if "depth" in entry else None
+        offset = self._try(self.number, entry["depth_offset"], _join(path, "depth_offset"), MAX_COORDINATE,
+                           "in magnitude (model units)") if "depth_offset" in entry else None
         width = self._try(self.number, entry["line_width"], _join(path, "line_width"), MAX_COORDINATE,
                           "(model units)") if "line_width" in entry else None
         hide = entry.get("hidden", False)
@@ -963,7 +966,7 @@ class _Checker:
             self.note(_join(path, "mirrored"), "the base view's shape is the part's mesh, never mirrored; leave this out")
             mirrored = False
         e = _Entry(shape, where, anchor, color, depth, hide, mirrored)
-        e.line_width = width
+        e.line_width, e.depth_offset = width, offset
         return e
 
     def orientation(self, path, parts, got):

@@ -88,6 +88,9 @@ class PoseSolver:
     key_colors : (K, P, 4) array
     key_depths : (K, P) array
         NaN where a part gives no per-view depth.
+    key_depth_offsets : (K, P) array or None
+        Added to the 3D anchor's depth, blended with the view weights (the
+        importer's drawn stacking); None for none.
     anchors_3d : (P, 3) array
         Eq. (1).
     distortions : (K, P, 2) array
@@ -107,6 +110,7 @@ class PoseSolver:
     anchors_3d: np.ndarray
     distortions: np.ndarray
     blends: list
+    key_depth_offsets: np.ndarray = None
 
 
 @dataclass
@@ -281,6 +285,8 @@ class ModelSolver:
             # Per-view depths where a part gives them, else the 3D anchor's depth.
             given = ~np.isnan(pose.key_depths[0])
             d = anchor_depths(R, pose.anchors_3d)
+            if pose.key_depth_offsets is not None:
+                d += w @ pose.key_depth_offsets
             if given.any():
                 d[:, given] = w @ pose.key_depths[:, given]
             depths += share * d
@@ -424,5 +430,15 @@ def model_precompute(model, options=None, systems=None, blends=None):
             key_rotations=key_rotations, key_rolls=np.array([v.roll for v in views]),
             key_anchors=key_anchors, key_colors=np.stack([v.colors for v in views]),
             key_depths=np.stack([v.depths for v in views]), anchors_3d=anchors_3d,
+            key_depth_offsets=_depth_offsets(views),
             distortions=anchor_distortions(key_rotations, key_anchors, anchors_3d), blends=pose_blends))
     return ModelSolver(model=model, options=options, poses=poses, rest_shapes=rest_shapes, systems=systems)
+
+
+def _depth_offsets(views):
+    """(K, P) per-view depth offsets, or None where no view has any (the solver then does no sum)."""
+    offsets = [v.depth_offsets for v in views]
+    if all(o is None or not np.any(o) for o in offsets):
+        return None
+    P = len(views[0].shapes)
+    return np.stack([np.zeros(P) if o is None else o for o in offsets])

@@ -1,0 +1,73 @@
+"""Per-view depths that keep the drawn stacking: the 3D anchors' depths, moved as little as needed.
+
+Design notes
+------------
+* The paper stacks parts by their 3D anchors' depth. An artist stacks them by
+  the drawing's order (later is nearer). The two disagree where parts sit on
+  one another (eyes on a head: the eye's anchor can come out behind the
+  head's centre) or at nearly the same depth.
+* `drawn_depths` takes, in one key view, the anchors' depths ``z`` and the
+  pairs of parts whose shapes overlap there, and finds the depths ``d``
+  nearest to ``z`` (least squares) with ``d_b - d_a >= gap`` for every
+  overlapping pair drawn ``a`` under ``b``. Parts that do not overlap keep
+  their anchor depth: their drawn order is not visible, so it means nothing.
+* The importer writes ``d - z`` as each view's depth offset. The solver adds
+  the offsets, blended with the view weights, to the anchors' depth at every
+  view: in a key view the stacking is as drawn; far from every key view (the
+  top of a character drawn only from the sides) the anchors decide; between,
+  the correction fades with the key view's weight.
+* Solved with SciPy's SLSQP (a few dozen parts, a few dozen pairs: well under
+  a millisecond a view), then one push in drawn order makes every constraint
+  hold exactly, whatever SLSQP's tolerance left.
+"""
+import numpy as np
+
+
+def drawn_depths(z, pairs, gap):
+    """The depths nearest to `z` that stack every overlapping pair as drawn.
+
+    Parameters
+    ----------
+    z : (P,) array
+        The parts' depths from their anchors (bigger is nearer), in drawn
+        order (index 0 the back).
+    pairs : (Q, 2) int array
+        ``(a, b)`` with ``a < b``: part ``b`` is drawn over part ``a`` and
+        their shapes overlap.
+    gap : float
+        The least depth between such a pair, > 0.
+
+    Returns
+    -------
+    d : (P,) array
+        ``d[b] - d[a] >= gap`` for every pair; ``d == z`` where `z` already
+        satisfies every pair.
+    """
+    from scipy.optimize import minimize
+
+    z = np.asarray(z, dtype=float)
+    pairs = np.asarray(pairs, dtype=np.int64).reshape(-1, 2)
+    if not len(pairs) or np.all(z[pairs[:, 1]] - z[pairs[:, 0]] >= gap):
+        return z.copy()
+    D = np.zeros((len(pairs), len(z)))
+    D[np.arange(len(pairs)), pairs[:, 1]] = 1.0
+    D[np.arange(len(pairs)), pairs[:, 0]] = -1.0
+    result = minimize(lambda d: 0.5 * float((d - z) @ (d - z)), z, jac=lambda d: d - z, method="SLSQP",
+                      constraints=[{"type": "ineq", "fun": lambda d: D @ d - gap, "jac": lambda d: D}],
+                      options={"ftol": 1e-12, "maxiter": 200})
+    d = result.x if np.all(np.isfinite(result.x)) else z.copy()
+    # The push: in drawn order, each part at least `gap` over every overlapping part under it.
+    over = {}
+    for a, b in pairs:
+        over.setdefault(int(b), []).append(int(a))
+    for b in range(len(z)):
+        if b in over:
+            d[b] = max(d[b], max(d[a] for a in over[b]) + gap)
+    return d
+
+
+def disagreeing_pairs(z, pairs):
+    """The pairs whose anchors stack them the other way round from the drawing: (k, 2) int array."""
+    z = np.asarray(z, dtype=float)
+    pairs = np.asarray(pairs, dtype=np.int64).reshape(-1, 2)
+    return pairs[z[pairs[:, 1]] < z[pairs[:, 0]]]
