@@ -15,7 +15,11 @@ then
 The order inside each multi-draw is the order of its commands (GL draws them
 as if issued one by one), so translucent parts composite back to front. Hidden
 parts are left out. The vertex shader does the morph, the roll, the placement
-and the color; see ``shaders/part.vert.glsl``.
+and the color; see ``shaders/part.vert.glsl``. A second vertex buffer holds the
+vertex colors (`gpu_layout.pack_vertex_colors`: a gradient's ``COLOR_0``, in
+sRGB), which the fragment shader multiplies in; parts without them are drawn
+with their color alone, and parts whose vertex colors are translucent go with
+the translucent parts.
 
 Color: the color table is sRGB and so is the ordinary 8-bit framebuffer: the
 shader passes the blended color through (the material factor of the file is its
