@@ -38,7 +38,7 @@ import numpy as np
 from lxml import etree
 from PIL import Image
 
-from toon25d.authoring import import_drawing
+from toon25d.authoring import DrawingError, import_drawing
 from toon25d.authoring.read_svg import read_svg_file
 from toon25d.exporter import export_bytes
 from toon25d.runtime import Offscreen, Player, ViewCamera, load_bytes
@@ -48,6 +48,10 @@ THRESHOLD = 64
 # A key view "looks as drawn" when at most this share of the character's pixels disagree: a plain
 # drawing measures 0.1-0.4% (edges only), a 1-pixel shift of the whole character 2-3%.
 MAX_SHARE = 0.01
+# A key view fails with more solid disagreeing pixels than this (`Comparison.solid`): where two
+# antialiased seams cross a pixel or two can be; the smallest parts of the test drawings (a 4 x 12
+# pupil, a 2.5 px brow) leave many more when missing or hidden.
+MAX_SOLID = 4
 # Pixels of background kept round the character's box, so an edge that one image draws a pixel
 # outside the other's box is still counted.
 MARGIN = 4
@@ -183,12 +187,14 @@ def read_page(svg_path):
 
     Raises
     ------
+    DrawingError
+        The drawing does not read (what the import would say).
     ValueError
-        The drawing does not read, or has no viewBox.
+        It has no viewBox.
     """
     drawing = read_svg_file(svg_path)
     if drawing.problems:
-        raise ValueError("; ".join(str(p) for p in drawing.problems))
+        raise DrawingError(drawing.problems)
     root = etree.parse(str(svg_path)).getroot()
     vb_text = root.get("viewBox")
     if vb_text is None:
@@ -383,16 +389,22 @@ def compare(expected, actual, threshold=THRESHOLD, margin=MARGIN):
                       int(ink.sum()), threshold)
 
 
-def check(comparison, what, diff_path, max_share=MAX_SHARE):
-    """Raise AssertionError (with the share, the threshold and a diff image written to `diff_path`)
-    when more than `max_share` of the character's pixels disagree."""
-    share = comparison.share
-    if share <= max_share:
+def check(comparison, what, diff_path, max_share=MAX_SHARE, max_solid=MAX_SOLID):
+    """Raise AssertionError (with the figures and a diff image written to `diff_path`) when more than
+    `max_share` of the character's pixels disagree, or more than `max_solid` of them are solid.
+
+    Returns
+    -------
+    share : float
+    """
+    share, solid = comparison.share, comparison.solid
+    if share <= max_share and solid <= max_solid:
         return share
     Path(diff_path).parent.mkdir(parents=True, exist_ok=True)
     comparison.diff_image().save(diff_path)
     raise AssertionError(f"{what}: {100 * share:.2f}% of the character's {comparison.counted} pixels disagree "
-                         f"(a channel off by more than {comparison.threshold}), over {100 * max_share:.2f}%; "
+                         f"(a channel off by more than {comparison.threshold}; at most {100 * max_share:.2f}%), "
+                         f"{solid} of them in solid patches (at most {max_solid}); "
                          f"Inkscape | toon25d | disagreeing in red: {diff_path}")
 
 

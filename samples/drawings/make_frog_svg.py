@@ -206,6 +206,7 @@ def gradients():
 
 
 def build():
+    """The drawing's SVG text."""
     layers = []
     for view in ("front", "right", "back", "top"):
         elements = sorted(view_elements(view), key=lambda e: e[0])      # back to front (a stable sort)
@@ -247,10 +248,9 @@ def build():
 {chr(10).join(layers)}
 </svg>
 '''
-    (HERE / "frog.svg").write_text(svg)
     return svg
 
 
 if __name__ == "__main__":
-    build()
+    (HERE / "frog.svg").write_text(build())
     print(HERE / "frog.svg")
