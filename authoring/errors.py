@@ -29,8 +29,10 @@ class DrawingProblem:
 
 
 class DrawingError(ValueError):
-    """A drawing that cannot become a model; `problems` lists every located problem."""
+    """A drawing that cannot become a model; `problems` lists every located problem, `warnings` (str)
+    what the import found before it stopped (a failed import reports them too)."""
 
-    def __init__(self, problems):
+    def __init__(self, problems, warnings=()):
         self.problems = list(problems)
+        self.warnings = list(warnings)
         super().__init__("\n".join(str(p) for p in self.problems))

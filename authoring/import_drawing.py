@@ -67,13 +67,13 @@ def import_drawing(source, options=None):
     options = ImportOptions() if options is None else options
     drawing = read_svg(source) if isinstance(source, bytes) else read_svg_file(source)
     if drawing.problems:
-        raise DrawingError(drawing.problems)
+        raise DrawingError(drawing.problems, drawing.warnings)
     document, geometry, problems = drawing_to_document(drawing, options)
     if problems:
-        raise DrawingError(problems)
+        raise DrawingError(problems, drawing.warnings)
     found = validate_model(document)
     if found:
-        raise DrawingError([_locate(drawing, p) for p in found])
+        raise DrawingError([_locate(drawing, p) for p in found], drawing.warnings)
     model = parse_model(document, source=drawing.source)
     distance = outline_distance(geometry, model.height)
     return ImportResult(document=document, model=model, warnings=list(drawing.warnings), outline_distance=distance,

@@ -6,8 +6,10 @@ before anything is baked: if one is invalid its located problems are printed, no
 the exit status is 1. Then the models are baked and written one by one (or, with -j N, by N worker
 processes); one that fails, in its bake or in its write (a full disk, say), does not stop the
 others, even one that kills its worker process (the models lost with the worker are exported again,
-each in a worker of its own). stdout gets one line per model, in input order: its summary (SRC ->
-OUT: cells, parts, ...) once OUT is written, or SRC -> OUT: failed, not written: REASON. If any
+each in a worker of its own). stdout tells each model, in input order: once OUT is written, SRC -> OUT:
+its size and how close it plays to the drawing, in pixels on a character 1000 px tall, then an
+indented line of figures (cells, parts, morph targets, errors, seconds); or SRC -> OUT: failed, not
+written: REASON. If any
 failed, stderr says each reason and how many failed, and the exit status is 1; the files of the
 models that did not fail stay, being whole, valid files, each the same as an export of its own would
 write. Files are written atomically: OUT is whole or as it was. A progress bar on stderr when it is
@@ -33,7 +35,7 @@ from concurrent.futures import ProcessPoolExecutor
 
 from toon25d.argtypes import positive_number, whole_number
 from toon25d.errors import UserError
-from toon25d.inputs import read_source
+from toon25d.inputs import read_source_and_distance
 from toon25d.main import Terminated
 
 
@@ -69,6 +71,52 @@ def _hide_threshold(text):
     if _ and not name:
         raise argparse.ArgumentTypeError(f"a part name is missing before '=' in {text!r}")
     return (name or None, alpha)
+
+
+# The summary's first line gives distances in pixels on a character drawn this tall: an artist's unit,
+# in which the default tolerance (0.1% of the height) is one pixel.
+SUMMARY_HEIGHT_PX = 1000
+
+
+def export_summary(report, outline_distance=None):
+    """What `toon25d export` prints for a written file: two lines.
+
+    The first is the artist's: the file, its size, and how close it plays to the drawing, in
+    pixels on a character 1000 px tall (`SUMMARY_HEIGHT_PX`): for a drawing, how far the meshes
+    stray from its outlines (the import's outline distance), then how far any view checked is from
+    the model (the larger of the error at the baked cells and between them, in smooth mode). The
+    second, indented, has the engineering figures (`ExportReport.summary` after its ``SRC -> OUT:``).
+
+    Parameters
+    ----------
+    report : toon25d.exporter.ExportReport
+    outline_distance : float or None
+        A fraction of the height; None for a source model (no drawing to compare with).
+
+    Returns
+    -------
+    str
+        ``pebble.svg -> pebble.glb: 0.86 MB; on a character 1000 px tall, outlines within 2.3 px of the
+        drawing, every view checked within 4.1 px of the model`` and ``  684 cells, 15 parts, ...``.
+    """
+    head = f"{report.source} -> {report.output}: "
+    worst = report.max_error
+    if report.between_cells:
+        worst = max(worst, float(report.between_cells["maxError"]))
+    close = f"every view checked within {_pixels(worst)} of the model"
+    if outline_distance is not None:
+        close = f"outlines within {_pixels(outline_distance)} of the drawing, {close}"
+    flag = "" if report.met else f" (over the {100 * report.tolerance:.3g}% tolerance)"
+    figures = report.summary()
+    figures = figures[len(head):] if figures.startswith(head) else figures
+    return (f"{head}{report.size / 1e6:.2f} MB; on a character {SUMMARY_HEIGHT_PX} px tall, {close}{flag}\n"
+            f"  {figures}")
+
+
+def _pixels(fraction):
+    """A fraction of the height as pixels on a `SUMMARY_HEIGHT_PX` tall character: ``0.8 px``, ``12 px``."""
+    px = fraction * SUMMARY_HEIGHT_PX
+    return f"{px:.1f} px" if px < 10 else f"{px:.0f} px"
 
 
 def _paragraph(k):
@@ -181,13 +229,14 @@ def _remove_stale_temporaries(outputs):
               f"left by interrupted writes: {', '.join(removed)}", file=sys.stderr)
 
 
-def _attempt(path, output, options, model=None, progress=None):
-    """Export one model (`model`, or read from `path`): ("written", summary line) or ("failed", reason).
+def _attempt(path, output, options, model=None, progress=None, outline_distance=None):
+    """Export one model (`model`, or read from `path`): ("written", summary lines) or ("failed", reason).
     A bug is a reason too (its traceback goes to stderr): one model's failure must not hide what
-    happened to the others."""
+    happened to the others. `outline_distance`: the drawing's, when `model` was imported from one."""
     from toon25d.exporter import WriteError, export_model
     try:
-        model = read_source(path) if model is None else model
+        if model is None:
+            model, outline_distance = read_source_and_distance(path)
         report = export_model(model, output, options, progress=progress)
     except WriteError as e:
         return "failed", e.reason
@@ -197,11 +246,12 @@ def _attempt(path, output, options, model=None, progress=None):
         traceback.print_exc()
         return "failed", f"internal error ({type(e).__name__}: {e})"
     report.source = path
-    return "written", report.summary()
+    return "written", export_summary(report, outline_distance)
 
 
 class _Outcomes:
-    """What happened to each model, told as it is known: one stdout line per model, in input order."""
+    """What happened to each model, told as it is known, in input order: a written model's two summary
+    lines, or one line on why it was not written."""
 
     def __init__(self, sources, outputs):
         self.sources, self.outputs = sources, outputs
@@ -248,10 +298,12 @@ def run(args):
     outputs = plan_outputs(args.models, args.output)
     check_not_inputs(outputs, args.models)
     # Validate everything first: an invalid model means nothing is written at all.
-    models, bad = [], 0
+    models, distances, bad = [], [], 0
     for path in args.models:
         try:
-            models.append(read_source(path))
+            model, distance = read_source_and_distance(path)
+            models.append(model)
+            distances.append(distance)
         except UserError as e:
             bad += 1
             print(e)
@@ -266,7 +318,7 @@ def run(args):
     quiet = not sys.stderr.isatty()
     try:
         if args.jobs == 1 or len(models) == 1:
-            _export_here(models, outputs, options, outcomes, quiet)
+            _export_here(models, distances, outputs, options, outcomes, quiet)
         else:
             _export_in_workers(args.models, outputs, options, args.jobs, outcomes, quiet)
     except KeyboardInterrupt:
@@ -278,15 +330,16 @@ def run(args):
     return outcomes.verdict()
 
 
-def _export_here(models, outputs, options, outcomes, quiet):
+def _export_here(models, distances, outputs, options, outcomes, quiet):
     from tqdm import tqdm
 
     from toon25d.exporter import view_grid
-    for k, (model, out, opts) in enumerate(zip(models, outputs, options)):
+    for k, (model, distance, out, opts) in enumerate(zip(models, distances, outputs, options)):
         cells = view_grid(model, opts.bake.grid).count * len(model.poses)
         with tqdm(total=cells, unit="cell", desc=os.path.basename(outcomes.sources[k]), disable=quiet,
                   leave=False, file=sys.stderr) as bar:
-            status, text = _attempt(outcomes.sources[k], out, opts, model=model, progress=bar.update)
+            status, text = _attempt(outcomes.sources[k], out, opts, model=model, progress=bar.update,
+                                    outline_distance=distance)
         outcomes.told(k, status, text)
 
 

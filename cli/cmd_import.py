@@ -8,6 +8,8 @@ from toon25d.errors import UserError
 def _mirror(text):
     import argparse
 
+    if text == "none":
+        return text  # no automatic mirroring
     src, sep, dst = text.partition(":")
     if not sep or not src or not dst or src == dst:
         raise argparse.ArgumentTypeError(f"expected SOURCE:TARGET view names (e.g. right:left), got {text!r}")
@@ -31,13 +33,16 @@ def add_import_options(p):
     p.add_argument("--edge", type=positive_number, default=None, metavar="LENGTH",
                    help="target mesh edge length in drawing units (default: fitted to each part)")
     p.add_argument("--mirror", type=_mirror, action="append", default=[], metavar="A:B",
-                   help="make view B from view A mirrored left-right, _l/_r parts swapped (repeatable)")
+                   help="make view B from view A mirrored left-right, _l/_r parts swapped (repeatable); "
+                        "'none': no automatic mirroring (by default a missing left or right view is made "
+                        "from the other when the parts' left/right pairing is unambiguous)")
 
 
 def import_options(args):
     from toon25d.authoring import ImportOptions
 
-    return ImportOptions(depth=args.depth, edge_length=args.edge, mirror=tuple(args.mirror))
+    return ImportOptions(depth=args.depth, edge_length=args.edge,
+                         mirror=tuple(m for m in args.mirror if m != "none"), auto_mirror="none" not in args.mirror)
 
 
 def run(args):

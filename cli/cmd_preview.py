@@ -26,7 +26,7 @@ from dataclasses import dataclass
 from toon25d.argtypes import positive_number, whole_number
 from toon25d.errors import UserError
 from toon25d.inputs import is_source, read_source
-from toon25d.output_paths import check_not_inputs
+from toon25d.output_paths import check_not_inputs, make_output_folder
 
 DEFAULT_PORT = 8725
 POLL_SECONDS = 0.25  # how often the server checks FILE (SourceWatcher debounces the saves)
@@ -421,6 +421,7 @@ def run(args):
     if is_source(args.file):
         print(f"exporting {args.file} ...", file=sys.stderr, flush=True)
     glb = glb_of(args.file)
+    make_output_folder(args.output, "preview")  # after the input is read: a refused one leaves no empty folder
     paths = write_page(glb, args.output, embed=args.embed, view=args.view, mode=args.mode, time_=args.time,
                        source=None if is_source(args.file) else args.file)
     size = os.path.getsize(paths[0])

@@ -43,6 +43,23 @@ def read_source(path, import_options=None):
     UserError
         With every located problem, one per line.
     """
+    return read_source_and_distance(path, import_options)[0]
+
+
+def read_source_and_distance(path, import_options=None):
+    """`read_source`, and for a drawing how far its meshes stray from the drawn outlines.
+
+    Returns
+    -------
+    model : toon25d.core.Model
+    outline_distance : float or None
+        `ImportResult.outline_distance` (a fraction of the height) for a drawing, None for a source model.
+
+    Raises
+    ------
+    UserError
+        With every located problem, one per line; an import's warnings go to stderr first, each once.
+    """
     path = os.fspath(path)
     if not os.path.exists(path):
         raise UserError(f"{path}: no such file")
@@ -52,14 +69,30 @@ def read_source(path, import_options=None):
         try:
             result = import_drawing(path, import_options)
         except DrawingError as e:
+            print_warnings(e.warnings, f"toon25d: {path}: warning: ")
             raise UserError(str(e)) from None
-        for warning in result.warnings:
-            print(f"toon25d: {path}: warning: {warning}", file=sys.stderr)
-        return result.model
+        print_warnings(result.warnings, f"toon25d: {path}: warning: ")
+        return result.model, result.outline_distance
     try:
-        return read_model(path)
+        return read_model(path), None
     except ModelError as e:
         raise UserError("\n".join(f"{path}: {p}" for p in e.problems)) from None
+
+
+def print_warnings(warnings, prefix):
+    """Print an import's warnings to stderr, each once, in the order found.
+
+    The importer says each thing once; this keeps a repeated line (the same text about the same
+    element) from reaching the artist twice whatever step repeated it.
+
+    Parameters
+    ----------
+    warnings : iterable of str
+    prefix : str
+        Put before each line (``toon25d import: warning: ``).
+    """
+    for warning in dict.fromkeys(warnings):
+        print(f"{prefix}{warning}", file=sys.stderr)
 
 
 def load_file(path):

@@ -9,6 +9,7 @@ through it, but a link that names the input is a slip all the same, and the inpu
 would no longer be what the user thinks it is.
 """
 import os
+import sys
 
 from toon25d.errors import UserError
 
@@ -72,3 +73,44 @@ def _how(output, source):
     if os.path.realpath(output) == os.path.realpath(source):
         return " (by another path)"
     return " (a hard link to it)"
+
+
+def make_output_folder(path, command):
+    """Create the folder that output `path` goes in, with its missing parents, and say so on stderr.
+
+    `preview -o site/page.html` makes ``site/``: a page and the files beside it are a folder's
+    worth, and a new folder for them is what the user asks for. Call it once the input has been
+    read, so that a refused input leaves no empty folder behind.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The output file.
+    command : str
+        The command's name, for the line (``preview``).
+
+    Returns
+    -------
+    folder : str or None
+        The folder made (absolute), or None when it was there already.
+
+    Raises
+    ------
+    UserError
+        A file stands where a folder is needed, or the folder cannot be made (permissions).
+    """
+    path = os.fspath(path)
+    folder = os.path.dirname(os.path.abspath(path))
+    if os.path.isdir(folder):
+        return None
+    above = folder
+    while not os.path.exists(above):
+        above = os.path.dirname(above)
+    if not os.path.isdir(above):
+        raise UserError(f"cannot write {path}: {above} is a file, not a folder (give another output path)")
+    try:
+        os.makedirs(folder)
+    except OSError as e:
+        raise UserError(f"cannot write {path}: cannot make the folder {folder}: {e.strerror or e}") from None
+    print(f"toon25d {command}: made the folder {folder} for {os.path.basename(path)}", file=sys.stderr)
+    return folder

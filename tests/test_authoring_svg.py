@@ -81,7 +81,14 @@ def test_a_simple_drawing_imports_hidden_missing_and_key_views_as_drawn():
     names = [p.name for p in model.parts]
     assert names == ["body", "head", "eye_l", "eye_r"]
     views = {v.name: v for v in model.key_views}
-    assert set(views) == {"front", "right", "back"}
+    # No left view drawn, and eye_l/eye_r pair up: the left view is the right one mirrored, sides swapped.
+    assert set(views) == {"front", "right", "back", "left"}
+    assert any("'left' is not drawn: made from 'right', mirrored" in w for w in result.warnings)
+    for i, name in enumerate(names):
+        j = names.index({"eye_l": "eye_r", "eye_r": "eye_l"}.get(name, name))
+        mirrored = views["right"].shapes[j] * [-1.0, 1.0]
+        assert np.abs(views["left"].shapes[i] - mirrored).max() < 1e-9 * model.height
+        assert views["left"].hidden[i] == views["right"].hidden[j]
     # Left out of a view: hidden there, with an inferred shape.
     assert views["right"].hidden[names.index("eye_l")]
     assert views["back"].hidden[names.index("eye_l")] and views["back"].hidden[names.index("eye_r")]

@@ -151,10 +151,12 @@ def test_a_model_failing_late_is_told_and_fails_the_batch(tmp_path, jobs):
     done = cli("export", a, b, c, "-o", out, "-j", jobs, limit_file_size=LIMIT)
     assert done.returncode == 1, done.stderr
     lines = done.stdout.splitlines()
-    assert len(lines) == 3, done.stdout
-    assert re.match(re.escape(f"{a} -> {out / 'a.glb'}: ") + r"\d+ cells", lines[0]), lines[0]
-    assert re.match(re.escape(f"{b} -> {out / 'b.glb'}: ") + r"\d+ cells", lines[1]), lines[1]
-    assert lines[2] == f"{c} -> {out / 'c.glb'}: failed, not written: cannot write {out / 'c.glb'}: File too large"
+    assert len(lines) == 5, done.stdout  # two summary lines for each written model, one for the failed one
+    assert re.match(re.escape(f"{a} -> {out / 'a.glb'}: ") + r"\d+\.\d\d MB; ", lines[0]), lines[0]
+    assert re.match(r"  \d+ cells", lines[1]), lines[1]
+    assert re.match(re.escape(f"{b} -> {out / 'b.glb'}: ") + r"\d+\.\d\d MB; ", lines[2]), lines[2]
+    assert re.match(r"  \d+ cells", lines[3]), lines[3]
+    assert lines[4] == f"{c} -> {out / 'c.glb'}: failed, not written: cannot write {out / 'c.glb'}: File too large"
     err = done.stderr.splitlines()
     assert err == [f"toon25d export: {c}: cannot write {out / 'c.glb'}: File too large",
                    f"toon25d export: 1 of 3 models failed; the 2 others were written and are kept "
@@ -171,7 +173,9 @@ def test_the_models_after_a_failure_are_still_exported(tmp_path):
     done = cli("export", c, a, b, "-o", out, limit_file_size=LIMIT)
     assert done.returncode == 1
     lines = done.stdout.splitlines()
-    assert [line.split(": ", 1)[1].startswith("failed, not written") for line in lines] == [True, False, False]
+    heads = [line for line in lines if not line.startswith("  ")]  # a written model's second line is indented
+    assert [line.split(": ", 1)[1].startswith("failed, not written") for line in heads] == [True, False, False]
+    assert len(lines) == 5 and lines[2].startswith("  ") and lines[4].startswith("  "), lines
     assert files_in(out) == ["a.glb", "b.glb"]
     assert "1 of 3 models failed" in done.stderr
 

@@ -47,10 +47,12 @@ def test_export_one_file_summary_and_inspect(tmp_path, model_file):
     done = cli("export", model_file, "-o", out)
     assert done.returncode == 0, done.stderr
     assert out.is_file() and out.read_bytes()[:4] == b"glTF"
-    line = done.stdout.strip()
-    # One summary line: cells, parts, morph targets, errors, size, time.
-    assert line.count("\n") == 0
-    assert re.search(r": \d+ cells", line), line  # 684 coarse cells, more where smooth mode needs extra nodes
+    # Two summary lines: the file, its size and how close it plays (in pixels); then cells, parts,
+    # morph targets, errors, size, time.
+    first, line = done.stdout.strip("\n").split("\n")
+    assert re.fullmatch(re.escape(f"{model_file} -> {out}: ") + r"\d+\.\d\d MB; on a character 1000 px tall, "
+                        r"every view checked within \d+(\.\d)? px of the model", first), first
+    assert re.match(r"  \d+ cells", line), line  # 684 coarse cells, more where smooth mode needs extra nodes
     for piece in ("2 parts", "morph targets", "2 key views", "correctives", "error max", "% of height", "MB", " s"):
         assert piece in line, piece
     assert done.stderr == ""  # not a terminal: no progress bar
@@ -75,10 +77,10 @@ def test_export_many_into_a_folder_in_parallel(tmp_path):
     done = cli("export", a, b, "-o", out, "-j", "2")
     assert done.returncode == 0, done.stderr
     assert files_in(out) == ["a.glb", "b.glb"]
-    lines = done.stdout.strip().splitlines()
-    # In input order, whatever finished first.
-    assert len(lines) == 2 and lines[0].startswith(str(a)) and lines[1].startswith(str(b))
-    assert "x 3 poses" in lines[1]
+    lines = done.stdout.strip("\n").splitlines()
+    # In input order, whatever finished first: each model's two summary lines together.
+    assert len(lines) == 4 and lines[0].startswith(f"{a} -> ") and lines[2].startswith(f"{b} -> "), lines
+    assert lines[1].startswith("  ") and lines[3].startswith("  ") and "x 3 poses" in lines[3]
     # The same bytes as a sequential export.
     seq = tmp_path / "seq"
     seq.mkdir()

@@ -316,9 +316,10 @@ def test_a_model_failing_late_leaves_the_good_one_written(tmp_path, how, jobs, r
     assert done.returncode == 1, done.stderr[-3000:]
     assert "Traceback" not in done.stderr, done.stderr[-3000:]
     lines = done.stdout.splitlines()
-    assert len(lines) == 2, done.stdout
+    assert len(lines) == 3, done.stdout  # the failed model's line, the good one's two summary lines
     assert lines[0] == f"{bad} -> {out}/bad.glb: failed, not written: {reason}"
     assert lines[1].startswith(f"{good} -> {out}/good.glb: "), lines[1]
+    assert lines[2].startswith("  ") and " cells" in lines[2], lines[2]
     assert f"toon25d export: {bad}: {reason}" in done.stderr.splitlines()
     assert done.stderr.splitlines()[-1] == (f"toon25d export: 1 of 2 models failed; the other one was written "
                                             f"and is kept (a whole file): {out}/good.glb")

@@ -122,7 +122,8 @@ def test_errors_are_one_located_line_and_write_nothing(tmp_path):
     for args, message in (
             ((tmp_path / "missing.glb", "-o", tmp_path / "x.html"), "missing.glb: no such file"),
             ((sample_glb("chick"), "-o", tmp_path / "x.png"), "the page must be an .html file"),
-            ((sample_glb("chick"), "-o", tmp_path / "nofolder" / "x.html"), "no folder"),
+            # A missing folder is made (tests/test_artist_messages.py); a file in its place is refused.
+            ((sample_glb("chick"), "-o", tmp_path / "bad.glb" / "x.html"), "is a file, not a folder"),
             ((sample_glb("chick"), "-o", tmp_path / "x.html", "--port", "9"), "--port and --for are for --serve"),
             ((sample_glb("chick"), "--serve", "--embed"), "--embed is for -o")):
         res = run(*args)
