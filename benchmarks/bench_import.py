@@ -10,7 +10,13 @@ It measures, best and median of --repeat runs each:
 * ``import`` of the same drawing with every ``data-toon25d-*`` mesh attribute
   stripped, so every part is meshed and every view matched from the outlines alone
   (what a drawing made by hand costs at that size);
-* ``import`` of the hand-made sample drawing (pebble: 15 parts, 4 views).
+* ``import`` of the hand-made sample drawing (pebble: 15 parts, 4 views);
+* ``import`` of the parade drawing with every part outlined, as cartoonists draw (issue 20):
+  each of its 216 shapes given a dark stroke of 1/100 of the character's height (2.6 units on
+  its 260-unit height, a 2-3 px outline) with round joins, with the kept meshes and from the
+  outlines alone. ``stroked_line_art_warnings`` counts the import's warnings that name strokes
+  (one, "strokes are not drawn", while line art is not built: those figures are of an import
+  that drops the outlines).
 
 Figures (the project's 2-core machine, Xeon; load 1.4, best of 3):
 
@@ -21,6 +27,11 @@ Figures (the project's 2-core machine, Xeon; load 1.4, best of 3):
                                                                        goal < 2 s   met
   import pebble (hand drawn, 15 parts)  1.90 s (4,337 triangles: meshes refined until every
                                         view's outline is within 0.25% of the height; 0.23%)
+
+With every part outlined (commit e7e9bd8, line art not built: the strokes are dropped with one
+warning), measured on a machine at load 12.9 (2 cores), best of 1, beside the rows above in the
+same run: kept meshes 3.62 s (unstroked 4.06 s), outlines only 8.78 s (unstroked 12.04 s); the
+outlines cost nothing yet. Rerun on a quiet machine once line art lands.
 """
 import argparse
 import json
@@ -34,6 +45,10 @@ from toon25d.authoring.export_svg import export_svg
 from toon25d.core import read_model
 
 HERE = os.path.dirname(os.path.abspath(__file__))
+# The outline's width as a share of the character's height: 2.6 units on parade's 260, the 2-3 px
+# outline of a drawing some 250 px tall (issue 20's frog).
+STROKE_SHARE = 0.01
+STROKE_COLOR = "#1f2d16"
 REPO = os.path.dirname(HERE)
 
 
@@ -44,6 +59,12 @@ def timed(fn, repeat):
         out = fn()
         times.append(time.perf_counter() - t)
     return out, min(times), statistics.median(times)
+
+
+def stroked(data, width):
+    """The drawing with every part's shape outlined: a stroke of `width` user units, round joins."""
+    extra = f";stroke:{STROKE_COLOR};stroke-width:{width:.4g};stroke-linejoin:round".encode()
+    return re.sub(rb'(<path [^>]*?style="[^"]*)"', lambda m: m.group(1) + extra + b'"', data)
 
 
 def main(argv=None):
@@ -58,11 +79,17 @@ def main(argv=None):
     bare_result, bare_best, bare_med = timed(lambda: import_drawing(bare), max(1, args.repeat // 2))
     pebble = os.path.join(REPO, "samples", "drawings", "pebble.svg")
     peb, peb_best, peb_med = timed(lambda: import_drawing(pebble), max(1, args.repeat // 2))
+    lined = stroked(data, STROKE_SHARE * model.height)
+    lined_bare = stroked(bare, STROKE_SHARE * model.height)
+    lined_result, lined_best, lined_med = timed(lambda: import_drawing(lined), max(1, args.repeat // 2))
+    _, lined_bare_best, lined_bare_med = timed(lambda: import_drawing(lined_bare), max(1, args.repeat // 2))
     rows = {
         "export_svg_parade_s": (svg_best, svg_med),
         "import_parade_kept_meshes_s": (imp_best, imp_med),
         "import_parade_outlines_only_s": (bare_best, bare_med),
         "import_pebble_s": (peb_best, peb_med),
+        "import_parade_stroked_kept_meshes_s": (lined_best, lined_med),
+        "import_parade_stroked_outlines_only_s": (lined_bare_best, lined_bare_med),
     }
     extra = {
         "parade_svg_bytes": len(data),
@@ -72,6 +99,8 @@ def main(argv=None):
         "outlines_only_outline_distance": bare_result.outline_distance,
         "pebble_triangles": sum(len(p.triangles) for p in peb.model.parts),
         "pebble_outline_distance": peb.outline_distance,
+        "stroked_shapes": lined.count(b"stroke:" + STROKE_COLOR.encode()),
+        "stroked_line_art_warnings": sum("stroke" in w for w in lined_result.warnings),
         "load_average": os.getloadavg()[0],
     }
     if args.json:
@@ -83,7 +112,9 @@ def main(argv=None):
         print(f"{name:<34} {value}")
     print("goal: a drawing of the largest sample's size imported in under 2 s "
           f"({'met' if imp_best < 2 else 'NOT met'} with kept meshes, "
-          f"{'met' if bare_best < 2 else 'NOT met'} from outlines alone)")
+          f"{'met' if bare_best < 2 else 'NOT met'} from outlines alone; with every part outlined "
+          f"{'met' if lined_best < 2 else 'NOT met'} with kept meshes, "
+          f"{'met' if lined_bare_best < 2 else 'NOT met'} from outlines alone)")
     return 0
 
 
