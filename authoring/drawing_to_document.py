@@ -1103,9 +1103,9 @@ def _infer_missing(c, pose, views, part_names, geometry, p, base_parts):
             # point in this view is on the side that faces it, where it would be seen.
             nearer = float((rotations[j] @ anchor_3d)[2]) / height
             left_out = InferredPart(pose.views[j].name, name, pose.name if c.d.posed else None,
-                                    pose.views[near].name, nearer > FACING_DEPTH)
+                                    pose.views[near].name, nearer > FACING_DEPTH, pose.views[j].mirror_of)
             c.inferred.append(left_out)
-            if left_out.facing:
+            if left_out.likely_forgotten:
                 c.warnings.append(f"{left_out.where()} leaves out part {name!r}, though its place (from the views "
                                   f"that draw it) is {100 * nearer:.0f}% of the height in front of the turning "
                                   f"point, on the side that faces this view: hidden there, shaped as in view "
@@ -1130,13 +1130,20 @@ class InferredPart(tuple):
     shape_view : str
         The drawn view (of the same pose) whose shape it takes.
     facing : bool
-        Whether its anchor lies on the side that faces the view (`FACING_DEPTH`): likely a mistake.
+        Whether its anchor lies on the side that faces the view (`FACING_DEPTH`).
+    mirror_of : str or None
+        The drawn view that this view is made from, mirrored, where the drawing has no such layer.
     """
 
-    def __new__(cls, view, part, pose, shape_view, facing):
+    def __new__(cls, view, part, pose, shape_view, facing, mirror_of=None):
         self = super().__new__(cls, (view, part))
-        self.pose, self.shape_view, self.facing = pose, shape_view, bool(facing)
+        self.pose, self.shape_view, self.facing, self.mirror_of = pose, shape_view, bool(facing), mirror_of
         return self
+
+    @property
+    def likely_forgotten(self):
+        """Left out on the side the view faces, of a drawn view (a mirrored one follows its source's warning)."""
+        return self.facing and self.mirror_of is None
 
     @property
     def view(self):
@@ -1147,8 +1154,10 @@ class InferredPart(tuple):
         return self[1]
 
     def where(self):
-        """``view 'back'``, or ``pose 'walk' > view 'back'`` in a posed drawing."""
-        return (f"pose {self.pose!r} > " if self.pose is not None else "") + f"view {self.view!r}"
+        """``view 'back'``, ``pose 'walk' > view 'back'`` in a posed drawing, ``view 'left' (mirrored from
+        'right')`` for a view made by mirroring."""
+        mirrored = f" (mirrored from {self.mirror_of!r})" if self.mirror_of is not None else ""
+        return (f"pose {self.pose!r} > " if self.pose is not None else "") + f"view {self.view!r}{mirrored}"
 
 
 def _stack_as_drawn(c, pose, p, views, part_names, geometry, base_parts, height):

@@ -60,7 +60,7 @@ def run(args):
     except DrawingError as e:
         # What was found before the import stopped helps as much as when it succeeds (a spin warning
         # names the view whose match then failed).
-        print_warnings(e.warnings, "toon25d import: warning: ")
+        print_warnings(e.warnings, "toon25d import: ")
         for problem in e.problems:
             print(problem, file=sys.stderr)
         raise UserError(f"{len(e.problems)} problem{'s' if len(e.problems) != 1 else ''} in {args.drawing}; "
@@ -70,7 +70,7 @@ def run(args):
         raise UserError(f"{args.drawing}: {e}; nothing written") from None
     except OSError as e:
         raise UserError(f"{args.drawing}: {e.strerror or e}") from None
-    print_warnings(result.warnings, "toon25d import: warning: ")
+    print_warnings(result.warnings, "toon25d import: ")
     for line in left_out_notes(result.inferred):
         print(f"toon25d import: note: {line}", file=sys.stderr)
     write_bytes_atomically(args.output, document_json(result.document).encode("utf-8"))
@@ -83,8 +83,9 @@ def left_out_notes(inferred):
 
     A part left out of a view is hidden there, shaped as in the nearest view that draws it and
     placed where its 3D anchor projects. That is the way to draw a part the view does not show,
-    so it is a note, not a warning; a part left out on the side that faces the view is likely
-    forgotten, and the importer warns about it instead (`InferredPart.facing`), so it is not here.
+    so it is a note, not a warning; a part left out on the side that faces a drawn view is likely
+    forgotten, and the importer warns about it instead (`InferredPart.likely_forgotten`), so it is
+    not here.
 
     Parameters
     ----------
@@ -100,7 +101,7 @@ def left_out_notes(inferred):
     """
     views = {}
     for item in inferred:
-        if not item.facing:
+        if not item.likely_forgotten:
             views.setdefault(item.where(), []).append(item)
     lines = []
     for where, items in views.items():

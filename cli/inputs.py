@@ -13,6 +13,9 @@ import sys
 from toon25d.core import ModelError, read_model
 from toon25d.errors import UserError
 
+# How the importer marks a warning that is only a note (`print_warnings`).
+NOTE = "note: "
+
 
 def is_drawing(path):
     """Whether a path names an SVG drawing (imported before use)."""
@@ -69,9 +72,9 @@ def read_source_and_distance(path, import_options=None):
         try:
             result = import_drawing(path, import_options)
         except DrawingError as e:
-            print_warnings(e.warnings, f"toon25d: {path}: warning: ")
+            print_warnings(e.warnings, f"toon25d: {path}: ")
             raise UserError(str(e)) from None
-        print_warnings(result.warnings, f"toon25d: {path}: warning: ")
+        print_warnings(result.warnings, f"toon25d: {path}: ")
         return result.model, result.outline_distance
     try:
         return read_model(path), None
@@ -80,19 +83,27 @@ def read_source_and_distance(path, import_options=None):
 
 
 def print_warnings(warnings, prefix):
-    """Print an import's warnings to stderr, each once, in the order found.
+    """Print an import's warnings to stderr, each once, then its notes.
 
-    The importer says each thing once; this keeps a repeated line (the same text about the same
-    element) from reaching the artist twice whatever step repeated it.
+    The importer gives a note (what it did on its own, nothing to fix: a view made mirrored, a
+    stacking order kept as drawn) as a warning that starts with ``note: ``; it is printed as a
+    note, after the warnings, which may need the artist. The importer says each thing once; the
+    check here keeps a repeated line (the same text about the same element) from reaching the
+    artist twice whatever step repeated it.
 
     Parameters
     ----------
     warnings : iterable of str
     prefix : str
-        Put before each line (``toon25d import: warning: ``).
+        Put before ``warning: `` or ``note: `` on each line (``toon25d import: ``).
     """
-    for warning in dict.fromkeys(warnings):
-        print(f"{prefix}{warning}", file=sys.stderr)
+    unique = list(dict.fromkeys(warnings))
+    for warning in unique:
+        if not warning.startswith(NOTE):
+            print(f"{prefix}warning: {warning}", file=sys.stderr)
+    for warning in unique:
+        if warning.startswith(NOTE):
+            print(f"{prefix}{warning}", file=sys.stderr)
 
 
 def load_file(path):

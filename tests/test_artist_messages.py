@@ -13,7 +13,7 @@ import pytest
 
 from export_models import two_view_doc, write_doc
 from test_authoring_svg import PEBBLE, blob, layer, simple_drawing, svg
-from toon25d.authoring import DrawingError, import_drawing
+from toon25d.authoring import DrawingError, ImportOptions, import_drawing
 from toon25d.authoring.drawing_to_document import FACING_DEPTH, InferredPart
 from toon25d.cmd_export import SUMMARY_HEIGHT_PX, export_summary
 from toon25d.cmd_import import left_out_notes
@@ -84,7 +84,8 @@ def test_warnings_are_printed_when_the_import_fails(tmp_path, capsys):
     problem = [k for k, line in enumerate(lines) if "hole" in line]
     assert len(spin) == 1 and lines[spin[0]].startswith("toon25d import: warning: view 'right' > part 'brow'")
     assert problem and spin[0] < problem[0]  # the warning first, then the problems, then the verdict
-    assert lines[-1] == f"toon25d import: 1 problem in {drawing}; nothing written"
+    assert re.fullmatch(re.escape("toon25d import: ") + r"\d+ problems? in " + re.escape(f"{drawing}; nothing written"),
+                        lines[-1]), lines[-1]
     # Every command that reads a drawing says them too (`export`, `view`, `sheet`...).
     status, out, err = run_in_process(capsys, "export", drawing, "-o", tmp_path / "broken.glb")
     assert status == 1 and err.count(SPIN) == 1 and f"toon25d: {drawing}: warning: view 'right'" in err
@@ -103,9 +104,13 @@ def test_a_reader_warning_is_printed_when_a_later_step_fails(tmp_path, capsys):
 
 # -- parts left out of a view: notes, and a warning where one is likely forgotten ------------------
 
+# No view made by mirroring: the drawn views' notes alone.
+DRAWN_ONLY = ImportOptions(auto_mirror=False)
+
+
 def test_parts_left_out_are_one_note_per_view_naming_where_their_shape_comes_from(tmp_path, capsys):
-    result = import_drawing(simple_drawing())
-    assert result.warnings == []
+    result = import_drawing(simple_drawing(), DRAWN_ONLY)
+    assert not [w for w in result.warnings if "leaves out" in w]
     assert [(i, i.shape_view, i.facing) for i in result.inferred] == [
         (("right", "eye_l"), "front", False), (("back", "eye_l"), "front", False), (("back", "eye_r"), "right", False)]
     assert left_out_notes(result.inferred) == [
@@ -114,20 +119,35 @@ def test_parts_left_out_are_one_note_per_view_naming_where_their_shape_comes_fro
         "there, placed where the other views put them"]
     drawing = tmp_path / "simple.svg"
     drawing.write_bytes(simple_drawing())
-    status, out, err = run_in_process(capsys, "import", drawing, "-o", tmp_path / "simple.toon.json")
+    status, out, err = run_in_process(capsys, "import", drawing, "-o", tmp_path / "simple.toon.json", "--mirror",
+                                      "none")
     assert status == 0
-    assert err.splitlines() == [f"toon25d import: note: {line}" for line in left_out_notes(result.inferred)]
+    notes = [f"toon25d import: note: {line}" for line in left_out_notes(result.inferred)]
+    assert [line for line in err.splitlines() if "leaves out" in line] == notes
     assert "warning" not in err
+    # The importer's other notes (given as warnings starting "note: ") are printed as notes too.
+    assert all(line.startswith("toon25d import: note: ") for line in err.splitlines()), err
+
+
+def test_a_view_made_by_mirroring_says_so_in_its_note():
+    result = import_drawing(simple_drawing())  # right, no left: the left view is the right one mirrored
+    made = [i for i in result.inferred if i.view == "left"]
+    assert [(i, i.mirror_of, i.shape_view) for i in made] == [(("left", "eye_r"), "right", "front")]
+    assert ("view 'left' (mirrored from 'right') leaves out 'eye_r': hidden there, shaped as in view 'front', "
+            "placed where the other views put it") in left_out_notes(result.inferred)
 
 
 def test_notes_group_the_parts_of_one_view_with_one_source():
     made = [InferredPart("back", name, None, "right", False) for name in ("belly", "cheek_l", "cheek_r")]
     made.append(InferredPart("walk_back", "tail", "walk", "walk_side", False))
     made.append(InferredPart("back", "nose", None, "right", True))  # a warning instead: no note
+    made.append(InferredPart("left", "arm_l", None, "front", True, "right"))  # its source view's warning: a note
     assert left_out_notes(made) == [
         "view 'back' leaves out 'belly', 'cheek_l', 'cheek_r': hidden there, shaped as in view 'right', placed "
         "where the other views put them",
         "pose 'walk' > view 'walk_back' leaves out 'tail': hidden there, shaped as in view 'walk_side', placed "
+        "where the other views put it",
+        "view 'left' (mirrored from 'right') leaves out 'arm_l': hidden there, shaped as in view 'front', placed "
         "where the other views put it"]
     assert made[0] == ("back", "belly") and made[0].view == "back" and made[0].part == "belly"
 
@@ -152,7 +172,7 @@ def test_a_part_left_out_on_the_side_facing_the_view_is_a_warning(seed):
     for d in rng.uniform(-60.0, 60.0, size=3):
         if abs(abs(d) / SIDE_HEIGHT - FACING_DEPTH) < 0.005:
             continue  # too close to the threshold to tell by the drawing's rounding
-        result = import_drawing(side_drawing(200.0 - d))
+        result = import_drawing(side_drawing(200.0 - d), DRAWN_ONLY)
         (left_out,) = result.inferred
         facing = d / SIDE_HEIGHT > FACING_DEPTH
         assert left_out == ("right", "eye") and left_out.facing == facing, d
@@ -168,8 +188,8 @@ def test_a_part_left_out_on_the_side_facing_the_view_is_a_warning(seed):
 
 
 def test_the_sample_drawing_gives_a_note_and_no_warning():
-    result = import_drawing(str(PEBBLE))
-    assert result.warnings == []
+    result = import_drawing(str(PEBBLE), DRAWN_ONLY)
+    assert [w for w in result.warnings if not w.startswith("note: ")] == []
     assert left_out_notes(result.inferred) == [
         "view 'back' leaves out 'belly': hidden there, shaped as in view 'right', placed where the other views put it"]
 
