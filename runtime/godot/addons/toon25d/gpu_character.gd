@@ -109,6 +109,14 @@ static func _mesh(data) -> ArrayMesh:
 		vertices[v] = Vector3(data.mesh_rest[v].x, data.mesh_rest[v].y, 0.0)
 		uv[v] = Vector2(part, data.mesh_info[4 * v + 1])
 		uv2[v] = Vector2(data.gpu_part_offset[part], data.mesh_info[4 * v + 2])
+	# The vertex colors (COLOR_0; white where a part has none) in sRGB: a mesh keeps 8 bits a
+	# channel, which in linear would band a dark gradient by several levels. Data saved by an
+	# older addon has none: the shaders then see white.
+	var colors := PackedColorArray()
+	if data.mesh_colors.size() == n:
+		colors.resize(n)
+		for v in range(n):
+			colors[v] = data.mesh_colors[v].linear_to_srgb()
 	var blending := PackedInt32Array()
 	var idx: PackedInt32Array = data.mesh_indices
 	for f in range(0, idx.size(), 3):
@@ -123,6 +131,8 @@ static func _mesh(data) -> ArrayMesh:
 		arrays[Mesh.ARRAY_VERTEX] = vertices
 		arrays[Mesh.ARRAY_TEX_UV] = uv
 		arrays[Mesh.ARRAY_TEX_UV2] = uv2
+		if colors.size() == n:
+			arrays[Mesh.ARRAY_COLOR] = colors
 		arrays[Mesh.ARRAY_INDEX] = indices
 		mesh.add_surface_from_arrays(Mesh.PRIMITIVE_TRIANGLES, arrays)
 	return mesh

@@ -72,6 +72,11 @@ const MAX_GPU_TARGETS = 64
 @export var mesh_rest: PackedVector2Array
 @export var mesh_info: PackedInt32Array
 @export var mesh_indices: PackedInt32Array
+## Per vertex: the mesh's COLOR_0 (linear RGBA, alpha 1 for a VEC3), which the part's
+## color multiplies (glTF's base color factor times COLOR_0); white where a part has none.
+@export var mesh_colors: PackedColorArray
+## Whether each part's mesh has COLOR_0.
+@export var part_vertex_colors: PackedByteArray
 ## Morph deltas, 4 floats a texel (see the class description).
 @export var mesh_deltas: PackedFloat32Array
 ## The GPU table (see the class description) and its layout.
@@ -335,7 +340,9 @@ func _set_meshes(gltf: Dictionary, bin: PackedByteArray, t: Dictionary) -> Strin
 	mesh_info = PackedInt32Array()
 	mesh_indices = PackedInt32Array()
 	mesh_deltas = PackedFloat32Array()
+	mesh_colors = PackedColorArray()
 	part_blends = PackedByteArray()
+	part_vertex_colors = PackedByteArray()
 	var reach: float = 0.0
 	for i in range(part_names.size()):
 		var where: String = "part %s" % part_names[i]
@@ -345,6 +352,7 @@ func _set_meshes(gltf: Dictionary, bin: PackedByteArray, t: Dictionary) -> Strin
 		var node: Dictionary = nodes[node_index]
 		if not node.has("mesh"):
 			part_blends.append(0)
+			part_vertex_colors.append(0)
 			continue
 		var mi: int = int(node["mesh"])
 		if mi < 0 or mi >= meshes.size() or meshes[mi].get("primitives", []).size() != 1:
@@ -360,6 +368,11 @@ func _set_meshes(gltf: Dictionary, bin: PackedByteArray, t: Dictionary) -> Strin
 		if pos == null or idx == null:
 			return "%s: its POSITION or indices accessor is missing or out of its buffer" % where
 		var n: int = pos.size() / 3
+		var vertex_colors: Variant = _vertex_colors(gltf, bin, prim, n)
+		if vertex_colors is String:
+			return "%s: %s" % [where, vertex_colors]
+		var colored: bool = vertex_colors is PackedColorArray
+		part_vertex_colors.append(1 if colored else 0)
 		var targets: Array = prim.get("targets", [])
 		var n_targets: int = target_counts[i]
 		if targets.size() != n_targets:
@@ -378,6 +391,7 @@ func _set_meshes(gltf: Dictionary, bin: PackedByteArray, t: Dictionary) -> Strin
 			if not (is_finite(x) and is_finite(y)):
 				return "%s: vertex %d is not a finite number" % [where, v]
 			mesh_rest.append(Vector2(x, y))
+			mesh_colors.append(vertex_colors[v] if colored else Color.WHITE)
 			mesh_info.append(i)
 			mesh_info.append(mesh_deltas.size() / 4)
 			mesh_info.append(n_targets)
@@ -408,6 +422,42 @@ func _set_meshes(gltf: Dictionary, bin: PackedByteArray, t: Dictionary) -> Strin
 			mesh_indices.append(v0 + j)
 	bounds = _table_bounds(reach)
 	return ""
+
+
+# A primitive's COLOR_0 as n Colors (linear RGBA, alpha 1 for a VEC3), null without one, or a
+# String saying what is wrong (the Python loader's checks: VEC3 or VEC4 of floats or normalized
+# unsigned bytes or shorts, one per vertex, in 0..1).
+static func _vertex_colors(
+	gltf: Dictionary, bin: PackedByteArray, prim: Dictionary, n: int
+) -> Variant:
+	var attributes: Dictionary = prim.get("attributes", {})
+	if not attributes.has("COLOR_0"):
+		return null
+	var index: int = int(attributes["COLOR_0"])
+	var accessors: Array = gltf.get("accessors", [])
+	if index < 0 or index >= accessors.size():
+		return "its COLOR_0 accessor %d does not exist" % index
+	var acc: Dictionary = accessors[index]
+	var comps: int = 3 if str(acc.get("type", "")) == "VEC3" else 4
+	var ctype: int = int(acc.get("componentType", 0))
+	if not ["VEC3", "VEC4"].has(str(acc.get("type", ""))) or int(acc.get("count", 0)) != n:
+		return "its COLOR_0 is not one VEC3 or VEC4 per vertex"
+	if ctype != 5126 and not ((ctype == 5121 or ctype == 5123) and acc.get("normalized", false)):
+		return "its COLOR_0 is neither floats nor normalized unsigned bytes or shorts"
+	var values: Variant = TablesLoader.decode(gltf, bin, index)
+	if values == null or values.size() != n * comps:
+		return "its COLOR_0 accessor is out of its buffer"
+	var out := PackedColorArray()
+	out.resize(n)
+	for v in range(n):
+		var c := Color(1.0, 1.0, 1.0, 1.0)
+		for k in range(comps):
+			var x: float = values[comps * v + k]
+			if not (x >= -1e-6 and x <= 1.0 + 1e-6):
+				return "its COLOR_0 must lie in 0..1"
+			c[k] = clampf(x, 0.0, 1.0)
+		out[v] = c
+	return out
 
 
 # A box around every part's anchor at every cell, grown by the farthest a vertex reaches.

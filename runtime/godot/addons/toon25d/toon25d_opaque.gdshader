@@ -16,6 +16,5 @@ void vertex() {
 }
 
 void fragment() {
-	// The table is sRGB: the Compatibility renderer draws in sRGB, the others in linear.
-	ALBEDO = OUTPUT_IS_SRGB ? clamp(v_color.rgb, 0.0, 1.0) : srgb_to_linear(v_color.rgb);
+	ALBEDO = part_albedo(v_color.rgb, COLOR.rgb);
 }

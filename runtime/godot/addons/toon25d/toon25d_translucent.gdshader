@@ -16,7 +16,6 @@ void vertex() {
 }
 
 void fragment() {
-	// The table is sRGB: the Compatibility renderer draws in sRGB, the others in linear.
-	ALBEDO = OUTPUT_IS_SRGB ? clamp(v_color.rgb, 0.0, 1.0) : srgb_to_linear(v_color.rgb);
-	ALPHA = clamp(v_color.a, 0.0, 1.0);
+	ALBEDO = part_albedo(v_color.rgb, COLOR.rgb);
+	ALPHA = clamp(v_color.a, 0.0, 1.0) * clamp(COLOR.a, 0.0, 1.0);
 }

@@ -1,10 +1,12 @@
 // toon25d's GPU renderer: the view tables blended in the vertex shader (Godot 4).
 //
 // One mesh holds every part (Toon25DData's mesh_* arrays): UV = (part, first delta texel),
-// UV2 = (the part's first table texel in a record, its morph target count). Per vertex:
+// UV2 = (the part's first table texel in a record, its morph target count), COLOR = the
+// vertex's COLOR_0 (as sRGB; white for a part without one). Per vertex:
 // the cells of the view (limited: the nearest; smooth: the 4 or 8 multilinear neighbours),
 // the two poses around the time, the blend of the part's table entries (translation,
-// weights and color linearly, the roll on the circle), the morph, the roll and the place.
+// weights and color linearly, the roll on the circle), the morph, the roll and the place;
+// the fragment's color is the blended table color times the vertex color (COLOR_0).
 // The same rules as view_table.gd (docs/file-format.md sections 2, 3 and 5), in float32.
 //
 // The CPU sets `view` once per frame (Toon25DCharacter: canonical yaw, pitch, roll and the
@@ -123,6 +125,22 @@ vec3 axis_neighbours(int a, float angle) {
 vec3 srgb_to_linear(vec3 c) {
 	c = clamp(c, 0.0, 1.0);
 	return mix(c / 12.92, pow((c + 0.055) / 1.055, vec3(2.4)), step(vec3(0.04045), c));
+}
+
+vec3 linear_to_srgb(vec3 c) {
+	c = clamp(c, 0.0, 1.0);
+	return mix(c * 12.92, 1.055 * pow(c, vec3(1.0 / 2.4)) - 0.055, step(vec3(0.0031308), c));
+}
+
+// The albedo of a part's fragment: its table color (sRGB) times its vertex color, as glTF's
+// base color factor times COLOR_0 (linear). The mesh holds COLOR_0 in sRGB (gpu_character.gd:
+// 8 bits a channel), interpolated as sRGB; white where the part has none, which keeps the
+// table's color exactly. The Compatibility renderer draws in sRGB, the others in linear.
+vec3 part_albedo(vec3 table_srgb, vec3 vertex_srgb) {
+	bool white = all(greaterThanEqual(vertex_srgb, vec3(1.0)));
+	vec3 lit = srgb_to_linear(table_srgb) * (white ? vec3(1.0) : srgb_to_linear(vertex_srgb));
+	if (!OUTPUT_IS_SRGB) { return lit; }
+	return white ? clamp(table_srgb, 0.0, 1.0) : linear_to_srgb(lit);
 }
 
 // The part's placed vertex (character space) and its color, blended over cells and poses.

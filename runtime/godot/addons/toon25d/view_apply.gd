@@ -3,16 +3,17 @@
 # bind() finds the part nodes of an imported character (under its model root, the
 # node made from the file's root node), gives every part its own copy of its
 # material (so two instances of one character can show different colors), and
-# caches the blend-shape properties; apply() sets, per part, the node's
-# translation and roll (its transform), its visibility (hidden parts are made
-# invisible rather than scaled to 0, which engines dislike), its morph weights
-# and its material color, and the root's in-plane roll when the file does not
-# bake roll.
+# caches the blend-shape properties (a part whose material takes its albedo from
+# linear vertex colors also gets its own mesh, them in sRGB: srgb_colors_mesh);
+# apply() sets, per part, the node's translation and roll (its transform), its
+# visibility (hidden parts are made invisible rather than scaled to 0, which engines
+# dislike), its morph weights and its material color, and the root's in-plane roll
+# when the file does not bake roll.
 #
 # Like view_table.gd it has no `extends` and parses in Godot 3 and Godot 4: it
 # only uses node API that both engines have under the same names (transform,
 # visible, material_override, the "blend_shapes/<name>" properties, Basis,
-# Vector3, Color). The Godot 3 tests run it on imported files.
+# Vector3, Color, ArrayMesh's surface arrays). The Godot 3 tests run it on imported files.
 
 const Z_AXIS = Vector3(0.0, 0.0, 1.0)
 
@@ -61,6 +62,14 @@ static func bind(model_root, tables: Dictionary, own_materials: bool) -> Diction
 				material = null
 			if material != null and own_materials:
 				material = material.duplicate()
+				if (
+					material.get("vertex_color_use_as_albedo")
+					and not material.get("vertex_color_is_srgb")
+					and mesh.surface_get_format(0) & Mesh.ARRAY_FORMAT_COLOR
+				):
+					node.set("mesh", srgb_colors_mesh(mesh))
+					mesh = node.get("mesh")
+					material.set("vertex_color_is_srgb", true)
 				node.set("material_override", material)
 		parts.append(node)
 		shapes.append(props)
@@ -75,6 +84,35 @@ static func bind(model_root, tables: Dictionary, own_materials: bool) -> Diction
 		"set_by_index": set_by_index,
 		"materials": materials,
 	}
+
+
+# A copy of an imported part mesh with its vertex colors (COLOR_0, linear) in sRGB, for a
+# material with vertex_color_is_srgb: Godot's import keeps them linear, which the
+# Compatibility renderer (it draws in sRGB) shows as if they were sRGB, too dark; as sRGB
+# every renderer shows them right (the others convert them to linear), and the mesh's 8 bits
+# a channel band a dark gradient less. Blend shapes (names, mode) and the material stay.
+static func srgb_colors_mesh(mesh):
+	var arrays: Array = mesh.surface_get_arrays(0)
+	var colors = arrays[Mesh.ARRAY_COLOR]
+	for v in range(colors.size()):
+		var c: Color = colors[v]
+		colors[v] = Color(srgb(c.r), srgb(c.g), srgb(c.b), c.a)
+	arrays[Mesh.ARRAY_COLOR] = colors
+	var out = ArrayMesh.new()
+	for t in range(mesh.get_blend_shape_count()):
+		out.add_blend_shape(mesh.get_blend_shape_name(t))
+	out.blend_shape_mode = mesh.blend_shape_mode
+	out.add_surface_from_arrays(
+		Mesh.PRIMITIVE_TRIANGLES, arrays, mesh.surface_get_blend_shape_arrays(0)
+	)
+	out.surface_set_material(0, mesh.surface_get_material(0))
+	return out
+
+
+# sRGB of a linear value in 0..1 (docs/file-format.md's conversion, inverted).
+static func srgb(x: float) -> float:
+	x = clamp(x, 0.0, 1.0)
+	return x * 12.92 if x <= 0.0031308 else 1.055 * pow(x, 1.0 / 2.4) - 0.055
 
 
 # Sets every part from a view (view_table.evaluate's Dictionary).
