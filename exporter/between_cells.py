@@ -16,6 +16,11 @@ a visible part's vertex as the player blends it from the file's float32 values
 summed; the angle as the sum of (cos, sin)) from the exact solver's, as a
 fraction of the model height. Posed models: every pose at its own time.
 
+Also measured: how wide smooth mode fades a part in or out (`fade_width`). The solver cuts a
+part that a key view hides at one view (no ghost), but a player blends the alpha of the cells
+around a view, so the part fades across the whole interval its visibility steps over; the widest
+such interval of the grid (degrees) is reported, with its part and where.
+
 Cost: one exact solve per view and a few small products; 128 views of the
 largest sample take about 0.1 s of a 1.3 s export.
 """
@@ -77,6 +82,85 @@ def smooth_cells(grid, views):
     return np.stack(cells, axis=1), np.stack(weights, axis=1)
 
 
+def visibility_steps(shown, yaw, pitch, pole):
+    """Where a part's visibility steps between neighbouring nodes of a (yaw, pitch) grid.
+
+    Every player blends the alpha of the cells around a view, so a part shown at one node and
+    hidden at the next fades across that whole interval (the exact solver cuts it at one point):
+    the interval's width is how wide the fade is. Only the band the between-cell check samples
+    counts (more than `pole` degrees from pitch +-90, where yaw turns into roll).
+
+    Parameters
+    ----------
+    shown : (Ny, Np, P) bool array
+        Whether each part is shown at each node (yaw major).
+    yaw : (Ny,) array
+        The wrapping yaw nodes, degrees, increasing.
+    pitch : (Np,) array
+        The pitch nodes, degrees, increasing.
+    pole : float
+
+    Returns
+    -------
+    yaw_steps : (Ny, Np, P) bool array
+        Part i steps over the yaw interval from node a to node a + 1 (the last to the first) at pitch node b.
+    yaw_widths : (Ny,) array
+        Those intervals' widths, degrees.
+    pitch_steps : (Ny, Np - 1, P) bool array
+        Part i steps over the pitch interval from node b to node b + 1 at yaw node a.
+    pitch_widths : (Np - 1,) array
+    """
+    yaw, pitch = np.asarray(yaw, dtype=float), np.asarray(pitch, dtype=float)
+    yaw_widths = np.diff(np.append(yaw, yaw[0] + 360.0))
+    pitch_widths = np.diff(pitch)
+    band = np.abs(pitch) <= 90.0 - pole
+    yaw_steps = (shown != np.roll(shown, -1, axis=0)) & band[None, :, None]
+    overlaps = (pitch[1:] > -90.0 + pole) & (pitch[:-1] < 90.0 - pole)
+    pitch_steps = (shown[:, 1:] != shown[:, :-1]) & overlaps[None, :, None]
+    return yaw_steps, yaw_widths, pitch_steps, pitch_widths
+
+
+def fade_width(bake, pole):
+    """The widest interval of a bake's grid across which smooth mode fades a part in or out.
+
+    Parameters
+    ----------
+    bake : toon25d.exporter.bake.Bake
+    pole : float
+        As `visibility_steps`.
+
+    Returns
+    -------
+    width : float
+        Degrees; 0 where no part's visibility steps between neighbouring cells.
+    part : str or None
+        The part of the widest.
+    view : list of 3 float or None
+        The middle of that interval (yaw, pitch, roll).
+    """
+    grid = bake.grid
+    yaw, pitch, roll = grid.yaw.values, grid.pitch.values, grid.roll.values
+    best, part, view = 0.0, None, None
+    for pose in bake.poses:
+        visible = pose.visible.reshape(grid.yaw.count, grid.pitch.count, grid.roll.count, -1)
+        for r in range(grid.roll.count):
+            ys, yw, ps, pw = visibility_steps(visible[:, :, r], yaw, pitch, pole)
+            for steps, widths, axis in ((ys, yw, 0), (ps, pw, 1)):
+                if not steps.any():
+                    continue
+                at = np.argwhere(steps)  # (m, 3): yaw node, pitch node, part
+                w = widths[at[:, axis]]
+                n = int(np.argmax(w))
+                if w[n] > best:
+                    a, b, i = at[n]
+                    mid = [float(yaw[a]), float(pitch[b]), float(roll[r])]
+                    mid[axis] += float(w[n]) / 2.0
+                    best, part = float(w[n]), bake.parts[i].name
+                    view = [round(float((x + 180.0) % 360.0 - 180.0), 2) if k == 0 else round(x, 2)
+                            for k, x in enumerate(mid)]
+    return best, part, view
+
+
 def between_cell_errors(bake, solver, options=None):
     """Smooth mode against the exact solver at random views between cells.
 
@@ -90,7 +174,9 @@ def between_cell_errors(bake, solver, options=None):
     -------
     report : dict or None
         ``views``, ``maxError``, ``p95Error`` (fractions of the model height), ``worstView``
-        (yaw, pitch, roll), ``worstPart``, ``worstPose``; None when `options.views` is 0.
+        (yaw, pitch, roll), ``worstPart``, ``worstPose``; ``fadeWidth`` (degrees), ``fadePart``
+        and ``fadeView``: the widest interval across which a part fades in or out (`fade_width`);
+        None when `options.views` is 0.
     """
     options = BetweenCellsOptions() if options is None else options
     if options.views == 0:
@@ -125,6 +211,7 @@ def between_cell_errors(bake, solver, options=None):
     e = np.concatenate(errors)
     n = int(np.argmax(e))
     view, part, pose = where[n]
+    fade, fade_part, fade_view = fade_width(bake, options.pole)
     return {"views": int(len(e)), "maxError": float(e.max()), "p95Error": float(np.percentile(e, 95)),
             "worstView": [round(float(x), 2) for x in view], "worstPart": bake.parts[part].name,
-            "worstPose": bake.poses[pose].name}
+            "worstPose": bake.poses[pose].name, "fadeWidth": fade, "fadePart": fade_part, "fadeView": fade_view}

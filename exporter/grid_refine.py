@@ -34,6 +34,15 @@ Measured (2-core machine; default options; 300 other seeded random views at roll
 more than 10 degrees from the poles, percent of the height, max / p95):
 see benchmarks/bench_between_cells.py for the table and the file sizes.
 
+Visibility steps. The solver shows a part where the key views that draw it hold half the
+weight (`toon25d.core.solve.blend_colors`), so its alpha steps from drawn to 0 at one view; a
+player blends the alpha of the two nodes around a view, so the part fades across the whole
+interval the step falls in. Every such interval (in the sampled band away from the poles) is
+halved until it is at most `RefineOptions.fade` wide (5 degrees), whatever the error bars say.
+The step is a curve in (yaw, pitch), so a halving adds whole rows and columns; measured with the
+default options (cells: fade 10 = no visibility splits / 5 / 2.5 degrees): chick 779 / 798 / 855,
+cat 3,300 / 3,366 / 4,880, mouse 2,059 / 2,590 / 4,042, pebble 912 / 1,275 / 2,457.
+
 The node solutions are kept, so a bake without a roll axis solves no node twice.
 """
 from dataclasses import dataclass
@@ -44,7 +53,14 @@ from toon25d.core import euler_to_matrix
 from toon25d.core.solve import ViewSolution
 from toon25d.core.polar_2x2 import rotation_2x2
 
+from .between_cells import visibility_steps
 from .turns import cell_turns, turned_back
+
+
+# The widest a part's fade in or out may be in smooth mode, degrees: half the default step. The
+# visibility boundary is a curve in (yaw, pitch), so each halving of it adds whole rows and columns
+# of the tensor grid: to 5 degrees +2% to +40% cells on the samples, to 2.5 +10% to +170%.
+FADE_DEGREES = 5.0
 
 
 @dataclass(frozen=True)
@@ -71,6 +87,10 @@ class RefineOptions:
     views : int
         Seeded random views of the stopping test (split over the poses).
     seed : int
+    fade : float
+        Degrees. A part shown at one node and hidden at the next fades across that interval in
+        every player (they blend the alpha of the cells around a view); such intervals are halved
+        until they are at most this wide, within `levels`, whatever the error bars say.
     """
 
     enabled: bool = True
@@ -82,6 +102,7 @@ class RefineOptions:
     max_factor: float = 12.0
     views: int = 256
     seed: int = 1
+    fade: float = FADE_DEGREES
 
     def __post_init__(self):
         for name in ("max_error", "p95_error", "area"):
@@ -94,6 +115,8 @@ class RefineOptions:
                 raise ValueError(f"grid_refine: {name} must be a whole number, got {v!r}")
         if isinstance(self.max_factor, bool) or not isinstance(self.max_factor, (int, float)) or self.max_factor < 1:
             raise ValueError(f"grid_refine: max_factor must be at least 1, got {self.max_factor!r}")
+        if isinstance(self.fade, bool) or not isinstance(self.fade, (int, float)) or not self.fade > 0:
+            raise ValueError(f"grid_refine: fade must be a positive number of degrees, got {self.fade!r}")
 
 
 @dataclass
@@ -292,9 +315,12 @@ def refine_grid(solver, grid, key_turns, height, hidden_alpha, options=None, pol
         nodes.ensure(yaw, pitch)
         e = smooth_errors(nodes, yaw, pitch, views, height) if options.views else np.zeros(1)
         met = e.max() <= options.max_error and np.percentile(e, 95) <= options.p95_error
-        if met or rounds >= options.rounds or not options.enabled:
+        fade_yaw, fade_pitch = _fade_splits(nodes, yaw, pitch, pole, options, finest) if options.enabled else ([], [])
+        if (met and not (fade_yaw or fade_pitch)) or rounds >= options.rounds or not options.enabled:
             break
-        new_yaw, new_pitch = _splits(nodes, yaw, pitch, height, pole, options, views, e, finest)
+        new_yaw, new_pitch = ([], []) if met else _splits(nodes, yaw, pitch, height, pole, options, views, e, finest)
+        new_yaw = sorted(set(new_yaw) | set(fade_yaw))
+        new_pitch = sorted(set(new_pitch) | set(fade_pitch))
         cells = (len(yaw) + len(new_yaw)) * (len(pitch) + len(new_pitch))
         if not (new_yaw or new_pitch) or cells > options.max_factor * coarse_cells \
                 or (max_nodes is not None and cells > max_nodes):
@@ -353,6 +379,26 @@ def _splits(nodes, yaw, pitch, height, pole, options, views, measured, finest):
     new_yaw = [float((Y[a] + Y[a + 1]) / 2) for a in np.flatnonzero(want_yaw >= cut)]
     new_yaw = [y - 360.0 if y >= 180.0 else y for y in new_yaw]
     new_pitch = [float((Pt[b] + Pt[b + 1]) / 2) for b in np.flatnonzero(want_pitch >= cut)]
+    return new_yaw, new_pitch
+
+
+def _fade_splits(nodes, yaw, pitch, pole, options, finest):
+    """The new yaw and pitch nodes (midpoints) that narrow every interval a part fades across
+    (`between_cells.visibility_steps`) towards `RefineOptions.fade`, one halving a round."""
+    idx = nodes.index(yaw, pitch)
+    want_yaw, want_pitch = np.zeros(len(yaw), dtype=bool), np.zeros(len(pitch) - 1, dtype=bool)
+    for k in range(len(nodes.sols)):
+        shown = nodes.table(k).colors[idx, :, 3] > nodes.hidden_alpha  # (Ny, Np, P)
+        yaw_steps, yaw_widths, pitch_steps, pitch_widths = visibility_steps(shown, yaw, pitch, pole)
+        want_yaw |= yaw_steps.any(axis=(1, 2))
+        want_pitch |= pitch_steps.any(axis=(0, 2))
+    # Halving stops at the finest interval (`levels`), as the error splits do.
+    wide = lambda widths: (widths > options.fade * (1.0 + 1e-9)) & (widths > finest * 1.5)
+    Y = np.array(yaw + [yaw[0] + 360.0])
+    new_yaw = [float((Y[a] + Y[a + 1]) / 2) for a in np.flatnonzero(want_yaw & wide(np.diff(Y)))]
+    new_yaw = [y - 360.0 if y >= 180.0 else y for y in new_yaw]
+    Pt = np.array(pitch)
+    new_pitch = [float((Pt[b] + Pt[b + 1]) / 2) for b in np.flatnonzero(want_pitch & wide(np.diff(Pt)))]
     return new_yaw, new_pitch
 
 
