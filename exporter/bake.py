@@ -88,9 +88,11 @@ class BakeOptions:
     chunk : int
         Cells solved together (bounds the solver's memory).
     hide_threshold : float or None
-        Parts cut out instead of fading: where a part's alpha is at or under this
-        it is hidden, elsewhere it shows at its full alpha (the largest of its
-        key views in the pose). None (the default): parts fade as eq. 7 says.
+        Where a part's alpha is at or under this it is hidden, elsewhere it shows at
+        its full alpha (the largest of its key views in the pose). The solver already
+        cuts hidden parts out (`toon25d.core.solve.blend_colors`: alpha 0 or the
+        drawing views' blend), so this only matters for a translucent part whose
+        views draw it at different alphas. None (the default): the solver's colors.
     part_hide_thresholds : tuple of (str, float)
         The same per part name, over `hide_threshold`.
     between_cells : BetweenCellsOptions
