@@ -145,6 +145,13 @@ def prose(n):
         "per-view depths (the ghost: its 3D anchors all have depth 0) gets sum_j w_j depth_j instead, which the "
         "paper mentions (\"if the user sets the depth values ... the system can similarly blend them\").",
         "",
+        "**Colors, eq. (7).** The paper blends every color, alpha included, over every key view, so a part "
+        "hidden in one view (alpha 0) fades out across the views between and shows through the parts in front "
+        "of it. We show a part where the key views that draw it hold at least half the weight, in the "
+        "weight-normalized blend of those views' colors only, and hide it elsewhere: a part drawn opaque is "
+        "never see-through, a translucent one keeps its drawn alpha, and the key views are unchanged. "
+        "`SolveOptions(visibility=\"fade\")` is eq. (7) as written.",
+        "",
         "**Eq. (3) at a key view.** phi_j is infinite at R = R_j; within ||R - R_j||_F < 1e-6 the weights are one-hot.",
         "",
         roll.inplane_prose(n.inplane),
