@@ -261,9 +261,10 @@ def ramp_samples(expect, count=3):
     return out
 
 
-def check_picture(got, expect, where, samples_only=False):
-    """Assert a client's (h, w, 3+) picture shows `expect` (`expected_pixels`); returns the worst
-    difference in 8-bit levels. Every inside pixel is compared unless `samples_only`."""
+def check_picture(got, expect, where, levels=PIXEL_LEVELS, samples_only=False):
+    """Assert a client's (h, w, 3+) picture shows `expect` (`expected_pixels`) within `levels`;
+    returns the worst difference in 8-bit levels. Every inside pixel is compared unless
+    `samples_only` (then the ramp's ends and middle, `ramp_samples`)."""
     worst = 0.0
     chosen = ramp_samples(expect) if samples_only else expect
     for i, (pix, rgb, t) in chosen.items():
@@ -271,7 +272,7 @@ def check_picture(got, expect, where, samples_only=False):
         shown = got[pix[:, 1], pix[:, 0], :3].astype(float)
         d = np.abs(shown - rgb).max(axis=1)
         k = int(np.argmax(d))
-        assert d[k] <= PIXEL_LEVELS, (f"{where}: part {i} at pixel {tuple(pix[k])} (ramp at {t[k]:.2f}) shows "
+        assert d[k] <= levels, (f"{where}: part {i} at pixel {tuple(pix[k])} (ramp at {t[k]:.2f}) shows "
                                       f"{shown[k]}, expected {np.round(rgb[k], 1)}")
         assert t.max() - t.min() > MIN_SPAN, f"{where}: part {i} shows only {t.min():.2f}..{t.max():.2f} of its ramp"
         worst = max(worst, float(d.max()))
@@ -495,3 +496,56 @@ def test_page_loader_refuses_broken_vertex_colors_like_the_python_loader(browser
             assert js[1] == want.where, f"{name}: Python refuses at {want.where!r} ({want}), the page at {js[1]!r} ({js[2]})"
             assert js[2] == str(want), f"{name}: the messages differ"
     assert sum(not js[0] for js in verdicts) == len(cases) - 1
+
+
+# ---- Blender -----------------------------------------------------------------------------------
+
+# Linear: Blender keeps an imported COLOR_0 as a byte color attribute (8-bit sRGB); half an sRGB
+# level is at most 0.5 / 255 * 2.275 in linear (the slope of sRGB -> linear at 1).
+BLENDER_COLOR_ATOL = 0.5 / 255 * 2.275 + 1e-6
+
+
+def blender_play(path, key, tmp_path):
+    """play_cells.py's arrays for one file (pose 0's animation at two cells)."""
+    if not os.access(BLENDER_PYTHON, os.X_OK):
+        pytest.fail(f"Blender (the bpy module) is not installed: no {BLENDER_PYTHON}: {SETUP}")
+    c = load_character(path)
+    doc, _ = split_glb(open(path, "rb").read())
+    animation = doc["animations"][doc["extensions"]["TOON25D_view_grid"]["poses"][0]["animation"]]["name"]
+    request = [{"key": key, "glb": path, "parts": [[p.name, list(p.target_names)] for p in c.parts],
+                "plays": [{"animation": animation, "times": [0.5, c.cell_count - 0.5]}]}]
+    req, out = tmp_path / f"{key}.json", tmp_path / f"{key}.npz"
+    req.write_text(json.dumps(request))
+    run = subprocess.run([BLENDER_PYTHON, BLENDER_PLAYER, str(req), str(out)], capture_output=True, text=True,
+                         timeout=300)
+    assert run.returncode == 0, run.stderr[-4000:]
+    return dict(np.load(out))
+
+
+@pytest.mark.needs_blender
+def test_blender_materials_multiply_the_vertex_colors(tmp_path):
+    """Blender's importer (default options): a part with COLOR_0 gets it as its rendered color
+    attribute, equal to the file's (8-bit sRGB), and its unlit material's emission is the Vertex
+    Color node's output times the factor (white for the white part, the part's color for the
+    other); parts without COLOR_0, and the plain file, have no color attribute and no such node."""
+    path, colors = ramp_sample()
+    c = load_character(path)
+    got = blender_play(path, "ramps", tmp_path)
+    plain = blender_play(sample_glb(SAMPLE), "plain", tmp_path)
+    body = [p.name for p in c.parts].index("body")
+    for i, part in enumerate(c.parts):
+        assert not plain[f"plain/vertex_colors_used/{i}"] and f"plain/vertex_colors/{i}" not in plain, part.name
+        used = bool(got[f"ramps/vertex_colors_used/{i}"])
+        assert used == (i in colors), part.name
+        if i not in colors:
+            assert f"ramps/vertex_colors/{i}" not in got, part.name
+            np.testing.assert_array_equal(got["ramps/0/color"][:, i], plain["plain/0/color"][:, i])
+            continue
+        rgba = np.ones((len(colors[i]), 4))
+        rgba[:, :colors[i].shape[1]] = colors[i]
+        mine = got[f"ramps/vertex_colors/{i}"]
+        assert mine.shape == rgba.shape, part.name
+        np.testing.assert_allclose(mine, rgba, rtol=0, atol=BLENDER_COLOR_ATOL, err_msg=part.name)
+        factor = [1.0, 1.0, 1.0] if i == body else list(srgb_to_linear(c.poses[0].colors[0, i, :3]))
+        np.testing.assert_allclose(got["ramps/0/color"][:, i, :3], np.tile(factor, (2, 1)), rtol=0,
+                                   atol=2.275 / 131070 + F32, err_msg=part.name)  # the table's 16 bits

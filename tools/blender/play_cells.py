@@ -19,7 +19,9 @@ for file KEY and play j (Blender's frame, z up; P parts, N times, T the most tar
     KEY/j/rotation    (N, P, 4)   world rotation quaternion, w x y z (garbage where the scale is 0)
     KEY/j/scale       (N, P, 3)   the object's own (animated) scale
     KEY/j/weights     (N, P, T)   shape-key values by target name, NaN past a part's targets
-    KEY/j/color       (N, P, 4)   the unlit material's linear emission color and alpha
+    KEY/j/color       (N, P, 4)   the unlit material's linear emission color factor and alpha
+    KEY/vertex_colors/i (n_i, 4)  part i's color attribute (COLOR_0, linear RGBA), where it has one
+    KEY/vertex_colors_used/i ()   whether part i's material multiplies its factor by that attribute
     KEY/j/vertices/i  (N, n_i, 3) the evaluated mesh of part i, world space
     KEY/slider        (P, T, 2)   each shape key's slider_min, slider_max (Blender clamps to it)
 
@@ -66,8 +68,68 @@ def play(animation):
         raise SystemExit(f"play_cells: no NLA track named {animation!r}")
 
 
+def emission_factor(emission):
+    """The emission's color factor, and whether the vertex colors multiply it.
+
+    The importer wires an unlit material's emission color as: the factor alone (a color on the
+    socket); for a primitive with COLOR_0, the Vertex Color node's output, straight when the factor
+    is white and still, else through a Mix node (MULTIPLY) whose second color is the factor (the
+    one KHR_animation_pointer animates).
+
+    Parameters
+    ----------
+    emission : bpy.types.ShaderNodeEmission
+
+    Returns
+    -------
+    rgb : list of 3 float
+        Linear RGB.
+    vertex_colors : bool
+    """
+    socket = emission.inputs["Color"]
+    if not socket.is_linked:
+        return list(socket.default_value)[:3], False
+    node = socket.links[0].from_node
+    if node.type == "VERTEX_COLOR":
+        return [1.0, 1.0, 1.0], True
+    if node.type == "MIX" and node.blend_type == "MULTIPLY":
+        a, b = node.inputs[6], node.inputs[7]
+        uses = a.is_linked and a.links[0].from_node.type == "VERTEX_COLOR"
+        return list(b.default_value)[:3], uses
+    raise SystemExit(f"play_cells: {emission.id_data.name}: an emission color from a {node.type} node")
+
+
+def vertex_colors(mesh):
+    """The mesh's rendered color attribute per vertex (linear RGBA), or None without one.
+
+    Parameters
+    ----------
+    mesh : bpy.types.Mesh
+
+    Returns
+    -------
+    colors : (n, 4) float array or None
+        The importer keeps COLOR_0 per face corner; a vertex's corners all hold its color.
+    """
+    index = mesh.color_attributes.render_color_index
+    if index < 0 or not len(mesh.color_attributes):
+        return None
+    attr = mesh.color_attributes[index]
+    values = np.empty(len(attr.data) * 4)
+    attr.data.foreach_get("color", values)
+    values = values.reshape(-1, 4)
+    if attr.domain == "POINT":
+        return values
+    corner_vertex = np.empty(len(mesh.loops), dtype=np.int64)
+    mesh.loops.foreach_get("vertex_index", corner_vertex)
+    out = np.full((len(mesh.vertices), 4), np.nan)
+    out[corner_vertex] = values
+    return out
+
+
 def unlit_color(material):
-    """The color an imported unlit material shows now.
+    """The color an imported unlit material shows now (its factor: vertex colors, where it uses
+    them, multiply it).
 
     Parameters
     ----------
@@ -76,11 +138,12 @@ def unlit_color(material):
     Returns
     -------
     rgba : list of 4 float
-        The emission color (linear RGB) and the alpha (the mix-with-transparent factor, 1 if none).
+        The emission color factor (linear RGB) and the alpha (the mix-with-transparent factor, 1 if
+        none).
     """
     nodes = material.node_tree.nodes
     emission = next(n for n in nodes if n.type == "EMISSION")
-    rgb = list(emission.inputs["Color"].default_value)[:3]
+    rgb, _ = emission_factor(emission)
     output = next(n for n in nodes if n.type == "OUTPUT_MATERIAL" and n.is_active_output)
     mix = output.inputs[0].links[0].from_node if output.inputs[0].is_linked else None
     # BLEND and MASK: [alpha] -> Mix(Transparent, unlit) -> output; OPAQUE: no alpha (the mix
@@ -121,6 +184,12 @@ def read_file(item, out):
         for t, kb in enumerate(kbs):
             slider[i, t] = kb.slider_min, kb.slider_max
     out[f"{item['key']}/slider"] = slider
+    for i, ob in enumerate(objects):
+        emission = next(n for n in ob.material_slots[0].material.node_tree.nodes if n.type == "EMISSION")
+        colors = vertex_colors(ob.data)
+        out[f"{item['key']}/vertex_colors_used/{i}"] = np.array(emission_factor(emission)[1])
+        if colors is not None:
+            out[f"{item['key']}/vertex_colors/{i}"] = colors
     for j, p in enumerate(item["plays"]):
         play(p["animation"])
         N, P = len(p["times"]), len(objects)
