@@ -12,9 +12,9 @@ It measures, best and median of --repeat runs each:
   (what a drawing made by hand costs at that size);
 * ``import`` of the hand-made sample drawing (pebble: 15 parts, 4 views);
 * ``import`` of the parade drawing with every part outlined, as cartoonists draw (issue 20):
-  each of its 216 shapes given a dark stroke of 1/100 of the character's height (2.6 units on
-  its 260-unit height, a 2-3 px outline) with round joins, with the kept meshes and from the
-  outlines alone. ``stroked_line_art_warnings`` counts the import's warnings that name strokes
+  each of its 216 shapes given a dark stroke of 1/100 of the character's height (3.9 units on
+  its 394-unit height, as a 2-3 px outline on a 250 px character) with round joins, with the
+  kept meshes and from the outlines alone. ``stroked_line_art_warnings`` counts the import's warnings that name strokes
   (one, "strokes are not drawn", while line art is not built: those figures are of an import
   that drops the outlines).
 
@@ -45,7 +45,7 @@ from toon25d.authoring.export_svg import export_svg
 from toon25d.core import read_model
 
 HERE = os.path.dirname(os.path.abspath(__file__))
-# The outline's width as a share of the character's height: 2.6 units on parade's 260, the 2-3 px
+# The outline's width as a share of the character's height: 3.9 units on parade's 394, as the 2-3 px
 # outline of a drawing some 250 px tall (issue 20's frog).
 STROKE_SHARE = 0.01
 STROKE_COLOR = "#1f2d16"
