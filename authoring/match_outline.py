@@ -15,7 +15,18 @@ Design notes
 * The interior follows as-rigidly-as-possible with the boundary held
   (`arap_deform`); a triangle that still comes out flipped is reported, not
   hidden.
+* A loop drawn mirrored (Inkscape's Flip Horizontal: the part turned over)
+  is matched onto the mirrored mesh: the drawn loops are reflected x -> -x
+  (`mirror_loops`), matched as above, and the result reflected back, so every
+  triangle is reflected alike (all clockwise). `mirror_evidence` decides
+  which reading a view's outline is: the shape first (a mirror image that
+  fits far better than the outline itself), then, for a shape that fits both
+  alike (an ellipse), the nodes (the drawn start fits its mirrored reading
+  without a turn while the plain one needs a half turn), then the element's
+  transform (a flip Inkscape kept as ``scale(-1,1)``).
 """
+from dataclasses import dataclass
+
 import numpy as np
 
 from .arap_deform import arap_deform_precompute, flipped_triangles
@@ -23,6 +34,14 @@ from .outline_geometry import closed_arc_length, point_at_arc_length
 
 # Shift-vertex pairs `best_cyclic_shift` compares at once (each shift's cost is the same for any split).
 SHIFT_PAIRS_AT_ONCE = 1 << 18
+# An outline is read as drawn mirrored on its shape alone when the mirror image's residual (centred,
+# scaled, best turn, best start) is under this share of its own: a foot turned the other way fits its
+# mirror image 10 to 100 times better, a squashed or turned part both about alike.
+MIRROR_FIT_RATIO = 0.25
+# ... and only when the plain reading's residual (per vertex, of the unit RMS radius squared) is over
+# this, a 14% RMS misfit: below it the outline fits as drawn nearly as well, and the nodes decide. The
+# pebble sample's far flipper, drawn as a mirror image in its left view, is at 0.0096 and stays as drawn.
+MIRROR_PLAIN_FLOOR = 0.02
 
 
 class MatchError(ValueError):
@@ -42,7 +61,7 @@ class MatchError(ValueError):
         self.vertices = vertices
 
 
-def match_outline(mesh, drawn_loops, deform=None, iterations=30, by_arc_length=False):
+def match_outline(mesh, drawn_loops, deform=None, iterations=30, by_arc_length=False, mirrored=False):
     """Vertices of `mesh` laid onto newly drawn loops.
 
     Parameters
@@ -61,18 +80,30 @@ def match_outline(mesh, drawn_loops, deform=None, iterations=30, by_arc_length=F
     by_arc_length : bool
         Match every loop by arc length with the best cyclic shift even where
         the node counts agree (for mirrored outlines, whose nodes run backwards).
+    mirrored : bool
+        The loops are drawn mirrored (the part turned over): the mesh is laid
+        onto their mirror image (`mirror_loops`) and the result reflected
+        back, so every triangle comes out clockwise.
 
     Returns
     -------
     vertices : (n, 2) array
+        With `mirrored`, every triangle clockwise.
 
     Raises
     ------
     MatchError
-        Some triangle is flipped even after the ARAP interior.
+        Some triangle is flipped even after the ARAP interior (with
+        `mirrored`: some triangle is not reflected like the rest); its
+        `vertices` are in the drawing's frame either way.
     ValueError
         The number of loops differs.
     """
+    if mirrored:
+        try:
+            return match_outline(mesh, mirror_loops(drawn_loops), deform, iterations, by_arc_length) * MIRROR
+        except MatchError as e:
+            raise MatchError(str(e), e.flipped, e.vertices * MIRROR) from None
     if len(drawn_loops) != len(mesh.loops):
         raise ValueError(f"match_outline: the mesh has {len(mesh.loops)} boundary loops, the drawing {len(drawn_loops)}")
     boundary = np.concatenate(mesh.loops)
@@ -98,6 +129,114 @@ def match_outline(mesh, drawn_loops, deform=None, iterations=30, by_arc_length=F
     if len(flipped):
         raise MatchError(f"match_outline: {len(flipped)} of {len(mesh.triangles)} triangles flip", flipped, vertices)
     return vertices
+
+
+# The reflection a mirrored outline is read through: x -> -x (Inkscape's Flip Horizontal, a turn about the vertical axis).
+MIRROR = np.array([-1.0, 1.0])
+
+
+def mirror_loops(drawn_loops):
+    """Drawn loops reflected x -> -x, each turned back to its direction and still starting at its first node.
+
+    Parameters
+    ----------
+    drawn_loops : list of (points, nodes)
+        (m, 2) dense closed polylines and (m,) bool node marks, oriented as
+        `match_outline` wants them.
+
+    Returns
+    -------
+    mirrored : list of (points, nodes)
+        Same orientation as the input (the reflection reverses it; the points
+        after the first are put back in reverse order).
+    """
+    out = []
+    for points, nodes in drawn_loops:
+        points = np.asarray(points, dtype=float) * MIRROR
+        nodes = np.asarray(nodes, dtype=bool)
+        out.append((np.vstack([points[:1], points[:0:-1]]), np.concatenate([nodes[:1], nodes[:0:-1]])))
+    return out
+
+
+@dataclass
+class MirrorEvidence:
+    """How a view's outline reads against the base mesh: as drawn, or mirrored (`mirror_evidence`).
+
+    Attributes
+    ----------
+    mirrored : bool
+    reason : str
+        "shape", "nodes", "transform" or "" (as drawn, nothing says otherwise).
+    plain_fit, mirror_fit : float
+        Residual of the best fit of the outline and of its mirror image onto
+        the mesh's boundary, per vertex, shapes centred and scaled to unit RMS
+        radius (0 is the same shape, up to 4).
+    """
+
+    mirrored: bool
+    reason: str
+    plain_fit: float
+    mirror_fit: float
+
+
+def mirror_evidence(mesh, drawn_loops, transform_flipped=False):
+    """Whether newly drawn loops are the mirror image of the mesh's outline (the part turned over).
+
+    Parameters
+    ----------
+    mesh : toon25d.authoring.Mesh
+    drawn_loops : list of (points, nodes)
+        As `match_outline` takes them (same count as the mesh's loops).
+    transform_flipped : bool
+        The element's transform flips it where the base view's does not
+        (Inkscape keeps a flipped ellipse as ``scale(-1,1)``).
+
+    Returns
+    -------
+    evidence : MirrorEvidence
+    """
+    mirrored_loops = mirror_loops(drawn_loops)
+    plain = mirror = 0.0
+    count = 0
+    for idx, (points, _), (m_points, _) in zip(mesh.loops, drawn_loops, mirrored_loops):
+        own = mesh.vertices[idx]
+        cum, total = closed_arc_length(own)
+        u = cum / total
+        plain += _shift_fit(own, points, u)[1]
+        mirror += _shift_fit(own, m_points, u)[1]
+        count += len(idx)
+    plain, mirror = plain / count, mirror / count
+    if plain > MIRROR_PLAIN_FLOOR and mirror < MIRROR_FIT_RATIO * plain:
+        return MirrorEvidence(True, "shape", plain, mirror)
+    if mirror > MIRROR_PLAIN_FLOOR and plain < MIRROR_FIT_RATIO * mirror:
+        return MirrorEvidence(False, "", plain, mirror)
+    # A shape that fits both ways (an ellipse flipped): the nodes say which way it was drawn.
+    votes = []
+    for idx, params, (points, nodes), (m_points, m_nodes) in zip(mesh.loops, mesh.loop_params, drawn_loops,
+                                                                 mirrored_loops):
+        as_drawn = _start_fit(mesh.vertices[idx], params, points, nodes)
+        as_mirrored = _start_fit(mesh.vertices[idx], params, m_points, m_nodes)
+        if as_drawn is not None and as_mirrored is not None:
+            votes.append(_fits_at_start(*as_mirrored) and not _fits_at_start(*as_drawn) and as_drawn[1] > 60.0)
+    if votes and all(votes):
+        return MirrorEvidence(True, "nodes", plain, mirror)
+    if transform_flipped and not votes:
+        return MirrorEvidence(True, "transform", plain, mirror)
+    return MirrorEvidence(False, "", plain, mirror)
+
+
+def _fits_at_start(cost, turn):
+    """A start that fits its base nodes without a turn (the thresholds of `start_node_offset`)."""
+    return turn < 30.0 and cost < 0.05
+
+
+def _start_fit(mesh_points, params, points, nodes):
+    """(cost per node, turn in degrees) of the drawn start against the base nodes, or None where the counts differ."""
+    fits = _node_fits(mesh_points, params, points, nodes)
+    if fits is None:
+        return None
+    costs, turns = fits
+    return costs[0] / len(costs), turns[0]
 
 
 def loop_node_count(params):
@@ -191,6 +330,11 @@ def best_cyclic_shift(mesh_points, points, u, coarse=360, fine=64, turn_penalty=
     shift : float
         In [0, 1).
     """
+    return _shift_fit(mesh_points, points, u, coarse, fine, turn_penalty)[0]
+
+
+def _shift_fit(mesh_points, points, u, coarse=360, fine=64, turn_penalty=1e-3):
+    """`best_cyclic_shift` and the fit's cost there: (shift, cost), cost summed over the b vertices."""
     _, total = closed_arc_length(points)
 
     def normalized(p):
@@ -216,7 +360,9 @@ def best_cyclic_shift(mesh_points, points, u, coarse=360, fine=64, turn_penalty=
     grid = np.arange(coarse) / coarse
     best = grid[int(np.argmin(cost(grid)))]
     refine = best + (np.arange(-fine, fine + 1) / fine) / coarse
-    return float(np.mod(refine[int(np.argmin(cost(refine)))], 1.0))
+    refined = cost(refine)
+    k = int(np.argmin(refined))
+    return float(np.mod(refine[k], 1.0)), float(refined[k])
 
 
 def start_node_offset(mesh_points, params, points, nodes):
@@ -234,13 +380,36 @@ def start_node_offset(mesh_points, params, points, nodes):
         0 when the drawn start fits (or the outline is too round to tell),
         else the renumbering that fits best.
     """
+    fits = _node_fits(mesh_points, params, points, nodes)
+    if fits is None:
+        return 0
+    costs, turns = fits
+    n = len(costs)
+    # A shifted start looks like the same shape turned: flag it only when some other start fits well
+    # without a turn while the drawn start needs a big one (a squashed or turned part needs neither).
+    good = [k for k in range(1, n) if turns[k] < 30.0 and costs[k] < 0.05 * n]
+    if good and turns[0] > 60.0:
+        return min(good, key=lambda k: costs[k])
+    return 0
+
+
+def _node_fits(mesh_points, params, points, nodes):
+    """Fit of the drawn nodes to the base loop's nodes under every cyclic renumbering.
+
+    Returns
+    -------
+    fits : tuple of ((k,) array, (k,) array) or None
+        Residual (summed over the k nodes, both centred and scaled, best
+        turn) and that turn in degrees, for renumbering 0 (as drawn) to k-1;
+        None where the node counts differ or there are under 3 nodes.
+    """
     params = np.asarray(params)
     nodes = np.asarray(nodes, dtype=bool).copy()
     nodes[0] = True
     base_nodes = np.asarray(mesh_points)[np.isclose(params, np.round(params))]
     drawn = np.asarray(points)[nodes]
     if len(base_nodes) != len(drawn) or len(drawn) < 3:
-        return 0
+        return None
 
     def norm(p):
         p = p - p.mean(axis=0)
@@ -253,10 +422,4 @@ def start_node_offset(mesh_points, params, points, nodes):
         dot, cross = (m * b).sum(), (b[:, 0] * m[:, 1] - b[:, 1] * m[:, 0]).sum()
         costs.append(2 * len(b) - 2 * np.hypot(dot, cross))
         turns.append(abs(np.degrees(np.arctan2(cross, dot))))
-    costs, turns = np.array(costs), np.array(turns)
-    # A shifted start looks like the same shape turned: flag it only when some other start fits well
-    # without a turn while the drawn start needs a big one (a squashed or turned part needs neither).
-    good = [k for k in range(1, len(drawn)) if turns[k] < 30.0 and costs[k] < 0.05 * len(b)]
-    if good and turns[0] > 60.0:
-        return min(good, key=lambda k: costs[k])
-    return 0
+    return np.array(costs), np.array(turns)

@@ -7,6 +7,16 @@ Design notes
   ``A_f = R(sum_j w_j theta_fj) expm(sum_j w_j logm S_fj)``. The angles are
   unwrapped over the mesh once, at precompute; the blends are two matrix
   products ``(N, K) @ (K, F)``.
+* Parts that turn over: a key shape may be the part turned over (every
+  triangle clockwise, as a flat part seen from behind), when the caller says
+  so (``turn_over``). Its maps are split as ``M = R(theta) S diag(-1, 1)``
+  (`signed_polar_2x2`: the reflection x -> -x about the model's vertical
+  axis, then the usual map), and a view's maps get the factor
+  ``diag(sum_j w_j side_j, 1)``: the part's width in the rest frame goes
+  linearly from 1 through 0 (edge-on) to -1, as a flat part turning about
+  the vertical axis does, while the angle and stretch blend as before. A
+  pose with no turned-over key skips the factor, so its results are the
+  same bits as without this.
 * Global step: ``P = argmin sum_f area_f ||J_f(P) - A_f||_F^2``. The normal
   matrix ``L = G^T W G`` depends only on the rest mesh. With one vertex per
   connected piece pinned it is SPD: we factor it once (dense Cholesky below
@@ -24,7 +34,7 @@ import scipy.sparse
 import scipy.sparse.linalg
 
 from .mesh_geometry import triangle_gradient_operator, vertex_components
-from .polar_2x2 import polar_2x2, sym_exp_2x2_planes, sym_log_2x2
+from .polar_2x2 import signed_polar_2x2, sym_exp_2x2_planes, sym_log_2x2
 from .unwrap_angles import unwrap_triangle_angles
 
 # Above this many free vertices the dense factor (n^2 doubles) gives way to sparse LU.
@@ -159,6 +169,10 @@ class ArapBlend:
         Each key shape's rigid turn from the rest shape, radians: the
         area-weighted mean of its unwrapped triangle angles. A view's turn,
         ``weights @ key_turns``, is the mean angle of its blended maps (`turns`).
+    key_sides : (K,) array
+        1.0 for a key shape as drawn, -1.0 for one turned over (every
+        triangle clockwise). A view's side, ``weights @ key_sides``, scales
+        the rest frame's x before the stretch: 0 is edge-on.
     """
 
     system: ArapSystem
@@ -167,6 +181,19 @@ class ArapBlend:
     log_stretch: np.ndarray
     piece_means: np.ndarray
     key_turns: np.ndarray
+    key_sides: np.ndarray = None
+
+    @property
+    def turns_over(self):
+        """Whether some key shape is the part turned over."""
+        return self.key_sides is not None and bool(np.any(self.key_sides < 0))
+
+    def sides(self, weights):
+        """The signed width factor of every view: (N, K) weights -> (N,); 1 as drawn, 0 edge-on, -1 turned over."""
+        weights = np.atleast_2d(np.asarray(weights, dtype=float))
+        if self.key_sides is None:
+            return np.ones(len(weights))
+        return weights @ self.key_sides
 
     def turns(self, weights):
         """The rigid turn of the blended shape for every view: (N, K) weights -> (N,) radians.
@@ -190,7 +217,8 @@ class ArapBlend:
         -------
         maps : (F, 2, 2, N) array
             ``maps[f, c, r, n] = A_f[r, c]`` of view n, with
-            ``A_f = R(sum_j w_j theta_fj) expm(sum_j w_j logm S_fj)``.
+            ``A_f = R(sum_j w_j theta_fj) expm(sum_j w_j logm S_fj)``, times
+            ``diag(sum_j w_j side_j, 1)`` where a key is turned over.
         """
         K, F = self.theta.shape
         N = len(weights)
@@ -205,6 +233,9 @@ class ArapBlend:
         np.add(si * s00, co * s01, out=maps[:, 0, 1])
         np.subtract(co * s01, si * s11, out=maps[:, 1, 0])
         np.add(si * s01, co * s11, out=maps[:, 1, 1])
+        if self.turns_over:
+            # A diag(side, 1): column 0 of every map (maps[:, 0] in this layout) times the view's side.
+            maps[:, 0] *= (weights @ self.key_sides)[None, None, :]
         return maps
 
     def solve(self, weights):
@@ -229,7 +260,7 @@ class ArapBlend:
         return np.einsum("nk,kvd->nvd", weights, self.key_shapes)
 
 
-def arap_blend_precompute(system, key_shapes):
+def arap_blend_precompute(system, key_shapes, turn_over=False):
     """Polar-decompose every key triangle's map from the rest shape.
 
     Parameters
@@ -239,6 +270,11 @@ def arap_blend_precompute(system, key_shapes):
     key_shapes : (K, n, 2) array
         The key shapes, in the same frame as the rest shape. One of them may
         be the rest shape itself: it contributes theta = 0 and log S = 0.
+    turn_over : bool
+        Take a key shape whose every triangle is clockwise as the part turned
+        over (a drawing flipped left-right, see the design notes) instead of
+        refusing it. A key with some triangles clockwise and some not is
+        refused either way.
 
     Returns
     -------
@@ -247,7 +283,8 @@ def arap_blend_precompute(system, key_shapes):
     Raises
     ------
     ValueError
-        If a key triangle is flipped or degenerate (det M <= 0).
+        If a key triangle is flipped or degenerate (det M <= 0), unless
+        `turn_over` and every triangle of that key has det M < 0.
     """
     key_shapes = np.asarray(key_shapes, dtype=float)
     tri = system.triangles
@@ -257,10 +294,12 @@ def arap_blend_precompute(system, key_shapes):
                   key_shapes[:, tri[:, 2]] - key_shapes[:, tri[:, 0]]], axis=-1)  # (K, F, 2, 2)
     M = Q @ np.linalg.inv(E)[None]
     det = np.linalg.det(M)
-    if np.any(det <= 0):
-        j, f = np.argwhere(det <= 0)[0]
+    over = np.all(det < 0, axis=1) if turn_over else np.zeros(len(key_shapes), dtype=bool)
+    wrong = np.where(over[:, None], det >= 0, det <= 0)
+    if np.any(wrong):
+        j, f = np.argwhere(wrong)[0]
         raise ValueError(f"arap_blend_precompute: triangle {f} is flipped in key shape {j} (det {det[j, f]:.3g})")
-    theta, S = polar_2x2(M)
+    theta, S, _ = signed_polar_2x2(M)
     theta = unwrap_triangle_angles(theta, tri)
     log_stretch = sym_log_2x2(S)
     C = system.n_pieces
@@ -268,4 +307,4 @@ def arap_blend_precompute(system, key_shapes):
     area = 0.5 * np.abs(np.linalg.det(E))
     key_turns = theta @ area / area.sum() if area.sum() > 0 else np.zeros(len(key_shapes))
     return ArapBlend(system=system, key_shapes=key_shapes, theta=theta, log_stretch=log_stretch,
-                     piece_means=piece_means, key_turns=key_turns)
+                     piece_means=piece_means, key_turns=key_turns, key_sides=np.where(over, -1.0, 1.0))

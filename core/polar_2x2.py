@@ -31,6 +31,38 @@ def polar_2x2(M):
     return theta, np.stack([s00, s01, s11], axis=-1)
 
 
+def signed_polar_2x2(M):
+    """``M = R(theta) @ S @ diag(side, 1)`` for 2x2 maps of either orientation.
+
+    A map with det < 0 (a triangle turned over) is read as the reflection
+    x -> -x first, then an orientation-preserving map: its `polar_2x2`. The
+    reflection's axis is the model's vertical one, the axis a part turns
+    about as the view's yaw changes. Where det > 0 the result is exactly
+    `polar_2x2`'s, bit for bit.
+
+    Parameters
+    ----------
+    M : (..., 2, 2) array
+
+    Returns
+    -------
+    theta : (...) array
+        Rotation angle in radians, in [-pi, pi].
+    S : (..., 3) array
+        The symmetric positive-definite factor as (S00, S01, S11).
+    side : (...) array
+        1.0 where det M >= 0, -1.0 where det M < 0.
+    """
+    M = np.asarray(M, dtype=float)
+    det = M[..., 0, 0] * M[..., 1, 1] - M[..., 0, 1] * M[..., 1, 0]
+    side = np.where(det < 0, -1.0, 1.0)
+    # M diag(side, 1): column 0 times side (times 1.0 is exact, so det > 0 maps are untouched).
+    unflipped = M.copy()
+    unflipped[..., :, 0] *= side[..., None]
+    theta, S = polar_2x2(unflipped)
+    return theta, S, side
+
+
 def _eig_parts(X):
     p, q, r = X[..., 0], X[..., 1], X[..., 2]
     m = 0.5 * (p + r)
