@@ -687,20 +687,22 @@ def _match_view(c, g, part, origin, height, pose, view, key):
             return
         except MatchError:
             pass
-    c.problem(where, _flip_message(c, g, drawn, failed, turned), part.line)
+    c.problem(where, _flip_message(c, g, part, drawn, failed, turned), part.line)
 
 
 # Flipped triangles a match error names the drawn nodes near (the nearest first).
 FLIP_NODES_SHOWN = 4
 
 
-def _flip_message(c, g, drawn, error, turned):
+def _flip_message(c, g, part, drawn, error, turned):
     """Why a view's outline cannot be laid onto the mesh: the drawn nodes near the flipped triangles,
     in the drawing's own coordinates (page units, y down, as Inkscape shows them), and what to change."""
     tri = g.mesh.triangles[error.flipped]
     centers = error.vertices[tri].mean(axis=1)  # (k, 2) model units, where the best attempt put them
     nodes = np.vstack([pts[marks] for pts, marks in drawn])
     distance = np.linalg.norm(centers[:, None, :] - nodes[None, :, :], axis=2)  # (k, nodes)
+    if part.mirrored:
+        nodes = nodes * [-1.0, 1.0]  # a --mirror view's outline: named where it is drawn, in its source view
     nearest = np.unique(distance.argmin(axis=1))
     # The nodes nearest to most flipped triangles first: where the outline bends too hard.
     votes = np.bincount(distance.argmin(axis=1), minlength=len(nodes))[nearest]
