@@ -94,7 +94,7 @@ class EditCanvas:
                 self._draw(_closed(pts[loop]), SELECTED, mgl.LINE_STRIP)
             if frame.key_view is not None:
                 if controls.tool == "vertex":
-                    self._draw(pts, VERTEX, mgl.POINTS)
+                    self._draw(pts[controls.handles(k)], VERTEX, mgl.POINTS)  # the outline's: what it grabs
                     pins = controls.pins.get((controls.pose, frame.key_view, k), set())
                     if pins:
                         self._draw(pts[sorted(pins)], PIN, mgl.POINTS)

@@ -44,6 +44,10 @@ click: select a part   [ ]: previous / next part   V vertex  G move  R rotate  F
 ctrl-click: pin a vertex   C: color   X: hide / show here   B: depth bias   O: onion skin   PgUp/PgDn: pose
 ctrl+K: add key view here   F2: rename it   Delete: delete it   F5: Calc   shift+F5: automatic Calc
 ctrl+Z / ctrl+Y: undo / redo   ctrl+S: save   F12: screenshot   H: HUD   Esc: cancel / quit"""
+# The help of a small window (the editor window's SMALL_WINDOW): the same keys, fewer words.
+SHORT_HELP = """drag: turn   shift-drag: roll   1-6: views   K: key views   click: select   [ ]: parts
+V G R F N: vertex move rotate scale anchor   ctrl-click: pin   C color   X hide   B bias   O onion
+ctrl+K: add view   F2: rename   Del: delete   F5: Calc   ctrl+Z/Y   ctrl+S: save   H: HUD   Esc: quit"""
 
 
 class _CameraCharacter:
@@ -116,9 +120,32 @@ class Frame:
 
 @dataclass
 class Prompt:
+    """The one-line text prompt (a name, a color, a number).
+
+    It opens with the current value selected, as a text field in any program does: the first
+    typed character replaces the whole value, Backspace or Delete clears it, and Right, End or
+    Home keep it to edit at its end.
+    """
+
     label: str
     text: str
     action: str
+    selected: bool = True
+
+    def type(self, text):
+        """Typed characters: they replace a selected value, else go at the end."""
+        if self.selected and text:
+            self.text, self.selected = "", False
+        self.text += text
+
+    def key(self, name):
+        """Backspace, Delete and the keys that keep the value; returns whether the key was one of them."""
+        if name in ("backspace", "delete"):
+            self.text = "" if self.selected else self.text[:-1]
+        elif name not in ("right", "left", "end", "home"):
+            return False
+        self.selected = False
+        return True
 
 
 @dataclass
@@ -179,6 +206,7 @@ class EditorControls:
         self.calc_ms = None
         self.screen = ScreenMap(*self._framing(), tuple(size))
         self._loops = {}
+        self._handles = {}  # part -> its outline vertices (`handles`)
         self._depth_cache = (None, None)
 
     # -- framing and frames -----------------------------------------------------------
@@ -312,6 +340,7 @@ class EditorControls:
                 self.camera.character.key_views):
             self.camera.state.key_index = None
         self._stale = True
+        self._handles.clear()
         self._loops.clear()  # (the last frame stays: with automatic Calc off it is what shows until F5)
 
     # -- picking ----------------------------------------------------------------------
@@ -334,11 +363,27 @@ class EditorControls:
         return None
 
     def vertex_at(self, part, px, py):
-        """The selected part's vertex nearest a pixel, within `PICK_PIXELS`, or None."""
-        v = self.screen.to_pixels(self.frame().shapes[part])
+        """The part's outline vertex (`handles`) nearest a pixel, within `PICK_PIXELS`, or None."""
+        handles = self.handles(part)
+        v = self.screen.to_pixels(self.frame().shapes[part][handles])
         d = np.linalg.norm(v - [px, py], axis=1)
         k = int(np.argmin(d))
-        return k if d[k] <= PICK_PIXELS else None
+        return int(handles[k]) if d[k] <= PICK_PIXELS else None
+
+    def handles(self, part):
+        """The vertices the vertex tool shows and grabs: the part's outline (boundary) vertices, sorted.
+
+        A drag moves the grabbed vertex and lets the part follow as rigidly as possible
+        (`drag_vertex_precompute`): the interior vertices are the solve's to place, and a dot on
+        each of them (a hundred on a belly) would hide the outline being edited.
+
+        Returns
+        -------
+        (m,) int array
+        """
+        if part not in self._handles:
+            self._handles[part] = np.unique(np.concatenate(self.loops(part)))
+        return self._handles[part]
 
     def loops(self, part):
         """Boundary loops of a part (cached)."""
@@ -623,9 +668,9 @@ class EditorControls:
         return handled
 
     def text(self, text):
-        """Typed characters (for the prompt)."""
+        """Typed characters (for the prompt): they replace the value it opened with (`Prompt`)."""
         if self.prompt is not None:
-            self.prompt.text += "".join(ch for ch in text if ch.isprintable())
+            self.prompt.type("".join(ch for ch in text if ch.isprintable()))
             return True
         return False
 
@@ -634,8 +679,10 @@ class EditorControls:
         if name == "escape":
             self.prompt = None
             self.message = "cancelled"
-        elif name == "backspace":
-            p.text = p.text[:-1]
+        elif p.key(name):
+            pass
+        elif name == "f12":
+            self.events.append("screenshot")  # a picture of the prompt too
         elif name in ("return", "enter", "num_enter"):
             self.prompt = None
             try:
@@ -703,7 +750,8 @@ class EditorControls:
                "tool": self.tool, "onion": self.onion, "auto_calc": self.auto_calc, "exact": f.exact,
                "can_undo": ses.can_undo, "can_redo": ses.can_redo, "unsaved": ses.changes,
                "message": self.message, "error": self.error,
-               "prompt": None if self.prompt is None else {"label": self.prompt.label, "text": self.prompt.text},
+               "prompt": None if self.prompt is None else {"label": self.prompt.label, "text": self.prompt.text,
+                                                           "selected": self.prompt.selected},
                "calc_ms": self.calc_ms}
         # Where each part's anchor is on screen and whether a click there picks it (tests click these).
         parts = {}
@@ -716,6 +764,7 @@ class EditorControls:
         out["parts"] = parts
         if self.selected is not None:
             out["selected_vertices"] = self.screen.to_pixels(f.shapes[self.selected]).round(2).tolist()
+            out["selected_handles"] = self.handles(self.selected).tolist()  # the vertex tool's dots
         return out
 
 

@@ -11,11 +11,18 @@ import time
 import numpy as np
 
 from .edit_canvas import EditCanvas
-from .editor_controls import HELP
+from .editor_controls import HELP, SHORT_HELP
 
 AUTOSAVE_SECONDS = 3.0
 PANEL = (180, 92)  # the view panel: yaw across (-180..180), pitch up (-90..90)
+PANEL_PAD = 8  # pixels between the panel's edge and yaw +-180 or pitch +-90: a dot there stays whole
+LABEL_GAP = 4  # pixels kept between two key-view labels on the panel
+# Under this many pixels wide the HUD and the help take their short forms (the full help's longest
+# line is about 660 px at its font size; the HUD's third line about 560).
+SMALL_WINDOW = 760
+MARGIN = 10  # pixels between the overlay and the window's edges
 HUD_COLOR = (30, 30, 40, 255)
+HUD_BACKDROP = (246, 244, 240, 200)  # under the HUD's text: it stays legible over the character
 ERROR_COLOR = (200, 30, 30, 255)
 
 
@@ -87,6 +94,7 @@ class EditorWindow:
         self._autosaved = 0
         self._last_edit_time = None
         self._last_trace = None
+        self._overlay = None  # the overlay's boxes, for the trace
         self.screenshots = 0
         self.saves = 0
         self._build_overlay()
@@ -126,70 +134,71 @@ class EditorWindow:
         self.batch = pyglet.graphics.Batch()
         bg, fg = pyglet.graphics.Group(0), pyglet.graphics.Group(1)
         self.groups = (bg, fg)
-        self.hud = pyglet.text.Label("", x=10, y=0, anchor_y="top", multiline=True, width=560, font_size=10,
+        # Multiline labels wrap at their width, which follows the window (`_update_overlay`).
+        self.hud = pyglet.text.Label("", x=MARGIN, y=0, anchor_y="top", multiline=True, width=560, font_size=10,
                                      color=HUD_COLOR, batch=self.batch, group=fg)
-        self.error = pyglet.text.Label("", x=10, y=0, anchor_y="top", multiline=True, width=700, font_size=10,
+        self.error = pyglet.text.Label("", x=MARGIN, y=0, anchor_y="top", multiline=True, width=700, font_size=10,
                                        color=ERROR_COLOR, batch=self.batch, group=fg)
-        self.help = pyglet.text.Label(HELP, x=10, y=8, anchor_y="bottom", multiline=True, width=1000, font_size=8,
+        self.help = pyglet.text.Label(HELP, x=MARGIN, y=8, anchor_y="bottom", multiline=True, width=1000, font_size=8,
                                       color=(80, 80, 90, 255), batch=self.batch, group=fg)
         self.panel = pyglet.shapes.Rectangle(0, 0, *PANEL, color=(60, 64, 76, 200), batch=self.batch, group=bg)
+        self.backdrop = pyglet.shapes.Rectangle(0, 0, 1, 1, color=HUD_BACKDROP, batch=self.batch, group=bg)
         self.cursor = pyglet.shapes.Circle(0, 0, 5, color=(235, 70, 60, 255), batch=self.batch, group=fg)
         self.dots, self.dot_labels, self._dot_names = [], [], None
 
     def _panel_origin(self):
         w, h = self.window.get_size()
-        return w - PANEL[0] - 10, h - PANEL[1] - 10
+        return w - PANEL[0] - MARGIN, h - PANEL[1] - MARGIN
 
     def _panel_xy(self, yaw, pitch):
         x0, y0 = self._panel_origin()
-        return x0 + (yaw + 180.0) / 360.0 * PANEL[0], y0 + (pitch + 90.0) / 180.0 * PANEL[1]
+        return (x0 + PANEL_PAD + (yaw + 180.0) / 360.0 * (PANEL[0] - 2 * PANEL_PAD),
+                y0 + PANEL_PAD + (pitch + 90.0) / 180.0 * (PANEL[1] - 2 * PANEL_PAD))
 
     def _update_overlay(self, status):
         c = self.controls
         w, h = self.window.get_size()
         pyglet = self.pyglet
-        s = status
-        weights = "  ".join(f"{k} {v:.2f}" for k, v in s["weights"].items())
-        lines = [f"{c.session.name}   pose {s['pose']}   yaw {s['yaw']:.1f}  pitch {s['pitch']:.1f}  roll {s['roll']:.1f}"
-                 f"   {self.fps:.0f} FPS",
-                 f"key view: {s['key_view'] or '(none: ctrl+K adds one here)'}   weights: {weights}",
-                 f"tool: {s['tool']}   selected: {s['selected'] or '-'}   onion: {s['onion']}   Calc: "
-                 f"{'auto' if s['auto_calc'] else 'F5'}{'' if s['exact'] else ' (needed)'}"
-                 + (f" {s['calc_ms']:.0f} ms" if s['calc_ms'] is not None else "")
-                 + f"   unsaved edits: {s['unsaved']}"]
-        if s["message"]:
-            lines.append(s["message"])
-        if s["prompt"] is not None:
-            lines.append(f"{s['prompt']['label']}: {s['prompt']['text']}_   (Enter: ok, Esc: cancel)")
+        small = w < SMALL_WINDOW
+        lines = hud_lines(status, c.session.name, self.fps, short=small, poses=len(c.session.poses))
         self.hud.text = "\n".join(lines)
+        # Beside the view panel, never under it; the labels wrap there.
+        self.hud.width = max(120, w - PANEL[0] - 3 * MARGIN)
         self.hud.y = h - 8
-        self.error.text = s["error"]
-        self.error.y = h - 8 - 16 * len(lines) - 6
+        self.backdrop.position = (MARGIN - 4, h - 8 - self.hud.content_height - 2)
+        self.backdrop.width, self.backdrop.height = self.hud.content_width + 8, self.hud.content_height + 4
+        self.error.text = status["error"]
+        self.error.width = max(120, w - 2 * MARGIN)
+        self.error.y = h - 8 - max(self.hud.content_height, PANEL[1] + MARGIN - 8) - 6
+        help_text = SHORT_HELP if small else HELP
+        if self.help.text != help_text:
+            self.help.text = help_text
+        self.help.width = max(120, w - 2 * MARGIN)
         x0, y0 = self._panel_origin()
         self.panel.position = (x0, y0)
-        self.cursor.position = self._panel_xy(s["yaw"], s["pitch"])
-        names = tuple(s["key_views"])
+        self.cursor.position = self._panel_xy(status["yaw"], status["pitch"])
+        names = tuple(status["key_views"])
         if names != self._dot_names:
             for shape in self.dots + self.dot_labels:
                 shape.delete()
-            views = c.session.poses[c.pose].views
-            from toon25d.core import matrix_to_euler
-            self.dots, self.dot_labels = [], []
-            for v in views:
-                yaw, pitch, _ = matrix_to_euler(v.rotation)
-                x, y = self._panel_xy(yaw, pitch)
-                self.dots.append(pyglet.shapes.Circle(x, y, 4, color=(255, 255, 255, 255), batch=self.batch,
-                                                      group=self.groups[1]))
-                self.dot_labels.append(pyglet.text.Label(v.name, x=x + 5, y=y + 3, font_size=7,
-                                                         color=(230, 230, 235, 255), batch=self.batch,
-                                                         group=self.groups[1]))
+            self.dots = [pyglet.shapes.Circle(0, 0, 4, color=(255, 255, 255, 255), batch=self.batch,
+                                              group=self.groups[1]) for _ in names]
+            self.dot_labels = [pyglet.text.Label(name, x=0, y=0, font_size=7, anchor_x="center", anchor_y="bottom",
+                                                 color=(230, 230, 235, 255), batch=self.batch, group=self.groups[1])
+                               for name in names]
             self._dot_names = names
-        else:
-            from toon25d.core import matrix_to_euler
-            for dot, label, v in zip(self.dots, self.dot_labels, c.session.poses[c.pose].views):
-                yaw, pitch, _ = matrix_to_euler(v.rotation)
-                dot.position = self._panel_xy(yaw, pitch)
-                label.position = (dot.position[0] + 5, dot.position[1] + 3, 0)
+        from toon25d.core import matrix_to_euler
+        dots = [self._panel_xy(*matrix_to_euler(v.rotation)[:2]) for v in c.session.poses[c.pose].views]
+        boxes = panel_label_boxes(dots, [(label.content_width, label.content_height) for label in self.dot_labels],
+                                  (x0, y0, PANEL[0], PANEL[1]))
+        for dot, label, xy, (bx, by, bw, bh) in zip(self.dots, self.dot_labels, dots, boxes):
+            dot.position = xy
+            label.position = (bx + bw / 2, by, 0)
+        self._overlay = {"window": [w, h], "panel": [x0, y0, PANEL[0], PANEL[1]],
+                         "hud": [MARGIN, h - 8 - self.hud.content_height, self.hud.content_width,
+                                 self.hud.content_height],
+                         "help": [MARGIN, 8, self.help.content_width, self.help.content_height],
+                         "labels": {name: [round(float(v), 2) for v in box] for name, box in zip(names, boxes)}}
 
     # -- events ------------------------------------------------------------------------
     def on_resize(self, width, height):
@@ -366,7 +375,103 @@ class EditorWindow:
         if force or text != self._last_trace:
             status["frames"] = self.frames
             status["screenshots"] = self.screenshots
+            # Where the overlay's pieces are (window pixels, x y width height from the lower left): tests
+            # check that none is cut at the window's edges or covers another.
+            status["overlay"] = self._overlay
             status["calc_ms"] = self.controls.calc_ms
             self.trace.write(json.dumps(status) + "\n")
             self.trace.flush()
             self._last_trace = text
+
+
+def hud_lines(status, name, fps, short=False, poses=1):
+    """The HUD's lines for a status (`EditorControls.status`).
+
+    Parameters
+    ----------
+    status : dict
+    name : str
+        The model's.
+    fps : float
+    short : bool
+        The small window's form (`SMALL_WINDOW`): no pose line for a model of one pose, only the
+        weights above 0, shorter words.
+    poses : int
+
+    Returns
+    -------
+    lines : list of str
+    """
+    s = status
+    calc = (f"{'auto' if s['auto_calc'] else 'F5'}{'' if s['exact'] else ' (needed)'}"
+            + (f" {s['calc_ms']:.0f} ms" if s['calc_ms'] is not None else ""))
+    angles = f"yaw {s['yaw']:.1f}  pitch {s['pitch']:.1f}  roll {s['roll']:.1f}"
+    key_view = s["key_view"] or "(none: ctrl+K adds one here)"
+    if short:
+        pose = f"   pose {s['pose']}" if poses > 1 else ""
+        # Weights print to 2 decimals: those that round to 0 say nothing.
+        weights = "  ".join(f"{k} {v:.2f}" for k, v in s["weights"].items() if round(v, 2) != 0)
+        lines = [f"{name}{pose}   {angles}   {fps:.0f} FPS",
+                 f"key view: {key_view}   weights: {weights}",
+                 f"tool: {s['tool']}   selected: {s['selected'] or '-'}   onion: {s['onion']}",
+                 f"Calc: {calc}   unsaved edits: {s['unsaved']}"]
+    else:
+        weights = "  ".join(f"{k} {v:.2f}" for k, v in s["weights"].items())
+        lines = [f"{name}   pose {s['pose']}   {angles}   {fps:.0f} FPS",
+                 f"key view: {key_view}   weights: {weights}",
+                 f"tool: {s['tool']}   selected: {s['selected'] or '-'}   onion: {s['onion']}   Calc: {calc}"
+                 f"   unsaved edits: {s['unsaved']}"]
+    if s["message"]:
+        lines.append(s["message"])
+    prompt = s["prompt"]
+    if prompt is not None:
+        if prompt.get("selected"):
+            lines.append(f"{prompt['label']}: [{prompt['text']}]   (typing replaces it, Right keeps it; "
+                         "Enter: ok, Esc: cancel)")
+        else:
+            lines.append(f"{prompt['label']}: {prompt['text']}_   (Enter: ok, Esc: cancel)")
+    return lines
+
+
+def panel_label_boxes(dots, sizes, panel):
+    """Where the view panel's key-view labels go: each over its dot, inside the panel, none on another.
+
+    A label sits centred just above its dot, moved sideways to stay inside the panel; one that
+    would overlap a label already placed (left to right) goes below its dot instead, then a row
+    higher or lower, until it is clear (or the rows are used up: the last one tried).
+
+    Parameters
+    ----------
+    dots : list of (x, y)
+        The dots' centres (pixels).
+    sizes : list of (width, height)
+        The labels' text sizes (pixels).
+    panel : (x, y, width, height)
+
+    Returns
+    -------
+    boxes : list of (x, y, width, height)
+        Each label's box (its lower-left corner and size), in the order of `dots`.
+    """
+    px, py, pw, ph = panel
+    boxes = [None] * len(dots)
+    placed = []
+    for k in sorted(range(len(dots)), key=lambda k: (dots[k][0], dots[k][1])):
+        (x, y), (w, h) = dots[k], sizes[k]
+        left = min(max(x - w / 2, px + 2), px + pw - w - 2)
+        rows = [y + 5, y - 5 - h, y + 5 + h, y - 5 - 2 * h, y + 5 + 2 * h]
+        box = None
+        for row in rows:
+            bottom = min(max(row, py + 1), py + ph - h - 1)
+            box = (left, bottom, w, h)
+            if not any(_overlap(box, other) for other in placed):
+                break
+        placed.append(box)
+        boxes[k] = box
+    return boxes
+
+
+def _overlap(a, b):
+    """Whether two label boxes overlap, `LABEL_GAP` apart counting as overlapping."""
+    return (a[0] < b[0] + b[2] + LABEL_GAP and b[0] < a[0] + a[2] + LABEL_GAP
+            and a[1] < b[1] + b[3] and b[1] < a[1] + a[3])
