@@ -56,8 +56,9 @@ def signed_polar_2x2(M):
     M = np.asarray(M, dtype=float)
     det = M[..., 0, 0] * M[..., 1, 1] - M[..., 0, 1] * M[..., 1, 0]
     side = np.where(det < 0, -1.0, 1.0)
-    # M diag(side, 1): column 0 times side (times 1.0 is exact, so det > 0 maps are untouched).
-    unflipped = M.copy()
+    # M diag(side, 1): column 0 times side (times 1.0 is exact, so det > 0 maps are untouched). The copy
+    # keeps M's memory layout, and so theta's: a matrix product of theta later rounds by its layout.
+    unflipped = M.copy(order="K")
     unflipped[..., :, 0] *= side[..., None]
     theta, S = polar_2x2(unflipped)
     return theta, S, side

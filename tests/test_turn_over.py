@@ -214,6 +214,12 @@ def test_signed_polar_is_polar_bit_for_bit_where_det_is_positive_and_inverts_whe
     back = R @ Sm @ np.stack([np.diag([f, 1.0]) for f in side])
     np.testing.assert_allclose(back, M, atol=1e-12)  # rounding of a few products of O(1) numbers
     assert np.all(S[:, 0] * S[:, 2] - S[:, 1] ** 2 > 0) and np.all(S[:, 0] > 0)
+    # The angles keep the input's memory layout (a key's maps come strided from a broadcast product):
+    # a later product of them then rounds the same, so the samples' bakes keep their bits.
+    strided = np.abs(rng.normal(size=(30, 4, 2, 2))).transpose(1, 0, 2, 3) + 2 * np.eye(2)
+    t_old, t_new = polar_2x2(strided)[0], signed_polar_2x2(strided)[0]
+    weights = rng.uniform(size=30)
+    assert t_new.strides == t_old.strides and np.array_equal(t_new @ weights, t_old @ weights)
 
 
 def disc(rings=2, sectors=10):
