@@ -25,7 +25,7 @@ from toon25d.core import area_centroid, estimate_anchors_3d, euler_to_matrix, tr
 
 from .arap_deform import arap_deform_precompute
 from .boundary_loops import MAX_LOOPS, LoopLimitError, boundary_loops, nest_loops
-from .drawn_stacking import disagreeing_pairs, drawn_depths
+from .drawn_stacking import disagreeing_pairs, drawn_depths, stacking_margins
 from .errors import DrawingProblem
 from .line_art import LINE_SPACING, line_mesh, line_plan, line_vertices, resample_line
 from .match_outline import MatchError, match_outline
@@ -84,11 +84,17 @@ class ImportOptions:
         ``(source, target)`` view names: the target view is made from the
         source view mirrored left-right, parts paired by ``_l``/``_r`` and
         ``left``/``right`` suffixes.
+    auto_mirror : bool
+        Without `mirror`: a drawing with a ``right`` view and no ``left`` one
+        (or the other way round) gets the missing one mirrored from the drawn
+        one, when the parts' left/right pairing is unambiguous
+        (`side_pairing`).
     """
 
     depth: str = "drawn"
     edge_length: float = None
     mirror: tuple = ()
+    auto_mirror: bool = True
 
     def __post_init__(self):
         if self.depth not in DEPTH_MODES:
@@ -207,6 +213,8 @@ def drawing_to_document(drawing, options=None):
                 part.model_loops = [(_to_model(pts, origin), nodes) for pts, nodes in part.loops]
     for src, dst in options.mirror:
         _mirror_views(c, poses, src, dst)
+    if options.auto_mirror and not options.mirror and (drawing.root.get("mirror") or "").strip().lower() != "none":
+        _mirror_missing_side(c, poses)
     if c.problems:
         return None, {}, c.problems
 
@@ -802,6 +810,61 @@ def mirror_partner(name, names):
     return name
 
 
+def side_pairing(names):
+    """Whether the parts pair up left/right unambiguously, and the pairs.
+
+    Parameters
+    ----------
+    names : list of str
+
+    Returns
+    -------
+    pairs : list of (str, str) or None
+        The (left, right)... pairs by name endings (`mirror_partner`), or None
+        when a part has a side ending without a partner (``sword_r`` and no
+        ``sword_l``: its mirror image would be on the wrong side).
+    unpaired : list of str
+        Those parts.
+    """
+    names = list(names)
+    pairs, unpaired, seen = [], [], set()
+    for name in names:
+        sided = any(name.endswith(x) for a, b in _SIDES for x in (a, b))
+        partner = mirror_partner(name, names)
+        if partner == name:
+            if sided:
+                unpaired.append(name)
+            continue
+        if name not in seen:
+            pairs.append((name, partner))
+            seen.update((name, partner))
+    return (None if unpaired else pairs), unpaired
+
+
+def _mirror_missing_side(c, poses):
+    """A drawing with a ``right`` view and no ``left`` (or the other way round): the missing side, mirrored."""
+    names = [v.name for v in poses[0].views]
+    missing = [(src, dst) for src, dst in (("right", "left"), ("left", "right")) if src in names and dst not in names]
+    if not missing:
+        return
+    src, dst = missing[0]
+    if any(not any(v.name == src for v in pose.views) or any(v.name == dst for v in pose.views) for pose in poses):
+        return  # the poses differ in their views: only --mirror can say what is meant
+    part_names = list(dict.fromkeys(part.name for pose in poses for view in pose.views for part in view.parts))
+    pairs, unpaired = side_pairing(part_names)
+    if pairs is None:
+        c.warnings.append(f"note: view {dst!r} is not drawn and is not made from {src!r}: "
+                          f"{', '.join(repr(n) for n in unpaired[:4])} {'has' if len(unpaired) == 1 else 'have'} "
+                          f"no other-side partner (hint: draw a {dst!r} layer, or --mirror {src}:{dst} to mirror "
+                          "anyway)")
+        return
+    _mirror_views(c, poses, src, dst)
+    shown = ", ".join(f"{a}/{b}" for a, b in pairs[:4]) + (f" and {len(pairs) - 4} more" if len(pairs) > 4 else "")
+    c.warnings.append(f"note: view {dst!r} is not drawn: made from {src!r}, mirrored"
+                      + (f", sides swapped ({shown})" if pairs else " (no left/right parts to swap)")
+                      + f" (hint: draw a {dst!r} layer to draw it yourself, or --mirror none)")
+
+
 def _mirror_views(c, poses, src, dst):
     """Add view `dst` to every pose: view `src` mirrored left-right about the origin, sides swapped."""
     flip = np.array([[-1.0, 0.0], [0.0, 1.0]])
@@ -819,7 +882,8 @@ def _mirror_views(c, poses, src, dst):
         # The mirror image of a symmetric character seen at (yaw, pitch, roll) is what (-yaw, pitch, -roll) sees.
         angles = PRESET_ANGLES.get(dst, (-yaw, pitch, -roll))
         part_names = {part.name for view in pose.views for part in view.parts}
-        view = DrawnView(dst, angles, dst if dst in PRESET_ANGLES else None, source.element, source.line)
+        view = DrawnView(dst, angles, dst if dst in PRESET_ANGLES else None, source.element, source.line,
+                         mirror_of=src)
         for part in source.parts:
             data = {k: v for k, v in part.data.items() if k not in ("mesh", "vertices")}
             view.parts.append(DrawnPart(mirror_partner(part.name, part_names), part.element, part.line, part.loops,
@@ -1169,10 +1233,9 @@ def _stack_as_drawn(c, pose, p, views, part_names, geometry, base_parts, height)
     in all the pose's views, as the solver finds it), then `drawn_depths` over
     the pairs of parts that are shown there and overlap; the difference is the
     entry's ``depth_offset``, which the solver blends with the view weights
-    and adds to the anchor's depth in every view. Depths given in the drawing
-    (``data-toon25d-depth``) stand in for the anchors' (and are moved
-    themselves). Where the anchors and the drawing disagree, one line says
-    where.
+    and adds to the anchor's depth in every view. Parts with depths given in
+    the drawing (``data-toon25d-depth``) keep them and take no part in it.
+    Where the anchors and the drawing disagree, one line says where.
     """
     rotations = np.array([euler_to_matrix(*v.angles) for v in pose.views])
     entries = [[views[j]["parts"][name] for name in part_names] for j in range(len(views))]
@@ -1182,15 +1245,13 @@ def _stack_as_drawn(c, pose, p, views, part_names, geometry, base_parts, height)
     anchors_3d = estimate_anchors_3d(rotations, anchors)
     bias = np.array([_bias_of(base_parts[name]) for name in part_names])
     gap = DRAWN_GAP * height
+    index = {name: k for k, name in enumerate(part_names)}
     disagree = []
     for j, view in enumerate(pose.views):
         anchor_z = rotations[j][2] @ anchors_3d.T + bias
         z = anchor_z.copy()
-        for k, e in enumerate(entries[j]):
-            if "depth" in e:
-                z[k] = e["depth"] + bias[k]
-        drawn = [part for part in view.parts if not part.hidden]
-        index = {name: k for k, name in enumerate(part_names)}
+        # Depths given in the drawing are the artist's: kept, and left out of the stacking.
+        drawn = [part for part in view.parts if not part.hidden and "depth" not in entries[j][index[part.name]]]
         order = [index[part.name] for part in drawn]
         shapes = [_footprint(geometry[part_names[k]], (p, j)) for k in order]
         pairs = []
@@ -1199,14 +1260,14 @@ def _stack_as_drawn(c, pose, p, views, part_names, geometry, base_parts, height)
                 if shapes[a] is not None and shapes[b] is not None and _overlap(shapes[a], shapes[b], height):
                     pairs.append((a, b))
         zs = z[order]
-        d = drawn_depths(zs, np.array(pairs, dtype=np.int64).reshape(-1, 2), gap)
+        pairs = np.array(pairs, dtype=np.int64).reshape(-1, 2)
+        later = np.array([order[b] > order[a] for a, b in pairs], dtype=bool)
+        d = drawn_depths(zs, pairs, stacking_margins(zs, pairs, later, gap))
         z[order] = d
         for a, b in disagreeing_pairs(zs, pairs):
             disagree.append(f"{part_names[order[b]]!r} over {part_names[order[a]]!r} in {view.name!r}")
         for k, e in enumerate(entries[j]):
-            if "depth" in e:
-                e["depth"] = float(z[k] - bias[k])
-            elif z[k] != anchor_z[k]:
+            if "depth" not in e and z[k] != anchor_z[k]:
                 e["depth_offset"] = float(z[k] - anchor_z[k])
     if disagree:
         shown = "; ".join(disagree[:6]) + (f" and {len(disagree) - 6} more" if len(disagree) > 6 else "")
@@ -1269,9 +1330,15 @@ def _number(c, text, where, attribute, line=None):
 
 def _where(pose, view, part, posed):
     text = (f"pose {pose.name!r} > " if posed else "") + f"view {view.name!r}"
+    mirror_of = getattr(view, "mirror_of", None)
+    if mirror_of is not None:
+        text += f" (mirrored from view {mirror_of!r})"
     if part is not None:
         text += f" > part {part.name!r}"
-        if part.element and part.element != part.name:
+        if mirror_of is not None:
+            source = mirror_partner(part.name, [q.name for q in view.parts])
+            text += f" (drawn as {source!r}" + (f", #{part.element}" if part.element else "") + f" in {mirror_of!r})"
+        elif part.element and part.element != part.name:
             text += f" (#{part.element})"
     return text
 

@@ -34,8 +34,8 @@ def drawn_depths(z, pairs, gap):
     pairs : (Q, 2) int array
         ``(a, b)`` with ``a < b``: part ``b`` is drawn over part ``a`` and
         their shapes overlap.
-    gap : float
-        The least depth between such a pair, > 0.
+    gap : float or (Q,) array
+        The least depth between each pair (>= 0).
 
     Returns
     -------
@@ -47,6 +47,7 @@ def drawn_depths(z, pairs, gap):
 
     z = np.asarray(z, dtype=float)
     pairs = np.asarray(pairs, dtype=np.int64).reshape(-1, 2)
+    gap = np.broadcast_to(np.asarray(gap, dtype=float), (len(pairs),))
     if not len(pairs) or np.all(z[pairs[:, 1]] - z[pairs[:, 0]] >= gap):
         return z.copy()
     D = np.zeros((len(pairs), len(z)))
@@ -58,12 +59,36 @@ def drawn_depths(z, pairs, gap):
     d = result.x if np.all(np.isfinite(result.x)) else z.copy()
     # The push: in drawn order, each part at least `gap` over every overlapping part under it.
     over = {}
-    for a, b in pairs:
-        over.setdefault(int(b), []).append(int(a))
+    for (a, b), g in zip(pairs, gap):
+        over.setdefault(int(b), []).append((int(a), float(g)))
     for b in range(len(z)):
         if b in over:
-            d[b] = max(d[b], max(d[a] for a in over[b]) + gap)
+            d[b] = max(d[b], max(d[a] + g for a, g in over[b]))
     return d
+
+
+def stacking_margins(z, pairs, later, gap):
+    """The least depth each overlapping pair must keep: (Q,) array.
+
+    A pair the anchors stack the other way round (or tie the wrong way:
+    ties go to the part later in the model) needs the full `gap`; a pair
+    already in order keeps at least the margin it has, up to `gap`, so a
+    drawing whose anchors agree with it everywhere is left exactly as it is.
+
+    Parameters
+    ----------
+    z : (P,) array
+    pairs : (Q, 2) int array
+        ``(a, b)``: ``b`` drawn over ``a``.
+    later : (Q,) bool array
+        Whether ``b`` comes after ``a`` in the model's part order.
+    gap : float
+    """
+    z = np.asarray(z, dtype=float)
+    pairs = np.asarray(pairs, dtype=np.int64).reshape(-1, 2)
+    have = z[pairs[:, 1]] - z[pairs[:, 0]]
+    wrong = (have < 0) | ((have == 0) & ~np.asarray(later, dtype=bool))
+    return np.where(wrong, gap, np.clip(have, 0.0, gap))
 
 
 def disagreeing_pairs(z, pairs):

@@ -80,7 +80,13 @@ def export_svg(model):
         p = np.asarray(p, dtype=float)
         return np.stack([p[..., 0] + ox, oy - p[..., 1]], axis=-1)
 
-    loops = [_ordered_loops(part.vertices, part.triangles) for part in model.parts]
+    names = {part.name: i for i, part in enumerate(model.parts)}
+    # Line art goes back as strokes: an outline part as its fill's stroke, a line part as a stroked path.
+    outline_of = {names[part.line["of"]]: i for i, part in enumerate(model.parts)
+                  if part.line is not None and part.line.get("of") in names}
+    outlines = set(outline_of.values())
+    loops = [None if model.parts[i].line is not None else _ordered_loops(part.vertices, part.triangles)
+             for i, part in enumerate(model.parts)]
     solver = model_precompute(model)
     out = ['<?xml version="1.0" encoding="UTF-8"?>',
            f'<svg xmlns="http://www.w3.org/2000/svg" xmlns:inkscape="http://www.inkscape.org/namespaces/inkscape" '
@@ -90,6 +96,8 @@ def export_svg(model):
            f' data-toon25d-parts={quoteattr(json.dumps([p.name for p in model.parts]))}'
            + (f' data-toon25d-base={quoteattr(model.base_view)}' if model.base_view != model.key_views[0].name else "")
            + (f' data-toon25d-loop="true" data-toon25d-duration="{_f(model.duration)}"' if model.loop else "")
+           # The model's views are all there is: a missing side view is not to be mirrored on import.
+           + ' data-toon25d-mirror="none"'
            + ">"]
     base_pose_views = [v.name for v in model.poses[0].views]
     base_index = base_pose_views.index(model.base_view)
@@ -110,9 +118,14 @@ def export_svg(model):
             order = np.argsort(depth, kind="stable")  # back (far) first
             for i in order:
                 part = model.parts[i]
+                if i in outlines:
+                    continue  # written as its fill's stroke
                 shape = view.shapes[i]
                 pts = page(shape)
-                d = " ".join("M " + " L ".join(f"{_f(x)},{_f(y)}" for x, y in pts[l]) + " Z" for l in loops[i])
+                if part.line is not None:
+                    d = _line_path(pts, part.line)
+                else:
+                    d = " ".join("M " + " L ".join(f"{_f(x)},{_f(y)}" for x, y in pts[l]) + " Z" for l in loops[i])
                 color = view.colors[i]
                 alpha = part.color[3] if view.hidden[i] else color[3]
                 if part.vertex_colors is not None:
@@ -122,6 +135,12 @@ def export_svg(model):
                     color, alpha = color[:3] * mean[:3], alpha * mean[3]
                 # A hidden part's alpha is 0 in the model; the drawing keeps the part's own (display:none hides it).
                 style = f"fill:{_hex(color)};fill-opacity:{_f(alpha)}"
+                if part.line is not None:
+                    style = "fill:none;" + _stroke_style(part, view, i, color, alpha)
+                elif i in outline_of:
+                    k = outline_of[i]
+                    if not view.hidden[k]:
+                        style += ";" + _stroke_style(model.parts[k], view, k, view.colors[k], view.colors[k][3])
                 if view.hidden[i]:
                     style += ";display:none"
                 attrs = [f'id={quoteattr(part_ids[p, j, i])}', f'inkscape:label={quoteattr(part.name)}',
@@ -147,6 +166,28 @@ def export_svg(model):
             out.append("  </g>")
     out.append("</svg>")
     return ("\n".join(out) + "\n").encode("utf-8")
+
+
+def _stroke_style(part, view, i, color, alpha):
+    """The SVG stroke properties of line art `part` (index `i`) in `view`."""
+    line = part.line
+    width = line["width"]
+    if view.line_widths is not None and np.isfinite(view.line_widths[i]):
+        width = float(view.line_widths[i])
+    return (f"stroke:{_hex(color)};stroke-opacity:{_f(alpha)};stroke-width:{_f(width)};"
+            f"stroke-linejoin:{line['join']};stroke-linecap:{line['cap']};stroke-miterlimit:{_f(line['miter_limit'])}")
+
+
+def _line_path(pts, line):
+    """A line part's centre lines as path data: the middle of each pair of its strip's side vertices."""
+    from .line_art import cap_vertex_count
+
+    out, base = [], 0
+    for m, closed in zip(line.get("samples", []), line.get("closed", [])):
+        centre = 0.5 * (pts[base:base + m] + pts[base + m:base + 2 * m])
+        out.append("M " + " L ".join(f"{_f(x)},{_f(y)}" for x, y in centre) + (" Z" if closed else ""))
+        base += 2 * m + (0 if closed else 2 * cap_vertex_count(line["cap"]))
+    return " ".join(out)
 
 
 def _check_names(model):

@@ -112,7 +112,8 @@ def _flags(closed, count):
     return [bool(closed)] * count if isinstance(closed, (bool, np.bool_)) else [bool(c) for c in closed]
 
 
-def _cap_count(cap):
+def cap_vertex_count(cap):
+    """How many vertices one cap of an open line adds (the strip's layout)."""
     return {"round": ROUND_CAP_SEGMENTS - 1, "square": 2}.get(cap, 0)
 
 
@@ -153,7 +154,7 @@ def line_triangles(sizes, closed, cap="butt"):
     """
     tris, base = [], 0
     for m, shut in zip(sizes, _flags(closed, len(sizes))):
-        k = 0 if shut else _cap_count(cap)
+        k = 0 if shut else cap_vertex_count(cap)
         left = base + np.arange(m)
         right = base + m + np.arange(m)
         cur = np.arange(m) if shut else np.arange(m - 1)
@@ -199,7 +200,7 @@ def line_vertices(polylines, closed, width, join="miter", cap="butt", miter_limi
         if scale is not None:
             left, right = left * scale[i][:, None], right * scale[i][:, None]
         out += [pts + left, pts + right]
-        if not shut and _cap_count(cap):
+        if not shut and cap_vertex_count(cap):
             out += list(_caps(pts, half, cap))
     return np.vstack(out) if out else np.zeros((0, 2))
 
@@ -248,7 +249,7 @@ def _owners(sizes, closed, cap):
     """(n,) per strip vertex, the index (over all polylines) of its centre-line point; -1 for caps."""
     out, base = [], 0
     for m, shut in zip(sizes, _flags(closed, len(sizes))):
-        k = 0 if shut else _cap_count(cap)
+        k = 0 if shut else cap_vertex_count(cap)
         idx = base + np.arange(m)
         out += [idx, idx]
         if k:

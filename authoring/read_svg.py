@@ -180,6 +180,7 @@ class DrawnView:
     element: str
     line: int
     parts: list = field(default_factory=list)
+    mirror_of: str = None  # made by mirroring this view (--mirror, or a missing side view)
 
 
 @dataclass
