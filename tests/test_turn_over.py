@@ -14,6 +14,7 @@ import numpy as np
 import pytest
 
 from toon25d.authoring import DrawingError, import_drawing
+from toon25d.authoring.export_svg import export_svg
 from toon25d.core import (arap_blend_precompute, arap_system_precompute, euler_to_matrix, model_precompute,
                           polar_2x2, triangle_signed_areas)
 from toon25d.core.polar_2x2 import signed_polar_2x2
@@ -135,6 +136,16 @@ def test_between_the_views_the_part_turns_over_through_edge_on(case):
     assert sweep(model, solver, [lo])[1][0] < 1e-4 * model.height
     # The width shrinks to zero and grows back: the part turns about the vertical axis, not spinning.
     assert width[0] == pytest.approx(width[-1], rel=0.05)
+
+
+def test_a_turned_over_part_round_trips_through_export_svg():
+    model = import_drawing(CASES["boot"]()).model
+    again = import_drawing(export_svg(model))
+    i = foot_index(model)
+    assert again.document["views"][1]["parts"]["foot"]["mirrored"] is True
+    for va, vb in zip(model.key_views, again.model.key_views):
+        # The kept vertices come back (run the other way round): the round trip's 1e-6 of the height.
+        assert np.abs(va.shapes[i] - vb.shapes[i]).max() < 1e-6 * model.height
 
 
 def test_a_shifted_start_in_a_mirrored_outline_is_still_warned_about():
