@@ -505,16 +505,18 @@ def test_page_loader_refuses_broken_vertex_colors_like_the_python_loader(browser
 BLENDER_COLOR_ATOL = 0.5 / 255 * 2.275 + 1e-6
 
 
-def blender_play(path, key, tmp_path):
-    """play_cells.py's arrays for one file (pose 0's animation at two cells)."""
+def blender_play(files, tmp_path):
+    """play_cells.py's arrays for {key: .glb path} (pose 0's animation at two cells), one Blender run."""
     if not os.access(BLENDER_PYTHON, os.X_OK):
         pytest.fail(f"Blender (the bpy module) is not installed: no {BLENDER_PYTHON}: {SETUP}")
-    c = load_character(path)
-    doc, _ = split_glb(open(path, "rb").read())
-    animation = doc["animations"][doc["extensions"]["TOON25D_view_grid"]["poses"][0]["animation"]]["name"]
-    request = [{"key": key, "glb": path, "parts": [[p.name, list(p.target_names)] for p in c.parts],
-                "plays": [{"animation": animation, "times": [0.5, c.cell_count - 0.5]}]}]
-    req, out = tmp_path / f"{key}.json", tmp_path / f"{key}.npz"
+    request = []
+    for key, path in files.items():
+        c = load_character(path)
+        doc, _ = split_glb(open(path, "rb").read())
+        animation = doc["animations"][doc["extensions"]["TOON25D_view_grid"]["poses"][0]["animation"]]["name"]
+        request.append({"key": key, "glb": path, "parts": [[p.name, list(p.target_names)] for p in c.parts],
+                        "plays": [{"animation": animation, "times": [0.5, c.cell_count - 0.5]}]})
+    req, out = tmp_path / "request.json", tmp_path / "out.npz"
     req.write_text(json.dumps(request))
     run = subprocess.run([BLENDER_PYTHON, BLENDER_PLAYER, str(req), str(out)], capture_output=True, text=True,
                          timeout=300)
@@ -530,8 +532,7 @@ def test_blender_materials_multiply_the_vertex_colors(tmp_path):
     other); parts without COLOR_0, and the plain file, have no color attribute and no such node."""
     path, colors = ramp_sample()
     c = load_character(path)
-    got = blender_play(path, "ramps", tmp_path)
-    plain = blender_play(sample_glb(SAMPLE), "plain", tmp_path)
+    got = plain = blender_play({"ramps": path, "plain": sample_glb(SAMPLE)}, tmp_path)
     body = [p.name for p in c.parts].index("body")
     for i, part in enumerate(c.parts):
         assert not plain[f"plain/vertex_colors_used/{i}"] and f"plain/vertex_colors/{i}" not in plain, part.name
