@@ -38,10 +38,12 @@ Visibility steps. The solver shows a part where the key views that draw it hold 
 weight (`toon25d.core.solve.blend_colors`), so its alpha steps from drawn to 0 at one view; a
 player blends the alpha of the two nodes around a view, so the part fades across the whole
 interval the step falls in. Every such interval (in the sampled band away from the poles) is
-halved until it is at most `RefineOptions.fade` wide (5 degrees), whatever the error bars say.
-The step is a curve in (yaw, pitch), so a halving adds whole rows and columns; measured with the
-default options (cells: fade 10 = no visibility splits / 5 / 2.5 degrees): chick 779 / 798 / 855,
-cat 3,300 / 3,366 / 4,880, mouse 2,059 / 2,590 / 4,042, pebble 912 / 1,275 / 2,457.
+halved until it is at most `RefineOptions.fade` wide, whatever the error bars say. The step is a
+curve in (yaw, pitch), so a halving adds whole rows and columns; measured with the default
+options otherwise (cells with fade 10 / 5 / 2.5 degrees): chick 779 / 798 / 855, cat 3,300 /
+3,366 / 4,880, mouse 2,059 / 2,590 / 4,042, pebble 912 / 1,275 / 2,457, parade 684 / 2,278 (5.27
+MB against 1.96; splitting yaw only: 1,159). So the default is 10 (the default step: no node is
+added for a fade, which stays within one cell, 10 degrees at most); 5 is there for those who pay.
 
 The node solutions are kept, so a bake without a roll axis solves no node twice.
 """
@@ -57,10 +59,11 @@ from .between_cells import visibility_steps
 from .turns import cell_turns, turned_back
 
 
-# The widest a part's fade in or out may be in smooth mode, degrees: half the default step. The
-# visibility boundary is a curve in (yaw, pitch), so each halving of it adds whole rows and columns
-# of the tensor grid: to 5 degrees +2% to +40% cells on the samples, to 2.5 +10% to +170%.
-FADE_DEGREES = 5.0
+# The widest a part's fade in or out may be in smooth mode, degrees: the default step, so by
+# default no node is added for it. The visibility boundary is a curve in (yaw, pitch), so each
+# halving adds whole rows and columns of the tensor grid: 5 degrees costs +2% (cat) to +233%
+# (parade) cells on the samples, 2.5 degrees +10% to +170% on the four measured.
+FADE_DEGREES = 10.0
 
 
 @dataclass(frozen=True)

@@ -185,31 +185,32 @@ def test_between_two_poses_the_drawing_share_of_both_decides():
     np.testing.assert_array_equal(alpha, [1, 1, 1, 0, 0, 0])
 
 
-def test_the_tables_step_and_the_player_fades_within_one_refined_interval():
+@pytest.mark.parametrize("refine, expect", [(RefineOptions(), 10.0), (RefineOptions(fade=5.0), 5.0),
+                                            (RefineOptions(fade=2.5), 2.5), (RefineOptions(enabled=False), 10.0)],
+                         ids=["default", "fade5", "fade2.5", "off"])
+def test_the_tables_step_and_the_player_fades_within_one_refined_interval(refine, expect):
     """Baked: every cell holds the ear at alpha 0 or 1 and limited mode shows it so; smooth mode blends
-    the two cells around a view, so the ear fades only across the interval it steps over. The bake's
-    grid refinement narrows that interval to RefineOptions.fade, and the bake reports the width
-    (betweenCells.fadeWidth) as the Player's sweep measures it; without refinement it is one 10-degree
-    cell."""
+    the two cells around a view, so the ear fades only across the interval it steps over: one
+    10-degree cell by default, narrowed to RefineOptions.fade by the grid refinement. The bake
+    reports the width (betweenCells.fadeWidth) as the Player's sweep measures it."""
     model = parse_model(hidden_ear_doc())
     ear = 1
     yaws = np.arange(20.0, 70.0, SWEEP_STEP)
-    for refine, expect in ((RefineOptions(), RefineOptions().fade), (RefineOptions(enabled=False), 10.0)):
-        options = BakeOptions(refine=refine)
-        b = bake(model, options)
-        for pose in b.poses:
-            assert set(np.unique(pose.colors[:, ear, 3])) == {0.0, 1.0}
-            np.testing.assert_array_equal(pose.visible[:, ear], pose.colors[:, ear, 3] > 0)
-        assert not b.parts[ear].translucent
-        report = b.fidelity["betweenCells"]
-        assert report["fadeWidth"] == pytest.approx(expect) and report["fadePart"] == "ear"
-        data, _ = export_bytes(model, ExportOptions(bake=options))
-        hidden_alpha = load_bytes(data).hidden_alpha
-        limited = player_alpha(data, yaws, ear, "limited")
-        assert np.all((np.abs(limited) <= TABLE_ALPHA) | (np.abs(limited - 1.0) <= TABLE_ALPHA))
-        runs = fade_runs(player_alpha(data, yaws, ear), 1.0, hidden_alpha)
-        # One fade, as wide as the stepped interval (within the sweep's resolution).
-        assert len(runs) == 1 and runs[0] == pytest.approx(expect, abs=2 * SWEEP_STEP), runs
+    options = BakeOptions(refine=refine)
+    b = bake(model, options)
+    for pose in b.poses:
+        assert set(np.unique(pose.colors[:, ear, 3])) == {0.0, 1.0}
+        np.testing.assert_array_equal(pose.visible[:, ear], pose.colors[:, ear, 3] > 0)
+    assert not b.parts[ear].translucent
+    report = b.fidelity["betweenCells"]
+    assert report["fadeWidth"] == pytest.approx(expect) and report["fadePart"] == "ear"
+    data, _ = export_bytes(model, ExportOptions(bake=options))
+    hidden_alpha = load_bytes(data).hidden_alpha
+    limited = player_alpha(data, yaws, ear, "limited")
+    assert np.all((np.abs(limited) <= TABLE_ALPHA) | (np.abs(limited - 1.0) <= TABLE_ALPHA))
+    runs = fade_runs(player_alpha(data, yaws, ear), 1.0, hidden_alpha)
+    # One fade, as wide as the stepped interval (within the sweep's resolution).
+    assert len(runs) == 1 and runs[0] == pytest.approx(expect, abs=2 * SWEEP_STEP), runs
 
 
 def test_the_tables_keep_a_translucent_part_at_its_drawn_alpha():
