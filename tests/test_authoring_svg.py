@@ -16,7 +16,7 @@ import pytest
 from toon25d.authoring import DrawingError, ImportOptions, import_drawing
 from toon25d.authoring.export_svg import export_svg
 from toon25d.authoring.read_svg import parse_view_label
-from toon25d.core import model_precompute, read_model
+from toon25d.core import area_centroid, model_precompute, read_model
 
 REPO = Path(__file__).resolve().parent.parent
 SAMPLES = sorted((REPO / "samples").glob("*.toon.json"))
@@ -86,8 +86,11 @@ def test_a_simple_drawing_imports_hidden_missing_and_key_views_as_drawn():
     assert any("'left' is not drawn: made from 'right', mirrored" in w for w in result.warnings)
     for i, name in enumerate(names):
         j = names.index({"eye_l": "eye_r", "eye_r": "eye_l"}.get(name, name))
+        # Matched onto the mesh by arc length, so vertex for vertex it differs; its centroid and area do not.
+        tris = model.parts[i].triangles
         mirrored = views["right"].shapes[j] * [-1.0, 1.0]
-        assert np.abs(views["left"].shapes[i] - mirrored).max() < 1e-9 * model.height
+        assert np.abs(area_centroid(views["left"].shapes[i], tris)
+                      - area_centroid(mirrored, model.parts[j].triangles)).max() < 1e-3 * model.height
         assert views["left"].hidden[i] == views["right"].hidden[j]
     # Left out of a view: hidden there, with an inferred shape.
     assert views["right"].hidden[names.index("eye_l")]
@@ -117,7 +120,14 @@ def test_transforms_units_and_viewbox_are_honoured():
                 .replace('inkscape:label="back">', 'inkscape:label="back" transform="translate(30,-10)">'))
     shifted = import_drawing(moved).model
     for a, b in zip(plain.key_views, shifted.key_views):
-        for sa, sb in zip(a.shapes, b.shapes):
+        for sa, sb, part in zip(a.shapes, b.shapes, plain.parts):
+            if a.name == "left":
+                # The mirrored left view is matched by arc length, from the start that fits best: on these
+                # mirror-symmetric blobs two starts fit alike, and rounding in the 13th digit picks one. The
+                # outline is the same either way (the same area and centroid); only where it starts moves.
+                assert np.abs(area_centroid(sa, part.triangles) - area_centroid(sb, part.triangles)).max() \
+                    < 1e-6 * plain.height
+                continue
             # The origin follows the base view's drawing, so a whole-drawing move changes nothing.
             assert np.abs(sa - sb).max() < 1e-6 * plain.height
     # Model units are the root's user units (the viewBox's numbers): a page printed in mm draws the same model.
@@ -157,15 +167,21 @@ def test_mirror_makes_the_left_view_from_the_right():
         import_drawing(simple_drawing(), ImportOptions(mirror=(("front", "back"),)))
 
 
-def test_gradient_fill_is_a_warning_and_uses_the_first_stop():
+def test_gradient_fill_becomes_vertex_colors():
     grad = ('<defs><linearGradient id="g"><stop offset="0" style="stop-color:#ff0000"/>'
             '<stop offset="1" stop-color="#0000ff"/></linearGradient></defs>')
     data = simple_drawing().replace(b'<g inkscape:groupmode', grad.encode() + b'<g inkscape:groupmode', 1)
     data = data.replace(b'id="body-200-220" style="fill:#3366cc"', b'id="body-200-220" style="fill:url(#g)"', 1)
     result = import_drawing(data)
-    assert any("gradient" in w and "first stop" in w for w in result.warnings)
+    assert not any("first stop" in w for w in result.warnings)
     body = result.model.parts[0]
-    assert np.allclose(body.color, [1, 0, 0, 1])
+    # The part's color is white; the gradient (objectBoundingBox, left red to right blue) is in its vertices.
+    assert np.allclose(body.color, [1, 1, 1, 1])
+    x = body.vertices[:, 0]
+    left, right = body.vertex_colors[np.argmin(x)], body.vertex_colors[np.argmax(x)]
+    # The extreme vertices sit on the box's sides, where the gradient is its end stops (8-bit hex: 1/255).
+    assert np.allclose(left, [1, 0, 0, 1], atol=1 / 255) and np.allclose(right, [0, 0, 1, 1], atol=1 / 255)
+    assert np.all(np.diff(body.vertex_colors[np.argsort(x), 0]) <= 1 / 255)  # red falls left to right
 
 
 def test_poses_and_loop():
@@ -192,7 +208,7 @@ def test_pebble_has_what_the_sample_promises():
     assert views["right"].hidden[names.index("eye_l")]  # drawn hidden
     assert ("back", "belly") in result.inferred  # left out
     assert result.outline_distance < 0.005
-    assert result.warnings == []
+    assert [w for w in result.warnings if not w.startswith("note: ")] == []
 
 
 def test_import_cli_writes_the_same_bytes_twice_and_validates(tmp_path):
@@ -480,4 +496,6 @@ def test_seeded_random_drawings_import_as_drawn(seed):
                  f'transform="translate({shift[0]:.2f},{shift[1]:.2f})">{shapes}</g>')
     result = import_drawing(svg(body))
     assert result.outline_distance < 0.005
-    assert len(result.model.key_views) == len(views) and len(result.model.parts) == n_parts
+    # No left view is drawn and no part has a side: the left view is the right one mirrored, after the drawn ones.
+    assert [v.name for v in result.model.key_views] == [v.split()[0] for v in views] + ["left"]
+    assert len(result.model.parts) == n_parts
