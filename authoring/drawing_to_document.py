@@ -27,7 +27,7 @@ from .arap_deform import arap_deform_precompute
 from .boundary_loops import MAX_LOOPS, LoopLimitError, boundary_loops, nest_loops
 from .drawn_stacking import disagreeing_pairs, drawn_depths, stacking_margins
 from .errors import DrawingProblem
-from .line_art import LINE_SPACING, line_mesh, line_plan, line_vertices, resample_line
+from .line_art import LINE_SPACING, line_mesh, line_plan, line_vertices, resample_line, view_line_vertices
 from .match_outline import MatchError, match_outline
 from .outline_geometry import distance_to_loops, polygon_area
 from .polygon_mesh import MAX_MESH_VERTICES, Mesh, MeshingError, estimate_mesh_vertices, outline_mesh
@@ -375,6 +375,7 @@ def _line_geometry(c, base_part, height, others):
                                            stroke.miter_limit)
     mesh = Mesh(vertices, triangles, len(vertices), [np.arange(len(vertices))], [np.zeros(len(vertices))])
     g = PartGeometry(mesh, line=LineGeometry(plans, base_part.closed, stroke, scale))
+    triangles = mesh.triangles
     for p, j, pose, view, part in others:
         where = _where(pose, view, part, c.d.posed)
         if list(part.closed) != list(base_part.closed):
@@ -384,8 +385,13 @@ def _line_geometry(c, base_part, height, others):
         lines = [resample_line(pts, nodes, closed, plan) for (pts, nodes), closed, plan
                  in zip(part.model_loops, part.closed, plans)]
         width = part.stroke.width if part.stroke is not None else stroke.width
-        g.shapes[(p, j)] = line_vertices(lines, part.closed, width, stroke.join, stroke.cap, stroke.miter_limit,
-                                         scale)
+        trial = line_vertices(lines, part.closed, width, stroke.join, stroke.cap, stroke.miter_limit, scale)
+        if triangle_signed_areas(trial, triangles).sum() < 0:
+            # Drawn the other way round (a line has no inside to say which way): run it as the base view does.
+            lines = [line[::-1] if not closed else np.roll(line[::-1], 1, axis=0)
+                     for line, closed in zip(lines, part.closed)]
+        g.shapes[(p, j)] = view_line_vertices(lines, part.closed, width, triangles, stroke.join, stroke.cap,
+                                              stroke.miter_limit, scale)
     return g
 
 
@@ -1023,8 +1029,10 @@ def _add_outlines(c, poses, out_poses, parts, base_index, geometry, origin):
                 shape = g.shapes[(p, j)]
                 view_stroke = drawn.stroke if drawn is not None else None
                 width = view_stroke.width if view_stroke is not None else stroke.width
-                og.shapes[(p, j)] = line_vertices([shape[l] for l in loops], True, width, stroke.join, "butt",
-                                                  stroke.miter_limit, scale)
+                # A fill drawn turned over reverses its loops, so the strip's sides swap and its triangles stay
+                # counter-clockwise: the outline is never "mirrored" itself.
+                og.shapes[(p, j)] = view_line_vertices([shape[l] for l in loops], True, width, triangles,
+                                                       stroke.join, "butt", stroke.miter_limit, scale)
                 e = {}
                 if not (p == 0 and j == base_index):
                     e["vertices"] = og.shapes[(p, j)].tolist()

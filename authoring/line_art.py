@@ -337,3 +337,47 @@ def resample_line(points, nodes, closed, plan):
     else:
         s = np.linspace(0.0, cum[-1], count, endpoint=not closed)
     return _at_lengths(points, closed, s)
+
+
+def view_line_vertices(polylines, closed, width, triangles, join="miter", cap="butt", miter_limit=4.0, scale=None,
+                       side=1.0):
+    """`line_vertices` in a view other than the base, with no triangle turned over.
+
+    A tight turn in this view can fold the strip where the base view's did
+    not: there the offsets are halved (up to `SHRINK_STEPS` times), as
+    `line_mesh` does in the base view.
+
+    Parameters
+    ----------
+    triangles : (F, 3) int array
+        The strip's triangles (counter-clockwise in the base view).
+    side : {1.0, -1.0}
+        -1 where the whole part is drawn turned over in this view (every
+        triangle clockwise).
+    Other parameters as `line_vertices`.
+
+    Returns
+    -------
+    vertices : (n, 2) array
+    """
+    from toon25d.core import triangle_signed_areas
+
+    sizes = [len(p) for p in polylines]
+    scale = [np.ones(m) for m in sizes] if scale is None else [np.asarray(k, dtype=float).copy() for k in scale]
+    vertices = line_vertices(polylines, closed, width, join, cap, miter_limit, scale)
+    extent = np.ptp(vertices, axis=0)
+    floor = 1e-8 * float(extent @ extent)
+    owner = _owners(sizes, closed, cap)
+    for _ in range(SHRINK_STEPS):
+        bad = side * triangle_signed_areas(vertices, triangles) <= floor
+        if not bad.any():
+            break
+        points = np.unique(owner[triangles[bad]].ravel())
+        points = points[points >= 0]
+        if not len(points):
+            break
+        flat = np.concatenate(scale)
+        flat[points] *= 0.5
+        scale = np.split(flat, np.cumsum(sizes)[:-1])
+        vertices = line_vertices(polylines, closed, width, join, cap, miter_limit, scale)
+    return vertices
