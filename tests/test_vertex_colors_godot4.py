@@ -22,8 +22,8 @@ from scipy import ndimage
 import godot4_web as gw
 from sample_files import sample_glb
 from test_godot4_engine import BACKGROUND, MAX_DISAGREEING, disagreeing, engine_or_fail, own_renders
-from test_vertex_colors_clients import (EDGE_MARGIN, SAMPLE, check_picture, expected_pixels, linear_to_srgb,
-                                        ramp_sample)
+from test_vertex_colors_clients import (EDGE_MARGIN, SAMPLE, broken_color_files, check_picture, expected_pixels,
+                                        linear_to_srgb, ramp_sample)
 from toon25d.runtime import Player, load_character
 from toon25d.runtime.view_camera import ViewCamera
 
@@ -59,7 +59,12 @@ def godot_run():
         files.append({"name": name, "res": f"res://{name}.glb", "renderers": list(RENDERERS), "center": [0.0, 0.0],
                       "half": half, "views": [{"angles": list(a), "time": t, "smooth": s} for a, t, s in VIEWS]})
         extra[f"{name}.glb"] = open(path, "rb").read()
-    extra["job.json"] = json.dumps({"size": list(SIZE), "background": list(BACKGROUND), "files": files}).encode()
+    broken = broken_color_files(ramp_path)
+    for k, (name, data) in enumerate(broken):
+        extra[f"broken/{k}.glb"] = data
+    extra["job.json"] = json.dumps({"size": list(SIZE), "background": list(BACKGROUND), "files": files,
+                                    "broken": [{"name": n, "res": f"res://broken/{k}.glb"}
+                                               for k, (n, _) in enumerate(broken)]}).encode()
     script = (gw.REPO / "runtime" / "godot" / "tests" / "engine_colors4.gd").read_text()
     run = gw.run_project(gw.project_files("engine_colors4.gd", script, extra), timeout=TIMEOUT)
     assert run.done, run.log()
@@ -77,7 +82,9 @@ def godot_run():
                 shots[(f["name"], r, v)] = images[n]
                 n += 1
     reports = {(r["parts_of"], r["renderer"]): r for r in run.results if "parts_of" in r}
-    return {"character": c, "colors": colors, "half": half, "shots": shots, "reports": reports,
+    refusals = {r["broken"]: r["message"] for r in run.results if "broken" in r}
+    assert list(refusals) == [n for n, _ in broken], refusals
+    return {"character": c, "colors": colors, "half": half, "shots": shots, "reports": reports, "refusals": refusals,
             "paths": {"ramps": ramp_path, "plain": sample_glb(SAMPLE)}}
 
 
@@ -139,3 +146,10 @@ def test_godot_draws_a_file_without_vertex_colors_as_before(godot_run, renderer)
     for v, ref in enumerate(refs):
         share = disagreeing(godot_run["shots"][("plain", renderer, v)], ref)
         assert share <= MAX_DISAGREEING, f"{RENDERERS[renderer]} view {v}: {share:.3%} of the pixels disagree"
+
+
+def test_godot_reader_refuses_broken_vertex_colors(godot_run):
+    """Toon25DData (the addon's reader) refuses every broken COLOR_0 that the Python loader refuses
+    (tests/test_vertex_colors_clients.py's `broken_color_files`), naming the part and COLOR_0."""
+    for name, message in godot_run["refusals"].items():
+        assert ": part body: " in message and "COLOR_0" in message, (name, message)

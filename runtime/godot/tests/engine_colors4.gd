@@ -12,7 +12,9 @@ extends Node3D
 # whether its imported mesh has vertex colors ("mesh_colors": the first and last as
 # [r, g, b, a], or null) and whether its own material copy uses them as albedo
 # ("vertex_color_albedo"); with GPU, whether the data has them ("data_colors") and the GPU
-# mesh's color array size. Then "TOON25D_DONE".
+# mesh's color array size. Then, per file of the job's "broken" list ({"name", "res"}), a
+# "TOON25D_JSON" line {"broken", "message"}: why Toon25DData refuses it ("" if it does not).
+# Then "TOON25D_DONE".
 
 const Extension = preload("res://addons/toon25d/toon25d_gltf_extension.gd")
 const CharacterScript = preload("res://addons/toon25d/toon25d_character.gd")
@@ -71,6 +73,10 @@ func _ready() -> void:
 				n += 1
 			vp.remove_child(c)
 			c.free()
+	for b in job.get("broken", []):
+		var got: Variant = Toon25DData.from_file(b["res"])
+		var message: String = got if got is String else ""
+		print("TOON25D_JSON ", JSON.stringify({"broken": b["name"], "message": message}))
 	print("TOON25D_DONE")
 
 

@@ -442,7 +442,8 @@ static func _vertex_colors(
 	var ctype: int = int(acc.get("componentType", 0))
 	if not ["VEC3", "VEC4"].has(str(acc.get("type", ""))) or int(acc.get("count", 0)) != n:
 		return "its COLOR_0 is not one VEC3 or VEC4 per vertex"
-	if ctype != 5126 and not ((ctype == 5121 or ctype == 5123) and acc.get("normalized", false)):
+	var normalized: bool = acc.get("normalized", false)
+	if not (ctype == 5126 and not normalized or (ctype == 5121 or ctype == 5123) and normalized):
 		return "its COLOR_0 is neither floats nor normalized unsigned bytes or shorts"
 	var values: Variant = TablesLoader.decode(gltf, bin, index)
 	if values == null or values.size() != n * comps:
