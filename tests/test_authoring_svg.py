@@ -206,6 +206,14 @@ def test_pebble_has_what_the_sample_promises():
     assert len(boundary_loops(ring.triangles)) == 2  # the hole
     views = {v.name: v for v in model.key_views}
     assert views["right"].hidden[names.index("eye_l")]  # drawn hidden
+    # Line art: the outlined shapes each have an outline part, right after them, with their stroke's width.
+    outlined = [n[:-len(" outline")] for n in names if n.endswith(" outline")]
+    assert sorted(outlined) == sorted(["body", "belly", "flipper_l", "flipper_r", "tail", "beak", "foot_l", "foot_r",
+                                       "ring"])
+    for name in outlined:
+        outline = model.parts[names.index(name + " outline")]
+        assert names.index(name + " outline") == names.index(name) + 1
+        assert outline.line["of"] == name and outline.line["width"] == pytest.approx(2.5)
     assert ("back", "belly") in result.inferred  # left out
     assert result.outline_distance < 0.005
     assert [w for w in result.warnings if not w.startswith("note: ")] == []
@@ -218,7 +226,7 @@ def test_import_cli_writes_the_same_bytes_twice_and_validates(tmp_path):
         assert r.returncode == 0, r.stderr
     assert a.read_bytes() == b.read_bytes()
     line = r.stdout.strip()
-    assert re.search(r"15 parts, 4 views, 1 pose, \d+ triangles, outline distance max 0\.\d+% of the height", line)
+    assert re.search(r"24 parts, 4 views, 1 pose, \d+ triangles, outline distance max 0\.\d+% of the height", line)
     assert ("toon25d import: note: view 'back' leaves out 'belly': hidden there, shaped as in view 'right', "
             "placed where the other views put it\n") in r.stderr
     assert run_cli("validate", a).returncode == 0
@@ -227,7 +235,7 @@ def test_import_cli_writes_the_same_bytes_twice_and_validates(tmp_path):
 def test_commands_accept_a_drawing(tmp_path):
     r = run_cli("solve", PEBBLE, "--view", "30,10,0", "--json")
     assert r.returncode == 0, r.stderr
-    assert len(json.loads(r.stdout)["parts"]) == 15
+    assert len(json.loads(r.stdout)["parts"]) == 24  # 15 parts and 9 of them outlined
     r = run_cli("sheet", PEBBLE, "-o", tmp_path / "s.png", "--size", "64")
     assert r.returncode == 0 and (tmp_path / "s.png").stat().st_size > 0
     r = run_cli("export", PEBBLE, "-o", tmp_path / "p.glb")

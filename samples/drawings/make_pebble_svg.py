@@ -321,8 +321,16 @@ STYLE = {
 }
 
 
+# Line art: a cartoonist's dark outline round the big shapes (round joins, as a brush draws), none
+# round the small face details. Each outline becomes a part of its own ("body outline") that turns
+# and morphs with its shape.
+OUTLINE = "stroke:#141a29;stroke-width:2.5;stroke-linejoin:round;stroke-linecap:round"
+OUTLINED = {"body", "belly", "flipper_l", "flipper_r", "tail", "beak", "foot_l", "foot_r", "ring"}
+
+
 def element(vname, name, s, place):
-    style = f"fill:{STYLE[name]};fill-opacity:{'0.6' if name.startswith('cheek') else '1'};stroke:none"
+    stroke = OUTLINE if name in OUTLINED else "stroke:none"
+    style = f"fill:{STYLE[name]};fill-opacity:{'0.6' if name.startswith('cheek') else '1'};{stroke}"
     if name == "ring":
         style += ";fill-rule:evenodd"
     if s.hidden:
