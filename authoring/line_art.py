@@ -28,8 +28,8 @@ import numpy as np
 # count cannot follow the width; 8 segments differ from a true semicircle by 2% of
 # the half-width, under a pixel at cartoon stroke widths).
 ROUND_CAP_SEGMENTS = 8
-# The inner offset of a corner is at most this fraction of its shorter edge: past
-# half an edge the offsets of neighbouring vertices would cross.
+# The inner offset of a corner reaches along its edges at most this fraction of the
+# shorter one: past half an edge the offsets of neighbouring vertices would cross.
 INNER_REACH = 0.45
 # How many times the offsets of a strip's turned-over triangles are halved before
 # giving up (each halving brings the strip halfway back to its centre line).
@@ -92,7 +92,10 @@ def _offsets(points, closed, half_width, join, miter_limit):
     shorter = np.minimum(len_in, len_out)
     if not closed:
         shorter[0], shorter[-1] = len_out[0], len_in[-1]
-    inner = np.minimum(miter, np.maximum(INNER_REACH * shorter, half_width * 0.25))
+    # The miter point lies `miter * sin_half` along each edge from the corner: keep that short of the edges.
+    sin_half = np.sqrt(np.clip(1.0 - cos_half ** 2, 0.0, 1.0))
+    reach = INNER_REACH * shorter / np.maximum(sin_half, 1e-12)
+    inner = np.minimum(miter, np.maximum(reach, half_width * 0.25))
     # Outer side: SVG's miter rule (the miter ratio, miter length over stroke width,
     # is 1/cos_half), else half the width.
     if join == "miter":

@@ -662,6 +662,15 @@ def _property(element, name):
     return style[name] if name in style else element.get(name)
 
 
+def _inherited(element, name):
+    """A style property of the element or, where it has none, of the nearest group that has one."""
+    for e in [element, *element.iterancestors()]:
+        value = _property(e, name)
+        if value is not None and str(value).strip() not in ("", "inherit"):
+            return value
+    return None
+
+
 def _is_hidden(element):
     return (_property(element, "display") or "").strip() == "none" or \
         (_property(element, "visibility") or "").strip() in ("hidden", "collapse")
@@ -1058,10 +1067,11 @@ def _stroke(element, shape, matrix, opacity, where, line, r):
         stroke_opacity = min(1.0, max(0.0, float(shape.values.get("stroke-opacity", 1.0))))
     except (TypeError, ValueError):
         stroke_opacity = 1.0
-    join = str(shape.values.get("stroke-linejoin", "miter")).strip()
-    cap = str(shape.values.get("stroke-linecap", "butt")).strip()
+    # svgelements' copy keeps only the properties it reads: these come from the drawing's own tree.
+    join = str(_inherited(element, "stroke-linejoin") or "miter").strip()
+    cap = str(_inherited(element, "stroke-linecap") or "butt").strip()
     try:
-        limit = float(shape.values.get("stroke-miterlimit", 4.0))
+        limit = float(_inherited(element, "stroke-miterlimit") or 4.0)
     except (TypeError, ValueError):
         limit = 4.0
     alpha = (c.alpha / 255.0) * stroke_opacity * stop_opacity * opacity
