@@ -4,14 +4,22 @@ Design notes
 ------------
 * The state is per pose, per key view, per part an `Entry`: the part's
   placed vertices in that view, its given anchor (or None: the area
-  centroid), its own color (or None: the part's), per-view depth and
-  hidden flag. Entries are never changed in place: an edit puts a new one,
-  so undo keeps the old objects and restores them.
+  centroid), its own color (or None: the part's), per-view depth, depth
+  offset, line width and hidden and mirrored flags. Entries are never
+  changed in place: an edit puts a new one, so undo keeps the old objects
+  and restores them.
 * An entry the session did not touch keeps its original JSON (a
   ``"transform"`` stays a transform), so a saved file differs from the
-  original exactly where the artist edited it. Editing a part's base-view
-  shape changes what empty and transform entries mean, so those are then
-  written out as vertices.
+  original exactly where the artist edited it; an edited entry keeps its
+  keys' order. Editing a part's base-view shape changes what empty and
+  transform entries mean, so those are then written out as vertices. A
+  part's own JSON (its mesh's vertex colors, its line art) is kept as read.
+* A fill's outline (the part whose ``line.of`` names it) is derived from the
+  fill's boundary, as the importer makes it (`line_mesh`,
+  `view_line_vertices`): an edit that moves the fill's vertices in a view
+  puts the outline round them there in the same undo step.
+* A drawing marked ``mirrored`` (the part turned over: every triangle
+  clockwise) counts as flipped where a triangle is *not* clockwise.
 * "Calc" (`solver`) rebuilds the core `Model` from the arrays without
   re-validating JSON and re-solves with every part's factored ARAP system
   kept unless its base shape changed. Saving validates the whole document.
@@ -26,12 +34,18 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 
 from toon25d.core import (KeyView, Model, ModelError, Part, Pose, SolveOptions, area_centroid, euler_to_matrix,
-                          matrix_to_euler, model_precompute, parse_model, tol)
+                          matrix_to_euler, model_precompute, parse_model, tol, triangle_signed_areas)
 from toon25d.core.read_model import name_problem
 
 from .arap_deform import arap_deform_precompute
+from .boundary_loops import boundary_loops
+from .line_art import line_mesh, view_line_vertices
 
 UNDO_STEPS = 500
+# An outline follows its fill only when re-deriving it from the fill as it is gives back its base-view
+# mesh (it was made so, by the importer) to within this share of its size: the same functions on the
+# same floats give the same bits, so anything past rounding is an outline made some other way.
+OUTLINE_MATCH = 1e-9
 
 
 class EditError(ValueError):
@@ -52,6 +66,14 @@ class Entry:
         The view's own sRGB straight-alpha color, or None for the part's.
     depth : float or None
     hidden : bool
+    depth_offset : float or None
+        Added to the 3D anchor's depth in this view (``depth_offset``), or None where not given.
+    line_width : float or None
+        Line art's stroke width in this view (``line_width``), or None for the part's own.
+    mirrored : bool
+        Drawn turned over in this view (``mirrored``): every triangle clockwise.
+    keys : tuple of str
+        The keys of the entry's JSON as read, in order: an edited entry is written in that order.
     source : dict or None
         The entry's JSON as read, while the session has not changed it.
     """
@@ -61,6 +83,10 @@ class Entry:
     color: np.ndarray = None
     depth: float = None
     hidden: bool = False
+    depth_offset: float = None
+    line_width: float = None
+    mirrored: bool = False
+    keys: tuple = ()
     source: dict = None
 
 
@@ -84,13 +110,29 @@ class EditPose:
 
 @dataclass(frozen=True)
 class PartInfo:
-    """What a part is in every view: name, color, depth bias, triangles."""
+    """What a part is in every view.
+
+    Attributes
+    ----------
+    name : str
+    color : (4,) array
+    depth_bias : float
+    triangles : (F, 3) int array
+    vertex_colors : (n, 4) array or None
+        The mesh's per-vertex colors (a gradient fill), or None.
+    line : dict or None
+        The part's line art record (`toon25d.core.Part.line`), or None.
+    source : dict or None
+        The part's JSON as read (written back as it is, but for what the session changed).
+    """
 
     name: str
     color: np.ndarray
     depth_bias: float
     triangles: np.ndarray
     source: dict = None
+    vertex_colors: np.ndarray = None
+    line: dict = None
 
 
 @dataclass
@@ -123,7 +165,9 @@ class EditSession:
         self.name = model.name
         self.alpha = model.alpha
         self.loop, self.duration, self.posed = model.loop, model.duration, model.posed
-        self.parts = [PartInfo(p.name, p.color.copy(), float(p.depth_bias), p.triangles.copy(), src)
+        self.parts = [PartInfo(p.name, p.color.copy(), float(p.depth_bias), p.triangles.copy(), src,
+                               None if p.vertex_colors is None else p.vertex_colors.copy(),
+                               None if p.line is None else copy.deepcopy(p.line))
                       for p, src in zip(model.parts, document["parts"])]
         raw_poses = document["poses"] if model.posed else [{"name": "default", "time": 0.0, "views": document["views"]}]
         self.poses = []
@@ -138,7 +182,10 @@ class EditSession:
                         anchor=np.array(view.anchors[i], dtype=float) if "anchor" in e else None,
                         color=view.colors[i].copy() if "color" in e else None,
                         depth=float(view.depths[i]) if "depth" in e else None,
-                        hidden=bool(view.hidden[i]), source=e))
+                        hidden=bool(view.hidden[i]),
+                        depth_offset=float(view.depth_offsets[i]) if "depth_offset" in e else None,
+                        line_width=float(view.line_widths[i]) if "line_width" in e else None,
+                        mirrored=e.get("mirrored", False) is True, keys=tuple(e), source=e))
                 if any(entry.hidden for entry in entries):
                     # The model's colors have alpha 0 where hidden; the entry keeps the drawn color.
                     for i, entry in enumerate(entries):
@@ -196,15 +243,19 @@ class EditSession:
             entry = _find_entry(patched, pose_key, view_key, part)
             if entry is None or "vertices" not in entry:
                 return cls(document, source), []
-            raw[(pose_key, view_key, part)] = np.array(entry.pop("vertices"), dtype=float)
+            keys = tuple(entry)
+            # A drawing marked mirrored is read without its mark too (else its base shape would be refused).
+            mirrored = entry.pop("mirrored", False) is True
+            raw[(pose_key, view_key, part)] = (np.array(entry.pop("vertices"), dtype=float), mirrored, keys)
         session = cls(patched, source)
         session.original = copy.deepcopy(document)
-        for (pose_key, view_key, part), vertices in raw.items():
+        for (pose_key, view_key, part), (vertices, mirrored, keys) in raw.items():
             p = _pick_index([q.name for q in session.poses], pose_key) if pose_key is not None else 0
             j = _pick_index([v.name for v in session.poses[p].views], view_key)
             i = session.part_index(part)
             e = session.poses[p].views[j].entries[i]
-            session.poses[p].views[j].entries[i] = replace(e, vertices=vertices, source=None)
+            session.poses[p].views[j].entries[i] = replace(e, vertices=vertices, mirrored=mirrored, keys=keys,
+                                                           source=None)
         session._changed()
         return session, [path for _, path in flips]
 
@@ -258,16 +309,34 @@ class EditSession:
         found : list of (int, int, int, int)
             The first flipped triangle of each flipped entry.
         """
-        from toon25d.core import triangle_signed_areas
-
         out = []
         for p, pose in enumerate(self.poses):
             for j, v in enumerate(pose.views):
                 for i, e in enumerate(v.entries):
-                    bad = np.flatnonzero(triangle_signed_areas(e.vertices, self.parts[i].triangles) <= 0)
+                    bad = self.flipped_triangles(p, j, i)
                     if len(bad):
                         out.append((p, j, i, int(bad[0])))
         return out
+
+    def flipped_triangles(self, pose, view, part, vertices=None):
+        """The triangles of a part's drawing in a key view that face the wrong way.
+
+        Counter-clockwise is right, but in a drawing marked mirrored (the part turned
+        over), where every triangle is clockwise; a flat triangle is always wrong.
+
+        Parameters
+        ----------
+        pose, view, part : int
+        vertices : (n, 2) array, optional
+            A drawing to check instead of the entry's (a drag's result, say).
+
+        Returns
+        -------
+        flipped : (k,) int array
+        """
+        e = self.entry(pose, view, part)
+        areas = triangle_signed_areas(e.vertices if vertices is None else vertices, self.parts[part].triangles)
+        return np.flatnonzero(areas >= 0) if e.mirrored else np.flatnonzero(areas <= 0)
 
     def solver(self):
         """The exact solver of the current state ("Calc"), reusing the factored systems of unchanged parts.
@@ -285,7 +354,9 @@ class EditSession:
                 where = (f"poses[{self.poses[p].name}]." if self.posed else "") + \
                     f"views[{self.poses[p].views[j].name}].parts.{self.parts[i].name}"
                 more = f" (and {len(bad) - 1} more drawings)" if len(bad) > 1 else ""
-                raise EditError(f"{where}: triangle {f} is flipped, so Calc cannot solve{more}: undo, or drag it back")
+                what = ("is not turned over like the rest of this mirrored drawing"
+                        if self.entry(p, j, i).mirrored else "is flipped")
+                raise EditError(f"{where}: triangle {f} {what}, so Calc cannot solve{more}: undo, or drag it back")
             model = self.model()
             base = self.poses[0].views[self.base_index]
             systems = []
@@ -311,7 +382,8 @@ class EditSession:
         parts = []
         base = self.poses[0].views[self.base_index]
         for i, p in enumerate(self.parts):
-            parts.append(Part(p.name, p.color, p.depth_bias, base.entries[i].vertices, p.triangles))
+            parts.append(Part(p.name, p.color, p.depth_bias, base.entries[i].vertices, p.triangles,
+                              vertex_colors=p.vertex_colors, line=p.line))
         poses = []
         for pose in self.poses:
             views = []
@@ -326,8 +398,12 @@ class EditSession:
                     colors.append(c)
                     depths.append(np.nan if e.depth is None else e.depth)
                     hidden.append(e.hidden)
+                # As the source reader gives them: NaN where no line width, 0 where no depth offset.
+                widths = np.array([np.nan if e.line_width is None else e.line_width for e in v.entries])
+                offsets = np.array([0.0 if e.depth_offset is None else e.depth_offset for e in v.entries])
                 views.append(KeyView(v.name, v.rotation, yaw, pitch, roll, [e.vertices for e in v.entries],
-                                     np.array(anchors), np.array(colors), np.array(depths), np.array(hidden)))
+                                     np.array(anchors), np.array(colors), np.array(depths), np.array(hidden),
+                                     line_widths=widths, depth_offsets=offsets))
             poses.append(Pose(pose.name, pose.time, views))
         return Model(name=self.name, alpha=self.alpha, parts=parts, poses=poses, base_view=self.base_view,
                      loop=self.loop, duration=self.duration, posed=self.posed, source=self.source)
@@ -411,10 +487,11 @@ class EditSession:
         e = self.entry(pose, view, part)
         if vertices.shape != e.vertices.shape or not np.all(np.isfinite(vertices)):
             raise EditError(f"{name}: expected {e.vertices.shape[0]} finite points")
-        changes = [("entry", (pose, view, part), replace(e, vertices=vertices, source=None))]
+        new = replace(e, vertices=vertices, source=None)
+        changes = [("entry", (pose, view, part), new)]
         if pose == 0 and view == self.base_index:
             changes += self._base_dependents(part)
-        self._edit(name, changes)
+        self._edit(name, changes + self._follow_outlines(pose, view, part, new))
 
     def _base_dependents(self, part):
         """Entries whose JSON means "relative to the base shape": written out as vertices once it changes."""
@@ -441,12 +518,76 @@ class EditSession:
         a = math.radians(rotate)
         R = np.array([[math.cos(a), -math.sin(a)], [math.sin(a), math.cos(a)]])
         moved = center + np.asarray(translate, dtype=float) + scale * (e.vertices - center) @ R.T
-        changes = [("entry", (pose, view, part), replace(
-            e, vertices=moved, anchor=None if e.anchor is None else e.anchor + np.asarray(translate, dtype=float),
-            source=None))]
+        new = replace(e, vertices=moved, anchor=None if e.anchor is None else e.anchor + np.asarray(translate, dtype=float),
+                      source=None)
+        changes = [("entry", (pose, view, part), new)]
         if pose == 0 and view == self.base_index:
             changes += self._base_dependents(part)
-        self._edit("transform part", changes)
+        self._edit("transform part", changes + self._follow_outlines(pose, view, part, new))
+
+    def outlines_of(self, part):
+        """The indices of the outline parts of fill part `part` (whose ``line.of`` names it)."""
+        name = self.parts[part].name
+        return [o for o, info in enumerate(self.parts) if info.line is not None and info.line.get("of") == name]
+
+    def _follow_outlines(self, pose, view, part, fill, entries=None):
+        """The changes that put fill part `part`'s outlines round its new drawing `fill` in one key view.
+
+        Each outline is derived from the fill's boundary loops as the importer derives it
+        (`line_mesh` in the base view, `view_line_vertices` in the others, with this view's
+        line width); its anchor follows the fill's where it was the fill's. An outline that
+        re-deriving from the fill as it is now does not give back (made some other way, or
+        edited on its own in the base view) is left as it is.
+
+        Parameters
+        ----------
+        pose, view, part : int
+        fill : Entry
+            The fill's new entry there.
+        entries : list of Entry, optional
+            The view's entries before the edit (a view being added); default the session's.
+
+        Returns
+        -------
+        changes : list of (kind, key, value)
+        """
+        outlines = self.outlines_of(part)
+        if not outlines:
+            return []
+        entries = self.poses[pose].views[view].entries if entries is None else entries
+        is_base = pose == 0 and view == self.base_index
+        base = self.poses[0].views[self.base_index]
+        triangles = self.parts[part].triangles
+        loops = boundary_loops(triangles)
+        old_base = base.entries[part].vertices
+        new_base = fill.vertices if is_base else old_base
+        old = entries[part]
+        old_anchor = old.anchor if old.anchor is not None else area_centroid(old.vertices, triangles)
+        new_anchor = fill.anchor if fill.anchor is not None else area_centroid(fill.vertices, triangles)
+        changes = []
+        for o in outlines:
+            line, mesh = self.parts[o].line, base.entries[o].vertices
+            stroke = (float(line["width"]), line["join"], "butt", float(line["miter_limit"]))
+            made, made_triangles, _ = line_mesh([old_base[k] for k in loops], True, *stroke)
+            size = float(np.ptp(mesh, axis=0).max()) if len(mesh) else 0.0
+            if made.shape != mesh.shape or not np.array_equal(made_triangles, self.parts[o].triangles) or \
+                    np.abs(made - mesh).max() > OUTLINE_MATCH * size:
+                continue
+            rest, _, scale = line_mesh([new_base[k] for k in loops], True, *stroke)
+            e = entries[o]
+            if is_base:
+                vertices = rest
+            else:
+                width = stroke[0] if e.line_width is None else e.line_width
+                vertices = view_line_vertices([fill.vertices[k] for k in loops], True, width, made_triangles,
+                                              stroke[1], stroke[2], stroke[3], scale)
+            anchor = e.anchor
+            if anchor is not None and np.abs(anchor - old_anchor).max() <= OUTLINE_MATCH * size:
+                anchor = new_anchor.copy()
+            changes.append(("entry", (pose, view, o), replace(e, vertices=vertices, anchor=anchor, source=None)))
+            if is_base:
+                changes += self._base_dependents(o)
+        return changes
 
     def set_anchor(self, pose, view, part, anchor):
         """Give a part's anchor in one key view (None: back to the area centroid)."""
@@ -469,7 +610,8 @@ class EditSession:
         value = float(value)
         if not math.isfinite(value):
             raise EditError(f"depth bias: expected a finite number, got {value}")
-        self._edit("depth bias", [("part", part, replace(self.parts[part], depth_bias=value, source=None))])
+        # The part's JSON stays (its mesh colors, its line art): `document` writes the new bias into it.
+        self._edit("depth bias", [("part", part, replace(self.parts[part], depth_bias=value))])
 
     def add_key_view(self, pose, yaw, pitch, roll, name=None):
         """Add a key view at a camera, drawn as the exact solver shows it there (nothing jumps).
@@ -496,7 +638,11 @@ class EditSession:
                 k += 1
             name = f"key{k}"
         _check_view_name("add key view", name, names, self.posed)
-        sol = self.solver().evaluate(R[None], time=self.poses[pose].time)
+        solver = self.solver()
+        sol = solver.evaluate(R[None], time=self.poses[pose].time)
+        # This pose's key-view weights here: the depth offsets and line widths blend with them.
+        start = sum(len(q.views) for q in self.poses[:pose])
+        weights = sol.weights[0, start:start + len(views)]
         entries = []
         for i, part in enumerate(self.parts):
             # What the solver shows here becomes the drawing: placed shape, its anchor, its color.
@@ -504,8 +650,23 @@ class EditSession:
             depth = None
             if any(v.entries[i].depth is not None for v in views):
                 depth = float(sol.depths[0, i] - part.depth_bias)
-            entries.append(Entry(vertices=np.array(sol.shapes[i][0]), anchor=np.array(sol.anchors[0, i]),
-                                 color=color, depth=depth))
+            offset = None
+            if depth is None and any(v.entries[i].depth_offset is not None for v in views):
+                offset = float(weights @ [v.entries[i].depth_offset or 0.0 for v in views])
+            width = None
+            if part.line is not None and any(v.entries[i].line_width is not None for v in views):
+                own = float(part.line["width"])
+                width = float(weights @ [own if v.entries[i].line_width is None else v.entries[i].line_width
+                                         for v in views])
+            shape = np.array(sol.shapes[i][0])
+            # A part the solver shows turned over here (every triangle clockwise) is drawn mirrored.
+            mirrored = bool(np.all(triangle_signed_areas(shape, part.triangles) < 0))
+            entries.append(Entry(vertices=shape, anchor=np.array(sol.anchors[0, i]), color=color, depth=depth,
+                                 depth_offset=offset, line_width=width, mirrored=mirrored))
+        # Outlines round their fills' new drawings, as in the views the importer made.
+        for i in range(len(self.parts)):
+            for _, (_, _, o), outline in self._follow_outlines(pose, len(views), i, entries[i], entries):
+                entries[o] = outline
         new = EditView(name, R, entries)
         self._edit("add key view", [("views", pose, views + [new])])
         return len(views)
@@ -537,10 +698,20 @@ class EditSession:
         for i, p in enumerate(self.parts):
             if p.source is not None:
                 src = copy.deepcopy(p.source)
+                if float(src.get("depth_bias", 0.0)) != p.depth_bias:
+                    src["depth_bias"] = p.depth_bias
             else:
                 src = {"name": p.name, "color": _json_color(p.color), "depth_bias": p.depth_bias}
+                if p.line is not None:
+                    src["line"] = copy.deepcopy(p.line)
             if p.source is None or base.entries[i].source is None:
-                src["mesh"] = {"vertices": base.entries[i].vertices.tolist(), "triangles": p.triangles.tolist()}
+                # The mesh's other keys (its vertex colors) stay as read: an edit moves vertices, not colors.
+                mesh = dict(src.get("mesh", {}))
+                mesh["vertices"] = base.entries[i].vertices.tolist()
+                mesh["triangles"] = p.triangles.tolist()
+                if "colors" not in mesh and p.vertex_colors is not None:
+                    mesh["colors"] = [_json_color(c) for c in p.vertex_colors]
+                src["mesh"] = mesh
             parts.append(src)
         views = [[self._view_json(p, j, v) for j, v in enumerate(pose.views)] for p, pose in enumerate(self.poses)]
         out = {}
@@ -585,7 +756,15 @@ class EditSession:
                 d["depth"] = float(e.depth)
             if e.hidden:
                 d["hidden"] = True
-            entries[self.parts[i].name] = d
+            if e.depth_offset is not None:
+                d["depth_offset"] = float(e.depth_offset)
+            if e.line_width is not None:
+                d["line_width"] = float(e.line_width)
+            if e.mirrored:
+                d["mirrored"] = True
+            # In the order the entry was read, then what it lacked: an edit shows as the lines it changed.
+            order = ["vertices" if k == "transform" else k for k in e.keys]
+            entries[self.parts[i].name] = {**{k: d[k] for k in order if k in d}, **d}
         out["parts"] = entries
         return out
 

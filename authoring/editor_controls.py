@@ -25,7 +25,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from toon25d.core import euler_to_matrix, matrix_to_euler, triangle_signed_areas
+from toon25d.core import euler_to_matrix, matrix_to_euler
 
 from .boundary_loops import boundary_loops
 from .edit_session import EditError, drag_vertex_precompute, parse_color
@@ -534,7 +534,7 @@ class EditorControls:
             return
         d.commit()
         if d.vertices is not None:
-            flips = int(np.sum(triangle_signed_areas(d.vertices, self.session.parts[d.key[2]].triangles) <= 0))
+            flips = len(self.session.flipped_triangles(*d.key, d.vertices))
             self._edited(f"dragged vertex {d.vertex} of {self.session.parts[d.key[2]].name}"
                          + (f" ({flips} triangles flipped: saving will refuse it)" if flips else ""))
 
