@@ -596,15 +596,18 @@ def _view(group, label, r, shapes, pose=None):
         return None
     view = DrawnView(name, angles, preset, group.get("id", ""), group.sourceline)
     where = f"{prefix}view {name!r}"
-    for element, name_from, hidden, opacity in _part_elements(group, r):
-        part = _part(element, name_from, hidden, opacity, len(view.parts), f"{where} > ", r, shapes)
+    for element, name_from, hidden, opacity, outline in _part_elements(group, r):
+        part = _part(element, name_from, hidden, opacity, len(view.parts), f"{where} > ", r, shapes, outline)
         if part is not None:
             view.parts.append(part)
     return view
 
 
 def _part_elements(group, r, hidden=False, opacity=1.0):
-    """(shape element, element that names it, hidden, opacity) for every part under a group, in order."""
+    """(shape element, element that names it, hidden, opacity, outline) for every part under a group, in order.
+
+    `outline` is the stroke-shaped path of Inkscape's Stroke to Path (`_stroke_to_path_pair`), or None.
+    """
     from lxml import etree
 
     for child in group:
@@ -614,11 +617,16 @@ def _part_elements(group, r, hidden=False, opacity=1.0):
         child_hidden = hidden or _is_hidden(child)
         child_opacity = opacity * _opacity(child)
         if tag in SHAPE_TAGS:
-            yield child, child, child_hidden, child_opacity
+            yield child, child, child_hidden, child_opacity, None
         elif tag == "g":
-            # Two shapes are enough to know (lxml's filter runs in C: nested groups cost no Python loop).
-            inner = list(itertools.islice(child.iter(*_SHAPE_PATTERNS), 2))
-            if (_label(child) or child.get("data-name")) and len(inner) == 1:
+            # Three shapes are enough to know (lxml's filter runs in C: nested groups cost no Python loop).
+            inner = list(itertools.islice(child.iter(*_SHAPE_PATTERNS), 3))
+            pair = _stroke_to_path_pair(child, inner)
+            if pair is not None:
+                fill, outline = pair
+                yield (fill, child, child_hidden or _is_hidden(fill), child_opacity * _opacity(fill),
+                       (outline, _opacity(outline)))
+            elif (_label(child) or child.get("data-name")) and len(inner) == 1:
                 # A labelled group around one shape is that part (Inkscape's groups keep their label).
                 shape = inner[0]
                 for other in child.iter(*_NOT_DRAWN_PATTERNS):
@@ -629,11 +637,32 @@ def _part_elements(group, r, hidden=False, opacity=1.0):
                         break
                     chain_hidden = chain_hidden or _is_hidden(e)
                     chain_opacity *= _opacity(e)
-                yield shape, child, chain_hidden or _is_hidden(shape), chain_opacity * _opacity(shape)
+                yield shape, child, chain_hidden or _is_hidden(shape), chain_opacity * _opacity(shape), None
             else:
                 yield from _part_elements(child, r, child_hidden, child_opacity)
         elif tag in NOT_DRAWN_TAGS:
             _not_drawn(child, r)
+
+
+def _stroke_to_path_pair(group, inner):
+    """(fill, outline) where `group` is what Inkscape's Path > Stroke to Path makes of a stroked shape, else None.
+
+    Stroke to Path turns a filled, stroked shape into a group that keeps the shape's label, holding
+    two unlabelled paths: the fill, then the stroke's area as a filled path of two or more subpaths
+    (outside and inside edges). Read back as one part with its outline.
+    """
+    from lxml import etree
+
+    if not (_label(group) or group.get("data-name")) or len(inner) != 2:
+        return None
+    fill, outline = inner
+    if any(e.getparent() is not group or _label(e) or e.get("data-name") for e in inner):
+        return None
+    if etree.QName(outline).localname != "path" or len(re.findall(r"[Mm]", outline.get("d") or "")) < 2:
+        return None
+    if (_property(outline, "fill") or "none").strip() in ("none", "transparent"):
+        return None
+    return fill, outline
 
 
 def _not_drawn(element, r):
@@ -977,7 +1006,7 @@ def _within_transform_limit(doc, names, r):
     return True
 
 
-def _part(element, name_from, hidden, opacity, order, where, r, shapes):
+def _part(element, name_from, hidden, opacity, order, where, r, shapes, outline=None):
     import svgelements as se
 
     name = _part_name(name_from)
@@ -1008,6 +1037,8 @@ def _part(element, name_from, hidden, opacity, order, where, r, shapes):
     loops = _loops(shape, matrix, where, line, r, allow_open=line_part)
     if loops is None:
         return None
+    if outline is not None and stroke is None:
+        stroke = _stroke_from_outline(element, outline, loops, opacity, where, line, r, shapes)
     closed = None
     if line_part:
         closed = [c for _, _, c in loops]
@@ -1022,6 +1053,44 @@ def _part(element, name_from, hidden, opacity, order, where, r, shapes):
     return DrawnPart(name, element.get("id") or "", line, loops, color, hidden, data, order,
                      fill_rule=rule if rule in ("evenodd", "nonzero") else "nonzero", stroke=stroke, closed=closed,
                      gradient=gradient)
+
+
+def _stroke_from_outline(element, outline, loops, opacity, where, line, r, shapes):
+    """The `DrawnStroke` that Stroke to Path turned into the filled path `outline` (see `_stroke_to_path_pair`).
+
+    Its color is the outline's fill; its width the one Inkscape leaves in the fill's style, else the
+    outline's area over the fill's perimeter (exact for a straight-sided shape but for its corners).
+    """
+    import shapely
+    import svgelements as se
+
+    element_outline, outline_opacity = outline
+    ring = shapes.get(element_outline)
+    if ring is None:
+        return None
+    color, _ = _fill(element_outline, ring, where, line, r)  # a gradient stroke plays its mean: see _fill
+    if color is None:
+        return None
+    matrix = (ring.transform if ring.transform is not None else se.Matrix()) * r.user_units
+    width = None
+    try:
+        given = _property(element, "stroke-width")
+        if given is not None:
+            width = float(re.sub(r"px$", "", given.strip())) * math.sqrt(abs(matrix.a * matrix.d - matrix.b * matrix.c))
+    except ValueError:
+        width = None
+    if width is None or not (math.isfinite(width) and width > 0):
+        ring_loops = _loops(ring, matrix, where, line, r)
+        if ring_loops is None:
+            return None
+        area = shapely.Polygon()
+        for pts, _ in ring_loops:
+            area = area.symmetric_difference(shapely.make_valid(shapely.Polygon(pts)))
+        perimeter = sum(float(np.linalg.norm(np.diff(np.vstack([p, p[:1]]), axis=0), axis=1).sum()) for p, _ in loops)
+        width = area.area / perimeter if perimeter > 0 else 0.0
+    if not (math.isfinite(width) and width > 0):
+        return None
+    return DrawnStroke(width, np.asarray(color, dtype=float) * [1, 1, 1, opacity * outline_opacity])
 
 
 _JOINS = ("miter", "round", "bevel")

@@ -190,3 +190,30 @@ def test_outline_name_taken_is_a_located_error():
                         b'x="1" y="1" width="9" height="9" style="fill:#f00"/>', 1)
     problems = problems_of(data, ImportOptions(auto_mirror=False))
     assert any("would be named 'body outline'" in p for p in problems)
+
+
+@pytest.mark.needs_inkscape
+def test_inkscapes_stroke_to_path_imports_to_the_same_outlines(tmp_path):
+    """Path > Stroke to Path makes each stroked shape a group of its fill and its stroke's area, as a filled path of
+    two subpaths: read back as the part and its outline, with Inkscape's own width and color."""
+    import shutil
+    import subprocess
+
+    exe = shutil.which("inkscape")
+    if exe is None:
+        pytest.fail("Inkscape is not installed: run bash tools/setup.sh --test (it installs Debian's inkscape)")
+    source = tmp_path / "stroked.svg"
+    source.write_bytes(_stroked(side_stroke="stroke:#ff0000;stroke-width:6", mouth=False))
+    out = tmp_path / "paths.svg"
+    actions = f"select-all:all;object-stroke-to-path;export-filename:{out};export-do"
+    r = subprocess.run([exe, f"--actions={actions}", str(source)], capture_output=True, text=True, timeout=180)
+    assert r.returncode == 0 and out.exists(), r.stderr
+    text = out.read_text()
+    assert "stroke:#102030" not in text and "stroke:#ff0000" not in text  # really converted to fills
+    options = ImportOptions(auto_mirror=False)
+    a, b = import_drawing(source, options).model, import_drawing(out, options).model
+    assert [p.name for p in b.parts] == ["body", "body outline"]
+    for va, vb in zip(a.key_views, b.key_views):
+        assert np.allclose(va.colors, vb.colors, atol=1 / 255)
+        assert np.nanmax(np.abs(np.nan_to_num(va.line_widths) - np.nan_to_num(vb.line_widths))) < 1e-6
+    assert b.parts[1].line["width"] == pytest.approx(3.0)
