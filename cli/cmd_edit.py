@@ -64,11 +64,16 @@ def open_session(path):
         raise UserError(f"{path}: no such file")
     if path.lower().endswith(".svg"):
         from toon25d.authoring import DrawingError, import_drawing
+        from toon25d.inputs import print_warnings
 
         try:
-            document = import_drawing(path).document
+            result = import_drawing(path)
         except DrawingError as e:
+            # What the import saw before it failed may be the cause: print it first.
+            print_warnings(e.warnings, f"toon25d edit: {path}: ")
             raise UserError(str(e)) from None
+        print_warnings(result.warnings, f"toon25d edit: {path}: ")
+        document = result.document
     else:
         try:
             with open(path, "rb") as f:

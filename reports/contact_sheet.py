@@ -1,8 +1,8 @@
 """Contact sheets: a model as the exact solver draws it in many views, on one page.
 
 `render_sheet` lays out the six named views, every key view and a few oblique views of a model, each drawn
-by `toon25d.reports.rasterize.rasterize_view` and labelled with its name and yaw / pitch / roll; key views
-are labelled in blue.
+by `toon25d.reports.rasterize.rasterize_view` (gradient fills as their vertex colors) and labelled with its
+name and yaw / pitch / roll; key views are labelled in blue.
 """
 from dataclasses import dataclass
 
@@ -179,6 +179,7 @@ def render_sheet(model, size=256, columns=6, supersample=2, solver=None):
     draw = ImageDraw.Draw(page)
     center, scale = framing(views, size)
     triangles = [p.triangles for p in model.parts]
+    vertex_colors = [p.vertex_colors for p in model.parts]
     n_keys = sum(len(p.views) for p in model.poses)
     poses = f", {len(model.poses)} poses" if model.posed else ""
     n_tri = sum(len(t) for t in triangles)
@@ -190,7 +191,8 @@ def render_sheet(model, size=256, columns=6, supersample=2, solver=None):
         x0 = col * size
         y0 = layout["title"] + row * (size + layout["label"])
         image = rasterize_view(triangles, view["shapes"], view["colors"], view["depths"],
-                               size=size, center=center, scale=scale, supersample=supersample)
+                               size=size, center=center, scale=scale, supersample=supersample,
+                               vertex_colors=vertex_colors)
         page.paste(image, (x0, y0))
         name = cell.label if cell.key is None or cell.key == cell.label else f"{cell.label} = {cell.key}"
         if cell.key is not None:

@@ -2,7 +2,9 @@
 
 Each part's triangles are filled in depth order, ascending (larger depth is nearer the viewer and drawn
 later), and the part's straight-alpha sRGB color is composited over what is below it ("over" in sRGB, as
-a 2D drawing program does). Contact sheets and the paper's figures draw characters with it, and the render
+a 2D drawing program does). A part with vertex colors (a gradient fill) has, at each pixel's center, its
+vertices' colors interpolated across the triangle there (barycentric, in sRGB) times the part's color, as
+the players' shaders do. Contact sheets and the paper's figures draw characters with it, and the render
 tests compare the player's GL output against it.
 """
 import numpy as np
@@ -13,7 +15,7 @@ BACKGROUND = (246, 244, 239)
 
 
 def rasterize_view(triangles, shapes, colors, depths, *, size, center, scale,
-                   background=BACKGROUND, supersample=1):
+                   background=BACKGROUND, supersample=1, vertex_colors=None):
     """Draw one view of a model: parts in depth order, straight alpha composited.
 
     Parameters
@@ -35,6 +37,9 @@ def rasterize_view(triangles, shapes, colors, depths, *, size, center, scale,
     supersample : int
         Draw this many times larger and box-filter down (anti-aliasing; the
         inside of a part keeps its exact color).
+    vertex_colors : list of P ((n_i, 4) array or None), optional
+        sRGB straight alpha, 0..1, per vertex (`toon25d.core.Part.vertex_colors`);
+        `colors` multiplies them. None (or a None entry) draws the part flat.
 
     Returns
     -------
@@ -60,13 +65,80 @@ def rasterize_view(triangles, shapes, colors, depths, *, size, center, scale,
         hi = np.minimum(hi, [width * k, height * k])
         if np.any(hi <= lo):
             continue
+        local = px - lo
+        box = (int(lo[0]), int(lo[1]), int(hi[0]), int(hi[1]))
+        per_vertex = None if vertex_colors is None else vertex_colors[i]
+        if per_vertex is not None:
+            rgb, mask = _shaded(triangles[i], local, np.asarray(per_vertex, dtype=float), colors[i], hi - lo)
+            canvas.paste(rgb, box, mask)
+            continue
         mask = Image.new("L", tuple(hi - lo), 0)
         draw = ImageDraw.Draw(mask)
-        local = px - lo
         for tri in triangles[i]:
             draw.polygon([tuple(local[t]) for t in tri], fill=255)
         if alpha < 1.0:
             mask = mask.point([int(round(v * alpha)) for v in range(256)])
         rgb = tuple(int(round(c * 255)) for c in np.clip(colors[i, :3], 0.0, 1.0))
-        canvas.paste(rgb, (int(lo[0]), int(lo[1]), int(hi[0]), int(hi[1])), mask)
+        canvas.paste(rgb, box, mask)
     return canvas.reduce(k) if k > 1 else canvas
+
+
+def _shaded(triangles, points, vertex_rgba, rgba, box_size):
+    """One part's pixels with its vertex colors interpolated across each triangle.
+
+    The pixels covered are those the flat fill covers (the same polygons, drawn
+    as triangle numbers); each takes the colors of its triangle's vertices,
+    weighted by the barycentric coordinates of the pixel's center (clamped to
+    the triangle: an edge pixel's center may lie just outside it), times
+    the part's color. A triangle whose three vertices have one color takes it
+    as it is (no rounding of the weights' sum), so a part whose vertex colors
+    are all white is drawn exactly as the flat fill draws it.
+
+    Parameters
+    ----------
+    triangles : (F, 3) int array
+    points : (n, 2) array
+        Vertices in the box's pixels.
+    vertex_rgba : (n, 4) array
+        sRGB straight alpha per vertex.
+    rgba : (4,) array
+        The part's sRGB straight-alpha color, which multiplies them.
+    box_size : (2,) ints
+        Width and height of the box, pixels.
+
+    Returns
+    -------
+    rgb : PIL.Image.Image
+        RGB, the box's size.
+    mask : PIL.Image.Image
+        L: 255 times the alpha where covered, 0 elsewhere.
+    """
+    width, height = int(box_size[0]), int(box_size[1])
+    # Triangle number + 1 at every covered pixel (0: none), drawn in the flat fill's order.
+    index = Image.new("I", (width, height), 0)
+    draw = ImageDraw.Draw(index)
+    for f, tri in enumerate(triangles):
+        draw.polygon([tuple(points[t]) for t in tri], fill=f + 1)
+    number = np.asarray(index, dtype=np.int64)
+    ys, xs = np.nonzero(number)
+    out = np.zeros((height, width, 4))
+    if len(ys):
+        corners = points[np.asarray(triangles)[number[ys, xs] - 1]]  # (m, 3, 2)
+        a, b, c = corners[:, 0], corners[:, 1], corners[:, 2]
+        center = np.stack([xs + 0.5, ys + 0.5], axis=1)
+        e1, e2, d = b - a, c - a, center - a
+        det = e1[:, 0] * e2[:, 1] - e1[:, 1] * e2[:, 0]
+        safe = np.where(det != 0, det, 1.0)
+        u = np.where(det != 0, (d[:, 0] * e2[:, 1] - d[:, 1] * e2[:, 0]) / safe, 1.0 / 3.0)
+        v = np.where(det != 0, (e1[:, 0] * d[:, 1] - e1[:, 1] * d[:, 0]) / safe, 1.0 / 3.0)
+        weights = np.clip(np.stack([1.0 - u - v, u, v], axis=1), 0.0, None)
+        weights /= weights.sum(axis=1, keepdims=True)
+        tri_colors = vertex_rgba[np.asarray(triangles)[number[ys, xs] - 1]]  # (m, 3, 4)
+        blended = np.einsum("mk,mkc->mc", weights, tri_colors)
+        uniform = np.all(tri_colors == tri_colors[:, :1], axis=(1, 2))
+        blended[uniform] = tri_colors[uniform, 0]
+        out[ys, xs] = blended * np.asarray(rgba, dtype=float)
+    out = np.clip(out, 0.0, 1.0)
+    rgb = Image.fromarray(np.round(out[..., :3] * 255).astype(np.uint8), "RGB")
+    mask = Image.fromarray(np.round(out[..., 3] * 255).astype(np.uint8), "L")
+    return rgb, mask
