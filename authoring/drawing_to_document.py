@@ -46,6 +46,10 @@ OUTLINE_TOLERANCE = 0.0025
 GRADIENT_DIFFERS = 5.0 / 255.0
 # --depth order: one step of stacking is this fraction of the height.
 ORDER_STEP = 0.01
+# A part with a radial gradient is meshed with edges at most this fraction of the gradient's
+# radius: drawn linearly across each triangle, a 40-unit cheek's gradient was 20 of 255 off on
+# the default mesh, 5 of 255 with edges a fifth of its radius.
+RADIAL_EDGE = 0.2
 # --depth drawn: two overlapping parts are at least this fraction of the height apart in
 # depth, in a key view, in their drawn order (half an --depth order step: enough that
 # the blend of two key views that agree keeps the order, small beside a part's size).
@@ -506,7 +510,8 @@ def _base_mesh(c, part, origin, height, poses, base_index, scale=1.0):
         # Each loop's area about its own first point: about the origin, a tiny loop far from it
         # cancels to nothing (and the default edge to 1e-151).
         area = abs(polygon_area(poly[0][0] - poly[0][0][0])) - sum(abs(polygon_area(h[0] - h[0][0])) for h in poly[1:])
-        e = edge if edge is not None else scale * min(height / 30.0, math.sqrt(max(area, 1e-300)) / 5.0)
+        e = edge if edge is not None else scale * min(height / 30.0, math.sqrt(max(area, 1e-300)) / 5.0,
+                                                     _gradient_edge(part))
         plan.append(([p for p, _, _ in poly], e, [n for _, n, _ in poly]))
     if not _within_vertex_limit(c, where, part.line, sum(estimate_mesh_vertices(*piece) for piece in plan)):
         return None
@@ -523,6 +528,25 @@ def _base_mesh(c, part, origin, height, poses, base_index, scale=1.0):
     g.shapes[(0, base_index)] = mesh.vertices
     g.drawn[(0, base_index)] = loops
     return g
+
+
+def _gradient_edge(part):
+    """The edge length a part's radial gradient asks for (`RADIAL_EDGE` of its radius, model units), else inf.
+
+    A gradient is drawn linearly across each triangle: a linear one is exact between its stops,
+    a radial one is not.
+    """
+    placed = getattr(part, "gradient", None)
+    if placed is None or placed.gradient.kind != "radial":
+        return math.inf
+    g = placed.gradient
+    scale = math.sqrt(abs(np.linalg.det(np.asarray(g.transform, dtype=float)[:, :2])))
+    if g.units == "objectBoundingBox":
+        x0, y0, x1, y1 = (float(v) for v in placed.bbox)
+        scale *= math.sqrt(abs((x1 - x0) * (y1 - y0)))
+    scale *= math.sqrt(abs(np.linalg.det(np.asarray(placed.matrix, dtype=float)[:, :2])))
+    radius = float(g.geometry.get("r", 0.0)) * scale
+    return RADIAL_EDGE * radius if radius > 0 and math.isfinite(radius) else math.inf
 
 
 def _within_vertex_limit(c, where, line, count):
@@ -1029,16 +1053,21 @@ def _add_outlines(c, poses, out_poses, parts, base_index, geometry, origin):
                 shape = g.shapes[(p, j)]
                 view_stroke = drawn.stroke if drawn is not None else None
                 width = view_stroke.width if view_stroke is not None else stroke.width
-                # A fill drawn turned over reverses its loops, so the strip's sides swap and its triangles stay
-                # counter-clockwise: the outline is never "mirrored" itself.
+                # A fill drawn turned over runs its loops the other way round: its strip is kept on the same side
+                # of them, so it turns over with the fill (every triangle clockwise, "mirrored") and blends
+                # through edge-on with it; with its sides swapped instead, each triangle would turn by up to
+                # 180 degrees between the views and the outline would leave its fill there.
+                side = -1.0 if fill.get("mirrored") else 1.0
                 og.shapes[(p, j)] = view_line_vertices([shape[l] for l in loops], True, width, triangles,
-                                                       stroke.join, "butt", stroke.miter_limit, scale)
+                                                       stroke.join, "butt", stroke.miter_limit, scale, side)
                 e = {}
                 if not (p == 0 and j == base_index):
                     e["vertices"] = og.shapes[(p, j)].tolist()
                 color = _color(view_stroke.color) if view_stroke is not None else entry["color"]
                 if color != entry["color"]:
                     e["color"] = color
+                if side < 0:
+                    e["mirrored"] = True
                 if fill.get("hidden") or view_stroke is None:
                     e["hidden"] = True
                 # The fill's anchor, so both have one 3D anchor (and depth).
