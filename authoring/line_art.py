@@ -120,10 +120,11 @@ def cap_vertex_count(cap):
     return {"round": ROUND_CAP_SEGMENTS - 1, "square": 2}.get(cap, 0)
 
 
-def _caps(pts, half, cap):
-    """The two caps' extra points: start (left side round the back to the right), end (right round to left)."""
+def _caps(pts, half, cap, side=1.0):
+    """The two caps' extra points: start (left side round the back to the right), end (right round to left);
+    `side` -1 swaps left and right (`line_vertices`)."""
     t0, t1 = _unit(pts[1] - pts[0]), _unit(pts[-1] - pts[-2])
-    n0, n1 = np.array([-t0[1], t0[0]]), np.array([-t1[1], t1[0]])
+    n0, n1 = side * np.array([-t0[1], t0[0]]), side * np.array([-t1[1], t1[0]])
     if cap == "round":
         a = np.linspace(0.0, math.pi, ROUND_CAP_SEGMENTS + 1)[1:-1]
         c, s = np.cos(a)[:, None], np.sin(a)[:, None]
@@ -174,7 +175,7 @@ def line_triangles(sizes, closed, cap="butt"):
     return np.vstack(tris).astype(np.int64) if tris else np.zeros((0, 3), dtype=np.int64)
 
 
-def line_vertices(polylines, closed, width, join="miter", cap="butt", miter_limit=4.0, scale=None):
+def line_vertices(polylines, closed, width, join="miter", cap="butt", miter_limit=4.0, scale=None, side=1.0):
     """A strip's vertices in one view (the layout of `line_triangles`).
 
     Parameters
@@ -190,6 +191,11 @@ def line_vertices(polylines, closed, width, join="miter", cap="butt", miter_limi
     scale : list of (m_i,) arrays, optional
         Per point, a factor on its two offsets (`line_mesh` shrinks them
         where the base view's strip would turn over).
+    side : {1.0, -1.0}
+        -1 puts the left-side vertices on the right and the right-side ones
+        on the left: a strip round a loop drawn turned over (running the
+        other way round) stays on the same side of it as in the base view,
+        so the strip is turned over with it (every triangle clockwise).
 
     Returns
     -------
@@ -202,9 +208,11 @@ def line_vertices(polylines, closed, width, join="miter", cap="butt", miter_limi
         left, right = _offsets(pts, shut, half, join, float(miter_limit))
         if scale is not None:
             left, right = left * scale[i][:, None], right * scale[i][:, None]
+        if side < 0:
+            left, right = right, left
         out += [pts + left, pts + right]
         if not shut and cap_vertex_count(cap):
-            out += list(_caps(pts, half, cap))
+            out += list(_caps(pts, half, cap, side))
     return np.vstack(out) if out else np.zeros((0, 2))
 
 
@@ -355,8 +363,8 @@ def view_line_vertices(polylines, closed, width, triangles, join="miter", cap="b
     triangles : (F, 3) int array
         The strip's triangles (counter-clockwise in the base view).
     side : {1.0, -1.0}
-        -1 where the whole part is drawn turned over in this view (every
-        triangle clockwise).
+        -1 where the whole part is drawn turned over in this view: the strip
+        is turned over with it (`line_vertices`), every triangle clockwise.
     Other parameters as `line_vertices`.
 
     Returns
@@ -367,7 +375,7 @@ def view_line_vertices(polylines, closed, width, triangles, join="miter", cap="b
 
     sizes = [len(p) for p in polylines]
     scale = [np.ones(m) for m in sizes] if scale is None else [np.asarray(k, dtype=float).copy() for k in scale]
-    vertices = line_vertices(polylines, closed, width, join, cap, miter_limit, scale)
+    vertices = line_vertices(polylines, closed, width, join, cap, miter_limit, scale, side)
     extent = np.ptp(vertices, axis=0)
     floor = 1e-8 * float(extent @ extent)
     owner = _owners(sizes, closed, cap)
@@ -382,5 +390,5 @@ def view_line_vertices(polylines, closed, width, triangles, join="miter", cap="b
         flat = np.concatenate(scale)
         flat[points] *= 0.5
         scale = np.split(flat, np.cumsum(sizes)[:-1])
-        vertices = line_vertices(polylines, closed, width, join, cap, miter_limit, scale)
+        vertices = line_vertices(polylines, closed, width, join, cap, miter_limit, scale, side)
     return vertices
