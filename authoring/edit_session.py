@@ -535,7 +535,8 @@ class EditSession:
 
         Each outline is derived from the fill's boundary loops as the importer derives it
         (`line_mesh` in the base view, `view_line_vertices` in the others, with this view's
-        line width); its anchor follows the fill's where it was the fill's. An outline that
+        line width, turned over where the fill is); its anchor follows the fill's where it was
+        the fill's. An outline that
         re-deriving from the fill as it is now does not give back (made some other way, or
         edited on its own in the base view) is left as it is.
 
@@ -579,12 +580,15 @@ class EditSession:
                 vertices = rest
             else:
                 width = stroke[0] if e.line_width is None else e.line_width
+                # A fill turned over turns its outline over with it (every triangle clockwise), as the importer does.
                 vertices = view_line_vertices([fill.vertices[k] for k in loops], True, width, made_triangles,
-                                              stroke[1], stroke[2], stroke[3], scale)
+                                              stroke[1], stroke[2], stroke[3], scale,
+                                              -1.0 if fill.mirrored else 1.0)
             anchor = e.anchor
             if anchor is not None and np.abs(anchor - old_anchor).max() <= OUTLINE_MATCH * size:
                 anchor = new_anchor.copy()
-            changes.append(("entry", (pose, view, o), replace(e, vertices=vertices, anchor=anchor, source=None)))
+            changes.append(("entry", (pose, view, o), replace(e, vertices=vertices, anchor=anchor,
+                                                              mirrored=fill.mirrored, source=None)))
             if is_base:
                 changes += self._base_dependents(o)
         return changes
@@ -624,7 +628,9 @@ class EditSession:
         Raises
         ------
         EditError
-            The camera is already a key view, or the name is taken.
+            The camera is already a key view, or the name is taken, or a part that turns over
+            between the key views (drawn mirrored in one) is edge-on here: some of its triangles
+            turned, some not, a drawing no key view can hold.
         """
         R = euler_to_matrix(yaw, pitch, roll)
         views = self.poses[pose].views
@@ -643,7 +649,7 @@ class EditSession:
         # This pose's key-view weights here: the depth offsets and line widths blend with them.
         start = sum(len(q.views) for q in self.poses[:pose])
         weights = sol.weights[0, start:start + len(views)]
-        entries = []
+        entries, edge_on = [], []
         for i, part in enumerate(self.parts):
             # What the solver shows here becomes the drawing: placed shape, its anchor, its color.
             color = np.clip(sol.colors[0, i], 0.0, 1.0)
@@ -660,9 +666,16 @@ class EditSession:
                                          for v in views])
             shape = np.array(sol.shapes[i][0])
             # A part the solver shows turned over here (every triangle clockwise) is drawn mirrored.
-            mirrored = bool(np.all(triangle_signed_areas(shape, part.triangles) < 0))
+            clockwise = triangle_signed_areas(shape, part.triangles) < 0
+            mirrored = bool(np.all(clockwise))
+            if clockwise.any() and not mirrored and any(v.entries[i].mirrored for v in views):
+                edge_on.append(f"{part.name!r} ({int(clockwise.sum())} of {len(clockwise)} triangles turned)")
             entries.append(Entry(vertices=shape, anchor=np.array(sol.anchors[0, i]), color=color, depth=depth,
                                  depth_offset=offset, line_width=width, mirrored=mirrored))
+        if edge_on:
+            raise EditError(f"add key view: {', '.join(edge_on)} turn{'s' if len(edge_on) == 1 else ''} over here, "
+                            f"edge-on between the views that draw {'it' if len(edge_on) == 1 else 'them'} as drawn "
+                            "and mirrored: add the key view a few degrees away")
         # Outlines round their fills' new drawings, as in the views the importer made.
         for i in range(len(self.parts)):
             for _, (_, _, o), outline in self._follow_outlines(pose, len(views), i, entries[i], entries):
@@ -765,6 +778,9 @@ class EditSession:
             # In the order the entry was read, then what it lacked: an edit shows as the lines it changed.
             order = ["vertices" if k == "transform" else k for k in e.keys]
             entries[self.parts[i].name] = {**{k: d[k] for k in order if k in d}, **d}
+        if v.source is not None:
+            # The parts in the order the view listed them (the importer puts outlines last).
+            entries = {**{k: entries[k] for k in v.source["parts"] if k in entries}, **entries}
         out["parts"] = entries
         return out
 
