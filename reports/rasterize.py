@@ -87,10 +87,11 @@ def _shaded(triangles, points, vertex_rgba, rgba, box_size):
     """One part's pixels with its vertex colors interpolated across each triangle.
 
     The pixels covered are those the flat fill covers (the same polygons, drawn
-    as triangle numbers); each takes the colors of its triangle's vertices,
-    weighted by the barycentric coordinates of the pixel's center (clamped to
-    the triangle: an edge pixel's center may lie just outside it), times
-    the part's color. A triangle whose three vertices have one color takes it
+    as triangle numbers); each takes the colors of the vertices of the
+    triangle that holds its center (of its own and its neighbours'
+    triangles), weighted by the center's barycentric coordinates (clamped to
+    the triangle on the part's edge, where the center may lie outside it),
+    times the part's color. A triangle whose three vertices have one color takes it
     as it is (no rounding of the weights' sum), so a part whose vertex colors
     are all white is drawn exactly as the flat fill draws it.
 
@@ -123,17 +124,26 @@ def _shaded(triangles, points, vertex_rgba, rgba, box_size):
     ys, xs = np.nonzero(number)
     out = np.zeros((height, width, 4))
     if len(ys):
-        corners = points[np.asarray(triangles)[number[ys, xs] - 1]]  # (m, 3, 2)
-        a, b, c = corners[:, 0], corners[:, 1], corners[:, 2]
+        triangles = np.asarray(triangles)
         center = np.stack([xs + 0.5, ys + 0.5], axis=1)
-        e1, e2, d = b - a, c - a, center - a
-        det = e1[:, 0] * e2[:, 1] - e1[:, 1] * e2[:, 0]
-        safe = np.where(det != 0, det, 1.0)
-        u = np.where(det != 0, (d[:, 0] * e2[:, 1] - d[:, 1] * e2[:, 0]) / safe, 1.0 / 3.0)
-        v = np.where(det != 0, (e1[:, 0] * d[:, 1] - e1[:, 1] * d[:, 0]) / safe, 1.0 / 3.0)
-        weights = np.clip(np.stack([1.0 - u - v, u, v], axis=1), 0.0, None)
-        weights /= weights.sum(axis=1, keepdims=True)
-        tri_colors = vertex_rgba[np.asarray(triangles)[number[ys, xs] - 1]]  # (m, 3, 4)
+        face = number[ys, xs] - 1
+        weights = _barycentric(points[triangles[face]], center)
+        # The fill marks a pixel for the last triangle that touches it, which need not hold its center:
+        # there the neighbouring pixels' triangles are tried, and the one the center is most inside wins.
+        off = np.flatnonzero(weights.min(axis=1) < 0)
+        if len(off):
+            padded = np.pad(number, 1)
+            near = np.stack([padded[ys[off] + 1 + dy, xs[off] + 1 + dx] for dy in (-1, 0, 1) for dx in (-1, 0, 1)],
+                            axis=1) - 1  # (k, 9), -1 where no triangle
+            tried = _barycentric(points[triangles[np.maximum(near, 0)]], center[off, None])  # (k, 9, 3)
+            score = np.where(near >= 0, tried.min(axis=-1), -np.inf)
+            best = np.argmax(score, axis=1)
+            face[off] = near[np.arange(len(off)), best]
+            weights[off] = tried[np.arange(len(off)), best]
+        # A center outside every triangle (the part's own edge) takes the nearest point of its triangle.
+        weights = np.clip(weights, 0.0, None)
+        weights /= weights.sum(axis=-1, keepdims=True)
+        tri_colors = vertex_rgba[triangles[face]]  # (m, 3, 4)
         blended = np.einsum("mk,mkc->mc", weights, tri_colors)
         uniform = np.all(tri_colors == tri_colors[:, :1], axis=(1, 2))
         blended[uniform] = tri_colors[uniform, 0]
@@ -142,3 +152,27 @@ def _shaded(triangles, points, vertex_rgba, rgba, box_size):
     rgb = Image.fromarray(np.round(out[..., :3] * 255).astype(np.uint8), "RGB")
     mask = Image.fromarray(np.round(out[..., 3] * 255).astype(np.uint8), "L")
     return rgb, mask
+
+
+def _barycentric(corners, points):
+    """Barycentric coordinates of points in triangles.
+
+    Parameters
+    ----------
+    corners : (..., 3, 2) array
+        Each triangle's corners.
+    points : (..., 2) array
+        Broadcast against ``corners[..., 0, :]``.
+
+    Returns
+    -------
+    weights : (..., 3) array
+        Summing to 1; negative outside the triangle. A degenerate triangle gives its centroid's (1/3 each).
+    """
+    a, b, c = corners[..., 0, :], corners[..., 1, :], corners[..., 2, :]
+    e1, e2, d = b - a, c - a, points - a
+    det = e1[..., 0] * e2[..., 1] - e1[..., 1] * e2[..., 0]
+    safe = np.where(det != 0, det, 1.0)
+    u = np.where(det != 0, (d[..., 0] * e2[..., 1] - d[..., 1] * e2[..., 0]) / safe, 1.0 / 3.0)
+    v = np.where(det != 0, (e1[..., 0] * d[..., 1] - e1[..., 1] * d[..., 0]) / safe, 1.0 / 3.0)
+    return np.stack([1.0 - u - v, u, v], axis=-1)
