@@ -569,15 +569,14 @@ class EditSession:
         for o in outlines:
             line, mesh = self.parts[o].line, base.entries[o].vertices
             stroke = (float(line["width"]), line["join"], "butt", float(line["miter_limit"]))
-            made, made_triangles, _ = line_mesh([old_base[k] for k in loops], True, *stroke)
+            made, made_triangles, scale = line_mesh([old_base[k] for k in loops], True, *stroke)
             size = float(np.ptp(mesh, axis=0).max()) if len(mesh) else 0.0
             if made.shape != mesh.shape or not np.array_equal(made_triangles, self.parts[o].triangles) or \
                     np.abs(made - mesh).max() > OUTLINE_MATCH * size:
                 continue
-            rest, _, scale = line_mesh([new_base[k] for k in loops], True, *stroke)
             e = entries[o]
             if is_base:
-                vertices = rest
+                vertices, _, _ = line_mesh([new_base[k] for k in loops], True, *stroke)
             else:
                 width = stroke[0] if e.line_width is None else e.line_width
                 # A fill turned over turns its outline over with it (every triangle clockwise), as the importer does.
