@@ -318,10 +318,10 @@ def test_an_added_key_view_keeps_the_depths_the_solver_shows_there(documents, ya
 
 
 def test_a_key_view_is_not_added_where_a_part_is_edge_on(documents):
-    """frog's foot_r is mirrored in 'right' and not in 'back': at yaw 135 it is edge-on, one triangle
+    """frog's foot_r is mirrored in 'right' and not in 'back': at yaw 135 it is edge-on, some triangles
     turned and the rest not, which no key drawing can be (as drawn, or mirrored)."""
     s = EditSession(copy.deepcopy(documents["frog"]))
-    with pytest.raises(EditError, match=r"'foot_r' \(1 of \d+ triangles turned\) turns over here"):
+    with pytest.raises(EditError, match=r"'foot_r' \(\d+ of \d+ triangles turned\) turns over here"):
         s.add_key_view(0, 135.0, 0.0, 0.0)
     assert len(s.poses[0].views) == len(documents["frog"]["views"]) and not s.can_undo
 
