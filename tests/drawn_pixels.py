@@ -19,6 +19,10 @@ For a drawing (``.svg``) and some of its view layers:
    The share is the disagreeing pixels over the character's pixels (those that are not
    background in either image): a part that is missing counts in full, however thin it is.
 
+**Round trips** (`exported_key_views`): the imported model goes through ``toon25d export-svg``
+(line art back as strokes) and Inkscape's rendering of the exported drawing's layers is compared
+with toon25d's key views of the model, framed as the exported page.
+
 Why `THRESHOLD` is 64: toon25d's images are multisampled with 4 samples (the most llvmpipe
 offers), so an edge pixel's coverage comes in steps of 1/4, where Inkscape (cairo) computes the
 exact coverage; at the strongest edge (black on white) one step is 64 levels. A pixel off by
@@ -28,8 +32,11 @@ height (the importer's tolerance), under a pixel at these sizes, so curved edges
 within one step too. Measured on Pebble's front view at 96 dpi: 0.64% of its pixels disagree
 at 64, 2.9% when toon25d's image is moved by 1 pixel, 6.2% by 3 pixels.
 """
+import json
+import math
 import shutil
 import subprocess
+import sys
 import tempfile
 from dataclasses import dataclass
 from pathlib import Path
@@ -65,6 +72,8 @@ SAMPLES = 4
 CSS_DPI = 96.0
 # Inkscape's whole batch of layer exports, seconds (a drawing's layers take under 2 s).
 INKSCAPE_TIMEOUT = 120
+# `toon25d export-svg` of a test drawing's model, seconds (about 2 s, most of it the imports).
+EXPORT_SVG_TIMEOUT = 120
 INKSCAPE_NS = "http://www.inkscape.org/namespaces/inkscape"
 SVG_NS = "http://www.w3.org/2000/svg"
 # Lengths on the root <svg>, in CSS px per unit.
@@ -113,6 +122,32 @@ class Page:
     size_px: tuple
     origin: tuple
     views: dict
+
+
+@dataclass
+class KeyViews:
+    """A drawing's key views as Inkscape and toon25d draw them (`key_views`).
+
+    Attributes
+    ----------
+    page : Page
+    inkscape : dict of str to (H, W, 3) uint8 array
+        By layer id.
+    toon25d : dict of str to (H, W, 3) uint8 array
+        By layer id, then the keys of `key_views`'s `extra`.
+    document : dict
+        The imported source document (what ``toon25d import`` writes).
+    model : toon25d.core.Model
+    character : toon25d.runtime.Character
+        The model baked and loaded, as the players load it.
+    """
+
+    page: Page
+    inkscape: dict
+    toon25d: dict
+    document: dict
+    model: object
+    character: object
 
 
 @dataclass
@@ -286,9 +321,8 @@ def inkscape_layers(svg_path, layers, scale=1.0):
     return images
 
 
-def build_character(svg_path, import_options=None):
-    """The drawing imported, baked and loaded as the players load it (a runtime `Character`)."""
-    model = import_drawing(svg_path, import_options).model
+def build_character(model):
+    """A model baked and loaded as the players load it (a runtime `Character`)."""
     data, _ = export_bytes(model)
     return load_bytes(data)
 
@@ -424,11 +458,7 @@ def key_views(svg_path, layers=None, import_options=None, scale=1.0, extra=None)
 
     Returns
     -------
-    page : Page
-    inkscape : dict of str to (H, W, 3) uint8 array
-        By layer id.
-    toon25d : dict of str to (H, W, 3) uint8 array
-        By layer id, then the keys of `extra`.
+    views : KeyViews
     """
     page = read_page(svg_path)
     layers = list(page.views) if layers is None else list(layers)
@@ -442,5 +472,63 @@ def key_views(svg_path, layers=None, import_options=None, scale=1.0, extra=None)
         raise ValueError(f"Inkscape's page image is {w}x{h} pixels, expected {expected[0]}x{expected[1]}")
     wanted = {layer: (*page.views[layer].angles, page.views[layer].time) for layer in layers}
     wanted.update(extra or {})
-    character = build_character(svg_path, import_options)
-    return page, inkscape, toon25d_pages(character, page, wanted, (w, h))
+    result = import_drawing(svg_path, import_options)
+    character = build_character(result.model)
+    return KeyViews(page, inkscape, toon25d_pages(character, page, wanted, (w, h)), result.document, result.model,
+                    character)
+
+
+def whole_page(svg_path):
+    """Widen the root's page to whole CSS px (its width, height and viewBox rounded up; user units and
+    the drawing unchanged), so that Inkscape's page image is the page at exactly one pixel a unit."""
+    tree = etree.parse(str(svg_path))
+    root = tree.getroot()
+    x, y, vw, vh = (float(v) for v in root.get("viewBox").replace(",", " ").split())
+    if (_length_px(root.get("width"), "width"), _length_px(root.get("height"), "height")) != (vw, vh):
+        raise ValueError(f"{svg_path}: the page is not one CSS px a user unit (width, height against the viewBox)")
+    w, h = math.ceil(vw), math.ceil(vh)
+    root.set("width", str(w))
+    root.set("height", str(h))
+    root.set("viewBox", f"{x!r} {y!r} {w} {h}")
+    tree.write(str(svg_path), xml_declaration=True, encoding="UTF-8")
+    return svg_path
+
+
+def exported_key_views(views, work_dir):
+    """The model of `views` through ``toon25d export-svg``: Inkscape's rendering of every layer of the
+    exported drawing and toon25d's rendering of the same views, framed as its page.
+
+    Parameters
+    ----------
+    views : KeyViews
+        A drawing's `key_views` (its document and character are used).
+    work_dir : pathlib.Path
+        Where the model and the exported drawing are written.
+
+    Returns
+    -------
+    svg_path : pathlib.Path
+        The exported drawing (its page widened to whole px, `whole_page`).
+    page : Page
+        The exported drawing's.
+    inkscape, toon25d : dict of str to (H, W, 3) uint8 array
+        By the exported drawing's layer id.
+
+    Raises
+    ------
+    RuntimeError
+        ``toon25d export-svg`` failed (its error output in the message).
+    """
+    model_path = Path(work_dir) / "model.toon.json"
+    svg_path = Path(work_dir) / "exported.svg"
+    model_path.write_text(json.dumps(views.document))
+    r = subprocess.run([sys.executable, "-m", "toon25d", "export-svg", str(model_path), "-o", str(svg_path)],
+                       capture_output=True, text=True, timeout=EXPORT_SVG_TIMEOUT)
+    if r.returncode != 0:
+        raise RuntimeError(f"toon25d export-svg {model_path} failed (exit {r.returncode}): {r.stderr}")
+    whole_page(svg_path)
+    page = read_page(svg_path)
+    inkscape = inkscape_layers(svg_path, list(page.views))
+    h, w = next(iter(inkscape.values())).shape[:2]
+    wanted = {layer: (*v.angles, v.time) for layer, v in page.views.items()}
+    return svg_path, page, inkscape, toon25d_pages(views.character, page, wanted, (w, h))

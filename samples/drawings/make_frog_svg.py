@@ -188,25 +188,40 @@ def view_elements(view):
     return out
 
 
-def gradients():
-    """The belly's radial gradient per view, on shared stops through xlink:href (as Inkscape writes it)."""
+def gradients(carried=False):
+    """The belly's radial gradient per view, on shared stops through xlink:href (as Inkscape writes it).
+
+    As drawn, the profile's gradient is one of its own: its highlight moved 8 px toward the nose, its
+    radius that of the front's (not squashed with the belly). `carried`: the profile's is instead the
+    front's carried along with the belly's shape (the map from the front belly's box to the profile's),
+    which is what toon25d plays there (the base view's gradient is the part's, in every view).
+    """
     out = ['''
     <linearGradient id="belly-stops" inkscape:collect="always">
       <stop style="stop-color:#fbfbe6;stop-opacity:1" offset="0" id="belly-stop0" />
       <stop style="stop-color:#c9dd7e;stop-opacity:1" offset="1" id="belly-stop1" />
     </linearGradient>''']
+    (front_x, front_y), _ = project("front", BELLY_AT)
     for view in ("front", "right"):
         (cx, cy), _ = project(view, BELLY_AT)
         fx = cx + (8 if view == "right" else 0)
+        r = BELLY_SIZE[view][1] * 1.1
+        transform = ""
+        if carried and view == "right":
+            sx, sy = (BELLY_SIZE["right"][k] / BELLY_SIZE["front"][k] for k in (0, 1))
+            transform = (f' gradientTransform="matrix({sx!r},0,0,{sy!r},{cx - sx * front_x!r},'
+                         f'{cy - sy * front_y!r})"')
+            cx, cy, fx, r = front_x, front_y, front_x, BELLY_SIZE["front"][1] * 1.1
         out.append(f'''
     <radialGradient inkscape:collect="always" xlink:href="#belly-stops" id="{view}-belly"
-       cx="{fmt(cx)}" cy="{fmt(cy - 10)}" fx="{fmt(fx)}" fy="{fmt(cy - 10)}" r="{fmt(BELLY_SIZE[view][1] * 1.1)}"
-       gradientUnits="userSpaceOnUse" />''')
+       cx="{fmt(cx)}" cy="{fmt(cy - 10)}" fx="{fmt(fx)}" fy="{fmt(cy - 10)}" r="{fmt(r)}"
+       gradientUnits="userSpaceOnUse"{transform} />''')
     return "".join(out) + "\n  "
 
 
-def build():
-    """The drawing's SVG text."""
+def build(carried_gradient=False):
+    """The drawing's SVG text (`carried_gradient`: the profile's belly gradient as toon25d plays it,
+    see `gradients`; the pixel tests compare toon25d's profile with Inkscape's rendering of that)."""
     layers = []
     for view in ("front", "right", "back", "top"):
         elements = sorted(view_elements(view), key=lambda e: e[0])      # back to front (a stable sort)
@@ -244,7 +259,7 @@ def build():
      inkscape:cx="{PAGE_W // 2}"
      inkscape:cy="{PAGE_H // 2}"
      inkscape:current-layer="layer-front" />
-  <defs id="defs1">{gradients()}</defs>
+  <defs id="defs1">{gradients(carried_gradient)}</defs>
 {chr(10).join(layers)}
 </svg>
 '''
