@@ -1131,7 +1131,8 @@ def _gradient_colors(c, poses, base_index, base_part, g, origin):
             if p == 0 and j == base_index:
                 continue
             part = next((q for q in view.parts if q.name == base_part.name), None)
-            if part is None or part.mirrored or part.is_line or (p, j) not in g.shapes:
+            # A view that hides the part shows none of its colors: nothing to say of them.
+            if part is None or part.mirrored or part.hidden or part.is_line or (p, j) not in g.shapes:
                 continue
             if base_colors is None:
                 if part.gradient is not None:
