@@ -264,6 +264,7 @@ def page_window(glb, origin, size):
 
 # ------------------------------------------------------------------------------------------ layout
 def font(size):
+    """DejaVu Sans at `size` pixels (a fixed font, so the labels come out the same on every machine)."""
     if not FONT_PATH.exists():
         raise RuntimeError(f"{FONT_PATH} is missing (Debian: apt-get install fonts-dejavu-core)")
     return ImageFont.truetype(str(FONT_PATH), size)
@@ -336,6 +337,7 @@ def disagreeing_share(a, b):
 
 
 def save_png(image, name):
+    """Write `image` to docs/authoring/NAME (fewer colors if it is over `MAX_PNG_BYTES`); return its path."""
     path = OUT_DIR / name
     image.save(path, optimize=True)
     size = path.stat().st_size
@@ -350,6 +352,7 @@ def save_png(image, name):
 
 
 def check_gif(path):
+    """Raise RuntimeError if the GIF at `path` is over `MAX_GIF_BYTES`."""
     size = path.stat().st_size
     print(f"  {path.relative_to(REPO)}: {size / 1000:.0f} KB")
     if size > MAX_GIF_BYTES:
@@ -378,6 +381,7 @@ def pebble_layers(work):
 
 
 def pebble_sheet_and_turntable(pebble_model, pebble_glb):
+    """pebble-sheet.png and pebble-turntable.gif (24 frames, 200x200), with the CLI alone."""
     toon25d("sheet", pebble_model, "-o", OUT_DIR / "pebble-sheet.png")
     save_png(Image.open(OUT_DIR / "pebble-sheet.png").convert("RGB"), "pebble-sheet.png")
     gif = OUT_DIR / "pebble-turntable.gif"
@@ -391,7 +395,7 @@ def pebble_depth(work, glbs):
     columns = []
     for mode, title in DEPTH_MODES:
         cells = []
-        for view, view_title in DEPTH_VIEWS:
+        for view, _ in DEPTH_VIEWS:
             im = render(glbs[mode], view, work / f"depth-{mode}-{view[0]}-{view[1]}.png", size)
             cells.append(im)
         box = ink_box(cells, margin=6)
@@ -468,6 +472,7 @@ def turn_over(work):
 
 
 def frog_pictures(frog_model, frog_glb):
+    """frog-sheet.png and frog-turntable.gif (24 frames, 200x200), with the CLI alone."""
     toon25d("sheet", frog_model, "-o", OUT_DIR / "frog-sheet.png")
     save_png(Image.open(OUT_DIR / "frog-sheet.png").convert("RGB"), "frog-sheet.png")
     gif = OUT_DIR / "frog-turntable.gif"
