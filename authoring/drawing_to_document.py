@@ -16,6 +16,7 @@ Design notes
   anchor (from the views that draw it) projects, and its shape is the nearest
   drawn view's shape, turned by the difference of the views' rolls.
 """
+import graphlib
 import math
 from dataclasses import dataclass, field
 
@@ -25,7 +26,7 @@ from toon25d.core import area_centroid, estimate_anchors_3d, euler_to_matrix, tr
 
 from .arap_deform import arap_deform_precompute
 from .boundary_loops import MAX_LOOPS, LoopLimitError, boundary_loops, nest_loops
-from .drawn_stacking import disagreeing_pairs, drawn_depths, stacking_margins
+from .drawn_stacking import back_to_front, disagreeing_pairs, drawn_depths, stacking_margins
 from .errors import DrawingProblem
 from .line_art import LINE_SPACING, line_mesh, line_plan, line_vertices, resample_line, view_line_vertices
 from .match_outline import MatchError, match_outline
@@ -679,16 +680,18 @@ def _match_view(c, g, part, origin, height, pose, view, key):
                          f"{_describe_structure(base_structure)} in the base view (hint: draw the same outlines and "
                          "holes in every view)", part.line)
         return
-    from .match_outline import loop_node_count, mirror_evidence, mirror_loops, start_node_offset
+    from .match_outline import loop_node_count, mirror_loops, start_node_offset
 
     # Drawn mirrored (Flip Horizontal): matched onto the mirrored mesh, every triangle turned over alike.
-    # A --mirror view is the mirror of a drawn view already, matched as it is.
-    evidence = None if part.mirrored else mirror_evidence(g.mesh, drawn, _flipped_against_base(c, part))
-    turned = evidence is not None and evidence.mirrored
+    # A --mirror view's part (its source partner mirrored) is read the same way: the mirror image of a
+    # turned-over foot is a turned-over foot; its nodes run backwards, so it is matched by arc length.
+    turned = _reads_mirrored(c, g, part, drawn)
     by_arc_length = part.mirrored
-    if turned and _faces_away(c, view):
+    if turned and _faces_away(c, view) and not _turned_in_profile(c, g, pose, view, part.name):
         # Seen from behind every outline is the mirror image of the front's: a volume, not a part turning
         # over. Matched as drawn, by arc length (its mirrored nodes run backwards), with no start warning.
+        # A part already turned over in a view that does not face away (a foot flipped in profile) stays
+        # turned over behind, else it would spin half a turn between that view and this one.
         turned, by_arc_length = False, True
     forced = _forced_reading(c, where, part)
     if forced is not None:
@@ -769,6 +772,40 @@ def _forced_reading(c, where, part):
     return None
 
 
+def _reads_mirrored(c, g, part, drawn):
+    """Whether a view's drawn loops read as the base mesh mirrored (`mirror_evidence`), before the
+    facing-away and ``data-toon25d-mirrored`` rules."""
+    from .match_outline import mirror_evidence
+
+    return bool(mirror_evidence(g.mesh, drawn, _flipped_against_base(c, part)).mirrored)
+
+
+def _turned_in_profile(c, g, pose, view, name):
+    """Whether part `name` reads turned over in some other view of the pose that neither is the base view
+    nor faces away (a profile, the top): its outline's own reading, or its ``data-toon25d-mirrored``."""
+    base_name = c.d.root.get("base")
+    base = next((v for v in c.d.poses[0].views if v.name == base_name), c.d.poses[0].views[0])
+    base_structure = _structure([(g.mesh.vertices[l], None) for l in g.mesh.loops])
+    for other in pose.views:
+        if other is view or other.name == base.name or _faces_away(c, other):
+            continue
+        for part in other.parts:
+            if part.name != name:
+                continue
+            forced = part.data.get("mirrored")
+            if forced is not None:
+                # Its own view reports a bad value; here only a clear yes counts.
+                if forced.strip().lower() in ("true", "yes", "1"):
+                    return True
+                continue
+            if _structure(part.model_loops, part.fill_rule) != base_structure:
+                continue  # refused in its own view
+            _, organized = _organize(part.model_loops, part.fill_rule)
+            if _reads_mirrored(c, g, part, [(pts, nodes) for pts, nodes, _ in organized]):
+                return True
+    return False
+
+
 def _faces_away(c, view):
     """Whether a view sees the base view's picture plane from behind (its x axis on screen reversed)."""
     base_name = c.d.root.get("base")
@@ -780,14 +817,17 @@ def _faces_away(c, view):
 
 
 def _flipped_against_base(c, part):
-    """Whether the element's transform flips it where the base view's drawing of the part does not."""
+    """Whether the element's transform flips it where the base view's drawing of the part does not
+    (a --mirror view's part: its source element's transform, then the view's mirror)."""
     base_name = c.d.root.get("base")
     views = c.d.poses[0].views
     base = next((v for v in views if v.name == base_name), views[0])
     base_part = next((q for q in base.parts if q.name == part.name), None)
     if base_part is None or "matrix" not in part.data or "matrix" not in base_part.data:
         return False
-    return bool(np.linalg.det(part.data["matrix"][:, :2]) * np.linalg.det(base_part.data["matrix"][:, :2]) < 0)
+    mirror = -1.0 if part.mirrored else 1.0
+    return bool(mirror * np.linalg.det(part.data["matrix"][:, :2]) * np.linalg.det(base_part.data["matrix"][:, :2])
+                < 0)
 
 
 def _all_clockwise(vertices, triangles):
@@ -1285,25 +1325,55 @@ def _stack_as_drawn(c, pose, p, views, part_names, geometry, base_parts, height)
     gap = DRAWN_GAP * height
     index = {name: k for k, name in enumerate(part_names)}
     disagree = []
+    # Pass 1: in each view, the pairs of shown parts that overlap, as (under, over) part indices.
+    shown, over = [], []
+    for j, view in enumerate(pose.views):
+        # Depths given in the drawing are the artist's: kept, and left out of the stacking.
+        drawn = [index[part.name] for part in view.parts
+                 if not part.hidden and "depth" not in entries[j][index[part.name]]]
+        shown.append(set(drawn))
+        shapes = [_footprint(geometry[part_names[k]], (p, j)) for k in drawn]
+        pairs = set()
+        for b in range(len(drawn)):
+            for a in range(b):
+                if shapes[a] is not None and shapes[b] is not None and _overlap(shapes[a], shapes[b], height):
+                    pairs.add((drawn[a], drawn[b]))
+        over.append(pairs)
+    free = [k for k, name in enumerate(part_names) if all("depth" not in entries[j][k] for j in range(len(views)))]
+    # Pass 2: per view, its own pairs, and for a part it hides or leaves out (its depth there shows
+    # nowhere) the order of the nearest key view that shows it over or under another: an eye drawn
+    # on the head in front and hidden in profile stays on the head until it is cut.
     for j, view in enumerate(pose.views):
         anchor_z = rotations[j][2] @ anchors_3d.T + bias
         z = anchor_z.copy()
-        # Depths given in the drawing are the artist's: kept, and left out of the stacking.
-        drawn = [part for part in view.parts if not part.hidden and "depth" not in entries[j][index[part.name]]]
-        order = [index[part.name] for part in drawn]
-        shapes = [_footprint(geometry[part_names[k]], (p, j)) for k in order]
-        pairs = []
-        for b in range(len(order)):
-            for a in range(b):
-                if shapes[a] is not None and shapes[b] is not None and _overlap(shapes[a], shapes[b], height):
-                    pairs.append((a, b))
-        zs = z[order]
+        own = sorted(over[j])
+        near = sorted((i for i in range(len(views)) if i != j),
+                      key=lambda i: float(np.linalg.norm(rotations[i] - rotations[j])))
+        inherited = []
+        for k in free:
+            if k in shown[j]:
+                continue
+            for m in free:
+                if m == k:
+                    continue
+                for i in near:
+                    if (k, m) in over[i] or (m, k) in over[i]:
+                        pair = (k, m) if (k, m) in over[i] else (m, k)
+                        if pair not in over[j] and pair[::-1] not in over[j] and pair not in inherited:
+                            inherited.append(pair)
+                        break
+        # The same pair inherited both ways round (from two views): drop it.
+        inherited = [q for q in inherited if q[::-1] not in inherited]
+        pairs = own + inherited
+        try:
+            back_to_front(len(z), pairs)
+        except graphlib.CycleError:
+            pairs = own  # the views disagree about a hidden part: its own view's pairs only
         pairs = np.array(pairs, dtype=np.int64).reshape(-1, 2)
-        later = np.array([order[b] > order[a] for a, b in pairs], dtype=bool)
-        d = drawn_depths(zs, pairs, stacking_margins(zs, pairs, later, gap))
-        z[order] = d
-        for a, b in disagreeing_pairs(zs, pairs):
-            disagree.append(f"{part_names[order[b]]!r} over {part_names[order[a]]!r} in {view.name!r}")
+        later = pairs[:, 1] > pairs[:, 0]
+        z = drawn_depths(z, pairs, stacking_margins(z, pairs, later, gap))
+        for a, b in disagreeing_pairs(anchor_z, np.array(own, dtype=np.int64).reshape(-1, 2)):
+            disagree.append(f"{part_names[b]!r} over {part_names[a]!r} in {view.name!r}")
         for k, e in enumerate(entries[j]):
             if "depth" not in e and z[k] != anchor_z[k]:
                 e["depth_offset"] = float(z[k] - anchor_z[k])

@@ -32,8 +32,8 @@ def drawn_depths(z, pairs, gap):
         The parts' depths from their anchors (bigger is nearer), in drawn
         order (index 0 the back).
     pairs : (Q, 2) int array
-        ``(a, b)`` with ``a < b``: part ``b`` is drawn over part ``a`` and
-        their shapes overlap.
+        ``(a, b)``: part ``b`` is drawn over part ``a`` and their shapes
+        overlap; no cycles.
     gap : float or (Q,) array
         The least depth between each pair (>= 0).
 
@@ -57,23 +57,42 @@ def drawn_depths(z, pairs, gap):
                       constraints=[{"type": "ineq", "fun": lambda d: D @ d - gap, "jac": lambda d: D}],
                       options={"ftol": 1e-12, "maxiter": 200})
     d = result.x if np.all(np.isfinite(result.x)) else z.copy()
-    # The push: in drawn order, each part at least `gap` over every overlapping part under it.
+    # The push: from the back (a topological order of the pairs), each part at least its margin over
+    # every overlapping part under it.
     over = {}
     for (a, b), g in zip(pairs, gap):
         over.setdefault(int(b), []).append((int(a), float(g)))
-    for b in range(len(z)):
+    for b in back_to_front(len(z), pairs):
         if b in over:
             d[b] = max(d[b], max(d[a] + g for a, g in over[b]))
     return d
 
 
+def back_to_front(count, pairs):
+    """The parts in an order where each pair's lower part comes first (`pairs` must have no cycle).
+
+    Raises
+    ------
+    graphlib.CycleError
+    """
+    import graphlib
+
+    graph = {k: set() for k in range(count)}
+    for a, b in np.asarray(pairs, dtype=np.int64).reshape(-1, 2):
+        graph[int(b)].add(int(a))
+    return list(graphlib.TopologicalSorter(graph).static_order())
+
+
 def stacking_margins(z, pairs, later, gap):
     """The least depth each overlapping pair must keep: (Q,) array.
 
-    A pair the anchors stack the other way round (or tie the wrong way:
-    ties go to the part later in the model) needs the full `gap`; a pair
-    already in order keeps at least the margin it has, up to `gap`, so a
-    drawing whose anchors agree with it everywhere is left exactly as it is.
+    A pair the anchors stack the other way round, or closer than `gap`
+    (a tie included), needs `gap`: a tie in a key view would swap as soon as
+    the view turns. A pair already in order by more keeps the whole margin it
+    has, so only the pairs in the wrong order are corrected (a part that must
+    come forward does not drag back a part that is rightly in front of a
+    third), and a drawing whose anchors put every overlapping pair in order
+    by `gap` or more is left exactly as it is.
 
     Parameters
     ----------
@@ -88,7 +107,7 @@ def stacking_margins(z, pairs, later, gap):
     pairs = np.asarray(pairs, dtype=np.int64).reshape(-1, 2)
     have = z[pairs[:, 1]] - z[pairs[:, 0]]
     wrong = (have < 0) | ((have == 0) & ~np.asarray(later, dtype=bool))
-    return np.where(wrong, gap, np.clip(have, 0.0, gap))
+    return np.where(wrong, gap, np.maximum(have, gap))
 
 
 def disagreeing_pairs(z, pairs):

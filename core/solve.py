@@ -286,7 +286,7 @@ class ModelSolver:
             given = ~np.isnan(pose.key_depths[0])
             d = anchor_depths(R, pose.anchors_3d)
             if pose.key_depth_offsets is not None:
-                d += w @ pose.key_depth_offsets
+                d = stacked_depths(d, w, pose.key_rotations, pose.anchors_3d, pose.key_depth_offsets)
             if given.any():
                 d[:, given] = w @ pose.key_depths[:, given]
             depths += share * d
@@ -442,3 +442,36 @@ def _depth_offsets(views):
         return None
     P = len(views[0].shapes)
     return np.stack([np.zeros(P) if o is None else o for o in offsets])
+
+
+def stacked_depths(anchor_depth, weights, key_rotations, anchors_3d, key_offsets):
+    """Depths of a model with per-view depth offsets (the importer's stacking as drawn).
+
+    Near a key view the stacking is that view's: the key views' depths (anchor
+    depth plus offset) blended with the weights, which snap to the nearest key
+    view, so a part drawn on another stays on it as the view turns. Far from
+    every key view (where the weighted key directions cancel: the top of a
+    character drawn from the sides) the 3D anchors' depth at the view, plus the
+    blended offsets. Between, a mix by ``lam = 1 - |sum_j w_j d_j|^2`` (``d_j``
+    key view j's viewing direction): 0 at a key view, 1/2 half way between two
+    views 90 degrees apart, 1 where the directions cancel.
+
+    Parameters
+    ----------
+    anchor_depth : (N, P) array
+        `anchor_depths` at the views.
+    weights : (N, K) array
+    key_rotations : (K, 3, 3) array
+    anchors_3d : (P, 3) array
+    key_offsets : (K, P) array
+
+    Returns
+    -------
+    depths : (N, P) array
+    """
+    key_depths = anchor_depths(key_rotations, anchors_3d) + key_offsets  # (K, P)
+    blended = weights @ key_depths
+    direction = weights @ key_rotations[:, 2, :]  # (N, 3)
+    lam = np.clip(1.0 - np.einsum("nk,nk->n", direction, direction), 0.0, 1.0)[:, None]
+    residual = anchor_depth - weights @ anchor_depths(key_rotations, anchors_3d)
+    return blended + lam * residual

@@ -6,7 +6,7 @@ Tolerances: the stacking's least-squares solve is SLSQP's (ftol 1e-12), so its o
 import numpy as np
 import pytest
 
-from test_authoring_svg import blob, layer, problems_of, svg
+from test_authoring_svg import PEBBLE, blob, layer, problems_of, svg
 from toon25d.authoring import ImportOptions, import_drawing
 from toon25d.authoring.drawing_to_document import side_pairing
 from toon25d.authoring.drawn_stacking import disagreeing_pairs, drawn_depths, stacking_margins
@@ -42,9 +42,9 @@ def test_seeded_random_stackings_hold_every_pair_and_move_little(seed):
         t = d + rng.normal(0, 0.05, P)
         if np.all(t[pairs[:, 1]] - t[pairs[:, 0]] >= margins):
             assert np.linalg.norm(t - z) >= np.linalg.norm(d - z) - 1e-6
-    # The wrong-way pairs get the whole gap, the ones in order keep what they have (up to the gap).
+    # The wrong-way pairs and the close ones get the gap, the ones in order by more keep what they have.
     have = z[pairs[:, 1]] - z[pairs[:, 0]]
-    assert np.all(margins[have < 0] == GAP) and np.all(margins[have > 0] == np.minimum(have[have > 0], GAP))
+    assert np.all(margins[have < GAP] == GAP) and np.all(margins[have >= GAP] == have[have >= GAP])
     assert len(disagreeing_pairs(z, pairs)) == int((have < 0).sum())
 
 
@@ -61,10 +61,41 @@ def _depths(model, yaws, time=0.0):
 
 
 def test_a_drawing_whose_anchors_agree_is_left_as_the_paper_stacks_it():
-    drawn = import_drawing(_eyes_on_head(), ImportOptions(auto_mirror=False)).model
-    paper = import_drawing(_eyes_on_head(), ImportOptions(depth="anchors", auto_mirror=False)).model
+    # Every part shown in every view, the eye well in front of the head where they overlap (front), apart
+    # in profile: nothing to correct.
+    head_f, eye_f = blob("head", 200, 200, 80, 80, "#ffcc88"), blob("eye", 200, 190, 15, 15, "#111111")
+    head_r, eye_r = blob("head", 200, 200, 70, 80, "#ffcc88"), blob("eye", 295, 190, 8, 15, "#111111")
+    data = svg(layer("front", head_f + eye_f) + layer("right", head_r + eye_r))
+    drawn = import_drawing(data, ImportOptions(auto_mirror=False)).model
+    paper = import_drawing(data, ImportOptions(depth="anchors", auto_mirror=False)).model
     yaws = np.linspace(-180, 180, 37)
     assert np.array_equal(_depths(drawn, yaws), _depths(paper, yaws))
+
+
+def test_a_far_eye_stays_on_the_face_until_it_is_cut():
+    # Pebble's far eye (eye_l, drawn on the belly's face mask in front, hidden in the right view): by the anchors
+    # alone it slips under the mask at about yaw 10 while still shown; drawn, it stays on it until it is cut.
+    yaws = np.linspace(0.0, 90.0, 91)
+    R = np.stack([euler_to_matrix(y, 0.0, 0.0) for y in yaws])
+    for depth, stays in (("drawn", True), ("anchors", False)):
+        model = import_drawing(PEBBLE, ImportOptions(depth=depth)).model
+        names = [p.name for p in model.parts]
+        eye, mask = names.index("eye_l"), names.index("belly")
+        sol = model_precompute(model).evaluate(R)
+        shown = sol.colors[:, eye, 3] > 0
+        assert shown[0] and not shown[-1] and shown.sum() > 30  # cut about half way
+        assert np.all(sol.depths[shown, eye] > sol.depths[shown, mask]) == stays
+
+
+def test_far_from_every_key_view_the_anchors_decide():
+    # Pebble from the top (drawn only from the sides): its head's parts (eyes, beak) over the body, the
+    # belly under it, as the anchors' heights say; a plain blend of the key views' depths would cancel there.
+    model = import_drawing(PEBBLE).model
+    names = [p.name for p in model.parts]
+    top = model_precompute(model).evaluate(euler_to_matrix(0.0, 90.0, 0.0)[None]).depths[0]
+    for part in ("eye_l", "eye_r", "beak"):
+        assert top[names.index(part)] > top[names.index("body")]
+    assert top[names.index("belly")] < top[names.index("body")]
 
 
 def test_a_part_drawn_behind_where_its_anchor_is_in_front_is_kept_behind_in_that_view_only():
