@@ -47,6 +47,11 @@ OUTLINE_TOLERANCE = 0.0025
 GRADIENT_DIFFERS = 5.0 / 255.0
 # --depth order: one step of stacking is this fraction of the height.
 ORDER_STEP = 0.01
+# A view made by mirroring takes its parts' vertices from their partners' mirrored (see
+# `_mirror_correspondence`) where the base drawing is symmetric to within this fraction of the
+# height (2%: a hand-drawn front view is rarely more exact, and a part off by more is not the
+# mirror image of its partner).
+MIRROR_FIT = 0.02
 # A part with a radial gradient is meshed with edges at most this fraction of the gradient's
 # radius: drawn linearly across each triangle, a 40-unit cheek's gradient was 20 of 255 off on
 # the default mesh, 5 of 255 with edges a fifth of its radius.
@@ -235,6 +240,7 @@ def drawing_to_document(drawing, options=None):
             c.vertices += len(g.mesh.vertices)
     if c.problems:
         return None, geometry, c.problems
+    _mirror_correspondence(poses, base_index, geometry, height)
     document = _document(c, poses, base_index, part_names, geometry, origin, height)
     drawing.inferred[:] = c.inferred
     return document, geometry, c.problems
@@ -685,7 +691,7 @@ def _match_view(c, g, part, origin, height, pose, view, key):
     # Drawn mirrored (Flip Horizontal): matched onto the mirrored mesh, every triangle turned over alike.
     # A --mirror view's part (its source partner mirrored) is read the same way: the mirror image of a
     # turned-over foot is a turned-over foot; its nodes run backwards, so it is matched by arc length.
-    turned = _reads_mirrored(c, g, part, drawn)
+    turned = _reads_mirrored(c, g, pose, part, drawn)
     by_arc_length = part.mirrored
     if turned and _faces_away(c, view) and not _turned_in_profile(c, g, pose, view, part.name):
         # Seen from behind every outline is the mirror image of the front's: a volume, not a part turning
@@ -772,12 +778,70 @@ def _forced_reading(c, where, part):
     return None
 
 
-def _reads_mirrored(c, g, part, drawn):
+def _reads_mirrored(c, g, pose, part, drawn):
     """Whether a view's drawn loops read as the base mesh mirrored (`mirror_evidence`), before the
-    facing-away and ``data-toon25d-mirrored`` rules."""
+    facing-away and ``data-toon25d-mirrored`` rules.
+
+    A --mirror view's part reads turned over where its source element does in the source view (against
+    the source part's base drawing) and the two parts' base drawings are each other's mirror images: the
+    mirror of a foot turned over in the right view is the other foot turned over in the left one. A part
+    mirrored onto itself (no side) comes back as drawn (turned over twice). Its own nodes cannot tell
+    (mirroring runs them backwards: a mirrored ellipse starts on its other side).
+    """
     from .match_outline import mirror_evidence
 
-    return bool(mirror_evidence(g.mesh, drawn, _flipped_against_base(c, part)).mirrored)
+    if not part.mirrored:
+        return bool(mirror_evidence(g.mesh, drawn, _flipped_against_base(c, part)).mirrored)
+    source_view = next((v for v in pose.views if v.mirror_of is None and any(q.element is part.element
+                                                                             for q in v.parts)), None)
+    source = None if source_view is None else next(q for q in source_view.parts if q.element is part.element)
+    base_name = c.d.root.get("base")
+    base = next((v for v in c.d.poses[0].views if v.name == base_name), c.d.poses[0].views[0])
+    source_base = None if source is None else next((q for q in base.parts if q.name == source.name), None)
+    if source_base is None or source_base.model_loops is None or source.model_loops is None \
+            or source.name == part.name:
+        return False
+    rule = source.fill_rule
+    if _structure(source.model_loops, rule) != _structure(source_base.model_loops, source_base.fill_rule):
+        return False
+    as_mesh = _loops_as_mesh([(pts, nodes) for pts, nodes, _ in _organize(source_base.model_loops,
+                                                                          source_base.fill_rule)[1]])
+    source_drawn = [(pts, nodes) for pts, nodes, _ in _organize(source.model_loops, rule)[1]]
+    if not mirror_evidence(as_mesh, source_drawn, _flipped_against_base(c, source)).mirrored:
+        return False
+    # The partners' base drawings, mirror images of each other (a symmetric character)?
+    if _structure(source_base.model_loops, source_base.fill_rule) != \
+            _structure([(g.mesh.vertices[l], None) for l in g.mesh.loops]):
+        return False
+    partner_drawn = [(pts, nodes) for pts, nodes, _ in _organize(source_base.model_loops, source_base.fill_rule)[1]]
+    own_base = next((q for q in base.parts if q.name == part.name), None)
+    flipped = (own_base is not None and "matrix" in own_base.data and "matrix" in source_base.data
+               and np.linalg.det(own_base.data["matrix"][:, :2]) * np.linalg.det(source_base.data["matrix"][:, :2]) < 0)
+    return bool(mirror_evidence(g.mesh, partner_drawn, flipped).mirrored)
+
+
+@dataclass
+class _LoopsMesh:
+    """Drawn loops standing in for a mesh where only its boundary is read (`mirror_evidence`)."""
+
+    vertices: np.ndarray
+    loops: list
+    loop_params: list
+
+
+def _loops_as_mesh(drawn):
+    """Drawn (points, nodes) loops as a `_LoopsMesh`: a point's parameter is its node's index, plus a half
+    between nodes (whole numbers at the nodes, as `Mesh.loop_params`)."""
+    vertices, loops, params, start = [], [], [], 0
+    for pts, nodes in drawn:
+        nodes = np.asarray(nodes, dtype=bool).copy()
+        nodes[0] = True
+        index = np.cumsum(nodes) - 1
+        vertices.append(np.asarray(pts, dtype=float))
+        loops.append(np.arange(start, start + len(pts)))
+        params.append(index + np.where(nodes, 0.0, 0.5))
+        start += len(pts)
+    return _LoopsMesh(np.vstack(vertices), loops, params)
 
 
 def _turned_in_profile(c, g, pose, view, name):
@@ -801,7 +865,7 @@ def _turned_in_profile(c, g, pose, view, name):
             if _structure(part.model_loops, part.fill_rule) != base_structure:
                 continue  # refused in its own view
             _, organized = _organize(part.model_loops, part.fill_rule)
-            if _reads_mirrored(c, g, part, [(pts, nodes) for pts, nodes, _ in organized]):
+            if _reads_mirrored(c, g, pose, part, [(pts, nodes) for pts, nodes, _ in organized]):
                 return True
     return False
 
@@ -933,6 +997,60 @@ def _mirror_missing_side(c, poses):
     c.warnings.append(f"note: view {dst!r} is not drawn: made from {src!r}, mirrored"
                       + (f", sides swapped ({shown})" if pairs else " (no left/right parts to swap)")
                       + f" (hint: draw a {dst!r} layer to draw it yourself, or --mirror none)")
+
+
+def _mirror_correspondence(poses, base_index, geometry, height):
+    """In views made by mirroring, each part's vertices as the mirror image of its partner's in the source view.
+
+    Matched from its outline alone, a mirrored view's part gets a vertex correspondence of its own,
+    and a symmetric outline fits its mirror image at two starts half a turn apart: the part then
+    spins or stands up on its way there (the frog's smile and feet did at yaw -45). With a base view
+    from the front, the character is its own mirror image about x = 0 there: a part's base boundary
+    mirrored lands on its partner's (itself, or ``eye_l`` for ``eye_r``). So vertex k of the part
+    takes the place, mirrored, of the partner's nearest boundary vertex in the source view, and the
+    inside follows as rigidly as it can. Where the base drawing is not symmetric enough for that (a
+    mirrored boundary vertex over `MIRROR_FIT` of the height from the partner's), or the result
+    would fold, the outline's own match stays.
+    """
+    base_view = poses[0].views[base_index]
+    if tuple(base_view.angles) != (0.0, 0.0, 0.0):
+        return
+    flip = np.array([-1.0, 1.0])
+    for p, pose in enumerate(poses):
+        names = [v.name for v in pose.views]
+        for j, view in enumerate(pose.views):
+            if view.mirror_of is None or view.mirror_of not in names:
+                continue
+            src = names.index(view.mirror_of)
+            part_names = [q.name for q in view.parts]
+            for part in view.parts:
+                g = geometry.get(part.name)
+                source = geometry.get(mirror_partner(part.name, part_names))
+                if g is None or source is None or (g.line is None) != (source.line is None):
+                    continue
+                drawn = source.shapes.get((p, src))
+                if drawn is None or (p, j) not in g.shapes or (g.line is None and g.deform is None):
+                    continue
+                if g.line is not None:
+                    # A line's strip: every vertex is on its outline, so each takes its partner's mirrored.
+                    pinned, source_boundary = np.arange(len(g.mesh.vertices)), np.arange(len(source.mesh.vertices))
+                else:
+                    pinned = np.unique(np.concatenate(g.mesh.loops))
+                    source_boundary = np.unique(np.concatenate(source.mesh.loops))
+                targets = g.mesh.vertices[pinned] * flip
+                gaps = np.linalg.norm(targets[:, None] - source.mesh.vertices[source_boundary][None], axis=2)
+                nearest = source_boundary[np.argmin(gaps, axis=1)]
+                size = float(np.linalg.norm(np.ptp(g.mesh.vertices, axis=0)))
+                # The mirrored boundary lies on the partner's, point for point (not many onto a few).
+                if gaps.min(axis=1).max() > min(MIRROR_FIT * height, 0.1 * size) or \
+                        len(np.unique(nearest)) < 0.9 * len(nearest):
+                    continue
+                shape = drawn[nearest] * flip if g.line is not None else g.deform.solve(drawn[nearest] * flip)
+                # A mirror image of a mirror pairing keeps the source's sense: turned over only where it is.
+                side = np.sign(triangle_signed_areas(drawn, source.mesh.triangles).sum())
+                areas = side * triangle_signed_areas(shape, g.mesh.triangles)
+                if np.all(areas > 0):
+                    g.shapes[(p, j)] = shape
 
 
 def _mirror_views(c, poses, src, dst):
