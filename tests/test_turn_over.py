@@ -269,3 +269,72 @@ def test_a_turned_over_key_blends_through_zero_width_and_plain_keys_are_untouche
     before = arap_blend_precompute(system, np.stack([v, stretched]))
     assert np.array_equal(plain.blend_maps(w), before.blend_maps(w))
     assert np.array_equal(plain.solve(w), before.solve(w))
+
+
+# -- the frog: turned over behind and on the undrawn side ------------------------------------------
+
+FROG = "samples/drawings/frog.svg"
+
+
+def turn_of(rest, shape):
+    """The turn (degrees) of the best linear map from `rest` (n, 2) to `shape` (n, 2), a reflection
+    taken out first, and whether there was one."""
+    a = np.linalg.lstsq(rest - rest.mean(axis=0), shape - shape.mean(axis=0), rcond=None)[0].T
+    side = 1.0 if np.linalg.det(a) >= 0 else -1.0
+    u, _, vt = np.linalg.svd(a @ np.diag([side, 1.0]))
+    r = u @ vt
+    return float(np.degrees(np.arctan2(r[1, 0], r[0, 0]))), side < 0
+
+
+@pytest.fixture(scope="module")
+def frog():
+    from pathlib import Path
+    return import_drawing((Path(__file__).resolve().parents[1] / FROG).read_bytes())
+
+
+def test_the_frogs_feet_turn_over_behind_and_on_the_mirrored_side_as_in_profile(frog):
+    # foot_r is drawn flipped in the right view; the back sees both feet mirrored, and the made left
+    # view is the right one mirrored: the feet read turned over where their neighbours have them so.
+    turned = {v["name"]: sorted(k for k, e in v["parts"].items() if e.get("mirrored") and "outline" not in k)
+              for v in frog.document["views"]}
+    assert turned == {"front": [], "right": ["foot_r"], "back": ["foot_l", "foot_r"], "top": [], "left": ["foot_l"]}
+    model = frog.model
+    names = [p.name for p in model.parts]
+    for name in ("foot_l", "foot_r"):
+        i = names.index(name)
+        for view in model.key_views:
+            # Each key view is the base foot moved, maybe mirrored, never turned upside down (the old
+            # readings turned it 173 degrees in the back and left views); 5 degrees: the top view's squash.
+            assert abs(turn_of(model.key_views[0].shapes[i], view.shapes[i])[0]) < 5.0, (name, view.name)
+
+
+def test_the_frogs_feet_never_stand_up_as_sticks_over_a_full_turn(frog):
+    model = frog.model
+    names = [p.name for p in model.parts]
+    yaws = np.arange(0.0, 360.0, 7.5)
+    sol = model_precompute(model).evaluate(np.stack([euler_to_matrix(y, 0.0, 0.0) for y in yaws]))
+    for name, edge_on in (("foot_r", (45.0, 225.0)), ("foot_l", (135.0, 315.0))):
+        i = names.index(name)
+        rest = model.key_views[0].shapes[i]
+        area = triangle_signed_areas(sol.shapes[i], model.parts[i].triangles).sum(axis=1)
+        turns = np.array([turn_of(rest, s)[0] for s in sol.shapes[i]])
+        # The foot only ever turns about the vertical axis: no spin (the old blend turned it 90 degrees at
+        # 135, 225 and 315); 5 degrees: the ARAP blend's wobble between nearly alike keys.
+        assert np.abs(turns).max() < 5.0, name
+        # Its width goes through zero exactly twice, half way between a view with it turned over and one
+        # without (7.5 degrees: the sweep's step).
+        crossings = yaws[np.flatnonzero(np.diff(np.sign(np.append(area, area[0]))))]
+        assert len(crossings) == 2 and np.allclose(crossings, edge_on, atol=7.5), (name, crossings)
+        # Away from edge-on it keeps nearly its whole area (a sliver is what a spin through 90 leaves).
+        away = np.min(np.abs(yaws[:, None] - np.array(edge_on)[None]), axis=1) > 30.0
+        assert np.abs(area[away]).min() > 0.8 * abs(area[0]), name
+
+
+def test_a_side_part_mirrored_onto_itself_comes_back_as_drawn():
+    # One boot (no side in its name), flipped in the right view: the made left view is that view mirrored,
+    # the boot as the front draws it, so it is not turned over there.
+    result = import_drawing(CASES["boot"]())
+    views = {v["name"]: v for v in result.document["views"]}
+    assert "left" in views
+    assert views["right"]["parts"]["foot"].get("mirrored") is True
+    assert "mirrored" not in views["left"]["parts"]["foot"]
