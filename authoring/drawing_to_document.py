@@ -47,6 +47,11 @@ OUTLINE_TOLERANCE = 0.0025
 GRADIENT_DIFFERS = 5.0 / 255.0
 # --depth order: one step of stacking is this fraction of the height.
 ORDER_STEP = 0.01
+# A view made by mirroring takes its parts' vertices from their partners' mirrored (see
+# `_mirror_correspondence`) where the base drawing is symmetric to within this fraction of the
+# height (2%: a hand-drawn front view is rarely more exact, and a part off by more is not the
+# mirror image of its partner).
+MIRROR_FIT = 0.02
 # A part with a radial gradient is meshed with edges at most this fraction of the gradient's
 # radius: drawn linearly across each triangle, a 40-unit cheek's gradient was 20 of 255 off on
 # the default mesh, 5 of 255 with edges a fifth of its radius.
@@ -235,6 +240,7 @@ def drawing_to_document(drawing, options=None):
             c.vertices += len(g.mesh.vertices)
     if c.problems:
         return None, geometry, c.problems
+    _mirror_correspondence(poses, base_index, geometry, height)
     document = _document(c, poses, base_index, part_names, geometry, origin, height)
     drawing.inferred[:] = c.inferred
     return document, geometry, c.problems
@@ -991,6 +997,60 @@ def _mirror_missing_side(c, poses):
     c.warnings.append(f"note: view {dst!r} is not drawn: made from {src!r}, mirrored"
                       + (f", sides swapped ({shown})" if pairs else " (no left/right parts to swap)")
                       + f" (hint: draw a {dst!r} layer to draw it yourself, or --mirror none)")
+
+
+def _mirror_correspondence(poses, base_index, geometry, height):
+    """In views made by mirroring, each part's vertices as the mirror image of its partner's in the source view.
+
+    Matched from its outline alone, a mirrored view's part gets a vertex correspondence of its own,
+    and a symmetric outline fits its mirror image at two starts half a turn apart: the part then
+    spins or stands up on its way there (the frog's smile and feet did at yaw -45). With a base view
+    from the front, the character is its own mirror image about x = 0 there: a part's base boundary
+    mirrored lands on its partner's (itself, or ``eye_l`` for ``eye_r``). So vertex k of the part
+    takes the place, mirrored, of the partner's nearest boundary vertex in the source view, and the
+    inside follows as rigidly as it can. Where the base drawing is not symmetric enough for that (a
+    mirrored boundary vertex over `MIRROR_FIT` of the height from the partner's), or the result
+    would fold, the outline's own match stays.
+    """
+    base_view = poses[0].views[base_index]
+    if tuple(base_view.angles) != (0.0, 0.0, 0.0):
+        return
+    flip = np.array([-1.0, 1.0])
+    for p, pose in enumerate(poses):
+        names = [v.name for v in pose.views]
+        for j, view in enumerate(pose.views):
+            if view.mirror_of is None or view.mirror_of not in names:
+                continue
+            src = names.index(view.mirror_of)
+            part_names = [q.name for q in view.parts]
+            for part in view.parts:
+                g = geometry.get(part.name)
+                source = geometry.get(mirror_partner(part.name, part_names))
+                if g is None or source is None or (g.line is None) != (source.line is None):
+                    continue
+                drawn = source.shapes.get((p, src))
+                if drawn is None or (p, j) not in g.shapes or (g.line is None and g.deform is None):
+                    continue
+                if g.line is not None:
+                    # A line's strip: every vertex is on its outline, so each takes its partner's mirrored.
+                    pinned, source_boundary = np.arange(len(g.mesh.vertices)), np.arange(len(source.mesh.vertices))
+                else:
+                    pinned = np.unique(np.concatenate(g.mesh.loops))
+                    source_boundary = np.unique(np.concatenate(source.mesh.loops))
+                targets = g.mesh.vertices[pinned] * flip
+                gaps = np.linalg.norm(targets[:, None] - source.mesh.vertices[source_boundary][None], axis=2)
+                nearest = source_boundary[np.argmin(gaps, axis=1)]
+                size = float(np.linalg.norm(np.ptp(g.mesh.vertices, axis=0)))
+                # The mirrored boundary lies on the partner's, point for point (not many onto a few).
+                if gaps.min(axis=1).max() > min(MIRROR_FIT * height, 0.1 * size) or \
+                        len(np.unique(nearest)) < 0.9 * len(nearest):
+                    continue
+                shape = drawn[nearest] * flip if g.line is not None else g.deform.solve(drawn[nearest] * flip)
+                # A mirror image of a mirror pairing keeps the source's sense: turned over only where it is.
+                side = np.sign(triangle_signed_areas(drawn, source.mesh.triangles).sum())
+                areas = side * triangle_signed_areas(shape, g.mesh.triangles)
+                if np.all(areas > 0):
+                    g.shapes[(p, j)] = shape
 
 
 def _mirror_views(c, poses, src, dst):
