@@ -1162,8 +1162,9 @@ def _line_entry(stroke, of=None, closed=None, samples=None):
 
 
 def outline_name(name):
-    """The name of the outline part of a stroked part `name`."""
-    return f"{name} outline"
+    """The name of the outline part of a stroked part `name` (an underscore, not a space: three.js's glTF
+    loader turns spaces in node names into underscores, so this is the name every engine shows)."""
+    return f"{name}_outline"
 
 
 def _add_outlines(c, poses, out_poses, parts, base_index, geometry, origin):

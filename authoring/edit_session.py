@@ -33,8 +33,9 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 
-from toon25d.core import (KeyView, Model, ModelError, Part, Pose, SolveOptions, area_centroid, euler_to_matrix,
-                          matrix_to_euler, model_precompute, parse_model, tol, triangle_signed_areas)
+from toon25d.core import (KeyView, Model, ModelError, Part, Pose, SolveOptions, area_centroid, estimate_anchors_3d,
+                          euler_to_matrix, matrix_to_euler, model_precompute, parse_model, tol,
+                          triangle_signed_areas)
 from toon25d.core.read_model import name_problem
 
 from .arap_deform import arap_deform_precompute
@@ -649,6 +650,13 @@ class EditSession:
         start = sum(len(q.views) for q in self.poses[:pose])
         weights = sol.weights[0, start:start + len(views)]
         entries, edge_on = [], []
+        # With depth offsets the solver blends the key views' depths (core.solve.stacked_depths): the new view
+        # keeps the depth shown here when its offset is that depth less its 3D anchor's, anchors estimated
+        # with the new view among the key views.
+        pose_solver = solver.poses[pose]
+        anchors_after = estimate_anchors_3d(np.concatenate([pose_solver.key_rotations, R[None]]),
+                                            np.concatenate([pose_solver.key_anchors, sol.anchors[:1]]))
+        anchor_depth_here = R[2] @ anchors_after.T
         for i, part in enumerate(self.parts):
             # What the solver shows here becomes the drawing: placed shape, its anchor, its color.
             color = np.clip(sol.colors[0, i], 0.0, 1.0)
@@ -657,7 +665,7 @@ class EditSession:
                 depth = float(sol.depths[0, i] - part.depth_bias)
             offset = None
             if depth is None and any(v.entries[i].depth_offset is not None for v in views):
-                offset = float(weights @ [v.entries[i].depth_offset or 0.0 for v in views])
+                offset = float(sol.depths[0, i] - part.depth_bias - anchor_depth_here[i])
             width = None
             if part.line is not None and any(v.entries[i].line_width is not None for v in views):
                 own = float(part.line["width"])

@@ -207,12 +207,12 @@ def test_pebble_has_what_the_sample_promises():
     views = {v.name: v for v in model.key_views}
     assert views["right"].hidden[names.index("eye_l")]  # drawn hidden
     # Line art: the outlined shapes each have an outline part, right after them, with their stroke's width.
-    outlined = [n[:-len(" outline")] for n in names if n.endswith(" outline")]
+    outlined = [n[:-len("_outline")] for n in names if n.endswith("_outline")]
     assert sorted(outlined) == sorted(["body", "belly", "flipper_l", "flipper_r", "tail", "beak", "foot_l", "foot_r",
                                        "ring"])
     for name in outlined:
-        outline = model.parts[names.index(name + " outline")]
-        assert names.index(name + " outline") == names.index(name) + 1
+        outline = model.parts[names.index(name + "_outline")]
+        assert names.index(name + "_outline") == names.index(name) + 1
         assert outline.line["of"] == name and outline.line["width"] == pytest.approx(2.5)
     assert ("back", "belly") in result.inferred  # left out
     assert result.outline_distance < 0.005

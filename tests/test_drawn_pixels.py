@@ -246,7 +246,7 @@ def test_outlines_stay_on_their_fills_between_the_views(renders):
     far = {name: d for name, d in worst.items() if d[0] > OUTLINE_DRIFT}
     assert not far, f"outlines off their fills by more than {OUTLINE_DRIFT} stroke widths (widths, yaw): {far}"
     # The feet turn over (mirrored in profile) and their outlines with them.
-    assert worst["foot_r outline"][0] < OUTLINE_DRIFT and worst["foot_l outline"][0] < OUTLINE_DRIFT
+    assert worst["foot_r_outline"][0] < OUTLINE_DRIFT and worst["foot_l_outline"][0] < OUTLINE_DRIFT
 
 
 # ---------------------------------------------------------------- round trips through export-svg

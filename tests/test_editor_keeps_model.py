@@ -122,7 +122,7 @@ def test_a_line_width_is_kept_through_an_edit(documents):
     s.set_vertices(0, j, i, moved)
     out = s.document()
     saved = next(v for v in out["views"] if v["name"] == "right")["parts"]["smile"]
-    assert saved["line_width"] == 4.5 and saved["depth_offset"] == right["parts"]["smile"]["depth_offset"]
+    assert saved["line_width"] == 4.5 and saved.get("depth_offset") == right["parts"]["smile"].get("depth_offset")
     assert list(saved) == list(right["parts"]["smile"])  # the keys in the order read
     assert parse_model(out).key_views[j].line_widths[i] == 4.5
 
@@ -130,11 +130,11 @@ def test_a_line_width_is_kept_through_an_edit(documents):
 # -- one edit changes one thing --------------------------------------------------------------------
 
 @pytest.mark.parametrize("name, view, part", [
-    ("frog", "right", "foot_r outline"),  # mirrored (every triangle clockwise), edited on its own
+    ("frog", "right", "foot_r_outline"),  # mirrored (every triangle clockwise), edited on its own
     ("frog", "right", "smile"),  # a line part with a depth offset
     ("gradient_belly", "right", "belly"),  # a gradient fill with a depth offset
     ("strokes", "right", "brow_r"),  # a line part with butt caps
-    ("strokes", "left", "arm_r outline"),  # an outline edited on its own, in one view
+    ("strokes", "left", "arm_r_outline"),  # an outline edited on its own, in one view
 ])
 def test_moving_one_vertex_changes_only_that_vertex(documents, name, view, part):
     doc = documents[name]
@@ -224,7 +224,7 @@ def test_an_outline_follows_a_drag_of_its_fill(documents, view):
     s = EditSession(copy.deepcopy(doc))
     j, i = s.view_index(0, view), s.part_index("arm_r")
     (o,) = s.outlines_of(i)
-    assert s.parts[o].name == "arm_r outline"
+    assert s.parts[o].name == "arm_r_outline"
     e = s.entry(0, j, i)
     # Pull the rightmost vertex out by a tenth of the part (a drag's result).
     moved = e.vertices.copy()
@@ -241,14 +241,14 @@ def test_an_outline_follows_a_drag_of_its_fill(documents, view):
     if view == "front":  # the base view: the meshes change, and the entries that are relative to them
         assert out["parts"][o]["mesh"]["vertices"] != doc["parts"][o]["mesh"]["vertices"]
         assert out["parts"][i]["mesh"]["vertices"] != doc["parts"][i]["mesh"]["vertices"]
-        assert changed <= {(v["name"], n) for v in views_of(doc) for n in ("arm_r", "arm_r outline")}
-        assert ("front", "arm_r outline") in changed  # its anchor is the fill's, which moved
+        assert changed <= {(v["name"], n) for v in views_of(doc) for n in ("arm_r", "arm_r_outline")}
+        assert ("front", "arm_r_outline") in changed  # its anchor is the fill's, which moved
     else:
-        assert changed == {("right", "arm_r"), ("right", "arm_r outline")}
+        assert changed == {("right", "arm_r"), ("right", "arm_r_outline")}
         assert out["parts"] == doc["parts"]
         # Its anchor is the fill's: one 3D anchor for both.
         saved = next(v for v in out["views"] if v["name"] == "right")["parts"]
-        assert np.abs(np.array(saved["arm_r outline"]["anchor"]) - s.anchor_of(0, j, i)).max() < 1e-9 * 100
+        assert np.abs(np.array(saved["arm_r_outline"]["anchor"]) - s.anchor_of(0, j, i)).max() < 1e-9 * 100
     assert validate_model(out) == []
     # Fill and outline come back in one undo step.
     s.undo()
@@ -288,7 +288,7 @@ def test_an_added_key_view_where_a_part_is_turned_over_marks_it_mirrored(documen
     new = s.entry(0, j, i)
     assert np.all(triangle_signed_areas(new.vertices, s.parts[i].triangles) < 0) and new.mirrored
     mirrored = {s.parts[k].name for k, e in enumerate(s.poses[0].views[j].entries) if e.mirrored}
-    assert mirrored == {"foot_r", "foot_r outline"}
+    assert mirrored == {"foot_r", "foot_r_outline"}
     # Depth offsets blend with the view weights: parts that give them keep one (here the belly's).
     assert s.entry(0, j, s.part_index("belly")).depth_offset is not None
     out = s.document()
@@ -318,11 +318,12 @@ def test_an_added_key_view_keeps_the_depths_the_solver_shows_there(documents, ya
 
 
 def test_a_key_view_is_not_added_where_a_part_is_edge_on(documents):
-    """frog's foot_r is mirrored in 'right' and not in 'back': at yaw 135 it is edge-on, some triangles
-    turned and the rest not, which no key drawing can be (as drawn, or mirrored)."""
+    """frog's foot_r is mirrored in 'right' and not in 'front': a little past yaw 45 it is edge-on, some
+    triangles turned and the rest not (measured: between 45.365 and 45.415), which no key drawing can be
+    (as drawn, or mirrored)."""
     s = EditSession(copy.deepcopy(documents["frog"]))
-    with pytest.raises(EditError, match=r"'foot_r' \(\d+ of \d+ triangles turned\) turns over here"):
-        s.add_key_view(0, 135.0, 0.0, 0.0)
+    with pytest.raises(EditError, match=r"'foot_r' \(\d+ of \d+ triangles turned\).* turns? over here"):
+        s.add_key_view(0, 45.375, 0.0, 0.0)
     assert len(s.poses[0].views) == len(documents["frog"]["views"]) and not s.can_undo
 
 

@@ -108,7 +108,7 @@ def test_a_stroked_shape_gets_an_outline_part_that_follows_it_in_every_view():
     result = import_drawing(_stroked(side_stroke="stroke:#ff0000;stroke-width:6"))
     model = result.model
     names = [p.name for p in model.parts]
-    assert names == ["body", "body outline", "mouth"]
+    assert names == ["body", "body_outline", "mouth"]
     outline = model.parts[1]
     assert outline.line == {"of": "body", "width": 3.0, "join": "miter", "cap": "butt", "miter_limit": 4.0}
     views = {v.name: v for v in model.key_views}
@@ -169,7 +169,7 @@ def test_export_svg_writes_line_art_back_as_strokes_and_imports_to_the_same_mode
     model = import_drawing(_stroked(side_stroke="stroke:#ff0000;stroke-width:6")).model
     text = export_svg(model).decode()
     # No path of its own for the outline: a stroke on the body; the mouth a stroked path without a fill.
-    assert 'inkscape:label="body outline"' not in text
+    assert 'inkscape:label="body_outline"' not in text
     assert text.count("stroke-width:3.0;") == 1 and text.count("stroke-width:6.0;") == 2  # right and left
     assert text.count('fill:none;stroke:#000000') == 3
     back = import_drawing(text.encode()).model
@@ -184,12 +184,12 @@ def test_export_svg_writes_line_art_back_as_strokes_and_imports_to_the_same_mode
 
 
 def test_outline_name_taken_is_a_located_error():
-    data = _stroked(mouth=False).replace(b"</g></svg>", b'<rect inkscape:label="body outline" x="1" y="1" '
+    data = _stroked(mouth=False).replace(b"</g></svg>", b'<rect inkscape:label="body_outline" x="1" y="1" '
                                          b'width="9" height="9" style="fill:#f00"/></g></svg>', 1)
-    data = data.replace(b'inkscape:label="front">', b'inkscape:label="front"><rect inkscape:label="body outline" '
+    data = data.replace(b'inkscape:label="front">', b'inkscape:label="front"><rect inkscape:label="body_outline" '
                         b'x="1" y="1" width="9" height="9" style="fill:#f00"/>', 1)
     problems = problems_of(data, ImportOptions(auto_mirror=False))
-    assert any("would be named 'body outline'" in p for p in problems)
+    assert any("would be named 'body_outline'" in p for p in problems)
 
 
 @pytest.mark.needs_inkscape
@@ -212,7 +212,7 @@ def test_inkscapes_stroke_to_path_imports_to_the_same_outlines(tmp_path):
     assert "stroke:#102030" not in text and "stroke:#ff0000" not in text  # really converted to fills
     options = ImportOptions(auto_mirror=False)
     a, b = import_drawing(source, options).model, import_drawing(out, options).model
-    assert [p.name for p in b.parts] == ["body", "body outline"]
+    assert [p.name for p in b.parts] == ["body", "body_outline"]
     for va, vb in zip(a.key_views, b.key_views):
         assert np.allclose(va.colors, vb.colors, atol=1 / 255)
         assert np.nanmax(np.abs(np.nan_to_num(va.line_widths) - np.nan_to_num(vb.line_widths))) < 1e-6

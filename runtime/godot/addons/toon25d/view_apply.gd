@@ -111,7 +111,11 @@ static func srgb_colors_mesh(mesh):
 
 # sRGB of a linear value in 0..1 (docs/file-format.md's conversion, inverted).
 static func srgb(x: float) -> float:
-	x = clamp(x, 0.0, 1.0)
+	# (No clamp(): Godot 3's returns a 32-bit float; the vertex colors are 8-bit anyway.)
+	if x <= 0.0:
+		return 0.0
+	if x >= 1.0:
+		return 1.0
 	return x * 12.92 if x <= 0.0031308 else 1.055 * pow(x, 1.0 / 2.4) - 0.055
 
 
