@@ -1099,8 +1099,6 @@ _CAPS = ("butt", "round", "square")
 
 def _stroke(element, shape, matrix, opacity, where, line, r):
     """The shape's `DrawnStroke`, or None when it has none (or a zero width)."""
-    import svgelements as se
-
     value = shape.values.get("stroke")
     if value is None or str(value).strip() in ("none", "transparent", ""):
         return None
@@ -1117,12 +1115,8 @@ def _stroke(element, shape, matrix, opacity, where, line, r):
             return None
         r.warnings.append(f"{where} (line {line}): gradient stroke {value[:80]}: its first stop's color is used")
         value, stop_opacity = stop[0], stop[1]
-    try:
-        c = se.Color(value)
-        if c.value is None:
-            raise ValueError
-    except (ValueError, TypeError):
-        r.problem(where, f"stroke {value!r} is not a color (expected #rrggbb, rgb(), or a color name)", line)
+    c = _color_of(value, "stroke", where, line, r)
+    if c is None:
         return None
     try:
         width = float(shape.stroke_width if shape.stroke_width is not None else 1.0)
@@ -1160,8 +1154,6 @@ def _fill(element, shape, where, line, r):
         (`drawing_to_document`), and glTF multiplies the two.
     gradient : svg_gradients.PlacedGradient or None
     """
-    import svgelements as se
-
     value = shape.values.get("fill")
     if value is None or str(value).strip() in ("none", "transparent"):
         r.problem(where, "the shape has no fill (fill:none): parts are filled shapes (hint: give it a fill color; "
@@ -1177,14 +1169,24 @@ def _fill(element, shape, where, line, r):
         if gradient is None:
             return None, None
         return np.array([1.0, 1.0, 1.0, fill_opacity]), gradient
+    c = _color_of(value, "fill", where, line, r)
+    if c is None:
+        return None, None
+    return np.array([c.red / 255.0, c.green / 255.0, c.blue / 255.0, (c.alpha / 255.0) * fill_opacity]), None
+
+
+def _color_of(value, what, where, line, r):
+    """svgelements' Color of a paint value, or None after a located problem ("fill '...' is not a color")."""
+    import svgelements as se
+
     try:
         c = se.Color(value)
         if c.value is None:
             raise ValueError
     except (ValueError, TypeError):
-        r.problem(where, f"fill {value!r} is not a color (expected #rrggbb, rgb(), or a color name)", line)
-        return None, None
-    return np.array([c.red / 255.0, c.green / 255.0, c.blue / 255.0, (c.alpha / 255.0) * fill_opacity]), None
+        r.problem(where, f"{what} {value!r} is not a color (expected #rrggbb, rgb(), or a color name)", line)
+        return None
+    return c
 
 
 def _gradient_fill(element, shape, url, fill_opacity, where, line, r):
