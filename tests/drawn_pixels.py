@@ -328,7 +328,22 @@ def build_character(model):
 
 
 def toon25d_pages(character, page, views, image_size, samples=SAMPLES):
-    """toon25d's rendering of each view over white, as the page of the drawing.
+    """toon25d's rendering of each view over white, as the page of the drawing (`draw_pages`).
+
+    Drawn in a spawned process: a GL context (Mesa's llvmpipe) maps gigabytes of address space
+    that would stay in this one, and later tests fork children under an address-space limit
+    (tests/test_hardening_svg.py).
+    """
+    import concurrent.futures
+    import multiprocessing
+
+    context = multiprocessing.get_context("spawn")
+    with concurrent.futures.ProcessPoolExecutor(1, mp_context=context) as pool:
+        return pool.submit(draw_pages, character, page, views, image_size, samples).result(timeout=600)
+
+
+def draw_pages(character, page, views, image_size, samples=SAMPLES):
+    """toon25d's rendering of each view over white, as the page of the drawing, in this process.
 
     Parameters
     ----------
