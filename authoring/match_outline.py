@@ -179,6 +179,13 @@ class MirrorEvidence:
     mirror_fit: float
 
 
+# `mirror_evidence`'s search of the best start, plain and mirrored: 120 starts then 16 between two
+# (against 360 and 64 for the match itself). Its costs only need to tell a fit four times better;
+# a third of the time (the parade drawing from outlines alone: 3.9 -> 2.6 s with the node fits).
+EVIDENCE_COARSE = 120
+EVIDENCE_FINE = 16
+
+
 def mirror_evidence(mesh, drawn_loops, transform_flipped=False):
     """Whether newly drawn loops are the mirror image of the mesh's outline (the part turned over).
 
@@ -202,8 +209,9 @@ def mirror_evidence(mesh, drawn_loops, transform_flipped=False):
         own = mesh.vertices[idx]
         cum, total = closed_arc_length(own)
         u = cum / total
-        plain += _shift_fit(own, points, u)[1]
-        mirror += _shift_fit(own, m_points, u)[1]
+        # The two fits are compared by a factor (MIRROR_FIT_RATIO): a coarser search of the start does.
+        plain += _shift_fit(own, points, u, EVIDENCE_COARSE, EVIDENCE_FINE)[1]
+        mirror += _shift_fit(own, m_points, u, EVIDENCE_COARSE, EVIDENCE_FINE)[1]
         count += len(idx)
     plain, mirror = plain / count, mirror / count
     if plain > MIRROR_PLAIN_FLOOR and mirror < MIRROR_FIT_RATIO * plain:
@@ -416,10 +424,15 @@ def _node_fits(mesh_points, params, points, nodes):
         return p / max(float(np.sqrt((p ** 2).sum(axis=1).mean())), 1e-300)
 
     b = norm(base_nodes)
-    costs, turns = [], []
-    for k in range(len(drawn)):
-        m = norm(np.roll(drawn, -k, axis=0))
-        dot, cross = (m * b).sum(), (b[:, 0] * m[:, 1] - b[:, 1] * m[:, 0]).sum()
-        costs.append(2 * len(b) - 2 * np.hypot(dot, cross))
-        turns.append(abs(np.degrees(np.arctan2(cross, dot))))
-    return np.array(costs), np.array(turns)
+    # A renumbering moves no point, so the drawn nodes are centred and scaled once; every
+    # renumbering at once, a few rows at a time (each row is the n nodes of one start).
+    m = norm(drawn)
+    n = len(m)
+    rows = max(1, SHIFT_PAIRS_AT_ONCE // n)
+    dot, cross = np.empty(n), np.empty(n)
+    for k0 in range(0, n, rows):
+        starts = np.arange(k0, min(n, k0 + rows))
+        moved = m[(starts[:, None] + np.arange(n)[None]) % n]  # (rows, n, 2): the nodes from each start
+        dot[starts] = (moved * b[None]).sum(axis=(1, 2))
+        cross[starts] = (b[None, :, 0] * moved[..., 1] - b[None, :, 1] * moved[..., 0]).sum(axis=1)
+    return 2 * n - 2 * np.hypot(dot, cross), np.abs(np.degrees(np.arctan2(cross, dot)))

@@ -18,20 +18,19 @@ It measures, best and median of --repeat runs each:
   (one, "strokes are not drawn", while line art is not built: those figures are of an import
   that drops the outlines).
 
-Figures (the project's 2-core machine, Xeon; load 1.4, best of 3):
+Figures (the project's 2-core machine, Xeon; load 1.0, best of 3, after line art, stacking as drawn,
+mirrored reading of outlines and gradients landed):
 
-  export-svg parade                     0.22 s (1.21 MB of SVG)
-  import parade (kept meshes)           0.51 s                         goal < 2 s   met
-  import parade (outlines only)         1.16 s (2,114 triangles: the outlines' nodes become the
-                                        boundary, so every view is exact; distance 0)
-                                                                       goal < 2 s   met
-  import pebble (hand drawn, 15 parts)  1.90 s (4,337 triangles: meshes refined until every
-                                        view's outline is within 0.25% of the height; 0.23%)
-
-With every part outlined (commit e7e9bd8, line art not built: the strokes are dropped with one
-warning), measured on a machine at load 12.9 (2 cores), best of 1, beside the rows above in the
-same run: kept meshes 3.62 s (unstroked 4.06 s), outlines only 8.78 s (unstroked 12.04 s); the
-outlines cost nothing yet. Rerun on a quiet machine once line art lands.
+  export-svg parade                     0.33 s (1.21 MB of SVG)
+  import parade (kept meshes)           0.91 s                          goal < 2 s   met
+  import parade, every part outlined    1.26-1.68 s (two runs; 27 outline parts more)
+  (kept meshes)                                                         goal < 2 s   met
+  import parade (outlines only)         2.16 s (was 1.16 s before the mirrored reading: every
+                                        view's outline is fitted as drawn and mirrored)
+                                                                        goal < 2 s   NOT met
+  import parade, outlined, outlines only 3.32 s                         goal < 2 s   NOT met
+  import pebble (hand drawn: 15 shapes, 9 outlined, 24 parts)
+                                        3.2-3.7 s (5,295 triangles; was 1.90 s with 15 parts)
 """
 import argparse
 import json
