@@ -5,7 +5,7 @@
 
 Every picture is made with the commands an artist would type (``toon25d import``, ``export``,
 ``render``, ``sheet``, and Inkscape's own ``--export-type=png``), run here as subprocesses, then put
-side by side with Pillow. The captions in docs/authoring/_draft_pictures.md give those commands.
+side by side with Pillow. docs/authoring.md ("How the pictures on this page were made") gives those commands.
 
 Inkscape's images are rendered over exactly the page area that toon25d's image shows (worked out
 from the `.glb`'s camera: `page_window`), at the same size, so that a drawn layer and a toon25d view
