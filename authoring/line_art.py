@@ -233,26 +233,11 @@ def line_mesh(polylines, closed, width, join="miter", cap="butt", miter_limit=4.
 
     sizes = [len(p) for p in polylines]
     triangles = line_triangles(sizes, closed, cap)
-    scale = [np.ones(m) for m in sizes]
-    vertices = line_vertices(polylines, closed, width, join, cap, miter_limit, scale)
-    areas = triangle_signed_areas(vertices, triangles)
-    if areas.sum() < 0:
+    vertices = line_vertices(polylines, closed, width, join, cap, miter_limit)
+    if triangle_signed_areas(vertices, triangles).sum() < 0:
         triangles = triangles[:, ::-1].copy()
-        areas = -areas
-    extent = np.ptp(vertices, axis=0)
-    floor = 1e-8 * float(extent @ extent)
-    owner = _owners(sizes, closed, cap)
-    for _ in range(SHRINK_STEPS):
-        bad = areas <= floor
-        if not bad.any():
-            break
-        points = np.unique(owner[triangles[bad]].ravel())
-        points = points[points >= 0]
-        flat = np.concatenate(scale)
-        flat[points] *= 0.5
-        scale = np.split(flat, np.cumsum(sizes)[:-1])
-        vertices = line_vertices(polylines, closed, width, join, cap, miter_limit, scale)
-        areas = triangle_signed_areas(vertices, triangles)
+    vertices, scale = _unfolded(polylines, closed, width, triangles, join, cap, miter_limit,
+                                [np.ones(m) for m in sizes], 1.0)
     return vertices, triangles, scale
 
 
@@ -371,10 +356,26 @@ def view_line_vertices(polylines, closed, width, triangles, join="miter", cap="b
     -------
     vertices : (n, 2) array
     """
+    sizes = [len(p) for p in polylines]
+    scale = [np.ones(m) for m in sizes] if scale is None else [np.asarray(k, dtype=float).copy() for k in scale]
+    return _unfolded(polylines, closed, width, triangles, join, cap, miter_limit, scale, side)[0]
+
+
+def _unfolded(polylines, closed, width, triangles, join, cap, miter_limit, scale, side):
+    """`line_vertices` with the offsets of every folded triangle's points halved until none is.
+
+    A triangle is folded where `side` times its signed area is at most 1e-8 of the strip's box
+    diagonal squared; up to `SHRINK_STEPS` halvings.
+
+    Returns
+    -------
+    vertices : (n, 2) array
+    scale : list of (m_i,) arrays
+        The offset factors used.
+    """
     from toon25d.core import triangle_signed_areas
 
     sizes = [len(p) for p in polylines]
-    scale = [np.ones(m) for m in sizes] if scale is None else [np.asarray(k, dtype=float).copy() for k in scale]
     vertices = line_vertices(polylines, closed, width, join, cap, miter_limit, scale, side)
     extent = np.ptp(vertices, axis=0)
     floor = 1e-8 * float(extent @ extent)
@@ -391,4 +392,4 @@ def view_line_vertices(polylines, closed, width, triangles, join="miter", cap="b
         flat[points] *= 0.5
         scale = np.split(flat, np.cumsum(sizes)[:-1])
         vertices = line_vertices(polylines, closed, width, join, cap, miter_limit, scale, side)
-    return vertices
+    return vertices, scale
