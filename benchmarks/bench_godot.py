@@ -71,7 +71,7 @@ RENDERERS = {"GPU": 0, "NODES": 1}
 
 def export(model, folder):
     """The model exported with the defaults to folder/character.glb; its path."""
-    from toon25d.main import main as toon25d_main
+    from toon25d.cli.main import main as toon25d_main
 
     out = os.path.join(folder, "character.glb")
     with contextlib.redirect_stdout(io.StringIO()) as said:  # its summary line, kept out of --json

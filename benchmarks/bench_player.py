@@ -32,8 +32,8 @@ def largest_sample():
 
 
 def main(argv=None):
-    from toon25d.cmd_bench import bench_file, report_lines
-    from toon25d.inputs import load_file
+    from toon25d.cli.cmd_bench import bench_file, report_lines
+    from toon25d.cli.inputs import load_file
 
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("model", nargs="?", help="a source model (default: the largest sample)")

@@ -97,7 +97,7 @@ async ({frames, bursts, views}) => {
 def main(argv=None):
     from bench_player import largest_sample  # (this folder is on the path when run as a script)
     from preview_browser import Browser, Missing, launch
-    from toon25d.cmd_preview import glb_of, write_page
+    from toon25d.cli.cmd_preview import glb_of, write_page
 
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("model", nargs="?", help="a source model or .glb (default: the largest sample)")

@@ -1,6 +1,5 @@
-"""toon25d: view-dependent 2.5D cartoon characters, baked into glTF for games.
+"""toon25d.cli: the command line (``toon25d COMMAND ...``), one thin module per command.
 
-Subpackages: `toon25d.core` (the method), `toon25d.exporter` (glTF),
-`toon25d.runtime` (the player; reads only the file).
+Commands parse and check their arguments, make library calls and print; advice in terms of
+flags (``--step``, ``--refine off``) is given here, from the library's error codes.
 """
-__version__ = "0.1.0"

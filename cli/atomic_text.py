@@ -2,7 +2,7 @@
 (`toon25d.runtime.atomic_files`: a temporary file in the same folder, then a rename)."""
 import os
 
-from toon25d.errors import UserError
+from toon25d.cli.errors import UserError
 
 
 def check_output_folder(path):

@@ -17,13 +17,13 @@ import json
 import os
 import sys
 
-from toon25d.errors import UserError
+from toon25d.cli.errors import UserError
 
 GOALS = {"fps": 300.0, "static_fraction": 0.80, "update_us": 50.0, "solver_ratio": 100.0}
 
 
 def add_parser(sub):
-    from toon25d.argtypes import image_size
+    from toon25d.cli.argtypes import image_size
 
     p = sub.add_parser("bench", help="benchmark the player on a file (FPS, static limit, update cost, vs the solver)",
                        description=__doc__.split("\n\n")[1].replace("\n", " "))
@@ -131,7 +131,7 @@ def report_lines(r):
 
 
 def run(args):
-    from toon25d.inputs import is_source, open_character
+    from toon25d.cli.inputs import is_source, open_character
 
     if args.bursts < 1 or args.frames < 1:
         raise UserError("--bursts and --frames must be at least 1")

@@ -10,12 +10,12 @@ import json
 import os
 import sys
 
-from toon25d.errors import UserError
-from toon25d.output_paths import check_not_inputs, same_file
+from toon25d.cli.errors import UserError
+from toon25d.cli.output_paths import check_not_inputs, same_file
 
 
 def add_parser(sub):
-    from toon25d.argtypes import image_size, view_angles
+    from toon25d.cli.argtypes import image_size, view_angles
 
     p = sub.add_parser("edit", help="the editor: fix any view of a model or drawing, add key views, save",
                        description=__doc__.split("\n\n")[1].replace("\n", " "))
@@ -64,7 +64,7 @@ def open_session(path):
         raise UserError(f"{path}: no such file")
     if path.lower().endswith(".svg"):
         from toon25d.authoring import DrawingError, import_drawing
-        from toon25d.inputs import print_warnings
+        from toon25d.cli.inputs import print_warnings
 
         try:
             result = import_drawing(path)
@@ -92,8 +92,8 @@ def open_session(path):
 
 def make_save(target, autosave_path, as_svg):
     """The Ctrl+S action: validate, write atomically, drop the autosave copy."""
-    from toon25d.atomic_text import write_bytes_atomically
-    from toon25d.document_text import document_json
+    from toon25d.cli.atomic_text import write_bytes_atomically
+    from toon25d.cli.document_text import document_json
 
     def save(session):
         problems = session.validate()
@@ -118,8 +118,8 @@ def make_save(target, autosave_path, as_svg):
 
 
 def make_autosave(autosave_path):
-    from toon25d.atomic_text import write_bytes_atomically
-    from toon25d.document_text import document_json
+    from toon25d.cli.atomic_text import write_bytes_atomically
+    from toon25d.cli.document_text import document_json
 
     def autosave(session):
         write_bytes_atomically(autosave_path, document_json(session.document()).encode("utf-8"))

@@ -33,10 +33,10 @@ import time
 import traceback
 from concurrent.futures import ProcessPoolExecutor
 
-from toon25d.argtypes import positive_number, whole_number
-from toon25d.errors import UserError
-from toon25d.inputs import read_source_and_distance
-from toon25d.main import Terminated
+from toon25d.cli.argtypes import positive_number, whole_number
+from toon25d.cli.errors import UserError
+from toon25d.cli.inputs import read_source_and_distance
+from toon25d.cli.main import Terminated
 
 
 def _step(text):
@@ -293,7 +293,7 @@ class _Outcomes:
 
 
 def run(args):
-    from toon25d.output_paths import check_not_inputs
+    from toon25d.cli.output_paths import check_not_inputs
 
     outputs = plan_outputs(args.models, args.output)
     check_not_inputs(outputs, args.models)

@@ -1,7 +1,7 @@
 """`toon25d export-svg MODEL -o DRAWING.svg`: any model as a drawing (Inkscape layers) that imports back the same."""
 import sys
 
-from toon25d.errors import UserError
+from toon25d.cli.errors import UserError
 
 
 def add_parser(sub):
@@ -12,10 +12,10 @@ def add_parser(sub):
 
 
 def run(args):
-    from toon25d.atomic_text import check_output_folder, write_bytes_atomically
+    from toon25d.cli.atomic_text import check_output_folder, write_bytes_atomically
     from toon25d.authoring.export_svg import export_svg
-    from toon25d.inputs import read_source
-    from toon25d.output_paths import check_not_inputs
+    from toon25d.cli.inputs import read_source
+    from toon25d.cli.output_paths import check_not_inputs
 
     if not args.output.lower().endswith(".svg"):
         raise UserError(f"-o {args.output}: the drawing's name should end in .svg")

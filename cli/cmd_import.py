@@ -1,8 +1,8 @@
 """`toon25d import DRAWING.svg -o MODEL.toon.json`: a drawing becomes a source model (see docs/authoring.md)."""
 import sys
 
-from toon25d.argtypes import positive_number
-from toon25d.errors import UserError
+from toon25d.cli.argtypes import positive_number
+from toon25d.cli.errors import UserError
 
 
 def _mirror(text):
@@ -46,11 +46,11 @@ def import_options(args):
 
 
 def run(args):
-    from toon25d.document_text import document_json
-    from toon25d.atomic_text import check_output_folder, write_bytes_atomically
+    from toon25d.cli.document_text import document_json
+    from toon25d.cli.atomic_text import check_output_folder, write_bytes_atomically
     from toon25d.authoring import DrawingError, import_drawing
     from toon25d.authoring.boundary_loops import LoopLimitError
-    from toon25d.inputs import print_warnings
+    from toon25d.cli.inputs import print_warnings
 
     if not args.output.endswith(".json"):
         raise UserError(f"-o {args.output}: the model's name should end in .toon.json")

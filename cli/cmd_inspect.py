@@ -11,7 +11,7 @@ the validator are installed. A file the loader refuses is one located line,
 import json
 import os
 
-from toon25d.errors import UserError
+from toon25d.cli.errors import UserError
 
 
 def add_parser(sub):

@@ -9,8 +9,8 @@ import shlex
 import sys
 from pathlib import Path
 
-from toon25d.errors import UserError
-from toon25d.output_paths import check_not_inputs
+from toon25d.cli.errors import UserError
+from toon25d.cli.output_paths import check_not_inputs
 
 
 def add_parser(sub):

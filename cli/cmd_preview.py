@@ -10,7 +10,7 @@ docs/preview.md.
 
 The server (`PreviewServer`) is an asyncio event loop on its own thread, with a deadline for each
 request's head: slow or idle clients cannot hold what other requests need. The reloads are the
-watcher's (`toon25d.source_watcher.SourceWatcher`), in a loader process the server's loop never
+watcher's (`toon25d.cli.source_watcher.SourceWatcher`), in a loader process the server's loop never
 waits on.
 """
 import asyncio
@@ -23,10 +23,10 @@ import time
 import urllib.parse
 from dataclasses import dataclass
 
-from toon25d.argtypes import positive_number, whole_number
-from toon25d.errors import UserError
-from toon25d.inputs import is_source, read_source
-from toon25d.output_paths import check_not_inputs, make_output_folder
+from toon25d.cli.argtypes import positive_number, whole_number
+from toon25d.cli.errors import UserError
+from toon25d.cli.inputs import is_source, read_source
+from toon25d.cli.output_paths import check_not_inputs, make_output_folder
 
 DEFAULT_PORT = 8725
 POLL_SECONDS = 0.25  # how often the server checks FILE (SourceWatcher debounces the saves)
@@ -48,7 +48,7 @@ class Glb:
 
 def glb_of(path):
     """The `Glb` of FILE: a `.glb` read and checked by the runtime's loader, or a source model or
-    drawing read (`toon25d.inputs.read_source`) and exported in memory.
+    drawing read (`toon25d.cli.inputs.read_source`) and exported in memory.
 
     Raises
     ------
@@ -106,8 +106,8 @@ def write_page(glb, output, embed=False, view=(0.0, 0.0, 0.0), mode="smooth", ti
     paths : list of str
         What was written, the page first.
     """
-    from toon25d.atomic_text import check_output_folder, write_bytes_atomically
-    from toon25d.preview_page import page_html, side_script
+    from toon25d.cli.atomic_text import check_output_folder, write_bytes_atomically
+    from toon25d.cli.preview_page import page_html, side_script
 
     check_output_folder(output)
     folder = os.path.dirname(os.path.abspath(output))
@@ -150,7 +150,7 @@ class ServedState:
                 self.error = result
 
     def page(self):
-        from toon25d.preview_page import page_html
+        from toon25d.cli.preview_page import page_html
 
         with self.lock:
             if self._page is None:
@@ -174,7 +174,7 @@ def _parse_head(head):
     """(method, path, headers) of a request head, or None if it is not one.
 
     The path is the request target's, its query and fragment dropped and percent-decoded as
-    `toon25d.preview_page.file_url` encodes it; header names are lower case.
+    `toon25d.cli.preview_page.file_url` encodes it; header names are lower case.
     """
     lines = head.decode("latin-1").split("\r\n")  # latin-1 decodes any byte
     parts = lines[0].split(" ")
@@ -348,7 +348,7 @@ def serve(path, port=DEFAULT_PORT, view=(0.0, 0.0, 0.0), mode="smooth", time_=0.
     -------
     status : int
     """
-    from toon25d.source_watcher import SourceWatcher
+    from toon25d.cli.source_watcher import SourceWatcher
 
     log = log or sys.stderr
     watcher = SourceWatcher(path, load=glb_of, log=log)
@@ -387,7 +387,7 @@ _port = whole_number(0, 65535, "a port number")
 
 
 def add_parser(sub):
-    from toon25d.argtypes import add_time_and_mode, view_angles
+    from toon25d.cli.argtypes import add_time_and_mode, view_angles
 
     p = sub.add_parser("preview", help="a web page that plays a .glb (or a source model or drawing) in a browser",
                        description=__doc__.split("\n\n")[1].replace("\n", " "))

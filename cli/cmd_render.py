@@ -9,8 +9,8 @@ written atomically.
 import argparse
 import re
 
-from toon25d.argtypes import MAX_SIDE, add_time_and_mode, finite_number, image_size, view_angles, whole_number
-from toon25d.errors import UserError
+from toon25d.cli.argtypes import MAX_SIDE, add_time_and_mode, finite_number, image_size, view_angles, whole_number
+from toon25d.cli.errors import UserError
 
 
 # Multisampling beyond this gains nothing visible; contexts clamp to what they offer (llvmpipe: 4).
@@ -134,8 +134,8 @@ def check_memory(size, samples, kind, frames=1):
 
 
 def run(args):
-    from toon25d.inputs import open_character
-    from toon25d.output_paths import check_not_inputs
+    from toon25d.cli.inputs import open_character
+    from toon25d.cli.output_paths import check_not_inputs
     from toon25d.runtime import RenderError, RenderOptions
     from toon25d.runtime.atomic_files import WriteError, save_gif, save_png, save_png_sequence
     from toon25d.runtime.images import ImageRenderer

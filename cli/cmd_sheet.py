@@ -2,8 +2,8 @@
 import os
 import sys
 
-from toon25d.inputs import read_source
-from toon25d.main import UserError
+from toon25d.cli.inputs import read_source
+from toon25d.cli.main import UserError
 
 
 def add_parser(sub):
@@ -16,7 +16,7 @@ def add_parser(sub):
 
 
 def run(args):
-    from toon25d.output_paths import check_not_inputs
+    from toon25d.cli.output_paths import check_not_inputs
     from toon25d.reports.contact_sheet import render_sheet
 
     if not 32 <= args.size <= 4096:

@@ -11,14 +11,14 @@ error in the window, and a load that never ends is stopped at the next save.
 import os
 import sys
 
-from toon25d.errors import UserError
-from toon25d.inputs import is_source, open_character
-from toon25d.output_paths import check_not_inputs
-from toon25d.source_watcher import SourceWatcher
+from toon25d.cli.errors import UserError
+from toon25d.cli.inputs import is_source, open_character
+from toon25d.cli.output_paths import check_not_inputs
+from toon25d.cli.source_watcher import SourceWatcher
 
 
 def add_parser(sub):
-    from toon25d.argtypes import add_time_and_mode, image_size, view_angles
+    from toon25d.cli.argtypes import add_time_and_mode, image_size, view_angles
 
     p = sub.add_parser("view", help="open a .glb (or a source model) in the interactive viewer",
                        description=__doc__.split("\n\n")[1].replace("\n", " "))

@@ -11,7 +11,7 @@ import os
 import sys
 
 from toon25d.core import ModelError, read_model
-from toon25d.errors import UserError
+from toon25d.cli.errors import UserError
 
 # How the importer marks a warning that is only a note (`print_warnings`).
 NOTE = "note: "

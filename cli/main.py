@@ -14,25 +14,25 @@ import signal
 import sys
 import threading
 
-from . import __version__
+from toon25d import __version__
 from .errors import UserError  # noqa: F401  (re-exported for commands)
 
 # Each module defines `add_parser(subparsers)` and `run(args) -> int`.
 COMMANDS = [
-    "toon25d.cmd_validate",
-    "toon25d.cmd_import",
-    "toon25d.cmd_export_svg",
-    "toon25d.cmd_edit",
-    "toon25d.cmd_solve",
-    "toon25d.cmd_export",
-    "toon25d.cmd_inspect",
-    "toon25d.cmd_sheet",
-    "toon25d.cmd_paper",
-    "toon25d.cmd_view",
-    "toon25d.cmd_render",
-    "toon25d.cmd_godot_addon",
-    "toon25d.cmd_bench",
-    "toon25d.cmd_preview",
+    "toon25d.cli.cmd_validate",
+    "toon25d.cli.cmd_import",
+    "toon25d.cli.cmd_export_svg",
+    "toon25d.cli.cmd_edit",
+    "toon25d.cli.cmd_solve",
+    "toon25d.cli.cmd_export",
+    "toon25d.cli.cmd_inspect",
+    "toon25d.cli.cmd_sheet",
+    "toon25d.cli.cmd_paper",
+    "toon25d.cli.cmd_view",
+    "toon25d.cli.cmd_render",
+    "toon25d.cli.cmd_godot_addon",
+    "toon25d.cli.cmd_bench",
+    "toon25d.cli.cmd_preview",
 ]
 
 

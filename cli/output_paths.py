@@ -11,7 +11,7 @@ would no longer be what the user thinks it is.
 import os
 import sys
 
-from toon25d.errors import UserError
+from toon25d.cli.errors import UserError
 
 
 def same_file(a, b):

@@ -15,8 +15,8 @@ import threading
 import time
 
 from toon25d.core.read_model import file_kind
-from toon25d.errors import UserError
-from toon25d.inputs import load_file
+from toon25d.cli.errors import UserError
+from toon25d.cli.inputs import load_file
 
 
 STABLE_SECONDS = 0.2  # a changed file is read once it has stayed the same this long

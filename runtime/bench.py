@@ -1,4 +1,4 @@
-"""bench: how fast the player is (runtime only; the solver comparison lives in `toon25d.cmd_bench`).
+"""bench: how fast the player is (runtime only; the solver comparison lives in `toon25d.cli.cmd_bench`).
 
 - `player_step`: one frame offscreen, each frame a new view (a turning
   camera): the per-frame update, the upload, the two multi-draws.

@@ -15,7 +15,7 @@ object and calls its ``poll()`` four times a second; it returns None (nothing
 new), a new `Character` (shown in place of the old one, the view kept) or an
 error message (shown in red under the HUD, the last good character kept on
 screen). The window knows nothing about files or models: the command line
-builds the object (`toon25d.source_watcher.SourceWatcher`, which loads in a
+builds the object (`toon25d.cli.source_watcher.SourceWatcher`, which loads in a
 process of its own and stops a load that a newer save makes stale).
 """
 import json

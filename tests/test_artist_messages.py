@@ -15,10 +15,10 @@ from export_models import two_view_doc, write_doc
 from test_authoring_svg import PEBBLE, blob, layer, simple_drawing, svg
 from toon25d.authoring import DrawingError, ImportOptions, import_drawing
 from toon25d.authoring.drawing_to_document import FACING_DEPTH, InferredPart
-from toon25d.cmd_export import SUMMARY_HEIGHT_PX, export_summary
-from toon25d.cmd_import import left_out_notes
+from toon25d.cli.cmd_export import SUMMARY_HEIGHT_PX, export_summary
+from toon25d.cli.cmd_import import left_out_notes
 from toon25d.exporter import ExportReport
-from toon25d.main import main
+from toon25d.cli.main import main
 
 SPIN = "seems to start 1 node along"
 
@@ -49,7 +49,7 @@ def spun_brow_drawing(broken=False):
 
 
 def run_in_process(capsys, *args):
-    """(status, stdout, stderr) of `toon25d.main.main(args)`."""
+    """(status, stdout, stderr) of `toon25d.cli.main.main(args)`."""
     status = main([str(a) for a in args])
     out, err = capsys.readouterr()
     return status, out, err

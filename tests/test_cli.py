@@ -9,7 +9,7 @@ import pytest
 
 from factory import two_view_doc
 from test_solve import random_doc
-from toon25d.main import main
+from toon25d.cli.main import main
 
 TOON25D = [sys.executable, "-m", "toon25d"]
 

@@ -17,10 +17,10 @@ import pytest
 from test_artist_messages import SPIN, spun_brow_drawing
 from toon25d.authoring import import_drawing
 from toon25d.authoring.edit_session import EditError, EditSession
-from toon25d.cmd_edit import open_session
+from toon25d.cli.cmd_edit import open_session
 from toon25d.core import euler_to_matrix, parse_model, triangle_signed_areas, validate_model
-from toon25d.document_text import document_json
-from toon25d.errors import UserError
+from toon25d.cli.document_text import document_json
+from toon25d.cli.errors import UserError
 
 REPO = Path(__file__).resolve().parent.parent
 DRAWINGS = {

@@ -205,7 +205,7 @@ def test_poses_are_edited_one_at_a_time():
 
 
 def test_saving_is_validated_atomic_and_clears_the_autosave(tmp_path):
-    from toon25d.cmd_edit import make_autosave, make_save, open_session, save_paths
+    from toon25d.cli.cmd_edit import make_autosave, make_save, open_session, save_paths
 
     src = REPO / "samples" / "chick.toon.json"
     path = tmp_path / "chick.toon.json"

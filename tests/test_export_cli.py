@@ -13,7 +13,7 @@ import pytest
 from export_models import big_doc, posed_doc, two_view_doc, write_doc
 from toon25d.exporter import WriteError, export_bytes, write_atomic
 from toon25d.core import parse_model
-from toon25d.main import main
+from toon25d.cli.main import main
 
 TOON25D = [sys.executable, "-m", "toon25d"]
 
@@ -228,7 +228,7 @@ def test_write_atomic_errors(tmp_path):
 def test_one_atomic_writer_and_its_temporary_name(tmp_path):
     """The exporter, the command line and the runtime write through one writer; while it writes,
     its temporary file has the documented name, and a cleaner leaves it alone."""
-    from toon25d import atomic_text
+    from toon25d.cli import atomic_text
     from toon25d.runtime import atomic_files
 
     assert write_atomic is atomic_files.write_atomic and WriteError is atomic_files.WriteError
@@ -293,7 +293,7 @@ def test_sigint_during_cli_export(tmp_path):
 
 
 def test_main_in_process(tmp_path, model_file, capsys):
-    """The subcommands are registered in toon25d.main (in-process entry point)."""
+    """The subcommands are registered in toon25d.cli.main (in-process entry point)."""
     assert main(["export", str(model_file), "-o", str(tmp_path / "m.glb")]) == 0
     assert main(["inspect", str(tmp_path / "m.glb"), "--no-validator"]) == 0
     out = capsys.readouterr().out

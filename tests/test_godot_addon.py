@@ -15,8 +15,8 @@ from pathlib import Path
 
 import pytest
 
-from toon25d.cmd_godot_addon import PLUGIN_CFG, addon_files, enable_plugin
-from toon25d.errors import UserError
+from toon25d.cli.cmd_godot_addon import PLUGIN_CFG, addon_files, enable_plugin
+from toon25d.cli.errors import UserError
 
 REPO = Path(__file__).resolve().parent.parent
 ADDON = REPO / "runtime" / "godot" / "addons" / "toon25d"

@@ -68,7 +68,7 @@ def _commands(model, out):
 # starts, "@@ NAME STATUS OUTPUT" (JSON) when it ends. A MemoryError is reported as the command's.
 _DRIVER = r"""
 import contextlib, io, json, sys, traceback
-from toon25d.main import main
+from toon25d.cli.main import main
 for name, args in json.loads(sys.argv[1]).items():
     print("@@", name, flush=True)
     out = io.StringIO()

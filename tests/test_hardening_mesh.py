@@ -117,7 +117,7 @@ def test_a_long_thin_bar_with_a_hole_is_refused_after_bounded_work(tmp_path):
     drawing.write_text(svg(part("bar", d)))
     code = ("import sys; import toon25d.authoring; "
             "sys.modules['toon25d.authoring.polygon_mesh'].MAX_FLIP_TESTS = 100_000; "
-            "from toon25d.main import main; sys.exit(main(sys.argv[1:]))")
+            "from toon25d.cli.main import main; sys.exit(main(sys.argv[1:]))")
     done = subprocess.run([sys.executable, "-c", code, "import", str(drawing), "-o", str(output), "--edge", "1"],
                           capture_output=True, text=True, timeout=QUICK, preexec_fn=_limit_memory)
     refused(done, output, f"{drawing}:1: view 'front' > part 'bar': cannot mesh the outline: ",

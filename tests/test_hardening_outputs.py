@@ -2,7 +2,7 @@
 
 - An output that is one of the command's inputs (the same path, another path, a symbolic link or a
   hard link to it) is refused before any work: exit status 1, one line naming both paths, the
-  input byte for byte as it was, nothing written (`toon25d.output_paths.check_not_inputs`).
+  input byte for byte as it was, nothing written (`toon25d.cli.output_paths.check_not_inputs`).
 - A node hierarchy with a cycle is refused by the loader, located (``nodes[12].children: ...``),
   by `render` and `inspect` alike: every glTF reader walks the nodes from the scene and would never stop.
 - Morph targets too large to hold are refused before their table is allocated (the run under a
@@ -25,7 +25,7 @@ import pytest
 
 from export_models import posed_doc, two_view_doc, write_doc
 from sample_files import REPO, doc_glb, pack_glb, split_glb
-from toon25d.main import main
+from toon25d.cli.main import main
 from toon25d.runtime import LoadError, load_character
 
 TOON25D = [sys.executable, "-m", "toon25d"]
@@ -34,7 +34,7 @@ DRAWING = os.path.join(REPO, "samples", "drawings", "pebble.svg")
 
 
 def run_in_process(capsys, *args):
-    """(status, stdout, stderr) of `toon25d.main.main(args)`."""
+    """(status, stdout, stderr) of `toon25d.cli.main.main(args)`."""
     status = main([str(a) for a in args])
     out, err = capsys.readouterr()
     return status, out, err

@@ -25,7 +25,7 @@ import pytest
 
 from sample_files import pack_glb, sample_glb, split_glb
 from test_runtime_loader import axis_values, corpus, values_cases
-from toon25d.main import main
+from toon25d.cli.main import main
 
 EXT = "TOON25D_view_grid"
 X = f"extensions.{EXT}"
@@ -113,7 +113,7 @@ def assert_refused(done, path, where):
 
 
 def inspect_in_process(path, capsys, *args):
-    """(status, stdout, stderr) of `toon25d.main.main(["inspect", ...])`."""
+    """(status, stdout, stderr) of `toon25d.cli.main.main(["inspect", ...])`."""
     status = main(["inspect", str(path), *args])
     out, err = capsys.readouterr()
     return status, out, err
@@ -389,7 +389,7 @@ def test_inspect_describes_what_the_loader_returns(good, tmp_path):
 
 def test_a_refined_axis_is_summed_up_in_one_line(good, tmp_path, capsys):
     """The grid line says a refined axis's extra nodes and its finest interval; a uniform axis reads as before."""
-    from toon25d.cmd_inspect import _axis_text
+    from toon25d.cli.cmd_inspect import _axis_text
 
     uniform = {"start": -180.0, "step": 10.0, "count": 36, "wrap": True}
     assert _axis_text("yaw", uniform) == "yaw -180..170 step 10 (36, wraps)"

@@ -13,7 +13,7 @@ from PIL import Image
 
 from factory import two_view_doc, walk_doc_for_validation
 from toon25d.core import euler_to_matrix, model_precompute, read_model
-from toon25d.main import main
+from toon25d.cli.main import main
 from toon25d.reports import (anchors_key_views, anchors_oblique, departures, paper, shapes, table1, weight_fields,
                              weights)
 from toon25d.reports.samples import load_samples, pick_ghost
@@ -275,7 +275,7 @@ def test_user_errors(tmp_path, capsys):
 
 def test_missing_matplotlib_is_a_user_error(tmp_path):
     samples = _samples(tmp_path / "s")
-    code = ("import sys; sys.modules['matplotlib'] = None; from toon25d.main import main; "
+    code = ("import sys; sys.modules['matplotlib'] = None; from toon25d.cli.main import main; "
             f"sys.exit(main(['paper', {str(tmp_path / 'out')!r}, '--samples', {str(samples)!r}]))")
     res = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
     assert res.returncode == 1, res.stderr

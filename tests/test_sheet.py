@@ -7,7 +7,7 @@ import pytest
 from PIL import Image
 
 from toon25d.core import read_model
-from toon25d.main import main
+from toon25d.cli.main import main
 from toon25d.reports import contact_sheet as sheet
 from toon25d.reports.rasterize import BACKGROUND, rasterize_view
 

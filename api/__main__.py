@@ -1,0 +1,5 @@
+import sys
+
+from toon25d.cli.main import main
+
+sys.exit(main())

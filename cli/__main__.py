@@ -1,5 +1,0 @@
-import sys
-
-from toon25d.main import main
-
-sys.exit(main())
