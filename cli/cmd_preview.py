@@ -107,7 +107,7 @@ def write_page(glb, output, embed=False, view=(0.0, 0.0, 0.0), mode="smooth", ti
         What was written, the page first.
     """
     from toon25d.cli.atomic_text import check_output_folder, write_bytes_atomically
-    from toon25d.cli.preview_page import page_html, side_script
+    from toon25d.runtime.preview_page import page_html, side_script
 
     check_output_folder(output)
     folder = os.path.dirname(os.path.abspath(output))
@@ -150,7 +150,7 @@ class ServedState:
                 self.error = result
 
     def page(self):
-        from toon25d.cli.preview_page import page_html
+        from toon25d.runtime.preview_page import page_html
 
         with self.lock:
             if self._page is None:
@@ -174,7 +174,7 @@ def _parse_head(head):
     """(method, path, headers) of a request head, or None if it is not one.
 
     The path is the request target's, its query and fragment dropped and percent-decoded as
-    `toon25d.cli.preview_page.file_url` encodes it; header names are lower case.
+    `toon25d.runtime.preview_page.file_url` encodes it; header names are lower case.
     """
     lines = head.decode("latin-1").split("\r\n")  # latin-1 decodes any byte
     parts = lines[0].split(" ")

@@ -62,7 +62,7 @@ PLACEHOLDER_NAMES = ["@IMPORTMAP@", "@CONFIG@", "@EMBED@", "@TITLE@ @GENERATOR@ 
 
 @pytest.mark.parametrize("name", PLACEHOLDER_NAMES)
 def test_a_name_holding_the_templates_placeholders_keeps_the_page_whole(name):
-    from toon25d.cli.preview_page import MODULES, page_html
+    from toon25d.runtime.preview_page import MODULES, page_html
 
     glb = b"glTF-bytes"
     for kwargs in ({"glb": glb}, {"script": f"{name}.glb.js"}, {"serve_version": 3}):
@@ -80,7 +80,7 @@ def test_a_name_holding_the_templates_placeholders_keeps_the_page_whole(name):
 def test_json_in_the_pages_scripts_cannot_be_closed_or_broken(name):
     """The config (JSON in a <script>) and NAME.glb.js (a classic script, written as ASCII) hold any
     name as data: nothing in it closes the element or the comment, or ends a line of script."""
-    from toon25d.cli.preview_page import page_html, side_script
+    from toon25d.runtime.preview_page import page_html, side_script
 
     page = page_html(name, f"{name}.glb", script=f"{name}.glb.js")
     config_text = re.search(r'id="toon25d-config">(.*?)</script>', page, re.S).group(1)

@@ -20,7 +20,7 @@ from toon25d.cli.cmd_preview import stem
 from toon25d.exporter import export_bytes
 from toon25d.cli.inputs import read_source
 from toon25d.runtime import load_bytes
-from toon25d.cli.preview_page import MODULES, import_map, page_html, web_file
+from toon25d.runtime.preview_page import MODULES, import_map, page_html, web_file
 
 TOON25D = [sys.executable, "-m", "toon25d"]
 

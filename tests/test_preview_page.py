@@ -33,7 +33,7 @@ from sample_files import largest_sample, pack_glb, sample_glb, split_glb
 from test_godot_engine import (BROKEN_AXES, HAND_AXES, REFINED, REFINED_ANGLES, axis_probes, check_axis_lookups,
                                export_refined)
 from toon25d.cli.cmd_preview import glb_of, write_page
-from toon25d.cli.preview_page import page_html, side_script
+from toon25d.runtime.preview_page import page_html, side_script
 from toon25d.runtime import ImageRenderer, LoadError, Player, RenderOptions, load_bytes, load_character
 from toon25d.runtime.view_cells import coarse_nodes
 

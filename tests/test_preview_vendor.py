@@ -9,7 +9,7 @@ import zipfile
 import pytest
 
 from conftest import REPO
-from toon25d.cli.preview_page import MODULES
+from toon25d.runtime.preview_page import MODULES
 
 pytestmark = pytest.mark.needs_node
 
