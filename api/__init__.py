@@ -14,3 +14,27 @@ The package root is the library's public face; the layers are subpackages:
 Names here load their layer on first use, so ``import toon25d.runtime`` stays solver-free.
 """
 __version__ = "0.1.0"
+
+# Public names and the modules that hold them, imported on first use (PEP 562).
+_LAZY = {
+    "open": ("toon25d.open_character", "open_character"),
+    "read_source": ("toon25d.source_files", "read_source"),
+    "InputError": ("toon25d.errors", "InputError"),
+    "ExportJob": ("toon25d.batch_export", "ExportJob"),
+    "export_batch": ("toon25d.batch_export", "export_batch"),
+}
+
+
+def __getattr__(name):
+    if name in _LAZY:
+        import importlib  # here, not at the top: only a lazy name's first use needs it
+
+        module, attribute = _LAZY[name]
+        value = getattr(importlib.import_module(module), attribute)
+        globals()[name] = value
+        return value
+    raise AttributeError(f"module 'toon25d' has no attribute {name!r}")
+
+
+def __dir__():
+    return sorted(list(globals()) + list(_LAZY))

@@ -1,6 +1,6 @@
 """Benchmark: crowds of toon25d characters in Godot 4.6 (its web build in headless Chromium).
 
-Run:  .venv/bin/python benchmarks/bench_godot.py [--counts 1 10 100 300] [--json]
+Run:  .venv/bin/python benchmarks/bench_godot.py [--counts 1 10 100 300] [--json] [--write-docs]
 
 Needs what `bash tools/setup.sh --test` installs: Godot 4.6's web build (tools/godot-web),
 Chromium and the browser driver (tools/web). 2.5 to 3.5 minutes on the project's machine.
@@ -28,35 +28,24 @@ the figure.
 Each renderer's crowds run in engine runs of their own, every one under the browser driver's
 180 s limit on a page (puppeteer's protocol timeout).
 
-Measured on the project's machine (2 cores, no GPU, WebGL on SwiftShader, Chromium headless),
-480x320, load average 1.6, 135 s:
+A lone character's frame costs more per character than one in a crowd: the frame's first pass
+over the characters runs cold, a cost per frame, not per character. The node's GPU update keeps
+to one camera lookup and one read of each transform, StringName literals, the mode written only
+when it changes, and the GPU mesh turned to the camera rather than the imported scene (turning
+that marks its hidden part nodes moved too).
 
-    advance() per character per frame, render loop off, us: median (p90); notifications after it
-      N     GPU                  NODES
-      1     115 (161), 60        1310 (1771), 60
-      10    31 (42), 8           804 (1108), 14
-      100   20 (25), 1.8         711 (771), 8
-      300   12 (14), 0.8         738 (843), 9     (the crowd: GPU 3.5 ms, NODES 221 ms a frame)
-    drawn, fps updated / static (ratio): GPU N=1 14.9/16.7 (0.97), N=10 2.56/2.42 (1.00);
-      NODES N=1 35.9/57.8 (0.69), N=10 7.2/16.6 (0.43)
-
-The GPU renderer is within the 50 us goal from N=10 up. A lone character's frame costs about
-115 us: the frame's first pass over the characters runs cold (measured: the same advance() called
-again in the same frame costs about 24 us), a cost per frame, not per character. The node's GPU
-update was shaped by an earlier profile of it: one camera lookup and one read of each transform,
-StringName literals, the mode written only when it changes, and the GPU mesh turned to the camera
-rather than the imported scene (turning that marked its 27 hidden part nodes moved too: 5 us of
-notifications per character, now under 2).
+``--write-docs`` writes the figures into the docs' block ``bench:godot`` (README.md,
+docs/godot.md), through benchmarks/figure_blocks.py.
 """
 import argparse
-import contextlib
-import io
 import json
 import os
 import statistics
 import sys
 import tempfile
 import time
+
+from figure_blocks import conditions, figure, publish, table
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 REPO = os.path.dirname(HERE)
@@ -71,13 +60,14 @@ RENDERERS = {"GPU": 0, "NODES": 1}
 
 def export(model, folder):
     """The model exported with the defaults to folder/character.glb; its path."""
-    from toon25d.cli.main import main as toon25d_main
+    from toon25d import InputError, read_source
+    from toon25d.exporter import WriteError, export_model
 
     out = os.path.join(folder, "character.glb")
-    with contextlib.redirect_stdout(io.StringIO()) as said:  # its summary line, kept out of --json
-        code = toon25d_main(["export", model, "-o", out])
-    if code:
-        sys.exit(f"bench_godot: toon25d export failed: {said.getvalue()}")
+    try:
+        export_model(read_source(model), out)
+    except (InputError, WriteError) as e:
+        sys.exit(f"bench_godot: toon25d export failed: {e}")
     return out
 
 
@@ -145,6 +135,37 @@ def tables(results):
 
 
 
+def figures_block(result: dict) -> str:
+    """The docs' block ``bench:godot`` of one run: advance() per character per frame (median, render
+    loop off) per crowd size and renderer, the largest crowd's whole cost, the drawn frame-rate
+    ratios, then the conditions."""
+    undrawn = {(r["renderer"], r["count"]): r for r in result["cases"] if not r["drawn"]}
+    counts = sorted({n for _, n in undrawn})
+    largest = counts[-1] if counts else None
+
+    def cell(renderer, n):
+        r = undrawn.get((renderer, n))
+        if r is None:
+            return "-"
+        text = figure(r["us_per_char_median"], "µs")
+        if n == largest and n > 1:
+            text += f" ({figure(statistics.median(r['update_us_per_frame']) / 1000, 'ms')} for the crowd)"
+        return text
+
+    rows = [(str(n), cell("GPU", n), cell("NODES", n)) for n in counts]
+    ratios = {}
+    for r in result["cases"]:
+        if r["drawn"]:
+            ratios.setdefault(r["renderer"], []).append(fps_ratio(r))
+    drawn = "; ".join(f"{name} {min(v):.2f} to {max(v):.2f}" for name, v in ratios.items())
+    w, h = result["size"]
+    lines = [table(("characters", "GPU renderer", "NODES renderer"), rows, right=True)]
+    if drawn:
+        lines += ["", f"Drawn, the updated frame rate over that of the same characters standing still: {drawn}."]
+    lines += ["", conditions(result.get("load_average"), f"{w}x{h}, WebGL on SwiftShader, headless Chromium")]
+    return "\n".join(lines)
+
+
 def main(argv=None):
     from godot4_web import engine_missing, project_files, run_project
     from preview_browser import Browser, Missing
@@ -164,6 +185,7 @@ def main(argv=None):
     ap.add_argument("--timeout", type=int, default=170,
                     help="seconds one engine run may take (default 170: the driver's limit is 180)")
     ap.add_argument("--json", action="store_true", help="print the raw figures")
+    ap.add_argument("--write-docs", action="store_true", help="write the figures into the docs' block")
     args = ap.parse_args(argv)
     missing = engine_missing()
     if missing:
@@ -199,6 +221,9 @@ def main(argv=None):
     result = {"model": os.path.relpath(args.model, REPO), "size": args.size, "jobs": jobs,
               "load_average": os.getloadavg()[0], "wall_s": time.time() - start,
               "run_s": run_s, "engine_errors": engine_errors, "cases": results}
+    if args.write_docs:
+        print(f"bench:godot written to {', '.join(publish('godot', figures_block(result))) or 'no file (unchanged)'}",
+              file=sys.stderr)
     if args.json:
         print(json.dumps(result, indent=1))
         return

@@ -1,27 +1,17 @@
 """Benchmark: the preview page (`toon25d preview`) in headless Chromium, on the largest sample.
 
 Run:  .venv/bin/python benchmarks/bench_preview.py [MODEL.toon.json] [--size N] [--loads N] [--json]
+      [--gl system] [--write-docs]
 
-Measured on the project's 2-core machine (Xeon, no GPU), Chromium 156 headless, parade (27 parts,
-5,728 triangles, 224 morph targets, 684 cells), 512x512, 4x multisampling, two runs each at load
-averages of 0.9 and 1.9:
-
-    WebGL on SwiftShader (as the tests):
-      load to first frame shown, embedded .glb: median 363 / 441 ms (best 345 / 378 ms) in a running
-      browser; the first page of a fresh browser 906 / 927 ms (SwiftShader starting in the GPU process)
-      page (player): 73 / 79 FPS best burst (median 57 / 60)
-      three.js drawing the same meshes statically: 95 / 93 FPS (median 69 / 68)
-      player / static: 83% / 88%; per-frame update (Player.update and the scene) 12 / 22 us
-    WebGL on the system's OpenGL (--gl system: ANGLE on Mesa llvmpipe), load average 2.1:
-      first frame 418 ms (fresh browser 700 ms); player 74 FPS, static 74 FPS, player / static 92%
-
-Where the 10-15% goes (a probe of the same bursts): the morph targets in the vertex shader (three.js
-reads them from a texture) about half, the per-frame update and the changed uniforms the rest;
-morphing on the CPU instead draws as fast as static, which was not worth leaving the engines'
+Where the gap to static goes (a probe of the same bursts): the morph targets in the vertex shader
+(three.js reads them from a texture) about half, the per-frame update and the changed uniforms the
+rest; morphing on the CPU instead draws as fast as static, which was not worth leaving the engines'
 standard path (morph targets, as every engine plays the file) for.
 
 Goals (the issue's, and the design's 80% bar for a player against static drawing): first frame under 1 s, player at least 80% of static.
 Figures follow the machine's load (printed with them): on a shared machine run it twice.
+``--write-docs`` writes them into the docs' block ``bench:preview`` (``bench:preview-system-gl``
+with ``--gl system``) of docs/preview.md, through benchmarks/figure_blocks.py.
 
 The page runs in the same `preview_browser` driver the tests use. Frame rate: the page's own
 player and scene draw a turntable of 72 views in smooth mode (each frame: `Player.update`, the
@@ -39,6 +29,8 @@ import os
 import statistics
 import sys
 import tempfile
+
+from figure_blocks import conditions, figure, publish, table
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, os.path.join(HERE, "..", "tests"))
@@ -94,10 +86,31 @@ async ({frames, bursts, views}) => {
 """
 
 
+def figures_block(result: dict) -> tuple[str, str]:
+    """The docs' figure block of one run: its name (``preview``, or ``preview-system-gl`` for WebGL on
+    the system's OpenGL) and its markdown (a table of figure, measured, goal; the conditions)."""
+    ms = lambda x: figure(x, "ms") if x < 1000 else figure(x / 1000, "s")
+    median = lambda d: f" (median {figure(d['median'])})" if d.get("median") is not None else ""
+    rows = [("load to first frame shown, `--embed` page, running browser",
+             f"median {ms(result['first_frame_ms']['median'])}", "under 1 s"),
+            ("the same, first page of a fresh browser", ms(result["cold_first_frame_ms"]), ""),
+            ("page (player)", f"{figure(result['player_fps']['best'], 'FPS')}{median(result['player_fps'])}", ""),
+            ("three.js, same meshes, static",
+             f"{figure(result['static_fps']['best'], 'FPS')}{median(result['static_fps'])}", ""),
+            ("player / static", f"{100 * result['fraction']:.0f}%", "at least 80%"),
+            ("per-frame update (`Player.update` and the scene)", figure(result["update_us"], "us"), "")]
+    gl = "WebGL on SwiftShader (as the tests)" if result["webgl"] == "swiftshader" else \
+        "WebGL on the system's OpenGL (ANGLE on Mesa llvmpipe)"
+    name = "preview" if result["webgl"] == "swiftshader" else "preview-system-gl"
+    return name, "\n".join([table(("figure", "measured", "goal"), rows), "",
+                            conditions(result.get("load_average"),
+                                       f"{gl}, {result['size']}x{result['size']}, 4x multisampling")])
+
+
 def main(argv=None):
     from bench_player import largest_sample  # (this folder is on the path when run as a script)
     from preview_browser import Browser, Missing, launch
-    from toon25d.cli.cmd_preview import glb_of, write_page
+    from toon25d.preview_server import glb_of, write_page
 
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("model", nargs="?", help="a source model or .glb (default: the largest sample)")
@@ -107,6 +120,7 @@ def main(argv=None):
     ap.add_argument("--gl", choices=("swiftshader", "system"), default="swiftshader",
                     help="WebGL on SwiftShader (as the tests) or on the system's OpenGL (Mesa here)")
     ap.add_argument("--json", action="store_true")
+    ap.add_argument("--write-docs", action="store_true", help="write the figures into the docs' block")
     args = ap.parse_args(argv)
     model = args.model or largest_sample()
     result = {"file": os.path.relpath(model), "size": args.size, "load_average": os.getloadavg()[0]}
@@ -150,6 +164,9 @@ def main(argv=None):
     })
     result["met"] = {"first_frame_under_1s": result["first_frame_ms"]["median"] < GOAL_FIRST_FRAME_MS,
                      "player_at_least_80pct_of_static": result["fraction"] >= GOAL_FRACTION}
+    if args.write_docs:
+        name, body = figures_block(result)
+        print(f"bench:{name} written to {', '.join(publish(name, body)) or 'no file (unchanged)'}", file=sys.stderr)
     if args.json:
         print(json.dumps(result, indent=1))
     else:

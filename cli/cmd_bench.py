@@ -17,14 +17,14 @@ import json
 import os
 import sys
 
+from toon25d.cli.argtypes import image_size
 from toon25d.cli.errors import UserError
-
-GOALS = {"fps": 300.0, "static_fraction": 0.80, "update_us": 50.0, "solver_ratio": 100.0}
-
+from toon25d.cli.inputs import open_named_file
+from toon25d.player_benchmark import bench_file, report_lines
+from toon25d.runtime import RenderError
+from toon25d.source_files import is_source
 
 def add_parser(sub):
-    from toon25d.cli.argtypes import image_size
-
     p = sub.add_parser("bench", help="benchmark the player on a file (FPS, static limit, update cost, vs the solver)",
                        description=__doc__.split("\n\n")[1].replace("\n", " "))
     p.add_argument("file", metavar="FILE", help="a .glb, a source model (*.toon.json) or an SVG drawing")
@@ -38,112 +38,24 @@ def add_parser(sub):
     p.set_defaults(run=run)
 
 
-def solver_cost(model_path, views, repeats=3):
-    """Microseconds to solve one view with the core solver (one view per call, as a per-frame player would)."""
-    import time
-
-    from toon25d.core import ModelError, euler_to_matrix, model_precompute, read_model
-    try:
-        model = read_model(model_path)
-    except ModelError as e:
-        raise UserError("\n".join(f"{model_path}: {p}" for p in e.problems)) from None
-    solver = model_precompute(model)
-    Rs = [euler_to_matrix(y, p, r)[None] for y, p, r in views]
-    solver.evaluate(Rs[0])
-    best = float("inf")
-    for _ in range(repeats):
-        t0 = time.perf_counter()
-        for R in Rs:
-            solver.evaluate(R)
-        best = min(best, (time.perf_counter() - t0) / len(Rs) * 1e6)
-    return best
-
-
-def bench_file(character, model_path=None, size=(512, 512), samples=0, bursts=12, frames=60):
-    """Every figure for one loaded file (a `Character`), as a dict (see `report_lines` for what they
-    mean); `model_path`, its source model, for the cost of solving instead."""
-    from toon25d.runtime import Offscreen, Player, RenderError
-    from toon25d.runtime import bench
-    player = Player(character)
-    try:
-        off = Offscreen(character, size, samples)
-    except RenderError as e:
-        raise UserError(str(e)) from None
-    views = bench.turntable_views()
-    frames_static = [player.update(*v).copy() for v in views]
-    static = bench.StaticDrawer(off, frames_static)
-    rates = bench.interleaved_rates({"player": bench.player_step(off, player, views), "static": static.draw},
-                                    off.ctx.finish, frames=frames, bursts=bursts)
-    static.release()
-    update_smooth = bench.update_cost(player, mode="smooth")
-    update_limited = bench.update_cost(player, mode="limited")
-    info = off.ctx.info
-    result = {
-        "file": None, "model": character.name, "parts": character.part_count,
-        "triangles": character.triangle_count, "vertices": character.vertex_count,
-        "morph_targets": sum(len(p.targets) for p in character.parts), "cells": character.cell_count,
-        "poses": len(character.poses), "size": list(size), "samples": off.samples,
-        "renderer": info.get("GL_RENDERER"), "cpus": os.cpu_count(), "load_average": list(os.getloadavg()),
-        "fps": rates["player"]["best"], "fps_median": rates["player"]["median"],
-        "static_fps": rates["static"]["best"], "static_fps_median": rates["static"]["median"],
-        "static_fraction": bench.paired_ratio(rates, "player", "static"),
-        "static_fraction_best": rates["player"]["best"] / rates["static"]["best"],
-        "update_us": update_smooth, "update_limited_us": update_limited,
-        "solve_us": None, "solver_ratio": None, "goals": GOALS,
-    }
-    off.release()
-    if model_path:
-        solve = solver_cost(model_path, views[:24])
-        result["solve_us"] = solve
-        result["solver_ratio"] = solve / update_smooth
-    result["met"] = {
-        "fps": result["fps"] >= GOALS["fps"],
-        "static_fraction": result["static_fraction"] >= GOALS["static_fraction"],
-        "update_us": result["update_us"] < GOALS["update_us"],
-        "solver_ratio": None if result["solver_ratio"] is None else result["solver_ratio"] >= GOALS["solver_ratio"],
-    }
-    return result
-
-
-def report_lines(r):
-    """The figures as a small table, one line each, with the goal and whether it is met."""
-    ok = lambda m: "n/a" if m is None else ("ok" if m else "MISSED")
-    w, h = r["size"]
-    lines = [
-        f"{r['model']}: {r['parts']} parts, {r['triangles']} triangles, {r['vertices']} vertices, "
-        f"{r['morph_targets']} morph targets, {r['cells']} cells x {r['poses']} poses",
-        f"{r['renderer']}, {r['cpus']} CPUs, load average {r['load_average'][0]:.2f}; {w}x{h}, "
-        f"{r['samples'] or 'no'} multisampling",
-        f"player FPS             {r['fps']:9.0f}   (median {r['fps_median']:.0f})   goal >= {GOALS['fps']:.0f}"
-        f"   {ok(r['met']['fps'])}",
-        f"static FPS (limit)     {r['static_fps']:9.0f}   (median {r['static_fps_median']:.0f})",
-        f"player / static        {100 * r['static_fraction']:8.1f}%   (best / best {100 * r['static_fraction_best']:.1f}%)"
-        f"   goal >= {100 * GOALS['static_fraction']:.0f}%   {ok(r['met']['static_fraction'])}",
-        f"update (smooth)        {r['update_us']:8.1f} us   (limited {r['update_limited_us']:.1f} us)"
-        f"   goal < {GOALS['update_us']:.0f} us   {ok(r['met']['update_us'])}",
-    ]
-    if r["solve_us"] is None:
-        lines.append("solver per frame       n/a (give the source model: FILE.toon.json or --model)")
-    else:
-        lines.append(f"solver per frame       {r['solve_us']:8.0f} us   = {r['solver_ratio']:.0f}x the update"
-                     f"   goal >= {GOALS['solver_ratio']:.0f}x   {ok(r['met']['solver_ratio'])}")
-    return lines
-
-
 def run(args):
-    from toon25d.cli.inputs import is_source, open_character
-
     if args.bursts < 1 or args.frames < 1:
         raise UserError("--bursts and --frames must be at least 1")
     model = args.model or (args.file if is_source(args.file) else None)
     if model and not os.path.exists(model):
         raise UserError(f"--model {model}: no such file")
-    result = bench_file(open_character(args.file, quiet=args.json), model, args.size, args.samples, args.bursts,
-                        args.frames)
+    try:
+        result = bench_file(open_named_file(args.file, quiet=args.json), model, args.size, args.samples, args.bursts,
+                            args.frames)
+    except RenderError as e:
+        raise UserError(str(e)) from None
     result["file"] = args.file
     if args.json:
         json.dump(result, sys.stdout, indent=1)
         print()
     else:
-        print("\n".join(report_lines(result)))
+        lines = report_lines(result)
+        if result["solve_us"] is None:  # the command line's advice: where the source model comes from
+            lines[-1] = "solver per frame       n/a (give the source model: FILE.toon.json or --model)"
+        print("\n".join(lines))
     return 0

@@ -64,7 +64,7 @@ def open_session(path):
         raise UserError(f"{path}: no such file")
     if path.lower().endswith(".svg"):
         from toon25d.authoring import DrawingError, import_drawing
-        from toon25d.cli.inputs import print_warnings
+        from toon25d.source_files import print_warnings
 
         try:
             result = import_drawing(path)
@@ -93,7 +93,7 @@ def open_session(path):
 def make_save(target, autosave_path, as_svg):
     """The Ctrl+S action: validate, write atomically, drop the autosave copy."""
     from toon25d.cli.atomic_text import write_bytes_atomically
-    from toon25d.cli.document_text import document_json
+    from toon25d.core.document_json import document_json
 
     def save(session):
         problems = session.validate()
@@ -119,7 +119,7 @@ def make_save(target, autosave_path, as_svg):
 
 def make_autosave(autosave_path):
     from toon25d.cli.atomic_text import write_bytes_atomically
-    from toon25d.cli.document_text import document_json
+    from toon25d.core.document_json import document_json
 
     def autosave(session):
         write_bytes_atomically(autosave_path, document_json(session.document()).encode("utf-8"))

@@ -23,25 +23,24 @@ digits>.tmp next to its target; only a hard kill can leave one behind, and the n
 folder removes it once its writer is gone, and nothing else.
 """
 import argparse
-import ctypes
-import multiprocessing
+import difflib
 import os
-import signal
 import sys
-import threading
-import time
-import traceback
-from concurrent.futures import ProcessPoolExecutor
 
+from tqdm import tqdm
+
+from toon25d.batch_export import ExportJob, export_batch, remove_stale_temporaries_of
 from toon25d.cli.argtypes import positive_number, whole_number
-from toon25d.cli.errors import UserError
-from toon25d.cli.inputs import read_source_and_distance
-from toon25d.cli.main import Terminated
+from toon25d.cli.errors import Terminated, UserError
+from toon25d.cli.output_paths import check_not_inputs
+from toon25d.errors import InputError
+from toon25d.exporter import BakeOptions, ExportOptions, GlbOptions, GridOptions, MorphBasisOptions
+from toon25d.exporter.grid_refine import RefineOptions
+from toon25d.exporter.view_grid import GridOptionError
+from toon25d.source_files import read_source_and_distance
 
 
 def _step(text):
-    from toon25d.exporter import GridOptions
-    from toon25d.exporter.view_grid import GridOptionError
     try:
         value = float(text)
     except ValueError:
@@ -154,8 +153,6 @@ def add_parser(sub):
 def export_options(args, part_names=None):
     """The library options for parsed arguments; `part_names`: the model's, to keep only its own
     per-part hide thresholds (a batch may name parts that only some of its models have)."""
-    from toon25d.exporter import BakeOptions, ExportOptions, GlbOptions, GridOptions, MorphBasisOptions
-    from toon25d.exporter.grid_refine import RefineOptions
     every = [alpha for name, alpha in args.hide_threshold if name is None]
     parts = tuple((name, alpha) for name, alpha in args.hide_threshold
                   if name is not None and (part_names is None or name in part_names))
@@ -172,7 +169,6 @@ def _check_hide_parts(args, models):
     known = {p.name for m in models for p in m.parts}
     for name, _ in args.hide_threshold:
         if name is not None and name not in known:
-            import difflib
             close = difflib.get_close_matches(name, sorted(known), n=1)
             hint = f" (did you mean {close[0]!r}?)" if close else ""
             raise UserError(f"--hide-threshold {name}=...: no model has a part named {name!r}{hint}")
@@ -219,34 +215,14 @@ def _check_writable(folder):
 
 
 def _remove_stale_temporaries(outputs):
-    """Remove what hard-killed writes left in the output folders (only our temporary files whose writer is gone)."""
-    from toon25d.runtime.atomic_files import remove_stale_temporaries
-    removed = []
-    for folder in sorted({os.path.dirname(os.path.abspath(o)) for o in outputs}):
-        removed += remove_stale_temporaries(folder)
+    """Remove what hard-killed writes left in the output folders, and say so."""
+    _tell_removed(remove_stale_temporaries_of(outputs))
+
+
+def _tell_removed(removed):
     if removed:
         print(f"toon25d export: removed {len(removed)} temporary file{'s' if len(removed) > 1 else ''} "
               f"left by interrupted writes: {', '.join(removed)}", file=sys.stderr)
-
-
-def _attempt(path, output, options, model=None, progress=None, outline_distance=None):
-    """Export one model (`model`, or read from `path`): ("written", summary lines) or ("failed", reason).
-    A bug is a reason too (its traceback goes to stderr): one model's failure must not hide what
-    happened to the others. `outline_distance`: the drawing's, when `model` was imported from one."""
-    from toon25d.exporter import WriteError, export_model
-    try:
-        if model is None:
-            model, outline_distance = read_source_and_distance(path)
-        report = export_model(model, output, options, progress=progress)
-    except WriteError as e:
-        return "failed", e.reason
-    except UserError as e:
-        return "failed", str(e)
-    except Exception as e:
-        traceback.print_exc()
-        return "failed", f"internal error ({type(e).__name__}: {e})"
-    report.source = path
-    return "written", export_summary(report, outline_distance)
 
 
 class _Outcomes:
@@ -257,12 +233,12 @@ class _Outcomes:
         self.sources, self.outputs = sources, outputs
         self.status = [None] * len(sources)
 
-    def told(self, k, status, text):
-        from tqdm import tqdm
-        self.status[k] = status
-        if status == "written":
-            tqdm.write(text, file=sys.stdout)
+    def told(self, k, outcome):
+        self.status[k] = "written" if outcome.written else "failed"
+        if outcome.written:
+            tqdm.write(export_summary(outcome.report, outcome.outline_distance), file=sys.stdout)
         else:
+            text = outcome.reason
             tqdm.write(f"{self.sources[k]} -> {self.outputs[k]}: failed, not written: {text}", file=sys.stdout)
             tqdm.write(f"toon25d export: {self.sources[k]}: {text}", file=sys.stderr)
         sys.stdout.flush()
@@ -293,8 +269,6 @@ class _Outcomes:
 
 
 def run(args):
-    from toon25d.cli.output_paths import check_not_inputs
-
     outputs = plan_outputs(args.models, args.output)
     check_not_inputs(outputs, args.models)
     # Validate everything first: an invalid model means nothing is written at all.
@@ -304,7 +278,7 @@ def run(args):
             model, distance = read_source_and_distance(path)
             models.append(model)
             distances.append(distance)
-        except UserError as e:
+        except InputError as e:
             bad += 1
             print(e)
     if bad:
@@ -316,11 +290,10 @@ def run(args):
     options = [export_options(args, {p.name for p in model.parts}) for model in models]
     outcomes = _Outcomes(args.models, outputs)
     quiet = not sys.stderr.isatty()
+    jobs = [ExportJob(source, output, opts) for source, output, opts in zip(args.models, outputs, options)]
     try:
-        if args.jobs == 1 or len(models) == 1:
-            _export_here(models, distances, outputs, options, outcomes, quiet)
-        else:
-            _export_in_workers(args.models, outputs, options, args.jobs, outcomes, quiet)
+        _tell_removed(export_batch(jobs, outcomes.told, workers=args.jobs, models=models, outline_distances=distances,
+                                   show_progress=not quiet))
     except KeyboardInterrupt:
         outcomes.stopped("interrupted")
         raise
@@ -328,168 +301,3 @@ def run(args):
         outcomes.stopped("terminated")
         raise
     return outcomes.verdict()
-
-
-def _export_here(models, distances, outputs, options, outcomes, quiet):
-    from tqdm import tqdm
-
-    from toon25d.exporter import view_grid
-    for k, (model, distance, out, opts) in enumerate(zip(models, distances, outputs, options)):
-        cells = view_grid(model, opts.bake.grid).count * len(model.poses)
-        with tqdm(total=cells, unit="cell", desc=os.path.basename(outcomes.sources[k]), disable=quiet,
-                  leave=False, file=sys.stderr) as bar:
-            status, text = _attempt(outcomes.sources[k], out, opts, model=model, progress=bar.update,
-                                    outline_distance=distance)
-        outcomes.told(k, status, text)
-
-
-def _worker_pool(workers):
-    return ProcessPoolExecutor(max_workers=workers, mp_context=multiprocessing.get_context("spawn"),
-                               initializer=_worker_start, initargs=(os.getpid(),))
-
-
-def _export_in_workers(sources, outputs, options, jobs, outcomes, quiet):
-    """-j N: N spawned workers; summaries in input order (deterministic logs), each as soon as its
-    model and those before it are done. Any exception here (Ctrl-C, SIGTERM) stops the workers first.
-
-    A worker that dies (the kernel's out-of-memory killer, a crash) breaks the whole pool: every
-    model not yet done, on any worker, is lost with it, and which one killed its worker cannot be
-    told. Each lost model is exported again, one at a time, in a worker of its own: the others are
-    written, and only a model whose own worker dies fails (``its worker process died``).
-    """
-    from concurrent.futures.process import BrokenProcessPool
-
-    from tqdm import tqdm
-    jobs_of = list(zip(sources, outputs, options))
-    pools = [_worker_pool(min(jobs, len(sources)))]
-    broken = False
-    try:
-        with tqdm(total=len(sources), unit="model", disable=quiet, file=sys.stderr) as bar:
-            # Submitted from this (the main) thread, which spawns the workers: their parent-death
-            # signal is tied to this thread, which lives as long as the command.
-            futures = []
-            for job in jobs_of:
-                try:
-                    future = pools[0].submit(_export_one, job)
-                except BrokenProcessPool:  # a worker died already: the rest is exported alone below
-                    future = None
-                else:
-                    future.add_done_callback(lambda f: _count_done(f, bar))
-                futures.append(future)
-            for k, future in enumerate(futures):
-                try:
-                    if future is None:
-                        raise BrokenProcessPool("not submitted")
-                    status, text = _result(future)
-                except BrokenProcessPool:
-                    broken = True
-                    pools.append(_worker_pool(1))
-                    try:
-                        status, text = _result(pools[-1].submit(_export_one, jobs_of[k]))
-                    except BrokenProcessPool:
-                        status, text = "failed", "its worker process died"
-                    pools[-1].shutdown()
-                    bar.update(1)
-                outcomes.told(k, status, text)
-    except BaseException:
-        _stop_workers(pools)
-        raise
-    for pool in pools:
-        pool.shutdown()
-    if broken:
-        _remove_stale_temporaries(outputs)  # what the dead workers were writing (they are reaped by now)
-
-
-def _count_done(future, bar):
-    """A done future's step of the progress bar; a model lost with a broken pool counts once it is exported again."""
-    from concurrent.futures.process import BrokenProcessPool
-    if future.cancelled() or not isinstance(future.exception(), BrokenProcessPool):
-        bar.update(1)
-
-
-def _result(future):
-    """The future's result, waited for in short steps: a signal that another thread of this process
-    took does not wake a wait on a lock, so this thread looks at the pending signals every step."""
-    from concurrent.futures import TimeoutError
-    while True:
-        try:
-            return future.result(timeout=0.2)
-        except TimeoutError:
-            pass
-
-
-def _stop_workers(pools):
-    """Stop every worker now (SIGTERM: a worker removes the file it is writing, then exits) and wait for them."""
-    workers = multiprocessing.active_children()
-    for p in workers:
-        p.terminate()
-    deadline = time.monotonic() + 10.0
-    for p in workers:
-        p.join(max(0.0, deadline - time.monotonic()))
-    for p in workers:
-        if p.is_alive():
-            p.kill()
-            p.join(1.0)
-    for pool in pools:
-        pool.shutdown(wait=False, cancel_futures=True)
-
-
-# -- in each worker process ---------------------------------------------------------------------
-
-_PR_SET_PDEATHSIG = 1  # <linux/prctl.h>
-_busy = False
-_stopping = False
-
-
-class _Stop(BaseException):
-    """SIGTERM or SIGINT in a worker while it exports: unwinds the export (removing its temporary file)."""
-
-
-def _worker_start(parent_pid):
-    """A worker's initializer: stop cleanly on SIGTERM (and SIGINT, unless ignored), and die with the parent.
-
-    On Linux the kernel sends the worker SIGTERM when its parent dies, however it dies
-    (``prctl(PR_SET_PDEATHSIG)``); the parent may have died before that call, hence the check after
-    it. A thread watching the parent pid is the fallback where prctl is missing (or fails).
-    """
-    signal.signal(signal.SIGTERM, _worker_signal)  # the parent's way to stop a worker, always heard
-    if signal.getsignal(signal.SIGINT) is not signal.SIG_IGN:  # ignored when the command ignores it
-        signal.signal(signal.SIGINT, _worker_signal)
-    if sys.platform.startswith("linux"):
-        try:
-            ctypes.CDLL(None, use_errno=True).prctl(_PR_SET_PDEATHSIG, int(signal.SIGTERM), 0, 0, 0)
-        except (OSError, AttributeError):
-            pass
-    if os.getppid() != parent_pid:
-        os._exit(1)
-    threading.Thread(target=_watch_parent, args=(parent_pid,), name="toon25d-parent-watch", daemon=True).start()
-
-
-def _watch_parent(parent_pid):
-    while os.getppid() == parent_pid:
-        time.sleep(0.5)
-    os.kill(os.getpid(), signal.SIGTERM)  # what the parent-death signal does
-    time.sleep(10.0)
-    os._exit(128 + signal.SIGTERM)
-
-
-def _worker_signal(signum, frame):
-    global _stopping
-    if not _busy:
-        os._exit(128 + signum)  # idle: nothing to clean up
-    if not _stopping:  # once: a second one (Ctrl-C's SIGINT, then the parent's SIGTERM) would cut the cleanup short
-        _stopping = True
-        raise _Stop(signum)
-
-
-def _export_one(job):
-    """Worker: export one model; returns ("written", summary line) or ("failed", reason)."""
-    global _busy
-    try:
-        _busy = True
-        source, output, options = job
-        return _attempt(source, output, options)
-    except _Stop as e:
-        os._exit(128 + e.args[0])  # the temporary file is removed by now
-    finally:
-        _busy = False

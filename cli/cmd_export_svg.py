@@ -14,7 +14,7 @@ def add_parser(sub):
 def run(args):
     from toon25d.cli.atomic_text import check_output_folder, write_bytes_atomically
     from toon25d.authoring.export_svg import export_svg
-    from toon25d.cli.inputs import read_source
+    from toon25d.source_files import read_source
     from toon25d.cli.output_paths import check_not_inputs
 
     if not args.output.lower().endswith(".svg"):

@@ -46,11 +46,11 @@ def import_options(args):
 
 
 def run(args):
-    from toon25d.cli.document_text import document_json
+    from toon25d.core.document_json import document_json
     from toon25d.cli.atomic_text import check_output_folder, write_bytes_atomically
     from toon25d.authoring import DrawingError, import_drawing
     from toon25d.authoring.boundary_loops import LoopLimitError
-    from toon25d.cli.inputs import print_warnings
+    from toon25d.source_files import print_warnings
 
     if not args.output.endswith(".json"):
         raise UserError(f"-o {args.output}: the model's name should end in .toon.json")

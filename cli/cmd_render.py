@@ -7,10 +7,10 @@ orthographic camera (``--fit`` frames the view's parts instead). Every file is
 written atomically.
 """
 import argparse
-import re
 
 from toon25d.cli.argtypes import MAX_SIDE, add_time_and_mode, finite_number, image_size, view_angles, whole_number
 from toon25d.cli.errors import UserError
+from toon25d.core.hex_color import parse_hex_color
 
 
 # Multisampling beyond this gains nothing visible; contexts clamp to what they offer (llvmpipe: 4).
@@ -29,11 +29,12 @@ def parse_color(text):
     """``transparent``, ``#rrggbb``, ``#rrggbbaa`` -> straight sRGB RGBA 0..1."""
     if text.lower() in ("none", "transparent"):
         return (0.0, 0.0, 0.0, 0.0)
-    m = re.fullmatch(r"#?([0-9a-fA-F]{6})([0-9a-fA-F]{2})?", text)
-    if not m:
-        raise argparse.ArgumentTypeError(f"expected #rrggbb, #rrggbbaa or transparent, got {text!r}")
-    h = m.group(1) + (m.group(2) or "ff")
-    return tuple(int(h[i:i + 2], 16) / 255.0 for i in range(0, 8, 2))
+    try:
+        # Here the '#' may be left out (a shell comment starts with one).
+        rgba = parse_hex_color(text if text.startswith("#") else "#" + text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected #rrggbb, #rrggbbaa or transparent, got {text!r}") from None
+    return tuple(float(v) for v in rgba)
 
 
 def _positive(text):
@@ -134,7 +135,7 @@ def check_memory(size, samples, kind, frames=1):
 
 
 def run(args):
-    from toon25d.cli.inputs import open_character
+    from toon25d.cli.inputs import open_named_file
     from toon25d.cli.output_paths import check_not_inputs
     from toon25d.runtime import RenderError, RenderOptions
     from toon25d.runtime.atomic_files import WriteError, save_gif, save_png, save_png_sequence
@@ -149,7 +150,7 @@ def run(args):
     check_memory(args.size, args.samples, kind, args.frames)
     option, outputs = output_paths(args, kind)
     check_not_inputs(outputs, [args.file], option)
-    character = open_character(args.file)
+    character = open_named_file(args.file)
     options = RenderOptions(size=args.size, mode=args.mode, samples=args.samples, background=background,
                             fit=args.fit, zoom=args.zoom)
     try:

@@ -2,8 +2,8 @@
 import os
 import sys
 
-from toon25d.cli.inputs import read_source
-from toon25d.cli.main import UserError
+from toon25d.source_files import read_source
+from toon25d.cli.errors import UserError
 
 
 def add_parser(sub):

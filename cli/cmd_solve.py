@@ -8,9 +8,9 @@ import numpy as np
 
 from toon25d.core import SolveOptions, euler_to_matrix, matrix_to_euler, model_precompute, snap_rotation
 from toon25d.cli.argtypes import view_angles
-from toon25d.cli.inputs import read_source
+from toon25d.source_files import read_source
 from toon25d.core.solve import ANCHOR_METHODS, SHAPE_METHODS, WEIGHT_METHODS
-from toon25d.cli.main import UserError
+from toon25d.cli.errors import UserError
 
 
 def add_parser(sub):

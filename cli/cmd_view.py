@@ -12,9 +12,10 @@ import os
 import sys
 
 from toon25d.cli.errors import UserError
-from toon25d.cli.inputs import is_source, open_character
+from toon25d.cli.inputs import open_named_file
+from toon25d.source_files import is_source
 from toon25d.cli.output_paths import check_not_inputs
-from toon25d.cli.source_watcher import SourceWatcher
+from toon25d.source_watcher import SourceWatcher
 
 
 def add_parser(sub):
@@ -53,7 +54,7 @@ def run(args):
             print(f"exporting {args.file} ...", file=sys.stderr, flush=True)
         character = watcher.load_now()
     else:
-        character = open_character(args.file)
+        character = open_named_file(args.file)
     try:
         import pyglet  # noqa: F401
     except ImportError as e:

@@ -1,142 +1,27 @@
-"""Opening what the user names on the command line: a source model, a drawing or a `.glb`.
+"""Opening what the user names on the command line, for the players' commands.
 
-Every command that takes a model (`export`, `view`, `render`, `sheet`, `solve`,
-`bench`) accepts a ``*.toon.json`` source model or an SVG drawing; a drawing is
-imported in memory (nothing is written next to it). The players' commands (`view`,
-`render`, `bench`, `preview`) also take a `.glb`; a source they are given is baked
-to bytes in memory and loaded from them (`load_file`), never through a temporary
-file. Errors become `UserError` with every located problem, one per line.
+The library reads and opens files (`toon25d.source_files`, `toon25d.open`); a command adds a line
+on stderr while a source is baked in memory, and shows every failure as a `UserError`.
 """
 import os
 import sys
 
-from toon25d.core import ModelError, read_model
 from toon25d.cli.errors import UserError
-
-# How the importer marks a warning that is only a note (`print_warnings`).
-NOTE = "note: "
-
-
-def is_drawing(path):
-    """Whether a path names an SVG drawing (imported before use)."""
-    return os.fspath(path).lower().endswith(".svg")
+from toon25d.errors import InputError
+from toon25d.exporter import WriteError
+from toon25d.open_character import open_character
+from toon25d.runtime import LoadError
+from toon25d.source_files import is_source
 
 
-def is_source(path):
-    """Whether a path names a source model or a drawing, rather than a `.glb`."""
-    p = os.fspath(path).lower()
-    return p.endswith(".json") or p.endswith(".svg")
-
-
-def read_source(path, import_options=None):
-    """The validated `Model` of a ``*.toon.json`` file or an SVG drawing.
-
-    Parameters
-    ----------
-    path : str or os.PathLike
-    import_options : toon25d.authoring.ImportOptions, optional
-        For drawings only (depth mode, edge length, mirroring).
-
-    Returns
-    -------
-    model : toon25d.core.Model
-
-    Raises
-    ------
-    UserError
-        With every located problem, one per line.
-    """
-    return read_source_and_distance(path, import_options)[0]
-
-
-def read_source_and_distance(path, import_options=None):
-    """`read_source`, and for a drawing how far its meshes stray from the drawn outlines.
-
-    Returns
-    -------
-    model : toon25d.core.Model
-    outline_distance : float or None
-        `ImportResult.outline_distance` (a fraction of the height) for a drawing, None for a source model.
-
-    Raises
-    ------
-    UserError
-        With every located problem, one per line; an import's warnings go to stderr first, each once.
-    """
-    path = os.fspath(path)
-    if not os.path.exists(path):
-        raise UserError(f"{path}: no such file")
-    if is_drawing(path):
-        from toon25d.authoring import DrawingError, import_drawing
-
-        try:
-            result = import_drawing(path, import_options)
-        except DrawingError as e:
-            print_warnings(e.warnings, f"toon25d: {path}: ")
-            raise UserError(str(e)) from None
-        print_warnings(result.warnings, f"toon25d: {path}: ")
-        return result.model, result.outline_distance
-    try:
-        return read_model(path), None
-    except ModelError as e:
-        raise UserError("\n".join(f"{path}: {p}" for p in e.problems)) from None
-
-
-def print_warnings(warnings, prefix):
-    """Print an import's warnings to stderr, each once, then its notes.
-
-    The importer gives a note (what it did on its own, nothing to fix: a view made mirrored, a
-    stacking order kept as drawn) as a warning that starts with ``note: ``; it is printed as a
-    note, after the warnings, which may need the artist. The importer says each thing once; the
-    check here keeps a repeated line (the same text about the same element) from reaching the
-    artist twice whatever step repeated it.
-
-    Parameters
-    ----------
-    warnings : iterable of str
-    prefix : str
-        Put before ``warning: `` or ``note: `` on each line (``toon25d import: ``).
-    """
-    unique = list(dict.fromkeys(warnings))
-    for warning in unique:
-        if not warning.startswith(NOTE):
-            print(f"{prefix}warning: {warning}", file=sys.stderr)
-    for warning in unique:
-        if warning.startswith(NOTE):
-            print(f"{prefix}{warning}", file=sys.stderr)
-
-
-def load_file(path):
-    """The `Character` of FILE, all in memory: a `.glb` is loaded, a source model or a drawing is
-    read (`read_source`), baked to bytes and loaded from them.
-
-    Raises
-    ------
-    UserError, toon25d.runtime.LoadError, or an exporter error (`view --watch` shows them as they are).
-    """
-    from toon25d.runtime import load_bytes, load_character
-
-    if not is_source(path):
-        return load_character(path)
-    from toon25d.exporter import export_bytes
-
-    model = read_source(path)
-    data, _ = export_bytes(model)
-    return load_bytes(data)
-
-
-def open_character(path, quiet=False):
+def open_named_file(path, quiet=False):
     """The loaded `Character` of FILE (a `.glb`, a source model or a drawing); errors become
     `UserError`. A source is baked in memory (a line on stderr says so unless `quiet`)."""
-    from toon25d.exporter import WriteError
-    from toon25d.runtime import LoadError
-
     if not os.path.exists(path):
         raise UserError(f"{path}: no such file")
     if is_source(path) and not quiet:
         print(f"exporting {path} ...", file=sys.stderr, flush=True)
     try:
-        character = load_file(path)
-    except (LoadError, WriteError) as e:
+        return open_character(path)
+    except (InputError, LoadError, WriteError) as e:
         raise UserError(str(e)) from None
-    return character

@@ -15,7 +15,8 @@ import sys
 import threading
 
 from toon25d import __version__
-from .errors import UserError  # noqa: F401  (re-exported for commands)
+from toon25d.cli.errors import Terminated, UserError
+from toon25d.errors import InputError
 
 # Each module defines `add_parser(subparsers)` and `run(args) -> int`.
 COMMANDS = [
@@ -46,11 +47,6 @@ def build_parser():
     return parser
 
 
-class Terminated(BaseException):
-    """SIGTERM, raised in the main thread as KeyboardInterrupt is for SIGINT (so `except Exception`
-    does not catch it, and cleanups run)."""
-
-
 def _terminate(signum, frame):
     raise Terminated()
 
@@ -66,7 +62,7 @@ def main(argv=None):
         previous = signal.signal(signal.SIGTERM, _terminate)
     try:
         return int(args.run(args) or 0)
-    except UserError as e:
+    except (UserError, InputError) as e:
         print(f"toon25d {args.command}: {e}", file=sys.stderr)
         return 1
     except KeyboardInterrupt:

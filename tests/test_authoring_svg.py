@@ -400,7 +400,7 @@ def test_watching_a_drawing_reloads_good_saves_and_reports_bad_ones(tmp_path):
     """The watcher behind ``toon25d view DRAWING.svg --watch``, without a window (a fake clock)."""
     import io
 
-    from toon25d.cli.source_watcher import SourceWatcher
+    from toon25d.source_watcher import SourceWatcher
     from toon25d.runtime import Character
 
     path = tmp_path / "drawing.svg"

@@ -19,7 +19,7 @@ from toon25d.authoring import import_drawing
 from toon25d.authoring.edit_session import EditError, EditSession
 from toon25d.cli.cmd_edit import open_session
 from toon25d.core import euler_to_matrix, parse_model, triangle_signed_areas, validate_model
-from toon25d.cli.document_text import document_json
+from toon25d.core.document_json import document_json
 from toon25d.cli.errors import UserError
 
 REPO = Path(__file__).resolve().parent.parent

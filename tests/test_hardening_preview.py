@@ -177,7 +177,7 @@ def test_a_file_name_that_needs_url_encoding_is_found_beside_a_written_page(stat
 @pytest.mark.parametrize("name", URL_NAMES)
 def test_each_file_name_that_needs_url_encoding_reaches_its_glb(static_site, name):
     """Each character on its own, through the library (`write_page`, `PreviewServer`)."""
-    from toon25d.cli.cmd_preview import PreviewServer, ServedState, glb_of, write_page
+    from toon25d.preview_server import PreviewServer, ServedState, glb_of, write_page
 
     site, port = static_site
     glb = glb_of(sample_glb("chick"))
@@ -292,7 +292,7 @@ def closed_after(sock, seconds):
 
 def test_the_servers_default_head_deadline_closes_a_slow_client(served):
     """The default deadline (the CLI's): a client dripping its head is closed once it has passed."""
-    from toon25d.cli.cmd_preview import HEAD_SECONDS
+    from toon25d.preview_server import HEAD_SECONDS
 
     assert HEAD_SECONDS == 5.0
     slow = SlowClients(served.port, 1, every=0.5, seconds=HEAD_SECONDS + 5)
@@ -306,7 +306,7 @@ def test_the_servers_default_head_deadline_closes_a_slow_client(served):
 @pytest.fixture
 def library_server():
     """A `PreviewServer` of the chick in this process, with the limits a test passes."""
-    from toon25d.cli.cmd_preview import PreviewServer, ServedState, glb_of
+    from toon25d.preview_server import PreviewServer, ServedState, glb_of
 
     servers = []
 
@@ -349,7 +349,7 @@ def test_a_full_server_drops_its_oldest_connection_for_a_new_client(library_serv
 
 
 def test_an_oversize_or_malformed_request_head_is_refused(library_server):
-    from toon25d.cli.cmd_preview import MAX_HEAD_BYTES
+    from toon25d.preview_server import MAX_HEAD_BYTES
 
     server = library_server()
     for request, status in ((b"GET / HTTP/1.1\r\nHost: 127.0.0.1\r\nX: " + b"a" * MAX_HEAD_BYTES + b"\r\n\r\n", 431),
@@ -383,7 +383,7 @@ def load_or_hang(path):
     file whole would take this test's memory): the watcher must not depend on its load being
     careful. Module level, so that the watcher can hand it to its loader process.
     """
-    from toon25d.cli.cmd_preview import glb_of
+    from toon25d.preview_server import glb_of
 
     with open(path, "rb") as f:
         head = f.read(CARELESS_READ)
@@ -399,7 +399,7 @@ class Driven:
     def __init__(self, path, **kwargs):
         import io
 
-        from toon25d.cli.source_watcher import SourceWatcher
+        from toon25d.source_watcher import SourceWatcher
 
         self.path = path
         self.log = io.StringIO()
@@ -449,7 +449,7 @@ def good_doc(color):
 def test_the_watcher_always_shows_the_next_good_save(tmp_path):
     """Good save, a load that never ends, good save (shown), a FIFO, good save (shown), a 3 GB
     sparse file, a link to /dev/zero, good save (shown): each failure one line, never a stuck watcher."""
-    from toon25d.cli.cmd_preview import Glb
+    from toon25d.preview_server import Glb
 
     path = tmp_path / "model.toon.json"
     path.write_text(good_doc("#ff0000ff"))
@@ -498,7 +498,7 @@ HAZARDS = {
 def test_the_watcher_shows_the_good_save_after_each_hazard(tmp_path, hazard):
     """One hazard between two good saves: its error is one line (none for a load that is still
     running when the next save comes), and the good save after it shows."""
-    from toon25d.cli.cmd_preview import Glb
+    from toon25d.preview_server import Glb
 
     make, expected = HAZARDS[hazard]
     path = tmp_path / "model.toon.json"
@@ -523,8 +523,8 @@ def test_the_watcher_shows_the_good_save_after_each_hazard(tmp_path, hazard):
 def test_a_load_past_the_deadline_is_stopped_and_reported(tmp_path):
     """No newer save comes: the load is stopped after the deadline, the error is one line, and the
     next good save shows."""
-    from toon25d.cli.cmd_preview import Glb
-    from toon25d.cli.source_watcher import LOAD_SECONDS
+    from toon25d.preview_server import Glb
+    from toon25d.source_watcher import LOAD_SECONDS
 
     assert LOAD_SECONDS == 120.0
     path = tmp_path / "model.toon.json"
@@ -553,7 +553,7 @@ def limit_memory():
 
 def test_a_load_that_does_not_pickle_runs_on_a_thread_and_is_abandoned(tmp_path):
     """A `load` the loader process cannot take (a closure) runs on a thread; a newer save still shows."""
-    from toon25d.cli.cmd_preview import Glb
+    from toon25d.preview_server import Glb
 
     release = threading.Event()
 
@@ -599,8 +599,8 @@ def test_preview_of_a_fifo_or_a_device_is_one_line_and_never_hangs(tmp_path, com
 
 def test_closing_the_watcher_stops_its_loader_process(tmp_path):
     """`close` (the window's on close, the server's on stop) ends the loader process."""
-    from toon25d.cli.cmd_preview import glb_of
-    from toon25d.cli.source_watcher import SourceWatcher
+    from toon25d.preview_server import glb_of
+    from toon25d.source_watcher import SourceWatcher
 
     path = tmp_path / "model.toon.json"
     path.write_text(good_doc("#ff0000ff"))

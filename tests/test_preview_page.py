@@ -32,10 +32,10 @@ from preview_browser import REPO, Missing, launch
 from sample_files import largest_sample, pack_glb, sample_glb, split_glb
 from test_godot_engine import (BROKEN_AXES, HAND_AXES, REFINED, REFINED_ANGLES, axis_probes, check_axis_lookups,
                                export_refined)
-from toon25d.cli.cmd_preview import glb_of, write_page
+from toon25d.preview_server import glb_of, write_page
 from toon25d.runtime.preview_page import page_html, side_script
 from toon25d.runtime import ImageRenderer, LoadError, Player, RenderOptions, load_bytes, load_character
-from toon25d.runtime.view_cells import coarse_nodes
+from toon25d.file_format.grid_axis import coarse_nodes
 
 pytestmark = pytest.mark.needs_browser
 

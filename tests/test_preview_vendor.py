@@ -82,7 +82,7 @@ def test_the_wheel_ships_the_page(tmp_path):
     want = {f"toon25d/runtime/web/{p}" for _, p in MODULES} | {"toon25d/runtime/web/page.html",
                                                                "toon25d/runtime/web/vendor/three.LICENSE"}
     assert want <= names, sorted(want - names)
-    assert "toon25d/preview_page.py" in names and "toon25d/cmd_preview.py" in names
+    assert {"toon25d/runtime/preview_page.py", "toon25d/preview_server.py", "toon25d/cli/cmd_preview.py"} <= names
     # Nothing of the npm tooling goes into the wheel.
     assert not [n for n in names if "node_modules" in n or n.endswith("package-lock.json")]
     assert os.path.getsize(wheel) < 20e6

@@ -279,8 +279,8 @@ def test_source_watcher_polls_debounces_and_reports(tmp_path):
     """The CLI's reload object without a window: stat polling, the 0.2 s debounce, errors as messages."""
     import io
 
-    from toon25d.cli.source_watcher import SourceWatcher
-    from toon25d.cli.inputs import load_file
+    from toon25d.source_watcher import SourceWatcher
+    from toon25d.open_character import open_character as load_file
     from toon25d.cli.errors import UserError
     from toon25d.runtime import Character
 
@@ -370,7 +370,7 @@ def test_source_watcher_loads_in_the_background(tmp_path):
     """With background=True (the window's case) poll never exports: a thread does, a later poll hands it over."""
     import io
 
-    from toon25d.cli.source_watcher import SourceWatcher
+    from toon25d.source_watcher import SourceWatcher
     from toon25d.runtime import Character
 
     path = tmp_path / "chick.toon.json"

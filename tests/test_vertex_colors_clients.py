@@ -31,9 +31,9 @@ from scipy import ndimage
 
 from sample_files import REPO, pack_glb, sample_glb, split_glb
 from preview_browser import Missing, launch
-from toon25d.cli.cmd_preview import glb_of, write_page
+from toon25d.preview_server import glb_of, write_page
 from toon25d.runtime import LoadError, Player, load_bytes, load_character
-from toon25d.runtime import part_table as pt
+from toon25d.file_format import part_table as pt
 from toon25d.runtime.view_camera import ViewCamera
 
 pytestmark = pytest.mark.needs_node
@@ -464,7 +464,7 @@ def test_page_loader_refuses_broken_vertex_colors_like_the_python_loader(browser
     """Broken COLOR_0 accessors: the page's loader (load.js) and the Python loader give the same
     verdict at the same place, and the well-formed ramp file loads in both."""
     import base64
-    from toon25d.cli.cmd_preview import glb_of, write_page
+    from toon25d.preview_server import glb_of, write_page
     from toon25d.runtime import LoadError, load_bytes
     path, _ = ramp_sample()
     cases = [("good", open(path, "rb").read())] + broken_color_files(path)

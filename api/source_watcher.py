@@ -15,8 +15,8 @@ import threading
 import time
 
 from toon25d.core.read_model import file_kind
-from toon25d.cli.errors import UserError
-from toon25d.cli.inputs import load_file
+from toon25d.errors import InputError
+from toon25d.open_character import open_character
 
 
 STABLE_SECONDS = 0.2  # a changed file is read once it has stayed the same this long
@@ -76,7 +76,7 @@ def _load_lines(load, path):
         return load(path)
     except ModelError as e:
         return _problems("\n".join(str(p) for p in e.problems) if getattr(e, "problems", None) else e, path)
-    except (UserError, LoadError, WriteError, RenderError, OSError, ValueError) as e:
+    except (InputError, LoadError, WriteError, RenderError, OSError, ValueError) as e:
         return _problems(e, path)
     except MemoryError:
         return ["out of memory while loading"]
@@ -104,7 +104,7 @@ class SourceWatcher:
     ----------
     path : str
     load : callable, optional
-        ``load(path) -> Character``, raising on a bad file (default `load_file`). Run in the
+        ``load(path) -> Character``, raising on a bad file (default `toon25d.open`). Run in the
         loader process, so it must pickle (a module-level function); one that does not is run
         on a thread instead, and a load that overruns is abandoned there (its result dropped).
     stable : float
@@ -123,7 +123,7 @@ class SourceWatcher:
                  deadline=LOAD_SECONDS):
         self.path = os.fspath(path)
         self.name = os.path.basename(self.path)
-        self.load = load or load_file
+        self.load = load or open_character
         self.stable = stable
         self.clock = clock
         self.background = background
@@ -137,12 +137,12 @@ class SourceWatcher:
         self.errors = 0
 
     def load_now(self):
-        """Load FILE once, now (the first model of the window); errors raise `UserError`."""
+        """Load FILE once, now (the first model of the window); errors raise `InputError`."""
         sig = _signature(self.path)
         problem = file_problem(self.path)
         result = [problem] if problem is not None else self._attempt()
         if isinstance(result, list):
-            raise UserError("\n".join(f"{self.path}: {p}" for p in result))
+            raise InputError("\n".join(f"{self.path}: {p}" for p in result))
         self.loaded = self._seen = sig
         self._seen_at = self.clock()
         if self.background:

@@ -1,4 +1,4 @@
-"""document_text: a source document (the ``*.toon.json`` dict) as text, the way `import` and `edit`
+"""document_json: a source document (the ``*.toon.json`` dict) as text, the way `import` and `edit`
 write it: indented JSON with every point on one line, the same bytes for the same document."""
 import json
 import re
