@@ -1,6 +1,6 @@
 """Benchmark: the editor on the largest sample (goals: Calc under 150 ms, a vertex drag redrawn at 30+ FPS).
 
-Run:  .venv/bin/python benchmarks/bench_editor.py [--repeat 10] [--size 512] [--json]
+Run:  .venv/bin/python benchmarks/bench_editor.py [--repeat 10] [--size 512] [--json] [--write-docs]
 
 It measures on parade (27 parts, 8 key views, 5,728 triangles):
 
@@ -15,27 +15,22 @@ It measures on parade (27 parts, 8 key views, 5,728 triangles):
   offscreen framebuffer on the same GL code as the window, read back so the
   GPU work is counted; frames per second over 120 drag steps.
 
-Figures (the project's 2-core machine, Xeon, Mesa llvmpipe):
+Calc is fast for two reasons: the factored ARAP systems and the decomposed key shapes of every
+part the edit did not touch are kept, and the editor's solver factors with sparse LU (a dense
+Cholesky through the multi-threaded BLAS is slow on a busy 2-core machine).
 
-  load 1.4:
-  open + first Calc (everything factored)   216 ms
-  Calc after an edit in a side view         median 21 ms, worst 22 ms     goal < 150 ms   met
-  Calc after an edit in the base view       median 23 ms, worst 23 ms     goal < 150 ms   met
-  vertex drag (body, 393 triangles), 512x512   249 FPS                   goal >= 30      met
-  load 2.8 (other engineers' tests running): Calc 34 / 38 ms median, drag 136 FPS.
-
-Two things made Calc fast: the factored ARAP systems and the decomposed key shapes
-of every part the edit did not touch are kept (10x), and the editor's solver
-factors with sparse LU, because a 209x209 dense Cholesky through the
-multi-threaded BLAS took 0.28 s on the busy machine (0.3 s per base-view edit).
+``--write-docs`` writes the figures into the docs' block ``bench:editor`` (README.md), through
+benchmarks/figure_blocks.py.
 """
 import argparse
 import json
 import os
 import statistics
+import sys
 import time
 
 import numpy as np
+from figure_blocks import conditions, figure, publish, table
 
 from toon25d.authoring.edit_canvas import EditCanvas
 from toon25d.authoring.edit_session import EditSession, drag_vertex_precompute
@@ -44,6 +39,18 @@ from toon25d.core import euler_to_matrix
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 REPO = os.path.dirname(HERE)
+
+
+def figures_block(out: dict) -> str:
+    """The docs' block ``bench:editor`` of one run: a table of figure, measured, goal, then the conditions."""
+    ms = lambda d: f"median {figure(d['median'], 'ms')}, worst {figure(d['worst'], 'ms')}"
+    rows = [("open and first Calc (everything factored)", figure(out["open_and_first_calc_ms"], "ms"), ""),
+            ("Calc after an edit in a side view", ms(out["calc_side_view_edit_ms"]), "under 150 ms"),
+            ("Calc after an edit in the base view", ms(out["calc_base_view_edit_ms"]), "under 150 ms"),
+            (f"vertex drag redraw ({out['drag_part']}, {out['drag_part_triangles']} triangles),"
+             f" {out['size']}x{out['size']}", figure(out["drag_fps"], "FPS"), "at least 30")]
+    return "\n".join([table(("figure", "measured", "goal"), rows), "",
+                      conditions(out.get("load_average"), "parade, Mesa llvmpipe")])
 
 
 def calc_times(session, view, part, repeat):
@@ -90,6 +97,7 @@ def main(argv=None):
     parser.add_argument("--repeat", type=int, default=10)
     parser.add_argument("--size", type=int, default=512)
     parser.add_argument("--json", action="store_true")
+    parser.add_argument("--write-docs", action="store_true", help="write the figures into the docs' block")
     args = parser.parse_args(argv)
     with open(os.path.join(REPO, "samples", "parade.toon.json"), "rb") as f:
         doc = json.loads(f.read())
@@ -107,6 +115,9 @@ def main(argv=None):
         "drag_fps": fps, "drag_part": part, "drag_part_triangles": triangles, "size": args.size,
         "load_average": os.getloadavg()[0],
     }
+    if args.write_docs:
+        print(f"bench:editor written to {', '.join(publish('editor', figures_block(out))) or 'no file (unchanged)'}",
+              file=sys.stderr)
     if args.json:
         print(json.dumps(out, indent=1))
         return 0

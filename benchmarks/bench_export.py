@@ -1,6 +1,7 @@
 """Benchmark: the exporter on the largest model (the exporter's time and size bars).
 
 Run:  .venv/bin/python benchmarks/bench_export.py [MODEL.toon.json] [--repeat 3] [--no-full] [--json]
+      [--write-docs]
 
 Without a model it takes the sample with the most triangles in samples/ (or, when
 there is none, the synthetic 27-part / 8-view model of tests/export_models.big_doc).
@@ -14,22 +15,8 @@ It measures, best of --repeat runs each:
   (``ModelSolver.evaluate`` per cell, timed on every 10th cell and scaled up);
 * where the time goes (precompute, solve, basis, fidelity, write) and the fidelity.
 
-Figures (the project's 2-core machine, quiet, load average under 1.6; best of 3):
-
-  parade sample (27 parts, 8 key views, 5,728 triangles, 3,438 vertices), with each part's rigid
-  turn in its node rotation and every weight in [0, 1]:
-    default-grid bake      0.72 s (precompute 0.12, solve 0.34, basis 0.06, fidelity 0.11,
-                           the between-cells check 0.07); export to bytes 0.71 s   goal < 1 s    met
-    full three-axis grid   19.6 s for the bake, 17.6 s for the export              goal < 30 s   met
-    default-grid GLB       1.96 MB (full grid: 51.7 MB)                            goal < 2 MB   met
-    one cell at a time     1.67 s for the 684 cells' solve vs 0.26 s vectorized: 6.4x
-    fidelity               max 0.0818% mean 0.0066% of height, 32 correctives (full grid 0.0863%)
-  The first exporter (least-squares weights from -9.2 to 31.1): 0.61 s, 1.73 MB, 8 correctives.
-  The basis stage took 0.31 s with the exact Gram eigen-decomposition for the 21 parts that now
-  need correctives; the randomized range finder takes 0.06 s with the same correctives.
-
-The solver (core ``ModelSolver.evaluate``) is 55% of the default bake and 83% of the
-full one; see the notes at the top of exporter/bake.py.
+``--write-docs`` writes the figures into the docs' block ``bench:export`` (README.md), through
+benchmarks/figure_blocks.py.
 """
 import argparse
 import glob
@@ -39,6 +26,8 @@ import sys
 import time
 
 import numpy as np
+
+from figure_blocks import conditions, figure, publish, table
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, os.path.join(HERE, "..", "tests"))
@@ -57,6 +46,31 @@ def largest_sample():
     return best
 
 
+def figures_block(out: dict) -> str:
+    """The docs' block ``bench:export`` of one run: a table of figure, measured, goal, then the
+    conditions (a run with ``--no-full`` leaves the full-grid row out)."""
+    d, o = out["default"], out["one_at_a_time"]
+    stages = ", ".join(f"{k.replace('_', ' ')} {figure(v)}" for k, v in d["timings"].items() if k != "total")
+    rows = [(f"export, default grid ({d['cells']:,} cells)",
+             f"{figure(d['export_s'], 's')} to bytes (the bake {figure(d['bake_s'], 's')}: {stages})", "under 1 s")]
+    full = out.get("full")
+    if full:
+        rows.append((f"export, full three-axis grid ({full['cells']:,} cells)",
+                     f"{figure(full['export_s'], 's')} (the bake {figure(full['bake_s'], 's')})", "under 30 s"))
+    rows += [("GLB size, default grid", f"{figure(d['size_bytes'] / 1e6, 'MB')}"
+              + (f" (full grid {figure(full['size_bytes'] / 1e6, 'MB')})" if full else ""), "under 2 MB"),
+             ("baked fidelity, every vertex at every cell",
+              f"max {figure(100 * d['max_error'])}%, mean {figure(100 * d['mean_error'])}% of the height,"
+              f" {d['correctives']} correctives" + (f" (full grid max {figure(100 * full['max_error'])}%)" if full else ""),
+              "within 0.1%"),
+             ("vectorized solve against one cell at a time",
+              f"{o['ratio']:.1f}x faster ({figure(o['one_at_a_time_s'], 's')} against"
+              f" {figure(o['vectorized_solve_s'], 's')} for the {o['cells']:,} cells)", "")]
+    model = (f"{out['model']} ({out['parts']} parts, {out['key_views']} key views, {out['triangles']:,} triangles);"
+             f" best of {out['repeat']}")
+    return "\n".join([table(("figure", "measured", "goal"), rows), "", conditions(out.get("load_average"), model)])
+
+
 def best_of(repeat, fn):
     times, result = [], None
     for _ in range(repeat):
@@ -72,6 +86,7 @@ def main():
     ap.add_argument("--repeat", type=int, default=3)
     ap.add_argument("--no-full", action="store_true", help="skip the 24,624-cell grid")
     ap.add_argument("--json", action="store_true")
+    ap.add_argument("--write-docs", action="store_true", help="write the figures into the docs' block")
     args = ap.parse_args()
     if args.model:
         model = read_model(args.model)
@@ -83,7 +98,7 @@ def main():
     out = {"model": model.name, "parts": len(model.parts),
            "key_views": sum(len(p.views) for p in model.poses), "poses": len(model.poses),
            "triangles": int(sum(len(p.triangles) for p in model.parts)),
-           "vertices": int(sum(len(p.vertices) for p in model.parts))}
+           "vertices": int(sum(len(p.vertices) for p in model.parts)), "repeat": args.repeat}
 
     t_bake, b = best_of(args.repeat, lambda: bake(model))
     t_export, (data, _) = best_of(args.repeat, lambda: export_bytes(model))
@@ -111,6 +126,10 @@ def main():
         t_full_export, (full_data, _) = best_of(1, lambda: export_bytes(model, ExportOptions(bake=full_options)))
         out["full"].update(export_s=t_full_export, size_bytes=len(full_data))
 
+    out["load_average"] = os.getloadavg()[0]
+    if args.write_docs:
+        print(f"bench:export written to {', '.join(publish('export', figures_block(out))) or 'no file (unchanged)'}",
+              file=sys.stderr)
     if args.json:
         print(json.dumps(out, indent=2))
         return

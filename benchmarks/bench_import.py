@@ -1,6 +1,6 @@
 """Benchmark: drawings in and out, on a drawing the size of the largest sample (goal: under 2 s).
 
-Run:  .venv/bin/python benchmarks/bench_import.py [--repeat 5] [--json]
+Run:  .venv/bin/python benchmarks/bench_import.py [--repeat 5] [--json] [--write-docs]
 
 It measures, best and median of --repeat runs each:
 
@@ -18,26 +18,18 @@ It measures, best and median of --repeat runs each:
   (one, "strokes are not drawn", while line art is not built: those figures are of an import
   that drops the outlines).
 
-Figures (the project's 2-core machine, Xeon; load 1.0, best of 3, after line art, stacking as drawn,
-mirrored reading of outlines and gradients landed):
-
-  export-svg parade                     0.33 s (1.21 MB of SVG)
-  import parade (kept meshes)           0.91 s                          goal < 2 s   met
-  import parade, every part outlined    1.26-1.68 s (two runs; 27 outline parts more)
-  (kept meshes)                                                         goal < 2 s   met
-  import parade (outlines only)         2.16 s (was 1.16 s before the mirrored reading: every
-                                        view's outline is fitted as drawn and mirrored)
-                                                                        goal < 2 s   NOT met
-  import parade, outlined, outlines only 3.32 s                         goal < 2 s   NOT met
-  import pebble (hand drawn: 15 shapes, 9 outlined, 24 parts)
-                                        3.2-3.7 s (5,295 triangles; was 1.90 s with 15 parts)
+``--write-docs`` writes the figures (the best runs) into the docs' block ``bench:import``
+(README.md), through benchmarks/figure_blocks.py.
 """
 import argparse
 import json
 import os
 import re
 import statistics
+import sys
 import time
+
+from figure_blocks import conditions, figure, publish, table
 
 from toon25d.authoring import import_drawing
 from toon25d.authoring.export_svg import export_svg
@@ -49,6 +41,23 @@ HERE = os.path.dirname(os.path.abspath(__file__))
 STROKE_SHARE = 0.01
 STROKE_COLOR = "#1f2d16"
 REPO = os.path.dirname(HERE)
+
+
+def figures_block(best: dict, extra: dict, repeat: int) -> str:
+    """The docs' block ``bench:import`` of one run (best times): a table of figure, measured, goal,
+    then the conditions."""
+    s = lambda key: figure(best[key], "s")
+    rows = [(f"export-svg of parade ({extra['parade_parts']} parts, {extra['parade_views']} views)",
+             f"{s('export_svg_parade_s')} ({figure(extra['parade_svg_bytes'] / 1e6, 'MB')} of SVG)", ""),
+            ("import of that drawing, its meshes kept", s("import_parade_kept_meshes_s"), "under 2 s"),
+            ("import of that drawing, every part outlined, meshes kept", s("import_parade_stroked_kept_meshes_s"),
+             "under 2 s"),
+            ("import from its outlines alone (meshes stripped)", s("import_parade_outlines_only_s"), "under 2 s"),
+            ("import from its outlines alone, every part outlined", s("import_parade_stroked_outlines_only_s"),
+             "under 2 s"),
+            ("import of pebble (hand drawn)", f"{s('import_pebble_s')} ({extra['pebble_triangles']:,} triangles)", "")]
+    return "\n".join([table(("figure", "measured", "goal"), rows), "",
+                      conditions(extra.get("load_average"), f"best of {repeat}")])
 
 
 def timed(fn, repeat):
@@ -70,6 +79,7 @@ def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--repeat", type=int, default=5)
     parser.add_argument("--json", action="store_true")
+    parser.add_argument("--write-docs", action="store_true", help="write the figures into the docs' block")
     args = parser.parse_args(argv)
     model = read_model(os.path.join(REPO, "samples", "parade.toon.json"))
     data, svg_best, svg_med = timed(lambda: export_svg(model), args.repeat)
@@ -102,6 +112,10 @@ def main(argv=None):
         "stroked_line_art_warnings": sum("stroke" in w for w in lined_result.warnings),
         "load_average": os.getloadavg()[0],
     }
+    if args.write_docs:
+        block = figures_block({k: b for k, (b, _) in rows.items()}, extra, args.repeat)
+        print(f"bench:import written to {', '.join(publish('import', block)) or 'no file (unchanged)'}",
+              file=sys.stderr)
     if args.json:
         print(json.dumps({**{k: {"best": b, "median": m} for k, (b, m) in rows.items()}, **extra}, indent=1))
         return 0

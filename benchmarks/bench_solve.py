@@ -1,6 +1,6 @@
 """Benchmark: the exact solver on the baked grids of the largest model.
 
-Run:  .venv/bin/python benchmarks/bench_solve.py [MODEL.toon.json] [--json]
+Run:  .venv/bin/python benchmarks/bench_solve.py [MODEL.toon.json] [--json] [--write-docs]
 
 Without a model it takes the sample with the most triangles in samples/ (or, if
 there is none, a synthetic 27-part, 8-key-view model of ~7,000 triangles). It
@@ -8,20 +8,9 @@ times `model_precompute`, then `ModelSolver.evaluate` on the default grid
 (yaw x pitch at 10 degrees: 36 x 19 = 684 views) and on the full three-axis
 grid (36 x 19 x 36 = 24,624 views), and one view at a time for the ratio.
 
-Figures (the project's 2-core Xeon, quiet, parade sample: 27 parts, 8 key
-views, 5,728 triangles):
-
-    precompute 101 ms; default grid 0.36 s (526 us/view); full grid 11.5 s
-    (467 us/view, streamed); one view at a time 2.54 ms/view (5x slower).
-
-History, on a synthetic 27-part / 8-view / 7,128-triangle model: the first
-version took 1.8 s and 72 s (batched 2x2 np.matmul and np.stack were 65%);
-writing the local step out on contiguous (F, N) planes, exp(L) with two exps
-instead of exp + cosh + sinh, and the explicit inverse of the factored normal
-matrix (one GEMM per chunk instead of two triangular solves) brought it to
-0.34 s and about 18 s; streaming the full grid (`iter_evaluate`) instead of
-concatenating 1.5 GB of shapes saved a further 10-20 s. Two threads over the
-parts gained nothing (numpy's BLAS already uses both cores).
+The full grid is solved streamed, chunk by chunk, as the bake consumes it (held whole it would be
+some 1.5 GB of shapes for the largest model). ``--write-docs`` writes the figures into the docs'
+block ``bench:solve`` (README.md), through benchmarks/figure_blocks.py.
 """
 import argparse
 import glob
@@ -31,10 +20,28 @@ import sys
 import time
 
 import numpy as np
+from figure_blocks import conditions, figure, publish, table
 
 from toon25d.core import euler_to_matrix, model_precompute, parse_model, read_model
 
 HERE = os.path.dirname(os.path.abspath(__file__))
+
+
+def figures_block(result: dict) -> str:
+    """The docs' block ``bench:solve`` of one run: a table of figure, measured, goal, then the conditions."""
+    per_view = lambda s, n: figure(s / n * 1e6, "us")
+    rows = [("solver precompute (what does not depend on the view)", figure(result["precompute_s"] * 1e3, "ms"), ""),
+            (f"solver, {result['default_grid_views']:,} default-grid views",
+             f"{figure(result['default_grid_s'], 's')} ({per_view(result['default_grid_s'], result['default_grid_views'])}"
+             " a view)", "(part of the bake)"),
+            (f"solver, {result['full_grid_views']:,} full-grid views, streamed",
+             f"{figure(result['full_grid_s'], 's')} ({per_view(result['full_grid_s'], result['full_grid_views'])} a view)",
+             "(part of the bake)"),
+            ("one view at a time", f"{figure(result['one_view_at_a_time_s_per_view'] * 1e3, 'ms')} a view: the"
+             f" vectorized solve is {result['vectorized_speedup']:.0f}x faster", "")]
+    model = f"{result['model']} ({result['parts']} parts, {result['key_views']} key views, {result['triangles']:,} triangles)"
+    return "\n".join([table(("figure", "measured", "goal"), rows), "",
+                      conditions(result.get("load_average"), model)])
 
 
 def grid_rotations(step=10.0, roll=False):
@@ -103,6 +110,7 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("model", nargs="?")
     ap.add_argument("--json", action="store_true")
+    ap.add_argument("--write-docs", action="store_true", help="write the figures into the docs' block")
     args = ap.parse_args()
     model = read_model(args.model) if args.model else (largest_sample() or synthetic_model())
     tris = sum(len(p.triangles) for p in model.parts)
@@ -122,7 +130,11 @@ def main():
         "full_grid_views": len(full), "full_grid_s": t_full,
         "one_view_at_a_time_s_per_view": per_view_loop,
         "vectorized_speedup": per_view_loop / (t_default / len(default)),
+        "load_average": os.getloadavg()[0],
     }
+    if args.write_docs:
+        print(f"bench:solve written to {', '.join(publish('solve', figures_block(result))) or 'no file (unchanged)'}",
+              file=sys.stderr)
     if args.json:
         print(json.dumps(result, indent=2))
     else:
