@@ -13,6 +13,8 @@ The package root is the library's public face; the layers are subpackages:
 
 Names here load their layer on first use, so ``import toon25d.runtime`` stays solver-free.
 """
+import importlib
+
 __version__ = "0.1.0"
 
 # Public names and the modules that hold them, imported on first use (PEP 562).
@@ -27,8 +29,6 @@ _LAZY = {
 
 def __getattr__(name):
     if name in _LAZY:
-        import importlib  # here, not at the top: only a lazy name's first use needs it
-
         module, attribute = _LAZY[name]
         value = getattr(importlib.import_module(module), attribute)
         globals()[name] = value

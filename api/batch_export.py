@@ -124,7 +124,7 @@ def _attempt(job, model=None, progress=None, outline_distance=None):
         return ExportOutcome(False, reason=e.reason)
     except InputError as e:
         return ExportOutcome(False, reason=str(e))
-    except Exception as e:
+    except Exception as e:  # noqa: BLE001  one model's bug must not hide what happened to the others
         traceback.print_exc()
         return ExportOutcome(False, reason=f"internal error ({type(e).__name__}: {e})")
     report.source = job.source

@@ -3,7 +3,8 @@ import os
 
 from toon25d.exporter import export_bytes
 from toon25d.runtime import Character, load_bytes, load_character
-from toon25d.source_files import is_source, read_source
+from toon25d.file_names import is_source
+from toon25d.source_files import read_source
 
 
 def open_character(path: "str | os.PathLike") -> Character:

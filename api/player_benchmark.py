@@ -81,7 +81,9 @@ def bench_file(character, model_path=None, size=(512, 512), samples=0, bursts=12
 
 def report_lines(r):
     """The figures as a small table, one line each, with the goal and whether it is met."""
-    ok = lambda m: "n/a" if m is None else ("ok" if m else "MISSED")
+    def ok(met):
+        return "n/a" if met is None else ("ok" if met else "MISSED")
+
     w, h = r["size"]
     lines = [
         f"{r['model']}: {r['parts']} parts, {r['triangles']} triangles, {r['vertices']} vertices, "

@@ -29,7 +29,8 @@ from toon25d.runtime import LoadError, load_bytes
 from toon25d.runtime.atomic_files import WriteError, write_atomic
 from toon25d.runtime.glb_container import MAX_FILE_BYTES, NotARegularFile, read_regular
 from toon25d.runtime.preview_page import page_html, side_script
-from toon25d.source_files import is_source, read_source
+from toon25d.file_names import is_source, model_stem
+from toon25d.source_files import read_source
 from toon25d.source_watcher import SourceWatcher
 
 DEFAULT_PORT = 8725
@@ -113,15 +114,6 @@ def glb_of(path):
     return Glb(data, character.name, character.part_count)
 
 
-def stem(path):
-    """``parade`` of ``parade.toon.json``, ``parade.svg``, ``parade.glb`` or ``parade.html``."""
-    name = os.path.basename(os.fspath(path))
-    for suffix in (".toon.json", ".json", ".svg", ".glb", ".html", ".htm"):
-        if name.lower().endswith(suffix):
-            return name[:-len(suffix)] or name
-    return name
-
-
 # ---- writing a page -------------------------------------------------------------------------
 
 def write_page(glb, output, embed=False, view=(0.0, 0.0, 0.0), mode="smooth", time_=0.0, source=None):
@@ -134,7 +126,7 @@ def write_page(glb, output, embed=False, view=(0.0, 0.0, 0.0), mode="smooth", ti
     """
     check_output_folder(output)
     folder = os.path.dirname(os.path.abspath(output))
-    base = stem(output)
+    base = model_stem(output)
     glb_name, script_name = f"{base}.glb", f"{base}.glb.js"
     if embed:
         html = page_html(glb.name, glb_name, glb=glb.data, view=view, mode=mode, time=time_)
@@ -375,7 +367,7 @@ def serve(path, port=DEFAULT_PORT, view=(0.0, 0.0, 0.0), mode="smooth", time_=0.
     if is_source(path):
         print(f"exporting {path} ...", file=log, flush=True)
     first = watcher.load_now()
-    state = ServedState(first, f"{stem(path)}.glb", view, mode, time_)
+    state = ServedState(first, f"{model_stem(path)}.glb", view, mode, time_)
     try:
         server = PreviewServer(state, port)
     except OSError as e:

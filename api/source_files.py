@@ -7,23 +7,12 @@ per line; an import's warnings and notes go to a log function (by default printe
 import os
 import sys
 
-from toon25d.authoring import DrawingError, import_drawing
 from toon25d.core import ModelError, read_model
 from toon25d.errors import InputError
+from toon25d.file_names import is_drawing
 
 # How the importer marks a warning that is only a note (`print_warnings`).
 NOTE = "note: "
-
-
-def is_drawing(path):
-    """Whether a path names an SVG drawing (imported before use)."""
-    return os.fspath(path).lower().endswith(".svg")
-
-
-def is_source(path):
-    """Whether a path names a source model or a drawing, rather than a `.glb`."""
-    p = os.fspath(path).lower()
-    return p.endswith(".json") or p.endswith(".svg")
 
 
 def read_source(path, import_options=None):
@@ -65,6 +54,10 @@ def read_source_and_distance(path, import_options=None):
     if not os.path.exists(path):
         raise InputError(f"{path}: no such file")
     if is_drawing(path):
+        # The SVG stack (svgelements, lxml, shapely) loads only when a drawing is read: the command
+        # line imports this module to build its parser.
+        from toon25d.authoring import DrawingError, import_drawing  # noqa: PLC0415
+
         try:
             result = import_drawing(path, import_options)
         except DrawingError as e:

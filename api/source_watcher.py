@@ -14,7 +14,10 @@ import sys
 import threading
 import time
 
+from toon25d.core import ModelError
 from toon25d.core.read_model import file_kind
+from toon25d.exporter import WriteError
+from toon25d.runtime import LoadError, RenderError
 from toon25d.errors import InputError
 from toon25d.open_character import open_character
 
@@ -68,10 +71,6 @@ def _problems(message, path):
 
 def _load_lines(load, path):
     """``load(path)``: the new character, or the error's lines."""
-    from toon25d.core import ModelError
-    from toon25d.exporter import WriteError
-    from toon25d.runtime import LoadError, RenderError
-
     try:
         return load(path)
     except ModelError as e:

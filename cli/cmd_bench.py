@@ -1,4 +1,5 @@
-"""`toon25d bench FILE [--json]`: how fast the player plays a file, against the player's quality bars (300 FPS, 80% of static, 50 us, 100x the solver).
+"""`toon25d bench FILE [--json]`: how fast the player plays a file, against the player's quality
+bars (300 FPS, 80% of static, 50 us, 100x the solver).
 
 Offscreen at 512x512 (EGL; Mesa llvmpipe on the project machine): the player's
 frames per second (each frame a new view of a turntable in smooth mode: the
@@ -19,10 +20,7 @@ import sys
 
 from toon25d.cli.argtypes import image_size
 from toon25d.cli.errors import UserError
-from toon25d.cli.inputs import open_named_file
-from toon25d.player_benchmark import bench_file, report_lines
-from toon25d.runtime import RenderError
-from toon25d.source_files import is_source
+from toon25d.file_names import is_source
 
 def add_parser(sub):
     p = sub.add_parser("bench", help="benchmark the player on a file (FPS, static limit, update cost, vs the solver)",
@@ -39,6 +37,10 @@ def add_parser(sub):
 
 
 def run(args):
+    from toon25d.cli.inputs import open_named_file
+    from toon25d.player_benchmark import bench_file, report_lines
+    from toon25d.runtime import RenderError
+
     if args.bursts < 1 or args.frames < 1:
         raise UserError("--bursts and --frames must be at least 1")
     model = args.model or (args.file if is_source(args.file) else None)

@@ -64,15 +64,16 @@ def open_session(path):
         raise UserError(f"{path}: no such file")
     if path.lower().endswith(".svg"):
         from toon25d.authoring import DrawingError, import_drawing
+        from toon25d.cli.advice import advised
         from toon25d.source_files import print_warnings
 
         try:
             result = import_drawing(path)
         except DrawingError as e:
             # What the import saw before it failed may be the cause: print it first.
-            print_warnings(e.warnings, f"toon25d edit: {path}: ")
-            raise UserError(str(e)) from None
-        print_warnings(result.warnings, f"toon25d edit: {path}: ")
+            print_warnings([advised(w) for w in e.warnings], f"toon25d edit: {path}: ")
+            raise UserError("\n".join(str(advised(p)) for p in e.problems)) from None
+        print_warnings([advised(w) for w in result.warnings], f"toon25d edit: {path}: ")
         document = result.document
     else:
         try:

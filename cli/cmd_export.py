@@ -27,20 +27,15 @@ import difflib
 import os
 import sys
 
-from tqdm import tqdm
-
-from toon25d.batch_export import ExportJob, export_batch, remove_stale_temporaries_of
 from toon25d.cli.argtypes import positive_number, whole_number
 from toon25d.cli.errors import Terminated, UserError
 from toon25d.cli.output_paths import check_not_inputs
-from toon25d.errors import InputError
-from toon25d.exporter import BakeOptions, ExportOptions, GlbOptions, GridOptions, MorphBasisOptions
-from toon25d.exporter.grid_refine import RefineOptions
-from toon25d.exporter.view_grid import GridOptionError
-from toon25d.source_files import read_source_and_distance
+from toon25d.file_names import model_stem
 
 
 def _step(text):
+    from toon25d.exporter import GridOptions
+    from toon25d.exporter.view_grid import GridOptionError
     try:
         value = float(text)
     except ValueError:
@@ -153,6 +148,8 @@ def add_parser(sub):
 def export_options(args, part_names=None):
     """The library options for parsed arguments; `part_names`: the model's, to keep only its own
     per-part hide thresholds (a batch may name parts that only some of its models have)."""
+    from toon25d.exporter import BakeOptions, ExportOptions, GlbOptions, GridOptions, MorphBasisOptions
+    from toon25d.exporter.grid_refine import RefineOptions
     every = [alpha for name, alpha in args.hide_threshold if name is None]
     parts = tuple((name, alpha) for name, alpha in args.hide_threshold
                   if name is not None and (part_names is None or name in part_names))
@@ -176,11 +173,7 @@ def _check_hide_parts(args, models):
 
 def output_name(path):
     """``samples/mouse.toon.json`` -> ``mouse.glb``."""
-    base = os.path.basename(path)
-    for suffix in (".toon.json", ".json", ".svg"):
-        if base.endswith(suffix) and len(base) > len(suffix):
-            return base[: -len(suffix)] + ".glb"
-    return base + ".glb"
+    return model_stem(path) + ".glb"
 
 
 def plan_outputs(models, output):
@@ -216,6 +209,7 @@ def _check_writable(folder):
 
 def _remove_stale_temporaries(outputs):
     """Remove what hard-killed writes left in the output folders, and say so."""
+    from toon25d.batch_export import remove_stale_temporaries_of
     _tell_removed(remove_stale_temporaries_of(outputs))
 
 
@@ -234,6 +228,7 @@ class _Outcomes:
         self.status = [None] * len(sources)
 
     def told(self, k, outcome):
+        from tqdm import tqdm
         self.status[k] = "written" if outcome.written else "failed"
         if outcome.written:
             tqdm.write(export_summary(outcome.report, outcome.outline_distance), file=sys.stdout)
@@ -269,6 +264,10 @@ class _Outcomes:
 
 
 def run(args):
+    from toon25d.batch_export import ExportJob, export_batch
+    from toon25d.errors import InputError
+    from toon25d.source_files import read_source_and_distance
+
     outputs = plan_outputs(args.models, args.output)
     check_not_inputs(outputs, args.models)
     # Validate everything first: an invalid model means nothing is written at all.

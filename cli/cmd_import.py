@@ -50,6 +50,7 @@ def run(args):
     from toon25d.cli.atomic_text import check_output_folder, write_bytes_atomically
     from toon25d.authoring import DrawingError, import_drawing
     from toon25d.authoring.boundary_loops import LoopLimitError
+    from toon25d.cli.advice import advised
     from toon25d.source_files import print_warnings
 
     if not args.output.endswith(".json"):
@@ -60,9 +61,9 @@ def run(args):
     except DrawingError as e:
         # What was found before the import stopped helps as much as when it succeeds (a spin warning
         # names the view whose match then failed).
-        print_warnings(e.warnings, "toon25d import: ")
+        print_warnings([advised(w) for w in e.warnings], "toon25d import: ")
         for problem in e.problems:
-            print(problem, file=sys.stderr)
+            print(advised(problem), file=sys.stderr)
         raise UserError(f"{len(e.problems)} problem{'s' if len(e.problems) != 1 else ''} in {args.drawing}; "
                         "nothing written") from None
     except LoopLimitError as e:
@@ -70,7 +71,7 @@ def run(args):
         raise UserError(f"{args.drawing}: {e}; nothing written") from None
     except OSError as e:
         raise UserError(f"{args.drawing}: {e.strerror or e}") from None
-    print_warnings(result.warnings, "toon25d import: ")
+    print_warnings([advised(w) for w in result.warnings], "toon25d import: ")
     for line in left_out_notes(result.inferred):
         print(f"toon25d import: note: {line}", file=sys.stderr)
     write_bytes_atomically(args.output, document_json(result.document).encode("utf-8"))

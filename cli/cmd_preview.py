@@ -14,8 +14,9 @@ import sys
 from toon25d.cli.argtypes import add_time_and_mode, positive_number, view_angles, whole_number
 from toon25d.cli.errors import UserError
 from toon25d.cli.output_paths import check_not_inputs, make_output_folder
-from toon25d.preview_server import DEFAULT_PORT, PortUnavailable, glb_of, serve, write_page
-from toon25d.source_files import is_source
+from toon25d.file_names import is_source
+
+DEFAULT_PORT = 8725  # toon25d.preview_server.DEFAULT_PORT, without loading the server to build the parser
 
 # ---- the command --------------------------------------------------------------------------------
 
@@ -43,6 +44,8 @@ def add_parser(sub):
 
 
 def run(args):
+    from toon25d.preview_server import PortUnavailable, glb_of, serve, write_page
+
     if args.serve:
         if args.embed:
             raise UserError("--embed is for -o (a served page always reads the .glb from the server)")
@@ -66,5 +69,6 @@ def run(args):
     if args.embed:
         print(f"{paths[0]}: {glb.name} ({glb.part_count} parts), the .glb embedded, {size / 1e6:.2f} MB")
     else:
-        print(f"{paths[0]}: {glb.name} ({glb.part_count} parts), beside it {', '.join(os.path.basename(p) for p in paths[1:]) or 'the .glb itself'}")
+        beside = ", ".join(os.path.basename(p) for p in paths[1:]) or "the .glb itself"
+        print(f"{paths[0]}: {glb.name} ({glb.part_count} parts), beside it {beside}")
     return 0

@@ -20,7 +20,8 @@ def add_parser(sub):
                    help="view rotation as Euler angles in degrees (use --view=-90,0,0 for negative yaw)")
     p.add_argument("--time", type=float, default=0.0, help="time, for models with poses (default 0)")
     p.add_argument("--limited", nargs="?", const=10.0, type=float, default=None, metavar="STEP",
-                   help="snap yaw, pitch and roll to multiples of STEP degrees first (default 10: the paper's limited-style camera)")
+                   help="snap yaw, pitch and roll to multiples of STEP degrees first "
+                        "(default 10: the paper's limited-style camera)")
     p.add_argument("--weights", choices=WEIGHT_METHODS, default="frobenius", help="view weight scheme (default: eq. 3)")
     p.add_argument("--anchors", choices=ANCHOR_METHODS, default="distorted", help="anchor scheme (default: eq. 4)")
     p.add_argument("--shapes", choices=SHAPE_METHODS, default="arap", help="shape blending (default: ARAP, eq. 5)")

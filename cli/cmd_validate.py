@@ -21,5 +21,6 @@ def run(args):
                 print(f"{path}: {problem}")
             continue
         views = sum(len(p.views) for p in model.poses)
-        print(f"{path}: ok ({len(model.parts)} parts, {views} key views, {len(model.poses)} pose{'s' if len(model.poses) != 1 else ''})", file=sys.stderr)
+        poses = f"{len(model.poses)} pose{'s' if len(model.poses) != 1 else ''}"
+        print(f"{path}: ok ({len(model.parts)} parts, {views} key views, {poses})", file=sys.stderr)
     return 1 if bad else 0

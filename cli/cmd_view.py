@@ -1,7 +1,8 @@
 """`toon25d view FILE`: the interactive viewer (a pyglet window).
 
 FILE is a `.glb` from ``toon25d export``, a source model (``*.toon.json``) or an SVG drawing,
-which is baked in memory first (the player itself only ever reads the file's bytes). Drag to turn, shift-drag to roll, 1-6 for the six named views,
+which is baked in memory first (the player itself only ever reads the file's bytes). Drag to
+turn, shift-drag to roll, 1-6 for the six named views,
 K for the key views, L for limited / smooth, space to play poses, T for a
 turntable, R to reset, S for a screenshot, H for the HUD; see docs/player.md.
 With --watch it reloads FILE whenever the file is saved (a drawing is imported
@@ -12,10 +13,8 @@ import os
 import sys
 
 from toon25d.cli.errors import UserError
-from toon25d.cli.inputs import open_named_file
-from toon25d.source_files import is_source
 from toon25d.cli.output_paths import check_not_inputs
-from toon25d.source_watcher import SourceWatcher
+from toon25d.file_names import is_source
 
 
 def add_parser(sub):
@@ -41,6 +40,9 @@ def add_parser(sub):
 
 
 def run(args):
+    from toon25d.cli.inputs import open_named_file
+    from toon25d.source_watcher import SourceWatcher
+
     if not os.path.isdir(args.screenshot_dir):
         raise UserError(f"--screenshot-dir {args.screenshot_dir}: no such folder")
     if args.trace is not None:  # (appended to, line by line)

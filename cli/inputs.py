@@ -11,7 +11,7 @@ from toon25d.errors import InputError
 from toon25d.exporter import WriteError
 from toon25d.open_character import open_character
 from toon25d.runtime import LoadError
-from toon25d.source_files import is_source
+from toon25d.file_names import is_source
 
 
 def open_named_file(path, quiet=False):

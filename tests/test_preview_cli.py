@@ -16,7 +16,7 @@ import pytest
 
 from factory import two_view_doc
 from sample_files import pack_glb, sample_glb, split_glb
-from toon25d.preview_server import stem
+from toon25d.file_names import model_stem as stem
 from toon25d.exporter import export_bytes
 from toon25d.source_files import read_source
 from toon25d.runtime import load_bytes
