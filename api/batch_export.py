@@ -73,7 +73,8 @@ class ExportOutcome:
 
 
 def export_batch(jobs: Sequence[ExportJob], on_outcome: Callable[[int, ExportOutcome], None], workers: int = 1,
-                 models=None, outline_distances=None, show_progress: bool = False) -> list:
+                 models: Optional[Sequence] = None, outline_distances: Optional[Sequence[Optional[float]]] = None,
+                 show_progress: bool = False) -> list:
     """Export every job, telling ``on_outcome(k, outcome)`` for each in job order.
 
     Parameters

@@ -10,16 +10,17 @@ fraction the median of the back-to-back pairs.
 """
 import os
 import time
+from typing import Optional, Sequence
 
 from toon25d.core import ModelError, euler_to_matrix, model_precompute, read_model
 from toon25d.errors import InputError
-from toon25d.runtime import Offscreen, Player, bench
+from toon25d.runtime import Character, Offscreen, Player, bench
 
 # The player's quality bars.
 GOALS = {"fps": 300.0, "static_fraction": 0.80, "update_us": 50.0, "solver_ratio": 100.0}
 
 
-def solver_cost(model_path, views, repeats=3):
+def solver_cost(model_path: str, views: Sequence[tuple], repeats: int = 3) -> float:
     """Microseconds to solve one view with the core solver (one view per call, as a per-frame player would)."""
     try:
         model = read_model(model_path)
@@ -37,7 +38,8 @@ def solver_cost(model_path, views, repeats=3):
     return best
 
 
-def bench_file(character, model_path=None, size=(512, 512), samples=0, bursts=12, frames=60):
+def bench_file(character: Character, model_path: Optional[str] = None, size: tuple = (512, 512), samples: int = 0,
+               bursts: int = 12, frames: int = 60) -> dict:
     """Every figure for one loaded file (a `Character`), as a dict (see `report_lines` for what they
     mean); `model_path`, its source model, for the cost of solving instead. Raises
     `toon25d.runtime.RenderError` where no GL context can be made."""
@@ -79,7 +81,7 @@ def bench_file(character, model_path=None, size=(512, 512), samples=0, bursts=12
     return result
 
 
-def report_lines(r):
+def report_lines(r: dict) -> list:
     """The figures as a small table, one line each, with the goal and whether it is met."""
     def ok(met):
         return "n/a" if met is None else ("ok" if met else "MISSED")

@@ -22,6 +22,7 @@ import threading
 import time
 import urllib.parse
 from dataclasses import dataclass
+from typing import Optional, TextIO
 
 from toon25d.errors import InputError
 from toon25d.exporter import export_bytes
@@ -47,19 +48,19 @@ class PortUnavailable(OSError):
 
     code = "port-unavailable"
 
-    def __init__(self, port, reason):
+    def __init__(self, port: int, reason: str):
         super().__init__(f"cannot serve on 127.0.0.1:{port}: {reason}")
         self.port, self.reason = port, reason
 
 
-def check_output_folder(path):
+def check_output_folder(path: str) -> None:
     """Raise `InputError` unless the output's folder exists."""
     folder = os.path.dirname(os.path.abspath(path))
     if not os.path.isdir(folder):
         raise InputError(f"cannot write {path}: no folder {folder}")
 
 
-def write_bytes_atomically(path, data):
+def write_bytes_atomically(path: str, data: bytes) -> None:
     """Write bytes atomically (`toon25d.runtime.atomic_files.write_atomic`); a failure becomes
     `InputError` with the writer's reason."""
     try:
@@ -77,7 +78,7 @@ class Glb:
     part_count: int
 
 
-def glb_of(path):
+def glb_of(path: "str | os.PathLike") -> "Glb":
     """The `Glb` of FILE: a `.glb` read and checked by the runtime's loader, or a source model or
     drawing read (`toon25d.source_files.read_source`) and exported in memory.
 
@@ -116,7 +117,8 @@ def glb_of(path):
 
 # ---- writing a page -------------------------------------------------------------------------
 
-def write_page(glb, output, embed=False, view=(0.0, 0.0, 0.0), mode="smooth", time_=0.0, source=None):
+def write_page(glb: "Glb", output: str, embed: bool = False, view: tuple = (0.0, 0.0, 0.0), mode: str = "smooth",
+               time_: float = 0.0, source: Optional[str] = None) -> list:
     """Write the page (and, unless embedded, the `.glb` and its ``.glb.js`` beside it), atomically.
 
     Returns
@@ -151,27 +153,27 @@ def write_page(glb, output, embed=False, view=(0.0, 0.0, 0.0), mode="smooth", ti
 class ServedState:
     """What the server hands out: the last good version of FILE, its number, the last error."""
 
-    def __init__(self, glb, glb_name, view, mode, time_):
+    def __init__(self, glb: "Glb", glb_name: str, view: tuple, mode: str, time_: float):
         self.lock = threading.Lock()
         self.glb, self.version, self.error = glb, 1, None
         self.glb_name, self.view, self.mode, self.time = glb_name, view, mode, time_
         self._page = None
 
-    def update(self, result):
+    def update(self, result: "Glb | list") -> None:
         with self.lock:
             if isinstance(result, Glb):
                 self.glb, self.version, self.error, self._page = result, self.version + 1, None, None
             else:
                 self.error = result
 
-    def page(self):
+    def page(self) -> bytes:
         with self.lock:
             if self._page is None:
                 self._page = page_html(self.glb.name, self.glb_name, serve_version=self.version, view=self.view,
                                        mode=self.mode, time=self.time).encode("utf-8")
             return self._page
 
-    def snapshot(self):
+    def snapshot(self) -> tuple:
         with self.lock:
             return self.glb, self.version, self.error
 
@@ -229,8 +231,8 @@ class PreviewServer:
         The port cannot be bound.
     """
 
-    def __init__(self, state, port, head_seconds=HEAD_SECONDS, send_seconds=SEND_SECONDS,
-                 max_connections=MAX_CONNECTIONS):
+    def __init__(self, state: ServedState, port: int, head_seconds: float = HEAD_SECONDS, send_seconds: float = SEND_SECONDS,
+                 max_connections: int = MAX_CONNECTIONS):
         self.state = state
         self.head_seconds, self.send_seconds, self.max_connections = head_seconds, send_seconds, max_connections
         self._open = {}  # the connections' tasks (the values unused), oldest first
@@ -244,10 +246,10 @@ class PreviewServer:
         self.port = self._server.sockets[0].getsockname()[1]
         self._thread = threading.Thread(target=self.loop.run_forever, name="toon25d-preview-server", daemon=True)
 
-    def start(self):
+    def start(self) -> None:
         self._thread.start()
 
-    def close(self):
+    def close(self) -> None:
         """Stop serving: close the listening socket and every connection, end the thread."""
         if self.loop.is_closed():
             return
@@ -351,7 +353,8 @@ class PreviewServer:
             pass
 
 
-def serve(path, port=DEFAULT_PORT, view=(0.0, 0.0, 0.0), mode="smooth", time_=0.0, seconds=None, log=None):
+def serve(path: str, port: int = DEFAULT_PORT, view: tuple = (0.0, 0.0, 0.0), mode: str = "smooth", time_: float = 0.0,
+          seconds: Optional[float] = None, log: Optional[TextIO] = None) -> int:
     """Serve FILE's page on 127.0.0.1:`port` until Ctrl+C (or `seconds`), reloading FILE on every save.
 
     The first version is loaded here (an error raises `toon25d.errors.InputError`, a port that

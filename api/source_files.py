@@ -6,16 +6,20 @@ per line; an import's warnings and notes go to a log function (by default printe
 """
 import os
 import sys
+from typing import TYPE_CHECKING, Iterable
 
-from toon25d.core import ModelError, read_model
+from toon25d.core import Model, ModelError, read_model
 from toon25d.errors import InputError
 from toon25d.file_names import is_drawing
+
+if TYPE_CHECKING:  # the SVG stack loads only when a drawing is read (see read_source_and_distance)
+    from toon25d.authoring import ImportOptions
 
 # How the importer marks a warning that is only a note (`print_warnings`).
 NOTE = "note: "
 
 
-def read_source(path, import_options=None):
+def read_source(path: "str | os.PathLike", import_options: "ImportOptions | None" = None) -> Model:
     """The validated `Model` of a ``*.toon.json`` file or an SVG drawing.
 
     Parameters
@@ -36,7 +40,8 @@ def read_source(path, import_options=None):
     return read_source_and_distance(path, import_options)[0]
 
 
-def read_source_and_distance(path, import_options=None):
+def read_source_and_distance(path: "str | os.PathLike",
+                             import_options: "ImportOptions | None" = None) -> "tuple[Model, float | None]":
     """`read_source`, and for a drawing how far its meshes stray from the drawn outlines.
 
     Returns
@@ -71,7 +76,7 @@ def read_source_and_distance(path, import_options=None):
         raise InputError("\n".join(f"{path}: {p}" for p in e.problems)) from None
 
 
-def print_warnings(warnings, prefix):
+def print_warnings(warnings: Iterable[str], prefix: str) -> None:
     """Print an import's warnings to stderr, each once, then its notes.
 
     The importer gives a note (what it did on its own, nothing to fix: a view made mirrored, a

@@ -13,6 +13,7 @@ import stat
 import sys
 import threading
 import time
+from typing import Callable, Optional, TextIO
 
 from toon25d.core import ModelError
 from toon25d.core.read_model import file_kind
@@ -36,7 +37,7 @@ def _signature(path):
     return (st.st_mtime_ns, st.st_size, st.st_ino)
 
 
-def file_problem(path):
+def file_problem(path: str) -> Optional[str]:
     """Why FILE is not loaded, seen from its stat alone (nothing is opened), or None.
 
     A FIFO would block the load's open, a device such as /dev/zero never ends, and a file over
@@ -118,8 +119,9 @@ class SourceWatcher:
         Seconds a background load may run before it is stopped and reported.
     """
 
-    def __init__(self, path, load=None, stable=STABLE_SECONDS, clock=time.monotonic, background=True, log=None,
-                 deadline=LOAD_SECONDS):
+    def __init__(self, path: "str | os.PathLike", load: Optional[Callable] = None, stable: float = STABLE_SECONDS,
+                 clock: Callable[[], float] = time.monotonic, background: bool = True, log: Optional[TextIO] = None,
+                 deadline: float = LOAD_SECONDS):
         self.path = os.fspath(path)
         self.name = os.path.basename(self.path)
         self.load = load or open_character
@@ -135,7 +137,7 @@ class SourceWatcher:
         self.reloads = 0
         self.errors = 0
 
-    def load_now(self):
+    def load_now(self) -> object:
         """Load FILE once, now (the first model of the window); errors raise `InputError`."""
         sig = _signature(self.path)
         problem = file_problem(self.path)
@@ -152,7 +154,7 @@ class SourceWatcher:
         """The new character, or the error's lines."""
         return _load_lines(self.load, self.path)
 
-    def poll(self):
+    def poll(self) -> object:
         """None (nothing new), a new `Character`, or an error message (``NAME: problem`` lines)."""
         job = self._job
         if job is not None:
@@ -229,7 +231,7 @@ class SourceWatcher:
         print(f"reloaded {self.path} ({result.part_count} parts)", file=log, flush=True)
         return result
 
-    def close(self):
+    def close(self) -> None:
         """Stop a load in progress and the loader process (a thread's load is abandoned: it is a
         daemon and ends on its own)."""
         self._job = None
