@@ -3,14 +3,20 @@
 One module per idea, each operation with an options dataclass of full defaults:
 
 - `view_grid`   the grid of view rotations (`GridOptions`)
+- `grid_refine` extra grid nodes where smooth mode needs them (`RefineOptions`)
+- `turns`       each part's rigid turn per cell, and its shapes with it taken out
 - `morph_basis` key-view targets, PCA correctives, cell weights (`MorphBasisOptions`)
 - `layering`    depth -> node z (`LayeringOptions`)
+- `bake_limits` what a bake would need, checked before it allocates (`BakeLimitError`)
 - `bake`        every cell solved, the file's values and fidelity (`BakeOptions`)
-- `write_glb`   the glTF layout (`GlbOptions`); `grid_extension` its root extension
+- `fidelity`    how far the file's values are from the exact solver, over every cell
+- `between_cells` how far smooth mode is from the exact solver between the cells
+- `write_glb`   the glTF layout (`GlbOptions`); `grid_extension` its root extension,
+  `gltf_buffer` its binary buffer
 - `export`      read + bake + write atomically (`ExportOptions`, `export_model`)
 - `gltf_validator` the Khronos glTF-Validator through Node
 """
-from .atomic_write import WriteError, write_atomic
+from toon25d.runtime.atomic_files import WriteError, write_atomic
 from .bake import Bake, BakeOptions, bake
 from .export import ExportOptions, ExportReport, export_bytes, export_model
 from .gltf_validator import ValidatorUnavailable, validate_glb

@@ -1,6 +1,6 @@
 """grid_extension: the root extension `TOON25D_view_grid` (docs/file-format.md section 4).
 
-Its JSON schema is `TOON25D_view_grid.schema.json` next to this file; `tests/test_export_schema.py`
+Its JSON schema is `TOON25D_view_grid.schema.json` next to this file; `tests/test_export_file.py`
 checks every exported file against it.
 """
 import json

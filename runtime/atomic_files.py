@@ -1,15 +1,16 @@
 """atomic_files: toon25d's one atomic writer: a file appears whole or not at all.
 
-The files of export, import, export-svg, edit, preview, render and the viewer's screenshots go
-through `write_atomic` (sheet, paper and godot-addon still have writers of their own): the bytes go to a temporary file in the target's own folder
+The files of every command (export, import, export-svg, edit, preview, render, sheet, paper,
+godot-addon) and the viewer's screenshots go through `write_atomic`: the bytes go to a temporary
+file in the target's own folder
 (same filesystem, so the rename is atomic), are flushed and fsynced, and `os.replace` puts the file
 in place. On any exception, KeyboardInterrupt included (and SIGTERM, which the command line turns
 into an exception), the temporary file is removed and the target is left as it was: absent, or its
 previous version. The bytes are the caller's, exactly.
 
 The module lives in `toon25d.runtime` because the runtime may import nothing of `toon25d.core` or
-`toon25d.exporter`, while both of those, and the command line, may import the runtime;
-`toon25d.exporter.atomic_write` re-exports it.
+`toon25d.exporter`, while both of those, and the command line, may import the runtime; every
+layer writes its files through `write_atomic` (`toon25d.exporter` exports it with `WriteError`).
 
 Temporary files
 ---------------
