@@ -177,18 +177,38 @@ class PartBake:
 
     Attributes
     ----------
+    name : str
+        The source part's name.
     rest : (n, 2) float32
         The mesh's POSITION: the base view's shape turned back, plus the correctives' offset.
     triangles : (F, 3) int array
     targets : (T, n, 2) float32
         Key views (K of them), then correctives.
+    target_names : list of str
+        One per target: the key views' names, then ``corrective.M``.
+    key_targets : int
+        K, the key-view targets at the front of `targets`.
+    correctives : int
+        The corrective targets after them (T - K).
     weights : list, per pose, of (N, T) float32
         In [0, 1]: eq. 3's view weights for the key targets, then the correctives'.
-    target_names : list of str
-    weights : list, per pose, of (N, T) float32
     base_weights : (T,) float32
+        The mesh's default weights (glTF ``mesh.weights``): the base view's shape, in [0, 1].
+    color_varies : bool
+        The part's color changes from cell to cell, so the file animates it.
+    translucent : bool
+        Where the part shows, its alpha (or a vertex color's) is under 1 somewhere: it is blended.
+    depth_bias : float
+        The source part's depth bias, scene units.
+    anchors3d : list, per pose, of [x, y, z]
+        The part's 3D anchor (eq. 1, 2), scene units.
+    distortions : list, per pose then key view, of [x, y]
+        Each key view's 2D distortion of the anchor (eq. 4), scene units.
     fidelity : dict
         maxError, meanError, keyOnlyMaxError (fractions of the model height), met.
+    radius : float
+        The largest distance of a vertex from the part's node over the cells, scene units (the
+        camera frames it).
     vertex_colors : (n, 4) array or None
         sRGB, straight alpha: the source part's per-vertex colors (a gradient), or None.
     """
