@@ -1,8 +1,10 @@
-"""Writing a command's output file atomically, through toon25d's one atomic writer
-(`toon25d.runtime.atomic_files`: a temporary file in the same folder, then a rename)."""
+"""A command's output file written through toon25d's one atomic writer
+(`toon25d.runtime.atomic_files.write_atomic`: a temporary file in the same folder, then a
+rename), its failure shown as a `UserError`."""
 import os
 
 from toon25d.cli.errors import UserError
+from toon25d.runtime.atomic_files import WriteError, write_atomic
 
 
 def check_output_folder(path):
@@ -12,11 +14,10 @@ def check_output_folder(path):
         raise UserError(f"cannot write {path}: no folder {folder}")
 
 
-def write_bytes_atomically(path, data):
-    """Write bytes atomically; errors become UserError (without the writer's operation name)."""
-    from toon25d.runtime.atomic_files import WriteError, write_atomic
-
+def write_bytes_atomically(path, data, name_the_file=False):
+    """Write bytes atomically; errors become UserError (the writer's reason, after ``cannot write
+    PATH: `` when `name_the_file`)."""
     try:
         write_atomic(path, data)
     except WriteError as e:
-        raise UserError(e.reason) from None
+        raise UserError(f"cannot write {path}: {e.reason}" if name_the_file else e.reason) from None

@@ -12,7 +12,8 @@ import re
 import sys
 from pathlib import Path
 
-from .errors import UserError
+from toon25d.cli.atomic_text import write_bytes_atomically
+from toon25d.cli.errors import UserError
 
 ADDON = "toon25d"
 PLUGIN_CFG = f"res://addons/{ADDON}/plugin.cfg"
@@ -49,16 +50,6 @@ def add_parser(sub):
     p.add_argument("--force", action="store_true", help="replace addon files that differ from this version's")
     p.add_argument("--enable", action="store_true", help="also enable the plugin in project.godot")
     p.set_defaults(run=run)
-
-
-def _write_atomic(path, data):
-    """Bytes to `path`, whole or not at all (the project's one atomic writer)."""
-    from toon25d.runtime.atomic_files import WriteError, write_atomic
-
-    try:
-        write_atomic(path, data)
-    except WriteError as e:
-        raise UserError(f"cannot write {path}: {e.reason}") from None
 
 
 _SECTION = re.compile(r"^\[(?P<name>[^\]]+)\]\s*$")
@@ -139,10 +130,10 @@ def run(args):
             replaced += 1
         else:
             added += 1
-        _write_atomic(target, data)
+        write_bytes_atomically(target, data, name_the_file=True)
     print(f"toon25d addon in {dest}: {added} added, {replaced} replaced, {same} unchanged")
     if args.enable and new_config is not None:
-        _write_atomic(config, new_config.encode("utf-8"))
+        write_bytes_atomically(config, new_config.encode("utf-8"), name_the_file=True)
         print(f"enabled the plugin in {config}")
     elif enabled:
         print(f"the plugin is enabled in {config}")

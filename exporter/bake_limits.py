@@ -1,13 +1,21 @@
 """bake_limits: what a bake would need, checked before it allocates anything.
 
-`check_bake` is the first thing `bake` does. It refuses, with `BakeLimitError`:
+`check_bake` is the first thing `bake` does. It refuses, with `BakeLimitError`
+(its `code` in brackets, `BAKE_LIMIT_CODES`):
 
-1. a ``scale`` whose file would not be finite in float32 (`SCENE_HEIGHT`);
+1. a ``scale`` whose file would not be finite in float32 (`SCENE_HEIGHT`)
+   [scale-out-of-range];
 2. a bake whose memory estimate (`estimate_bake_memory`) is over the limit of
    `toon25d.core.memory.memory_limit` (80% of the memory available now, or
-   ``TOON25D_MEMORY_LIMIT``), naming what lowers it;
+   ``TOON25D_MEMORY_LIMIT``), naming what lowers it [too-much-memory], or a limit
+   setting that cannot be read [memory-limit-setting];
 3. a grid with more cells per pose than glTF's float32 keyframe times can count
-   (`MAX_CELLS`).
+   (`MAX_CELLS`) [too-many-cells].
+
+The messages say what lowers a figure in the library's terms (`GridOptions.step`,
+`GridOptions.roll`, `RefineOptions.enabled`); the error's `data` holds the figures
+and those phrases (``hint``, ``refine_hint``), which the command line puts in terms of
+its flags (`toon25d.cli.advice`).
 
 Memory estimate (bytes)
 -----------------------
@@ -65,11 +73,12 @@ vertices. A million-vertex part at the default grid: about 137 GiB, the
 solver's chunk most of it (the remainder alone is 5.1 GiB).
 """
 import math
+from dataclasses import replace
 
 from toon25d.core.arap_blend import DENSE_LIMIT
 from toon25d.core.memory import format_bytes, memory_limit
 
-from .atomic_write import WriteError
+from toon25d.runtime.atomic_files import WriteError
 from .view_grid import view_grid
 
 # glTF keyframe times are float32; a file's cell k is at time k (CELL_DURATION 1), and
@@ -77,7 +86,7 @@ from .view_grid import view_grid
 # cells (k + 1 keys, strictly increasing).
 MAX_CELLS = (1 << 24) - 1
 # A float32 file's scene height (model height times scale): the farthest coordinate a
-# source model may hold is `core.read_model.MAX_HEIGHTS` = 1e4 heights, and players square
+# source model may hold is `core.model_limits.MAX_HEIGHTS` = 1e4 heights, and players square
 # coordinates (lengths, bounding spheres), so (1e4 H)^2 must stay under float32's 3.4e38:
 # H <= 1.8e15; the tolerance, 1e-3 H, squared must stay a normal float32 (1.2e-38):
 # H >= 1.1e-16.
@@ -87,6 +96,25 @@ SCENE_HEIGHT = (1e-15, 1e15)
 MARGIN = 1.15
 OVERHEAD = 32 << 20
 FIDELITY_CHUNK = 4096  # exporter.fidelity.CHUNK
+
+BAKE_LIMIT_CODES = {
+    "scale-out-of-range": "a scale whose .glb would not hold the model's coordinates in float32",
+    "memory-limit-setting": "a memory limit setting (TOON25D_MEMORY_LIMIT) that cannot be read",
+    "too-much-memory": "a bake whose estimated memory is over the limit",
+    "too-many-cells": "a grid with more cells per pose than glTF's float32 keyframe times count",
+}
+"""Every `BakeLimitError.code`, with what it means: callers react to the code, never to the wording."""
+
+
+class LimitMessage(str):
+    """A `BakeLimitError`'s message (a `str`) with its `code` and `data`, so that the reason
+    a caller passes on (`WriteError.reason`, across processes too) still carries them."""
+
+    def __new__(cls, text: str, code: str = "", data: dict | None = None):
+        self = super().__new__(cls, text)
+        self.code = code
+        self.data = dict(data or {})
+        return self
 
 
 class BakeLimitError(WriteError, ValueError):
@@ -101,11 +129,27 @@ class BakeLimitError(WriteError, ValueError):
     ----------
     source : str
         The model's source file (or its name).
+    code : str
+        What was refused, one of `BAKE_LIMIT_CODES`.
+    data : dict
+        The figures of the message, also attributes of the error: ``needed`` and ``limit``
+        (bytes), ``limit_source``, ``cells``, ``vertices``, ``terms`` (name to bytes),
+        ``largest_part`` (vertices) for too-much-memory; ``cells`` and ``max_cells`` for
+        too-many-cells; ``scale``, ``scene_height``, ``low`` and ``high`` for
+        scale-out-of-range; with ``step`` (degrees) and ``roll_axis`` (bool) where a grid
+        lowers it, and the library's phrases of what lowers it, ``hint`` and (when the
+        grid refinement's node shapes are named) ``refine_hint``.
     """
 
-    def __init__(self, message, source=None):
+    def __init__(self, message, source=None, code="", **data):
+        if not isinstance(message, LimitMessage):
+            message = LimitMessage(message, code, data)
         super().__init__(message)
         self.source = source
+        self.code = message.code
+        self.data = message.data
+        for name, value in self.data.items():
+            setattr(self, name, value)
 
 
 def _sizes(model, options):
@@ -193,7 +237,6 @@ def max_refine_nodes(model, options):
     ``refine`` and ``solve`` phases of `estimate_bake_memory`); this divides what the
     limit leaves over the coarse bake by the larger of the two, with the estimate's margin.
     """
-    from dataclasses import replace
     try:
         limit, _ = memory_limit()
     except ValueError:
@@ -205,8 +248,10 @@ def max_refine_nodes(model, options):
     return max(0, int((limit - base) // per_node)) if per_node > 0 else None
 
 
+# What lowers the grid refinement's term, in the library's terms (the data's ``refine_hint``).
+REFINE_HINT = "RefineOptions(enabled=False) drops them"
 _LABELS = {"remainder": "float32 remainder (8 bytes a cell and vertex)", "solver chunk": "the solver's chunk",
-           "node shapes": "the grid refinement's node shapes (--refine off drops them)",
+           "node shapes": f"the grid refinement's node shapes ({REFINE_HINT})",
            "systems": "ARAP systems", "bases": "morph weights"}
 
 
@@ -229,33 +274,44 @@ def check_bake(model, options):
         scene = height * float(options.scale)
         lo, hi = SCENE_HEIGHT
         if not lo <= scene <= hi:
+            hint = "the default scale makes it 1"
             raise BakeLimitError(
                 f"scale {float(options.scale):g} makes the model {scene:.3g} scene units tall; a float32 "
                 f".glb holds {lo:g} to {hi:g} (its coordinates, up to 1e4 heights, squared must stay finite and "
-                f"its tolerance squared a normal float32); the default scale makes it 1", where)
+                f"its tolerance squared a normal float32); {hint}", where, "scale-out-of-range",
+                scale=float(options.scale), scene_height=scene, low=lo, high=hi, hint=hint)
 
     total, terms, cells = estimate_bake_memory(model, options)
     try:
         limit, source = memory_limit()
     except ValueError as e:
-        raise BakeLimitError(str(e), where) from None
+        raise BakeLimitError(str(e), where, "memory-limit-setting") from None
     grid = view_grid(model, options.grid)
+    step, roll_axis = float(options.grid.step), grid.roll_mode == "baked"
     if limit is not None and total > limit:
         largest = sorted(terms.items(), key=lambda kv: -kv[1])[:3]
-        detail = ", ".join(f"{_LABELS.get(name, name)} {format_bytes(b)}" for name, b in largest if b > 0)
+        named = [(name, b) for name, b in largest if b > 0]
+        detail = ", ".join(f"{_LABELS.get(name, name)} {format_bytes(b)}" for name, b in named)
         n_max = max(len(p.vertices) for p in model.parts)
-        if max(terms, key=terms.get) in ("remainder", "bases", "file", "cell arrays", "node shapes"):
-            lower = (f"a coarser --step than {options.grid.step:g}"
-                     + (", --roll off" if grid.roll_mode == "baked" else "") + " or fewer vertices lowers it")
+        vertices = sum(len(p.vertices) for p in model.parts)
+        by_grid = max(terms, key=terms.get) in ("remainder", "bases", "file", "cell arrays", "node shapes")
+        if by_grid:
+            lower = (f"a coarser grid step than {step:g}"
+                     + (", no roll axis (roll 'off')" if roll_axis else "") + " or fewer vertices lowers it")
         else:
             lower = f"fewer vertices per part lowers it (the largest has {n_max:,})"
+        data = dict(needed=total, limit=limit, limit_source=source, cells=cells, vertices=vertices,
+                    terms=dict(named), largest_part=n_max, step=step, roll_axis=roll_axis, by_grid=by_grid, hint=lower)
+        if any(name == "node shapes" for name, _ in named):
+            data["refine_hint"] = REFINE_HINT
         raise BakeLimitError(
             f"the bake needs about {format_bytes(total)} ({cells:,} cells x "
-            f"{sum(len(p.vertices) for p in model.parts):,} vertices; {detail}), over the limit of "
-            f"{format_bytes(limit)} ({source}); {lower}", where)
+            f"{vertices:,} vertices; {detail}), over the limit of "
+            f"{format_bytes(limit)} ({source}); {lower}", where, "too-much-memory", **data)
 
     if grid.count > MAX_CELLS:
+        lower = f"a coarser grid step than {step:g}" + (" or no roll axis (roll 'off')" if roll_axis else "") + " lowers it"
         raise BakeLimitError(
             f"the grid has {grid.count:,} cells per pose, over the {MAX_CELLS:,} that a glTF file's "
-            f"float32 keyframe times can count; a coarser --step"
-            + (" or --roll off" if grid.roll_mode == "baked" else "") + " lowers it", where)
+            f"float32 keyframe times can count; {lower}", where, "too-many-cells",
+            cells=grid.count, max_cells=MAX_CELLS, step=step, roll_axis=roll_axis, hint=lower)

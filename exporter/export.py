@@ -12,7 +12,7 @@ import numpy as np
 
 from toon25d.core import Model, read_model
 
-from .atomic_write import write_atomic
+from toon25d.runtime.atomic_files import write_atomic
 from .bake import BakeOptions, bake
 from .write_glb import GlbOptions, build_gltf, glb_bytes
 
@@ -115,7 +115,7 @@ def export_model(source, output, options=None, progress=None):
     ------
     toon25d.core.ModelError
         The model is invalid (nothing is written).
-    toon25d.exporter.atomic_write.WriteError
+    toon25d.exporter.WriteError
         The output cannot be written.
     """
     t0 = time.perf_counter()
@@ -123,7 +123,7 @@ def export_model(source, output, options=None, progress=None):
     folder = os.path.dirname(os.path.abspath(os.fspath(output)))
     if not os.path.isdir(folder):
         # Checked before the bake: a long bake should not end in "no such folder".
-        from .atomic_write import WriteError
+        from toon25d.runtime.atomic_files import WriteError
         raise WriteError(f"output folder {folder} does not exist", operation="export")
     data, b = export_bytes(model, options, progress)
     write_atomic(output, data)

@@ -15,7 +15,7 @@ import matplotlib
 import numpy as np
 from matplotlib.figure import Figure
 
-from .atomic_write import write_atomically
+from toon25d.runtime.atomic_files import write_atomic
 from .rasterize import rasterize_view
 
 DPI = 100
@@ -50,7 +50,7 @@ def save_figure(fig, out_dir, name):
     """Save a figure as ``out_dir/name`` (PNG, no metadata timestamp), atomically; returns `name`."""
     buf = io.BytesIO()
     fig.savefig(buf, format="png", dpi=DPI, metadata={"Software": None})
-    write_atomically(Path(out_dir) / name, buf.getvalue())
+    write_atomic(Path(out_dir) / name, buf.getvalue())
     return name
 
 

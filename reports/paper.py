@@ -21,7 +21,7 @@ import scipy
 import toon25d
 
 from . import anchors_key_views, anchors_oblique, departures, shapes, table1, weight_fields, weights
-from .atomic_write import write_atomically
+from toon25d.runtime.atomic_files import write_atomic
 from .samples import load_samples, pick_anchor_sample, pick_field_sample, pick_ghost
 from .settings import PaperSettings
 
@@ -146,7 +146,7 @@ def write_paper_reproduction(out_dir, samples_dir="samples", report_copies=(), q
     paths = [report] + [Path(p) for p in report_copies]
     for p in paths:
         p.parent.mkdir(parents=True, exist_ok=True)
-        write_atomically(p, render_report(sections, p, out_dir, command, settings).encode("utf-8"))
+        write_atomic(p, render_report(sections, p, out_dir, command, settings).encode("utf-8"))
     # Figures of earlier runs that this run did not make (a sample renamed, say) would linger.
     for old in sorted(out_dir.glob("fig*.png")):
         if old.name not in written:

@@ -1,6 +1,6 @@
 // The toon25d part vertex shader: morph, place and color one vertex of one part.
 //
-// The uniform block Parts holds this frame's part values (runtime/part_table.py layout),
+// The uniform block Parts holds this frame's part values (file_format/part_table.py layout),
 // PART_VEC4S vec4s per part: [0] = (x, y, z, cos roll), [1] = (sin roll, r, g, b),
 // [2] = (alpha, w0, w1, w2), then 4 weights per vec4. Colors are the file's sRGB color
 // table, blended. The framebuffer is sRGB-encoded without GL's conversion, so the table's sRGB

@@ -19,7 +19,7 @@ export const MODES = ["smooth", "limited"];
 const GIMBAL = 1e-9;
 const RAD = Math.PI / 180;
 
-// Row layout of a part (runtime/part_table.py): x, y, z, cos roll, sin roll, r, g, b (sRGB),
+// Row layout of a part (file_format/part_table.py): x, y, z, cos roll, sin roll, r, g, b (sRGB),
 // alpha (0 where the scale track hides the part), then the morph weights, padded to a multiple of 4.
 export const X = 0, Y = 1, Z = 2, COS = 3, SIN = 4, R = 5, G = 6, B = 7, A = 8, W0 = 9;
 export const rowWidth = (maxTargets) => Math.ceil((9 + maxTargets) / 4) * 4;
