@@ -192,8 +192,3 @@ def _inside_off_boundary(loop, other, drawn_over):
         if len(off):
             return bool(inside_loops(chunk[off[:1]], [other])[0])
     return drawn_over
-
-
-def loop_is_ccw(points):
-    """Whether a closed polyline runs counter-clockwise (y up)."""
-    return polygon_area(np.asarray(points, dtype=float)) > 0

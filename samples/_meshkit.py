@@ -161,28 +161,6 @@ def tube_outline_dense(curve, radius, count=400):
     return resample_closed(counter_clockwise(dense), count)
 
 
-def tube_outline(centerline, radii, count=400):
-    """The outline of a rounded tube of varying radius around a smooth open curve.
-
-    Parameters
-    ----------
-    centerline : (k, 2) array-like
-        At least 2 control points.
-    radii : (k,) array-like
-        Half widths at the control points (interpolated in between).
-    count : int
-
-    Returns
-    -------
-    outline : (count, 2) array
-        Counter-clockwise.
-    """
-    curve = smooth_path(centerline, 4 * count)
-    k = len(np.asarray(radii))
-    radius = np.interp(np.linspace(0.0, 1.0, len(curve)), np.linspace(0.0, 1.0, k), np.asarray(radii, dtype=float))
-    return tube_outline_dense(curve, radius, count)
-
-
 class Tube:
     """A limb or tail: a round tube along a 3D curve, drawable from any view.
 
@@ -400,29 +378,6 @@ def rotate(points, degrees, pivot=(0.0, 0.0)):
     return pivot + (points - pivot) @ rotation_2d(degrees).T
 
 
-def bump(points, center, radius, offset):
-    """Move points near `center` by `offset`, fading out with a Gaussian.
-
-    ``p + offset * exp(-|p - center|^2 / radius^2)``. Orientation preserving
-    when ``|offset| < 1.1 * radius`` (the largest gradient of the Gaussian is
-    ``sqrt(2/e) / radius``).
-
-    Parameters
-    ----------
-    points : (n, 2) array
-    center : (2,) array-like
-    radius : float
-    offset : (2,) array-like
-
-    Returns
-    -------
-    points : (n, 2) array
-    """
-    d2 = ((points - np.asarray(center, dtype=float)) ** 2).sum(axis=1)
-    g = np.exp(-d2 / radius ** 2)
-    return points + g[:, None] * np.asarray(offset, dtype=float)
-
-
 def shear_below(points, y_start, y_end, dx):
     """Shift x by ``dx * smoothstep`` from ``y_start`` (no shift) to ``y_end`` (full shift).
 
@@ -474,39 +429,6 @@ def flare_below(points, y_start, y_end, factor, x_center=0.0):
     s = smoothstep(y_start, y_end, points[:, 1])
     out[:, 0] = x_center + (points[:, 0] - x_center) * (1.0 + (factor - 1.0) * s)
     return out
-
-
-def soft_rotate(points, pivot, degrees, axis, ramp):
-    """Bend a limb: rotate about `pivot`, by an angle that ramps up along `axis`.
-
-    A point at distance ``u = (p - pivot) . axis`` along the limb turns by
-    ``degrees * smoothstep(ramp[0], ramp[1], u)``: the root stays put and the
-    far end turns fully, with a smooth bend in between. Keep the bend gentle
-    next to the limb's width (a turn of under ~60 degrees over a ramp longer
-    than the width) so no triangle flips.
-
-    Parameters
-    ----------
-    points : (n, 2) array
-    pivot : (2,) array-like
-    degrees : float
-    axis : (2,) array-like
-        Direction along the limb from the pivot (normalized here).
-    ramp : (2,) floats
-        Distances along the axis where the turn starts and ends.
-
-    Returns
-    -------
-    points : (n, 2) array
-    """
-    pivot = np.asarray(pivot, dtype=float)
-    axis = np.asarray(axis, dtype=float)
-    axis = axis / np.linalg.norm(axis)
-    rel = points - pivot
-    u = rel @ axis
-    a = np.radians(degrees) * smoothstep(ramp[0], ramp[1], u)
-    c, s = np.cos(a), np.sin(a)
-    return pivot + np.stack([c * rel[:, 0] - s * rel[:, 1], s * rel[:, 0] + c * rel[:, 1]], axis=1)
 
 
 def radial_morph(points, center, target_radius, outline, amount=1.0):

@@ -549,7 +549,8 @@ def render(character):
     """
     doc, stats = build_document(character)
     if stats["min_area_ratio"] < 0.03:
-        raise ValueError(f"{character.name}: a triangle of {stats['worst']} shrinks to {stats['min_area_ratio']:.3f} of its base area")
+        raise ValueError(f"{character.name}: a triangle of {stats['worst']} shrinks to "
+                         f"{stats['min_area_ratio']:.3f} of its base area")
     text = dumps(_plain(doc))
     parse_model(json.loads(text), source=character.name)
     return text, stats

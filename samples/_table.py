@@ -13,6 +13,7 @@ HERE = os.path.dirname(os.path.abspath(__file__))
 REPO = os.path.dirname(HERE)
 BEGIN = "<!-- samples:begin -->"
 END = "<!-- samples:end -->"
+README = os.path.join(REPO, "README.md")
 # Sheets shown under the table (all are in docs/sheets/).
 SHOWN_SHEETS = ("mouse", "parade", "robot", "ghost")
 
@@ -103,7 +104,7 @@ def readme_block(folder=HERE):
     ])
 
 
-def update_readme(path=os.path.join(REPO, "README.md"), folder=HERE):
+def update_readme(path=README, folder=HERE):
     """Rewrite the block between the markers of README.md (creating the file or markers if missing).
 
     Returns
@@ -121,7 +122,7 @@ def update_readme(path=os.path.join(REPO, "README.md"), folder=HERE):
     return path
 
 
-def readme_current_block(path=os.path.join(REPO, "README.md")):
+def readme_current_block(path=README):
     """The text now between the README's markers (None if they are missing)."""
     text = open(path, encoding="utf-8").read()
     if BEGIN not in text or END not in text:

@@ -199,7 +199,11 @@ def front_view():
 def right_view():
     """Profile: the character's right side (-x) is near, the nose points to screen right."""
     body = catmull_rom(BODY_RIGHT)
-    fz = lambda y: front_edge(body, y)            # the chest's silhouette at height y
+
+    def fz(y):
+        """The chest's silhouette at height y."""
+        return front_edge(body, y)
+
     belly = [(fz(140) + 2, 140), (58, 174), (24, 118), (40, 40), (26, -80), (34, -160), (fz(-186) + 1, -186),
              (fz(-150) + 2, -150), (fz(-80) + 2, -80), (fz(40) + 2, 40), (fz(95) + 2, 95), (fz(122) + 2, 122)]
     _, ry, rz = RING_AT
@@ -237,7 +241,11 @@ def left_view(right):
         else:
             nodes = [tuple(seg[0]) for seg in s.data[0]]
             fl[name] = (sharp if s.data[0][0][1] is None else spline)(mirror(nodes))
-    sw = lambda n: n[:-1] + {"l": "r", "r": "l"}[n[-1]] if n[-2:] in ("_l", "_r") else n
+
+    def sw(n):
+        """The name of the other side's part (`_l` and `_r` swapped)."""
+        return n[:-1] + {"l": "r", "r": "l"}[n[-1]] if n[-2:] in ("_l", "_r") else n
+
     v = {}
     order = ["flipper_r", "ring", "foot_r", "eye_r", "shine_r", "cheek_r", "tail", "body", "belly",
              "foot_l", "eye_l", "shine_l", "cheek_l", "beak", "flipper_l"]
@@ -303,7 +311,7 @@ def path_d(subpaths, place):
     for sp in subpaths:
         p = place(sp[0][0])
         d = [f"M {fmt(p[0])},{fmt(p[1])}"]
-        for p0, c1, c2, p1 in sp[:-1] if sp[-1][1] is None else sp:
+        for _p0, c1, c2, p1 in sp[:-1] if sp[-1][1] is None else sp:
             q = place(p1)
             if c1 is None:
                 d.append(f"L {fmt(q[0])},{fmt(q[1])}")
