@@ -68,7 +68,10 @@ def measure(names: list[str], views: np.ndarray, step: float, refine: bool, quie
 def figures_block(refined: dict, coarse: dict, views: int, load_average: float | None) -> str:
     """The docs' block ``bench:between-cells``: per sample, smooth mode's error against the solver
     with the default export and on the coarse grid, the cells, the file sizes and the export time."""
-    pair = lambda r: f"{r['max']:.2f}% / {r['p95']:.2f}%"
+
+    def pair(r):
+        return f"{r['max']:.2f}% / {r['p95']:.2f}%"
+
     rows = []
     for name, r in refined.items():
         c = coarse[name]

@@ -43,7 +43,10 @@ REPO = os.path.dirname(HERE)
 
 def figures_block(out: dict) -> str:
     """The docs' block ``bench:editor`` of one run: a table of figure, measured, goal, then the conditions."""
-    ms = lambda d: f"median {figure(d['median'], 'ms')}, worst {figure(d['worst'], 'ms')}"
+
+    def ms(d):
+        return f"median {figure(d['median'], 'ms')}, worst {figure(d['worst'], 'ms')}"
+
     rows = [("open and first Calc (everything factored)", figure(out["open_and_first_calc_ms"], "ms"), ""),
             ("Calc after an edit in a side view", ms(out["calc_side_view_edit_ms"]), "under 150 ms"),
             ("Calc after an edit in the base view", ms(out["calc_base_view_edit_ms"]), "under 150 ms"),

@@ -134,7 +134,10 @@ def main():
         print(json.dumps(out, indent=2))
         return
     d = out["default"]
-    ok = lambda good: "ok" if good else "MISSED"
+
+    def ok(good):
+        return "ok" if good else "MISSED"
+
     print(f"{out['model']}: {out['parts']} parts, {out['key_views']} key views, {out['poses']} poses, "
           f"{out['triangles']} triangles, {out['vertices']} vertices")
     print(f"  default grid ({d['cells']} cells): bake {d['bake_s']:.3f} s, export to bytes {d['export_s']:.3f} s "

@@ -46,7 +46,10 @@ REPO = os.path.dirname(HERE)
 def figures_block(best: dict, extra: dict, repeat: int) -> str:
     """The docs' block ``bench:import`` of one run (best times): a table of figure, measured, goal,
     then the conditions."""
-    s = lambda key: figure(best[key], "s")
+
+    def s(key):
+        return figure(best[key], "s")
+
     rows = [(f"export-svg of parade ({extra['parade_parts']} parts, {extra['parade_views']} views)",
              f"{s('export_svg_parade_s')} ({figure(extra['parade_svg_bytes'] / 1e6, 'MB')} of SVG)", ""),
             ("import of that drawing, its meshes kept", s("import_parade_kept_meshes_s"), "under 2 s"),

@@ -40,7 +40,10 @@ def figures_block(result: dict) -> tuple[str, str]:
     """The docs' figure block of one run: its name (``player``, or ``player-msaaN`` with
     multisampling) and its markdown (a table of figure, measured, goal; the conditions)."""
     samples = result.get("samples") or 0
-    median = lambda key: f" (median {figure(result[key])})" if result.get(key) is not None else ""
+
+    def median(key):
+        return f" (median {figure(result[key])})" if result.get(key) is not None else ""
+
     w, h = result["size"]
     rows = [(f"player at {w}x{h}, {f'{samples}x multisampling' if samples else 'no multisampling'}",
              f"{figure(result['fps'], 'FPS')}{median('fps_median')}", "at least 300")]

@@ -8,7 +8,8 @@ Where the gap to static goes (a probe of the same bursts): the morph targets in 
 rest; morphing on the CPU instead draws as fast as static, which was not worth leaving the engines'
 standard path (morph targets, as every engine plays the file) for.
 
-Goals (the issue's, and the design's 80% bar for a player against static drawing): first frame under 1 s, player at least 80% of static.
+Goals (the issue's, and the design's 80% bar for a player against static drawing): first frame under 1 s,
+player at least 80% of static.
 Figures follow the machine's load (printed with them): on a shared machine run it twice.
 ``--write-docs`` writes them into the docs' block ``bench:preview`` (``bench:preview-system-gl``
 with ``--gl system``) of docs/preview.md, through benchmarks/figure_blocks.py.
@@ -89,8 +90,13 @@ async ({frames, bursts, views}) => {
 def figures_block(result: dict) -> tuple[str, str]:
     """The docs' figure block of one run: its name (``preview``, or ``preview-system-gl`` for WebGL on
     the system's OpenGL) and its markdown (a table of figure, measured, goal; the conditions)."""
-    ms = lambda x: figure(x, "ms") if x < 1000 else figure(x / 1000, "s")
-    median = lambda d: f" (median {figure(d['median'])})" if d.get("median") is not None else ""
+
+    def ms(x):
+        return figure(x, "ms") if x < 1000 else figure(x / 1000, "s")
+
+    def median(d):
+        return f" (median {figure(d['median'])})" if d.get("median") is not None else ""
+
     rows = [("load to first frame shown, `--embed` page, running browser",
              f"median {ms(result['first_frame_ms']['median'])}", "under 1 s"),
             ("the same, first page of a fresh browser", ms(result["cold_first_frame_ms"]), ""),

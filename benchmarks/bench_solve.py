@@ -29,7 +29,10 @@ HERE = os.path.dirname(os.path.abspath(__file__))
 
 def figures_block(result: dict) -> str:
     """The docs' block ``bench:solve`` of one run: a table of figure, measured, goal, then the conditions."""
-    per_view = lambda s, n: figure(s / n * 1e6, "us")
+
+    def per_view(s, n):
+        return figure(s / n * 1e6, "us")
+
     rows = [("solver precompute (what does not depend on the view)", figure(result["precompute_s"] * 1e3, "ms"), ""),
             (f"solver, {result['default_grid_views']:,} default-grid views",
              f"{figure(result['default_grid_s'], 's')} ({per_view(result['default_grid_s'], result['default_grid_views'])}"
@@ -59,7 +62,10 @@ def synthetic_model(parts=27, views=8, rings=6, segments=24, seed=0):
         a = 2 * np.pi * (np.arange(segments) + 0.5 * (r % 2)) / segments
         verts.extend(np.column_stack([np.cos(a), np.sin(a)]) * r / rings)
     verts = np.array(verts)
-    ring = lambda r, k: 1 + (r - 1) * segments + (k % segments)
+
+    def ring(r, k):
+        return 1 + (r - 1) * segments + (k % segments)
+
     tris = [[0, ring(1, k), ring(1, k + 1)] for k in range(segments)]
     for r in range(1, rings):
         for k in range(segments):
@@ -142,7 +148,8 @@ def main():
         print(f"  precompute            {t_pre * 1e3:8.1f} ms")
         print(f"  default grid  {len(default):6d} views {t_default:8.3f} s   ({t_default / len(default) * 1e6:.0f} us/view)")
         print(f"  full grid     {len(full):6d} views {t_full:8.3f} s   ({t_full / len(full) * 1e6:.0f} us/view)")
-        print(f"  one view at a time          {per_view_loop * 1e3:8.2f} ms/view  (vectorized is {result['vectorized_speedup']:.0f}x faster)")
+        print(f"  one view at a time          {per_view_loop * 1e3:8.2f} ms/view  "
+              f"(vectorized is {result['vectorized_speedup']:.0f}x faster)")
     return 0
 
 
