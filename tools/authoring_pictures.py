@@ -97,7 +97,7 @@ LINE_ART_SVG = """<?xml version="1.0" encoding="UTF-8" standalone="no"?>
     <path id="r-smile" inkscape:label="smile" style="fill:none;stroke:#3b2416;stroke-width:5;stroke-linecap:round" d="M 220,198 Q 231,208 240,196" />
   </g>
 </svg>
-"""
+"""  # noqa: E501  the drawing's markup verbatim, one element a line as Inkscape writes it
 
 # The foot is the same path in both views; in `right` it carries what Inkscape's Object > Flip
 # Horizontal writes with "Store transformation: preserved": a mirror about the turning point's x.
@@ -122,7 +122,7 @@ TURN_OVER_SVG = f"""<?xml version="1.0" encoding="UTF-8" standalone="no"?>
     <path id="r-foot" inkscape:label="foot" style="fill:#f0a13a;stroke:#1e3446;stroke-width:3;stroke-linejoin:round" transform="matrix(-1,0,0,1,300,0)" d="{FOOT_D}" />
   </g>
 </svg>
-"""
+"""  # noqa: E501  the drawing's markup verbatim, one element a line as Inkscape writes it
 
 
 # ------------------------------------------------------------------------------------------ commands
@@ -200,7 +200,8 @@ def inkscape(svg, exports, work):
     svg : Path
     exports : list of (layer_id or None, area, (w, h))
         A layer alone (``--export-id=LAYER --export-id-only``), or None for every layer but the ``#``
-        ones (only as the first export: Inkscape keeps an export id for the exports after it); area is (x0, y0, x1, y1) in user units (y down), or None for the page.
+        ones (only as the first export: Inkscape keeps an export id for the exports after it); area is
+        (x0, y0, x1, y1) in user units (y down), or None for the page.
     work : Path
         A scratch folder.
 
