@@ -6,7 +6,7 @@ from dataclasses import dataclass, field
 from toon25d.core import validate_model
 from toon25d.core.read_model import parse_model
 
-from .drawing_to_document import ImportOptions, drawing_to_document, outline_distance
+from .drawing_to_document import ImportOptions, convert_drawing, outline_distance
 from .errors import DrawingError, DrawingProblem
 from .read_svg import read_svg, read_svg_file
 
@@ -68,9 +68,10 @@ def import_drawing(source, options=None):
     drawing = read_svg(source) if isinstance(source, bytes) else read_svg_file(source)
     if drawing.problems:
         raise DrawingError(drawing.problems, drawing.warnings)
-    document, geometry, problems = drawing_to_document(drawing, options)
-    if problems:
-        raise DrawingError(problems, drawing.warnings)
+    conversion = convert_drawing(drawing, options)
+    document, geometry, drawing = conversion.document, conversion.geometry, conversion.drawing
+    if conversion.problems:
+        raise DrawingError(conversion.problems, drawing.warnings)
     found = validate_model(document)
     if found:
         raise DrawingError([_locate(drawing, p) for p in found], drawing.warnings)

@@ -42,7 +42,21 @@ LOOP_CLEARANCE = 0.55
 
 
 class MeshingError(ValueError):
-    """An outline that cannot be meshed (too small for the edge length, degenerate, or too big a mesh)."""
+    """An outline that cannot be meshed (too small for the edge length, degenerate, or too big a mesh).
+
+    Attributes
+    ----------
+    code : str
+        ``"mesh.edge_length"`` for a mesh over `MAX_MESH_VERTICES` at the edge length asked for
+        (``data["edge"]``: an edge length that fits), else "".
+    data : dict
+        The figures the message names (``data["hint"]``: its hint).
+    """
+
+    def __init__(self, message, code="", **data):
+        super().__init__(message)
+        self.code = code
+        self.data = data
 
 
 @dataclass
@@ -251,7 +265,8 @@ def check_mesh_size(loops, edge_length, nodes=None):
         marks, _, _ = _mesh_terms(loops, nodes)
         raise MeshingError(f"{head} (hint: its {int(marks.sum()):,} nodes alone are too many: simplify the path, "
                            "e.g. Inkscape's Path > Simplify)")
-    raise MeshingError(f"{head} (hint: a longer edge length: --edge {_round_up(fits)} or more)")
+    hint = f"a longer edge length: {_round_up(fits)} or more"
+    raise MeshingError(f"{head} (hint: {hint})", "mesh.edge_length", hint=hint, edge=_round_up(fits))
 
 
 def shortest_edge_length(loops, nodes=None):

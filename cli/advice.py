@@ -15,8 +15,19 @@ def _mirror_where(data):
     return f"--mirror {data['src']}:{data['dst']}" + (f" (pose {data['pose']!r})" if data.get("pose") else "")
 
 
-# Code -> function(data) -> {"hint": text in place of data["hint"], "where": the problem's place}.
+def _bake_memory(data):
+    """A bake over the memory limit (`toon25d.exporter.bake_limits`): the grid's flags, and the refinement's."""
+    hint = data["hint"]
+    if data["by_grid"]:
+        hint = f"a coarser --step than {data['step']:g}{', --roll off' if data['roll_axis'] else ''} or fewer vertices lowers it"
+    return {"hint": hint, "refine_hint": "--refine off drops them"}
+
+
+# Code -> function(data) -> {"hint": text in place of data["hint"] (or another key: in place of that
+# data text), "where": the problem's place}.
 ADVICE = {
+    "too-much-memory": _bake_memory,
+    "too-many-cells": lambda d: {"hint": "a coarser --step" + (" or --roll off" if d["roll_axis"] else "") + " lowers it"},
     "mesh.edge_length": _import_hint(lambda d: f"a longer edge length: --edge {d['edge']} or more"),
     "import.model_vertices": _import_hint(lambda d: "a longer edge length with --edge, or fewer parts or views"),
     "import.mirror_unpaired": _import_hint(lambda d: f"draw a {d['dst']!r} layer, or --mirror {d['src']}:{d['dst']} "
@@ -49,10 +60,11 @@ def advised(item):
     data = item.data
     words = rule(data)
     message = str(item) if isinstance(item, str) else item.message
-    if "hint" in words and data.get("hint"):
-        at = message.rfind(data["hint"])
-        if at >= 0:
-            message = message[:at] + words["hint"] + message[at + len(data["hint"]):]
+    for key, text in words.items():
+        if key != "where" and data.get(key):
+            at = message.rfind(data[key])
+            if at >= 0:
+                message = message[:at] + text + message[at + len(data[key]):]
     if isinstance(item, str):
         return message
     changes = {"message": message}

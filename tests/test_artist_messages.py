@@ -14,7 +14,7 @@ import pytest
 from export_models import two_view_doc, write_doc
 from test_authoring_svg import PEBBLE, blob, layer, simple_drawing, svg
 from toon25d.authoring import DrawingError, ImportOptions, import_drawing
-from toon25d.authoring.drawing_to_document import FACING_DEPTH, InferredPart
+from toon25d.authoring.infer_missing import FACING_DEPTH, InferredPart
 from toon25d.cli.cmd_export import SUMMARY_HEIGHT_PX, export_summary
 from toon25d.cli.cmd_import import left_out_notes
 from toon25d.exporter import ExportReport

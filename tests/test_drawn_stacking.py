@@ -8,8 +8,9 @@ import pytest
 
 from test_authoring_svg import PEBBLE, blob, layer, problems_of, svg
 from toon25d.authoring import ImportOptions, import_drawing
-from toon25d.authoring.drawing_to_document import side_pairing
+from toon25d.authoring.mirror_views import side_pairing
 from toon25d.authoring.drawn_stacking import disagreeing_pairs, drawn_depths, stacking_margins
+from toon25d.cli.advice import advised
 from toon25d.core import euler_to_matrix, model_precompute
 
 GAP = 1.0
@@ -158,7 +159,11 @@ def test_an_unpaired_side_part_leaves_the_side_undrawn_and_says_why():
                                 + blob("sword_r", 120, 240, 10, 60, "#999999"), 1))
     result = import_drawing(data)
     assert [v.name for v in result.model.key_views] == ["front", "right"]
-    assert any("'sword_r' has no other-side partner" in w and "--mirror right:left" in w for w in result.warnings)
+    # The library's hint names the Python option; the command line's (cli/advice.py) names the flag.
+    assert any("'sword_r' has no other-side partner" in w and "mirror=[('right', 'left')]" in w
+               for w in result.warnings)
+    assert any("'sword_r' has no other-side partner" in w and "--mirror right:left" in w
+               for w in map(advised, result.warnings))
 
 
 @pytest.mark.parametrize("how", ["option", "attribute"])

@@ -287,7 +287,8 @@ def test_meshes_over_the_model_limit_are_located(tmp_path):
     """Each mesh under the mesher's own limit, but together over the model's: refused at the part that
     passes it, before it is meshed (the limit lowered here, so that the parts before it mesh quickly)."""
     from toon25d.authoring import ImportOptions
-    from toon25d.authoring import drawing_to_document as dd
+    from toon25d.authoring import import_state as dd
+    from toon25d.cli.advice import advised
 
     path = tmp_path / "squares.svg"
     path.write_bytes(svg(layer("front", squares(6))))
@@ -297,19 +298,20 @@ def test_meshes_over_the_model_limit_are_located(tmp_path):
         try:
             import_drawing(str(path), ImportOptions(edge_length=5.0))  # about 450 vertices a square
         except DrawingError as e:
-            return [str(p) for p in e.problems]
-        return []
+            return [str(p) for p in e.problems], [str(advised(p)) for p in e.problems]
+        return [], []
 
-    problems = in_child(run)
+    problems, advised_problems = in_child(run)
     assert len(problems) == 1 and problems[0].startswith(f"{path}:1: view 'front' > part 's4': the model's meshes "
                                                          "would have about 2,"), problems
-    assert "over the limit of 2,000 (hint: a longer edge length with --edge" in problems[0]
+    assert "over the limit of 2,000 (hint: a longer edge length, or fewer parts" in problems[0]  # the library's
+    assert "over the limit of 2,000 (hint: a longer edge length with --edge" in advised_problems[0]  # the CLI's
     assert dd.MAX_MODEL_VERTICES == 32_768
 
 
 def test_meshes_over_the_limit_in_all_views_are_located(tmp_path):
     from toon25d.authoring import ImportOptions
-    from toon25d.authoring.drawing_to_document import MAX_VIEW_VERTICES
+    from toon25d.authoring.import_state import MAX_VIEW_VERTICES
 
     views = layer("front", squares(1)) + "".join(layer(f"v{k} yaw={k}", "") for k in range(1, 100))
     refused(tmp_path, svg(views), "view 'front' > part 's0'", f"({MAX_VIEW_VERTICES:,} vertices in all its key views",
