@@ -10,10 +10,12 @@ module of its own (pytest's rootdir insertion puts this folder on sys.path for t
 """
 import pathlib
 
+import pytest
+
+import xwindow
+
 HERE = pathlib.Path(__file__).parent
 REPO = HERE.parent
-
-import pytest
 
 # Outside tools some tests drive for real, each a marker (pyproject.toml registers them). CI and
 # `bash tools/test.sh` run them all, and a missing tool fails with what to install; a contributor
@@ -26,6 +28,10 @@ TOOL_MARKERS = {
     "needs_node": "Node with tools/web or tools/gltf-validator installed (three.js, the Khronos glTF-Validator)",
     "needs_window": "an X display: Xvfb and xdotool",
 }
+
+# The window tests' Xvfb display (a module-scoped fixture of xwindow.py), shared here so a test
+# module asks for it by name without importing it.
+display = xwindow.display
 
 
 def pytest_collection_modifyitems(config, items):

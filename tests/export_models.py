@@ -51,7 +51,7 @@ def big_doc(n_parts=27, rings=5, segments=32, seed=0, views=EIGHT_VIEWS, hidden_
         name = f"part{i:02d}"
         parts.append({"name": name, "color": _hex(color), "depth_bias": round(float(rng.uniform(-0.05, 0.05)), 4),
                       "mesh": {"vertices": v.round(6).tolist(), "triangles": t.tolist()}})
-        for j, (view, yaw, pitch) in enumerate(views):
+        for j, (view, _yaw, _pitch) in enumerate(views):
             if j == 0:
                 entries[view][name] = {}
                 continue

@@ -18,7 +18,10 @@ def disc_mesh(rings=3, segments=12, radius=1.0, center=(0.0, 0.0)):
         verts.extend(np.column_stack([np.cos(a), np.sin(a)]) * radius * r / rings)
     verts = np.array(verts) + np.asarray(center, dtype=float)
     tris = []
-    ring = lambda r, k: 1 + (r - 1) * segments + (k % segments)
+
+    def ring(r, k):
+        return 1 + (r - 1) * segments + (k % segments)
+
     for k in range(segments):
         tris.append([0, ring(1, k), ring(1, k + 1)])
     for r in range(1, rings):

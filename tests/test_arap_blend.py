@@ -86,7 +86,10 @@ def test_halfway_between_rigid_rotations_is_the_half_rotation():
     blend = arap_blend_precompute(arap_system_precompute(v, t), keys)
     np.testing.assert_allclose(blend.solve([[0.5, 0.5]])[0], rotated(v, 80.0), atol=1e-10)
     linear = blend.solve_linear([[0.5, 0.5]])[0]
-    area = lambda p: triangle_signed_areas(p, t).sum()
+
+    def area(p):
+        return triangle_signed_areas(p, t).sum()
+
     assert area(linear) < 0.1 * area(v)  # linear blending collapses it: cos(80 deg)^2 ~ 0.03
 
 

@@ -168,8 +168,8 @@ def test_match_outline_reports_flips():
 def test_boundary_loops_and_nesting_of_an_annulus():
     mesh, *_ = annulus_mesh()
     loops = boundary_loops(mesh.triangles)
-    assert sorted(len(l) for l in loops) == sorted(len(l) for l in mesh.loops)
-    polygons = nest_loops([mesh.vertices[l] for l in loops])
+    assert sorted(len(loop) for loop in loops) == sorted(len(loop) for loop in mesh.loops)
+    polygons = nest_loops([mesh.vertices[loop] for loop in loops])
     assert len(polygons) == 1 and len(polygons[0][1]) == 1
     labels, count = vertex_components(len(mesh.vertices), mesh.triangles)
     assert count == 1

@@ -15,7 +15,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from xwindow import WindowProcess, display, need  # noqa: F401  (display is a fixture)
+from xwindow import WindowProcess, need
 from toon25d.authoring.boundary_loops import boundary_loops
 from toon25d.authoring.edit_session import EditSession
 from toon25d.authoring.editor_controls import PICK_PIXELS, EditorControls

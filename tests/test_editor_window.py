@@ -15,7 +15,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from xwindow import WindowProcess, display, need  # noqa: F401  (display is a fixture)
+from xwindow import WindowProcess, need
 from toon25d.core import parse_model, read_model
 
 pytestmark = pytest.mark.needs_window

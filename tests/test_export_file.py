@@ -122,7 +122,8 @@ def test_pygltflib_loads_and_layout(exported, kind, name):
         anim = gltf.animations[p["animation"]]
         assert all(s.interpolation == "STEP" for s in anim.samplers)
         paths = [(c.target.node, c.target.path) for c in anim.channels if c.target.path != "pointer"]
-        assert sorted(paths) == sorted((n, path) for n in root.children for path in ("translation", "rotation", "scale", "weights"))
+        assert sorted(paths) == sorted((n, path) for n in root.children
+                                       for path in ("translation", "rotation", "scale", "weights"))
         times = gltf.accessors[anim.samplers[0].input]
         assert times.count == ext["cellCount"] + 1 and times.min == [0.0] and times.max == [float(ext["cellCount"])]
 

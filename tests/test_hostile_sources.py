@@ -180,7 +180,8 @@ def test_a_million_vertex_mesh_is_refused_before_the_bake_allocates(tmp_path):
     res = cli("export", path, "-o", tmp_path / "m.glb", env={"TOON25D_MEMORY_LIMIT": "4GiB"}, timeout=300)
     line = refused(res, "toon25d export: ", "the bake needs about")
     assert "684 cells x 1,000,001 vertices" in line
-    assert "over the limit of 4 GiB (TOON25D_MEMORY_LIMIT=4GiB); fewer vertices per part lowers it (the largest has 1,000,001)" in line
+    assert ("over the limit of 4 GiB (TOON25D_MEMORY_LIMIT=4GiB); fewer vertices per part lowers it "
+            "(the largest has 1,000,001)") in line
     # The largest terms named: the refinement's node shapes (16 bytes x 684 nodes x 1,000,001 vertices, twice
     # while a level merges) next to the solver's chunk.
     assert "the grid refinement's node shapes (--refine off drops them) 20.4 GiB" in line, line
@@ -208,7 +209,8 @@ def test_step_1_with_roll_is_refused_with_the_estimate(tmp_path):
     line = refused(res, "toon25d export: ", "the bake needs about")
     n = sum(len(p["mesh"]["vertices"]) for p in two_view_doc()["parts"])
     assert f"GiB (23,457,600 cells x {n} vertices;" in line
-    assert "over the limit of 8 GiB (TOON25D_MEMORY_LIMIT=8G); a coarser --step than 1, --roll off or fewer vertices lowers it" in line
+    assert ("over the limit of 8 GiB (TOON25D_MEMORY_LIMIT=8G); a coarser --step than 1, --roll off "
+            "or fewer vertices lowers it") in line
     # With memory enough, the grid is still more cells than float32 keyframe times count.
     res = cli("export", path, "-o", tmp_path / "m.glb", "--step", "1", "--roll", "on", env={"TOON25D_MEMORY_LIMIT": "1000T"})
     line = refused(res, "toon25d export: ", "cells per pose")

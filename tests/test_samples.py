@@ -228,7 +228,10 @@ def test_cat_head_is_darker_from_behind(models, solvers):
     model = models["cat"]
     head = part_index(model, "head")
     front, back = key_view(model, "front").colors[head], key_view(model, "back").colors[head]
-    luma = lambda c: 0.2126 * c[0] + 0.7152 * c[1] + 0.0722 * c[2]
+
+    def luma(c):
+        return 0.2126 * c[0] + 0.7152 * c[1] + 0.0722 * c[2]
+
     assert luma(back) < luma(front) - 0.05
     # Eq. (7) blends it in between.
     mid = solvers["cat"].evaluate(euler_to_matrix(135.0, 0.0, 0.0)[None]).colors[0, head]
@@ -313,11 +316,14 @@ def test_make_all_regenerates_every_file(tmp_path):
 def test_the_sample_comparison_allows_only_the_last_place():
     kept = {"name": "cat", "parts": [{"triangles": [[0, 1, 2]], "vertices": [[1.0, 2.5]]}]}
     assert _sample_differences(json.loads(json.dumps(kept)), kept) == []
-    near = json.loads(json.dumps(kept)); near["parts"][0]["vertices"][0][1] = 2.5001
+    near = json.loads(json.dumps(kept))
+    near["parts"][0]["vertices"][0][1] = 2.5001
     assert _sample_differences(near, kept) == []
-    far = json.loads(json.dumps(kept)); far["parts"][0]["vertices"][0][1] = 2.5003
+    far = json.loads(json.dumps(kept))
+    far["parts"][0]["vertices"][0][1] = 2.5003
     assert _sample_differences(far, kept) == [".parts[0].vertices[0][1]: 2.5003, committed 2.5"]
-    other = json.loads(json.dumps(kept)); other["parts"][0]["triangles"][0][2] = 3
+    other = json.loads(json.dumps(kept))
+    other["parts"][0]["triangles"][0][2] = 3
     assert len(_sample_differences(other, kept)) == 1
 
 

@@ -67,7 +67,7 @@ def ellipse_mesh(rx, ry, edge, center=(0.0, 0.0), rotate=0.0):
 def random_scene(rng, parts=4):
     """Seeded random parts: ellipses of random size, place, color (some translucent, one hidden) and depth."""
     triangles, shapes, colors = [], [], []
-    for k in range(parts):
+    for _ in range(parts):
         rx, ry = rng.uniform(4.0, 12.0, size=2)
         v, t = ellipse_mesh(rx, ry, 0.3 * min(rx, ry), center=rng.uniform(-8.0, 8.0, size=2),
                             rotate=rng.uniform(0, np.pi))

@@ -1,4 +1,5 @@
-"""The whole model (the paper's method with our choices, docs/paper-reproduction.md): key views exact, properties, poses, options."""
+"""The whole model (the paper's method with our choices, docs/paper-reproduction.md): key views exact,
+properties, poses, options."""
 import numpy as np
 import pytest
 

@@ -41,7 +41,8 @@ def test_wrong_vertex_count():
 
 def test_unknown_field():
     assert_problem(mutate(lambda d: d.update(colour="red")), "colour", "unknown field")
-    assert_problem(mutate(lambda d: d["views"][0]["parts"]["head"].update(shift=1)), "views[front].parts.head.shift", "unknown field")
+    assert_problem(mutate(lambda d: d["views"][0]["parts"]["head"].update(shift=1)), "views[front].parts.head.shift",
+                   "unknown field")
 
 
 def test_missing_field():
@@ -63,13 +64,15 @@ def test_view_missing_a_part():
 
 
 def test_unknown_preset():
-    assert_problem(mutate(lambda d: d["views"][1].update(rotation={"preset": "side"})), "views[right].rotation.preset", "unknown preset 'side'")
+    assert_problem(mutate(lambda d: d["views"][1].update(rotation={"preset": "side"})), "views[right].rotation.preset",
+                   "unknown preset 'side'")
 
 
 def test_non_finite_number():
     doc = mutate(lambda d: d["parts"][0]["mesh"]["vertices"][3].__setitem__(0, math.inf))
     assert_problem(doc, "parts[head].mesh.vertices[3][0]", "finite")
-    assert_problem(mutate(lambda d: d["views"][1].update(rotation={"yaw": 90, "pitch": math.nan})), "views[right].rotation.pitch", "finite")
+    assert_problem(mutate(lambda d: d["views"][1].update(rotation={"yaw": 90, "pitch": math.nan})),
+                   "views[right].rotation.pitch", "finite")
 
 
 def test_nan_in_json_text_is_located(tmp_path):
@@ -173,7 +176,8 @@ def test_depth_given_in_some_views_only():
 
 
 def test_hidden_must_be_boolean():
-    assert_problem(mutate(lambda d: d["views"][1]["parts"]["ear"].update(hidden="yes")), "views[right].parts.ear.hidden", "true or false")
+    assert_problem(mutate(lambda d: d["views"][1]["parts"]["ear"].update(hidden="yes")), "views[right].parts.ear.hidden",
+                   "true or false")
 
 
 def test_views_and_poses_are_exclusive():
@@ -208,7 +212,8 @@ def _paths(doc, prefix=()):
 
 ALL_PATHS = list(_paths(two_view_doc()))
 JUNK = st.one_of(st.none(), st.booleans(), st.integers(-3, 3), st.floats(allow_nan=True, allow_infinity=True),
-                 st.text(max_size=5), st.lists(st.integers(-1, 40), max_size=4), st.dictionaries(st.text(max_size=3), st.integers(), max_size=2))
+                 st.text(max_size=5), st.lists(st.integers(-1, 40), max_size=4),
+                 st.dictionaries(st.text(max_size=3), st.integers(), max_size=2))
 
 
 @settings(max_examples=300, deadline=None, suppress_health_check=[HealthCheck.too_slow])

@@ -60,7 +60,7 @@ def godot_run():
                       "half": half, "views": [{"angles": list(a), "time": t, "smooth": s} for a, t, s in VIEWS]})
         extra[f"{name}.glb"] = open(path, "rb").read()
     broken = broken_color_files(ramp_path)
-    for k, (name, data) in enumerate(broken):
+    for k, (_name, data) in enumerate(broken):
         extra[f"broken/{k}.glb"] = data
     extra["job.json"] = json.dumps({"size": list(SIZE), "background": list(BACKGROUND), "files": files,
                                     "broken": [{"name": n, "res": f"res://broken/{k}.glb"}
@@ -90,8 +90,8 @@ def godot_run():
 
 def test_godot_parts_carry_their_vertex_colors(godot_run):
     """NODES: Godot's import gives a ramp part's mesh its COLOR_0 and its material (the node's own
-    copy) vertex_color_use_as_albedo, and the addon's binding turns the colors to sRGB; GPU: the addon's data marks those parts and the GPU mesh has
-    a color per vertex. Parts without COLOR_0, and the plain file, have neither."""
+    copy) vertex_color_use_as_albedo, and the addon's binding turns the colors to sRGB; GPU: the addon's data marks
+    those parts and the GPU mesh has a color per vertex. Parts without COLOR_0, and the plain file, have neither."""
     c, colors = godot_run["character"], godot_run["colors"]
     for name in ("ramps", "plain"):
         nodes = godot_run["reports"][(name, 1)]["parts"]

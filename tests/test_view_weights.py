@@ -1,6 +1,5 @@
 """Eq. (3) view weights and the schemes the paper compares it with."""
 import numpy as np
-import pytest
 
 from toon25d.core import euler_to_matrix, koyama_weights, rademacher_weights, rivers_weights, view_weights
 

@@ -195,7 +195,7 @@ def strokes():
 
 
 # ---------------------------------------------------------------- gradients
-GRADIENT_STOPS = f'''
+GRADIENT_STOPS = '''
     <linearGradient id="skin-stops" inkscape:collect="always">
       <stop style="stop-color:#a5e07a;stop-opacity:1" offset="0" id="skin-stop0" />
       <stop style="stop-color:#3f8a2a;stop-opacity:1" offset="1" id="skin-stop1" />
