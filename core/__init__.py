@@ -2,10 +2,12 @@
 
 No glTF, no GL: pure array functions, plus reading the source model format.
 """
+from toon25d.file_format.named_views import NAMED_VIEWS
+
 from .errors import ModelError, Problem
 from .model import KeyView, Model, Part, Pose
 from .read_model import parse_model, read_model, validate_model
-from .rotation import NAMED_VIEWS, euler_to_matrix, matrix_to_euler, rotation_error, snap_rotation, wrap_degrees
+from .rotation import euler_to_matrix, matrix_to_euler, rotation_error, snap_rotation, wrap_degrees
 from .tol import tol
 from .anchors import anchor_depths, anchor_distortions, blend_anchors, estimate_anchors_3d
 from .arap_blend import ArapBlend, ArapSystem, arap_blend_precompute, arap_system_precompute

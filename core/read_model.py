@@ -19,7 +19,9 @@ import numpy as np
 from .errors import ModelError, Problem
 from .mesh_geometry import area_centroid, triangle_signed_areas
 from .model import KeyView, Model, Part, Pose
-from .rotation import NAMED_VIEWS, euler_to_matrix, matrix_to_euler, rotation_error
+from toon25d.file_format.named_views import NAMED_VIEWS
+
+from .rotation import euler_to_matrix, matrix_to_euler, rotation_error
 from .tol import tol
 
 FORMAT = "toon25d/model"

@@ -2,21 +2,13 @@
 
 ``R(yaw, pitch, roll) = Rz(roll) @ Rx(pitch) @ Ry(yaw)``, angles in degrees.
 A view rotation maps model coordinates to camera coordinates; the camera looks
-down -z, so larger camera z is nearer the viewer.
+down -z, so larger camera z is nearer the viewer. The same convention for one
+view at a time, in pure Python, is `toon25d.file_format.angles`; the named
+views are `toon25d.file_format.named_views`.
 """
 import numpy as np
 
 from .tol import tol
-
-# The paper's six view buttons, as (yaw, pitch, roll) in degrees.
-NAMED_VIEWS = {
-    "front": (0.0, 0.0, 0.0),
-    "right": (90.0, 0.0, 0.0),
-    "left": (-90.0, 0.0, 0.0),
-    "back": (180.0, 0.0, 0.0),
-    "top": (0.0, 90.0, 0.0),
-    "bottom": (0.0, -90.0, 0.0),
-}
 
 
 def euler_to_matrix(yaw, pitch, roll):

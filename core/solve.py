@@ -189,7 +189,14 @@ class ModelSolver:
         return np.concatenate([pose.blends[part].key_turns for pose in self.poses])
 
     def pose_shares(self, time):
-        """Which poses a time blends, and how much: list of (pose index, share)."""
+        """Which poses a time blends, and how much: list of (pose index, share).
+
+        The source model's counterpart of the file's rule,
+        `toon25d.file_format.pose_timeline.pose_shares`: the same shares from
+        the first pose's time on; before it, on a loop, the two wrap the time
+        with a different order of rounding (last-bit differences), so each
+        keeps its own arithmetic and its outputs stay as they are.
+        """
         m = self.model
         times = np.array([p.time for p in self.poses])
         if len(times) == 1:

@@ -53,10 +53,11 @@ import numpy as np
 
 from toon25d.core import SolveOptions, model_precompute
 from toon25d.core.polar_2x2 import rotation_2x2
+from toon25d.file_format.key_view import KeyViewRecord
+from toon25d.file_format.srgb import srgb_to_linear
 
 from .between_cells import BetweenCellsOptions, between_cell_errors
 from .grid_refine import RefineOptions, refine_grid, take_rows
-from .colors import srgb_to_linear
 from .fidelity import part_errors, part_radius as part_radius_of
 from .layering import LayeringOptions, depth_range, layer_z
 from .morph_basis import MorphBasisOptions, PartBasisFit
@@ -124,16 +125,6 @@ class BakeOptions:
             raise ValueError(f"bake: scale must be a positive number, got {self.scale!r}")
         if isinstance(self.chunk, bool) or not isinstance(self.chunk, int) or self.chunk < 1:
             raise ValueError(f"bake: chunk must be a positive integer, got {self.chunk!r}")
-
-
-@dataclass
-class KeyViewInfo:
-    name: str
-    pose: int
-    yaw: float
-    pitch: float
-    roll: float
-    target: int
 
 
 @dataclass
@@ -314,8 +305,8 @@ def _key_views(model, solver):
     key_views, offsets = [], [0]
     for p, (pose, source) in enumerate(zip(solver.poses, model.poses)):
         for v in source.views:
-            key_views.append(KeyViewInfo(name=v.name if not model.posed else f"{pose.name}/{v.name}", pose=p,
-                                         yaw=v.yaw, pitch=v.pitch, roll=v.roll, target=len(key_views)))
+            key_views.append(KeyViewRecord(name=v.name if not model.posed else f"{pose.name}/{v.name}", pose=p,
+                                           yaw=v.yaw, pitch=v.pitch, roll=v.roll, target=len(key_views)))
         offsets.append(len(key_views))
     return key_views, offsets
 

@@ -10,6 +10,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from toon25d.core import euler_to_matrix, matrix_to_euler
+from toon25d.file_format.grid_axis import ArrayAxis
 
 ROLL_CHOICES = ("auto", "on", "off")
 # The finest grid step (degrees). Cells grow as 1/step^2 (1/step^3 with roll), and so do the
@@ -76,97 +77,12 @@ class GridOptions:
 
 
 @dataclass(frozen=True)
-class Axis:
-    """One axis of the grid: cell i is at ``start + i * step`` degrees, or at ``nodes[i]`` on a refined axis.
-
-    A refined axis keeps every coarse node ``start + m * step`` and has extra
-    ones between them (smooth mode reads them; limited mode snaps to the
-    coarse nodes only, the paper's limited-style camera).
-    """
-
-    name: str
-    start: float
-    step: float
-    count: int
-    wrap: bool
-    nodes: tuple = None  # sorted node angles of a refined axis, else None
-
-    @property
-    def values(self):
-        if self.nodes is not None:
-            return np.array(self.nodes, dtype=float)
-        return self.start + self.step * np.arange(self.count)
-
-    @property
-    def coarse_count(self):
-        """How many coarse nodes (``start + m * step``) the axis has."""
-        if self.nodes is None:
-            return self.count
-        return int(round(360.0 / self.step)) if self.wrap else int(round((self.nodes[-1] - self.start) / self.step)) + 1
-
-    def as_json(self):
-        out = {"start": float(self.start), "step": float(self.step), "count": int(self.count), "wrap": bool(self.wrap)}
-        if self.nodes is not None:
-            out["values"] = [float(v) for v in self.nodes]
-        return out
-
-    def nearest(self, angle):
-        """Index of the nearest coarse cell (wrapping or clamping; ties go up, as in every runtime): array-friendly."""
-        m = np.floor((np.asarray(angle, dtype=float) - self.start) / self.step + 0.5).astype(np.int64)
-        M = self.coarse_count
-        m = np.mod(m, M) if self.wrap else np.clip(m, 0, M - 1)
-        if self.nodes is None:
-            return m
-        coarse = np.searchsorted(self.values, self.start + self.step * np.arange(M) - 1e-9)
-        return coarse[m]
-
-    def neighbours(self, angles):
-        """Smooth mode's two cells around each angle and the share of the second: (i0, i1, t), each (V,)."""
-        angles = np.asarray(angles, dtype=float)
-        if self.nodes is None:
-            f = (angles - self.start) / self.step
-            i0 = np.floor(f).astype(np.int64)
-            t = f - i0
-            i1 = i0 + 1
-            if self.wrap:
-                return np.mod(i0, self.count), np.mod(i1, self.count), t
-        else:
-            v = self.values
-            if self.wrap:
-                a = self.start + np.mod(angles - self.start, 360.0)
-                i0 = np.clip(np.searchsorted(v, a, side="right") - 1, 0, self.count - 1)
-                ends = np.append(v, self.start + 360.0)
-                t = (a - v[i0]) / (ends[i0 + 1] - v[i0])
-                return i0, np.mod(i0 + 1, self.count), t
-            i0 = np.searchsorted(v, angles, side="right") - 1
-            i1 = i0 + 1
-            inside = (i0 >= 0) & (i1 <= self.count - 1)
-            a0, a1 = np.clip(i0, 0, self.count - 1), np.clip(i1, 0, self.count - 1)
-            t = np.where(inside, (angles - v[a0]) / np.where(inside, v[a1] - v[a0], 1.0), 0.0)
-        if self.count == 1:
-            return np.zeros_like(i0), np.zeros_like(i0), np.zeros_like(t)
-        low, high = i0 < 0, i1 > self.count - 1
-        t = np.where(low | high, 0.0, t)
-        i0 = np.clip(i0, 0, self.count - 1)
-        i1 = np.where(high, i0, np.clip(i1, 0, self.count - 1))
-        return i0, i1, t
-
-    def refined(self, extra):
-        """This axis with extra nodes (degrees) added between the coarse ones."""
-        extra = [float(a) for a in extra]
-        if not extra:
-            return self
-        nodes = np.unique(np.round(np.concatenate([self.values, extra]), 9))
-        return Axis(self.name, self.start, self.step, len(nodes), self.wrap, tuple(float(v) for v in nodes))
-
-
-@dataclass(frozen=True)
 class ViewGrid:
     """The grid's axes; cell order yaw, pitch, roll (roll fastest)."""
 
-    yaw: Axis
-    pitch: Axis
-    roll: Axis
+    yaw: ArrayAxis
+    pitch: ArrayAxis
+    roll: ArrayAxis
     roll_mode: str  # "baked" or "inPlane"
 
     @property
@@ -219,7 +135,7 @@ def view_grid(model, options=None):
     n_yaw = int(round(360.0 / step))
     n_pitch = int(round(180.0 / step)) + 1
     baked = options.roll == "on" or (options.roll == "auto" and key_views_roll(model))
-    yaw = Axis("yaw", -180.0, step, n_yaw, True).refined(options.extra_yaw)
-    pitch = Axis("pitch", -90.0, step, n_pitch, False).refined(options.extra_pitch)
-    roll = Axis("roll", -180.0, step, n_yaw, True) if baked else Axis("roll", 0.0, step, 1, False)
+    yaw = ArrayAxis("yaw", -180.0, step, n_yaw, True).refined(options.extra_yaw)
+    pitch = ArrayAxis("pitch", -90.0, step, n_pitch, False).refined(options.extra_pitch)
+    roll = ArrayAxis("roll", -180.0, step, n_yaw, True) if baked else ArrayAxis("roll", 0.0, step, 1, False)
     return ViewGrid(yaw=yaw, pitch=pitch, roll=roll, roll_mode="baked" if baked else "inPlane")

@@ -20,8 +20,8 @@ import numpy as np
 import pygltflib
 
 import toon25d
+from toon25d.file_format.srgb import srgb_to_linear
 
-from .colors import srgb_to_linear
 from .gltf_buffer import BufferBuilder, unorm16
 from .grid_extension import CELL_DURATION, NAME as EXTENSION, grid_extension
 

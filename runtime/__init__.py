@@ -12,13 +12,17 @@ It reads only the file: it never imports `toon25d.core` or `toon25d.exporter`
 - `toon25d.runtime.viewer_window`: the interactive pyglet viewer.
 
 Modules, one idea each: `glb_container`, `json_at`, `gltf_data`, `load`
-(reading); `angles`, `view_cells`, `pose_timeline`, `part_table`,
-`frame_update` (the per-frame math, no GL); `gpu_layout`, `shaders`,
+(reading); `view_cells`, `frame_update` (the per-frame math, no GL, over the
+file's rules in `toon25d.file_format`: angles, grid axes, the pose timeline,
+sRGB, the part table); `gpu_layout`, `shaders`,
 `renderer`, `view_camera`, `offscreen`, `gl_context` (drawing); `images`,
 `atomic_files`, `bench`, `view_controls`, `viewer_window` (tools).
 """
-from .angles import NAMED_VIEWS, canonical_angles, euler_to_matrix, matrix_angles
-from .character import Camera, Character, KeyView, PartMesh, PoseTables
+from toon25d.file_format.angles import canonical_angles, euler_to_matrix, matrix_angles
+from toon25d.file_format.key_view import KeyViewRecord
+from toon25d.file_format.named_views import NAMED_VIEWS
+
+from .character import Camera, Character, PartMesh, PoseTables
 from .errors import LoadError
 from .frame_update import MODES, Frame, Player
 from .gl_context import RenderError, headless_context

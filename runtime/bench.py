@@ -14,7 +14,8 @@ import time
 
 import numpy as np
 
-from . import part_table as pt
+from toon25d.file_format import part_table as pt
+
 from .gpu_layout import static_vertices
 from .renderer import OPAQUE_ALPHA
 from .shaders import source

@@ -8,6 +8,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from toon25d.file_format.key_view import KeyViewRecord
+
 from .view_cells import GridAxes
 
 
@@ -50,16 +52,8 @@ class PartMesh:
     vertex_colors: np.ndarray = None
 
 
-@dataclass(frozen=True)
-class KeyView:
-    """A key view: its name, pose index, angles (degrees) and morph target index."""
-
-    name: str
-    pose: int
-    yaw: float
-    pitch: float
-    roll: float
-    target: int
+# The loader's name for a key view (runtime/load.py imports it from here).
+KeyView = KeyViewRecord
 
 
 @dataclass(frozen=True)
@@ -139,7 +133,7 @@ class Character:
     hidden_alpha : float
     layer_spacing : float
     parts : list of PartMesh
-    key_views : list of KeyView
+    key_views : list of KeyViewRecord
     poses : list of PoseTables
     loop : bool
     duration : float

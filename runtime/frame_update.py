@@ -13,10 +13,10 @@ import math
 
 import numpy as np
 
-from . import part_table as pt
-from .angles import canonical_angles, matrix_angles
-from .colors import srgb_to_linear
-from .pose_timeline import pose_shares
+from toon25d.file_format import part_table as pt
+from toon25d.file_format.angles import canonical_angles, matrix_angles
+from toon25d.file_format.pose_timeline import pose_shares
+from toon25d.file_format.srgb import srgb_to_linear
 
 MODES = ("smooth", "limited")
 

@@ -28,7 +28,8 @@ sRGB, like a 2D drawing program and like the reference rasterizer.
 """
 import numpy as np
 
-from . import part_table as pt
+from toon25d.file_format import part_table as pt
+
 from .gl_context import RenderError, check_version
 from .gpu_layout import DELTA_WIDTH, pack_meshes, pack_vertex_colors, translucent_vertex_colors
 from .shaders import source

@@ -14,7 +14,8 @@ button) to the right turns it clockwise (roll down). Pitch is clamped to
 import math
 from dataclasses import dataclass, field
 
-from .angles import NAMED_VIEWS, canonical_angles
+from toon25d.file_format.angles import canonical_angles
+from toon25d.file_format.named_views import NAMED_VIEWS
 
 NAMED_ORDER = ("front", "right", "left", "back", "top", "bottom")  # the paper's buttons (a) to (f)
 DRAG_DEGREES_PER_PIXEL = 0.5

@@ -14,7 +14,7 @@ from dataclasses import dataclass
 import numpy as np
 import pygltflib
 
-from toon25d.exporter.colors import linear_to_srgb
+from toon25d.file_format.srgb import linear_to_srgb
 from toon25d.exporter.grid_extension import NAME as EXTENSION, VERSION
 
 _DTYPES = {

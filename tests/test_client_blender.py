@@ -31,7 +31,7 @@ import pytest
 
 from client_cells import CLIENT_MODELS, cell_time, client_model, file_cells, gltf_to_blender, pick_cells, visible_parts
 from sample_files import REPO, split_glb
-from toon25d.exporter.colors import srgb_to_linear
+from toon25d.file_format.srgb import srgb_to_linear
 from toon25d.runtime import load_character
 
 pytestmark = pytest.mark.needs_blender

@@ -10,7 +10,7 @@ from export_models import BUILT, SAMPLES, big_doc, export_doc, two_view_doc
 from toon25d.core import euler_to_matrix, matrix_to_euler, model_precompute, read_model
 from reference_reader import read_glb
 from toon25d.exporter import BakeOptions, ExportOptions, GridOptions, MorphBasisOptions, export_model
-from toon25d.exporter.colors import linear_to_srgb
+from toon25d.file_format.srgb import linear_to_srgb
 from toon25d.exporter.grid_refine import RefineOptions
 from reference_reader import pose_shares
 

@@ -15,7 +15,7 @@ import pytest
 from export_models import roll_doc, two_view_doc, write_doc
 from toon25d.core import euler_to_matrix, parse_model
 from toon25d.exporter import GridOptions, LayeringOptions, MorphBasisOptions, view_grid
-from toon25d.exporter.colors import linear_to_srgb, srgb_to_linear
+from toon25d.file_format.srgb import linear_to_srgb, srgb_to_linear
 from toon25d.exporter.gltf_buffer import BufferBuilder, unorm16
 from toon25d.exporter.layering import depth_ranks, layer_z
 from toon25d.exporter.morph_basis import PartBasisFit

@@ -34,7 +34,7 @@ from client_cells import client_model
 from sample_files import sample_glb, split_glb
 from test_godot_engine import (ANGLE_ATOL, FIXED_ANGLES, NAMED_PLACEMENTS, NODE_ATOL, NODE_ROLL_ATOL, REFINED,
                                REFINED_ANGLES, SAMPLES, _compare_view, export_refined, random_rotations, wrap_deg)
-from toon25d.runtime.angles import matrix_angles
+from toon25d.file_format.angles import matrix_angles
 from toon25d.runtime.frame_update import Player
 from toon25d.runtime.load import load_character
 

@@ -35,13 +35,13 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from toon25d.runtime import part_table as pt
-from toon25d.runtime.angles import euler_to_matrix as ref_euler_to_matrix
-from toon25d.runtime.angles import matrix_angles as ref_matrix_angles
-from toon25d.runtime.colors import srgb_to_linear as ref_srgb_to_linear
+from toon25d.file_format import part_table as pt
+from toon25d.file_format.angles import euler_to_matrix as ref_euler_to_matrix
+from toon25d.file_format.angles import matrix_angles as ref_matrix_angles
+from toon25d.file_format.srgb import srgb_to_linear as ref_srgb_to_linear
 from toon25d.runtime.frame_update import Player
 from toon25d.runtime.load import load_character
-from toon25d.runtime.pose_timeline import pose_shares as ref_pose_shares
+from toon25d.file_format.pose_timeline import pose_shares as ref_pose_shares
 
 GODOT3 = shutil.which("godot3-server")
 pytestmark = [pytest.mark.slow, pytest.mark.needs_godot]

@@ -7,7 +7,8 @@ from toon25d.exporter import ExportOptions
 from toon25d.exporter.bake import BakeOptions, bake
 from toon25d.exporter.export import export_bytes
 from toon25d.exporter.grid_refine import RefineOptions, _second_differences, refine_grid
-from toon25d.exporter.view_grid import Axis, GridOptionError, GridOptions, view_grid
+from toon25d.exporter.view_grid import GridOptionError, GridOptions, view_grid
+from toon25d.file_format.grid_axis import ArrayAxis as Axis
 
 from glb_compare import assert_same_character
 from sample_files import sample_model as _model

@@ -44,7 +44,8 @@ def test_runtime_never_imports_the_solver():
             "toon25d.runtime.images\n"
             "from toon25d.runtime import Player, load_character, Offscreen\n"
             f"c = load_character({sample_glb('chick')!r}); Player(c).update(10, 20, 0)\n"
-            "bad = sorted(m for m in sys.modules if m.startswith(('toon25d.core', 'toon25d.exporter')))\n"
+            "bad = sorted(m for m in sys.modules if m.startswith(('toon25d.core', 'toon25d.exporter', 'toon25d.authoring',"
+            " 'toon25d.reports', 'toon25d.cli')) or m.split('.')[0] == 'scipy')\n"
             "print(','.join(bad))")
     done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
     assert done.returncode == 0, done.stderr
@@ -66,7 +67,8 @@ def test_runtime_source_has_no_solver_imports():
             elif isinstance(node, ast.ImportFrom):
                 names = [("." * node.level) + (node.module or "")]
             for n in names:
-                assert not n.startswith(("toon25d.core", "toon25d.exporter", "..core", "..exporter")), (path, n)
+                assert not n.startswith(("toon25d.core", "toon25d.exporter", "toon25d.authoring", "toon25d.reports",
+                                         "..core", "..exporter", "..authoring", "..reports")), (path, n)
 
 
 # ---- the corpus ------------------------------------------------------------------------------------

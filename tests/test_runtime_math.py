@@ -10,10 +10,11 @@ from sample_files import doc_glb, sample_glb
 from toon25d.core import euler_to_matrix as core_euler
 from toon25d.core import matrix_to_euler as core_angles
 from toon25d.runtime import Player, load_character
-from toon25d.runtime.angles import canonical_angles, euler_to_matrix, matrix_angles, wrap180
+from toon25d.file_format.angles import canonical_angles, euler_to_matrix, matrix_angles, wrap180
 from toon25d.runtime.gpu_layout import DELTA_WIDTH, pack_meshes
-from toon25d.runtime.pose_timeline import pose_shares
-from toon25d.runtime.view_cells import Axis, GridAxes
+from toon25d.file_format.grid_axis import ScalarAxis as Axis
+from toon25d.file_format.pose_timeline import pose_shares
+from toon25d.runtime.view_cells import GridAxes
 from toon25d.runtime.view_controls import DRAG_DEGREES_PER_PIXEL, ViewControls
 
 angle = st.floats(-720, 720, allow_nan=False)
@@ -242,7 +243,7 @@ def test_controls_drag_keys_and_toggles():
 # ---- the renderer's draw lists (the order it actually draws, no GL needed) -------------------
 
 def test_renderer_draw_lists_order_opaque_near_first_translucent_far_first():
-    from toon25d.runtime import part_table as pt
+    from toon25d.file_format import part_table as pt
     from toon25d.runtime.renderer import OPAQUE_ALPHA, draw_lists
 
     # Six parts: z and alpha chosen so every rule shows: a tie in z (parts 1 and 4), a hidden part

@@ -12,9 +12,10 @@ import random
 import pytest
 
 from sample_files import SAMPLES
+from toon25d.file_format.angles import wrap180
+from toon25d.file_format.grid_axis import ScalarAxis as Axis, coarse_nodes
 from toon25d.runtime import Player, load_character
-from toon25d.runtime.angles import wrap180
-from toon25d.runtime.view_cells import Axis, GridAxes, coarse_nodes
+from toon25d.runtime.view_cells import GridAxes
 
 COARSE_YAW = [-180.0 + 10.0 * m for m in range(36)]
 COARSE_PITCH = [-90.0 + 10.0 * m for m in range(19)]

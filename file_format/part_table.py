@@ -23,17 +23,20 @@ X, Y, Z, COS, SIN, R, G, B, A, W0 = range(10)
 FIXED = 9  # columns before the weights
 
 
-def row_width(max_targets):
+def row_width(max_targets: int) -> int:
     """F: floats per part in a row (9 + T rounded up to a multiple of 4)."""
     return -(-(FIXED + max_targets) // 4) * 4
 
 
-def pack_tables(character, dtype=np.float32):
+def pack_tables(character, dtype=np.float32) -> np.ndarray:
     """Every pose's cells packed into one table.
 
     Parameters
     ----------
-    character : Character
+    character : toon25d.runtime.Character
+        Read for ``cell_count``, ``part_count``, ``max_targets`` and each pose's
+        tables (``translation``, ``roll``, ``colors``, ``visible``, ``weights``).
+    dtype : numpy dtype
 
     Returns
     -------

@@ -1,8 +1,12 @@
-"""pose_timeline: which baked poses a time reads, and with what weights (file-format.md 5)."""
+"""pose_timeline: which baked poses a time reads, and with what weights (file-format.md 5).
+
+Pure Python over floats: a frame calls this once.
+"""
 import math
+from collections.abc import Sequence
 
 
-def pose_shares(t, times, loop, duration):
+def pose_shares(t: float, times: Sequence[float], loop: bool, duration: float) -> list[tuple[int, float]]:
     """The poses around time `t` and their linear blend weights.
 
     Parameters

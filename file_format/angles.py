@@ -1,25 +1,18 @@
 """angles: the rotation conventions of the file format (docs/file-format.md, 2.1), scalar and fast.
 
 ``R(yaw, pitch, roll) = Rz(roll) @ Rx(pitch) @ Ry(yaw)``, degrees. A rotation
-maps character (model) coordinates to camera coordinates. This is the
-runtime's own copy of the convention: it must not import the solver.
+maps character (model) coordinates to camera coordinates. Pure Python over
+floats, for one view a frame: the players call these without numpy's per-call
+overhead (the solver's vectorized form is `toon25d.core.rotation`).
 """
 import math
 
 import numpy as np
 
-NAMED_VIEWS = {  # the paper's six view buttons: (yaw, pitch, roll)
-    "front": (0.0, 0.0, 0.0),
-    "right": (90.0, 0.0, 0.0),
-    "left": (-90.0, 0.0, 0.0),
-    "back": (180.0, 0.0, 0.0),
-    "top": (0.0, 90.0, 0.0),
-    "bottom": (0.0, -90.0, 0.0),
-}
-GIMBAL = 1e-9
+GIMBAL = 1e-9  # |sin(pitch)| this close to 1 is gimbal lock: the roll folds into the yaw
 
 
-def euler_to_matrix(yaw, pitch, roll):
+def euler_to_matrix(yaw: float, pitch: float, roll: float) -> np.ndarray:
     """(3, 3) array ``Rz(roll) @ Rx(pitch) @ Ry(yaw)`` from degrees."""
     y, p, r = math.radians(yaw), math.radians(pitch), math.radians(roll)
     cy, sy, cp, sp, cr, sr = math.cos(y), math.sin(y), math.cos(p), math.sin(p), math.cos(r), math.sin(r)
@@ -30,7 +23,7 @@ def euler_to_matrix(yaw, pitch, roll):
     ])
 
 
-def matrix_angles(R):
+def matrix_angles(R) -> tuple[float, float, float]:
     """Canonical (yaw, pitch, roll) in degrees of a (3, 3) rotation.
 
     yaw and roll in (-180, 180], pitch in [-90, 90]; at pitch +-90 (gimbal
@@ -43,7 +36,7 @@ def matrix_angles(R):
     return (math.degrees(math.atan2(-R[2][0], R[2][2])), pitch, math.degrees(math.atan2(-R[0][1], R[1][1])))
 
 
-def canonical_angles(yaw, pitch, roll):
+def canonical_angles(yaw: float, pitch: float, roll: float) -> tuple[float, float, float]:
     """Any (yaw, pitch, roll) brought to the canonical angles of the same rotation.
 
     Same result as ``matrix_angles(euler_to_matrix(yaw, pitch, roll))``, without
@@ -64,7 +57,7 @@ def canonical_angles(yaw, pitch, roll):
     return wrap180(yaw), pitch, wrap180(roll)
 
 
-def wrap180(a):
+def wrap180(a: float) -> float:
     """An angle in degrees wrapped into (-180, 180]."""
     a = math.fmod(a, 360.0)
     if a <= -180.0:
@@ -74,7 +67,7 @@ def wrap180(a):
     return a
 
 
-def quat_z(roll_degrees):
+def quat_z(roll_degrees: float) -> tuple[float, float, float, float]:
     """Unit quaternion (x, y, z, w) of a rotation by `roll_degrees` about +Z."""
     h = math.radians(roll_degrees) / 2.0
     return (0.0, 0.0, math.sin(h), math.cos(h))
