@@ -6,6 +6,7 @@ factored ARAP system of every part. `ModelSolver.evaluate` then takes an array
 of view rotations (thousands for a bake) and returns every part's anchor,
 depth, color and shape, in chunks so memory stays bounded.
 """
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from functools import cached_property
 
@@ -157,6 +158,43 @@ class ViewSolution:
         return [self.anchors[:, i, None, :] + local @ np.swapaxes(rot, -1, -2)
                 for i, local in enumerate(self.local_shapes)]
 
+    @classmethod
+    def concat(cls, solutions: Sequence["ViewSolution"]) -> "ViewSolution":
+        """The solutions of several sets of views as one, in order (their views stacked).
+
+        Parameters
+        ----------
+        solutions : sequence of ViewSolution
+            At least one, of the same model (the same parts); `turns` is kept only
+            when every one has it.
+
+        Returns
+        -------
+        solution : ViewSolution
+            New arrays; the inputs are left as they are.
+        """
+        if not solutions:
+            raise ValueError("ViewSolution.concat: no solutions to join")
+        cat = lambda name: np.concatenate([getattr(s, name) for s in solutions])
+        turns = cat("turns") if all(s.turns is not None for s in solutions) else None
+        return cls(rotations=cat("rotations"), weights=cat("weights"), anchors=cat("anchors"), depths=cat("depths"),
+                   colors=cat("colors"), rolls=cat("rolls"), turns=turns,
+                   local_shapes=[np.concatenate([s.local_shapes[i] for s in solutions])
+                                 for i in range(len(solutions[0].local_shapes))])
+
+    def take(self, rows) -> "ViewSolution":
+        """Some of the views: `rows` is an index array or a slice (a slice's arrays are views of these).
+
+        Returns
+        -------
+        solution : ViewSolution
+            A new solution; this one is left as it is.
+        """
+        return type(self)(rotations=self.rotations[rows], weights=self.weights[rows], anchors=self.anchors[rows],
+                            depths=self.depths[rows], colors=self.colors[rows], rolls=self.rolls[rows],
+                            turns=None if self.turns is None else self.turns[rows],
+                            local_shapes=[s[rows] for s in self.local_shapes])
+
 
 @dataclass
 class ModelSolver:
@@ -233,11 +271,7 @@ class ModelSolver:
         chunks = [sol for _, sol in self.iter_evaluate(R, time)]
         if len(chunks) == 1:
             return chunks[0]
-        cat = lambda name: np.concatenate([getattr(c, name) for c in chunks])
-        return ViewSolution(
-            rotations=R, weights=cat("weights"), anchors=cat("anchors"), depths=cat("depths"),
-            colors=cat("colors"), rolls=cat("rolls"), turns=cat("turns"),
-            local_shapes=[np.concatenate([c.local_shapes[i] for c in chunks]) for i in range(len(self.rest_shapes))])
+        return ViewSolution.concat(chunks)
 
     def iter_evaluate(self, R, time=0.0):
         """Evaluate the model chunk by chunk, for consumers that stream (the bake).

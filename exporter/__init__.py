@@ -10,6 +10,7 @@ One module per idea, each operation with an options dataclass of full defaults:
 - `bake_limits` what a bake would need, checked before it allocates (`BakeLimitError`)
 - `bake`        every cell solved, the file's values and fidelity (`BakeOptions`)
 - `fidelity`    how far the file's values are from the exact solver, over every cell
+- `blend_cells` smooth mode's blend of the cells around a view (the refinement's and the check's)
 - `between_cells` how far smooth mode is from the exact solver between the cells
 - `write_glb`   the glTF layout (`GlbOptions`); `grid_extension` its root extension,
   `gltf_buffer` its binary buffer

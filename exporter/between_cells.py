@@ -6,15 +6,15 @@ that blend is only as good as the exact answer is straight over one step. Where 
 part changes fast (a tail curling between two key views, which eq. 3 with alpha -4
 hands over within a few degrees) no blend of a 10-degree grid follows it. The bake
 measures it so that the artist learns where, and what helps (a key view near
-there, or a finer `--step`), instead of finding out in the engine.
+there, or a finer grid step), instead of finding out in the engine.
 
 What is measured: seeded random views, more than `pole` degrees from the poles
 (at pitch +-90 the Euler roll folds into the yaw and the exact answer of a
 baked-roll file jumps), roll 0 in inPlane files; per view, the largest distance of
 a visible part's vertex as the player blends it from the file's float32 values
 (the runtime contract: multilinear cell weights; translation, weights and color
-summed; the angle as the sum of (cos, sin)) from the exact solver's, as a
-fraction of the model height. Posed models: every pose at its own time.
+summed; the angle as the sum of (cos, sin): `blend_cells`) from the exact solver's,
+as a fraction of the model height. Posed models: every pose at its own time.
 
 Also measured: how wide smooth mode fades a part in or out (`fade_width`). The solver cuts a
 part that a key view hides at one view (no ghost), but a player blends the alpha of the cells
@@ -29,7 +29,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from toon25d.core import euler_to_matrix
-from toon25d.core.polar_2x2 import rotation_2x2
+
+from .blend_cells import blend_cells, place, smooth_corners, vertex_errors
 
 
 @dataclass(frozen=True)
@@ -66,20 +67,13 @@ def sample_views(grid, count, seed, pole):
 
 
 def smooth_cells(grid, views):
-    """Smooth mode's cells and weights for every view: ((V, C) int, (V, C) float), C = 4 or 8."""
-    yaw = grid.yaw.neighbours(views[:, 0])
-    pitch = grid.pitch.neighbours(views[:, 1])
-    roll = grid.roll.neighbours(views[:, 2]) if grid.roll_mode == "baked" else None
-    cells, weights = [], []
-    for a in (0, 1):
-        for b in (0, 1):
-            for c in ((0, 1) if roll is not None else (None,)):
-                iy, wy = yaw[a], (1 - yaw[2]) if a == 0 else yaw[2]
-                ip, wp = pitch[b], (1 - pitch[2]) if b == 0 else pitch[2]
-                ir, wr = (roll[c], (1 - roll[2]) if c == 0 else roll[2]) if roll is not None else (0, 1.0)
-                cells.append(grid.index(iy, ip, ir))
-                weights.append(wy * wp * wr)
-    return np.stack(cells, axis=1), np.stack(weights, axis=1)
+    """Smooth mode's cells and weights for every view: ((V, C) int, (V, C) float), C = 4 or 8
+    (`blend_cells.smooth_corners` on the yaw, pitch and baked roll axes, as grid cells)."""
+    if grid.roll_mode == "baked":
+        (iy, ip, ir), weights = smooth_corners(grid.axes, views)
+        return grid.index(iy, ip, ir), weights
+    (iy, ip), weights = smooth_corners(grid.axes[:2], views[:, :2])
+    return grid.index(iy, ip, 0), weights
 
 
 def visibility_steps(shown, yaw, pitch, pole):
@@ -192,17 +186,14 @@ def between_cell_errors(bake, solver, options=None):
         worst_part = np.zeros(len(views), dtype=int)
         for i, part in enumerate(bake.parts):
             colors = pose.colors[cells, i, 3].astype(float) * pose.visible[cells, i]
-            alpha = np.einsum("vc,vc->v", w, colors)
-            shown = (alpha > bake.options.hidden_alpha) & (exact.colors[:, i, 3] > bake.options.hidden_alpha)
-            t = np.einsum("vc,vcd->vd", w, pose.translation[cells, i, :2].astype(float))
             q = pose.rotation[cells, i].astype(float)
             angle = 2.0 * np.arctan2(q[..., 2], q[..., 3])
-            a = np.arctan2(np.einsum("vc,vc->v", w, np.sin(angle)), np.einsum("vc,vc->v", w, np.cos(angle)))
-            weights = np.einsum("vc,vct->vt", w, part.weights[p][cells].astype(float))
+            t, a, (alpha, weights) = blend_cells(w, pose.translation[cells, i, :2].astype(float), angle,
+                                                 [colors, part.weights[p][cells].astype(float)])
+            shown = (alpha > bake.options.hidden_alpha) & (exact.colors[:, i, 3] > bake.options.hidden_alpha)
             local = part.rest[None].astype(float) + np.einsum("vt,tnd->vnd", weights, part.targets.astype(float))
-            placed = t[:, None] + local @ np.swapaxes(rotation_2x2(a), -1, -2)
             # Scene units -> model units, as the exact solver's shapes.
-            d = np.linalg.norm(placed / scale - exact.shapes[i], axis=-1).max(axis=1) / height
+            d = vertex_errors(place(t, a, local) / scale, exact.shapes[i], height)
             d = np.where(shown, d, 0.0)
             worst_part = np.where(d > worst, i, worst_part)
             worst = np.maximum(worst, d)

@@ -47,15 +47,16 @@ added for a fade, which stays within one cell, 10 degrees at most); 5 is there f
 
 The node solutions are kept, so a bake without a roll axis solves no node twice.
 """
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
 from toon25d.core import euler_to_matrix
 from toon25d.core.solve import ViewSolution
-from toon25d.core.polar_2x2 import rotation_2x2
+from toon25d.file_format.grid_axis import ArrayAxis
 
 from .between_cells import visibility_steps
+from .blend_cells import blend_cells, place, smooth_corners, vertex_errors
 from .turns import cell_turns, turned_back
 
 
@@ -165,9 +166,9 @@ class _Nodes:
         R = euler_to_matrix(a[:, 0], a[:, 1], np.zeros(len(a)))
         for k, pose in enumerate(self.solver.poses):
             for _, sol in self.solver.iter_evaluate(R, time=pose.time):  # chunk by chunk: one copy of the shapes
-                sol.turns = cell_turns(sol.weights, self.key_turns)
-                sol.local_shapes = [turned_back(s, sol.turns[:, i]) for i, s in enumerate(sol.local_shapes)]
-                self.sols[k].append(sol)
+                turns = cell_turns(sol.weights, self.key_turns)
+                self.sols[k].append(replace(sol, turns=turns, local_shapes=[
+                    turned_back(s, turns[:, i]) for i, s in enumerate(sol.local_shapes)]))
         base = len(self.rows)
         for n, key in enumerate(need):
             self.rows[key] = base + n
@@ -175,7 +176,7 @@ class _Nodes:
     def table(self, k):
         """Pose k's node values stacked over every solve so far (row order of `rows`)."""
         if len(self.sols[k]) > 1:
-            self.sols[k] = [_concat(self.sols[k])]  # keep one copy
+            self.sols[k] = [ViewSolution.concat(self.sols[k])]  # keep one copy
         return self.sols[k][0]
 
     def index(self, yaw, pitch):
@@ -183,14 +184,10 @@ class _Nodes:
         return np.array([[self.rows[(y, p)] for p in pitch] for y in yaw])
 
 
-def _concat(solutions):
-    if len(solutions) == 1:
-        return solutions[0]
-    cat = lambda name: np.concatenate([getattr(s, name) for s in solutions])
-    return ViewSolution(rotations=cat("rotations"), weights=cat("weights"), anchors=cat("anchors"),
-                        depths=cat("depths"), colors=cat("colors"), rolls=cat("rolls"), turns=cat("turns"),
-                        local_shapes=[np.concatenate([s.local_shapes[i] for s in solutions])
-                                      for i in range(len(solutions[0].local_shapes))])
+def _node_axes(grid, yaw, pitch):
+    """The (yaw, pitch) axes of the nodes solved so far: the coarse grid's, with these node angles."""
+    return (ArrayAxis("yaw", grid.yaw.start, grid.yaw.step, len(yaw), True, tuple(yaw)),
+            ArrayAxis("pitch", grid.pitch.start, grid.pitch.step, len(pitch), False, tuple(pitch)))
 
 
 def _player_values(sol):
@@ -246,34 +243,25 @@ def _interval_estimates(curvature, x, wrap):
     return 0.5 * (a + b) * (h ** 2 / 8.0)[:, None]
 
 
-def smooth_errors(nodes, yaw, pitch, views, height):
+def smooth_errors(nodes, axes, views, height):
     """(V,) largest shown vertex error of the blend of the exact node values, / height.
 
-    `views` is a list of (pose index, (n, 2) yaw and pitch) pairs; the errors come in that order.
+    `axes` are the nodes' yaw and pitch axes (`_node_axes`); `views` is a list of (pose index,
+    (n, 2) yaw and pitch) pairs; the errors come in that order.
     """
     out = []
-    Y = np.array(list(yaw) + [yaw[0] + 360.0])
-    Pt = np.array(pitch)
-    idx = nodes.index(yaw, pitch)
+    idx = nodes.index(axes[0].nodes, axes[1].nodes)
     for k, v in views:
         sol = nodes.table(k)
         anchors, turns, shapes = _player_values(sol)
-        a, b = _cell_of(yaw, pitch, v)
-        ty = (v[:, 0] - Y[a]) / (Y[a + 1] - Y[a])
-        tp = np.clip((v[:, 1] - Pt[b]) / (Pt[b + 1] - Pt[b]), 0.0, 1.0)
-        a1 = (a + 1) % len(yaw)
-        corners = [(idx[a, b], (1 - ty) * (1 - tp)), (idx[a, b + 1], (1 - ty) * tp),
-                   (idx[a1, b], ty * (1 - tp)), (idx[a1, b + 1], ty * tp)]
+        (a, b), w = smooth_corners(axes, v)
+        rows = idx[a, b]  # (V, 4): the node table's row of each corner
         exact = nodes.solver.evaluate(euler_to_matrix(v[:, 0], v[:, 1], np.zeros(len(v))),
                                       time=nodes.solver.poses[k].time)
         worst = np.zeros(len(v))
         for i in range(len(shapes)):
-            anchor = sum(w[:, None] * anchors[r, i] for r, w in corners)
-            c = sum(w * np.cos(turns[r, i]) for r, w in corners)
-            s = sum(w * np.sin(turns[r, i]) for r, w in corners)
-            local = sum(w[:, None, None] * shapes[i][r] for r, w in corners)
-            placed = anchor[:, None] + local @ np.swapaxes(rotation_2x2(np.arctan2(s, c)), -1, -2)
-            d = np.linalg.norm(placed - exact.shapes[i], axis=-1).max(axis=1) / height
+            anchor, turn, (local,) = blend_cells(w, anchors[rows, i], turns[rows, i], [shapes[i][rows]])
+            d = vertex_errors(place(anchor, turn, local), exact.shapes[i], height)
             shown = exact.colors[:, i, 3] > nodes.hidden_alpha
             worst = np.maximum(worst, np.where(shown, d, 0.0))
         out.append(worst)
@@ -316,12 +304,13 @@ def refine_grid(solver, grid, key_turns, height, hidden_alpha, options=None, pol
     rounds, e = 0, np.zeros(1)
     while True:
         nodes.ensure(yaw, pitch)
-        e = smooth_errors(nodes, yaw, pitch, views, height) if options.views else np.zeros(1)
+        axes = _node_axes(grid, yaw, pitch)
+        e = smooth_errors(nodes, axes, views, height) if options.views else np.zeros(1)
         met = e.max() <= options.max_error and np.percentile(e, 95) <= options.p95_error
         fade_yaw, fade_pitch = _fade_splits(nodes, yaw, pitch, pole, options, finest) if options.enabled else ([], [])
         if (met and not (fade_yaw or fade_pitch)) or rounds >= options.rounds or not options.enabled:
             break
-        new_yaw, new_pitch = ([], []) if met else _splits(nodes, yaw, pitch, height, pole, options, views, e, finest)
+        new_yaw, new_pitch = ([], []) if met else _splits(nodes, axes, height, pole, options, views, e, finest)
         new_yaw = sorted(set(new_yaw) | set(fade_yaw))
         new_pitch = sorted(set(new_pitch) | set(fade_pitch))
         cells = (len(yaw) + len(new_yaw)) * (len(pitch) + len(new_pitch))
@@ -336,12 +325,13 @@ def refine_grid(solver, grid, key_turns, height, hidden_alpha, options=None, pol
                           max_error=float(e.max()), p95_error=float(np.percentile(e, 95)))
     if grid.roll.count == 1:
         order = nodes.index(yaw, pitch).ravel()  # cell order: yaw major, pitch minor
-        result.solutions = [take_rows(nodes.table(k), order) for k in range(S)]
+        result.solutions = [nodes.table(k).take(order) for k in range(S)]
     return result
 
 
-def _splits(nodes, yaw, pitch, height, pole, options, views, measured, finest):
+def _splits(nodes, axes, height, pole, options, views, measured, finest):
     """The new yaw and pitch nodes (midpoints of the intervals to split)."""
+    yaw, pitch = list(axes[0].nodes), list(axes[1].nodes)
     Ey = _interval_estimates(_node_curvature(nodes, yaw, pitch, 0), yaw, True) / height  # (yaw intervals, Np)
     Ep = _interval_estimates(_node_curvature(nodes, yaw, pitch, 1).T, pitch, False).T / height  # (Ny, pitch intervals)
     Ey = np.maximum(Ey[:, :-1], Ey[:, 1:])  # per cell (yaw interval, pitch interval)
@@ -349,7 +339,8 @@ def _splits(nodes, yaw, pitch, height, pole, options, views, measured, finest):
     E = np.maximum(Ey, Ep)
     # The estimate's scale against the measured errors of the test views' cells (f'' h^2 / 8 is
     # the midpoint error of a straight blend; a view's worst vertex is rarely at that bound).
-    at = np.concatenate([_cell_of(yaw, pitch, v) for _, v in views], axis=1)
+    at = np.concatenate([np.stack([axis.neighbours(v[:, k])[0] for k, axis in enumerate(axes)]) for _, v in views],
+                        axis=1)
     est = E[at[0], at[1]]
     if np.percentile(est, 95) > 0:
         E = E * min(1.0, max(0.25, np.percentile(measured, 95) / np.percentile(est, 95)))
@@ -403,18 +394,3 @@ def _fade_splits(nodes, yaw, pitch, pole, options, finest):
     Pt = np.array(pitch)
     new_pitch = [float((Pt[b] + Pt[b + 1]) / 2) for b in np.flatnonzero(want_pitch & wide(np.diff(Pt)))]
     return new_yaw, new_pitch
-
-
-def _cell_of(yaw, pitch, v):
-    """(2, V): the (yaw interval, pitch interval) of each view."""
-    Y = np.array(list(yaw) + [yaw[0] + 360.0])
-    a = np.clip(np.searchsorted(Y, v[:, 0], side="right") - 1, 0, len(yaw) - 1)
-    b = np.clip(np.searchsorted(np.array(pitch), v[:, 1], side="right") - 1, 0, len(pitch) - 2)
-    return np.stack([a, b])
-
-
-def take_rows(sol, rows):
-    """The rows (an index array or a slice) of a ViewSolution."""
-    return ViewSolution(rotations=sol.rotations[rows], weights=sol.weights[rows], anchors=sol.anchors[rows],
-                        depths=sol.depths[rows], colors=sol.colors[rows], rolls=sol.rolls[rows], turns=sol.turns[rows],
-                        local_shapes=[s[rows] for s in sol.local_shapes])

@@ -2,15 +2,20 @@
 
 What `toon25d.runtime.Player` shows (the blend of the cells around a view, from the file) against
 `toon25d.core` for the same view: per view, the largest distance of a visible part's vertex, as a
-fraction of the model height. The benchmark of every sample (benchmarks/bench_between_cells.py)
-and the tests of the bake's own between-cell check use it.
+fraction of the model height (`toon25d.exporter.blend_cells.vertex_errors`, the measure of the
+bake's own between-cell check). The player blends the file's cells itself, as every runtime does,
+so this is an independent check of the exporter's blend (`toon25d.exporter.blend_cells`). The
+benchmark of every sample (benchmarks/bench_between_cells.py) and the tests of the bake's own
+between-cell check use it.
 """
 import numpy as np
 
 from toon25d.core import euler_to_matrix, model_precompute
+from toon25d.exporter.blend_cells import vertex_errors
+from toon25d.runtime import Player
 
 
-def player_errors(character, model, views, time=0.0):
+def player_errors(character, model, views, time: float = 0.0) -> np.ndarray:
     """(V,) largest visible vertex distance between the player and the solver, / model height.
 
     Parameters
@@ -22,8 +27,6 @@ def player_errors(character, model, views, time=0.0):
         Yaw, pitch, roll in degrees.
     time : float
     """
-    from toon25d.runtime import Player
-
     player = Player(character)
     views = np.asarray(views, dtype=float)
     sol = model_precompute(model).evaluate(euler_to_matrix(views[:, 0], views[:, 1], views[:, 2]), time=time)
@@ -35,5 +38,5 @@ def player_errors(character, model, views, time=0.0):
             if not f.visible[i] or sol.colors[n, i, 3] <= character.hidden_alpha:
                 continue
             mine = f.placed_in_view(i) / character.model_scale
-            out[n] = max(out[n], float(np.linalg.norm(mine - sol.shapes[i][n], axis=1).max()) / H)
+            out[n] = max(out[n], float(vertex_errors(mine[None], sol.shapes[i][n][None], H)[0]))
     return out
