@@ -5,48 +5,32 @@ roll quaternion, visibility, RGBA (sRGB) and morph weights; per part: the rest
 shape, the morph targets (key views, then correctives) and the fidelity figures
 (vertex error of the reconstructed file values against the exact solver). All
 arrays the writer packs are already float32 here, and the fidelity is measured on
-those very float32 values.
+those very float32 values, so the figures are the file's, not the solver's.
 
-Design notes and measurements
------------------------------
-Everything runs on the whole grid at once: the solver evaluates chunks of cells
-(`BakeOptions.chunk` rows), and each chunk's exact shapes go straight into every
-part's `PartBasisFit` (which keeps only the float32 remainder the key targets
-cannot explain), so memory is bounded by that remainder, not by all shapes.
+How, and why so:
 
-Attempts, on the synthetic 27-part / 8-view / 7,776-triangle model of
-`tests/export_models.big_doc` (2-core machine shared with other jobs, so each
-figure is the best of 3; default 684-cell grid unless said):
+- Everything runs on the whole grid at once, in chunks of cells
+  (`BakeOptions.chunk` rows, `toon25d.core.ModelSolver.iter_evaluate`): each
+  chunk's exact shapes go straight into every part's `PartBasisFit`, which keeps
+  only the float32 remainder the key targets cannot explain, so memory is bounded
+  by that remainder, not by every cell's shapes (`bake_limits` estimates it and
+  refuses what would not fit before anything is allocated).
+- Shapes are stored turned back (each part's rigid turn goes into its node's
+  rotation, `turns`), so the morph targets hold only what a turn cannot.
+- The fidelity is measured in each part's frame, one matrix product a chunk: the
+  shape error does not change under a rotation, and the float32 rounding of the
+  anchor and of the rotation quaternion are added as two bounded terms
+  (`fidelity.part_errors`), instead of turning every vertex of every cell.
+- With the grid refinement on (`grid_refine`, the default) the refinement's exact
+  solutions at its nodes are the grid's cells when there is no roll axis, and
+  `solve_grid` reuses them instead of solving the nodes again.
 
-1. core ``ModelSolver.evaluate`` (commit 2624e00) on all cells: 2.24 s for the
-   solve alone, over the 1 s goal by itself; one cell at a time 4.7 ms a cell
-   (3.2 s). Profile: ``ArapBlend.blend_maps`` 65% (batched 2x2 ``np.matmul`` on
-   (N, F, 2, 2) stacks and ``np.stack``), ``cho_solve`` 25%.
-2. An exporter-side stand-in for ``ArapBlend`` (elementwise 2x2 algebra, the
-   factored matrix inverted once and applied as one GEMM): 0.34 s, equal to
-   core to 2e-15. Reported to the lead with the profile.
-3. core c471ecf (the lead's rewrite along the same lines, plus ``iter_evaluate``
-   for streaming): 0.32-0.39 s, the same as (2), so (2) was dropped and the bake
-   calls core directly. Chunk 256 vs 512 cells: within noise.
-4. Two threads over halves of the cells (numpy releases the GIL in ufuncs): no
-   gain on this machine (0.27 vs 0.24 s of elementwise work), dropped.
-5. Fidelity: per-vertex rotations with ``einsum`` took 0.54 s; the shape error
-   is rotation-invariant, so `fidelity.part_errors` measures it in the part frame
-   (one GEMM per chunk) plus two bounded float32 terms (anchor, quaternion):
-   0.02-0.08 s on the default grid.
-
-6. PCA of the remainder: full eigen-decomposition of the Gram matrix 0.11 s per
-   large part; only the leading k eigenpairs (syevx) 0.04 s.
-
-Where the time goes now (parade sample, 27 parts / 3,438 vertices, best seen):
-default grid 0.61 s = precompute 0.13 (core) + solve 0.33 (core, including our
-0.1 s of `PartBasisFit.add`) + basis 0.06 + fidelity 0.12; full grid 18.7 s =
-solve 15.6 + basis 1.1 + fidelity 1.9. In the solve, core's ARAP global step
-(``L_inv @ rhs`` GEMM) and local step (``blend_maps``, ``sym_exp_2x2_planes``) are
-about 80% of the CPU time. More figures in `benchmarks/bench_export.py`.
+`bake` runs the stages in order and times each into `Bake.timings` (seconds);
+benchmarks/bench_export.py reports them for the samples.
 """
 import logging
 import time
+from contextlib import contextmanager
 from dataclasses import dataclass, field, replace
 
 import numpy as np
@@ -56,8 +40,9 @@ from toon25d.core.polar_2x2 import rotation_2x2
 from toon25d.file_format.key_view import KeyViewRecord
 from toon25d.file_format.srgb import srgb_to_linear
 
+from .bake_limits import check_bake, max_refine_nodes
 from .between_cells import BetweenCellsOptions, between_cell_errors
-from .grid_refine import RefineOptions, refine_grid, take_rows
+from .grid_refine import RefineOptions, refine_grid
 from .fidelity import part_errors, part_radius as part_radius_of
 from .layering import LayeringOptions, depth_range, layer_z
 from .morph_basis import MorphBasisOptions, PartBasisFit
@@ -316,7 +301,7 @@ def _key_views(model, solver):
 def _chunks(solution, chunk):
     """(start, ViewSolution) slices of a solved grid, as `ModelSolver.iter_evaluate` yields them."""
     for s in range(0, len(solution.rolls), chunk):
-        yield s, take_rows(solution, slice(s, s + chunk))
+        yield s, solution.take(slice(s, s + chunk))
 
 
 def solve_grid(solver, rotations, key_turns, fits, offsets, progress=None, solved=None):
@@ -404,68 +389,51 @@ def base_view_defaults(model, base, base_turns, options, height, scale, domain):
     }
 
 
-def bake(model, options=None, progress=None):
-    """Solve every cell of the view grid and fit the morph bases.
+@contextmanager
+def _timed(timings, name):
+    """Time the block (wall clock, `time.perf_counter`) into ``timings[name]``, seconds, when it ends."""
+    start = time.perf_counter()
+    yield
+    timings[name] = time.perf_counter() - start
 
-    The stages: `solve_grid` (the exact solver at every cell, feeding the morph-basis fits),
-    the fits' `finish` (correctives), `pose_values` (the file's tables), `part_fidelity` (the
-    file's values against the solver), `base_view_defaults` (the nodes' defaults), then
-    `between_cell_errors` (smooth mode against the solver between cells).
 
-    Parameters
-    ----------
-    model : toon25d.core.Model
-    options : BakeOptions, optional
-    progress : callable, optional
-        Called with a number of cells each time that many are solved.
+def _refine_step(model, options, solver, grid, key_turns):
+    """Stage 0: extra grid nodes where smooth mode needs them (`grid_refine`).
 
     Returns
     -------
-    bake : Bake
+    options : BakeOptions
+        With the extra nodes in `options.grid` (checked against the limits again).
+    grid : ViewGrid
+        The refined grid.
+    solved : list of ViewSolution or None
+        Per pose, the refinement's exact solutions at the refined grid's very cells (no roll
+        axis), for `solve_grid` to reuse; else None.
     """
-    options = BakeOptions() if options is None else options
-    from .bake_limits import check_bake  # memory, float32 range and cell count: refused before anything is allocated
-    check_bake(model, options)
-    cutouts = _hide_thresholds(model, options)  # before the solve: a misspelled part fails at once
-    timings = {}
-    t0 = time.perf_counter()
-    grid = view_grid(model, options.grid)
-    solver = model_precompute(model, SolveOptions(chunk=options.chunk))
-    timings["precompute"] = time.perf_counter() - t0
+    refined = refine_grid(solver, grid, key_turns, model.height, options.hidden_alpha, options.refine,
+                          options.between_cells.pole, max_nodes=max_refine_nodes(model, options))
+    if refined.extra_yaw or refined.extra_pitch:
+        options = replace(options, grid=replace(options.grid, extra_yaw=options.grid.extra_yaw + refined.extra_yaw,
+                                                extra_pitch=options.grid.extra_pitch + refined.extra_pitch))
+        check_bake(model, options)
+        grid = view_grid(model, options.grid)
+    solved = None
+    if refined.solutions is not None and len(refined.solutions[0].rolls) == grid.count:
+        solved = refined.solutions
+    return options, grid, solved
 
-    height = model.height
-    scale = float(options.scale) if options.scale is not None else (1.0 / height if height > 0 else 1.0)
-    P = len(model.parts)
-    # Parts that turn alike (most of a body in an oblique key view) get the same bytes, so their
-    # rotation tracks are written once: the turns are rounded to 1e-9 rad (a 1e-9 of the height).
-    key_turns = [np.round(solver.key_turns(i), 9) for i in range(P)]
-    solved, refined = None, None
-    coarse_count = grid.count
-    if options.refine.enabled:
-        t = time.perf_counter()
-        from .bake_limits import max_refine_nodes
-        refined = refine_grid(solver, grid, key_turns, height, options.hidden_alpha, options.refine,
-                              options.between_cells.pole, max_nodes=max_refine_nodes(model, options))
-        if refined.extra_yaw or refined.extra_pitch:
-            options = replace(options, grid=replace(options.grid, extra_yaw=options.grid.extra_yaw + refined.extra_yaw,
-                                                    extra_pitch=options.grid.extra_pitch + refined.extra_pitch))
-            check_bake(model, options)
-            grid = view_grid(model, options.grid)
-        if refined.solutions is not None and len(refined.solutions[0].rolls) == grid.count:
-            solved = refined.solutions
-        timings["refine"] = time.perf_counter() - t
-    N = grid.count
-    cells = N * len(solver.poses)
-    if progress is not None and N != coarse_count:
-        # Callers size their progress bars by the coarse grid (`view_grid(model, options.grid)`).
-        report, progress = progress, lambda n: report(n * coarse_count / N)
-    key_views, offsets = _key_views(model, solver)
-    tol_abs = options.basis.tolerance * height
-    # Key targets in the turned-back frame: each key shape without its own rigid turn.
-    fits = [PartBasisFit(rest, turned_back(solver.key_shapes(i), key_turns[i]) - rest[None], cells, tol_abs,
-                         options.basis) for i, rest in enumerate(solver.rest_shapes)]
 
-    t1 = time.perf_counter()
+def _solve_step(model, solver, grid, key_turns, fits, offsets, progress, solved, cutouts):
+    """Stage 1 and the base view: `solve_grid`, the base view solved, the hide thresholds applied.
+
+    Returns
+    -------
+    solutions : list, per pose, of GridSolution
+    base : ViewSolution
+        The base key view (`Model.base_key_view`) in the first pose.
+    base_turns : (1, P) array
+        Its parts' rigid turns, radians.
+    """
     solutions = solve_grid(solver, grid.rotations(), key_turns, fits, offsets, progress, solved)
     base = solver.evaluate(model.base_key_view.rotation, time=solver.poses[0].time)
     base_turns = cell_turns(base.weights, key_turns)  # (1, P)
@@ -473,16 +441,22 @@ def bake(model, options=None, progress=None):
         for p, g in enumerate(solutions):
             _cut_out(g.colors[:, i], threshold, solver.poses[p].key_colors[:, i, 3].max())
         _cut_out(base.colors[:, i], threshold, solver.poses[0].key_colors[:, i, 3].max())
-    timings["solve"] = time.perf_counter() - t1
+    return solutions, base, base_turns
 
-    t2 = time.perf_counter()
-    bases = [fit.finish() for fit in fits]
-    timings["basis"] = time.perf_counter() - t2
 
-    t3 = time.perf_counter()
-    # One depth-to-z map for every pose and the base view: blending poses then blends depths.
-    domain = depth_range([g.depths for g in solutions] + [base.depths])
-    poses = pose_values(solver, solutions, options, height, scale, domain)
+def _part_bakes(model, solver, options, fits, bases, poses, solutions, base, base_turns, key_views, scale):
+    """Stage 3: every part's file arrays and fidelity, and the bake's fidelity over all parts.
+
+    Returns
+    -------
+    parts : list of PartBake
+    fidelity : dict
+        ``tolerance``, ``maxError``, ``meanError`` (fractions of the height), ``cells``, ``met``.
+    """
+    height = model.height
+    N = len(solutions[0].rolls)
+    cells = N * len(solver.poses)
+    tol_abs = options.basis.tolerance * height
     parts = []
     total_max, total_sum, total_count = 0.0, 0.0, 0
     for i, (part, fit, basis) in enumerate(zip(model.parts, fits, bases)):
@@ -517,24 +491,100 @@ def bake(model, options=None, progress=None):
             fidelity={"maxError": part_max / height, "meanError": part_sum / count / height,
                       "keyOnlyMaxError": basis.key_only_max / height, "met": bool(part_max <= tol_abs)},
             radius=radius, vertex_colors=part.vertex_colors))
-    timings["fidelity"] = time.perf_counter() - t3
-
     fidelity = {"tolerance": options.basis.tolerance, "maxError": total_max / height,
                 "meanError": total_sum / max(total_count, 1) / height, "cells": cells,
                 "met": bool(total_max <= tol_abs)}
-    result = Bake(model=model, grid=grid, options=options, scale=scale, height=height * scale, key_views=key_views,
-                  poses=poses, parts=parts, base=base_view_defaults(model, base, base_turns, options, height, scale, domain),
-                  fidelity=fidelity, timings=timings)
-    t4 = time.perf_counter()
+    return parts, fidelity
+
+
+def _between_cells_step(result, solver, options):
+    """Stage 5: smooth mode against the solver between cells, into ``result.fidelity["betweenCells"]``;
+    a warning over `BetweenCellsOptions.warn`."""
     between = between_cell_errors(result, solver, options.between_cells)
-    timings["between_cells"] = time.perf_counter() - t4
-    if between is not None:
-        fidelity["betweenCells"] = between
-        if between["maxError"] > options.between_cells.warn:
-            y, p, r = between["worstView"]
-            log.warning("bake: %s: between cells (smooth mode) part %s is %.2f%% of the height off the exact solver "
-                        "near view (%g, %g, %g)%s; a key view near there, or a finer --step, brings it down",
-                        model.name, between["worstPart"], 100 * between["maxError"], y, p, r,
-                        f" of pose {between['worstPose']}" if len(poses) > 1 else "")
-    timings["total"] = time.perf_counter() - t0
+    if between is None:
+        return
+    result.fidelity["betweenCells"] = between
+    if between["maxError"] > options.between_cells.warn:
+        y, p, r = between["worstView"]
+        log.warning("bake: %s: between cells (smooth mode) part %s is %.2f%% of the height off the exact solver "
+                    "near view (%g, %g, %g)%s; a key view near there, or a finer grid step, brings it down",
+                    result.model.name, between["worstPart"], 100 * between["maxError"], y, p, r,
+                    f" of pose {between['worstPose']}" if len(result.poses) > 1 else "")
+
+
+def bake(model, options=None, progress=None):
+    """Solve every cell of the view grid and fit the morph bases.
+
+    The stages, each timed into `Bake.timings`: ``precompute`` (the grid and
+    `model_precompute`), ``refine`` (`grid_refine`'s extra nodes, when on), ``solve``
+    (`solve_grid`: the exact solver at every cell, feeding the morph-basis fits), ``basis``
+    (the fits' `finish`: correctives), ``fidelity`` (`pose_values`, the file's tables, and
+    `part_fidelity`, the file's values against the solver), ``between_cells``
+    (`between_cell_errors`: smooth mode against the solver between cells), and ``total``.
+
+    Parameters
+    ----------
+    model : toon25d.core.Model
+    options : BakeOptions, optional
+    progress : callable, optional
+        Called with a number of cells each time that many are solved.
+
+    Returns
+    -------
+    bake : Bake
+
+    Raises
+    ------
+    BakeLimitError
+        Before anything is allocated, a bake that would not fit in memory or in the file
+        (`bake_limits.check_bake`).
+    ValueError
+        A hide threshold for a part the model does not have.
+    """
+    options = BakeOptions() if options is None else options
+    check_bake(model, options)  # memory, float32 range and cell count: refused before anything is allocated
+    cutouts = _hide_thresholds(model, options)  # before the solve: a misspelled part fails at once
+    timings = {}
+    with _timed(timings, "total"):
+        with _timed(timings, "precompute"):
+            grid = view_grid(model, options.grid)
+            solver = model_precompute(model, SolveOptions(chunk=options.chunk))
+
+        height = model.height
+        scale = float(options.scale) if options.scale is not None else (1.0 / height if height > 0 else 1.0)
+        # Parts that turn alike (most of a body in an oblique key view) get the same bytes, so their
+        # rotation tracks are written once: the turns are rounded to 1e-9 rad (a 1e-9 of the height).
+        key_turns = [np.round(solver.key_turns(i), 9) for i in range(len(model.parts))]
+        solved = None
+        coarse_count = grid.count
+        if options.refine.enabled:
+            with _timed(timings, "refine"):
+                options, grid, solved = _refine_step(model, options, solver, grid, key_turns)
+        N = grid.count
+        if progress is not None and N != coarse_count:
+            # Callers size their progress bars by the coarse grid (`view_grid(model, options.grid)`).
+            report, progress = progress, lambda n: report(n * coarse_count / N)
+        key_views, offsets = _key_views(model, solver)
+        # Key targets in the turned-back frame: each key shape without its own rigid turn.
+        fits = [PartBasisFit(rest, turned_back(solver.key_shapes(i), key_turns[i]) - rest[None], N * len(solver.poses),
+                             options.basis.tolerance * height, options.basis) for i, rest in enumerate(solver.rest_shapes)]
+
+        with _timed(timings, "solve"):
+            solutions, base, base_turns = _solve_step(model, solver, grid, key_turns, fits, offsets, progress, solved,
+                                                      cutouts)
+        with _timed(timings, "basis"):
+            bases = [fit.finish() for fit in fits]
+        with _timed(timings, "fidelity"):
+            # One depth-to-z map for every pose and the base view: blending poses then blends depths.
+            domain = depth_range([g.depths for g in solutions] + [base.depths])
+            poses = pose_values(solver, solutions, options, height, scale, domain)
+            parts, fidelity = _part_bakes(model, solver, options, fits, bases, poses, solutions, base, base_turns,
+                                          key_views, scale)
+
+        result = Bake(model=model, grid=grid, options=options, scale=scale, height=height * scale, key_views=key_views,
+                      poses=poses, parts=parts, base=base_view_defaults(model, base, base_turns, options, height, scale,
+                                                                        domain),
+                      fidelity=fidelity, timings=timings)
+        with _timed(timings, "between_cells"):
+            _between_cells_step(result, solver, options)
     return result
