@@ -27,6 +27,7 @@ import difflib
 import os
 import sys
 
+from toon25d.cli.advice import advised
 from toon25d.cli.argtypes import positive_number, whole_number
 from toon25d.cli.errors import Terminated, UserError
 from toon25d.cli.output_paths import check_not_inputs
@@ -233,7 +234,7 @@ class _Outcomes:
         if outcome.written:
             tqdm.write(export_summary(outcome.report, outcome.outline_distance), file=sys.stdout)
         else:
-            text = outcome.reason
+            text = advised(outcome.reason)  # a bake limit's advice in flags, by its code
             tqdm.write(f"{self.sources[k]} -> {self.outputs[k]}: failed, not written: {text}", file=sys.stdout)
             tqdm.write(f"toon25d export: {self.sources[k]}: {text}", file=sys.stderr)
         sys.stdout.flush()
