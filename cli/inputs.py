@@ -6,6 +6,7 @@ on stderr while a source is baked in memory, and shows every failure as a `UserE
 import os
 import sys
 
+from toon25d.cli.advice import advised
 from toon25d.cli.errors import UserError
 from toon25d.errors import InputError
 from toon25d.exporter import WriteError
@@ -23,5 +24,8 @@ def open_named_file(path, quiet=False):
         print(f"exporting {path} ...", file=sys.stderr, flush=True)
     try:
         return open_character(path)
-    except (InputError, LoadError, WriteError) as e:
+    except WriteError as e:  # a bake over a limit: its advice in terms of export's flags
+        reason = advised(e.reason)
+        raise UserError(reason if e.operation is None else f"{e.operation}: {reason}") from None
+    except (InputError, LoadError) as e:
         raise UserError(str(e)) from None
