@@ -6,12 +6,15 @@ were drawn. On the anchor sample (the mouse: round ears, drawn where no 3D point
 both methods' distance from the drawn anchors at every key view, marking the ears.
 """
 from dataclasses import dataclass
+from pathlib import Path
+from typing import Optional
 
 import numpy as np
 
 from .figures import MARK_COLOR, draw_character, frame_for, new_figure, outline, save_figure, solution_view, styled
 from .samples import Sample, height, marked_parts, undistorted_parts
 from .section import Section, figure_link
+from .settings import PaperSettings
 from .text import pct, view_label
 
 TITLE = "2a. Anchors at the key views: 3D anchors without distortion vs ours"
@@ -55,15 +58,17 @@ class AnchorKeyNumbers:
     worst_undistorted_3d_pct: float
 
     @property
-    def marked_names(self):
+    def marked_names(self) -> list[str]:
+        """The names of the marked parts."""
         return [self.sample.model.parts[i].name for i in self.marked]
 
 
-def figure_name(n):
+def figure_name(n: AnchorKeyNumbers) -> str:
+    """The file name of the section's figure."""
     return f"fig2a-anchors-key-views-{n.sample.name}.png"
 
 
-def numbers(sample, settings):
+def numbers(sample: Sample, settings: PaperSettings) -> AnchorKeyNumbers:
     """Both methods' anchors at every key view against the drawn ones."""
     model, keys = sample.model, sample.model.key_views
     h = height(model)
@@ -83,7 +88,7 @@ def numbers(sample, settings):
 
 
 @styled
-def figure(n, settings, out_dir):
+def figure(n: AnchorKeyNumbers, settings: PaperSettings, out_dir: str | Path) -> str:
     """Both methods at every key view, the marked parts' drawn outline and anchors over them. Returns the file name."""
     model, keys = n.sample.model, n.sample.model.key_views
     h = height(model)
@@ -108,7 +113,7 @@ def figure(n, settings, out_dir):
     return save_figure(fig, out_dir, figure_name(n))
 
 
-def prose(n):
+def prose(n: AnchorKeyNumbers) -> str:
     """The section's Markdown: the paper's claim, the error table, and what matches."""
     model, keys = n.sample.model, n.sample.model.key_views
     h = height(model)
@@ -134,7 +139,10 @@ def prose(n):
     ]
     every = list(range(len(model.parts)))
     for j, k in enumerate(keys):
-        cell = lambda m, idx: pct(100 * n.errors[m][j, idx].max() / h) if len(idx) else "n/a"
+        # Called within this iteration only, so binding `j` as a default changes nothing.
+        def cell(m: str, idx: list, j: int = j) -> str:
+            return pct(100 * n.errors[m][j, idx].max() / h) if len(idx) else "n/a"
+
         lines.append(f"| `{k.name}` | {cell('3d', n.marked)} | {cell('3d', every)} | "
                      f"{cell('distorted', n.marked)} | {cell('distorted', every)} |")
     lines += [
@@ -150,7 +158,7 @@ def prose(n):
     return "\n".join(lines) + "\n"
 
 
-def section(sample, settings, out_dir):
+def section(sample: Optional[Sample], settings: PaperSettings, out_dir: str | Path) -> Section:
     """Section 2a of the report (skipped when no sample has key views from two directions)."""
     if sample is None:
         return Section(TITLE, SKIPPED)

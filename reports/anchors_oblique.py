@@ -6,6 +6,8 @@ the anchors over a full turn of yaw, and measure, over a yaw x pitch grid, every
 ours and, for the parts that really sit at a 3D point, from that point's projection.
 """
 from dataclasses import dataclass
+from pathlib import Path
+from typing import Optional
 
 import numpy as np
 
@@ -14,6 +16,7 @@ from toon25d.core import euler_to_matrix
 from .figures import draw_character, frame_for, new_figure, save_figure, solution_view, styled
 from .samples import Sample, height, marked_parts, undistorted_parts
 from .section import Section, figure_link
+from .settings import PaperSettings
 from .text import pct, view_label
 from .views import grid, not_key, views
 
@@ -46,8 +49,8 @@ class AnchorDistances:
     label: str
     from_ours_mean: float
     from_ours_max: float
-    from_3d_mean: float = None
-    from_3d_max: float = None
+    from_3d_mean: Optional[float] = None
+    from_3d_max: Optional[float] = None
 
 
 @dataclass
@@ -87,15 +90,17 @@ class AnchorObliqueNumbers:
     distances: dict
 
     @property
-    def undistorted_names(self):
+    def undistorted_names(self) -> list[str]:
+        """The names of the undistorted parts."""
         return [self.sample.model.parts[i].name for i in self.undistorted]
 
 
-def figure_names(n):
+def figure_names(n: AnchorObliqueNumbers) -> list[str]:
+    """The file names of the section's two figures: the oblique views and the anchor paths."""
     return [f"fig2b-anchors-oblique-{n.sample.name}.png", f"fig2c-anchor-paths-{n.sample.name}.png"]
 
 
-def numbers(sample, settings):
+def numbers(sample: Sample, settings: PaperSettings) -> AnchorObliqueNumbers:
     """Every variant's anchors at the oblique views, over a turn of yaw and over the grid."""
     model = sample.model
     h = height(model)
@@ -130,7 +135,7 @@ def numbers(sample, settings):
 
 
 @styled
-def figure(n, settings, out_dir):
+def figure(n: AnchorObliqueNumbers, settings: PaperSettings, out_dir: str | Path) -> list[str]:
     """Eq. (8) and ours at the oblique views; the anchor paths over a turn. Returns the two file names."""
     model = n.sample.model
     name, name2 = figure_names(n)
@@ -171,14 +176,17 @@ def figure(n, settings, out_dir):
     return [name, name2]
 
 
-def prose(n):
+def prose(n: AnchorObliqueNumbers) -> str:
     """The section's Markdown: the paper's claim, the distance table, and what matches."""
     name, name2 = figure_names(n)
     rows = []
     for d in n.distances.values():
         proj = f"{pct(d.from_3d_mean)} / {pct(d.from_3d_max)}" if d.from_3d_max is not None else "n/a"
         rows.append(f"| {d.label} | {pct(d.from_ours_mean)} / {pct(d.from_ours_max)} | {proj} |")
-    worst = lambda key: n.distances[key].from_3d_max
+
+    def worst(key: str) -> Optional[float]:
+        return n.distances[key].from_3d_max
+
     lines = [
         "> **Paper (section 5.1.1):** eq. (8), v_cur = sum_j w_j v_j with Rivers's weights, is \"a version that "
         "Rivers et al. used to compute anchor positions that do not correspond to any real 3D position ... As "
@@ -210,7 +218,7 @@ def prose(n):
     return "\n".join(lines) + "\n"
 
 
-def section(sample, settings, out_dir):
+def section(sample: Optional[Sample], settings: PaperSettings, out_dir: str | Path) -> Section:
     """Section 2b of the report (skipped when no sample has key views from two directions)."""
     if sample is None:
         return Section(TITLE, SKIPPED)

@@ -5,11 +5,12 @@ by `toon25d.reports.rasterize.rasterize_view` (gradient fills as their vertex co
 name and yaw / pitch / roll; key views are labelled in blue.
 """
 from dataclasses import dataclass
+from typing import Optional, Sequence
 
 import numpy as np
 from PIL import Image, ImageDraw, ImageFont
 
-from toon25d.core import NAMED_VIEWS, euler_to_matrix, model_precompute
+from toon25d.core import NAMED_VIEWS, Model, ModelSolver, euler_to_matrix, model_precompute
 
 from .rasterize import rasterize_view
 
@@ -50,15 +51,15 @@ class SheetCell:
     pitch: float
     roll: float
     time: float = 0.0
-    key: str = None
+    key: Optional[str] = None
 
     @property
-    def rotation(self):
+    def rotation(self) -> np.ndarray:
         """(3, 3) model to camera."""
         return euler_to_matrix(self.yaw, self.pitch, self.roll)
 
 
-def sheet_cells(model):
+def sheet_cells(model: Model) -> list[SheetCell]:
     """The views a contact sheet shows, in order.
 
     The six named views (at time 0), then every key view of every pose (at
@@ -87,7 +88,7 @@ def sheet_cells(model):
     return cells
 
 
-def solve_cells(model, cells, solver=None):
+def solve_cells(model: Model, cells: Sequence[SheetCell], solver: Optional[ModelSolver] = None) -> list[dict]:
     """The exact solution of every cell.
 
     Returns
@@ -107,7 +108,7 @@ def solve_cells(model, cells, solver=None):
     return out
 
 
-def framing(views, cell_size, margin=0.06):
+def framing(views: Sequence[dict], cell_size: float, margin: float = 0.06) -> tuple[np.ndarray, float]:
     """One center and scale that fit every view's visible parts into a cell.
 
     Returns
@@ -132,7 +133,7 @@ def _font(px):
         return ImageFont.load_default()
 
 
-def sheet_layout(n_cells, size=256, columns=6):
+def sheet_layout(n_cells: int, size: int = 256, columns: int = 6) -> dict:
     """Geometry of a sheet.
 
     Returns
@@ -153,7 +154,8 @@ def _fmt(a):
     return f"{a:.0f}" if abs(a - round(a)) < 1e-9 else f"{a:.1f}"
 
 
-def render_sheet(model, size=256, columns=6, supersample=2, solver=None):
+def render_sheet(model: Model, size: int = 256, columns: int = 6, supersample: int = 2,
+                 solver: Optional[ModelSolver] = None) -> Image.Image:
     """A contact sheet of a model's exact solution (see `sheet_cells` for the views).
 
     Parameters

@@ -7,6 +7,8 @@ section states readings and choices (anchor distortion in 3D, depth, the compari
 time, the limited-style camera, FPS) that have no number to measure.
 """
 from dataclasses import dataclass
+from pathlib import Path
+from typing import Optional, Sequence
 
 import numpy as np
 
@@ -14,8 +16,10 @@ from toon25d.core import vertex_components
 from toon25d.exporter import MorphBasisOptions
 
 from . import roll
-from .samples import height
+from .samples import Sample, height
 from .section import Section
+from .settings import PaperSettings
+from .table1 import TableNumbers
 from .text import pct
 
 TITLE = "6. Where we depart from the paper"
@@ -41,16 +45,16 @@ class DepartureNumbers:
         Table 1's rows where the exporter ran: ``name``, ``correctives``, ``error_pct``.
     """
 
-    roll_compensation: object
-    poles: object
-    inplane: object
+    roll_compensation: Optional[roll.RollCompensationNumbers]
+    poles: roll.PoleNumbers
+    inplane: Optional[roll.InplaneRollNumbers]
     worst_key_error_pct: float
-    worst_key_view: str
+    worst_key_view: Optional[str]
     multi_piece_parts: list
     correctives: list
 
 
-def key_view_errors(samples):
+def key_view_errors(samples: Sequence[Sample]) -> tuple[float, Optional[str]]:
     """The worst vertex error at any key view, % of the height, and where (`sample` `view`)."""
     worst, where = 0.0, None
     for s in samples:
@@ -65,7 +69,7 @@ def key_view_errors(samples):
     return worst, where
 
 
-def multi_piece_parts(samples):
+def multi_piece_parts(samples: Sequence[Sample]) -> list[tuple[str, str, int]]:
     """(sample, part, pieces) of every part made of several connected pieces."""
     out = []
     for s in samples:
@@ -76,7 +80,8 @@ def multi_piece_parts(samples):
     return out
 
 
-def numbers(samples, ghost, table, settings):
+def numbers(samples: Sequence[Sample], ghost: Optional[Sample], table: TableNumbers,
+            settings: PaperSettings) -> DepartureNumbers:
     """Every measured departure; `table` is Table 1's numbers (for the correctives)."""
     rc = roll.compensation_numbers(ghost, settings) if ghost is not None else None
     poles = roll.pole_numbers(samples)
@@ -112,7 +117,7 @@ def _correctives_paragraph(n):
     return text
 
 
-def prose(n):
+def prose(n: DepartureNumbers) -> str:
     """The section's Markdown."""
     lines = []
     if n.roll_compensation is not None:
@@ -176,7 +181,8 @@ def prose(n):
     return "\n".join(lines) + "\n"
 
 
-def section(samples, ghost, table, settings, out_dir):
+def section(samples: Sequence[Sample], ghost: Optional[Sample], table: TableNumbers, settings: PaperSettings,
+            out_dir: str | Path) -> Section:
     """Section 6 of the report; its one figure is the roll compensation's (when a sample has roll-only key views)."""
     n = numbers(samples, ghost, table, settings)
     figures = ([roll.compensation_figure(n.roll_compensation, settings, out_dir)]

@@ -10,13 +10,17 @@ import io
 from collections import Counter
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Callable, Iterable, Optional, Sequence
 
 import matplotlib
 import numpy as np
+from matplotlib.axes import Axes
 from matplotlib.figure import Figure
 
+from toon25d.core import Model, ViewSolution
 from toon25d.runtime.atomic_files import write_atomic
 from .rasterize import rasterize_view
+from .settings import PaperSettings
 
 DPI = 100
 MARK_COLOR = "#d62728"
@@ -29,7 +33,7 @@ STYLE = {
 }
 
 
-def styled(fn):
+def styled(fn: Callable) -> Callable:
     """Run a figure-making function under matplotlib's defaults plus `STYLE`; the settings are restored afterwards."""
     @functools.wraps(fn)
     def wrapper(*args, **kwargs):
@@ -41,12 +45,12 @@ def styled(fn):
     return wrapper
 
 
-def new_figure(width, height):
+def new_figure(width: float, height: float) -> Figure:
     """A constrained-layout figure, `width` x `height` inches at `DPI`."""
     return Figure(figsize=(width, height), dpi=DPI, layout="constrained")
 
 
-def save_figure(fig, out_dir, name):
+def save_figure(fig: Figure, out_dir: str | Path, name: str) -> str:
     """Save a figure as ``out_dir/name`` (PNG, no metadata timestamp), atomically; returns `name`."""
     buf = io.BytesIO()
     fig.savefig(buf, format="png", dpi=DPI, metadata={"Software": None})
@@ -62,12 +66,12 @@ class Frame:
     half: float
 
     @property
-    def extent(self):
+    def extent(self) -> tuple[float, float, float, float]:
         cx, cy = self.center
         return (cx - self.half, cx + self.half, cy - self.half, cy + self.half)
 
 
-def frame_for(shape_sets, margin=0.07):
+def frame_for(shape_sets: Iterable[Sequence[np.ndarray]], margin: float = 0.07) -> Frame:
     """One frame that holds every shape of every view given: iterable of lists of (n, 2) arrays."""
     pts = np.concatenate([s for shapes in shape_sets for s in shapes])
     lo, hi = pts.min(axis=0), pts.max(axis=0)
@@ -76,7 +80,8 @@ def frame_for(shape_sets, margin=0.07):
     return Frame((float(mid[0]), float(mid[1])), max(half, 1e-9))
 
 
-def draw_character(ax, model, shapes, colors, depths, frame, settings, title=None):
+def draw_character(ax: Axes, model: Model, shapes: Sequence[np.ndarray], colors: np.ndarray, depths: np.ndarray,
+                   frame: Frame, settings: PaperSettings, title: Optional[str] = None) -> None:
     """Rasterize one view of a model into a matplotlib axes, in model coordinates."""
     px = settings.panel
     image = rasterize_view([p.triangles for p in model.parts], shapes, colors, depths, size=px,
@@ -91,7 +96,7 @@ def draw_character(ax, model, shapes, colors, depths, frame, settings, title=Non
         ax.set_title(title)
 
 
-def outline(ax, vertices, triangles, **style):
+def outline(ax: Axes, vertices: np.ndarray, triangles: np.ndarray, **style: object) -> None:
     """Draw the boundary edges of a triangle mesh."""
     edges = Counter()
     for t in triangles:
@@ -102,6 +107,6 @@ def outline(ax, vertices, triangles, **style):
             ax.plot(vertices[[a, b], 0], vertices[[a, b], 1], **style)
 
 
-def solution_view(sol, n):
+def solution_view(sol: ViewSolution, n: int) -> tuple[list[np.ndarray], np.ndarray, np.ndarray]:
     """View `n` of a solver answer: (shapes, colors, depths), as `draw_character` takes them."""
     return [s[n] for s in sol.shapes], sol.colors[n], sol.depths[n]

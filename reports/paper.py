@@ -12,6 +12,7 @@ import re
 import sys
 import time
 from pathlib import Path
+from typing import Callable, Iterable, Optional, Sequence
 
 import matplotlib
 import numpy as np
@@ -19,10 +20,11 @@ import PIL
 import scipy
 
 import toon25d
+from toon25d.runtime.atomic_files import write_atomic
 
 from . import anchors_key_views, anchors_oblique, departures, shapes, table1, weight_fields, weights
-from toon25d.runtime.atomic_files import write_atomic
 from .samples import load_samples, pick_anchor_sample, pick_field_sample, pick_ghost
+from .section import Section
 from .settings import PaperSettings
 
 REPORT_NAME = "paper-reproduction.md"
@@ -39,7 +41,8 @@ def _anchor(title):
     return t.replace(" ", "-")
 
 
-def render_report(sections, report_path, out_dir, command, settings):
+def render_report(sections: Sequence[Section], report_path: str | Path, out_dir: str | Path, command: str,
+                  settings: PaperSettings) -> str:
     """The Markdown report, figure links relative to where it is written."""
     rel = os.path.relpath(Path(out_dir).resolve(), Path(report_path).resolve().parent)
 
@@ -79,8 +82,9 @@ def _progress(message):
     print(f"toon25d paper: {message}", file=sys.stderr, flush=True)
 
 
-def write_paper_reproduction(out_dir, samples_dir="samples", report_copies=(), quick=False, bench=True,
-                             command=None, progress=_progress):
+def write_paper_reproduction(out_dir: str | Path, samples_dir: str | Path = "samples",
+                             report_copies: Iterable[str | Path] = (), quick: bool = False, bench: bool = True,
+                             command: Optional[str] = None, progress: Callable[[str], None] = _progress) -> dict:
     """Regenerate the paper's figures and the report.
 
     Parameters

@@ -7,6 +7,8 @@ vertices' colors interpolated across the triangle there (barycentric, in sRGB) t
 the players' shaders do. Contact sheets and the paper's figures draw characters with it, and the render
 tests compare the player's GL output against it.
 """
+from typing import Optional, Sequence
+
 import numpy as np
 from PIL import Image, ImageDraw
 
@@ -14,8 +16,10 @@ from PIL import Image, ImageDraw
 BACKGROUND = (246, 244, 239)
 
 
-def rasterize_view(triangles, shapes, colors, depths, *, size, center, scale,
-                   background=BACKGROUND, supersample=1, vertex_colors=None):
+def rasterize_view(triangles: Sequence[np.ndarray], shapes: Sequence[np.ndarray], colors: np.ndarray,
+                   depths: np.ndarray, *, size: int | Sequence[int], center: Sequence[float], scale: float,
+                   background: Sequence[int] = BACKGROUND, supersample: int = 1,
+                   vertex_colors: Optional[Sequence[Optional[np.ndarray]]] = None) -> Image.Image:
     """Draw one view of a model: parts in depth order, straight alpha composited.
 
     Parameters

@@ -10,6 +10,8 @@
   drawing; we measure how far that is from eq. (3) at the rolled view, over a grid of views.
 """
 from dataclasses import dataclass
+from pathlib import Path
+from typing import Optional, Sequence
 
 import numpy as np
 
@@ -18,6 +20,7 @@ from toon25d.core import euler_to_matrix
 from .figures import draw_character, frame_for, new_figure, save_figure, styled
 from .samples import Sample, height
 from .section import figure_link
+from .settings import PaperSettings
 from .shapes import area_ratios
 from .text import pct, view_label
 from .views import grid, views
@@ -59,7 +62,7 @@ class RollCompensationNumbers:
     depths: list
 
 
-def compensation_numbers(ghost, settings):
+def compensation_numbers(ghost: Sample, settings: PaperSettings) -> RollCompensationNumbers:
     """Area ratios of the three blends of the roll-only key views over a turn of roll."""
     model, keys = ghost.model, ghost.model.key_views
     base = keys[0]
@@ -84,7 +87,7 @@ def compensation_numbers(ghost, settings):
 
 
 @styled
-def compensation_figure(n, settings, out_dir):
+def compensation_figure(n: RollCompensationNumbers, settings: PaperSettings, out_dir: str | Path) -> str:
     """The three blends at the two shown rolls. Returns the file name."""
     model = n.sample.model
     fig = new_figure(7.4, 5.2)
@@ -99,8 +102,8 @@ def compensation_figure(n, settings, out_dir):
     return save_figure(fig, out_dir, FIGURE)
 
 
-def compensation_prose(n):
-    """The roll compensation paragraph (its figure link included)."""
+def compensation_prose(n: RollCompensationNumbers) -> list[str]:
+    """The roll compensation paragraph (its figure link included), as Markdown lines."""
     stats = n.stats
     return [
         "**Roll compensation.** Each key shape is turned by minus its key view's roll about its anchor before the "
@@ -140,17 +143,17 @@ class PoleNumbers:
     rows: list
 
     @property
-    def worst(self):
+    def worst(self) -> PoleRow:
         """The sample whose shapes differ most."""
         return max(self.rows, key=lambda r: r.shape_pct)
 
     @property
-    def jumps(self):
+    def jumps(self) -> bool:
         """Whether the shapes jump (differ by more than 1 % of the height)."""
         return self.worst.shape_pct > 1.0
 
 
-def pole_numbers(samples):
+def pole_numbers(samples: Sequence[Sample]) -> PoleNumbers:
     """Roll compensation turns by the Euler roll, which is singular at pitch +-90: measure two nearby views."""
     R1, R2 = views(POLE_VIEWS)
     apart = float(np.degrees(np.arccos(np.clip((np.trace(R1.T @ R2) - 1.0) / 2.0, -1.0, 1.0))))
@@ -165,7 +168,7 @@ def pole_numbers(samples):
     return PoleNumbers(apart, rows)
 
 
-def pole_prose(n):
+def pole_prose(n: PoleNumbers) -> str:
     """The paragraph on roll compensation near the poles."""
     rows, worst = n.rows, n.worst
     text = (f"**Roll compensation near the poles.** The views {view_label(*POLE_VIEWS[0])} and "
@@ -206,10 +209,11 @@ class InplaneRollNumbers:
     rolls: tuple
     step: float
     per_sample: list
-    worst: dict
+    worst: Optional[dict]
 
 
-def inplane_numbers(samples, settings, rolls=INPLANE_ROLLS):
+def inplane_numbers(samples: Sequence[Sample], settings: PaperSettings,
+                    rolls: Sequence[float] = INPLANE_ROLLS) -> Optional[InplaneRollNumbers]:
     """The in-plane roll's distance from eq. (3), or None when every model has rolled key views."""
     flat = [s for s in samples if not any(abs(v.roll) > 1e-9 for p in s.model.poses for v in p.views)]
     if not flat:
@@ -241,7 +245,7 @@ def inplane_numbers(samples, settings, rolls=INPLANE_ROLLS):
     return InplaneRollNumbers(tuple(rolls), step, per_sample, worst)
 
 
-def inplane_prose(n):
+def inplane_prose(n: Optional[InplaneRollNumbers]) -> str:
     """The paragraph on the roll in the baked files (`n` None: every model has rolled key views)."""
     text = ("**Roll in the baked files.** Eq. (3) sees the roll: rolling the camera changes the weights, so the "
             "rolled view is not the roll-0 view turned. A file baked without a roll axis (models whose key views "

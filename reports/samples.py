@@ -8,10 +8,11 @@ the parts the anchor figures mark.
 import re
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Optional, Sequence
 
 import numpy as np
 
-from toon25d.core import ModelError, SolveOptions, model_precompute, read_model
+from toon25d.core import Model, ModelError, ModelSolver, SolveOptions, model_precompute, read_model
 
 
 @dataclass
@@ -20,17 +21,17 @@ class Sample:
 
     name: str
     path: Path
-    model: object
-    solver: object
+    model: Model
+    solver: ModelSolver
 
-    def solver_with(self, **options):
+    def solver_with(self, **options: object) -> ModelSolver:
         """The default solver, or a new one with other `SolveOptions` (the comparison methods)."""
         if not options:
             return self.solver
         return model_precompute(self.model, SolveOptions(**options))
 
 
-def load_samples(samples_dir):
+def load_samples(samples_dir: str | Path) -> tuple[list[Sample], list[tuple[str, str]]]:
     """Every ``*.toon.json`` in a folder, solved with the default options.
 
     Returns
@@ -55,12 +56,12 @@ def load_samples(samples_dir):
     return samples, skipped
 
 
-def height(model):
+def height(model: Model) -> float:
     """The model's base-view height (the unit of every length in the report), never 0."""
     return max(model.height, 1e-12)
 
 
-def distinct_directions(model):
+def distinct_directions(model: Model) -> int:
     """How many different camera directions the first pose's key views have."""
     dirs = np.stack([v.rotation[2] for v in model.key_views])
     keep = []
@@ -70,13 +71,13 @@ def distinct_directions(model):
     return len(keep)
 
 
-def undistorted_parts(solver, model_height):
+def undistorted_parts(solver: ModelSolver, model_height: float) -> list[int]:
     """Indices of the parts whose anchor distortions are all under 0.1 % of the height (they sit at a 3D point)."""
     d = np.linalg.norm(solver.poses[0].distortions, axis=-1).max(axis=0)
     return [int(i) for i in np.nonzero(d < 1e-3 * model_height)[0]]
 
 
-def pick_ghost(samples):
+def pick_ghost(samples: Sequence[Sample]) -> Optional[Sample]:
     """The sample whose key views differ only by roll: ``ghost`` if present."""
     for s in samples:
         if s.name == "ghost":
@@ -87,12 +88,12 @@ def pick_ghost(samples):
     return None
 
 
-def is_ear(name):
+def is_ear(name: str) -> bool:
     """``ear``, ``ear_l``, ``left_ear``, ``ears``: not ``gear`` or ``heart``."""
     return re.search(r"(^|[_\-\s])ears?($|[_\-\s])", name.lower()) is not None
 
 
-def marked_parts(model, solver):
+def marked_parts(model: Model, solver: ModelSolver) -> tuple[list[int], str]:
     """Indices of the parts the anchor figures mark: the ears, else the two most distorted parts.
 
     Returns
@@ -109,7 +110,7 @@ def marked_parts(model, solver):
     return order, "the most distorted parts (no part is named *ear*)"
 
 
-def pick_anchor_sample(samples):
+def pick_anchor_sample(samples: Sequence[Sample]) -> Optional[Sample]:
     """The mouse-like sample (round ears, distorted anchors)."""
     def distortion(s):
         return float(np.linalg.norm(s.solver.poses[0].distortions, axis=-1).max()) / height(s.model)
@@ -126,7 +127,7 @@ def pick_anchor_sample(samples):
     return max(pool, key=lambda s: (not s.model.posed, distortion(s)))
 
 
-def pick_field_sample(samples, preferred=None):
+def pick_field_sample(samples: Sequence[Sample], preferred: Optional[Sample] = None) -> Optional[Sample]:
     """The sample with the most distinct key view directions (ties: the anchor sample, single-pose, first by name)."""
     usable = [s for s in samples if distinct_directions(s.model) >= 2]
     if not usable:

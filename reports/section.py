@@ -24,6 +24,6 @@ class Section:
     figures: list = field(default_factory=list)
 
 
-def figure_link(name):
+def figure_link(name: str) -> str:
     """The placeholder a section's Markdown uses for figure `name` (the report turns it into a link)."""
     return "{{fig:" + name + "}}"

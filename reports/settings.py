@@ -35,7 +35,8 @@ class PaperSettings:
     bake_repeats: int = 2
 
     @classmethod
-    def make(cls, quick):
+    def make(cls, quick: bool) -> "PaperSettings":
+        """The quick run (coarse, for tests) when `quick`, else the full run."""
         if quick:
             return cls(quick=True, panel=120, supersample=1, grid_step=30.0, field_step=10.0, roll_step=5.0,
                        bake_step=45.0, bake_repeats=1)

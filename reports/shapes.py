@@ -7,16 +7,20 @@ triangles flip (ratio <= 0), for linear blending and for ARAP, next to the key d
 figure shows each sample where linear blending shrinks a triangle most.
 """
 from dataclasses import dataclass
+from pathlib import Path
+from typing import Sequence
 
 import matplotlib as mpl
 import numpy as np
 from matplotlib.collections import PolyCollection
 from matplotlib.colors import Normalize
 
-from toon25d.core import euler_to_matrix, matrix_to_euler, triangle_signed_areas
+from toon25d.core import Model, ModelSolver, ViewSolution, euler_to_matrix, matrix_to_euler, triangle_signed_areas
 
 from .figures import draw_character, frame_for, new_figure, save_figure, solution_view, styled
+from .samples import Sample
 from .section import Section, figure_link
+from .settings import PaperSettings
 from .text import view_label
 from .views import grid, midpoints, not_key, views
 
@@ -72,7 +76,8 @@ class FigureColumn:
     what : str
         What the view is (``grid``, ``roll sweep of K``, ``halfway A - B``).
     angles : (3,) yaw, pitch, roll
-    linear, arap : toon25d.core solutions at that one view
+    linear, arap : toon25d.core.ViewSolution
+        Both methods' answers at that one view.
     worst_part : int
         The part holding linear blending's smallest ratio there.
     ratio_min : dict
@@ -80,11 +85,11 @@ class FigureColumn:
     flipped : dict
     """
 
-    sample: object
+    sample: Sample
     what: str
     angles: tuple
-    linear: object
-    arap: object
+    linear: ViewSolution
+    arap: ViewSolution
     worst_part: int
     ratio_min: dict
     flipped: dict
@@ -114,24 +119,27 @@ class ShapeNumbers:
     roll_step: float
 
     @property
-    def figure_samples(self):
+    def figure_samples(self) -> list[str]:
+        """The names of the samples the figure shows, column by column."""
         return [c.sample.name for c in self.columns]
 
     @property
-    def linear_worse(self):
+    def linear_worse(self) -> list[str]:
         """Samples where linear blending shrinks some triangle further than ARAP."""
         return [s.name for s in self.samples if self.stats[s.name].linear.min < self.stats[s.name].arap.min - 1e-9]
 
     @property
-    def linear_flips(self):
+    def linear_flips(self) -> int:
+        """Flipped triangle-views of linear blending over every sample."""
         return sum(st.linear.flipped for st in self.stats.values())
 
     @property
-    def arap_flips(self):
+    def arap_flips(self) -> int:
+        """Flipped triangle-views of ARAP over every sample."""
         return sum(st.arap.flipped for st in self.stats.values())
 
 
-def area_ratios(local_shapes, rest_shapes, model):
+def area_ratios(local_shapes: Sequence[np.ndarray], rest_shapes: Sequence[np.ndarray], model: Model) -> np.ndarray:
     """Per view, the area ratio blended / rest of every triangle of every part: (N, F_total)."""
     out = []
     for i, part in enumerate(model.parts):
@@ -140,7 +148,7 @@ def area_ratios(local_shapes, rest_shapes, model):
     return np.concatenate(out, axis=1)
 
 
-def stats_views(model, settings):
+def stats_views(model: Model, settings: PaperSettings) -> tuple[np.ndarray, list[str]]:
     """The in-between views of the distortion statistics.
 
     Returns
@@ -165,7 +173,7 @@ def stats_views(model, settings):
     return R[keep], [lab for lab, k in zip(labels, keep) if k]
 
 
-def sample_stats(sample, linear_solver, R):
+def sample_stats(sample: Sample, linear_solver: ModelSolver, R: np.ndarray) -> SampleShapes:
     """Area ratios of linear blending and ARAP at the views `R` (see `SampleShapes`)."""
     model = sample.model
     bounds = np.cumsum([len(p.triangles) for p in model.parts])
@@ -183,12 +191,12 @@ def sample_stats(sample, linear_solver, R):
                         float(kr.min()), float(kr.max()))
 
 
-def usable_samples(samples):
+def usable_samples(samples: Sequence[Sample]) -> list[Sample]:
     """The samples this section measures: those with two key views."""
     return [s for s in samples if len(s.model.key_views) >= 2]
 
 
-def numbers(samples, settings):
+def numbers(samples: Sequence[Sample], settings: PaperSettings) -> ShapeNumbers:
     """Every usable sample's area ratios, and the figure's columns (`samples` from `usable_samples`)."""
     measured = {}
     for s in samples:
@@ -232,7 +240,7 @@ def _ratio_panel(ax, part, shape, rest, frame, title, norm, cmap):
 
 
 @styled
-def figure(n, settings, out_dir):
+def figure(n: ShapeNumbers, settings: PaperSettings, out_dir: str | Path) -> str:
     """Per column: both methods at the view, the worst part's triangles colored by area ratio. Returns the file name."""
     norm = Normalize(-2.0, 2.0)
     cmap = mpl.colormaps["RdBu_r"]
@@ -262,7 +270,7 @@ def figure(n, settings, out_dir):
     return save_figure(fig, out_dir, FIGURE)
 
 
-def prose(n):
+def prose(n: ShapeNumbers) -> str:
     """The section's Markdown: the paper's claim, the area-ratio table, and what matches."""
     lines = [
         "> **Paper (section 5.1.2):** Rivers et al. \"interpolate the key shapes ... by using a linear vertex "
@@ -304,7 +312,7 @@ def prose(n):
     return "\n".join(lines) + "\n"
 
 
-def section(samples, settings, out_dir):
+def section(samples: Sequence[Sample], settings: PaperSettings, out_dir: str | Path) -> Section:
     """Section 3 of the report (skipped when no sample has two key views)."""
     usable = usable_samples(samples)
     if not usable:

@@ -15,10 +15,14 @@ import tempfile
 import time
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Sequence
 
-from toon25d.exporter import BakeOptions, ExportOptions, GridOptions, export_model
+from toon25d.core import Model
+from toon25d.exporter import BakeOptions, ExportOptions, ExportReport, GridOptions, export_model
 
+from .samples import Sample
 from .section import Section
+from .settings import PaperSettings
 from .text import pct
 
 TITLE = "5. Table 1: model statistics"
@@ -59,7 +63,7 @@ class TableNumbers:
     bake_repeats: int
 
 
-def machine():
+def machine() -> dict:
     """CPU model, core count, OS and versions of the run."""
     cpu = platform.processor() or platform.machine()
     try:
@@ -78,7 +82,7 @@ def machine():
             "os": f"{platform.system()} {platform.release()}", "python": platform.python_version()}
 
 
-def export(model, path, step):
+def export(model: Model, path: str | Path, step: float) -> ExportReport:
     """The exporter's library call on a grid at `step` degrees: its `ExportReport`."""
     return export_model(model, path, ExportOptions(bake=BakeOptions(grid=GridOptions(step=step))))
 
@@ -104,7 +108,7 @@ def _bench(glb, quick):
     return data
 
 
-def bake_and_bench(sample, settings, work_dir, bench):
+def bake_and_bench(sample: Sample, settings: PaperSettings, work_dir: str | Path, bench: bool) -> dict:
     """Bake time and GLB size from the exporter, FPS from the player's benchmark.
 
     Returns
@@ -122,7 +126,7 @@ def bake_and_bench(sample, settings, work_dir, bench):
             t0 = time.perf_counter()
             report = export(sample.model, glb, settings.bake_step)
             times.append(time.perf_counter() - t0)
-    except Exception as e:  # a sample the exporter cannot bake: say so in its row, do not lose the others
+    except Exception as e:  # noqa: BLE001  a sample the exporter cannot bake: say so in its row, do not lose the others
         reason = f"n/a (export failed: {type(e).__name__})"
         row.update({k: reason for k in ("bake_s", "glb_bytes", "cells", "correctives", "error_pct", "fps",
                                         "fps_median", "update_us")})
@@ -143,7 +147,8 @@ def bake_and_bench(sample, settings, work_dir, bench):
     return row
 
 
-def numbers(samples, skipped, settings, work_dir, bench=True):
+def numbers(samples: Sequence[Sample], skipped: Sequence[tuple[str, str]], settings: PaperSettings,
+            work_dir: str | Path, bench: bool = True) -> TableNumbers:
     """Every sample's row (its files are baked into a temporary folder inside `work_dir`)."""
     rows = []
     with tempfile.TemporaryDirectory(prefix=".paper-bake.", dir=work_dir) as work:
@@ -157,7 +162,7 @@ def numbers(samples, skipped, settings, work_dir, bench=True):
     return TableNumbers(rows, machine(), list(skipped), settings.bake_step, settings.bake_repeats)
 
 
-def prose(n):
+def prose(n: TableNumbers) -> str:
     """The section's Markdown: the paper's table, the machine, our table."""
     m = n.machine
     rows = n.rows
@@ -213,7 +218,8 @@ def prose(n):
     return "\n".join(lines) + "\n"
 
 
-def section(samples, skipped, settings, work_dir, bench=True):
+def section(samples: Sequence[Sample], skipped: Sequence[tuple[str, str]], settings: PaperSettings,
+            work_dir: str | Path, bench: bool = True) -> Section:
     """Section 5 of the report (no figure)."""
     n = numbers(samples, skipped, settings, work_dir, bench)
     return Section(TITLE, prose(n), n)

@@ -1,16 +1,17 @@
 """Sets of views the paper report measures over: angle arrays to rotations, yaw x pitch grids, halfway views."""
 import numpy as np
+from scipy.spatial.transform import Rotation, Slerp
 
-from toon25d.core import euler_to_matrix
+from toon25d.core import Model, euler_to_matrix
 
 
-def views(angles):
+def views(angles: np.ndarray) -> np.ndarray:
     """(N, 3) yaw, pitch, roll in degrees -> (N, 3, 3)."""
     a = np.asarray(angles, dtype=float).reshape(-1, 3)
     return euler_to_matrix(a[:, 0], a[:, 1], a[:, 2])
 
 
-def grid(step, roll=0.0):
+def grid(step: float, roll: float = 0.0) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """A yaw x pitch grid at cell centers.
 
     Returns
@@ -25,10 +26,8 @@ def grid(step, roll=0.0):
     return np.column_stack([y.ravel(), p.ravel(), np.full(y.size, roll)]), yaws, pitches
 
 
-def midpoints(model):
+def midpoints(model: Model) -> list[tuple[tuple[int, int], np.ndarray]]:
     """Geodesic midpoints of every pair of the first pose's key views: list of ((j, k), (3, 3))."""
-    from scipy.spatial.transform import Rotation, Slerp
-
     keys = model.key_views
     out = []
     for j in range(len(keys)):
@@ -38,7 +37,7 @@ def midpoints(model):
     return out
 
 
-def not_key(model, R):
+def not_key(model: Model, R: np.ndarray) -> np.ndarray:
     """Mask of rotations that are not (within 1e-6) a key view of the first pose."""
     keys = np.stack([v.rotation for v in model.key_views])
     d = np.linalg.norm((R[:, None] - keys[None]).reshape(len(R), len(keys), 9), axis=-1)

@@ -5,6 +5,8 @@ roll 0 and measure which key view dominates where: its share of the view sphere 
 eq. (3) and with Rivers et al.'s barycentric weights, and the smallest largest weight over the samples.
 """
 from dataclasses import dataclass
+from pathlib import Path
+from typing import Optional
 
 import numpy as np
 from matplotlib.colors import ListedColormap
@@ -15,6 +17,7 @@ from toon25d.core import rivers_weights, view_weights
 from .figures import KEY_COLORS, new_figure, save_figure, styled
 from .samples import Sample
 from .section import Section, figure_link
+from .settings import PaperSettings
 from .views import grid, views
 
 TITLE = "4. Weight fields of eq. (3)"
@@ -53,11 +56,12 @@ class WeightFieldNumbers:
     min_top: float
 
 
-def figure_name(n):
+def figure_name(n: WeightFieldNumbers) -> str:
+    """The file name of the section's figure."""
     return f"fig4-weight-fields-{n.sample.name}.png"
 
 
-def numbers(sample, settings):
+def numbers(sample: Sample, settings: PaperSettings) -> WeightFieldNumbers:
     """Both weightings over a yaw x pitch grid at `settings.field_step`, and the dominant key view's share."""
     model, keys = sample.model, sample.model.key_views
     K = len(keys)
@@ -75,7 +79,7 @@ def numbers(sample, settings):
 
 
 @styled
-def figure(n, settings, out_dir):
+def figure(n: WeightFieldNumbers, settings: PaperSettings, out_dir: str | Path) -> str:
     """One heat map per key view's weight, then the dominant key view of each weighting. Returns the file name."""
     model, keys = n.sample.model, n.sample.model.key_views
     K = len(keys)
@@ -123,7 +127,7 @@ def figure(n, settings, out_dir):
     return save_figure(fig, out_dir, figure_name(n))
 
 
-def prose(n):
+def prose(n: WeightFieldNumbers) -> str:
     """The section's Markdown: the paper's definition, the share table, and what the fields show."""
     model, keys = n.sample.model, n.sample.model.key_views
     lines = [
@@ -151,7 +155,7 @@ def prose(n):
     return "\n".join(lines) + "\n"
 
 
-def section(sample, settings, out_dir):
+def section(sample: Optional[Sample], settings: PaperSettings, out_dir: str | Path) -> Section:
     """Section 4 of the report (skipped when no sample has key views from two directions)."""
     if sample is None:
         return Section(TITLE, SKIPPED)

@@ -8,14 +8,17 @@ from every key drawing at its own key view. The paper prints (0.0145, 0.4928, 0.
 """
 from dataclasses import dataclass
 from decimal import Decimal
+from pathlib import Path
+from typing import Optional, Sequence
 
 import numpy as np
 
-from toon25d.core import euler_to_matrix
+from toon25d.core import ViewSolution, euler_to_matrix
 
 from .figures import KEY_COLORS, draw_character, frame_for, new_figure, save_figure, solution_view, styled
 from .samples import Sample, height
 from .section import Section, figure_link
+from .settings import PaperSettings
 from .text import fmt_w, fmt_w4, pct, round_half_up
 
 TITLE = "1. Weight computation: key views that differ only by roll"
@@ -45,7 +48,7 @@ class MethodWeights:
         Different weight rows (to 9 places) over a full turn of roll.
     curve : (N, K) array
         The weights over the roll sweep.
-    solution : toon25d.core solution
+    solution : toon25d.core.ViewSolution
         The solver's answer at the rolled view (the figure draws it).
     """
 
@@ -54,7 +57,7 @@ class MethodWeights:
     key_error_pct: list
     distinct_rows: int
     curve: np.ndarray
-    solution: object
+    solution: ViewSolution
 
 
 @dataclass
@@ -84,34 +87,34 @@ class WeightNumbers:
     key_depths: np.ndarray
 
     @property
-    def ours(self):
+    def ours(self) -> np.ndarray:
         """Eq. (3)'s weights at the rolled view."""
         return self.methods["frobenius"].weights
 
     @property
-    def ours_rounded(self):
+    def ours_rounded(self) -> tuple[Decimal, ...]:
         """Ours rounded half up to the paper's four places (Decimals)."""
         return tuple(round_half_up(x, 4) for x in self.ours)
 
     @property
-    def paper_rest(self):
+    def paper_rest(self) -> Decimal:
         """(1 - the paper's first weight) / 2: how the paper's other two weights follow from its rounded first."""
         return (Decimal(1) - Decimal(PAPER_GHOST_WEIGHTS[0])) / 2
 
     @property
-    def turn_views(self):
+    def turn_views(self) -> int:
         """Views of the sweep in one turn (360 itself left out)."""
         return int((self.sweep < 360.0).sum())
 
 
-def closed_form_roll_weights(key_rolls, roll, alpha):
+def closed_form_roll_weights(key_rolls: Sequence[float] | np.ndarray, roll: float, alpha: float) -> np.ndarray:
     """Eq. (3) for key views that differ only by roll: ||Rz(a) - Rz(b)||_F = 2 sqrt(1 - cos(a - b))."""
     d = 2.0 * np.sqrt(1.0 - np.cos(np.radians(np.asarray(key_rolls) - roll)))
     phi = d ** alpha
     return phi / phi.sum()
 
 
-def numbers(ghost, settings):
+def numbers(ghost: Sample, settings: PaperSettings) -> WeightNumbers:
     """Every method's weights at roll `GHOST_ROLL` and over a full turn of roll, and its error at the key views."""
     model = ghost.model
     keys = model.key_views
@@ -140,7 +143,7 @@ def numbers(ghost, settings):
 
 
 @styled
-def figure(n, settings, out_dir):
+def figure(n: WeightNumbers, settings: PaperSettings, out_dir: str | Path) -> str:
     """The key views; the four methods at the rolled view; their weights over the roll. Returns the file name."""
     model = n.sample.model
     keys = model.key_views
@@ -187,7 +190,7 @@ def figure(n, settings, out_dir):
     return save_figure(fig, out_dir, FIGURE)
 
 
-def prose(n):
+def prose(n: WeightNumbers) -> str:
     """The section's Markdown: the paper's claim, the table of methods, and what matches."""
     model = n.sample.model
     keys = model.key_views
@@ -264,7 +267,7 @@ def prose(n):
     return "\n".join(lines) + "\n"
 
 
-def section(ghost, settings, out_dir):
+def section(ghost: Optional[Sample], settings: PaperSettings, out_dir: str | Path) -> Section:
     """Section 1 of the report (skipped when no sample has roll-only key views)."""
     if ghost is None:
         return Section(TITLE, SKIPPED)
