@@ -10,12 +10,12 @@ between-cell check use it.
 """
 import numpy as np
 
-from toon25d.core import euler_to_matrix, model_precompute
+from toon25d.core import Model, euler_to_matrix, model_precompute
 from toon25d.exporter.blend_cells import vertex_errors
-from toon25d.runtime import Player
+from toon25d.runtime import Character, Player
 
 
-def player_errors(character, model, views, time: float = 0.0) -> np.ndarray:
+def player_errors(character: Character, model: Model, views: np.ndarray, time: float = 0.0) -> np.ndarray:
     """(V,) largest visible vertex distance between the player and the solver, / model height.
 
     Parameters
