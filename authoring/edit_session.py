@@ -1,19 +1,11 @@
-"""The editor's model: a source document held as arrays, the edits an artist makes, undo and redo.
+"""The editor's model: a source document held as arrays, and the edits an artist makes.
+
+The session holds per pose, per key view, per part an `Entry` (`edit_state`); it is read
+from the document and written back by `session_document`, its undo and redo are
+`edit_history`'s, a vertex drag is `vertex_drag`'s and its colors `edit_colors`'.
 
 Design notes
 ------------
-* The state is per pose, per key view, per part an `Entry`: the part's
-  placed vertices in that view, its given anchor (or None: the area
-  centroid), its own color (or None: the part's), per-view depth, depth
-  offset, line width and hidden and mirrored flags. Entries are never
-  changed in place: an edit puts a new one, so undo keeps the old objects
-  and restores them.
-* An entry the session did not touch keeps its original JSON (a
-  ``"transform"`` stays a transform), so a saved file differs from the
-  original exactly where the artist edited it; an edited entry keeps its
-  keys' order. Editing a part's base-view shape changes what empty and
-  transform entries mean, so those are then written out as vertices. A
-  part's own JSON (its mesh's vertex colors, its line art) is kept as read.
 * A fill's outline (the part whose ``line.of`` names it) is derived from the
   fill's boundary, as the importer makes it (`line_mesh`,
   `view_line_vertices`): an edit that moves the fill's vertices in a view
@@ -28,119 +20,27 @@ Design notes
 """
 import copy
 import math
-from collections import deque
-from dataclasses import dataclass, field, replace
+from dataclasses import replace
 
 import numpy as np
 
 from toon25d.core import (KeyView, Model, ModelError, Part, Pose, SolveOptions, area_centroid, estimate_anchors_3d,
                           euler_to_matrix, matrix_to_euler, model_precompute, parse_model, tol,
-                          triangle_signed_areas)
+                          triangle_signed_areas, validate_model)
 from toon25d.core.read_model import name_problem
 
-from .arap_deform import arap_deform_precompute
 from .boundary_loops import boundary_loops
+from .edit_colors import checked_color
+from .edit_error import EditError
+from .edit_history import EditHistory
+from .edit_state import EditView, Entry
 from .line_art import line_mesh, view_line_vertices
+from .session_document import read_document, write_document
 
-UNDO_STEPS = 500
 # An outline follows its fill only when re-deriving it from the fill as it is gives back its base-view
 # mesh (it was made so, by the importer) to within this share of its size: the same functions on the
 # same floats give the same bits, so anything past rounding is an outline made some other way.
 OUTLINE_MATCH = 1e-9
-
-
-class EditError(ValueError):
-    """An edit that cannot be made (the message says why)."""
-
-
-@dataclass(frozen=True)
-class Entry:
-    """One part in one key view.
-
-    Attributes
-    ----------
-    vertices : (n, 2) array
-        Placed, model units.
-    anchor : (2,) array or None
-        A given 2D anchor, or None for the area-weighted centroid.
-    color : (4,) array or None
-        The view's own sRGB straight-alpha color, or None for the part's.
-    depth : float or None
-    hidden : bool
-    depth_offset : float or None
-        Added to the 3D anchor's depth in this view (``depth_offset``), or None where not given.
-    line_width : float or None
-        Line art's stroke width in this view (``line_width``), or None for the part's own.
-    mirrored : bool
-        Drawn turned over in this view (``mirrored``): every triangle clockwise.
-    keys : tuple of str
-        The keys of the entry's JSON as read, in order: an edited entry is written in that order.
-    source : dict or None
-        The entry's JSON as read, while the session has not changed it.
-    """
-
-    vertices: np.ndarray
-    anchor: np.ndarray = None
-    color: np.ndarray = None
-    depth: float = None
-    hidden: bool = False
-    depth_offset: float = None
-    line_width: float = None
-    mirrored: bool = False
-    keys: tuple = ()
-    source: dict = None
-
-
-@dataclass
-class EditView:
-    """A key view: name, rotation and one `Entry` per part."""
-
-    name: str
-    rotation: np.ndarray
-    entries: list
-    source: dict = None  # the view's JSON as read (None for a view the session added)
-
-
-@dataclass
-class EditPose:
-    name: str
-    time: float
-    views: list
-    source: dict = None
-
-
-@dataclass(frozen=True)
-class PartInfo:
-    """What a part is in every view.
-
-    Attributes
-    ----------
-    name : str
-    color : (4,) array
-    depth_bias : float
-    triangles : (F, 3) int array
-    vertex_colors : (n, 4) array or None
-        The mesh's per-vertex colors (a gradient fill), or None.
-    line : dict or None
-        The part's line art record (`toon25d.core.Part.line`), or None.
-    source : dict or None
-        The part's JSON as read (written back as it is, but for what the session changed).
-    """
-
-    name: str
-    color: np.ndarray
-    depth_bias: float
-    triangles: np.ndarray
-    source: dict = None
-    vertex_colors: np.ndarray = None
-    line: dict = None
-
-
-@dataclass
-class _Step:
-    name: str
-    restore: list  # of (kind, key, value) to put back on undo
-    redo: list = field(default_factory=list)
 
 
 class EditSession:
@@ -166,38 +66,9 @@ class EditSession:
         self.name = model.name
         self.alpha = model.alpha
         self.loop, self.duration, self.posed = model.loop, model.duration, model.posed
-        self.parts = [PartInfo(p.name, p.color.copy(), float(p.depth_bias), p.triangles.copy(), src,
-                               None if p.vertex_colors is None else p.vertex_colors.copy(),
-                               None if p.line is None else copy.deepcopy(p.line))
-                      for p, src in zip(model.parts, document["parts"])]
-        raw_poses = document["poses"] if model.posed else [{"name": "default", "time": 0.0, "views": document["views"]}]
-        self.poses = []
-        for pose, raw in zip(model.poses, raw_poses):
-            views = []
-            for view, vraw in zip(pose.views, raw["views"]):
-                entries = []
-                for i, part in enumerate(model.parts):
-                    e = vraw["parts"][part.name]
-                    entries.append(Entry(
-                        vertices=view.shapes[i].copy(),
-                        anchor=np.array(view.anchors[i], dtype=float) if "anchor" in e else None,
-                        color=view.colors[i].copy() if "color" in e else None,
-                        depth=float(view.depths[i]) if "depth" in e else None,
-                        hidden=bool(view.hidden[i]),
-                        depth_offset=float(view.depth_offsets[i]) if "depth_offset" in e else None,
-                        line_width=float(view.line_widths[i]) if "line_width" in e else None,
-                        mirrored=e.get("mirrored", False) is True, keys=tuple(e), source=e))
-                if any(entry.hidden for entry in entries):
-                    # The model's colors have alpha 0 where hidden; the entry keeps the drawn color.
-                    for i, entry in enumerate(entries):
-                        if entry.hidden and entry.color is not None:
-                            e = vraw["parts"][model.parts[i].name]
-                            entries[i] = replace(entry, color=_entry_color(e["color"]))
-                views.append(EditView(view.name, view.rotation.copy(), entries, vraw))
-            self.poses.append(EditPose(pose.name, pose.time, views, raw if model.posed else None))
+        self.parts, self.poses = read_document(document, model)
         self.base_view = model.base_view
-        self._undo = deque(maxlen=UNDO_STEPS)
-        self._redo = []
+        self._history = EditHistory()
         self._model = None
         self._solver = None
         self._systems = {}  # part index -> (base vertices object, ArapSystem)
@@ -225,14 +96,14 @@ class EditSession:
         """
         import re
 
-        from toon25d.core import validate_model
+        from toon25d.core import FLIPPED_DRAWING, validate_model
 
         problems = validate_model(document)
         pattern = re.compile(r"^(?:poses\[([^\]]+)\]\.)?views\[([^\]]+)\]\.parts\.([^.]+)\.vertices$")
         flips, other = [], []
         for prob in problems:
             m = pattern.match(prob.path)
-            if m and any(w in prob.message for w in ("flipped", "mirrored", "clockwise")):
+            if m and prob.code in FLIPPED_DRAWING:
                 flips.append((m.groups(), prob.path))
             else:
                 other.append(prob)
@@ -439,8 +310,7 @@ class EditSession:
         restore = [(kind, key, self._get(kind, key)) for kind, key, _ in changes]
         for kind, key, value in changes:
             self._set(kind, key, value)
-        self._undo.append(_Step(name, restore))
-        self._redo.clear()
+        self._history.record(name, restore)
         self._changed()
 
     def _changed(self):
@@ -451,34 +321,27 @@ class EditSession:
 
     def undo(self):
         """Undo the last edit; returns its name, or None when there is nothing to undo."""
-        if not self._undo:
+        if not self._history.can_undo:
             return None
-        step = self._undo.pop()
-        step.redo = [(kind, key, self._get(kind, key)) for kind, key, _ in step.restore]
-        for kind, key, value in reversed(step.restore):
-            self._set(kind, key, value)
-        self._redo.append(step)
+        name = self._history.undo(self._get, self._set)
         self._changed()
-        return step.name
+        return name
 
     def redo(self):
         """Redo the last undone edit; returns its name, or None."""
-        if not self._redo:
+        if not self._history.can_redo:
             return None
-        step = self._redo.pop()
-        for kind, key, value in step.redo:
-            self._set(kind, key, value)
-        self._undo.append(_Step(step.name, step.restore))
+        name = self._history.redo(self._set)
         self._changed()
-        return step.name
+        return name
 
     @property
     def can_undo(self):
-        return bool(self._undo)
+        return self._history.can_undo
 
     @property
     def can_redo(self):
-        return bool(self._redo)
+        return self._history.can_redo
 
     # -- edits --------------------------------------------------------------------------
 
@@ -602,7 +465,7 @@ class EditSession:
     def set_color(self, pose, view, part, color):
         """A part's sRGB straight-alpha color in one key view (None: the part's own color)."""
         e = self.entry(pose, view, part)
-        value = None if color is None else _checked_color(color)
+        value = None if color is None else checked_color(color)
         self._edit("color", [("entry", (pose, view, part), replace(e, color=value, source=None))])
 
     def set_hidden(self, pose, view, part, hidden):
@@ -712,84 +575,8 @@ class EditSession:
     # -- the document ------------------------------------------------------------------
 
     def document(self):
-        """The source document of the current state (untouched entries as they were read)."""
-        base = self.poses[0].views[self.base_index]
-        parts = []
-        for i, p in enumerate(self.parts):
-            if p.source is not None:
-                src = copy.deepcopy(p.source)
-                if float(src.get("depth_bias", 0.0)) != p.depth_bias:
-                    src["depth_bias"] = p.depth_bias
-            else:
-                src = {"name": p.name, "color": _json_color(p.color), "depth_bias": p.depth_bias}
-                if p.line is not None:
-                    src["line"] = copy.deepcopy(p.line)
-            if p.source is None or base.entries[i].source is None:
-                # The mesh's other keys (its vertex colors) stay as read: an edit moves vertices, not colors.
-                mesh = dict(src.get("mesh", {}))
-                mesh["vertices"] = base.entries[i].vertices.tolist()
-                mesh["triangles"] = p.triangles.tolist()
-                if "colors" not in mesh and p.vertex_colors is not None:
-                    mesh["colors"] = [_json_color(c) for c in p.vertex_colors]
-                src["mesh"] = mesh
-            parts.append(src)
-        views = [[self._view_json(p, j, v) for j, v in enumerate(pose.views)] for p, pose in enumerate(self.poses)]
-        out = {}
-        # The original's keys in their order, then what the session needs that it lacked.
-        for key, value in self.original.items():
-            if key == "parts":
-                out[key] = parts
-            elif key == "views":
-                out[key] = views[0]
-            elif key == "poses":
-                out[key] = [dict(copy.deepcopy({k: v for k, v in pose.source.items() if k != "views"}), views=vs)
-                            for pose, vs in zip(self.poses, views)]
-            elif key == "base_view":
-                out[key] = self.base_view
-            else:
-                out[key] = copy.deepcopy(value)
-        if "base_view" not in out and self.base_view != self.poses[0].views[0].name:
-            out["base_view"] = self.base_view
-        return out
-
-    def _view_json(self, p, j, v):
-        is_base = p == 0 and j == self.base_index
-        if v.source is not None:
-            out = {k: copy.deepcopy(val) for k, val in v.source.items() if k != "parts"}
-            out["name"] = v.name
-        else:
-            yaw, pitch, roll = matrix_to_euler(v.rotation)
-            out = {"name": v.name, "rotation": {"yaw": yaw, "pitch": pitch, "roll": roll}}
-        entries = {}
-        for i, e in enumerate(v.entries):
-            if e.source is not None:
-                entries[self.parts[i].name] = copy.deepcopy(e.source)
-                continue
-            d = {}
-            if not is_base:
-                d["vertices"] = e.vertices.tolist()
-            if e.anchor is not None:
-                d["anchor"] = [float(e.anchor[0]), float(e.anchor[1])]
-            if e.color is not None:
-                d["color"] = _json_color(e.color)
-            if e.depth is not None:
-                d["depth"] = float(e.depth)
-            if e.hidden:
-                d["hidden"] = True
-            if e.depth_offset is not None:
-                d["depth_offset"] = float(e.depth_offset)
-            if e.line_width is not None:
-                d["line_width"] = float(e.line_width)
-            if e.mirrored:
-                d["mirrored"] = True
-            # In the order the entry was read, then what it lacked: an edit shows as the lines it changed.
-            order = ["vertices" if k == "transform" else k for k in e.keys]
-            entries[self.parts[i].name] = {**{k: d[k] for k in order if k in d}, **d}
-        if v.source is not None:
-            # The parts in the order the view listed them (the importer puts outlines last).
-            entries = {**{k: entries[k] for k in v.source["parts"] if k in entries}, **entries}
-        out["parts"] = entries
-        return out
+        """The source document of the current state (untouched entries as they were read: `write_document`)."""
+        return write_document(self)
 
     def validate(self):
         """Every located problem of the current document (empty when it can be saved).
@@ -798,8 +585,6 @@ class EditSession:
         -------
         problems : list of toon25d.core.Problem
         """
-        from toon25d.core import validate_model
-
         return validate_model(self.document())
 
     def check(self):
@@ -807,61 +592,6 @@ class EditSession:
         problems = self.validate()
         if problems:
             raise ModelError(problems, source=self.source or None)
-
-
-def drag_vertex_precompute(session, pose, view, part, vertex, pins=None, radius=0.5):
-    """Start dragging one vertex of a part in a key view: the part follows as rigidly as possible.
-
-    Parameters
-    ----------
-    session : EditSession
-    pose, view, part, vertex : int
-    pins : collection of int, optional
-        Vertices that stay put (the artist's pins). Without any, every vertex
-        farther from the dragged one than `radius` times the part's size stays
-        put, so a drag bends the part near the handle; with a radius past the
-        part's size nothing else is held and the drag moves the part whole.
-    radius : float
-
-    Returns
-    -------
-    drag : VertexDrag
-    """
-    e = session.entry(pose, view, part)
-    rest = e.vertices
-    triangles = session.parts[part].triangles
-    fixed = sorted(set(int(k) for k in pins) - {int(vertex)}) if pins is not None else []
-    if not fixed:
-        size = float(np.ptp(rest, axis=0).max())
-        far = np.linalg.norm(rest - rest[vertex], axis=1) > radius * size
-        fixed = [int(k) for k in np.flatnonzero(far)]
-    handles = np.array([int(vertex)] + fixed)
-    deform = arap_deform_precompute(rest, triangles, handles)
-    return VertexDrag(session, (pose, view, part), int(vertex), rest, deform)
-
-
-@dataclass
-class VertexDrag:
-    """A vertex drag in progress (`drag_vertex_precompute`): `move` previews, `commit` makes one undo step."""
-
-    session: EditSession
-    key: tuple
-    vertex: int
-    rest: np.ndarray
-    deform: object
-    vertices: np.ndarray = None
-
-    def move(self, target, iterations=8):
-        """The part's vertices with the dragged vertex at `target` (model units)."""
-        pins = self.rest[self.deform.pinned].copy()
-        pins[np.searchsorted(self.deform.pinned, self.vertex)] = np.asarray(target, dtype=float)
-        self.vertices = self.deform.solve(pins, iterations=iterations, initial=self.vertices)
-        return self.vertices
-
-    def commit(self):
-        """Record the drag as one edit (nothing when it never moved)."""
-        if self.vertices is not None:
-            self.session.set_vertices(*self.key, self.vertices, name="drag vertex")
 
 
 def _pick_index(names, key):
@@ -891,34 +621,3 @@ def _check_view_name(what, name, taken, posed):
     if name in taken:
         raise EditError(f"{what}: {name!r} is taken")
 
-
-def _checked_color(color):
-    c = np.array(color, dtype=float)
-    if c.shape == (3,):
-        c = np.append(c, 1.0)
-    if c.shape != (4,) or not np.all(np.isfinite(c)) or c.min() < 0 or c.max() > 1:
-        raise EditError(f"color: expected [r, g, b] or [r, g, b, a] in 0..1, got {color}")
-    return c
-
-
-def parse_color(text):
-    """'#rrggbb' or '#rrggbbaa' into an sRGB straight-alpha (4,) array; raises EditError."""
-    t = text.strip().lstrip("#")
-    if len(t) not in (6, 8) or any(ch not in "0123456789abcdefABCDEF" for ch in t):
-        raise EditError(f"color: expected #rrggbb or #rrggbbaa, got {text!r}")
-    rgba = [int(t[k:k + 2], 16) / 255.0 for k in range(0, len(t), 2)]
-    return np.array(rgba + [1.0] * (4 - len(rgba)))
-
-
-def _json_color(c):
-    """Hex where the color is exactly 8-bit, else a list (no precision lost)."""
-    q = np.round(np.asarray(c) * 255.0)
-    if np.allclose(q / 255.0, c, atol=1e-12):
-        return "#" + "".join(f"{int(v):02x}" for v in q[:3]) + ("" if q[3] == 255 else f"{int(q[3]):02x}")
-    return [float(v) for v in c]
-
-
-def _entry_color(value):
-    if isinstance(value, str):
-        return parse_color(value)
-    return np.array(value, dtype=float)

@@ -21,19 +21,38 @@ Design notes
 """
 import math
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 
 from toon25d.core import euler_to_matrix, matrix_to_euler
+from toon25d.core.hex_color import format_hex_color
+from toon25d.runtime.view_controls import KEYMAP, ViewControls
 
 from .boundary_loops import boundary_loops
-from .edit_session import EditError, drag_vertex_precompute, parse_color
+from .edit_colors import parse_color
+from .edit_error import EditError
+from .vertex_drag import drag_vertex_precompute
 
 TOOLS = {"v": "vertex", "g": "move", "r": "rotate", "f": "scale", "n": "anchor"}
 ONION = ("off", "base", "nearest")
 # The player's keys the editor keeps: the camera's (named views, key views, steps, reset, HUD).
 CAMERA_ACTIONS = {"view", "key", "yaw", "pitch", "roll", "reset", "hud"}
+# The editor's own keys (pyglet symbol names, lower case) -> (modifiers, action). The modifiers are
+# "ctrl" (only with Ctrl held), "plain" (only without it) or "any"; the action is the method
+# ``EditorControls._on_<action>(key, shift)``, which reads Shift itself (Ctrl+Shift+Z redoes,
+# Shift+F5 switches automatic Calc). Any other key, or one held otherwise, goes to the camera
+# (the player's `KEYMAP`, its `CAMERA_ACTIONS` only) unless Ctrl is held. `HELP` lists them all.
+EDITOR_KEYS = {
+    "z": ("ctrl", "undo"), "y": ("ctrl", "redo"), "s": ("ctrl", "save"), "k": ("ctrl", "add_key_view"),
+    "f5": ("any", "calc"),
+    **{key: ("plain", "tool") for key in TOOLS},
+    "bracketleft": ("any", "step_part"), "bracketright": ("any", "step_part"),
+    "o": ("any", "onion"), "pageup": ("any", "step_pose"), "pagedown": ("any", "step_pose"),
+    "f2": ("any", "rename_key_view"), "delete": ("any", "delete_key_view"),
+    "c": ("plain", "color"), "x": ("plain", "hide"), "b": ("plain", "depth_bias"),
+    "f12": ("any", "screenshot"), "escape": ("any", "escape"),
+}
 PICK_PIXELS = 9  # how near (pixels) a click must be to a vertex to grab it
 ROTATE_DEGREES_PER_PIXEL = 0.5
 SCALE_PER_PIXEL = 0.005
@@ -89,8 +108,8 @@ class _PoseRef:
 
 
 @dataclass
-class Frame:
-    """What the editor shows at the current camera.
+class PlacedParts:
+    """What the editor shows at the current camera: every part placed, colored and stacked there.
 
     Attributes
     ----------
@@ -183,8 +202,6 @@ class EditorControls:
     """
 
     def __init__(self, session, size=(800, 800), start=(0.0, 0.0, 0.0), save=None):
-        from toon25d.runtime.view_controls import ViewControls
-
         self.session = session
         self.camera = ViewControls(_CameraCharacter(session), start)
         self.pose = 0
@@ -230,7 +247,7 @@ class EditorControls:
         return self.session.key_view_at(self.pose, self.rotation)
 
     def frame(self):
-        """The current `Frame` (cached until the camera, the pose or the model changes)."""
+        """The current `PlacedParts` (cached until the camera, the pose or the model changes)."""
         s = self.camera.state
         key = (round(s.yaw, 9), round(s.pitch, 9), round(s.roll, 9), self.pose, self.session.changes,
                self._drag_token())
@@ -301,7 +318,7 @@ class EditorControls:
             depths = last if last is not None else np.arange(len(ses.parts), dtype=float)
         weights = np.zeros(len(ses.poses[self.pose].views))
         weights[j] = 1.0
-        return Frame(shapes, colors, depths, np.argsort(depths, kind="stable"), weights, key_view=j)
+        return PlacedParts(shapes, colors, depths, np.argsort(depths, kind="stable"), weights, key_view=j)
 
     def _solve(self):
         t = time.perf_counter()
@@ -313,11 +330,10 @@ class EditorControls:
     def _solved_frame(self):
         sol = self._solve()
         self._stale = False
-        solver = self.session.solver()
         offset = sum(len(p.views) for p in self.session.poses[:self.pose])
         weights = sol.weights[0, offset:offset + len(self.session.poses[self.pose].views)]
-        return Frame([s[0] for s in sol.shapes], sol.colors[0], sol.depths[0],
-                     np.argsort(sol.depths[0], kind="stable"), weights, key_view=None)
+        return PlacedParts([s[0] for s in sol.shapes], sol.colors[0], sol.depths[0],
+                           np.argsort(sol.depths[0], kind="stable"), weights, key_view=None)
 
     def calc(self):
         """Re-solve now (F5)."""
@@ -559,101 +575,12 @@ class EditorControls:
             return True
 
     def _key(self, name, ctrl, shift):
-        ses = self.session
-        if ctrl and name == "z":
-            what = ses.redo() if shift else ses.undo()
-            self._edited(f"{'redo' if shift else 'undo'}: {what}" if what else "nothing to undo")
-            return True
-        if ctrl and name == "y":
-            what = ses.redo()
-            self._edited(f"redo: {what}" if what else "nothing to redo")
-            return True
-        if ctrl and name == "s":
-            self.save()
-            return True
-        if ctrl and name == "k":
-            s = self.camera.state
-            default = _free_name(ses, self.pose)
-            self.prompt = Prompt(f"new key view at yaw {s.yaw:g} pitch {s.pitch:g} roll {s.roll:g}, name", default,
-                                 "add_key")
-            return True
-        if name == "f5":
-            if shift:
-                self.auto_calc = not self.auto_calc
-                self.message = f"automatic Calc {'on' if self.auto_calc else 'off'}"
-                if self.auto_calc:
-                    self.calc()
-            else:
-                self.calc()
-            return True
-        if name in TOOLS and not ctrl:
-            self.tool = TOOLS[name]
-            self.message = f"tool: {self.tool}"
-            return True
-        if name in ("bracketleft", "bracketright"):
-            n = len(ses.parts)
-            step = 1 if name == "bracketright" else -1
-            if self.selected is None:
-                self.selected = 0 if step > 0 else n - 1
-            else:
-                self.selected = (self.selected + step) % n
-            self.message = f"selected {ses.parts[self.selected].name}"
-            return True
-        if name == "o":
-            self.onion = ONION[(ONION.index(self.onion) + 1) % len(ONION)]
-            self.message = f"onion skin: {self.onion}"
-            return True
-        if name in ("pageup", "pagedown"):
-            if len(ses.poses) > 1:
-                self.pose = (self.pose + (1 if name == "pagedown" else -1)) % len(ses.poses)
-                self.camera.state.time = ses.poses[self.pose].time
-                self._frame = None
-                self.message = f"pose {ses.poses[self.pose].name}"
-            return True
-        if name == "f2":
-            j = self._need_key_view()
-            if j is not None:
-                self.prompt = Prompt("rename key view", ses.poses[self.pose].views[j].name, "rename")
-            return True
-        if name == "delete":
-            j = self._need_key_view()
-            if j is not None:
-                gone = ses.poses[self.pose].views[j].name
-                ses.delete_key_view(self.pose, j)
-                self.camera.character = _CameraCharacter(ses)
-                self._edited(f"deleted key view {gone}")
-            return True
-        if name in ("c", "x", "b") and not ctrl:
-            if self.selected is None:
-                self.error = "select a part first (click it, or [ and ])"
-                return True
-            j = self._need_key_view()
-            if j is None:
-                return True
-            i = self.selected
-            if name == "x":
-                hidden = not ses.entry(self.pose, j, i).hidden
-                ses.set_hidden(self.pose, j, i, hidden)
-                self._edited(f"{'hid' if hidden else 'showed'} {ses.parts[i].name} in {ses.poses[self.pose].views[j].name}")
-            elif name == "c":
-                c = ses.color_of(self.pose, j, i)
-                self.prompt = Prompt(f"color of {ses.parts[i].name} (#rrggbb or #rrggbbaa)", _hex(c), "color")
-            else:
-                self.prompt = Prompt(f"depth bias of {ses.parts[i].name}", f"{ses.parts[i].depth_bias:g}", "bias")
-            return True
-        if name == "f12":
-            self.events.append("screenshot")
-            return True
-        if name == "escape":
-            if self.selected is not None:
-                self.selected = None
-                return True
-            self.events.append("quit")
-            return True
+        """The editor's own key (`EDITOR_KEYS`) where it is one, else the camera's."""
+        binding = EDITOR_KEYS.get(name)
+        if binding is not None and binding[0] in ("any", "ctrl" if ctrl else "plain"):
+            return getattr(self, f"_on_{binding[1]}")(name, shift)
         if ctrl:
             return False
-        from toon25d.runtime.view_controls import KEYMAP
-
         action = (KEYMAP.get(f"shift+{name}") if shift else None) or KEYMAP.get(name) or ""
         if action.split(":")[0] not in CAMERA_ACTIONS:
             return False  # the player's play, turntable and screenshot keys mean nothing here
@@ -666,6 +593,133 @@ class EditorControls:
         if handled and before != (self.camera.state.yaw, self.camera.state.pitch, self.camera.state.roll):
             self.error = ""
         return handled
+
+    # The actions of `EDITOR_KEYS`: each takes the key's name and whether Shift is held, and returns True.
+
+    def _on_undo(self, name, shift):
+        # (With Shift a redo; with nothing to redo it still says "nothing to undo".)
+        what = self.session.redo() if shift else self.session.undo()
+        self._edited(f"{'redo' if shift else 'undo'}: {what}" if what else "nothing to undo")
+        return True
+
+    def _on_redo(self, name, shift):
+        what = self.session.redo()
+        self._edited(f"redo: {what}" if what else "nothing to redo")
+        return True
+
+    def _on_save(self, name, shift):
+        self.save()
+        return True
+
+    def _on_add_key_view(self, name, shift):
+        s = self.camera.state
+        default = _free_name(self.session, self.pose)
+        self.prompt = Prompt(f"new key view at yaw {s.yaw:g} pitch {s.pitch:g} roll {s.roll:g}, name", default,
+                             "add_key")
+        return True
+
+    def _on_calc(self, name, shift):
+        if shift:
+            self.auto_calc = not self.auto_calc
+            self.message = f"automatic Calc {'on' if self.auto_calc else 'off'}"
+            if self.auto_calc:
+                self.calc()
+        else:
+            self.calc()
+        return True
+
+    def _on_tool(self, name, shift):
+        self.tool = TOOLS[name]
+        self.message = f"tool: {self.tool}"
+        return True
+
+    def _on_step_part(self, name, shift):
+        ses = self.session
+        n = len(ses.parts)
+        step = 1 if name == "bracketright" else -1
+        if self.selected is None:
+            self.selected = 0 if step > 0 else n - 1
+        else:
+            self.selected = (self.selected + step) % n
+        self.message = f"selected {ses.parts[self.selected].name}"
+        return True
+
+    def _on_onion(self, name, shift):
+        self.onion = ONION[(ONION.index(self.onion) + 1) % len(ONION)]
+        self.message = f"onion skin: {self.onion}"
+        return True
+
+    def _on_step_pose(self, name, shift):
+        ses = self.session
+        if len(ses.poses) > 1:
+            self.pose = (self.pose + (1 if name == "pagedown" else -1)) % len(ses.poses)
+            self.camera.state.time = ses.poses[self.pose].time
+            self._frame = None
+            self.message = f"pose {ses.poses[self.pose].name}"
+        return True
+
+    def _on_rename_key_view(self, name, shift):
+        j = self._need_key_view()
+        if j is not None:
+            self.prompt = Prompt("rename key view", self.session.poses[self.pose].views[j].name, "rename")
+        return True
+
+    def _on_delete_key_view(self, name, shift):
+        ses = self.session
+        j = self._need_key_view()
+        if j is not None:
+            gone = ses.poses[self.pose].views[j].name
+            ses.delete_key_view(self.pose, j)
+            self.camera.character = _CameraCharacter(ses)
+            self._edited(f"deleted key view {gone}")
+        return True
+
+    def _selected_at_key_view(self):
+        """(key view, part) for an edit of the selected part here, or None with the error said."""
+        if self.selected is None:
+            self.error = "select a part first (click it, or [ and ])"
+            return None
+        j = self._need_key_view()
+        return None if j is None else (j, self.selected)
+
+    def _on_hide(self, name, shift):
+        ses = self.session
+        at = self._selected_at_key_view()
+        if at is not None:
+            j, i = at
+            hidden = not ses.entry(self.pose, j, i).hidden
+            ses.set_hidden(self.pose, j, i, hidden)
+            self._edited(f"{'hid' if hidden else 'showed'} {ses.parts[i].name} in {ses.poses[self.pose].views[j].name}")
+        return True
+
+    def _on_color(self, name, shift):
+        ses = self.session
+        at = self._selected_at_key_view()
+        if at is not None:
+            j, i = at
+            c = ses.color_of(self.pose, j, i)
+            self.prompt = Prompt(f"color of {ses.parts[i].name} (#rrggbb or #rrggbbaa)",
+                                 format_hex_color(c, alpha=True), "color")
+        return True
+
+    def _on_depth_bias(self, name, shift):
+        ses = self.session
+        at = self._selected_at_key_view()
+        if at is not None:
+            i = at[1]
+            self.prompt = Prompt(f"depth bias of {ses.parts[i].name}", f"{ses.parts[i].depth_bias:g}", "bias")
+        return True
+
+    def _on_screenshot(self, name, shift):
+        self.events.append("screenshot")
+        return True
+
+    def _on_escape(self, name, shift):
+        if self.selected is not None:
+            self.selected = None
+            return True
+        self.events.append("quit")
+        return True
 
     def text(self, text):
         """Typed characters (for the prompt): they replace the value it opened with (`Prompt`)."""
@@ -770,10 +824,6 @@ class EditorControls:
 
 def _cross(u, v):
     return u[..., 0] * v[..., 1] - u[..., 1] * v[..., 0]
-
-
-def _hex(c):
-    return "#" + "".join(f"{int(round(float(v) * 255)):02x}" for v in c[:4])
 
 
 def _free_name(session, pose):

@@ -7,8 +7,12 @@ and keeps the autosave copy fresh.
 import json
 import os
 import time
+import traceback
 
 import numpy as np
+
+from toon25d.core import matrix_to_euler
+from toon25d.runtime import RenderError
 
 from .edit_canvas import EditCanvas
 from .editor_controls import HELP, SHORT_HELP
@@ -49,7 +53,7 @@ def open_editor(controls, size=(900, 800), title="toon25d edit", trace=None, scr
     -------
     frames : int
     """
-    import pyglet
+    import pyglet  # (lazy, as the GL imports below: the package imports without a display)
 
     pyglet.options["debug_gl"] = False
     window = EditorWindow(controls, size, title, trace, screenshot_dir, max_frames, samples, autosave)
@@ -59,7 +63,7 @@ def open_editor(controls, size=(900, 800), title="toon25d edit", trace=None, scr
 
 class EditorWindow:
     def __init__(self, controls, size, title, trace, screenshot_dir, max_frames, samples, autosave):
-        import moderngl
+        import moderngl  # (lazy: see open_editor)
         import pyglet
 
         self.pyglet = pyglet
@@ -76,7 +80,6 @@ class EditorWindow:
             except (pyglet.window.NoSuchConfigException, pyglet.gl.ContextException):
                 continue
         if window is None:
-            from toon25d.runtime import RenderError
             raise RenderError("the display offers no OpenGL 3.3 core context")
         self.window = window
         self.ctx = moderngl.create_context()
@@ -113,8 +116,6 @@ class EditorWindow:
             try:
                 return handler(*args)
             except Exception as e:  # noqa: BLE001  any bug in an edit must leave the artist's work safe
-                import traceback
-
                 traceback.print_exc()
                 saved = ""
                 if self.autosave is not None:
@@ -187,7 +188,6 @@ class EditorWindow:
                                                  color=(230, 230, 235, 255), batch=self.batch, group=self.groups[1])
                                for name in names]
             self._dot_names = names
-        from toon25d.core import matrix_to_euler
         dots = [self._panel_xy(*matrix_to_euler(v.rotation)[:2]) for v in c.session.poses[c.pose].views]
         boxes = panel_label_boxes(dots, [(label.content_width, label.content_height) for label in self.dot_labels],
                                   (x0, y0, PANEL[0], PANEL[1]))
@@ -228,7 +228,6 @@ class EditorWindow:
 
     def _panel_click(self, x, y):
         c = self.controls
-        from toon25d.core import matrix_to_euler
         best, where = None, None
         for j, v in enumerate(c.session.poses[c.pose].views):
             yaw, pitch, _ = matrix_to_euler(v.rotation)

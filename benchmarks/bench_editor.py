@@ -33,8 +33,9 @@ import numpy as np
 from figure_blocks import conditions, figure, publish, table
 
 from toon25d.authoring.edit_canvas import EditCanvas
-from toon25d.authoring.edit_session import EditSession, drag_vertex_precompute
+from toon25d.authoring.edit_session import EditSession
 from toon25d.authoring.editor_controls import EditorControls
+from toon25d.authoring.vertex_drag import drag_vertex_precompute
 from toon25d.core import euler_to_matrix
 
 HERE = os.path.dirname(os.path.abspath(__file__))

@@ -300,7 +300,7 @@ def test_an_added_key_view_where_a_part_is_turned_over_marks_it_mirrored(documen
         f = s.part_index(fill)
         assert outline_straddles_fill(s, 0, j, f, s.outlines_of(f)[0]) < 1e-9
     s.solver()  # Calc runs with the new view
-    # The solver's colors are saved as hex where within 1e-12 of 8 bits (`_json_color`).
+    # The solver's colors are saved as hex where within 1e-12 of 8 bits (`edit_colors.json_color`).
     assert_same_model(parse_model(out), s.model(), color_tol=1e-12)
 
 

@@ -10,7 +10,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from toon25d.authoring.edit_session import EditError, EditSession, drag_vertex_precompute, parse_color
+from toon25d.authoring.edit_colors import parse_color
+from toon25d.authoring.edit_session import EditError, EditSession
+from toon25d.authoring.vertex_drag import drag_vertex_precompute
 from toon25d.core import euler_to_matrix, parse_model, triangle_signed_areas
 
 REPO = Path(__file__).resolve().parent.parent
