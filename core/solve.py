@@ -12,6 +12,8 @@ from functools import cached_property
 
 import numpy as np
 
+from toon25d.file_format.pose_timeline import pose_shares
+
 from .anchors import anchor_depths, anchor_distortions, blend_anchors, estimate_anchors_3d
 from .arap_blend import arap_blend_precompute, arap_system_precompute
 from .comparison_weights import koyama_weights, rademacher_weights, rivers_weights
@@ -226,32 +228,14 @@ class ModelSolver:
         """Part `part`'s rigid turn in each key shape, in weight-column order: (K_total,) radians."""
         return np.concatenate([pose.blends[part].key_turns for pose in self.poses])
 
-    def pose_shares(self, time):
+    def pose_shares(self, time: float) -> list[tuple[int, float]]:
         """Which poses a time blends, and how much: list of (pose index, share).
 
-        The source model's counterpart of the file's rule,
-        `toon25d.file_format.pose_timeline.pose_shares`: the same shares from
-        the first pose's time on; before it, on a loop, the two wrap the time
-        with a different order of rounding (last-bit differences), so each
-        keeps its own arithmetic and its outputs stay as they are.
+        The file's rule (`toon25d.file_format.pose_timeline.pose_shares`), so the solver and
+        every player read a time alike.
         """
         m = self.model
-        times = np.array([p.time for p in self.poses])
-        if len(times) == 1:
-            return [(0, 1.0)]
-        t = float(time)
-        if m.loop:
-            t = times[0] + np.mod(t - times[0], m.duration)
-            if t >= times[-1]:
-                u = (t - times[-1]) / (times[0] + m.duration - times[-1])
-                return [(len(times) - 1, 1.0 - u), (0, u)]
-        if t <= times[0]:
-            return [(0, 1.0)]
-        if t >= times[-1]:
-            return [(len(times) - 1, 1.0)]
-        k = int(np.searchsorted(times, t, side="right")) - 1
-        u = (t - times[k]) / (times[k + 1] - times[k])
-        return [(k, 1.0 - u), (k + 1, u)]
+        return pose_shares(float(time), [p.time for p in self.poses], m.loop, m.duration)
 
     def evaluate(self, R, time=0.0):
         """Evaluate the model in many views.
