@@ -150,8 +150,9 @@ def _check_views(state, pose, p):
         for part in view.parts:
             if part.name in names:
                 state.problem(state.where(pose, view, part),
-                              f"two parts named {part.name!r} in this view (lines {names[part.name].line} and {part.line})"
-                              " (hint: rename one, or join them into one path if they are one part)", part.line)
+                              f"two parts named {part.name!r} in this view (lines {names[part.name].line} and "
+                              f"{part.line}) (hint: rename one, or join them into one path if they are one part)",
+                              part.line)
             names[part.name] = part
     rotations = [(view, euler_to_matrix(*view.angles)) for view in pose.views]
     for a in range(len(rotations)):

@@ -113,9 +113,10 @@ class ImportState:
             return True
         views = "" if self.vertex_limit == MAX_MODEL_VERTICES else \
             f" ({MAX_VIEW_VERTICES:,} vertices in all its key views together)"
+        hint = "a longer edge length, or fewer parts or views"
         self.problem(where, f"the model's meshes would have about {total:,.0f} vertices with this part's, over the "
-                            f"limit of {self.vertex_limit:,}{views} (hint: a longer edge length, or fewer parts or "
-                            "views)", line, code="import.model_vertices")
+                            f"limit of {self.vertex_limit:,}{views} (hint: {hint})", line, "import.model_vertices",
+                     hint=hint)
         self.over_limit = True
         return False
 

@@ -42,8 +42,8 @@ def kept_mesh(state, part, origin, where: str):
         if len(np.unique(triangles)) != len(vertices):
             raise ValueError
     except _KeptMeshTooLarge:
-        state.warnings.append(f"{where}: data-toon25d-mesh has over {MAX_MESH_VERTICES:,} vertices, the mesher's limit; "
-                              "the part is meshed anew")
+        state.warnings.append(f"{where}: data-toon25d-mesh has over {MAX_MESH_VERTICES:,} vertices, the mesher's "
+                              "limit; the part is meshed anew")
         return None
     except (ValueError, KeyError, IndexError, OverflowError):  # OverflowError: an index too large for int64
         state.warnings.append(f"{where}: data-toon25d-mesh does not parse; the part is meshed anew")

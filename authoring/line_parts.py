@@ -34,8 +34,9 @@ def line_geometry(state, base_part, height: float, others: list) -> PartGeometry
     for p, j, pose, view, part in others:
         where = state.where(pose, view, part)
         if list(part.closed) != list(base_part.closed):
-            state.problem(where, f"{_describe_lines(part.closed)} here, {_describe_lines(base_part.closed)} in the base "
-                                 "view (hint: draw the same subpaths, open or closed alike, in every view)", part.line)
+            state.problem(where, f"{_describe_lines(part.closed)} here, {_describe_lines(base_part.closed)} in the "
+                                 "base view (hint: draw the same subpaths, open or closed alike, in every view)",
+                          part.line)
             continue
         lines = [resample_line(pts, nodes, closed, plan) for (pts, nodes), closed, plan
                  in zip(part.model_loops, part.closed, plans)]

@@ -13,9 +13,11 @@ import numpy as np
 
 from toon25d.core import euler_to_matrix
 
-from .match_outline import MatchError, loop_node_count, match_outline, mirror_evidence, mirror_loops, start_node_offset
-from .outline_nesting import all_clockwise, describe_structure, drawn_loops, part_structure, reversed_loops, simple_loops
 from .kept_meshes import parse_points, same_loops
+from .match_outline import (MatchError, loop_node_count, match_outline, mirror_evidence, mirror_loops,
+                            start_node_offset)
+from .outline_nesting import (all_clockwise, describe_structure, drawn_loops, part_structure, reversed_loops,
+                              simple_loops)
 
 # The code of the problem of an outline that cannot be laid onto the mesh without flipping triangles
 # (a finer mesh may follow it: `part_meshes.mesh_part`).
@@ -79,9 +81,9 @@ def match_view(state, g, part, origin, height: float, pose, view, key: tuple) ->
                     mirrored = (" (the outline is drawn mirrored, so counted from the node that mirrors the base "
                                 "view's first one)" if turned else "")
                     state.warnings.append(f"{where} (line {part.line}): the outline seems to start {off} node"
-                                          f"{'s' if off != 1 else ''} along from where the base view's starts{mirrored}, "
-                                          "so the part will spin between the views (hint: start the path at the matching "
-                                          "node)")
+                                          f"{'s' if off != 1 else ''} along from where the base view's "
+                                          f"starts{mirrored}, so the part will spin between the views (hint: start "
+                                          "the path at the matching node)")
                     break
     try:
         # A mirrored view's outline's nodes run backwards: match it by arc length, not node to node.

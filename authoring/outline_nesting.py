@@ -80,11 +80,12 @@ def simple_loops(state, where: str, line: int, loops: list, rule: str = "evenodd
             if any(Polygon(loops[h][0]).equals(shell) for h in holes):
                 # A subpath drawn again over its outline cancels it (even-odd, or windings +1 and -1).
                 state.problem(where, "the shape fills nothing: a subpath is drawn again exactly over its outline "
-                                     "(hint: delete the copy, e.g. with Path > Break Apart, then delete one of the two)",
-                              line)
+                                     "(hint: delete the copy, e.g. with Path > Break Apart, then delete one of the "
+                                     "two)", line)
                 ok = False
             elif not poly.is_valid:
-                state.problem(where, f"the outline's subpaths cross or touch each other ({shapely.is_valid_reason(poly)})"
+                reason = shapely.is_valid_reason(poly)
+                state.problem(where, f"the outline's subpaths cross or touch each other ({reason})"
                                      " (hint: a hole must lie inside its outline without touching it)", line)
                 ok = False
     return ok
