@@ -4,7 +4,7 @@ No glTF, no GL: pure array functions, plus reading the source model format.
 """
 from toon25d.file_format.named_views import NAMED_VIEWS
 
-from .errors import ModelError, Problem
+from .errors import FLIPPED_DRAWING, PROBLEM_CODES, ModelError, Problem
 from .model import KeyView, Model, Part, Pose
 from .read_model import parse_model, read_model, validate_model
 from .rotation import euler_to_matrix, matrix_to_euler, rotation_error, snap_rotation, wrap_degrees

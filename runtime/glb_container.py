@@ -120,18 +120,19 @@ def parse_json(data, where="JSON chunk"):
     try:
         text = bytes(data).decode("utf-8")
     except UnicodeDecodeError as e:
-        raise LoadError(where, f"not UTF-8 text (byte {e.start})") from None
+        raise LoadError(where, f"not UTF-8 text (byte {e.start})", code="bad-container") from None
     text = text.rstrip(" \t\r\n\x00")  # the spec pads the chunk with spaces
     try:
         doc = json.loads(text, parse_constant=_reject_constant)
     except json.JSONDecodeError as e:
-        raise LoadError(where, f"not valid JSON: {e.msg} at line {e.lineno} column {e.colno}") from None
+        raise LoadError(where, f"not valid JSON: {e.msg} at line {e.lineno} column {e.colno}",
+                        code="bad-container") from None
     except ValueError as e:
-        raise LoadError(where, str(e)) from None
+        raise LoadError(where, str(e), code="bad-container") from None
     except RecursionError:
-        raise LoadError(where, "JSON nested too deeply") from None
+        raise LoadError(where, "JSON nested too deeply", code="over-limit") from None
     if not isinstance(doc, dict):
-        raise LoadError(where, f"the top level must be a JSON object, got {type(doc).__name__}")
+        raise LoadError(where, f"the top level must be a JSON object, got {type(doc).__name__}", code="bad-container")
     return doc
 
 
@@ -158,43 +159,47 @@ def parse_glb(data):
     view = memoryview(data).cast("B")
     size = len(view)
     if size > MAX_FILE_BYTES:
-        raise LoadError("header", f"file is {size} bytes, over the {MAX_FILE_BYTES}-byte limit")
+        raise LoadError("header", f"file is {size} bytes, over the {MAX_FILE_BYTES}-byte limit", code="over-limit")
     if size < 12:
-        raise LoadError("header", f"file is {size} bytes, too short for a GLB header (12 bytes)")
+        raise LoadError("header", f"file is {size} bytes, too short for a GLB header (12 bytes)", code="bad-container")
     magic, version, length = struct.unpack_from("<III", view, 0)
     if magic != MAGIC:
-        raise LoadError("header", f"not a GLB file (magic {bytes(view[:4])!r}, expected b'glTF')")
+        raise LoadError("header", f"not a GLB file (magic {bytes(view[:4])!r}, expected b'glTF')", code="bad-container")
     if version != 2:
-        raise LoadError("header", f"GLB version {version}, only version 2 is supported")
+        raise LoadError("header", f"GLB version {version}, only version 2 is supported", code="unsupported")
     if length != size:
         what = "truncated" if length > size else "has trailing bytes"
-        raise LoadError("header", f"length field says {length} bytes but the file has {size} ({what})")
+        raise LoadError("header", f"length field says {length} bytes but the file has {size} ({what})",
+                        code="bad-container")
     chunks = []
     offset = 12
     while offset < size:
         n = len(chunks)
         if size - offset < 8:
-            raise LoadError(f"chunk {n}", f"header at byte {offset} cut off ({size - offset} bytes left, need 8)")
+            raise LoadError(f"chunk {n}", f"header at byte {offset} cut off ({size - offset} bytes left, need 8)",
+                            code="bad-container")
         chunk_length, chunk_type = struct.unpack_from("<II", view, offset)
         start = offset + 8
         if chunk_length > size - start:
             raise LoadError(f"chunk {n}", f"length {chunk_length} at byte {offset} runs past the end of the file "
-                                          f"({size - start} bytes left)")
+                                          f"({size - start} bytes left)", code="bad-container")
         chunks.append((chunk_type, view[start:start + chunk_length]))
         offset = start + chunk_length
     if not chunks or chunks[0][0] != CHUNK_JSON:
-        raise LoadError("JSON chunk", "the first chunk must be the JSON chunk")
+        raise LoadError("JSON chunk", "the first chunk must be the JSON chunk", code="bad-container")
     json_bytes = chunks[0][1]
     if len(json_bytes) > MAX_JSON_BYTES:
-        raise LoadError("JSON chunk", f"{len(json_bytes)} bytes, over the {MAX_JSON_BYTES}-byte limit")
+        raise LoadError("JSON chunk", f"{len(json_bytes)} bytes, over the {MAX_JSON_BYTES}-byte limit",
+                        code="over-limit")
     doc = parse_json(json_bytes)
     bin_chunk = None
     for n, (chunk_type, payload) in enumerate(chunks[1:], start=1):
         if chunk_type == CHUNK_JSON:
-            raise LoadError(f"chunk {n}", "a second JSON chunk")
+            raise LoadError(f"chunk {n}", "a second JSON chunk", code="bad-container")
         if chunk_type == CHUNK_BIN:
             if n != 1:
-                raise LoadError(f"chunk {n}", "the BIN chunk must come right after the JSON chunk")
+                raise LoadError(f"chunk {n}", "the BIN chunk must come right after the JSON chunk",
+                                code="bad-container")
             bin_chunk = payload
         # Chunks of other types are ignored, as the spec says.
     return doc, bin_chunk

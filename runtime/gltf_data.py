@@ -65,13 +65,13 @@ class GltfData:
         b = self.doc.key("buffers").item(index, "buffer")
         length = b.key("byteLength").as_int(lo=1)
         if length > MAX_BUFFER_BYTES:
-            raise b.error(f"byteLength {length} is over the {MAX_BUFFER_BYTES}-byte limit")
+            raise b.error(f"byteLength {length} is over the {MAX_BUFFER_BYTES}-byte limit", "over-limit")
         if not b.has("uri"):
             if index != 0 or self.bin_chunk is None:
-                raise b.error("has no uri and is not the GLB's BIN chunk (only buffer 0 can be)")
+                raise b.error("has no uri and is not the GLB's BIN chunk (only buffer 0 can be)", "bad-data")
             data = self.bin_chunk
             if len(data) < length:
-                raise b.error(f"byteLength {length} is more than the BIN chunk's {len(data)} bytes")
+                raise b.error(f"byteLength {length} is more than the BIN chunk's {len(data)} bytes", "bad-data")
         else:
             data = self._external(b.key("uri"), length)
         data = memoryview(data)[:length]
@@ -83,39 +83,41 @@ class GltfData:
         if uri.startswith("data:"):
             head, sep, payload = uri.partition(",")
             if not sep or not head.endswith(";base64"):
-                raise uri_at.error("data URI must be base64 (data:...;base64,...)")
+                raise uri_at.error("data URI must be base64 (data:...;base64,...)", "bad-data")
             if len(payload) > 4 * (MAX_BUFFER_BYTES // 3) + 4:
-                raise uri_at.error("data URI is over the size limit")
+                raise uri_at.error("data URI is over the size limit", "over-limit")
             try:
                 data = base64.b64decode(payload, validate=True)
             except (binascii.Error, ValueError):
-                raise uri_at.error("data URI is not valid base64") from None
+                raise uri_at.error("data URI is not valid base64", "bad-data") from None
             if len(data) < length:
-                raise uri_at.error(f"data URI holds {len(data)} bytes, byteLength says {length}")
+                raise uri_at.error(f"data URI holds {len(data)} bytes, byteLength says {length}", "bad-data")
             return data
         if _SCHEME.match(uri) or uri.startswith("//"):
-            raise uri_at.error(f"refusing {uri!r}: only files next to the .glb can be read (no network, no URL schemes)")
+            raise uri_at.error(f"refusing {uri!r}: only files next to the .glb can be read (no network, no URL schemes)",
+                               "refused-uri")
         path = urllib.parse.unquote(uri)
         if "\x00" in path or path.startswith(("/", "\\")) or os.path.isabs(path):
-            raise uri_at.error(f"refusing {uri!r}: absolute paths are not allowed")
+            raise uri_at.error(f"refusing {uri!r}: absolute paths are not allowed", "refused-uri")
         if "\\" in path:
             # Not a separator in a URI (RFC 3986), but one on Windows: "..\\..\\x.bin" must not leave the folder there.
-            raise uri_at.error(f"refusing {uri!r}: a backslash is not a path separator in a URI (use /)")
+            raise uri_at.error(f"refusing {uri!r}: a backslash is not a path separator in a URI (use /)", "refused-uri")
         if self.base_dir is None:
-            raise uri_at.error(f"refusing {uri!r}: external files need the file's folder (loaded from bytes)")
+            raise uri_at.error(f"refusing {uri!r}: external files need the file's folder (loaded from bytes)",
+                               "external-needs-folder")
         base = os.path.realpath(self.base_dir)
         full = os.path.realpath(os.path.join(base, path))
         if os.path.commonpath([base, full]) != base:
-            raise uri_at.error(f"refusing {uri!r}: it points outside the file's folder")
+            raise uri_at.error(f"refusing {uri!r}: it points outside the file's folder", "refused-uri")
         if full == base:
-            raise uri_at.error(f"refusing {uri!r}: it names the file's folder, not a file in it")
+            raise uri_at.error(f"refusing {uri!r}: it names the file's folder, not a file in it", "refused-uri")
         try:
             # realpath resolved every link, so the last component must not be one now.
             return read_regular(full, MAX_BUFFER_BYTES, length=length, follow=False)
         except NotARegularFile as e:
-            raise uri_at.error(f"{uri!r} {e}") from None
+            raise uri_at.error(f"{uri!r} {e}", "unreadable-file") from None
         except OSError as e:
-            raise uri_at.error(f"cannot read {uri!r}: {e.strerror or e}") from None
+            raise uri_at.error(f"cannot read {uri!r}: {e.strerror or e}", "unreadable-file") from None
 
     # ---- buffer views -----------------------------------------------------
     def buffer_view(self, index):
@@ -128,11 +130,11 @@ class GltfData:
         if bv.has("byteStride"):
             stride = bv.key("byteStride").as_int(lo=4, hi=252)
             if stride % 4:
-                raise bv.key("byteStride").error(f"must be a multiple of 4, got {stride}")
+                raise bv.key("byteStride").error(f"must be a multiple of 4, got {stride}", "bad-data")
         data = self.buffer(buffer_index)
         if offset + length > len(data):
             raise bv.error(f"byteOffset {offset} + byteLength {length} runs past the end of buffer "
-                           f"{buffer_index} ({len(data)} bytes)")
+                           f"{buffer_index} ({len(data)} bytes)", "bad-data")
         return data[offset:offset + length], stride
 
     # ---- accessors --------------------------------------------------------
@@ -156,7 +158,7 @@ class GltfData:
         left = MAX_TOTAL_ELEMENTS - self.elements_read
         if elements > left:
             raise at.error(f"{what} is {elements} components to read, over the {left} that the player still "
-                           f"reads from this file (it reads {MAX_TOTAL_ELEMENTS} in all)")
+                           f"reads from this file (it reads {MAX_TOTAL_ELEMENTS} in all)", "over-limit")
 
     def accessor_at(self, index):
         return self.doc.key("accessors").item(index, "accessor")
@@ -192,28 +194,29 @@ class GltfData:
         suffix = f" (used as {used_as})" if used_as else ""
         kind = acc.key("type").as_str()
         if kind not in types:
-            raise acc.error(f"type {kind} where {' or '.join(types)} is needed{suffix}")
+            raise acc.error(f"type {kind} where {' or '.join(types)} is needed{suffix}", "wrong-type")
         comp = acc.key("componentType").as_int()
         if comp not in COMPONENTS or comp not in components:
             names = " or ".join(COMPONENTS[c][2] for c in components)
             got = COMPONENTS[comp][2] if comp in COMPONENTS else comp
-            raise acc.error(f"componentType {got} where {names} is needed{suffix}")
+            raise acc.error(f"componentType {got} where {names} is needed{suffix}", "wrong-type")
         normalized = acc.key("normalized", False).as_bool()
         if normalized and (comp == FLOAT or not allow_normalized):
-            raise acc.error(f"normalized components are not allowed here{suffix}")
+            raise acc.error(f"normalized components are not allowed here{suffix}", "bad-data")
         if acc.has("sparse"):
-            raise acc.error("sparse accessors are not supported")
+            raise acc.error("sparse accessors are not supported", "unsupported")
         ncomp = TYPES[kind]
         n = acc.key("count").as_int(lo=1)
         if n * ncomp > MAX_ELEMENTS:
-            raise acc.key("count").error(f"{n} elements is over the {MAX_ELEMENTS // ncomp}-element limit")
+            raise acc.key("count").error(f"{n} elements is over the {MAX_ELEMENTS // ncomp}-element limit",
+                                         "over-limit")
         if max_count is not None and n > max_count:
-            raise acc.key("count").error(f"{n} elements is over the {max_count}-element limit{suffix}")
+            raise acc.key("count").error(f"{n} elements is over the {max_count}-element limit{suffix}", "over-limit")
         if count is not None and n != count:
-            raise acc.key("count").error(f"expected {count} elements, got {n}{suffix}")
+            raise acc.key("count").error(f"expected {count} elements, got {n}{suffix}", "wrong-count")
         self.elements_read += n * ncomp
         if self.elements_read > MAX_TOTAL_ELEMENTS:
-            raise acc.error("the file's accessors add up to more data than the player will read")
+            raise acc.error("the file's accessors add up to more data than the player will read", "over-limit")
         np_type, size, _ = COMPONENTS[comp]
         if not acc.has("bufferView"):
             return np.zeros((n, ncomp), dtype=dtype)  # glTF: an accessor without a buffer view is zeros
@@ -223,13 +226,15 @@ class GltfData:
         element = size * ncomp
         stride = element if stride is None else stride
         if stride < element:
-            raise acc.error(f"bufferView {bv_index}'s byteStride {stride} is less than the element size {element}")
+            raise acc.error(f"bufferView {bv_index}'s byteStride {stride} is less than the element size {element}",
+                            "bad-data")
         if offset >= len(data):
-            raise acc.key("byteOffset").error(f"{offset} is past the end of bufferView {bv_index} ({len(data)} bytes)")
+            raise acc.key("byteOffset").error(f"{offset} is past the end of bufferView {bv_index} ({len(data)} bytes)",
+                                              "bad-data")
         end = offset + stride * (n - 1) + element
         if end > len(data):
             raise acc.error(f"{n} elements from byteOffset {offset} need {end} bytes, bufferView {bv_index} "
-                            f"has {len(data)}")
+                            f"has {len(data)}", "bad-data")
         raw = np.ndarray((n, ncomp), dtype=np.dtype(np_type).newbyteorder("<"), buffer=data, offset=offset,
                          strides=(stride, size))
         out = raw.astype(dtype)
@@ -237,5 +242,5 @@ class GltfData:
             info = np.iinfo(np_type)
             out = np.maximum(out / info.max, -1.0)
         if comp == FLOAT and not np.all(np.isfinite(out)):
-            raise acc.error(f"holds NaN or infinite values{suffix}")
+            raise acc.error(f"holds NaN or infinite values{suffix}", "bad-data")
         return out

@@ -51,9 +51,9 @@ class At:
         self.value = value
         self.where = where
 
-    def error(self, message):
-        """A `LoadError` at this location."""
-        return LoadError(self.where or "glTF", message)
+    def error(self, message: str, code: str = "inconsistent") -> LoadError:
+        """A `LoadError` at this location, of kind `code` (one of `errors.LOAD_CODES`)."""
+        return LoadError(self.where or "glTF", message, code=code)
 
     # ---- navigation -------------------------------------------------------
     def _child_where(self, name):
@@ -68,7 +68,7 @@ class At:
         where = self._child_where(name)
         if name not in obj:
             if default is _MISSING:
-                raise LoadError(self.where or "glTF", f"missing required field {name!r}")
+                raise LoadError(self.where or "glTF", f"missing required field {name!r}", code="missing-field")
             return At(default, where)
         return At(obj[name], where)
 
@@ -77,7 +77,7 @@ class At:
         items = self.as_list()
         if isinstance(index, bool) or not isinstance(index, int) or not 0 <= index < len(items):
             name = what or "element"
-            raise LoadError(self.where or "glTF", f"no {name} {index!r} (there are {len(items)})")
+            raise LoadError(self.where or "glTF", f"no {name} {index!r} (there are {len(items)})", code="out-of-range")
         return At(items[index], f"{self.where}[{index}]")
 
     def items(self, min_len=0, max_len=None):
@@ -88,19 +88,19 @@ class At:
     # ---- typed values -----------------------------------------------------
     def as_dict(self):
         if not isinstance(self.value, dict):
-            raise self.error(f"expected an object, got {_kind(self.value)}")
+            raise self.error(f"expected an object, got {_kind(self.value)}", "wrong-type")
         return self.value
 
     def as_list(self, min_len=0, max_len=None):
         if not isinstance(self.value, list):
-            raise self.error(f"expected a list, got {_kind(self.value)}")
+            raise self.error(f"expected a list, got {_kind(self.value)}", "wrong-type")
         n = len(self.value)
         if min_len == max_len and n != min_len:
-            raise self.error(f"expected {_elements(min_len)}, got {n}")
+            raise self.error(f"expected {_elements(min_len)}, got {n}", "wrong-count")
         if n < min_len:
-            raise self.error(f"expected at least {_elements(min_len)}, got {n}")
+            raise self.error(f"expected at least {_elements(min_len)}, got {n}", "wrong-count")
         if max_len is not None and n > max_len:
-            raise self.error(f"expected at most {_elements(max_len)}, got {n}")
+            raise self.error(f"expected at most {_elements(max_len)}, got {n}", "wrong-count")
         return self.value
 
     def as_int(self, lo=None, hi=None):
@@ -108,13 +108,13 @@ class At:
         if isinstance(v, float) and v.is_integer() and abs(v) < 2**53:
             v = int(v)  # JSON writers may print 3 as 3.0
         if isinstance(v, bool) or not isinstance(v, int):
-            raise self.error(f"expected an integer, got {_kind(self.value)}")
+            raise self.error(f"expected an integer, got {_kind(self.value)}", "wrong-type")
         if abs(v) >= 2**53:  # past what a JSON reader in a browser or an engine holds exactly
-            raise self.error("too large an integer (2^53 or more)")
+            raise self.error("too large an integer (2^53 or more)", "out-of-range")
         if lo is not None and v < lo:
-            raise self.error(f"must be at least {lo}, got {v}")
+            raise self.error(f"must be at least {lo}, got {v}", "out-of-range")
         if hi is not None and v > hi:
-            raise self.error(f"must be at most {hi}, got {v}")
+            raise self.error(f"must be at most {hi}, got {v}", "out-of-range")
         return v
 
     def as_index(self, table, doc):
@@ -122,28 +122,28 @@ class At:
         i = self.as_int(lo=0)
         items = doc.key(table, []).as_list()
         if i >= len(items):
-            raise self.error(f"{table} index {i} out of range (the file has {len(items)} {table})")
+            raise self.error(f"{table} index {i} out of range (the file has {len(items)} {table})", "out-of-range")
         return i
 
     def as_number(self, lo=None, hi=None, over=None, under=None):
         """A finite number in [lo, hi] (inclusive), and above `over` / below `under` (exclusive)."""
         v = self.value
         if isinstance(v, bool) or not isinstance(v, (int, float)):
-            raise self.error(f"expected a number, got {_kind(v)}")
+            raise self.error(f"expected a number, got {_kind(v)}", "wrong-type")
         try:
             v = float(v)
         except OverflowError:  # an integer literal of hundreds of digits
             v = math.inf if v > 0 else -math.inf
         if not math.isfinite(v):
-            raise self.error(f"expected a finite number, got {v}")
+            raise self.error(f"expected a finite number, got {v}", "out-of-range")
         if lo is not None and v < lo:
-            raise self.error(f"must be at least {lo:g}, got {v:g}")
+            raise self.error(f"must be at least {lo:g}, got {v:g}", "out-of-range")
         if hi is not None and v > hi:
-            raise self.error(f"must be at most {hi:g}, got {v:g}")
+            raise self.error(f"must be at most {hi:g}, got {v:g}", "out-of-range")
         if over is not None and not v > over:
-            raise self.error(f"must be over {over:g}, got {v:g}")
+            raise self.error(f"must be over {over:g}, got {v:g}", "out-of-range")
         if under is not None and not v < under:
-            raise self.error(f"must be under {under:g}, got {v:g}")
+            raise self.error(f"must be under {under:g}, got {v:g}", "out-of-range")
         return v
 
     def as_numbers(self, n):
@@ -152,12 +152,12 @@ class At:
 
     def as_str(self, choices=None):
         if not isinstance(self.value, str):
-            raise self.error(f"expected a string, got {_kind(self.value)}")
+            raise self.error(f"expected a string, got {_kind(self.value)}", "wrong-type")
         if choices is not None and self.value not in choices:
-            raise self.error(f"expected one of {', '.join(map(repr, choices))}, got {self.value!r}")
+            raise self.error(f"expected one of {', '.join(map(repr, choices))}, got {self.value!r}", "wrong-type")
         return self.value
 
     def as_bool(self):
         if not isinstance(self.value, bool):
-            raise self.error(f"expected true or false, got {_kind(self.value)}")
+            raise self.error(f"expected true or false, got {_kind(self.value)}", "wrong-type")
         return self.value

@@ -73,9 +73,9 @@ def load_character(path):
         # Stat'ed before it is opened, opened non-blocking: a FIFO or a device never hangs the loader.
         data = read_regular(path, MAX_FILE_BYTES)
     except NotARegularFile as e:
-        raise LoadError("", str(e), path) from None
+        raise LoadError("", str(e), path, "unreadable-file") from None
     except OSError as e:
-        raise LoadError("", f"cannot read the file: {e.strerror or e}", path) from None
+        raise LoadError("", f"cannot read the file: {e.strerror or e}", path, "unreadable-file") from None
     try:
         return load_bytes(data, base_dir=os.path.dirname(os.path.abspath(path)))
     except LoadError as e:
@@ -99,9 +99,10 @@ def load_bytes(data, base_dir=None):
     except LoadError:
         raise
     except (MemoryError, RecursionError) as e:
-        raise LoadError("glTF", f"the file asks for more than the player can hold ({type(e).__name__})") from None
+        raise LoadError("glTF", f"the file asks for more than the player can hold ({type(e).__name__})",
+                        code="over-limit") from None
     except Exception as e:  # noqa: BLE001  the guard the module docstring promises
-        raise LoadError("glTF", f"unreadable file ({type(e).__name__}: {e})") from None
+        raise LoadError("glTF", f"unreadable file ({type(e).__name__}: {e})", code="unexpected") from None
 
 
 def _node_matrix(node):
@@ -120,7 +121,7 @@ def _quat_matrix(q, at=None):
     n = math.sqrt(x * x + y * y + z * z + w * w)
     if not 0.99 < n < 1.01:
         if at is not None:
-            raise at.error(f"rotation quaternion is not unit length (norm {n:.6g})")
+            raise at.error(f"rotation quaternion is not unit length (norm {n:.6g})", "out-of-range")
         n = n or 1.0
     x, y, z, w = x / n, y / n, z / n, w / n
     return np.array([
@@ -152,14 +153,16 @@ class _Reader:
         asset = doc.key("asset")
         version = asset.key("version").as_str()
         if version.split(".")[0] != "2":
-            raise asset.key("version").error(f"glTF version {version!r}, only 2.x is supported")
+            raise asset.key("version").error(f"glTF version {version!r}, only 2.x is supported", "unsupported")
         required = [a.as_str() for a in doc.key("extensionsRequired", []).items()]
         unknown = [r for r in required if r not in SUPPORTED_REQUIRED]
         if unknown:
-            raise doc.key("extensionsRequired").error(f"requires {', '.join(unknown)}, which the player does not support")
+            raise doc.key("extensionsRequired").error(f"requires {', '.join(unknown)}, which the player does not support",
+                                                      "unsupported")
         exts = doc.key("extensions", {})
         if not exts.has(EXTENSION):
-            raise exts.error(f"no {EXTENSION} extension: not a toon25d view-grid file (export it with toon25d export)")
+            raise exts.error(f"no {EXTENSION} extension: not a toon25d view-grid file (export it with toon25d export)",
+                             "not-toon25d")
         used_at = doc.key("extensionsUsed", [])
         used = [a.as_str() for a in used_at.items()]
         for name in [EXTENSION] + required:
@@ -169,7 +172,8 @@ class _Reader:
         self.ext = ext
         major = ext.key("version").as_number()
         if major != FORMAT_MAJOR:
-            raise ext.key("version").error(f"format version {major:g}, this player reads version {FORMAT_MAJOR}")
+            raise ext.key("version").error(f"format version {major:g}, this player reads version {FORMAT_MAJOR}",
+                                           "unsupported")
         self.fields(ext)
 
         grid = self.grid(ext)
@@ -186,12 +190,12 @@ class _Reader:
 
         parts, meta = [], []
         total_vertices = 0
-        for i, p in enumerate(parts_at):
+        for p in parts_at:
             info = self.part_info(p, children)
             mesh = self.part_mesh(info, p)
             total_vertices += len(mesh.rest)
             if total_vertices > MAX_VERTICES:
-                raise p.error(f"the parts' meshes add up to over {MAX_VERTICES} vertices")
+                raise p.error(f"the parts' meshes add up to over {MAX_VERTICES} vertices", "over-limit")
             parts.append(mesh)
             meta.append(info)
         nodes = [m["node"] for m in meta]
@@ -201,7 +205,7 @@ class _Reader:
         per_cell = self.part_count * (10 + max_targets)
         if per_cell * self.cells * n_poses > MAX_TABLE_FLOATS:
             raise ext.error(f"{n_poses} poses x {self.cells} cells x {self.part_count} parts is more table than "
-                            f"the player will hold")
+                            f"the player will hold", "over-limit")
         poses = self.poses(ext, meta, parts, key_views, max_targets)
         loop = ext.key("loop").as_bool()
         duration = ext.key("duration").as_number(lo=0.0)
@@ -214,7 +218,8 @@ class _Reader:
         if root_node.has("matrix"):
             m = _node_matrix(root_node)
             if not np.allclose(m[:3, :3], np.diag(np.diag(m[:3, :3]))):
-                raise root_node.error("the root node's matrix must be a translation and scale (the player sets its rotation)")
+                raise root_node.error("the root node's matrix must be a translation and scale (the player sets its rotation)",
+                                      "unsupported")
             root_t, root_s = m[:3, 3].copy(), np.diag(m[:3, :3]).copy()
         camera = self.camera(ext)
         height = ext.key("height").as_number(over=0.0)
@@ -234,7 +239,8 @@ class _Reader:
         """Bound the work before it starts: no top-level list longer than MAX_ENTRIES."""
         for name in TOP_LEVEL_LISTS:
             if doc.has(name) and isinstance(doc.value[name], list) and len(doc.value[name]) > MAX_ENTRIES:
-                raise doc.key(name).error(f"{len(doc.value[name])} entries, over the player's limit of {MAX_ENTRIES}")
+                raise doc.key(name).error(f"{len(doc.value[name])} entries, over the player's limit of {MAX_ENTRIES}",
+                                          "over-limit")
 
     # ---- the extension against its schema and the rest of the file ---------
     def fields(self, ext):
@@ -256,7 +262,7 @@ class _Reader:
             raise ext.key("cellOrder").error(f"expected [\"yaw\", \"pitch\", \"roll\"], got {order}")
         made = math.prod(axes.key(name).key("count").value for name in ("yaw", "pitch", "roll"))
         if made > MAX_CELLS:
-            raise axes.error(f"{made} cells is over the {MAX_CELLS}-cell limit")
+            raise axes.error(f"{made} cells is over the {MAX_CELLS}-cell limit", "over-limit")
         count = ext.key("cellCount").as_int(lo=1)
         if count != made:
             raise ext.key("cellCount").error(f"{count}, but the axes make {made} cells")
@@ -299,7 +305,8 @@ class _Reader:
             if target != j:
                 raise kv.key("target").error(f"must be {j}: the key views are listed in morph-target order, got {target}")
             if pose >= n_poses:
-                raise kv.key("pose").error(f"poses index {pose} out of range (the file has {n_poses} poses)")
+                raise kv.key("pose").error(f"poses index {pose} out of range (the file has {n_poses} poses)",
+                                           "out-of-range")
             if pose < last_pose:
                 raise kv.key("pose").error(f"the key views must be listed pose by pose (pose {pose} after pose {last_pose})")
             last_pose = pose
@@ -314,12 +321,13 @@ class _Reader:
             p.key("material").as_int(lo=0)
             anchors = p.key("anchors3d")
             if len(anchors.as_list()) != n_poses:
-                raise anchors.error(f"one anchor per pose: expected {n_poses}, got {len(anchors.value)}")
+                raise anchors.error(f"one anchor per pose: expected {n_poses}, got {len(anchors.value)}", "wrong-count")
             for a in anchors.items():
                 a.as_numbers(3)
             distortions = p.key("distortions")
             if len(distortions.as_list()) != K:
-                raise distortions.error(f"one distortion per key view: expected {K}, got {len(distortions.value)}")
+                raise distortions.error(f"one distortion per key view: expected {K}, got {len(distortions.value)}",
+                                        "wrong-count")
             for d in distortions.items():
                 d.as_numbers(2)
             p.key("depthBias").as_number()
@@ -361,7 +369,7 @@ class _Reader:
             a = axes.key(name)
             step = a.key("step").as_number()
             if not 0.1 <= step <= 360:
-                raise a.key("step").error(f"step {step:g} degrees is out of range (0.1 to 360)")
+                raise a.key("step").error(f"step {step:g} degrees is out of range (0.1 to 360)", "out-of-range")
             refined = a.has("values")
             # A refined axis may hold more cells than 360 / step: its extra nodes (the format's cap).
             count = a.key("count").as_int(lo=1, hi=MAX_AXIS_VALUES if refined else 3601)
@@ -382,12 +390,9 @@ class _Reader:
             raise axes.key("roll").error("in inPlane roll mode the roll axis must be the single value 0")
         if mode == "baked" and not out["roll"].wrap:
             raise axes.key("roll").error("in baked roll mode the roll axis must wrap")
+        # (The cell limit and cellCount are checked once, in `fields`, which runs first: grid.count is
+        # the same product of the axes' counts.)
         grid = GridAxes(out["yaw"], out["pitch"], out["roll"], mode)
-        if grid.count > MAX_CELLS:
-            raise axes.error(f"{grid.count} cells is over the {MAX_CELLS}-cell limit")
-        count = ext.key("cellCount").as_int(lo=1)
-        if count != grid.count:
-            raise ext.key("cellCount").error(f"{count}, but the axes make {grid.count} cells")
         self.cell_duration = ext.key("cellDuration").as_number(over=0.0)
         return grid
 
@@ -397,7 +402,7 @@ class _Reader:
         values_at = a.key("values")
         n = len(values_at.as_list())
         if n != count:  # (before the walk: count is capped, so the list is too)
-            raise values_at.error(f"{n} values, but count is {count} (one value per cell)")
+            raise values_at.error(f"{n} values, but count is {count} (one value per cell)", "wrong-count")
         values = [v.as_number() for v in values_at.items()]
         try:
             return Axis(start, step, count, wrap, tuple(values))
@@ -433,7 +438,7 @@ class _Reader:
         prim = mesh.key("primitives").items(1, 1)[0]
         mode = prim.key("mode", 4).as_int()
         if mode != 4:
-            raise prim.key("mode").error(f"only TRIANGLES (4) are supported, got {mode}")
+            raise prim.key("mode").error(f"only TRIANGLES (4) are supported, got {mode}", "unsupported")
         if prim.has("material") and prim.key("material").as_int(lo=0) != info["material"]:
             raise prim.key("material").error(f"material {prim.key('material').value}, but the part says "
                                              f"{info['material']}")
@@ -448,9 +453,10 @@ class _Reader:
         else:
             idx = np.arange(n, dtype=np.int64)
         if len(idx) % 3 or len(idx) == 0:
-            raise prim.error(f"{len(idx)} indices is not a positive multiple of 3 (triangles)")
+            raise prim.error(f"{len(idx)} indices is not a positive multiple of 3 (triangles)", "bad-data")
         if idx.max() >= n:
-            raise prim.key("indices", None).error(f"index {int(idx.max())} is out of range for {n} vertices")
+            raise prim.key("indices", None).error(f"index {int(idx.max())} is out of range for {n} vertices",
+                                                  "bad-data")
         vertex_colors = None
         if attrs.has("COLOR_0"):
             # glTF 3.7.2.1: float, or normalized unsigned byte or short; linear. Kept as sRGB straight alpha,
@@ -460,9 +466,9 @@ class _Reader:
                                      used_as=f"{where}.attributes.COLOR_0", allow_normalized=True)
             acc = self.data.accessor_at(color_at.as_int(lo=0))
             if acc.key("componentType").as_int() != FLOAT and not acc.key("normalized", False).as_bool():
-                raise color_at.error("COLOR_0 of integer components must be normalized (glTF 3.7.2.1)")
+                raise color_at.error("COLOR_0 of integer components must be normalized (glTF 3.7.2.1)", "bad-data")
             if lin.min() < -1e-6 or lin.max() > 1 + 1e-6:
-                raise color_at.error("COLOR_0 must lie in 0..1")
+                raise color_at.error("COLOR_0 must lie in 0..1", "bad-data")
             rgba = np.ones((n, 4))
             rgba[:, :lin.shape[1]] = np.clip(lin, 0.0, 1.0)
             vertex_colors = linear_to_srgb(rgba)
@@ -481,7 +487,7 @@ class _Reader:
         if mesh.has("weights"):
             w = mesh.key("weights")
             if len(w.as_list()) != len(targets_at):
-                raise w.error(f"{len(w.value)} weights for {len(targets_at)} morph targets")
+                raise w.error(f"{len(w.value)} weights for {len(targets_at)} morph targets", "wrong-count")
             base_weights = np.array([a.as_number() for a in w.items()], dtype=float)
         names = mesh.key("extras", {}).key("targetNames", None)
         target_names = [f"target.{t}" for t in range(len(targets_at))]
@@ -511,7 +517,7 @@ class _Reader:
             colors = self.data.accessor(pose.key("colors").as_int(lo=0), ("VEC4",), FRACTIONS, count=C * P,
                                         used_as=f"{pose.where}.colors", allow_normalized=True).reshape(C, P, 4)
             if colors.min() < -1e-6 or colors.max() > 1 + 1e-6:
-                raise pose.key("colors").error("colors must lie in 0..1")
+                raise pose.key("colors").error("colors must lie in 0..1", "bad-data")
             name = self.doc.key("animations").item(anim_index).key("name", None).value
             out.append(PoseTables(
                 name=pose.key("name").as_str(), time=time, translation=tables["translation"],
@@ -560,7 +566,8 @@ class _Reader:
         for i, m in enumerate(meta):
             for path in ("translation", "rotation", "scale", "weights"):
                 if (i, path) not in found:
-                    raise anim.key("channels").error(f"no {path} channel for part {m['name']!r} (node {m['node']})")
+                    raise anim.key("channels").error(f"no {path} channel for part {m['name']!r} (node {m['node']})",
+                                                     "missing-field")
                 ch, sampler = found[(i, path)]
                 self.check_sampler(sampler, times_checked)
                 out = sampler.key("output").as_int(lo=0)
@@ -571,10 +578,12 @@ class _Reader:
                     q = self.data.accessor(out, ("VEC4",), (FLOAT, 5120, 5122), count=C + 1, used_as=used,
                                            allow_normalized=True)[:C]
                     if np.abs(q[:, :2]).max() > 1e-4:
-                        raise sampler.key("output").error(f"rotations of part {m['name']!r} must be about +Z only")
+                        raise sampler.key("output").error(f"rotations of part {m['name']!r} must be about +Z only",
+                                                          "bad-data")
                     norm = np.hypot(q[:, 2], q[:, 3])
                     if norm.min() < 0.9 or norm.max() > 1.1:
-                        raise sampler.key("output").error(f"rotations of part {m['name']!r} are not unit quaternions")
+                        raise sampler.key("output").error(f"rotations of part {m['name']!r} are not unit quaternions",
+                                                          "bad-data")
                     roll[:, i] = 2.0 * np.arctan2(q[:, 2], q[:, 3])
                 elif path == "scale":
                     s = self.data.accessor(out, ("VEC3",), count=C + 1, used_as=used)[:C]
@@ -592,16 +601,16 @@ class _Reader:
                 c = self.data.accessor(sampler.key("output").as_int(lo=0), ("VEC4",), count=C + 1,
                                        used_as=f"{sampler.where}.output (color of part {m['name']!r})")
                 if c.min() < -1e-6 or c.max() > 1 + 1e-6:
-                    raise sampler.key("output").error(f"colors of part {m['name']!r} must lie in 0..1")
+                    raise sampler.key("output").error(f"colors of part {m['name']!r} must lie in 0..1", "bad-data")
         if np.abs(translation).max() > 1e6 or np.abs(weights).max() > 1e6:
-            raise anim.error("translations or weights of absurd size (over 1e6)")
+            raise anim.error("translations or weights of absurd size (over 1e6)", "bad-data")
         return {"translation": translation, "roll": roll, "visible": visible, "weights": weights}
 
     def check_sampler(self, sampler, times_checked):
         """A view-grid sampler: STEP, and key times of the grid (each input accessor checked once)."""
         interp = sampler.key("interpolation", "LINEAR").as_str()
         if interp != "STEP":
-            raise sampler.key("interpolation").error(f"view-grid samplers must be STEP, got {interp}")
+            raise sampler.key("interpolation").error(f"view-grid samplers must be STEP, got {interp}", "unsupported")
         inp = sampler.key("input").as_int(lo=0)
         if inp not in times_checked:
             self.check_times(inp, sampler.key("input"))
@@ -612,7 +621,7 @@ class _Reader:
         expect = np.arange(self.cells + 1) * self.cell_duration
         if np.abs(t - expect).max() > 1e-3 * self.cell_duration:
             k = int(np.argmax(np.abs(t - expect)))
-            raise at.error(f"key {k} is at time {t[k]:g}, expected {expect[k]:g} (k * cellDuration)")
+            raise at.error(f"key {k} is at time {t[k]:g}, expected {expect[k]:g} (k * cellDuration)", "bad-data")
 
     # ---- camera -------------------------------------------------------------
     def camera(self, ext):
@@ -621,15 +630,16 @@ class _Reader:
         node = doc.key("nodes").item(node_index, "node")
         cam = doc.key("cameras").item(node.key("camera").as_int(lo=0), "camera")
         if cam.key("type").as_str() != "orthographic":
-            raise cam.key("type").error("the player needs an orthographic camera")
+            raise cam.key("type").error("the player needs an orthographic camera", "unsupported")
         o = cam.key("orthographic")
         xmag, ymag = o.key("xmag").as_number(), o.key("ymag").as_number()
         znear, zfar = o.key("znear").as_number(lo=0.0), o.key("zfar").as_number()
         if not (xmag > 0 and ymag > 0 and zfar > znear):
-            raise o.error(f"need xmag, ymag > 0 and zfar > znear, got {xmag:g}, {ymag:g}, {znear:g}, {zfar:g}")
+            raise o.error(f"need xmag, ymag > 0 and zfar > znear, got {xmag:g}, {ymag:g}, {znear:g}, {zfar:g}",
+                          "out-of-range")
         world = self.world_matrix(node_index)
         if np.abs(world[:3, :3] - np.eye(3) * np.cbrt(np.linalg.det(world[:3, :3]))).max() > 1e-4:
-            raise node.error("the camera must look straight down -Z (no rotation)")
+            raise node.error("the camera must look straight down -Z (no rotation)", "unsupported")
         return Camera(xmag, ymag, znear, zfar, world)
 
     def node_parents(self):
@@ -647,11 +657,13 @@ class _Reader:
             for c in n.key("children", []).items(0, len(nodes)):
                 ci = c.as_int(lo=0)
                 if ci >= len(nodes):
-                    raise c.error(f"child {ci} out of range (the file has {len(nodes)} nodes)")
+                    raise c.error(f"child {ci} out of range (the file has {len(nodes)} nodes)", "bad-node-tree")
                 if ci == i:
-                    raise n.key("children").error(f"node {i} is its own child: the node hierarchy has a cycle")
+                    raise n.key("children").error(f"node {i} is its own child: the node hierarchy has a cycle",
+                                                  "bad-node-tree")
                 if ci in parent:  # (so the children of all nodes together are at most the nodes)
-                    raise c.error(f"node {ci} has two parents" if parent[ci] != i else f"node {ci} is listed twice")
+                    raise c.error(f"node {ci} has two parents" if parent[ci] != i else f"node {ci} is listed twice",
+                                  "bad-node-tree")
                 parent[ci] = i
         # With at most one parent each, a cycle is a walk up the parents that comes back to a node
         # of the same walk; each node is walked through once (the walk stops at a node seen before).
@@ -666,7 +678,7 @@ class _Reader:
                 ring = path[path.index(i):][::-1]  # each node the parent of the next
                 chain = " -> ".join(str(k) for k in ring + ring[:1])
                 raise nodes[ring[0]].key("children").error(
-                    f"node {chain} (each a child of the one before): the node hierarchy has a cycle")
+                    f"node {chain} (each a child of the one before): the node hierarchy has a cycle", "bad-node-tree")
         return parent
 
     def world_matrix(self, node_index):

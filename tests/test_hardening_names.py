@@ -352,11 +352,14 @@ def test_the_refused_names_the_drawing_really_loses():
 
     # The modules (their packages export functions of the same names).
     reader = importlib.import_module("toon25d.core.read_model")
+    names = importlib.import_module("toon25d.core.model_names")
+    views = importlib.import_module("toon25d.core.view_checks")
     writer = importlib.import_module("toon25d.authoring.export_svg")
     lost = set()
     with pytest.MonkeyPatch.context() as patch:
         patch.setattr(reader._Checker, "name", lambda self, value, path, kind, top_level=True: self.string(value, path))
-        patch.setattr(reader, "name_problem", lambda name, kind, top_level=True: None)
+        patch.setattr(names, "name_problem", lambda name, kind, top_level=True: None)
+        patch.setattr(views, "name_problem", lambda name, kind, top_level=True: None)
         patch.setattr(writer, "name_problem", lambda name, kind, top_level=True: None)
         for case, (kind, name, _) in REFUSED.items():
             model = parse_model(_named(kind, name)[0])
