@@ -74,7 +74,7 @@ class ExportOutcome:
 
 def export_batch(jobs: Sequence[ExportJob], on_outcome: Callable[[int, ExportOutcome], None], workers: int = 1,
                  models: Optional[Sequence] = None, outline_distances: Optional[Sequence[Optional[float]]] = None,
-                 show_progress: bool = False) -> list:
+                 show_progress: bool = False, advise: Optional[Callable] = None) -> list:
     """Export every job, telling ``on_outcome(k, outcome)`` for each in job order.
 
     Parameters
@@ -91,6 +91,9 @@ def export_batch(jobs: Sequence[ExportJob], on_outcome: Callable[[int, ExportOut
         With ``models``: each drawing's outline distance, carried into its outcome.
     show_progress : bool
         A progress bar on stderr (cells of each model here, models in workers).
+    advise : callable, optional
+        How a drawing's problems and warnings are worded (`toon25d.source_files.read_source`); a
+        module-level function, as it goes to the workers.
 
     Returns
     -------
@@ -100,9 +103,9 @@ def export_batch(jobs: Sequence[ExportJob], on_outcome: Callable[[int, ExportOut
     if workers < 1:
         raise ValueError(f"export_batch: workers must be at least 1, got {workers}")
     if workers == 1 or len(jobs) == 1:
-        _export_here(jobs, on_outcome, models, outline_distances, show_progress)
+        _export_here(jobs, on_outcome, models, outline_distances, show_progress, advise)
         return []
-    return _export_in_workers(jobs, on_outcome, workers, show_progress)
+    return _export_in_workers(jobs, on_outcome, workers, show_progress, advise)
 
 
 def remove_stale_temporaries_of(outputs: Sequence[str]) -> list:
@@ -114,12 +117,13 @@ def remove_stale_temporaries_of(outputs: Sequence[str]) -> list:
     return removed
 
 
-def _attempt(job, model=None, progress=None, outline_distance=None):
+def _attempt(job, model=None, progress=None, outline_distance=None, advise=None):
     """Export one job (`model`, or read from its source): an `ExportOutcome`. A bug is a reason too
     (its traceback goes to stderr): one model's failure must not hide what happened to the others."""
     try:
         if model is None:
-            model, outline_distance = read_source_and_distance(job.source)
+            model, outline_distance = (read_source_and_distance(job.source) if advise is None
+                                       else read_source_and_distance(job.source, advise=advise))
         report = export_model(model, job.output, job.options, progress=progress)
     except WriteError as e:
         return ExportOutcome(False, reason=e.reason)
@@ -132,14 +136,14 @@ def _attempt(job, model=None, progress=None, outline_distance=None):
     return ExportOutcome(True, report=report, outline_distance=outline_distance)
 
 
-def _export_here(jobs, on_outcome, models, distances, show_progress):
+def _export_here(jobs, on_outcome, models, distances, show_progress, advise):
     for k, job in enumerate(jobs):
         model = models[k] if models is not None else None
         distance = distances[k] if distances is not None else None
         total = view_grid(model, job.options.bake.grid).count * len(model.poses) if model is not None else None
         with tqdm(total=total, unit="cell", desc=os.path.basename(job.source), disable=not show_progress,
                   leave=False, file=sys.stderr) as bar:
-            outcome = _attempt(job, model=model, progress=bar.update, outline_distance=distance)
+            outcome = _attempt(job, model=model, progress=bar.update, outline_distance=distance, advise=advise)
         on_outcome(k, outcome)
 
 
@@ -148,7 +152,7 @@ def _worker_pool(workers):
                                initializer=_worker_start, initargs=(os.getpid(),))
 
 
-def _export_in_workers(jobs, on_outcome, workers, show_progress):
+def _export_in_workers(jobs, on_outcome, workers, show_progress, advise):
     """N spawned workers; outcomes in job order (deterministic logs). A worker that dies (the
     kernel's out-of-memory killer, a crash) breaks the whole pool: every job not yet done, on any
     worker, is lost with it, and which one killed its worker cannot be told. Each lost job is
@@ -162,7 +166,7 @@ def _export_in_workers(jobs, on_outcome, workers, show_progress):
             futures = []
             for job in jobs:
                 try:
-                    future = pools[0].submit(_export_one, job)
+                    future = pools[0].submit(_export_one, job, advise)
                 except BrokenProcessPool:  # a worker died already: the rest is exported alone below
                     future = None
                 else:
@@ -177,7 +181,7 @@ def _export_in_workers(jobs, on_outcome, workers, show_progress):
                     broken = True
                     pools.append(_worker_pool(1))
                     try:
-                        outcome = _result(pools[-1].submit(_export_one, jobs[k]))
+                        outcome = _result(pools[-1].submit(_export_one, jobs[k], advise))
                     except BrokenProcessPool:
                         outcome = ExportOutcome(False, reason="its worker process died")
                     pools[-1].shutdown()
@@ -272,12 +276,12 @@ def _worker_signal(signum, frame):
         raise _Stop(signum)
 
 
-def _export_one(job):
+def _export_one(job, advise):
     """Worker: export one job; returns its `ExportOutcome`."""
     global _busy
     try:
         _busy = True
-        return _attempt(job)
+        return _attempt(job, advise=advise)
     except _Stop as e:
         os._exit(128 + e.args[0])  # the temporary file is removed by now
     finally:

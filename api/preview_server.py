@@ -14,6 +14,7 @@ watcher's (`toon25d.source_watcher.SourceWatcher`), in a loader process the serv
 waits on.
 """
 import asyncio
+import functools
 import http
 import json
 import os
@@ -22,7 +23,7 @@ import threading
 import time
 import urllib.parse
 from dataclasses import dataclass
-from typing import Optional, TextIO
+from typing import Callable, Optional, TextIO
 
 from toon25d.errors import InputError
 from toon25d.exporter import export_bytes
@@ -78,20 +79,20 @@ class Glb:
     part_count: int
 
 
-def glb_of(path: "str | os.PathLike") -> "Glb":
+def glb_of(path: "str | os.PathLike", advise: Optional[Callable] = None) -> "Glb":
     """The `Glb` of FILE: a `.glb` read and checked by the runtime's loader, or a source model or
-    drawing read (`toon25d.source_files.read_source`) and exported in memory.
+    drawing read (`toon25d.source_files.read_source`, its words through `advise` if given) and
+    exported in memory.
 
     Raises
     ------
     toon25d.errors.InputError
     """
-
     path = os.fspath(path)
     if not os.path.exists(path):
         raise InputError(f"{path}: no such file")
     if is_source(path):
-        model = read_source(path)
+        model = read_source(path) if advise is None else read_source(path, advise=advise)
         try:
             data, _ = export_bytes(model)
         except (ValueError, OSError) as e:
@@ -354,19 +355,20 @@ class PreviewServer:
 
 
 def serve(path: str, port: int = DEFAULT_PORT, view: tuple = (0.0, 0.0, 0.0), mode: str = "smooth", time_: float = 0.0,
-          seconds: Optional[float] = None, log: Optional[TextIO] = None) -> int:
+          seconds: Optional[float] = None, log: Optional[TextIO] = None, advise: Optional[Callable] = None) -> int:
     """Serve FILE's page on 127.0.0.1:`port` until Ctrl+C (or `seconds`), reloading FILE on every save.
 
     The first version is loaded here (an error raises `toon25d.errors.InputError`, a port that
     cannot be had `PortUnavailable`); the later ones by the
-    watcher's loader process, polled every `POLL_SECONDS`.
+    watcher's loader process, polled every `POLL_SECONDS`. `advise` words a drawing's problems
+    (`glb_of`).
 
     Returns
     -------
     status : int
     """
     log = log or sys.stderr
-    watcher = SourceWatcher(path, load=glb_of, log=log)
+    watcher = SourceWatcher(path, load=glb_of if advise is None else functools.partial(glb_of, advise=advise), log=log)
     if is_source(path):
         print(f"exporting {path} ...", file=log, flush=True)
     first = watcher.load_now()

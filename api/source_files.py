@@ -6,7 +6,7 @@ per line; an import's warnings and notes go to a log function (by default printe
 """
 import os
 import sys
-from typing import TYPE_CHECKING, Iterable
+from typing import TYPE_CHECKING, Callable, Iterable
 
 from toon25d.core import Model, ModelError, read_model
 from toon25d.errors import InputError
@@ -19,7 +19,12 @@ if TYPE_CHECKING:  # the SVG stack loads only when a drawing is read (see read_s
 NOTE = "note: "
 
 
-def read_source(path: "str | os.PathLike", import_options: "ImportOptions | None" = None) -> Model:
+def _as_is(item: object) -> object:
+    return item
+
+
+def read_source(path: "str | os.PathLike", import_options: "ImportOptions | None" = None,
+                advise: Callable = _as_is) -> Model:
     """The validated `Model` of a ``*.toon.json`` file or an SVG drawing.
 
     Parameters
@@ -27,6 +32,10 @@ def read_source(path: "str | os.PathLike", import_options: "ImportOptions | None
     path : str or os.PathLike
     import_options : toon25d.authoring.ImportOptions, optional
         For drawings only (depth mode, edge length, mirroring).
+    advise : callable, optional
+        How a drawing's problems and warnings are worded for the caller: each goes through it
+        before it is shown (the command line words their hints in its flags by their codes;
+        `toon25d.cli.advice.advised`). By default the library's own words.
 
     Returns
     -------
@@ -37,11 +46,11 @@ def read_source(path: "str | os.PathLike", import_options: "ImportOptions | None
     InputError
         With every located problem, one per line.
     """
-    return read_source_and_distance(path, import_options)[0]
+    return read_source_and_distance(path, import_options, advise)[0]
 
 
-def read_source_and_distance(path: "str | os.PathLike",
-                             import_options: "ImportOptions | None" = None) -> "tuple[Model, float | None]":
+def read_source_and_distance(path: "str | os.PathLike", import_options: "ImportOptions | None" = None,
+                             advise: Callable = _as_is) -> "tuple[Model, float | None]":
     """`read_source`, and for a drawing how far its meshes stray from the drawn outlines.
 
     Returns
@@ -66,9 +75,9 @@ def read_source_and_distance(path: "str | os.PathLike",
         try:
             result = import_drawing(path, import_options)
         except DrawingError as e:
-            print_warnings(e.warnings, f"toon25d: {path}: ")
-            raise InputError(str(e)) from None
-        print_warnings(result.warnings, f"toon25d: {path}: ")
+            print_warnings([advise(w) for w in e.warnings], f"toon25d: {path}: ")
+            raise InputError("\n".join(str(advise(p)) for p in e.problems)) from None
+        print_warnings([advise(w) for w in result.warnings], f"toon25d: {path}: ")
         return result.model, result.outline_distance
     try:
         return read_model(path), None

@@ -275,7 +275,7 @@ def run(args):
     models, distances, bad = [], [], 0
     for path in args.models:
         try:
-            model, distance = read_source_and_distance(path)
+            model, distance = read_source_and_distance(path, advise=advised)
             models.append(model)
             distances.append(distance)
         except InputError as e:
@@ -293,7 +293,7 @@ def run(args):
     jobs = [ExportJob(source, output, opts) for source, output, opts in zip(args.models, outputs, options)]
     try:
         _tell_removed(export_batch(jobs, outcomes.told, workers=args.jobs, models=models, outline_distances=distances,
-                                   show_progress=not quiet))
+                                   show_progress=not quiet, advise=advised))
     except KeyboardInterrupt:
         outcomes.stopped("interrupted")
         raise

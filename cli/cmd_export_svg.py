@@ -14,6 +14,7 @@ def add_parser(sub):
 def run(args):
     from toon25d.cli.atomic_text import check_output_folder, write_bytes_atomically
     from toon25d.authoring.export_svg import export_svg
+    from toon25d.cli.advice import advised
     from toon25d.source_files import read_source
     from toon25d.cli.output_paths import check_not_inputs
 
@@ -21,7 +22,7 @@ def run(args):
         raise UserError(f"-o {args.output}: the drawing's name should end in .svg")
     check_output_folder(args.output)
     check_not_inputs([args.output], [args.model])
-    model = read_source(args.model)
+    model = read_source(args.model, advise=advised)
     data = export_svg(model)
     write_bytes_atomically(args.output, data)
     views = sum(len(p.views) for p in model.poses)

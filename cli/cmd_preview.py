@@ -44,6 +44,7 @@ def add_parser(sub):
 
 
 def run(args):
+    from toon25d.cli.advice import advised
     from toon25d.preview_server import PortUnavailable, glb_of, serve, write_page
 
     if args.serve:
@@ -51,7 +52,8 @@ def run(args):
             raise UserError("--embed is for -o (a served page always reads the .glb from the server)")
         port = DEFAULT_PORT if args.port is None else args.port
         try:
-            return serve(args.file, port, view=args.view, mode=args.mode, time_=args.time, seconds=args.seconds)
+            return serve(args.file, port, view=args.view, mode=args.mode, time_=args.time, seconds=args.seconds,
+                         advise=advised)
         except PortUnavailable as e:
             raise UserError(f"{e} (try another --port, or --port 0)") from None
     if args.port is not None or args.seconds is not None:
@@ -61,7 +63,7 @@ def run(args):
     check_not_inputs([args.output], [args.file])
     if is_source(args.file):
         print(f"exporting {args.file} ...", file=sys.stderr, flush=True)
-    glb = glb_of(args.file)
+    glb = glb_of(args.file, advise=advised)
     make_output_folder(args.output, "preview")  # after the input is read: a refused one leaves no empty folder
     paths = write_page(glb, args.output, embed=args.embed, view=args.view, mode=args.mode, time_=args.time,
                        source=None if is_source(args.file) else args.file)

@@ -2,6 +2,7 @@
 import os
 import sys
 
+from toon25d.cli.advice import advised
 from toon25d.source_files import read_source
 from toon25d.cli.errors import UserError
 
@@ -27,7 +28,7 @@ def run(args):
     if not os.path.isdir(folder):
         raise UserError(f"cannot write {args.output}: no folder {folder}")
     check_not_inputs([args.output], [args.model])
-    model = read_source(args.model)
+    model = read_source(args.model, advise=advised)
     image = render_sheet(model, size=args.size, columns=args.columns)
     write_png_atomically(image, args.output)
     print(f"{args.output}: {image.width}x{image.height}", file=sys.stderr)

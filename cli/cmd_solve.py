@@ -8,6 +8,7 @@ import numpy as np
 
 from toon25d.core import SolveOptions, euler_to_matrix, matrix_to_euler, model_precompute, snap_rotation
 from toon25d.cli.argtypes import view_angles
+from toon25d.cli.advice import advised
 from toon25d.source_files import read_source
 from toon25d.core.solve import ANCHOR_METHODS, SHAPE_METHODS, WEIGHT_METHODS
 from toon25d.cli.errors import UserError
@@ -54,7 +55,7 @@ def solve_view(model, view, time=0.0, limited=None, options=None):
 
 
 def run(args):
-    model = read_source(args.model)
+    model = read_source(args.model, advise=advised)
     options = SolveOptions(weights=args.weights, anchors=args.anchors, shapes=args.shapes)
     result = solve_view(model, args.view, time=args.time, limited=args.limited, options=options)
     if args.json:

@@ -9,6 +9,7 @@ With --watch it reloads FILE whenever the file is saved (a drawing is imported
 again); a save that fails keeps the last good model on screen and shows the
 error in the window, and a load that never ends is stopped at the next save.
 """
+import functools
 import os
 import sys
 
@@ -40,7 +41,9 @@ def add_parser(sub):
 
 
 def run(args):
+    from toon25d.cli.advice import advised
     from toon25d.cli.inputs import open_named_file
+    from toon25d.open_character import open_character
     from toon25d.source_watcher import SourceWatcher
 
     if not os.path.isdir(args.screenshot_dir):
@@ -51,7 +54,7 @@ def run(args):
     if args.watch:
         if not os.path.exists(args.file):
             raise UserError(f"{args.file}: no such file")
-        watcher = SourceWatcher(args.file)
+        watcher = SourceWatcher(args.file, load=functools.partial(open_character, advise=advised))
         if is_source(args.file):
             print(f"exporting {args.file} ...", file=sys.stderr, flush=True)
         character = watcher.load_now()

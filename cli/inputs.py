@@ -23,7 +23,7 @@ def open_named_file(path, quiet=False):
     if is_source(path) and not quiet:
         print(f"exporting {path} ...", file=sys.stderr, flush=True)
     try:
-        return open_character(path)
+        return open_character(path, advise=advised)
     except WriteError as e:  # a bake over a limit: its advice in terms of export's flags
         reason = advised(e.reason)
         raise UserError(reason if e.operation is None else f"{e.operation}: {reason}") from None
