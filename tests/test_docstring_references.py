@@ -87,7 +87,7 @@ def resolves(dotted):
             if e.name is not None and not module_name.startswith(e.name):
                 return f"importing {module_name} fails: {e}"
             continue
-        except Exception as e:  # a module that exists but fails to import is stale for the reader too
+        except Exception as e:  # noqa: BLE001  a module that exists but fails to import is stale for the reader too
             return f"importing {module_name} fails: {type(e).__name__}: {e}"
         for attr in parts[k:]:
             if not hasattr(obj, attr):
@@ -104,7 +104,11 @@ def stale_references():
     for path, found in sources():
         rel = path.relative_to(REPO)
         for line, text in found:
-            at = lambda m: f"{rel}:{line + text.count(chr(10), 0, m.start())}"
+
+            def at(m, rel=rel, line=line, text=text):
+                """Where match `m` is: the file and the line of the text it is in."""
+                return f"{rel}:{line + text.count(chr(10), 0, m.start())}"
+
             for m in DOTTED.finditer(text):
                 why = resolves(m.group(1))
                 if why:

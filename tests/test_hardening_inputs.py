@@ -11,7 +11,6 @@ memory limit and a timeout (a hang is the timeout expiring), one interpreter sta
 import os
 import subprocess
 import sys
-import time
 
 import pytest
 

@@ -86,7 +86,7 @@ def test_command_writes_every_figure_and_both_reports(run):
     # Each figure is named in the report; the command line heads it.
     assert "toon25d paper" in report.read_text().split("\n\n")[2]
     figures = sorted(p.name for p in run["out"].glob("fig*.png"))
-    assert figures == sorted(Path(l).name for l in LINK.findall(report.read_text()))
+    assert figures == sorted(Path(link).name for link in LINK.findall(report.read_text()))
     assert figures == sorted(run["result"]["figures"])
     assert list(run["numbers"]) == [weights.TITLE, anchors_key_views.TITLE, anchors_oblique.TITLE, shapes.TITLE,
                                     weight_fields.TITLE, table1.TITLE, departures.TITLE]
@@ -118,7 +118,10 @@ def test_eq3_weights_match_the_solver_and_the_closed_form(run):
     w = solver.evaluate(euler_to_matrix(0.0, 0.0, 135.0)).weights[0]
     assert np.abs(n.ours - w).max() <= 1e-12
     # Written out independently: phi_j = ||Rz(135) - Rz(r_j)||_F^-4.
-    rz = lambda a: np.array([[np.cos(a), -np.sin(a), 0], [np.sin(a), np.cos(a), 0], [0, 0, 1]])
+
+    def rz(a):
+        return np.array([[np.cos(a), -np.sin(a), 0], [np.sin(a), np.cos(a), 0], [0, 0, 1]])
+
     phi = np.array([np.linalg.norm(rz(np.radians(135)) - rz(np.radians(r))) ** -4.0 for r in (0, 90, 180)])
     assert np.abs(n.ours - phi / phi.sum()).max() <= 1e-12
     assert np.abs(n.closed_form - phi / phi.sum()).max() <= 1e-12
@@ -200,7 +203,7 @@ def test_table_1_rows_and_the_machine(run):
         assert isinstance(r["cells"], int) and r["cells"] > 0 and isinstance(r["correctives"], int)
         assert isinstance(r["error_pct"], float) and r["error_pct"] < 1.0  # the exporter's tolerance is 0.1 %
     text = run["copy"].read_text()
-    line = next(l for l in text.splitlines() if l.startswith("| `walk` | 2 | 2 + 2 | 2 |"))
+    line = next(table_line for table_line in text.splitlines() if table_line.startswith("| `walk` | 2 | 2 + 2 | 2 |"))
     assert line.endswith("| n/a (skipped: --no-bench) | n/a (skipped: --no-bench) |")
     assert n.machine["cpu"] == table1.machine()["cpu"]
     assert f"**{n.machine['cpu']}, " in text
@@ -227,7 +230,7 @@ def test_bench_numbers_go_into_the_table(tmp_path, monkeypatch):
     assert (row["fps"], row["fps_median"], row["update_us"]) == (1234.4, 1100.2, 7.25)
     assert row["bench"]["renderer"] == "FakeGL"
     text = table1.prose(n)
-    line = next(l for l in text.splitlines() if l.startswith("| `twoview` |"))
+    line = next(table_line for table_line in text.splitlines() if table_line.startswith("| `twoview` |"))
     assert line.endswith("| 1234 / 1100 | 7.2 us |")
     assert "512x512 on FakeGL" in text
 

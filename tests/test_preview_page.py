@@ -21,7 +21,6 @@ import struct
 import subprocess
 import sys
 import time
-import urllib.request
 
 import numpy as np
 import pytest

@@ -17,7 +17,7 @@ import pytest
 from PIL import Image
 
 from sample_files import sample_glb
-from xwindow import TIMEOUT, WindowProcess, display, need  # noqa: F401  (display is a fixture)
+from xwindow import TIMEOUT, WindowProcess
 from toon25d.runtime import load_character
 from toon25d.runtime.view_controls import DRAG_DEGREES_PER_PIXEL
 
@@ -72,7 +72,8 @@ def test_window_draws_turns_and_jumps(display, tmp_path):
         for key, (yaw, pitch) in (("2", (90, 0)), ("3", (-90, 0)), ("4", (180, 0)), ("1", (0, 0)), ("5", (None, 90)),
                                   ("6", (None, -90))):
             v.key(key)
-            v.wait_for(lambda s: (yaw is None or close(s["yaw"], yaw)) and abs(s["pitch"] - pitch) < 1e-6
+            # wait_for calls the predicate at once, in this iteration: binding yaw and pitch is the same.
+            v.wait_for(lambda s, yaw=yaw, pitch=pitch: (yaw is None or close(s["yaw"], yaw)) and abs(s["pitch"] - pitch) < 1e-6
                        and s["roll"] == 0, f"named view {key}")
         # The key views, in order.
         names = [kv.name for kv in ch.key_views if kv.pose == 0]

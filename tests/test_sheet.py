@@ -123,8 +123,11 @@ def test_sheet_differs_between_views():
     model = read_model(SAMPLES / "mouse.toon.json")
     front = sheet.solve_cells(model, [sheet.SheetCell("a", 0, 0, 0)])[0]
     side = sheet.solve_cells(model, [sheet.SheetCell("b", 90, 0, 0)])[0]
-    draw = lambda v: np.asarray(rasterize_view([p.triangles for p in model.parts], v["shapes"], v["colors"],
-                                               v["depths"], size=64, center=(0, 0), scale=0.2))
+
+    def draw(v):
+        return np.asarray(rasterize_view([p.triangles for p in model.parts], v["shapes"], v["colors"],
+                                         v["depths"], size=64, center=(0, 0), scale=0.2))
+
     assert np.abs(draw(front).astype(int) - draw(side)).sum() > 1000
 
 

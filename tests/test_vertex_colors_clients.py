@@ -32,7 +32,7 @@ from scipy import ndimage
 from sample_files import REPO, pack_glb, sample_glb, split_glb
 from preview_browser import Missing, launch
 from toon25d.preview_server import glb_of, write_page
-from toon25d.runtime import LoadError, Player, load_bytes, load_character
+from toon25d.runtime import Player, load_character
 from toon25d.file_format import part_table as pt
 from toon25d.runtime.view_camera import ViewCamera
 
