@@ -26,3 +26,15 @@ from .layering import LayeringOptions
 from .morph_basis import MorphBasisOptions
 from .view_grid import GridOptions, ViewGrid, view_grid
 from .write_glb import GlbOptions, build_gltf, glb_bytes
+
+__all__ = [
+    "Bake", "BakeOptions", "bake",
+    "ExportOptions", "ExportReport", "export_bytes", "export_model",
+    "EXTENSION_NAME",
+    "GlbOptions", "build_gltf", "glb_bytes",
+    "GridOptions", "ViewGrid", "view_grid",
+    "LayeringOptions",
+    "MorphBasisOptions",
+    "ValidatorUnavailable", "validate_glb",
+    "WriteError", "write_atomic",
+]

@@ -26,16 +26,17 @@ How, and why so:
   `solve_grid` reuses them instead of solving the nodes again.
 
 `bake` runs the stages in order and times each into `Bake.timings` (seconds);
-benchmarks/bench_export.py reports them for the samples.
+benchmarks/bench_export.py reports them (the figures: the README's Benchmarks section).
 """
 import logging
 import time
 from contextlib import contextmanager
 from dataclasses import dataclass, field, replace
+from typing import Callable, Optional, Sequence
 
 import numpy as np
 
-from toon25d.core import SolveOptions, model_precompute
+from toon25d.core import Model, ModelSolver, SolveOptions, ViewSolution, model_precompute
 from toon25d.core.polar_2x2 import rotation_2x2
 from toon25d.file_format.key_view import KeyViewRecord
 from toon25d.file_format.srgb import srgb_to_linear
@@ -45,7 +46,7 @@ from .between_cells import BetweenCellsOptions, between_cell_errors
 from .grid_refine import RefineOptions, refine_grid
 from .fidelity import part_errors, part_radius as part_radius_of
 from .layering import LayeringOptions, depth_range, layer_z
-from .morph_basis import MorphBasisOptions, PartBasisFit
+from .morph_basis import MorphBasisOptions, PartBasis, PartBasisFit
 from .turns import cell_turns, turned_back
 from .view_grid import GridOptions, view_grid
 
@@ -304,7 +305,9 @@ def _chunks(solution, chunk):
         yield s, solution.take(slice(s, s + chunk))
 
 
-def solve_grid(solver, rotations, key_turns, fits, offsets, progress=None, solved=None):
+def solve_grid(solver: ModelSolver, rotations: np.ndarray, key_turns: Sequence[np.ndarray], fits: Sequence[PartBasisFit],
+               offsets: Sequence[int], progress: Optional[Callable[[float], None]] = None,
+               solved: Optional[Sequence[ViewSolution]] = None) -> list[GridSolution]:
     """Stage 1: every cell of every pose, chunk by chunk; each chunk's shapes go straight into the fits.
 
     Parameters
@@ -347,7 +350,8 @@ def solve_grid(solver, rotations, key_turns, fits, offsets, progress=None, solve
     return out
 
 
-def pose_values(solver, solutions, options, height, scale, domain):
+def pose_values(solver: ModelSolver, solutions: Sequence[GridSolution], options: BakeOptions, height: float, scale: float,
+                domain: tuple[float, float]) -> list[PoseBake]:
     """Stage 2: what the file stores per pose and cell (float32, scene units): list of PoseBake."""
     poses = []
     for pose, g in zip(solver.poses, solutions):
@@ -361,7 +365,9 @@ def pose_values(solver, solutions, options, height, scale, domain):
     return poses
 
 
-def part_fidelity(i, fit, basis, rest32, targets32, weights32, poses, solutions, scale):
+def part_fidelity(i: int, fit: PartBasisFit, basis: PartBasis, rest32: np.ndarray, targets32: np.ndarray,
+                  weights32: Sequence[np.ndarray], poses: Sequence[PoseBake], solutions: Sequence[GridSolution],
+                  scale: float) -> tuple[float, float, float]:
     """Stage 3: part i's largest and summed vertex error over every cell (model units) and its radius."""
     N = len(weights32[0])
     part_max, part_sum, radius = 0.0, 0.0, 0.0
@@ -377,7 +383,8 @@ def part_fidelity(i, fit, basis, rest32, targets32, weights32, poses, solutions,
     return part_max, part_sum, radius
 
 
-def base_view_defaults(model, base, base_turns, options, height, scale, domain):
+def base_view_defaults(model: Model, base: ViewSolution, base_turns: np.ndarray, options: BakeOptions, height: float,
+                       scale: float, domain: tuple[float, float]) -> dict:
     """Stage 4: the nodes' defaults, so a static viewer shows the base view (`Model.base_key_view`)."""
     z = layer_z(base.depths, height, options.layering, scale, domain)[0]
     return {
@@ -512,7 +519,7 @@ def _between_cells_step(result, solver, options):
                     f" of pose {between['worstPose']}" if len(result.poses) > 1 else "")
 
 
-def bake(model, options=None, progress=None):
+def bake(model: Model, options: Optional[BakeOptions] = None, progress: Optional[Callable[[float], None]] = None) -> Bake:
     """Solve every cell of the view grid and fit the morph bases.
 
     The stages, each timed into `Bake.timings`: ``precompute`` (the grid and

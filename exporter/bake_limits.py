@@ -74,12 +74,17 @@ solver's chunk most of it (the remainder alone is 5.1 GiB).
 """
 import math
 from dataclasses import replace
+from typing import TYPE_CHECKING, Optional
 
+from toon25d.core import Model
 from toon25d.core.arap_blend import DENSE_LIMIT
 from toon25d.core.memory import format_bytes, memory_limit
 
 from toon25d.runtime.atomic_files import WriteError
 from .view_grid import view_grid
+
+if TYPE_CHECKING:  # (for the annotations only: the bake module imports this one)
+    from .bake import BakeOptions
 
 # glTF keyframe times are float32; a file's cell k is at time k (CELL_DURATION 1), and
 # float32 counts whole numbers exactly only up to 2^24, so a pose has at most 2^24 - 1
@@ -141,7 +146,7 @@ class BakeLimitError(WriteError, ValueError):
         grid refinement's node shapes are named) ``refine_hint``.
     """
 
-    def __init__(self, message, source=None, code="", **data):
+    def __init__(self, message: str, source: Optional[str] = None, code: str = "", **data: object):
         if not isinstance(message, LimitMessage):
             message = LimitMessage(message, code, data)
         super().__init__(message)
@@ -167,7 +172,7 @@ def _lu_bytes(n):
     return 12 * 12 * math.log2(max(n, 2)) * n
 
 
-def estimate_bake_memory(model, options):
+def estimate_bake_memory(model: Model, options: "BakeOptions") -> tuple[int, dict, int]:
     """The bake's peak memory, estimated from the model's sizes and the options (see the module notes).
 
     Parameters
@@ -229,7 +234,7 @@ def estimate_bake_memory(model, options):
     return int(total), {k: int(v) for k, v in terms.items()}, C
 
 
-def max_refine_nodes(model, options):
+def max_refine_nodes(model: Model, options: "BakeOptions") -> Optional[int]:
     """How many (yaw, pitch) nodes the grid refinement may grow to within the memory limit, or None (no limit).
 
     Each node of each pose costs ``16 V`` bytes of turned-back shapes, twice while a level
@@ -259,7 +264,7 @@ def _where(model):
     return model.source or model.name or "model"
 
 
-def check_bake(model, options):
+def check_bake(model: Model, options: "BakeOptions") -> None:
     """Refuse, before anything is allocated, a bake that could not be done or written.
 
     Raises

@@ -21,16 +21,22 @@ part that a key view hides at one view (no ghost), but a player blends the alpha
 around a view, so the part fades across the whole interval its visibility steps over; the widest
 such interval of the grid (degrees) is reported, with its part and where.
 
-Cost: one exact solve per view and a few small products; 128 views of the
-largest sample take about 0.1 s of a 1.3 s export.
+Cost: one exact solve per view and a few small products: the bake's ``between_cells`` timing
+(the figures: the README's Benchmarks section).
 """
 from dataclasses import dataclass
+from typing import TYPE_CHECKING, Optional
 
 import numpy as np
+from numpy.typing import ArrayLike
 
-from toon25d.core import euler_to_matrix
+from toon25d.core import ModelSolver, euler_to_matrix
 
 from .blend_cells import blend_cells, place, smooth_corners, vertex_errors
+from .view_grid import ViewGrid
+
+if TYPE_CHECKING:  # (for the annotations only: the bake module imports this one)
+    from .bake import Bake
 
 
 @dataclass(frozen=True)
@@ -58,7 +64,7 @@ class BetweenCellsOptions:
             raise ValueError(f"between_cells: views must be a whole number, got {self.views!r}")
 
 
-def sample_views(grid, count, seed, pole):
+def sample_views(grid: ViewGrid, count: int, seed: int, pole: float) -> np.ndarray:
     """(count, 3) seeded (yaw, pitch, roll) views: roll 0 unless the grid bakes roll."""
     rng = np.random.default_rng(seed)
     views = np.column_stack([rng.uniform(-180, 180, count), rng.uniform(-90 + pole, 90 - pole, count),
@@ -66,7 +72,7 @@ def sample_views(grid, count, seed, pole):
     return views
 
 
-def smooth_cells(grid, views):
+def smooth_cells(grid: ViewGrid, views: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Smooth mode's cells and weights for every view: ((V, C) int, (V, C) float), C = 4 or 8
     (`blend_cells.smooth_corners` on the yaw, pitch and baked roll axes, as grid cells)."""
     if grid.roll_mode == "baked":
@@ -76,7 +82,8 @@ def smooth_cells(grid, views):
     return grid.index(iy, ip, 0), weights
 
 
-def visibility_steps(shown, yaw, pitch, pole):
+def visibility_steps(shown: np.ndarray, yaw: ArrayLike, pitch: ArrayLike,
+                     pole: float) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """Where a part's visibility steps between neighbouring nodes of a (yaw, pitch) grid.
 
     Every player blends the alpha of the cells around a view, so a part shown at one node and
@@ -114,7 +121,7 @@ def visibility_steps(shown, yaw, pitch, pole):
     return yaw_steps, yaw_widths, pitch_steps, pitch_widths
 
 
-def fade_width(bake, pole):
+def fade_width(bake: "Bake", pole: float) -> tuple[float, Optional[str], Optional[list]]:
     """The widest interval of a bake's grid across which smooth mode fades a part in or out.
 
     Parameters
@@ -155,7 +162,7 @@ def fade_width(bake, pole):
     return best, part, view
 
 
-def between_cell_errors(bake, solver, options=None):
+def between_cell_errors(bake: "Bake", solver: ModelSolver, options: Optional[BetweenCellsOptions] = None) -> Optional[dict]:
     """Smooth mode against the exact solver at random views between cells.
 
     Parameters

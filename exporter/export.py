@@ -7,13 +7,14 @@ raises `toon25d.core.ModelError` before anything is written.
 import os
 import time
 from dataclasses import dataclass, field
+from typing import Callable, Optional, Union
 
 import numpy as np
 
 from toon25d.core import Model, read_model
 
-from toon25d.runtime.atomic_files import write_atomic
-from .bake import BakeOptions, bake
+from toon25d.runtime.atomic_files import WriteError, write_atomic
+from .bake import Bake, BakeOptions, bake
 from .write_glb import GlbOptions, build_gltf, glb_bytes
 
 
@@ -56,11 +57,11 @@ class ExportReport:
     refined: dict = None  # {"yaw": nodes, "pitch": nodes} when the grid got extra nodes for smooth mode
 
     @property
-    def morph_targets(self):
+    def morph_targets(self) -> int:
         """All morph targets in the file: every part's key-view targets, plus the correctives."""
         return self.key_targets * self.parts + self.correctives
 
-    def summary(self):
+    def summary(self) -> str:
         """One line: cells, parts, morph targets, error, size, time."""
         cells = f"{self.cells} cells" + (f" x {self.poses} poses" if self.poses > 1 else "")
         if self.refined:
@@ -79,13 +80,14 @@ class ExportReport:
             return ""
         return f" (between cells {100 * b['maxError']:.2f}%, 95% under {100 * b['p95Error']:.2f}%)"
 
-    def as_json(self):
+    def as_json(self) -> dict:
         d = {k: getattr(self, k) for k in self.__dataclass_fields__}
         d["morph_targets"] = self.morph_targets
         return d
 
 
-def export_bytes(model, options=None, progress=None):
+def export_bytes(model: Model, options: Optional[ExportOptions] = None,
+                 progress: Optional[Callable[[float], None]] = None) -> tuple[bytes, Bake]:
     """Bake a model and lay it out: returns ``(glb bytes, bake)``; nothing is written."""
     options = ExportOptions() if options is None else options
     b = bake(model, options.bake, progress=progress)
@@ -95,7 +97,9 @@ def export_bytes(model, options=None, progress=None):
     return data, b
 
 
-def export_model(source, output, options=None, progress=None):
+def export_model(source: Union[str, os.PathLike, Model], output: Union[str, os.PathLike],
+                 options: Optional[ExportOptions] = None,
+                 progress: Optional[Callable[[float], None]] = None) -> ExportReport:
     """Export one model to one `.glb`.
 
     Parameters
@@ -123,7 +127,6 @@ def export_model(source, output, options=None, progress=None):
     folder = os.path.dirname(os.path.abspath(os.fspath(output)))
     if not os.path.isdir(folder):
         # Checked before the bake: a long bake should not end in "no such folder".
-        from toon25d.runtime.atomic_files import WriteError
         raise WriteError(f"output folder {folder} does not exist", operation="export")
     data, b = export_bytes(model, options, progress)
     write_atomic(output, data)
@@ -140,7 +143,7 @@ def export_model(source, output, options=None, progress=None):
         if b.grid.yaw.nodes is not None or b.grid.pitch.nodes is not None else None)
 
 
-def weight_range(b):
+def weight_range(b: Bake) -> tuple[float, float]:
     """(lowest, highest) morph weight of every cell of every part and pose of a bake, and the base view's."""
     lo, hi = np.inf, -np.inf
     for part in b.parts:

@@ -15,10 +15,13 @@ maximum is an upper bound that is tight to ~1e-7 of the height.
 """
 import numpy as np
 
+from .morph_basis import PartBasis, PartBasisFit
+
 CHUNK = 4096
 
 
-def part_errors(fit, basis, rest32, targets32, weights32, scale, anchor_err, rot_err, rows):
+def part_errors(fit: PartBasisFit, basis: PartBasis, rest32: np.ndarray, targets32: np.ndarray, weights32: np.ndarray,
+                scale: float, anchor_err: np.ndarray, rot_err: np.ndarray, rows: slice) -> tuple[float, float]:
     """Largest and summed vertex error of one part over some cells (model units).
 
     Parameters
@@ -71,7 +74,7 @@ def part_errors(fit, basis, rest32, targets32, weights32, scale, anchor_err, rot
     return worst, total
 
 
-def part_radius(rest32, targets32, weights32, samples=1024):
+def part_radius(rest32: np.ndarray, targets32: np.ndarray, weights32: np.ndarray, samples: int = 1024) -> float:
     """Largest |vertex| of a part's local shape (scene units) over an even sample of the cells (camera framing)."""
     N = len(weights32)
     step = max(1, N // samples)

@@ -5,8 +5,11 @@ Every bufferView starts on a 4-byte boundary (glTF asks for the component size;
 little-endian, and nothing depends on anything but the arrays given, so the
 same arrays give the same bytes.
 """
+from typing import Optional
+
 import numpy as np
 import pygltflib
+from numpy.typing import ArrayLike
 
 COMPONENT = {
     np.dtype(np.float32): pygltflib.FLOAT,
@@ -27,12 +30,12 @@ class BufferBuilder:
     gltf : pygltflib.GLTF2
     """
 
-    def __init__(self, gltf):
+    def __init__(self, gltf: pygltflib.GLTF2):
         self.gltf = gltf
         self.parts = []
         self.length = 0
 
-    def view(self, data, target=None):
+    def view(self, data: bytes, target: Optional[int] = None) -> int:
         """A bufferView over raw bytes, padded to 4 bytes; returns its index."""
         pad = -self.length % 4
         if pad:
@@ -43,7 +46,8 @@ class BufferBuilder:
         self.length += len(data)
         return len(self.gltf.bufferViews) - 1
 
-    def accessor(self, array, kind, target=None, bounds=False, name=None, normalized=False):
+    def accessor(self, array: ArrayLike, kind: str, target: Optional[int] = None, bounds: bool = False,
+                 name: Optional[str] = None, normalized: bool = False) -> int:
         """An accessor over a new bufferView holding `array` (rows are elements).
 
         Parameters
@@ -73,7 +77,7 @@ class BufferBuilder:
         self.gltf.accessors.append(acc)
         return len(self.gltf.accessors) - 1
 
-    def zeros(self, count, kind, bounds=True, name=None):
+    def zeros(self, count: int, kind: str, bounds: bool = True, name: Optional[str] = None) -> int:
         """A float accessor of zeros without a bufferView (glTF 2.0 3.6.2.1: it reads as zeros)."""
         width = WIDTH[kind]
         acc = pygltflib.Accessor(byteOffset=None, componentType=pygltflib.FLOAT, count=count, type=kind, name=name)
@@ -82,12 +86,13 @@ class BufferBuilder:
         self.gltf.accessors.append(acc)
         return len(self.gltf.accessors) - 1
 
-    def blob(self):
+    def blob(self) -> bytes:
+        """The buffer's bytes: every view so far, padded to a multiple of 4."""
         pad = -self.length % 4
         return b"".join(self.parts) + b"\0" * pad
 
 
-def unorm16(values):
+def unorm16(values: ArrayLike) -> np.ndarray:
     """Fractions in [0, 1] as normalized UNSIGNED_SHORT (round to nearest: error <= 1/131070)."""
     return np.round(np.clip(np.asarray(values, dtype=float), 0.0, 1.0) * 65535.0).astype(np.uint16)
 

@@ -15,6 +15,7 @@ import os
 import shutil
 import subprocess
 from pathlib import Path
+from typing import Union
 
 # tools/gltf-validator in a source checkout (the package is installed editable).
 TOOL_DIR = Path(__file__).resolve().parent.parent / "tools" / "gltf-validator"
@@ -24,7 +25,7 @@ class ValidatorUnavailable(RuntimeError):
     """Node or the npm package is missing; the message says how to install them."""
 
 
-def validator_command():
+def validator_command() -> list[str]:
     """The command that runs the validator script, or raise `ValidatorUnavailable`."""
     node = shutil.which(os.environ.get("TOON25D_NODE", "node"))
     if node is None:
@@ -38,7 +39,7 @@ def validator_command():
     return [node, str(script)]
 
 
-def validate_glb(path, timeout=120):
+def validate_glb(path: Union[str, os.PathLike], timeout: float = 120) -> dict:
     """The glTF-Validator's report on one file.
 
     Parameters
@@ -68,7 +69,7 @@ def validate_glb(path, timeout=120):
     return json.loads(done.stdout)
 
 
-def summary(report):
+def summary(report: dict) -> tuple[int, int, int, int]:
     """``(errors, warnings, infos, hints)`` of a report."""
     issues = report.get("issues", {})
     return tuple(int(issues.get(k, 0)) for k in ("numErrors", "numWarnings", "numInfos", "numHints"))

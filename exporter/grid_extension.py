@@ -8,6 +8,8 @@ from importlib import resources
 
 import toon25d
 
+from .bake import Bake
+
 NAME = "TOON25D_view_grid"
 VERSION = 1
 EULER_ORDER = "Rz*Rx*Ry"
@@ -25,7 +27,7 @@ def _vec(v, digits=9):
     return [_num(x, digits) for x in v]
 
 
-def grid_extension(bake, indices):
+def grid_extension(bake: Bake, indices: dict) -> dict:
     """The extension object for a bake.
 
     Parameters
@@ -83,7 +85,7 @@ def grid_extension(bake, indices):
     }
 
 
-def load_schema():
+def load_schema() -> dict:
     """The extension's JSON schema (package data)."""
     text = resources.files("toon25d.exporter").joinpath(f"{NAME}.schema.json").read_text(encoding="utf-8")
     return json.loads(text)

@@ -30,9 +30,9 @@ round splits the worse half of the intervals asked for. Splitting all of them
 overshot: the turtle went to 9.3x the coarse cells (0.33% / 0.19% against the 1% /
 0.3% bar) where half-rounds stop at 7.4x (0.42% / 0.25% on the test views).
 
-Measured (2-core machine; default options; 300 other seeded random views at roll 0
-more than 10 degrees from the poles, percent of the height, max / p95):
-see benchmarks/bench_between_cells.py for the table and the file sizes.
+What this buys per sample (the errors at other seeded random views, the cells and the file
+sizes, with and without it): the table under the README's Known limitations, which
+benchmarks/bench_between_cells.py writes.
 
 Visibility steps. The solver shows a part where the key views that draw it hold half the
 weight (`toon25d.core.solve.blend_colors`), so its alpha steps from drawn to 0 at one view; a
@@ -48,16 +48,18 @@ added for a fade, which stays within one cell, 10 degrees at most); 5 is there f
 The node solutions are kept, so a bake without a roll axis solves no node twice.
 """
 from dataclasses import dataclass, replace
+from typing import Optional, Sequence
 
 import numpy as np
 
-from toon25d.core import euler_to_matrix
+from toon25d.core import ModelSolver, euler_to_matrix
 from toon25d.core.solve import ViewSolution
 from toon25d.file_format.grid_axis import ArrayAxis
 
 from .between_cells import visibility_steps
 from .blend_cells import blend_cells, place, smooth_corners, vertex_errors
 from .turns import cell_turns, turned_back
+from .view_grid import ViewGrid
 
 
 # The widest a part's fade in or out may be in smooth mode, degrees: the default step, so by
@@ -209,7 +211,10 @@ def _second_differences(values, x, axis, wrap):
         vm, vp = np.concatenate([v[:1], v[:-1]]), np.concatenate([v[1:], v[-1:]])
     shape = (-1,) + (1,) * (v.ndim - 1)
     ends = (xp - x == 0) | (x - xm == 0)
-    safe = lambda d: np.where(d == 0, 1.0, d).reshape(shape)
+
+    def safe(d):
+        return np.where(d == 0, 1.0, d).reshape(shape)
+
     out = 2.0 * ((vp - v) / safe(xp - x) - (v - vm) / safe(x - xm)) / safe(xp - xm)
     out[ends] = 0.0
     return np.moveaxis(out, 0, axis)
@@ -243,7 +248,8 @@ def _interval_estimates(curvature, x, wrap):
     return 0.5 * (a + b) * (h ** 2 / 8.0)[:, None]
 
 
-def smooth_errors(nodes, axes, views, height):
+def smooth_errors(nodes: _Nodes, axes: Sequence[ArrayAxis], views: Sequence[tuple[int, np.ndarray]],
+                  height: float) -> np.ndarray:
     """(V,) largest shown vertex error of the blend of the exact node values, / height.
 
     `axes` are the nodes' yaw and pitch axes (`_node_axes`); `views` is a list of (pose index,
@@ -268,7 +274,9 @@ def smooth_errors(nodes, axes, views, height):
     return np.concatenate(out)
 
 
-def refine_grid(solver, grid, key_turns, height, hidden_alpha, options=None, pole=10.0, max_nodes=None):
+def refine_grid(solver: ModelSolver, grid: ViewGrid, key_turns: Sequence[np.ndarray], height: float, hidden_alpha: float,
+                options: Optional[RefineOptions] = None, pole: float = 10.0,
+                max_nodes: Optional[int] = None) -> RefineResult:
     """Extra yaw and pitch nodes so that smooth mode meets the between-cell bars.
 
     Parameters
@@ -387,7 +395,9 @@ def _fade_splits(nodes, yaw, pitch, pole, options, finest):
         want_yaw |= yaw_steps.any(axis=(1, 2))
         want_pitch |= pitch_steps.any(axis=(0, 2))
     # Halving stops at the finest interval (`levels`), as the error splits do.
-    wide = lambda widths: (widths > options.fade * (1.0 + 1e-9)) & (widths > finest * 1.5)
+    def wide(widths):
+        return (widths > options.fade * (1.0 + 1e-9)) & (widths > finest * 1.5)
+
     Y = np.array(yaw + [yaw[0] + 360.0])
     new_yaw = [float((Y[a] + Y[a + 1]) / 2) for a in np.flatnonzero(want_yaw & wide(np.diff(Y)))]
     new_yaw = [y - 360.0 if y >= 180.0 else y for y in new_yaw]

@@ -26,8 +26,10 @@ push, which acts only where neighbours are closer than ``min_gap`` in z, is
 what is left).
 """
 from dataclasses import dataclass
+from typing import Iterable, Optional
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 MODES = ("depth", "rank")
 
@@ -65,7 +67,7 @@ class LayeringOptions:
             raise ValueError(f"layering: min_gap must be a fraction of the spacing in (0, 1], got {self.min_gap!r}")
 
 
-def depth_ranks(depths, tie):
+def depth_ranks(depths: ArrayLike, tie: float) -> np.ndarray:
     """Rank of every part in every cell: (N, P) depths -> (N, P) int ranks, 0 the farthest.
 
     Parameters
@@ -84,13 +86,14 @@ def depth_ranks(depths, tie):
     return ranks
 
 
-def depth_range(depths):
+def depth_range(depths: Iterable[ArrayLike]) -> tuple[float, float]:
     """(lowest, highest) depth over any number of (N, P) arrays: the "depth" map's domain."""
     arrays = [np.asarray(d, dtype=float) for d in depths]
     return min(float(a.min()) for a in arrays), max(float(a.max()) for a in arrays)
 
 
-def layer_z(depths, height, options=None, scale=1.0, domain=None):
+def layer_z(depths: ArrayLike, height: float, options: Optional[LayeringOptions] = None, scale: float = 1.0,
+            domain: Optional[tuple[float, float]] = None) -> np.ndarray:
     """Node z of every part in every cell: (N, P) depths (model units) -> (N, P) scene z.
 
     Parameters

@@ -32,6 +32,7 @@ from dataclasses import dataclass
 
 import numpy as np
 import scipy.linalg
+from numpy.typing import ArrayLike
 
 # The exact Gram eigen-decomposition is used when E's smaller side is at most EXACT_SIDE (and the
 # Gram product under GRAM_LIMIT multiply-adds); otherwise a seeded randomized range finder, which
@@ -109,10 +110,11 @@ class PartBasis:
     span: np.ndarray
 
     @property
-    def targets(self):
+    def targets(self) -> np.ndarray:
+        """(K + M, n, 2): the key targets, then the correctives (the file's order)."""
         return np.concatenate([self.key_targets, self.correctives])
 
-    def coefficients(self, deltas, key_weights):
+    def coefficients(self, deltas: ArrayLike, key_weights: ArrayLike) -> np.ndarray:
         """File weights (N, K + M) of shapes given as deltas (N, n, 2) from the rest shape, with
         their key weights (N, K); the correctives' part is not clipped to [0, 1]."""
         d = np.asarray(deltas, dtype=float).reshape(len(deltas), -1)
@@ -137,7 +139,8 @@ class PartBasisFit:
     options : MorphBasisOptions
     """
 
-    def __init__(self, rest, key_targets, cells, tolerance, options):
+    def __init__(self, rest: ArrayLike, key_targets: ArrayLike, cells: int, tolerance: float,
+                 options: MorphBasisOptions):
         self.rest = np.asarray(rest, dtype=float)
         self.key_targets = np.asarray(key_targets, dtype=float)
         self.tolerance = float(tolerance)
@@ -148,7 +151,7 @@ class PartBasisFit:
         self.residual = np.zeros((cells, 2 * n), dtype=np.float32)
         self.filled = 0
 
-    def add(self, row, shapes, key_weights):
+    def add(self, row: int, shapes: ArrayLike, key_weights: ArrayLike) -> None:
         """Cells `row` .. `row + len(shapes)`: their shapes (N, n, 2), turned back and relative to the
         anchor, and their key weights (N, K) (eq. 3's, zero for other poses' key views)."""
         N = len(shapes)
@@ -158,7 +161,7 @@ class PartBasisFit:
         self.residual[row:row + N] = D - C @ self.T
         self.filled += N
 
-    def finish(self):
+    def finish(self) -> PartBasis:
         """Fit the correctives and return the `PartBasis`."""
         if self.filled != len(self.residual):
             raise RuntimeError(f"morph_basis: {self.filled} of {len(self.residual)} cells were added")

@@ -6,10 +6,12 @@ Axes: yaw over [-180, 180) (wraps), pitch over [-90, 90], and roll over
 ``euler_to_matrix(yaw, pitch, roll)``.
 """
 from dataclasses import dataclass
+from typing import Optional
 
 import numpy as np
+from numpy.typing import ArrayLike
 
-from toon25d.core import euler_to_matrix, matrix_to_euler
+from toon25d.core import Model, euler_to_matrix, matrix_to_euler
 from toon25d.file_format.grid_axis import ArrayAxis
 
 ROLL_CHOICES = ("auto", "on", "off")
@@ -28,7 +30,7 @@ def _cells(step, roll):
 class GridOptionError(ValueError):
     """A grid option out of range: ``view_grid: <reason>``, with `reason` alone for a command's own message."""
 
-    def __init__(self, reason):
+    def __init__(self, reason: str):
         super().__init__(f"view_grid: {reason}")
         self.reason = reason
 
@@ -86,39 +88,42 @@ class ViewGrid:
     roll_mode: str  # "baked" or "inPlane"
 
     @property
-    def axes(self):
+    def axes(self) -> tuple[ArrayAxis, ArrayAxis, ArrayAxis]:
+        """(yaw, pitch, roll), in cell order."""
         return (self.yaw, self.pitch, self.roll)
 
     @property
-    def count(self):
+    def count(self) -> int:
+        """Cells in the grid (one pose's)."""
         return self.yaw.count * self.pitch.count * self.roll.count
 
-    def index(self, i_yaw, i_pitch, i_roll=0):
+    def index(self, i_yaw: ArrayLike, i_pitch: ArrayLike, i_roll: ArrayLike = 0) -> np.ndarray:
+        """The cell index of nodes on each axis (arrays broadcast together; yaw major, roll fastest)."""
         return (np.asarray(i_yaw) * self.pitch.count + np.asarray(i_pitch)) * self.roll.count + np.asarray(i_roll)
 
-    def angles(self):
+    def angles(self) -> np.ndarray:
         """(count, 3) array of every cell's (yaw, pitch, roll), in cell order."""
         Y, P, R = np.meshgrid(self.yaw.values, self.pitch.values, self.roll.values, indexing="ij")
         return np.column_stack([Y.ravel(), P.ravel(), R.ravel()])
 
-    def rotations(self):
+    def rotations(self) -> np.ndarray:
         """(count, 3, 3) array of every cell's view rotation, in cell order."""
         a = self.angles()
         return euler_to_matrix(a[:, 0], a[:, 1], a[:, 2])
 
-    def nearest_cell(self, R):
+    def nearest_cell(self, R: np.ndarray) -> np.ndarray:
         """Limited mode: the cell nearest a view rotation (3x3 or (N, 3, 3)); roll ignored in inPlane mode."""
         yaw, pitch, roll = matrix_to_euler(R)
         i_roll = self.roll.nearest(roll) if self.roll_mode == "baked" else 0
         return self.index(self.yaw.nearest(yaw), self.pitch.nearest(pitch), i_roll)
 
 
-def key_views_roll(model):
+def key_views_roll(model: Model) -> bool:
     """Whether any key view of any pose has a nonzero roll (beyond printed-digit noise)."""
     return any(abs(v.roll) > 1e-6 for pose in model.poses for v in pose.views)
 
 
-def view_grid(model, options=None):
+def view_grid(model: Model, options: Optional[GridOptions] = None) -> ViewGrid:
     """The grid for a model.
 
     Parameters

@@ -15,6 +15,7 @@ track; parts without correctives share the view weights' track), and an all-ones
 scale (every part that is never hidden).
 """
 from dataclasses import dataclass
+from typing import Optional
 
 import numpy as np
 import pygltflib
@@ -22,6 +23,7 @@ import pygltflib
 import toon25d
 from toon25d.file_format.srgb import srgb_to_linear
 
+from .bake import Bake
 from .gltf_buffer import BufferBuilder, unorm16
 from .grid_extension import CELL_DURATION, NAME as EXTENSION, grid_extension
 
@@ -80,7 +82,7 @@ def _vertex_colors(buf, colors):
     return buf.accessor(values, "VEC3" if opaque else "VEC4", target=pygltflib.ARRAY_BUFFER)
 
 
-def build_gltf(bake, options=None):
+def build_gltf(bake: Bake, options: Optional[GlbOptions] = None) -> pygltflib.GLTF2:
     """The glTF document of a bake (pygltflib, with its binary blob set).
 
     Parameters
@@ -166,7 +168,8 @@ def build_gltf(bake, options=None):
     for p, pose in enumerate(bake.poses):
         samplers, channels = [], []
 
-        def channel(output, node=None, path=None, pointer=None):
+        # This pose's lists bound as defaults: `channel` is called only in this iteration.
+        def channel(output, node=None, path=None, pointer=None, samplers=samplers, channels=channels):
             samplers.append(pygltflib.AnimationSampler(input=times, output=output, interpolation=pygltflib.ANIM_STEP))
             if pointer is None:
                 target = pygltflib.AnimationChannelTarget(node=node, path=path)
@@ -236,6 +239,6 @@ def _camera(gltf, bake, options):
     return len(gltf.nodes) - 1
 
 
-def glb_bytes(gltf):
+def glb_bytes(gltf: pygltflib.GLTF2) -> bytes:
     """The GLB file of a document: bytes, deterministic."""
     return b"".join(gltf.save_to_bytes())
