@@ -51,7 +51,7 @@ def in_child(fn):
         limit_memory()
         try:
             send.send(("ok", fn()))
-        except BaseException:  # the finding: anything escaping is a crash
+        except BaseException:  # noqa: BLE001  the finding: anything escaping is a crash
             send.send(("crash", traceback.format_exc()[-3000:]))
 
     process = context.Process(target=child, daemon=True)
@@ -352,7 +352,7 @@ def test_inherited_attributes_cost_nothing():
 def test_a_million_tags_are_refused_before_parsing(tmp_path):
     """Was: over 60 s (a million elements through svgelements); 64 MB of them took 2.1 GB to parse."""
     refused(tmp_path, svg(layer("front", BODY) + '<g id="#junk">' + "<g/>" * 1_000_000 + "</g>"),
-            f"1,000,0", f"the limit is {rs.MAX_TAGS:,}")
+            "1,000,0", f"the limit is {rs.MAX_TAGS:,}")
 
 
 def test_transforms_nested_past_the_limit_are_located(tmp_path):
