@@ -229,7 +229,7 @@ def read_glb(path):
         raise GlbFormatError(f"{path}: not a GLB file (no 'glTF' magic)")
     try:
         gltf = pygltflib.GLTF2.load_from_bytes(data)
-    except Exception as e:  # pygltflib raises assorted exceptions on corrupt input
+    except Exception as e:  # noqa: BLE001  pygltflib raises assorted exceptions on corrupt input
         raise GlbFormatError(f"{path}: cannot parse the GLB: {e}") from None
     ext = (gltf.extensions or {}).get(EXTENSION)
     if ext is None:
@@ -237,7 +237,10 @@ def read_glb(path):
     if int(ext.get("version", 0)) != VERSION:
         raise GlbFormatError(f"{path}: {EXTENSION} version {ext.get('version')!r}; this reader knows version {VERSION}")
     blob = gltf.binary_blob() or b""
-    read = lambda i: read_accessor(gltf, blob, i)
+
+    def read(i):
+        return read_accessor(gltf, blob, i)
+
     N = int(ext["cellCount"])
 
     parts = []
@@ -277,7 +280,8 @@ def read_glb(path):
                 raise GlbFormatError(f"animations[{pinfo['animation']}].samplers[{ch.sampler}]: expected STEP")
             times = read(sampler.input)[:, 0]
             if len(times) != N + 1:
-                raise GlbFormatError(f"animations[{pinfo['animation']}].samplers[{ch.sampler}]: {len(times)} keys, expected cellCount + 1 = {N + 1}")
+                raise GlbFormatError(f"animations[{pinfo['animation']}].samplers[{ch.sampler}]: {len(times)} keys, "
+                                     f"expected cellCount + 1 = {N + 1}")
             out = read(sampler.output)
             target = ch.target
             if target.path == "pointer":

@@ -98,7 +98,8 @@ def test_cells_match_the_exact_solver(files, name):
             np.testing.assert_allclose(linear_to_srgb(lin), sol.colors[:, i], atol=2e-5)
         for i, part in enumerate(f.parts):
             if i not in d.pointer_colors:  # a fixed color: the material's factor is the color everywhere
-                np.testing.assert_allclose(np.broadcast_to(linear_to_srgb(part.base_color), sol.colors[:, i].shape), sol.colors[:, i], atol=2e-5)
+                np.testing.assert_allclose(np.broadcast_to(linear_to_srgb(part.base_color), sol.colors[:, i].shape),
+                                           sol.colors[:, i], atol=2e-5)
         # View weights table: eq. (3) of this pose's key views.
         np.testing.assert_allclose(d.view_weights, sol.weights[:, offsets[pi]:offsets[pi + 1]], atol=1e-6)
         # Vertices: rest + weighted targets, rotated and placed, against the solver's shapes.

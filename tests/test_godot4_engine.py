@@ -32,7 +32,7 @@ import godot4_web as gw
 from preview_browser import Browser, Missing
 from client_cells import client_model
 from sample_files import sample_glb, split_glb
-from test_godot_engine import (ANGLE_ATOL, FIXED_ANGLES, NAMED_PLACEMENTS, NODE_ATOL, NODE_ROLL_ATOL, REFINED,
+from test_godot_engine import (FIXED_ANGLES, NAMED_PLACEMENTS, NODE_ATOL, NODE_ROLL_ATOL, REFINED,
                                REFINED_ANGLES, SAMPLES, _compare_view, export_refined, random_rotations, wrap_deg)
 from toon25d.file_format.angles import matrix_angles
 from toon25d.runtime.frame_update import Player
@@ -104,7 +104,7 @@ def hostile_files(data):
 def job4(exported4, characters4):
     rng = np.random.default_rng(SEED)
     files = []
-    for name, path in exported4.items():
+    for name, _path in exported4.items():
         if name in TOO_BIG_FOR_THE_WEB_BUILD:
             continue
         c = characters4[name]

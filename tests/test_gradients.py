@@ -17,7 +17,6 @@ from toon25d.authoring.svg_gradients import FOCUS_INSIDE, GradientError, parse_t
 from toon25d.core import parse_model
 from toon25d.exporter import ValidatorUnavailable, export_model, validate_glb
 from toon25d.runtime import Offscreen, Player, load_character
-from toon25d.file_format.srgb import srgb_to_linear
 
 DATA = Path(__file__).resolve().parent / "data"
 BELLY = DATA / "gradient_belly.svg"

@@ -20,7 +20,8 @@ def test_a_refined_axis_keeps_the_coarse_nodes_and_snaps_to_them_only():
     assert yaw.as_json()["values"][:1] == [-180.0] and 42.5 in yaw.as_json()["values"]
     v = yaw.values
     # Limited mode: the nearest multiple of 10 (ties up, like the runtimes' floor(f + 0.5)), never an extra node.
-    for angle, expect in ((42.5, 40.0), (44.9, 40.0), (45.0, 50.0), (-45.0, -40.0), (45.1, 50.0), (176.0, 180.0 - 360.0), (-184.0, -180.0)):
+    for angle, expect in ((42.5, 40.0), (44.9, 40.0), (45.0, 50.0), (-45.0, -40.0), (45.1, 50.0), (176.0, 180.0 - 360.0),
+                          (-184.0, -180.0)):
         assert v[yaw.nearest(angle)] == expect, angle
     # Smooth mode: linear inside each interval, weight 1 on a node, the last interval wraps to start + 360.
     i0, i1, t = yaw.neighbours(np.array([38.75, 42.5, 177.5, -180.0]))

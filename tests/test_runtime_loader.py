@@ -103,13 +103,16 @@ def corpus(good):
     pos = doc["meshes"][0]["primitives"][0]["attributes"]["POSITION"]
     bv = doc["accessors"][pos]["bufferView"]
     json_case("accessor byteOffset past its buffer view",
-              lambda d: d["accessors"][pos].update(byteOffset=10**6), f"accessors[{pos}].byteOffset: 1000000 is past the end of bufferView {bv}")
+              lambda d: d["accessors"][pos].update(byteOffset=10**6),
+              f"accessors[{pos}].byteOffset: 1000000 is past the end of bufferView {bv}")
     json_case("accessor runs past its buffer view",
               lambda d: d["accessors"][pos].update(count=d["accessors"][pos]["count"] + 1), f"accessors[{pos}]")
     json_case("absurd accessor count", lambda d: d["accessors"][pos].update(count=10**12), f"accessors[{pos}].count")
     json_case("negative count", lambda d: d["accessors"][pos].update(count=-3), f"accessors[{pos}].count")
-    json_case("count is a string", lambda d: d["accessors"][pos].update(count="12"), f"accessors[{pos}].count: expected an integer")
-    json_case("wrong component type", lambda d: d["accessors"][pos].update(componentType=5123), f"accessors[{pos}]: componentType")
+    json_case("count is a string", lambda d: d["accessors"][pos].update(count="12"),
+              f"accessors[{pos}].count: expected an integer")
+    json_case("wrong component type", lambda d: d["accessors"][pos].update(componentType=5123),
+              f"accessors[{pos}]: componentType")
     json_case("unknown component type", lambda d: d["accessors"][pos].update(componentType=1), f"accessors[{pos}]: componentType")
     json_case("wrong type", lambda d: d["accessors"][pos].update(type="VEC2"), f"accessors[{pos}]: type VEC2")
     json_case("sparse accessor", lambda d: d["accessors"][pos].update(sparse={"count": 1}), f"accessors[{pos}]: sparse")
@@ -136,7 +139,8 @@ def corpus(good):
                 "//example.com/x.bin", "file:///etc/passwd", "/etc/passwd", "C:/x.bin", "%2e%2e/x.bin"):
         json_case(f"external uri {uri}", external(uri), f"buffers[{n}].uri: refusing")
     json_case("missing external file", external("missing.bin"), f"buffers[{n}].uri: cannot read")
-    json_case("bad data URI", external("data:application/octet-stream;base64,@@@@"), f"buffers[{n}].uri: data URI is not valid base64")
+    json_case("bad data URI", external("data:application/octet-stream;base64,@@@@"),
+              f"buffers[{n}].uri: data URI is not valid base64")
 
     # The glTF and the extension.
     json_case("glTF 3", lambda d: d["asset"].update(version="3.0"), "asset.version")
@@ -153,7 +157,8 @@ def corpus(good):
     json_case("yaw axis that does not wrap", lambda d: d["extensions"][EXT]["axes"]["yaw"].update(wrap=False),
               f"extensions.{EXT}.axes.yaw.wrap")
     json_case("unknown roll mode", lambda d: d["extensions"][EXT].update(rollMode="spin"), f"extensions.{EXT}.rollMode")
-    json_case("parts not a list", lambda d: d["extensions"][EXT].update(parts={"a": 1}), f"extensions.{EXT}.parts: expected a list")
+    json_case("parts not a list", lambda d: d["extensions"][EXT].update(parts={"a": 1}),
+              f"extensions.{EXT}.parts: expected a list")
     # Every field of the extension against its schema (exporter/TOON25D_view_grid.schema.json), and
     # against the rest of the file.
     X = f"extensions.{EXT}"
