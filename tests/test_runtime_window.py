@@ -282,7 +282,7 @@ def test_source_watcher_polls_debounces_and_reports(tmp_path):
 
     from toon25d.source_watcher import SourceWatcher
     from toon25d.open_character import open_character as load_file
-    from toon25d.cli.errors import UserError
+    from toon25d.errors import InputError
     from toon25d.runtime import Character
 
     path = tmp_path / "chick.toon.json"
@@ -362,7 +362,7 @@ def test_source_watcher_polls_debounces_and_reports(tmp_path):
     assert later(0.3) == "chick.toon.json: unexpected KeyError while loading: 'oops'"
 
     # The first load raises: the viewer does not open on a bad file.
-    with pytest.raises(UserError, match="invalid JSON"):
+    with pytest.raises(InputError, match="invalid JSON"):
         save(path, "{")
         SourceWatcher(str(path)).load_now()
 
