@@ -12,7 +12,7 @@ import traceback
 import numpy as np
 
 from toon25d.core import matrix_to_euler
-from toon25d.runtime import RenderError
+from toon25d.runtime.pyglet_window import create_window, run_app
 
 from .edit_canvas import EditCanvas
 from .editor_controls import HELP, SHORT_HELP
@@ -53,35 +53,19 @@ def open_editor(controls, size=(900, 800), title="toon25d edit", trace=None, scr
     -------
     frames : int
     """
-    import pyglet  # (lazy, as the GL imports below: the package imports without a display)
-
-    pyglet.options["debug_gl"] = False
     window = EditorWindow(controls, size, title, trace, screenshot_dir, max_frames, samples, autosave)
-    pyglet.app.run(1.0 / max_fps if max_fps and max_fps > 0 else 0)
+    run_app(max_fps)
     return window.frames
 
 
 class EditorWindow:
     def __init__(self, controls, size, title, trace, screenshot_dir, max_frames, samples, autosave):
-        import moderngl  # (lazy: see open_editor)
-        import pyglet
+        import moderngl  # noqa: PLC0415  optional GL (toon25d[runtime]): the package imports without it
+        import pyglet  # noqa: PLC0415  needs a display: the package imports without one
 
         self.pyglet = pyglet
         self.controls = controls
-        window = None
-        base = dict(double_buffer=True, major_version=3, minor_version=3, forward_compatible=True)
-        configs = ([pyglet.gl.Config(sample_buffers=1, samples=samples, **base)] if samples > 1 else [])
-        configs.append(pyglet.gl.Config(**base))
-        for config in configs:
-            try:
-                window = pyglet.window.Window(int(size[0]), int(size[1]), caption=title, resizable=True,
-                                              config=config, vsync=False)
-                break
-            except (pyglet.window.NoSuchConfigException, pyglet.gl.ContextException):
-                continue
-        if window is None:
-            raise RenderError("the display offers no OpenGL 3.3 core context")
-        self.window = window
+        self.window = window = create_window(size, title, samples)
         self.ctx = moderngl.create_context()
         self.canvas = EditCanvas(self.ctx)
         self.trace = open(trace, "a", encoding="utf-8") if trace else None

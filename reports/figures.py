@@ -59,7 +59,7 @@ def save_figure(fig: Figure, out_dir: str | Path, name: str) -> str:
 
 
 @dataclass(frozen=True)
-class Frame:
+class PanelSquare:
     """The square of model space a panel shows."""
 
     center: tuple
@@ -71,17 +71,17 @@ class Frame:
         return (cx - self.half, cx + self.half, cy - self.half, cy + self.half)
 
 
-def frame_for(shape_sets: Iterable[Sequence[np.ndarray]], margin: float = 0.07) -> Frame:
-    """One frame that holds every shape of every view given: iterable of lists of (n, 2) arrays."""
+def frame_for(shape_sets: Iterable[Sequence[np.ndarray]], margin: float = 0.07) -> PanelSquare:
+    """One square that holds every shape of every view given: iterable of lists of (n, 2) arrays."""
     pts = np.concatenate([s for shapes in shape_sets for s in shapes])
     lo, hi = pts.min(axis=0), pts.max(axis=0)
     half = 0.5 * float((hi - lo).max()) / (1.0 - 2 * margin)
     mid = 0.5 * (lo + hi)
-    return Frame((float(mid[0]), float(mid[1])), max(half, 1e-9))
+    return PanelSquare((float(mid[0]), float(mid[1])), max(half, 1e-9))
 
 
 def draw_character(ax: Axes, model: Model, shapes: Sequence[np.ndarray], colors: np.ndarray, depths: np.ndarray,
-                   frame: Frame, settings: PaperSettings, title: Optional[str] = None) -> None:
+                   frame: PanelSquare, settings: PaperSettings, title: Optional[str] = None) -> None:
     """Rasterize one view of a model into a matplotlib axes, in model coordinates."""
     px = settings.panel
     image = rasterize_view([p.triangles for p in model.parts], shapes, colors, depths, size=px,

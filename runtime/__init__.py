@@ -31,3 +31,9 @@ from .load import load_bytes, load_character
 from .offscreen import Offscreen
 from .renderer import Renderer
 from .view_camera import ViewCamera
+
+__all__ = [
+    "NAMED_VIEWS", "Camera", "Character", "Frame", "ImageRenderer", "KeyViewRecord", "LoadError", "MODES", "Offscreen",
+    "PartMesh", "Player", "PoseTables", "RenderError", "RenderOptions", "Renderer", "ViewCamera", "canonical_angles",
+    "euler_to_matrix", "headless_context", "load_bytes", "load_character", "matrix_angles",
+]

@@ -25,16 +25,22 @@ Only a hard kill (SIGKILL, a crash, a power cut) can leave one behind, never a p
 not a running process (or that has not been modified for a day, the pid being then someone else's).
 Where a lock cannot be taken at all (no ``fcntl``, a filesystem without locks) it removes nothing.
 """
+from __future__ import annotations
+
 import os
 import re
 import signal
 import stat
 import time
+from typing import TYPE_CHECKING, BinaryIO, Callable, Optional, Sequence, Union
 
 try:
     import fcntl
 except ImportError:  # Windows: writes stay atomic; stale temporary files are left alone
     fcntl = None
+
+if TYPE_CHECKING:  # PIL is the caller's: the writer itself needs none
+    from PIL import Image
 
 _HELD_SIGNALS = {signal.SIGINT, signal.SIGTERM} if hasattr(signal, "pthread_sigmask") else None
 
@@ -56,7 +62,7 @@ class WriteError(OSError):
         The message without the prefix, for a command that names the operation itself.
     """
 
-    def __init__(self, reason, operation=None):
+    def __init__(self, reason: str, operation: Optional[str] = None) -> None:
         super().__init__(reason if operation is None else f"{operation}: {reason}")
         self.operation, self.reason = operation, reason
 
@@ -64,7 +70,8 @@ class WriteError(OSError):
         return self.reason if self.operation is None else f"{self.operation}: {self.reason}"
 
 
-def write_atomic(path, data, chunk=1 << 20, progress=None):
+def write_atomic(path: Union[str, os.PathLike], data: Union[bytes, bytearray, memoryview, Callable[[BinaryIO], object]],
+                 chunk: int = 1 << 20, progress: Optional[Callable[[int], object]] = None) -> None:
     """Write `data` to `path` atomically.
 
     Parameters
@@ -182,7 +189,7 @@ def _release_signals(previous):
         signal.pthread_sigmask(signal.SIG_SETMASK, previous)
 
 
-def remove_stale_temporaries(folder):
+def remove_stale_temporaries(folder: Union[str, os.PathLike]) -> list[str]:
     """Remove the temporary files that hard-killed writes left in `folder` (see the module's
     docstring for exactly which); returns their paths, sorted. Never raises for a file."""
     if fcntl is None:
@@ -239,12 +246,12 @@ def _running(pid):
     return True
 
 
-def save_png(image, path):
+def save_png(image: Image.Image, path: Union[str, os.PathLike]) -> None:
     """One PIL image as a PNG, atomically."""
     write_atomic(path, lambda f: image.save(f, format="PNG"))
 
 
-def save_gif(images, path, fps=24.0):
+def save_gif(images: Sequence[Image.Image], path: Union[str, os.PathLike], fps: float = 24.0) -> None:
     """PIL images as a looping animated GIF (Pillow's adaptive palette per frame), atomically."""
     frames = [im.convert("RGB") for im in images]
     duration = max(20, int(round(1000.0 / fps)))
@@ -252,7 +259,7 @@ def save_gif(images, path, fps=24.0):
                                                 duration=duration, loop=0, optimize=True, disposal=1))
 
 
-def save_png_sequence(images, pattern):
+def save_png_sequence(images: Sequence[Image.Image], pattern: str) -> list[str]:
     """PIL images as numbered PNGs: `pattern` has one ``%d``-style field (``turn_%03d.png``).
 
     Returns

@@ -11,17 +11,20 @@ the GPU; the clock covers both. `interleaved_rates` alternates short bursts of
 the contenders, so that a shared machine's changing load hits all of them.
 """
 import time
+from typing import Callable, Sequence
 
 import numpy as np
 
 from toon25d.file_format import part_table as pt
 
+from .frame_update import Frame, Player
 from .gpu_layout import static_vertices
+from .offscreen import Offscreen
 from .renderer import OPAQUE_ALPHA
 from .shaders import source
 
 
-def turntable_views(n=72, pitch=15.0):
+def turntable_views(n: int = 72, pitch: float = 15.0) -> list[tuple[float, float, float]]:
     """n views of a turntable: yaw over a full turn, a little pitch (between grid cells: smooth
     mode blends 4 of them)."""
     return [(-177.5 + 360.0 * k / n, pitch, 0.0) for k in range(n)]
@@ -37,7 +40,8 @@ def _burst(step, finish, frames, start):
     return time.perf_counter() - t0
 
 
-def interleaved_rates(steps, finish, frames=60, bursts=12, warmup=10):
+def interleaved_rates(steps: dict[str, Callable[[int], object]], finish: Callable[[], object], frames: int = 60,
+                      bursts: int = 12, warmup: int = 10) -> dict[str, dict]:
     """Frames per second of several frame functions, measured in alternating bursts.
 
     On a shared machine the load changes from second to second; alternating
@@ -69,12 +73,13 @@ def interleaved_rates(steps, finish, frames=60, bursts=12, warmup=10):
     return {name: {"best": max(r), "median": float(np.median(r)), "rates": r} for name, r in rates.items()}
 
 
-def paired_ratio(rates, a, b):
+def paired_ratio(rates: dict[str, dict], a: str, b: str) -> float:
     """Median over bursts of rate a / rate b, each pair measured back to back (robust to load drift)."""
     return float(np.median(np.array(rates[a]["rates"]) / np.array(rates[b]["rates"])))
 
 
-def player_step(offscreen, player, views, mode="smooth"):
+def player_step(offscreen: Offscreen, player: Player, views: Sequence[tuple[float, float, float]],
+                mode: str = "smooth") -> Callable[[int], None]:
     """A frame function: update to view ``k % len(views)`` and draw (no readback)."""
     bg = (1.0, 1.0, 1.0, 1.0)
 
@@ -95,8 +100,8 @@ class StaticDrawer:
     computed or uploaded per frame.
     """
 
-    def __init__(self, offscreen, frames):
-        import moderngl
+    def __init__(self, offscreen: Offscreen, frames: Sequence[Frame]) -> None:
+        import moderngl  # noqa: PLC0415  moderngl is optional (toon25d[runtime]): the package imports without it
 
         self.moderngl = moderngl
         ctx = offscreen.ctx
@@ -128,7 +133,7 @@ class StaticDrawer:
         vao = ctx.vertex_array(self.program, [(vbo, "3f 4f", "a_position", "a_color")], ibo, index_element_size=4)
         return vao, vbo, ibo, len(idx_o), len(idx_t), off.camera.mvp_bytes(frame.root_roll)
 
-    def draw(self, k=0, background=(1.0, 1.0, 1.0, 1.0)):
+    def draw(self, k: int = 0, background: Sequence[float] = (1.0, 1.0, 1.0, 1.0)) -> None:
         mgl, ctx, fbo = self.moderngl, self.ctx, self.offscreen.fbo
         vao, _, _, n_o, n_t, mvp = self.items[k % len(self.items)]
         fbo.use()
@@ -148,14 +153,14 @@ class StaticDrawer:
             vao.render(mgl.TRIANGLES, vertices=n_t, first=n_o)
             fbo.depth_mask = True
 
-    def release(self):
+    def release(self) -> None:
         for vao, vbo, ibo, *_ in self.items:
             for obj in (vao, vbo, ibo):
                 obj.release()
         self.program.release()
 
 
-def update_cost(player, n=20000, mode="smooth"):
+def update_cost(player: Player, n: int = 20000, mode: str = "smooth") -> float:
     """Microseconds per `Player.update` (views spread over the sphere, a pose time moving)."""
     rng = np.random.default_rng(0)
     views = [tuple(v) for v in rng.uniform([-180, -90, -180], [180, 90, 180], (256, 3))]

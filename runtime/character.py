@@ -8,8 +8,6 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from toon25d.file_format.key_view import KeyViewRecord
-
 from .view_cells import GridAxes
 
 
@@ -50,10 +48,6 @@ class PartMesh:
     base_weights: np.ndarray = field(default_factory=lambda: np.zeros(0))
     info: dict = field(default_factory=dict)
     vertex_colors: np.ndarray = None
-
-
-# The loader's name for a key view (runtime/load.py imports it from here).
-KeyView = KeyViewRecord
 
 
 @dataclass(frozen=True)
@@ -176,13 +170,13 @@ class Character:
     extensions_required: list = field(default_factory=list)
 
     @property
-    def part_count(self):
+    def part_count(self) -> int:
         return len(self.parts)
 
     @property
-    def triangle_count(self):
+    def triangle_count(self) -> int:
         return sum(len(p.triangles) for p in self.parts)
 
     @property
-    def vertex_count(self):
+    def vertex_count(self) -> int:
         return sum(len(p.rest) for p in self.parts)

@@ -10,6 +10,7 @@ table rows into a preallocated buffer. No solver, no allocation beyond a few
 small Python objects.
 """
 import math
+from typing import Optional
 
 import numpy as np
 
@@ -17,6 +18,8 @@ from toon25d.file_format import part_table as pt
 from toon25d.file_format.angles import canonical_angles, matrix_angles
 from toon25d.file_format.pose_timeline import pose_shares
 from toon25d.file_format.srgb import srgb_to_linear
+
+from .character import Character
 
 MODES = ("smooth", "limited")
 
@@ -46,54 +49,56 @@ class Frame:
 
     __slots__ = ("yaw", "pitch", "roll", "root_roll", "mode", "time", "cells", "poses", "values", "_player")
 
-    def __init__(self, player, yaw, pitch, roll, root_roll, mode, time, cells, poses, values):
+    def __init__(self, player: "Player", yaw: float, pitch: float, roll: float, root_roll: float, mode: str,
+                 time: float, cells: list[tuple[int, float]], poses: list[tuple[int, float]],
+                 values: np.ndarray) -> None:
         self._player = player
         self.yaw, self.pitch, self.roll, self.root_roll = yaw, pitch, roll, root_roll
         self.mode, self.time, self.cells, self.poses, self.values = mode, time, cells, poses, values
 
-    def copy(self):
+    def copy(self) -> "Frame":
         """A frame that keeps its values (not overwritten by the next update)."""
         return Frame(self._player, self.yaw, self.pitch, self.roll, self.root_roll, self.mode, self.time,
                      list(self.cells), list(self.poses), self.values.copy())
 
     # The engine-facing values (file-format.md section 3), decoded from `values`.
     @property
-    def translation(self):
+    def translation(self) -> np.ndarray:
         """(P, 3): node translations (anchor x, y; layer z)."""
         return self.values[:, pt.X:pt.Z + 1].astype(float)
 
     @property
-    def part_roll(self):
+    def part_roll(self) -> np.ndarray:
         """(P,): node rotations about +Z, degrees (the blend on the circle)."""
         return np.degrees(np.arctan2(self.values[:, pt.SIN], self.values[:, pt.COS]).astype(float))
 
     @property
-    def weights(self):
+    def weights(self) -> np.ndarray:
         """(P, T): morph weights (zero past each part's own targets)."""
         return self.values[:, pt.W0:pt.W0 + self._player.character.max_targets].astype(float)
 
     @property
-    def color_srgb(self):
+    def color_srgb(self) -> np.ndarray:
         """(P, 4): blended sRGB color, straight alpha (alpha 0 where hidden)."""
         return self.values[:, pt.R:pt.A + 1].astype(float)
 
     @property
-    def color_linear(self):
+    def color_linear(self) -> np.ndarray:
         """(P, 4): the material colors (baseColorFactor), linear RGB, straight alpha."""
         return srgb_to_linear(self.color_srgb)
 
     @property
-    def visible(self):
+    def visible(self) -> np.ndarray:
         """(P,) bool: blended alpha over the file's hiddenAlpha."""
         return self.values[:, pt.A] > self._player.character.hidden_alpha
 
-    def draw_order(self):
+    def draw_order(self) -> np.ndarray:
         """Indices of the visible parts, farthest first (ties: source order, later on top)."""
         z = self.values[:, pt.Z]
         order = np.argsort(z, kind="stable")
         return order[self.visible[order]]
 
-    def placed(self, i):
+    def placed(self, i: int) -> np.ndarray:
         """(n_i, 2): part i's vertices in the root node's frame (before the root's in-plane roll).
 
         ``anchor + Rz(roll) @ (rest + sum_t w_t target_t)``: what the vertex
@@ -107,7 +112,7 @@ class Frame:
         c, s = v[pt.COS] / n, v[pt.SIN] / n
         return np.column_stack([c * shape[:, 0] - s * shape[:, 1] + v[pt.X], s * shape[:, 0] + c * shape[:, 1] + v[pt.Y]])
 
-    def placed_in_view(self, i):
+    def placed_in_view(self, i: int) -> np.ndarray:
         """(n_i, 2): part i's vertices with the root's in-plane roll applied (scene units)."""
         p = self.placed(i)
         if self.root_roll == 0.0:
@@ -127,7 +132,7 @@ class Player:
 
     MAX_ROWS = 16  # 8 cells (baked roll) x 2 poses
 
-    def __init__(self, character):
+    def __init__(self, character: Character) -> None:
         self.character = character
         self.grid = character.grid
         self.table = pt.pack_tables(character)
@@ -141,7 +146,7 @@ class Player:
         self._out = np.zeros(P * F, dtype=self.table.dtype)
         self.values = self._out.reshape(P, F)
 
-    def update(self, yaw, pitch, roll, time=0.0, mode="smooth"):
+    def update(self, yaw: float, pitch: float, roll: float, time: float = 0.0, mode: str = "smooth") -> Frame:
         """The part values for a view.
 
         Parameters
@@ -158,7 +163,7 @@ class Player:
         """
         return self._update(*canonical_angles(yaw, pitch, roll), time, mode)
 
-    def update_matrix(self, R, time=0.0, mode="smooth"):
+    def update_matrix(self, R: np.ndarray, time: float = 0.0, mode: str = "smooth") -> Frame:
         """Like `update`, from a (3, 3) rotation (character to camera)."""
         return self._update(*matrix_angles(R), time, mode)
 
@@ -196,7 +201,7 @@ class Player:
             np.dot(w[:n], g, out=self._out)
         return Frame(self, yaw, pitch, roll, root_roll, mode, time, cells, poses, self.values)
 
-    def view_weights(self, frame):
+    def view_weights(self, frame: Frame) -> list[tuple[str, float]]:
         """The eq. 3 view weights at a frame (the file's table, blended like the rest).
 
         Returns
@@ -214,7 +219,7 @@ class Player:
             out += [(self.character.key_views[j].name, float(u * wj)) for j, wj in zip(pose.key_views, w)]
         return out
 
-    def nearest_key_view(self, frame):
+    def nearest_key_view(self, frame: Frame) -> Optional[str]:
         """Name of the key view with the largest weight at a frame (None without key views)."""
         w = self.view_weights(frame)
         return max(w, key=lambda nw: nw[1])[0] if w else None

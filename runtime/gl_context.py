@@ -1,4 +1,10 @@
 """gl_context: the headless OpenGL context (EGL), with one clear error when there is none."""
+from __future__ import annotations
+
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:
+    import moderngl
 
 
 class RenderError(RuntimeError):
@@ -8,7 +14,7 @@ class RenderError(RuntimeError):
 REQUIRED = 430  # glMultiDrawElementsIndirect is core in 4.3
 
 
-def headless_context():
+def headless_context() -> moderngl.Context:
     """A standalone moderngl context through EGL (Mesa llvmpipe works).
 
     Raises
@@ -17,7 +23,7 @@ def headless_context():
         No EGL, no moderngl, or OpenGL older than 4.3.
     """
     try:
-        import moderngl
+        import moderngl  # noqa: PLC0415  optional (toon25d[runtime]): its absence is the RenderError below
     except ImportError as e:
         raise RenderError(f"moderngl is not installed ({e}); pip install 'toon25d[runtime]'") from None
     try:
@@ -29,7 +35,7 @@ def headless_context():
     return ctx
 
 
-def check_version(ctx):
+def check_version(ctx: moderngl.Context) -> None:
     if ctx.version_code < REQUIRED and "GL_ARB_multi_draw_indirect" not in ctx.extensions:
         raise RenderError(f"OpenGL {ctx.version_code / 100:.1f} ({ctx.info.get('GL_RENDERER')}) is too old: "
                           f"the player needs 4.3 or GL_ARB_multi_draw_indirect")

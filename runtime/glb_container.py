@@ -11,6 +11,7 @@ import json
 import os
 import stat
 import struct
+from typing import Optional, Union
 
 from .errors import LoadError
 
@@ -38,7 +39,7 @@ def _what(mode):
     return "not a regular file"
 
 
-def read_regular(path, limit, length=None, follow=True):
+def read_regular(path: str, limit: int, length: Optional[int] = None, follow: bool = True) -> bytes:
     """The bytes of a regular file, never blocking on or reading anything else.
 
     The path is stat'ed before it is opened (a FIFO would block the open, a
@@ -98,7 +99,7 @@ def _reject_constant(name):
     raise ValueError(f"{name} is not valid JSON")
 
 
-def parse_json(data, where="JSON chunk"):
+def parse_json(data: bytes, where: str = "JSON chunk") -> dict:
     """The glTF JSON object from bytes.
 
     Parameters
@@ -136,7 +137,7 @@ def parse_json(data, where="JSON chunk"):
     return doc
 
 
-def parse_glb(data):
+def parse_glb(data: Union[bytes, memoryview]) -> tuple[dict, Optional[memoryview]]:
     """Split a GLB into its JSON document and BIN chunk.
 
     Parameters

@@ -13,10 +13,13 @@ import binascii
 import os
 import re
 import urllib.parse
+from typing import Optional, Sequence
 
 import numpy as np
+from numpy.typing import DTypeLike
 
 from .glb_container import NotARegularFile, read_regular
+from .json_at import At
 
 COMPONENTS = {  # componentType: (numpy dtype, bytes, name)
     5120: (np.int8, 1, "BYTE"),
@@ -50,7 +53,7 @@ class GltfData:
         external file.
     """
 
-    def __init__(self, doc, bin_chunk=None, base_dir=None):
+    def __init__(self, doc: At, bin_chunk: Optional[memoryview] = None, base_dir: Optional[str] = None) -> None:
         self.doc = doc
         self.bin_chunk = bin_chunk
         self.base_dir = base_dir
@@ -58,7 +61,7 @@ class GltfData:
         self.elements_read = 0
 
     # ---- buffers ----------------------------------------------------------
-    def buffer(self, index):
+    def buffer(self, index: int) -> memoryview:
         """Bytes of buffer `index`, exactly ``byteLength`` long."""
         if index in self._buffers:
             return self._buffers[index]
@@ -120,7 +123,7 @@ class GltfData:
             raise uri_at.error(f"cannot read {uri!r}: {e.strerror or e}", "unreadable-file") from None
 
     # ---- buffer views -----------------------------------------------------
-    def buffer_view(self, index):
+    def buffer_view(self, index: int) -> tuple[memoryview, Optional[int]]:
         """(bytes, byteStride or None) of buffer view `index`, checked against its buffer."""
         bv = self.doc.key("bufferViews").item(index, "bufferView")
         buffer_index = bv.key("buffer").as_int(lo=0)
@@ -138,7 +141,7 @@ class GltfData:
         return data[offset:offset + length], stride
 
     # ---- accessors --------------------------------------------------------
-    def check_room(self, elements, at, what):
+    def check_room(self, elements: int, at: At, what: str) -> None:
         """Refuse, before a caller allocates for them, `elements` components more than the file may still read.
 
         Parameters
@@ -160,11 +163,12 @@ class GltfData:
             raise at.error(f"{what} is {elements} components to read, over the {left} that the player still "
                            f"reads from this file (it reads {MAX_TOTAL_ELEMENTS} in all)", "over-limit")
 
-    def accessor_at(self, index):
+    def accessor_at(self, index: int) -> At:
         return self.doc.key("accessors").item(index, "accessor")
 
-    def accessor(self, index, types, components=(FLOAT,), count=None, used_as="", allow_normalized=False,
-                 dtype=np.float64, max_count=None):
+    def accessor(self, index: int, types: Sequence[str], components: Sequence[int] = (FLOAT,),
+                 count: Optional[int] = None, used_as: str = "", allow_normalized: bool = False,
+                 dtype: DTypeLike = np.float64, max_count: Optional[int] = None) -> np.ndarray:
         """Read accessor `index` as an array, checking it fits its use.
 
         Parameters

@@ -17,6 +17,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .character import Character
+from .frame_update import Frame
+
 DELTA_WIDTH = 2048
 VERTEX_DTYPE = np.dtype([("rest", "<f4", 2), ("info", "<i4", 4)])
 
@@ -47,7 +50,7 @@ class GpuMeshes:
     commands: np.ndarray
 
 
-def pack_meshes(character):
+def pack_meshes(character: Character) -> GpuMeshes:
     """One vertex buffer, one index buffer and one delta texture for all parts.
 
     Parameters
@@ -96,7 +99,7 @@ def pack_meshes(character):
 COLOR_DTYPE = np.dtype([("color", "<f4", 4), ("plain", "<i4")])
 
 
-def pack_vertex_colors(character):
+def pack_vertex_colors(character: Character) -> np.ndarray:
     """Every vertex's color, in `pack_meshes`' vertex order: a second vertex buffer (20 bytes a vertex).
 
     Parameters
@@ -124,7 +127,7 @@ def pack_vertex_colors(character):
     return out
 
 
-def translucent_vertex_colors(character):
+def translucent_vertex_colors(character: Character) -> np.ndarray:
     """(P,) bool: parts whose vertex colors have an alpha under 1 (drawn with the translucent parts)."""
     return np.array([p.vertex_colors is not None and bool(np.any(p.vertex_colors[:, 3] < OPAQUE_VERTEX_ALPHA))
                      for p in character.parts], dtype=bool)
@@ -134,7 +137,7 @@ def translucent_vertex_colors(character):
 OPAQUE_VERTEX_ALPHA = 1.0 - 0.5 / 255
 
 
-def static_vertices(frame, character):
+def static_vertices(frame: Frame, character: Character) -> np.ndarray:
     """(V, 3) float32: every vertex placed (x, y in the root frame, layer z) at one frame, on the CPU.
 
     The static baseline of the benchmark draws these with no morphing and no

@@ -1,7 +1,11 @@
 """images: still renders and turntables of a character, offscreen (what `toon25d render` calls)."""
 from dataclasses import dataclass
+from typing import Optional
 
-from .frame_update import MODES, Player
+from PIL import Image
+
+from .character import Character
+from .frame_update import MODES, Frame, Player
 from .offscreen import Offscreen
 from .view_camera import ViewCamera, fit_frame
 
@@ -47,17 +51,17 @@ class ImageRenderer:
     options : RenderOptions
     """
 
-    def __init__(self, character, options=RenderOptions()):
+    def __init__(self, character: Character, options: RenderOptions = RenderOptions()) -> None:
         self.character = character
         self.options = options
         self.player = Player(character)
         self.offscreen = Offscreen(character, options.size, options.samples)
         self.camera = ViewCamera(character, options.size, zoom=options.zoom)
 
-    def frame(self, yaw, pitch, roll, time=0.0):
+    def frame(self, yaw: float, pitch: float, roll: float, time: float = 0.0) -> Frame:
         return self.player.update(yaw, pitch, roll, time, self.options.mode)
 
-    def render(self, yaw, pitch, roll, time=0.0):
+    def render(self, yaw: float, pitch: float, roll: float, time: float = 0.0) -> Image.Image:
         """One view as a PIL image (RGB over an opaque background, else RGBA)."""
         f = self.frame(yaw, pitch, roll, time)
         o = self.options
@@ -67,7 +71,8 @@ class ImageRenderer:
         self.offscreen.set_camera(camera)
         return self.offscreen.image(f, o.background)
 
-    def turntable(self, frames=36, pitch=0.0, roll=0.0, start_yaw=0.0, time=0.0, fps=None):
+    def turntable(self, frames: int = 36, pitch: float = 0.0, roll: float = 0.0, start_yaw: float = 0.0,
+                  time: float = 0.0, fps: Optional[float] = None) -> list[Image.Image]:
         """A full yaw turn: `frames` images at yaw ``start_yaw + 360 k / frames``.
 
         With `fps`, time advances by 1 / fps a frame from `time` (poses play
@@ -79,5 +84,5 @@ class ImageRenderer:
             out.append(self.render(start_yaw + 360.0 * k / frames, pitch, roll, t))
         return out
 
-    def release(self):
+    def release(self) -> None:
         self.offscreen.release()

@@ -6,6 +6,7 @@ when the value is missing or of the wrong kind. Nothing else in the loader
 indexes the raw JSON.
 """
 import math
+from typing import Optional, Sequence
 
 from .errors import LoadError
 
@@ -47,7 +48,7 @@ class At:
 
     __slots__ = ("value", "where")
 
-    def __init__(self, value, where=""):
+    def __init__(self, value: object, where: str = "") -> None:
         self.value = value
         self.where = where
 
@@ -59,10 +60,10 @@ class At:
     def _child_where(self, name):
         return f"{self.where}.{name}" if self.where else str(name)
 
-    def has(self, name):
+    def has(self, name: str) -> bool:
         return isinstance(self.value, dict) and name in self.value
 
-    def key(self, name, default=_MISSING):
+    def key(self, name: str, default: object = _MISSING) -> "At":
         """The member `name` of this object (`default` wrapped if absent and given)."""
         obj = self.as_dict()
         where = self._child_where(name)
@@ -72,7 +73,7 @@ class At:
             return At(default, where)
         return At(obj[name], where)
 
-    def item(self, index, what=None):
+    def item(self, index: int, what: Optional[str] = None) -> "At":
         """Element `index` of this list; `what` names the thing for the error ("accessor")."""
         items = self.as_list()
         if isinstance(index, bool) or not isinstance(index, int) or not 0 <= index < len(items):
@@ -80,18 +81,18 @@ class At:
             raise LoadError(self.where or "glTF", f"no {name} {index!r} (there are {len(items)})", code="out-of-range")
         return At(items[index], f"{self.where}[{index}]")
 
-    def items(self, min_len=0, max_len=None):
+    def items(self, min_len: int = 0, max_len: Optional[int] = None) -> list["At"]:
         """Every element of this list, located."""
         items = self.as_list(min_len, max_len)
         return [At(v, f"{self.where}[{i}]") for i, v in enumerate(items)]
 
     # ---- typed values -----------------------------------------------------
-    def as_dict(self):
+    def as_dict(self) -> dict:
         if not isinstance(self.value, dict):
             raise self.error(f"expected an object, got {_kind(self.value)}", "wrong-type")
         return self.value
 
-    def as_list(self, min_len=0, max_len=None):
+    def as_list(self, min_len: int = 0, max_len: Optional[int] = None) -> list:
         if not isinstance(self.value, list):
             raise self.error(f"expected a list, got {_kind(self.value)}", "wrong-type")
         n = len(self.value)
@@ -103,7 +104,7 @@ class At:
             raise self.error(f"expected at most {_elements(max_len)}, got {n}", "wrong-count")
         return self.value
 
-    def as_int(self, lo=None, hi=None):
+    def as_int(self, lo: Optional[int] = None, hi: Optional[int] = None) -> int:
         v = self.value
         if isinstance(v, float) and v.is_integer() and abs(v) < 2**53:
             v = int(v)  # JSON writers may print 3 as 3.0
@@ -117,7 +118,7 @@ class At:
             raise self.error(f"must be at most {hi}, got {v}", "out-of-range")
         return v
 
-    def as_index(self, table, doc):
+    def as_index(self, table: str, doc: "At") -> int:
         """An index into the top-level list `table` of `doc` (an `At` of the root)."""
         i = self.as_int(lo=0)
         items = doc.key(table, []).as_list()
@@ -125,7 +126,8 @@ class At:
             raise self.error(f"{table} index {i} out of range (the file has {len(items)} {table})", "out-of-range")
         return i
 
-    def as_number(self, lo=None, hi=None, over=None, under=None):
+    def as_number(self, lo: Optional[float] = None, hi: Optional[float] = None, over: Optional[float] = None,
+                  under: Optional[float] = None) -> float:
         """A finite number in [lo, hi] (inclusive), and above `over` / below `under` (exclusive)."""
         v = self.value
         if isinstance(v, bool) or not isinstance(v, (int, float)):
@@ -146,18 +148,18 @@ class At:
             raise self.error(f"must be under {under:g}, got {v:g}", "out-of-range")
         return v
 
-    def as_numbers(self, n):
+    def as_numbers(self, n: int) -> list[float]:
         """A list of exactly `n` finite numbers."""
         return [a.as_number() for a in self.items(n, n)]
 
-    def as_str(self, choices=None):
+    def as_str(self, choices: Optional[Sequence[str]] = None) -> str:
         if not isinstance(self.value, str):
             raise self.error(f"expected a string, got {_kind(self.value)}", "wrong-type")
         if choices is not None and self.value not in choices:
             raise self.error(f"expected one of {', '.join(map(repr, choices))}, got {self.value!r}", "wrong-type")
         return self.value
 
-    def as_bool(self):
+    def as_bool(self) -> bool:
         if not isinstance(self.value, bool):
             raise self.error(f"expected true or false, got {_kind(self.value)}", "wrong-type")
         return self.value

@@ -17,16 +17,20 @@ traceback).
 import math
 import os
 import re
+from typing import Optional, Union
 
 import numpy as np
 
-from .character import Camera, Character, KeyView, PartMesh, PoseTables
-from .colors import linear_to_srgb
+from toon25d.file_format.grid_axis import ScalarAxis
+from toon25d.file_format.key_view import KeyViewRecord
+from toon25d.file_format.srgb import linear_to_srgb
+
+from .character import Camera, Character, PartMesh, PoseTables
 from .errors import LoadError
 from .glb_container import MAX_FILE_BYTES, NotARegularFile, parse_glb, read_regular
 from .gltf_data import FLOAT, INDEX_TYPES, GltfData
 from .json_at import At
-from .view_cells import Axis, GridAxes
+from .view_cells import GridAxes
 
 EXTENSION = "TOON25D_view_grid"
 FORMAT_MAJOR = 1
@@ -51,7 +55,7 @@ TOP_LEVEL_LISTS = ("accessors", "animations", "buffers", "bufferViews", "cameras
 COLOR_POINTER = re.compile(r"/materials/([0-9]{1,9})/pbrMetallicRoughness/baseColorFactor")  # (fullmatch)
 
 
-def load_character(path):
+def load_character(path: Union[str, os.PathLike]) -> Character:
     """Load a `.glb` file.
 
     Parameters
@@ -82,7 +86,7 @@ def load_character(path):
         raise e.located(path) from None
 
 
-def load_bytes(data, base_dir=None):
+def load_bytes(data: Union[bytes, memoryview], base_dir: Optional[str] = None) -> Character:
     """Load a `.glb` from bytes (external buffers only if `base_dir` is given).
 
     Returns
@@ -380,7 +384,7 @@ class _Reader:
             if not refined:
                 if wrap and abs(count * step - 360.0) > 1e-6:
                     raise a.error(f"a wrapping axis must cover 360 degrees, {count} x {step:g} does not")
-                out[name] = Axis(start, step, count, wrap)
+                out[name] = ScalarAxis(start, step, count, wrap)
                 continue
             coarse = round(360.0 / step)  # a refined axis: its coarse steps cover the circle
             if wrap and abs(coarse * step - 360.0) > 1e-6:
@@ -405,16 +409,16 @@ class _Reader:
             raise values_at.error(f"{n} values, but count is {count} (one value per cell)", "wrong-count")
         values = [v.as_number() for v in values_at.items()]
         try:
-            return Axis(start, step, count, wrap, tuple(values))
+            return ScalarAxis(start, step, count, wrap, tuple(values))
         except ValueError as e:
             raise values_at.error(str(e)) from None
 
     def key_views(self, ext):
         out = []
         for kv in ext.key("keyViews").items(1, MAX_TARGETS):
-            out.append(KeyView(kv.key("name").as_str(), kv.key("pose").as_int(lo=0),
-                               kv.key("yaw").as_number(), kv.key("pitch").as_number(),
-                               kv.key("roll").as_number(), kv.key("target").as_int(lo=0, hi=MAX_TARGETS - 1)))
+            out.append(KeyViewRecord(kv.key("name").as_str(), kv.key("pose").as_int(lo=0),
+                                     kv.key("yaw").as_number(), kv.key("pitch").as_number(),
+                                     kv.key("roll").as_number(), kv.key("target").as_int(lo=0, hi=MAX_TARGETS - 1)))
         return out
 
     # ---- parts ------------------------------------------------------------

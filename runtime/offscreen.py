@@ -1,10 +1,19 @@
 """offscreen: render frames into an image without a window (EGL), multisampled where available."""
+from __future__ import annotations
+
+from typing import TYPE_CHECKING, Optional, Sequence
+
 import numpy as np
 from PIL import Image
 
+from .character import Character
+from .frame_update import Frame
 from .gl_context import headless_context
 from .renderer import Renderer
 from .view_camera import ViewCamera
+
+if TYPE_CHECKING:  # moderngl is imported where a context is made (see gl_context)
+    import moderngl
 
 
 class Offscreen:
@@ -23,7 +32,8 @@ class Offscreen:
         released with this object.
     """
 
-    def __init__(self, character, size=(512, 512), samples=4, ctx=None, renderer=None):
+    def __init__(self, character: Character, size: Sequence[int] = (512, 512), samples: int = 4,
+                 ctx: Optional[moderngl.Context] = None, renderer: Optional[Renderer] = None) -> None:
         self.ctx = ctx or (renderer.ctx if renderer else headless_context())
         self.character = character
         self.size = (int(size[0]), int(size[1]))
@@ -39,17 +49,17 @@ class Offscreen:
             self.resolved = self.fbo
         self.camera = ViewCamera(character, self.size)
 
-    def set_camera(self, camera):
+    def set_camera(self, camera: ViewCamera) -> None:
         self.camera = camera
 
-    def draw(self, frame, background=(0.0, 0.0, 0.0, 0.0)):
+    def draw(self, frame: Frame, background: Sequence[float] = (0.0, 0.0, 0.0, 0.0)) -> None:
         """Clear to `background` (straight RGBA, sRGB 0..1) and draw one frame (not read back)."""
         self.fbo.use()
         r, g, b, a = background
         self.fbo.clear(r * a, g * a, b * a, a, depth=1.0)
         self.renderer.draw(frame, self.camera.mvp_bytes(frame.root_roll))
 
-    def read(self):
+    def read(self) -> np.ndarray:
         """(h, w, 4) uint8: the last frame, premultiplied RGBA, top row first."""
         if self.samples:
             self.ctx.copy_framebuffer(self.resolved, self.fbo)
@@ -57,12 +67,12 @@ class Offscreen:
         data = self.resolved.read(components=4, alignment=1)
         return np.frombuffer(data, dtype=np.uint8).reshape(h, w, 4)[::-1]
 
-    def image(self, frame, background=(0.0, 0.0, 0.0, 0.0)):
+    def image(self, frame: Frame, background: Sequence[float] = (0.0, 0.0, 0.0, 0.0)) -> Image.Image:
         """The frame as a PIL image: RGB over an opaque background, else RGBA with straight alpha."""
         self.draw(frame, background)
         return to_image(self.read(), opaque=background[3] >= 1.0)
 
-    def release(self):
+    def release(self) -> None:
         if self.own_renderer:
             self.renderer.release()
         for f in {self.fbo, self.resolved}:
@@ -73,7 +83,7 @@ class Offscreen:
             f.release()
 
 
-def to_image(premultiplied, opaque):
+def to_image(premultiplied: np.ndarray, opaque: bool) -> Image.Image:
     """(h, w, 4) uint8 premultiplied RGBA -> PIL image (RGB, or RGBA with straight alpha)."""
     if opaque:
         return Image.fromarray(np.ascontiguousarray(premultiplied[..., :3]), "RGB")

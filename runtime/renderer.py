@@ -26,20 +26,30 @@ shader passes the blended color through (the material factor of the file is its
 linear decoding, which the framebuffer's encoding would undo) and composites in
 sRGB, like a 2D drawing program and like the reference rasterizer.
 """
+from __future__ import annotations
+
+from typing import TYPE_CHECKING, Optional
+
 import numpy as np
 
 from toon25d.file_format import part_table as pt
 
+from .character import Character
+from .frame_update import Frame
 from .gl_context import RenderError, check_version
 from .gpu_layout import DELTA_WIDTH, pack_meshes, pack_vertex_colors, translucent_vertex_colors
 from .shaders import source
+
+if TYPE_CHECKING:  # moderngl is imported where it is used (optional: see Renderer)
+    import moderngl
 
 # Uniform-block binding point of the part values: not 0, which pyglet's window block uses.
 PARTS_BINDING = 7
 OPAQUE_ALPHA = 1.0 - 0.5 / 255  # at or over this a part is drawn opaque (no visible difference in 8 bits)
 
 
-def draw_lists(values, hidden_alpha, translucent=None):
+def draw_lists(values: np.ndarray, hidden_alpha: float,
+               translucent: Optional[np.ndarray] = None) -> tuple[np.ndarray, np.ndarray]:
     """Which parts a frame draws, in which order: the two multi-draws' part indices.
 
     Parameters
@@ -78,8 +88,8 @@ class Renderer:
 
     RING = 3
 
-    def __init__(self, ctx, character):
-        import moderngl
+    def __init__(self, ctx: moderngl.Context, character: Character) -> None:
+        import moderngl  # noqa: PLC0415  moderngl is optional (toon25d[runtime]): the package imports without it
 
         check_version(ctx)
         self.ctx = ctx
@@ -119,7 +129,7 @@ class Renderer:
         self.mvp = self.program["u_mvp"]
         self.last_counts = (0, 0)
 
-    def draw(self, frame, mvp_bytes):
+    def draw(self, frame: Frame, mvp_bytes: bytes) -> tuple[int, int]:
         """Draw one frame into the bound framebuffer (which must have a depth buffer).
 
         Parameters
@@ -133,7 +143,7 @@ class Renderer:
         counts : (int, int)
             Opaque and translucent parts drawn.
         """
-        import moderngl
+        import moderngl  # noqa: PLC0415  moderngl is optional (toon25d[runtime]): the package imports without it
 
         ctx = self.ctx
         v = frame.values
@@ -167,7 +177,7 @@ class Renderer:
         self.last_counts = (n_o, n_t)
         return self.last_counts
 
-    def release(self):
+    def release(self) -> None:
         for obj in [self.vao, self.vbo, self.cbo, self.ibo, self.delta_texture, self.program] + self.part_buffers + \
                 self.indirects:
             obj.release()

@@ -6,11 +6,15 @@ the longer side gains room), optionally zoomed and panned. The root node turns
 by the in-plane roll (files in "inPlane" roll mode) about its origin.
 """
 import math
+from typing import Optional, Sequence
 
 import numpy as np
 
+from .character import Character
+from .frame_update import Frame
 
-def ortho(xmag, ymag, znear, zfar):
+
+def ortho(xmag: float, ymag: float, znear: float, zfar: float) -> np.ndarray:
     """(4, 4) glTF orthographic projection."""
     m = np.eye(4)
     m[0, 0] = 1.0 / xmag
@@ -20,7 +24,7 @@ def ortho(xmag, ymag, znear, zfar):
     return m
 
 
-def root_matrix(character, roll_degrees=0.0):
+def root_matrix(character: Character, roll_degrees: float = 0.0) -> np.ndarray:
     """(4, 4): the root node's matrix with its rotation set to `roll_degrees` about +Z."""
     a = math.radians(roll_degrees)
     c, s = math.cos(a), math.sin(a)
@@ -48,7 +52,8 @@ class ViewCamera:
         `center` (scene units), fitted like the camera's rectangle.
     """
 
-    def __init__(self, character, size, zoom=1.0, pan=(0.0, 0.0), frame=None):
+    def __init__(self, character: Character, size: Sequence[int], zoom: float = 1.0,
+                 pan: Sequence[float] = (0.0, 0.0), frame: Optional[tuple[np.ndarray, float]] = None) -> None:
         cam = character.camera
         self.character = character
         self.size = (int(size[0]), int(size[1]))
@@ -70,30 +75,30 @@ class ViewCamera:
         self.projection_view = ortho(self.xmag, self.ymag, cam.znear, cam.zfar) @ np.linalg.inv(world)
         self._cached = None
 
-    def mvp(self, roll_degrees=0.0):
+    def mvp(self, roll_degrees: float = 0.0) -> np.ndarray:
         """(4, 4) projection @ view @ root (with the in-plane roll)."""
         return self.projection_view @ root_matrix(self.character, roll_degrees)
 
-    def mvp_bytes(self, roll_degrees=0.0):
+    def mvp_bytes(self, roll_degrees: float = 0.0) -> bytes:
         """`mvp` as 64 bytes, column-major float32 (a GLSL mat4 uniform); the last one is cached
         (the roll rarely changes from frame to frame)."""
         if self._cached is None or self._cached[0] != roll_degrees:
             self._cached = (roll_degrees, self.mvp(roll_degrees).T.astype(np.float32).tobytes())
         return self._cached[1]
 
-    def to_pixels(self, points, roll_degrees=0.0, z=0.0):
+    def to_pixels(self, points: np.ndarray, roll_degrees: float = 0.0, z: float = 0.0) -> np.ndarray:
         """(n, 2) points in the root node's frame -> (n, 2) pixel coordinates (x right, y down)."""
         p = np.asarray(points, dtype=float)
         hom = np.column_stack([p, np.full(len(p), z), np.ones(len(p))]) @ self.mvp(roll_degrees).T
         w, h = self.size
         return np.column_stack([(hom[:, 0] + 1.0) * 0.5 * w, (1.0 - hom[:, 1]) * 0.5 * h])
 
-    def pixels_per_unit(self):
+    def pixels_per_unit(self) -> float:
         """Pixels per scene unit (the same on both axes)."""
         return self.size[1] / (2.0 * self.ymag)
 
 
-def fit_frame(frame, character, margin=0.05):
+def fit_frame(frame: Frame, character: Character, margin: float = 0.05) -> tuple[np.ndarray, float]:
     """(center, half): a square around the visible parts of a frame (in-plane roll applied)."""
     pts = [frame.placed_in_view(i) for i in np.flatnonzero(frame.visible)]
     if not pts:

@@ -8,9 +8,6 @@ from dataclasses import dataclass
 
 from toon25d.file_format.grid_axis import ScalarAxis
 
-# The loader's name for the scalar axis (runtime/load.py imports it from here).
-Axis = ScalarAxis
-
 
 @dataclass(frozen=True)
 class GridAxes:
@@ -30,25 +27,25 @@ class GridAxes:
     roll_mode: str
 
     @property
-    def count(self):
+    def count(self) -> int:
         return self.yaw.count * self.pitch.count * self.roll.count
 
-    def index(self, i_yaw, i_pitch, i_roll=0):
+    def index(self, i_yaw: int, i_pitch: int, i_roll: int = 0) -> int:
         return (i_yaw * self.pitch.count + i_pitch) * self.roll.count + i_roll
 
-    def cell_angles(self, k):
+    def cell_angles(self, k: int) -> tuple[float, float, float]:
         """(yaw, pitch, roll) of cell k, degrees."""
         i_roll = k % self.roll.count
         rest = k // self.roll.count
         return self.yaw.value(rest // self.pitch.count), self.pitch.value(rest % self.pitch.count), \
             self.roll.value(i_roll)
 
-    def limited(self, yaw, pitch, roll):
+    def limited(self, yaw: float, pitch: float, roll: float) -> list[tuple[int, float]]:
         """Limited mode: [(k, 1.0)], the nearest cell to canonical angles."""
         i_roll = self.roll.nearest(roll) if self.roll_mode == "baked" else 0
         return [(self.index(self.yaw.nearest(yaw), self.pitch.nearest(pitch), i_roll), 1.0)]
 
-    def smooth(self, yaw, pitch, roll):
+    def smooth(self, yaw: float, pitch: float, roll: float) -> list[tuple[int, float]]:
         """Smooth mode: the 4 (8 with a baked roll) surrounding cells and their multilinear weights.
 
         Returns

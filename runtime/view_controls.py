@@ -13,9 +13,13 @@ button) to the right turns it clockwise (roll down). Pitch is clamped to
 """
 import math
 from dataclasses import dataclass, field
+from typing import Sequence
 
 from toon25d.file_format.angles import canonical_angles
+from toon25d.file_format.key_view import KeyViewRecord
 from toon25d.file_format.named_views import NAMED_VIEWS
+
+from .character import Character
 
 NAMED_ORDER = ("front", "right", "left", "back", "top", "bottom")  # the paper's buttons (a) to (f)
 DRAG_DEGREES_PER_PIXEL = 0.5
@@ -33,9 +37,10 @@ KEYMAP = {
     "f12": "screenshot", "h": "hud", "escape": "quit",
 }
 
-HELP = """drag: turn (yaw, pitch)   shift-drag or right-drag: roll   arrows: yaw/pitch by one step   Q/E: roll
-1-6: front right left back top bottom   K / shift-K (Tab): next / previous key view   click a dot: that key view
-L: limited / smooth   space: play / pause poses   T: turntable   R: reset   S / shift-S: screenshot (with HUD)   H: HUD   Esc: quit"""
+HELP = ("drag: turn (yaw, pitch)   shift-drag or right-drag: roll   arrows: yaw/pitch by one step   Q/E: roll\n"
+        "1-6: front right left back top bottom   K / shift-K (Tab): next / previous key view   click a dot: that key view\n"
+        "L: limited / smooth   space: play / pause poses   T: turntable   R: reset   "
+        "S / shift-S: screenshot (with HUD)   H: HUD   Esc: quit")
 
 
 @dataclass
@@ -79,7 +84,8 @@ class ViewControls:
     time : float
     """
 
-    def __init__(self, character, start=(0.0, 0.0, 0.0), mode="smooth", time=0.0):
+    def __init__(self, character: Character, start: Sequence[float] = (0.0, 0.0, 0.0), mode: str = "smooth",
+                 time: float = 0.0) -> None:
         self.start = tuple(float(a) for a in start)
         self.start_mode, self.start_time = mode, float(time)
         self.state = ViewState(mode=mode, time=float(time))
@@ -92,7 +98,7 @@ class ViewControls:
         times = [p.time for p in character.poses]
         self.time_span = (times[0], character.duration if character.loop else times[-1] - times[0])
 
-    def set_character(self, character):
+    def set_character(self, character: Character) -> None:
         """Show another character (a live reload) and keep the view, mode, time and toggles.
 
         The key view last jumped to stays selected if the new character has one of the
@@ -107,12 +113,12 @@ class ViewControls:
                                 if kv.name == old.name and kv.pose == old.pose), None)
 
     # ---- the view -----------------------------------------------------------
-    def set_view(self, yaw, pitch, roll):
+    def set_view(self, yaw: float, pitch: float, roll: float) -> None:
         s = self.state
         pitch = max(-90.0, min(90.0, pitch))
         s.yaw, s.pitch, s.roll = canonical_angles(yaw, pitch, roll)
 
-    def drag(self, dx, dy, roll=False):
+    def drag(self, dx: float, dy: float, roll: bool = False) -> None:
         """A mouse drag of (dx, dy) pixels (y up, as pyglet reports it)."""
         s = self.state
         k = DRAG_DEGREES_PER_PIXEL
@@ -123,18 +129,18 @@ class ViewControls:
             self.set_view(s.yaw + k * dx, max(-90.0, min(90.0, s.pitch - k * dy)), s.roll)
         s.key_index = None
 
-    def key_views(self):
-        """Key views of the pose now showing: list of (index into character.key_views, KeyView)."""
+    def key_views(self) -> list[tuple[int, KeyViewRecord]]:
+        """Key views of the pose now showing: list of (index into character.key_views, KeyViewRecord)."""
         pose = self.current_pose()
         return [(j, self.character.key_views[j]) for j in self.character.poses[pose].key_views]
 
-    def current_pose(self):
+    def current_pose(self) -> int:
         """Index of the pose nearest the current time."""
         t = self.state.time
         poses = self.character.poses
         return min(range(len(poses)), key=lambda p: abs(poses[p].time - t))
 
-    def jump_to_key(self, j):
+    def jump_to_key(self, j: int) -> None:
         """Jump to key view j (an index into character.key_views), at its pose's time."""
         kv = self.character.key_views[j]
         self.set_view(kv.yaw, kv.pitch, kv.roll)
@@ -142,7 +148,7 @@ class ViewControls:
         self.state.key_index = j
 
     # ---- actions ------------------------------------------------------------
-    def act(self, action):
+    def act(self, action: str) -> bool:
         """Apply a named action (the values of `KEYMAP`, or ``key:<j>`` for key view j).
 
         Returns
@@ -192,14 +198,14 @@ class ViewControls:
             return False
         return True
 
-    def key(self, symbol_name, shift=False):
+    def key(self, symbol_name: str, shift: bool = False) -> bool:
         """A key press by pyglet symbol name ("_1", "left", "k"); returns whether it did something."""
         name = symbol_name.lower()
         action = KEYMAP.get(f"shift+{name}") if shift else None
         action = action or KEYMAP.get(name)
         return self.act(action) if action else False
 
-    def tick(self, dt):
+    def tick(self, dt: float) -> None:
         """Advance the clock by dt seconds (turntable and pose playback)."""
         s = self.state
         if s.turntable:
@@ -210,7 +216,7 @@ class ViewControls:
             if span > 0 and s.time > start + span:
                 s.time = start + math.fmod(s.time - start, span)
 
-    def pop_events(self):
+    def pop_events(self) -> list[str]:
         """Requests for the window (``"screenshot"``, ``"screenshot_hud"``, ``"quit"``), oldest first."""
         ev, self.state.events = self.state.events, []
         return ev

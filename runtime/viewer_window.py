@@ -15,16 +15,25 @@ object and calls its ``poll()`` four times a second; it returns None (nothing
 new), a new `Character` (shown in place of the old one, the view kept) or an
 error message (shown in red under the HUD, the last good character kept on
 screen). The window knows nothing about files or models: the command line
-builds the object (`toon25d.cli.source_watcher.SourceWatcher`, which loads in a
+builds the object (`toon25d.source_watcher.SourceWatcher`, which loads in a
 process of its own and stops a load that a newer save makes stale).
 """
+from __future__ import annotations
+
 import json
 import math
 import os
 import time
+from typing import Optional, Sequence
 
+from PIL import Image
+
+from .atomic_files import WriteError, save_png
+from .character import Character
 from .frame_update import Player
 from .gl_context import RenderError
+from .offscreen import Offscreen
+from .pyglet_window import create_window, run_app
 from .renderer import Renderer
 from .view_camera import ViewCamera
 from .view_controls import HELP, NAMED_ORDER, ViewControls
@@ -39,7 +48,7 @@ ERROR_LINES = 2  # lines of a reload error shown in the window (all of them go t
 
 class _Button:
     def __init__(self, x, y, w, h, text, action, batch, group_bg, group_fg):
-        import pyglet
+        import pyglet  # noqa: PLC0415  pyglet needs a display: the package imports without one
 
         self.x, self.y, self.w, self.h, self.action = x, y, w, h, action
         self.rect = pyglet.shapes.Rectangle(x, y, w, h, color=(255, 255, 255, 210), batch=batch, group=group_bg)
@@ -58,8 +67,10 @@ class _Button:
         self.label.position = (x + self.w // 2, y + self.h // 2, 0)
 
 
-def open_window(character, size=(800, 800), start=(0.0, 0.0, 0.0), mode="smooth", time=0.0, trace=None,
-                screenshot_dir=".", max_frames=None, max_fps=60.0, samples=4, reload=None):
+def open_window(character: Character, size: Sequence[int] = (800, 800), start: Sequence[float] = (0.0, 0.0, 0.0),
+                mode: str = "smooth", time: float = 0.0, trace: Optional[str] = None, screenshot_dir: str = ".",
+                max_frames: Optional[int] = None, max_fps: float = 60.0, samples: int = 4,
+                reload: Optional[object] = None) -> int:
     """Open the viewer and run pyglet's event loop until the window closes.
 
     Parameters
@@ -92,47 +103,27 @@ def open_window(character, size=(800, 800), start=(0.0, 0.0, 0.0), mode="smooth"
     frames : int
         Frames drawn.
     """
-    import pyglet
-
-    pyglet.options["debug_gl"] = False  # no glGetError after every call (before pyglet.gl is imported)
     window = ViewerWindow(character, size, start, mode, time, trace, screenshot_dir, max_frames, samples, reload)
-    pyglet.app.run(1.0 / max_fps if max_fps and max_fps > 0 else 0)
+    run_app(max_fps)
     return window.frames
-
-
-def _config(samples):
-    import pyglet
-
-    base = dict(double_buffer=True, depth_size=24, major_version=3, minor_version=3, forward_compatible=True)
-    configs = [pyglet.gl.Config(sample_buffers=1, samples=samples, **base)] if samples > 1 else []
-    configs.append(pyglet.gl.Config(**base))
-    return configs
 
 
 class ViewerWindow:
     """A pyglet window showing one character (see `open_window`)."""
 
-    def __init__(self, character, size, start, mode, time0, trace, screenshot_dir, max_frames, samples,
-                 reload=None):
-        import moderngl
-        import pyglet
+    def __init__(self, character: Character, size: Sequence[int], start: Sequence[float], mode: str, time0: float,
+                 trace: Optional[str], screenshot_dir: str, max_frames: Optional[int], samples: int,
+                 reload: Optional[object] = None) -> None:
+        import moderngl  # noqa: PLC0415  optional GL (toon25d[runtime]): the package imports without it
+        import pyglet  # noqa: PLC0415  pyglet needs a display: the package imports without one
 
         self.pyglet = pyglet
         self.moderngl = moderngl
         self.character = character
         self.controls = ViewControls(character, start, mode, time0)
         self.player = Player(character)
-        window = None
-        for config in _config(samples):
-            try:
-                window = pyglet.window.Window(int(size[0]), int(size[1]), caption=f"toon25d view: {character.name}",
-                                              resizable=True, config=config, vsync=False)
-                break
-            except (pyglet.window.NoSuchConfigException, pyglet.gl.ContextException):
-                continue
-        if window is None:
-            from .gl_context import RenderError
-            raise RenderError("the display offers no OpenGL 3.3 core context (try render for headless images)")
+        window = create_window(size, f"toon25d view: {character.name}", samples, depth_size=24,
+                               no_context="the display offers no OpenGL 3.3 core context (try render for headless images)")
         self.window = window
         self.samples = samples
         self.ctx = moderngl.create_context()
@@ -242,10 +233,10 @@ class ViewerWindow:
         return max(-180.0, min(180.0, yaw)), max(-90.0, min(90.0, pitch))
 
     # ---- events -------------------------------------------------------------
-    def on_resize(self, width, height):
+    def on_resize(self, width: int, height: int) -> None:
         self._resize(*self.window.get_framebuffer_size())  # pyglet's own handler still sets the 2D projection
 
-    def on_key_press(self, symbol, modifiers):
+    def on_key_press(self, symbol: int, modifiers: int) -> Optional[bool]:
         key = self.pyglet.window.key
         name = key.symbol_string(symbol).lower()
         if self.controls.key(name, shift=bool(modifiers & key.MOD_SHIFT)):
@@ -253,7 +244,7 @@ class ViewerWindow:
             return self.pyglet.event.EVENT_HANDLED
         return None
 
-    def on_mouse_press(self, x, y, button, modifiers):
+    def on_mouse_press(self, x: int, y: int, button: int, modifiers: int) -> None:
         mouse = self.pyglet.window.mouse
         self._drag_mode = None
         for b in self.buttons:
@@ -273,7 +264,7 @@ class ViewerWindow:
         roll = button == mouse.RIGHT or bool(modifiers & self.pyglet.window.key.MOD_SHIFT)
         self._drag_mode = "roll" if roll else "turn"
 
-    def on_mouse_drag(self, x, y, dx, dy, buttons, modifiers):
+    def on_mouse_drag(self, x: int, y: int, dx: int, dy: int, buttons: int, modifiers: int) -> None:
         if self._drag_mode == "panel":
             s = self.controls.state
             self.controls.set_view(*self._panel_view(x, y), s.roll)
@@ -281,17 +272,17 @@ class ViewerWindow:
             roll = self._drag_mode == "roll" or bool(modifiers & self.pyglet.window.key.MOD_SHIFT)
             self.controls.drag(dx, dy, roll=roll)
 
-    def on_mouse_release(self, x, y, button, modifiers):
+    def on_mouse_release(self, x: int, y: int, button: int, modifiers: int) -> None:
         self._drag_mode = None
 
-    def on_close(self):
+    def on_close(self) -> None:
         self.close()
 
     def _close_soon(self):
         # Not from inside an event handler or on_draw: pyglet is iterating over its windows.
         self.pyglet.clock.schedule_once(lambda dt: self.close(), 0.0)
 
-    def close(self):
+    def close(self) -> None:
         if self.window is None:
             return
         if self.trace:
@@ -306,7 +297,7 @@ class ViewerWindow:
         window, self.window = self.window, None
         window.close()
 
-    def tick(self, dt):
+    def tick(self, dt: float) -> None:
         self.controls.tick(min(dt, 0.25))
 
     # ---- live reload --------------------------------------------------------
@@ -327,7 +318,7 @@ class ViewerWindow:
         self.reloads += 1
         self.set_error(None)
 
-    def set_character(self, character):
+    def set_character(self, character: Character) -> None:
         """Show another character in place of the current one, keeping the view state.
 
         The new renderer is made first (if that fails, the old one stays, and the
@@ -344,7 +335,7 @@ class ViewerWindow:
         self._resize(*self.window.get_framebuffer_size())
         self.window.set_caption(f"toon25d view: {character.name}")
 
-    def set_error(self, message):
+    def set_error(self, message: Optional[str]) -> None:
         """Show a reload error (its first `ERROR_LINES` lines) under the HUD, or clear it (None)."""
         self.error = message
         if message is None:
@@ -380,10 +371,9 @@ class ViewerWindow:
     # ---- drawing ------------------------------------------------------------
     _want_screenshot = False
 
-    def on_draw(self):
+    def on_draw(self) -> None:
         if self.window is None:
             return
-        mgl = self.moderngl
         s = self.controls.state
         frame = self.player.update(s.yaw, s.pitch, s.roll, s.time, s.mode)
         screen = self.ctx.screen
@@ -455,8 +445,6 @@ class ViewerWindow:
     def _screenshot(self, frame):
         """The character alone (no HUD), drawn again offscreen at the window's size: what
         `toon25d render` would draw."""
-        from .offscreen import Offscreen
-
         off = Offscreen(self.character, self.fb_size, self.samples, renderer=self.renderer)
         try:
             off.set_camera(self.camera)
@@ -468,16 +456,12 @@ class ViewerWindow:
 
     def _window_screenshot(self):
         """The window's back buffer as drawn (character and HUD), read through pyglet."""
-        from PIL import Image
-
         data = self.pyglet.image.get_buffer_manager().get_color_buffer().get_image_data()
         raw = data.get_data("RGB", data.width * 3)
         image = Image.frombytes("RGB", (data.width, data.height), raw).transpose(Image.Transpose.FLIP_TOP_BOTTOM)
         return self._save(image)
 
     def _save(self, image):
-        from .atomic_files import WriteError, save_png
-
         s = self.controls.state
         stem = f"toon25d-{self.character.name}-{s.yaw:.0f}_{s.pitch:.0f}_{s.roll:.0f}"
         path = os.path.join(self.screenshot_dir, stem + ".png")

@@ -56,11 +56,11 @@ def test_file_format_source_imports_numpy_and_the_standard_library_only():
 
 def test_one_table_of_named_views_and_one_key_view_record():
     from toon25d import core, runtime
-    from toon25d.runtime import character
+    from toon25d.runtime import load
 
     bake = importlib.import_module("toon25d.exporter.bake")  # the module (the package exports the function `bake`)
     assert core.NAMED_VIEWS is NAMED_VIEWS and runtime.NAMED_VIEWS is NAMED_VIEWS
-    assert bake.KeyViewRecord is KeyViewRecord and character.KeyView is KeyViewRecord
+    assert bake.KeyViewRecord is KeyViewRecord and load.KeyViewRecord is KeyViewRecord
 
 
 # ---- the two forms of an axis ----------------------------------------------------------------------
