@@ -16,7 +16,7 @@ Modules, one idea each: `glb_container`, `json_at`, `gltf_data`, `load`
 file's rules in `toon25d.file_format`: angles, grid axes, the pose timeline,
 sRGB, the part table); `gpu_layout`, `shaders`,
 `renderer`, `view_camera`, `offscreen`, `gl_context` (drawing); `images`,
-`atomic_files`, `bench`, `view_controls`, `viewer_window` (tools).
+`atomic_files`, `bench`, `view_controls`, `pyglet_window`, `viewer_window` (tools).
 """
 from toon25d.file_format.angles import canonical_angles, euler_to_matrix, matrix_angles
 from toon25d.file_format.key_view import KeyViewRecord
