@@ -18,6 +18,7 @@ import json
 import re
 import urllib.parse
 from importlib import resources
+from typing import Optional, Sequence, Union
 
 from toon25d import __version__
 
@@ -25,13 +26,20 @@ from toon25d import __version__
 MODULES = (
     ("three", "vendor/three.module.min.js"),
     ("toon25d-load", "load.js"),
+    # The loader's modules, each the port of one Python loader module (load.js imports them).
+    ("toon25d-errors", "errors.js"),
+    ("toon25d-python-builtins", "python_builtins.js"),
+    ("toon25d-json-at", "json_at.js"),
+    ("toon25d-glb-container", "glb_container.js"),
+    ("toon25d-gltf-data", "gltf_data.js"),
+    ("toon25d-grid-axis", "grid_axis.js"),
     ("toon25d-player", "player.js"),
     ("toon25d-scene", "scene.js"),
     ("toon25d-page", "page.js"),
 )
 
 
-def web_file(name):
+def web_file(name: str) -> bytes:
     """The bytes of a file of the page (``page.html``, ``load.js``, ``vendor/...``)."""
     return resources.files("toon25d.runtime").joinpath("web", *name.split("/")).read_bytes()
 
@@ -41,7 +49,7 @@ def _data_url(data, kind="text/javascript"):
 
 
 @functools.lru_cache(maxsize=1)
-def import_map():
+def import_map() -> str:
     """The page's import map (JSON text): every module as a data: URL."""
     return json.dumps({"imports": {name: _data_url(web_file(path)) for name, path in MODULES}}, indent=1)
 
@@ -62,15 +70,16 @@ def _script_json(value):
     return text.replace("<", "\\u003c").replace(">", "\\u003e").replace("&", "\\u0026")
 
 
-def file_url(name):
+def file_url(name: str) -> str:
     """The relative URL of a file beside the page: every character but letters, digits and
     ``_.-~`` percent-encoded (UTF-8), so ``my drawing.glb``, ``a#b.glb`` or ``q?x.glb`` reach the file
     (a server decodes the path with `urllib.parse.unquote`)."""
     return urllib.parse.quote(name, safe="")
 
 
-def page_html(title, glb_name, glb=None, script=None, serve_version=None, view=(0.0, 0.0, 0.0), mode="smooth",
-              time=0.0):
+def page_html(title: str, glb_name: str, glb: Optional[Union[bytes, memoryview]] = None, script: Optional[str] = None,
+              serve_version: Optional[int] = None, view: Sequence[float] = (0.0, 0.0, 0.0), mode: str = "smooth",
+              time: float = 0.0) -> str:
     """The page's HTML.
 
     Parameters
@@ -108,7 +117,7 @@ def page_html(title, glb_name, glb=None, script=None, serve_version=None, view=(
     return _PLACEHOLDER.sub(lambda m: values[m.group(1)], web_file("page.html").decode("utf-8"))
 
 
-def side_script(glb, glb_name):
+def side_script(glb: Union[bytes, memoryview], glb_name: str) -> str:
     """``NAME.glb.js``: the bytes of a `.glb` as a classic script, for a page opened from ``file://``."""
     payload = base64.b64encode(bytes(glb)).decode("ascii")
     # The comment names the file as its JSON string does (ASCII, as the file is written), with no

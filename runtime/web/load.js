@@ -1,52 +1,45 @@
 // load.js: a toon25d .glb into plain typed arrays, trusting nothing.
 //
-// The JavaScript port of toon25d.runtime's loader (load.py, glb_container.py, json_at.py,
-// gltf_data.py), check for check and in the same order, so that a file the Python player
-// refuses is refused here too, at the same place ("accessors[12].count: ..."). Every value of
-// the glTF JSON is read through `At` (typed, located), every byte through bounds-checked
-// accessors; any problem is one `LoadError`; a last-resort guard turns anything else into one.
-// It reads only the bytes it is given: external buffers are refused unless they are data: URIs
-// (the Python loader's `load_bytes`, which has no folder to read side files from), so it never
-// makes a request. No DOM, no three.js: the page and the tests import it alike.
+// The JavaScript port of toon25d.runtime's loader, check for check and in the same order, so
+// that a file the Python player refuses is refused here too, at the same place
+// ("accessors[12].count: ..."). Its modules mirror the Python loader's one to one, so that each
+// can be read beside the module it ports:
+//   load.js           load.py: the root extension TOON25D_view_grid read against its schema and
+//                     the rest of the file, the node hierarchy and camera, and `loadGlb`;
+//   glb_container.js  glb_container.py: the GLB header and chunks, the JSON parsed;
+//   json_at.js        json_at.py: `At`, typed and located reads of the glTF JSON;
+//   gltf_data.js      gltf_data.py: buffers, buffer views and accessors, bounds-checked;
+//   grid_axis.js      file_format/grid_axis.py's coarse_nodes: a refined axis's rules;
+//   errors.js         errors.py: `LoadError`;
+//   python_builtins.js  what the Python messages get from Python itself (format(x, "g"), repr, round).
+// Any problem is one `LoadError`; a last-resort guard turns anything else into one. It reads only
+// the bytes it is given: external buffers are refused unless they are data: URIs (the Python
+// loader's `load_bytes`, which has no folder to read side files from), so it never makes a
+// request. No DOM, no three.js: the page and the tests import it alike, by the bare names of the
+// page's import map (runtime/preview_page.py's MODULES).
+
+import { LoadError } from "toon25d-errors";
+import { MAX_FILE_BYTES, parseGlb, parseJson } from "toon25d-glb-container";
+import { FLOAT, GltfData, INDEX_TYPES } from "toon25d-gltf-data";
+import { At } from "toon25d-json-at";
+import { fmtG, pyRound, repr } from "toon25d-python-builtins";
+import { NODE_TOLERANCE, coarseNodes } from "toon25d-grid-axis";
+
+// The loader's public names in one place: the page and the tests import them from here.
+export { At, LoadError, MAX_FILE_BYTES, NODE_TOLERANCE, coarseNodes, fmtG, parseGlb, parseJson };
 
 export const EXTENSION = "TOON25D_view_grid";
 export const FORMAT_MAJOR = 1;
 
-const MAGIC = 0x46546c67; // "glTF"
-const CHUNK_JSON = 0x4e4f534a; // "JSON"
-const CHUNK_BIN = 0x004e4942; // "BIN\0"
-export const MAX_FILE_BYTES = 512 * 2 ** 20;
-const MAX_JSON_BYTES = 64 * 2 ** 20;
-// Python's json module gives up (RecursionError) somewhat under its recursion limit of 1000;
-// no glTF needs a tenth of this.
-const MAX_JSON_DEPTH = 500;
-
-const FLOAT = 5126;
-const COMPONENTS = {
-  // componentType: [bytes, name, DataView getter, max of the integer type]
-  5120: [1, "BYTE", "getInt8", 127],
-  5121: [1, "UNSIGNED_BYTE", "getUint8", 255],
-  5122: [2, "SHORT", "getInt16", 32767],
-  5123: [2, "UNSIGNED_SHORT", "getUint16", 65535],
-  5125: [4, "UNSIGNED_INT", "getUint32", 4294967295],
-  5126: [4, "FLOAT", "getFloat32", null],
-};
-const INDEX_TYPES = [5121, 5123, 5125];
 const FRACTIONS = [FLOAT, 5121, 5123];
-const TYPES = { SCALAR: 1, VEC2: 2, VEC3: 3, VEC4: 4 };
 const SUPPORTED_REQUIRED = ["KHR_materials_unlit"];
 
-const MAX_BUFFER_BYTES = 512 * 2 ** 20;
-const MAX_ELEMENTS = 2 ** 25;
-const MAX_TOTAL_ELEMENTS = 2 ** 26;
 const MAX_PARTS = 4096;
 const MAX_TARGETS = 256;
 const MAX_VERTICES = 2 ** 21;
 const MAX_TRIANGLES = 2 ** 22;
 const MAX_CELLS = 2 ** 20;
 const MAX_AXIS_VALUES = 65536; // cells of one refined axis (the cell limit still bounds the whole grid)
-// Degrees: how close a value must be to a coarse node to be it (view_cells.NODE_TOLERANCE).
-export const NODE_TOLERANCE = 1e-6;
 const MAX_TABLE_FLOATS = 2 ** 26;
 const MAX_POSES = 256;
 // Entries of any top-level glTF list (and of an animation's channels or samplers): load.py's MAX_ENTRIES.
@@ -54,414 +47,6 @@ export const MAX_ENTRIES = 2 ** 18;
 const TOP_LEVEL_LISTS = ["accessors", "animations", "buffers", "bufferViews", "cameras", "extensionsRequired",
   "extensionsUsed", "images", "materials", "meshes", "nodes", "samplers", "scenes", "skins", "textures"];
 const COLOR_POINTER = /^\/materials\/([0-9]{1,9})\/pbrMetallicRoughness\/baseColorFactor$/;
-const SCHEME = /^[A-Za-z][A-Za-z0-9+.\-]*:/;
-
-/** A file the player cannot use: `where` is a JSON path or a part of the container. */
-export class LoadError extends Error {
-  constructor(where, message) {
-    super(where ? `${where}: ${message}` : message);
-    this.name = "LoadError";
-    this.where = where;
-    this.detail = message;
-  }
-}
-
-// ---- formatting as the Python loader does (its messages are the reference) -------------------
-
-/** A number as Python's `format(x, "g")`: 6 significant digits, trailing zeros dropped. */
-export function fmtG(x) {
-  if (Number.isNaN(x)) return "nan";
-  if (!Number.isFinite(x)) return x > 0 ? "inf" : "-inf";
-  if (x === 0) return Object.is(x, -0) ? "-0" : "0";
-  const [mantissa, expText] = x.toExponential(5).split("e");
-  const exp = parseInt(expText, 10);
-  const strip = (s) => (s.includes(".") ? s.replace(/0+$/, "").replace(/\.$/, "") : s);
-  if (exp < -4 || exp >= 6) {
-    return `${strip(mantissa)}e${exp < 0 ? "-" : "+"}${String(Math.abs(exp)).padStart(2, "0")}`;
-  }
-  return strip(x.toFixed(Math.max(0, 5 - exp)));
-}
-
-function repr(s) {
-  return `'${String(s).replace(/\\/g, "\\\\").replace(/'/g, "\\'")}'`;
-}
-
-function kind(v) {
-  if (v === null || v === undefined) return "null";
-  if (typeof v === "boolean") return "a boolean";
-  if (typeof v === "number") return Number.isInteger(v) ? "an integer" : "a number";
-  if (typeof v === "string") return "a string";
-  if (Array.isArray(v)) return "a list";
-  if (typeof v === "object") return "an object";
-  return typeof v;
-}
-
-function isObject(v) {
-  return v !== null && typeof v === "object" && !Array.isArray(v);
-}
-
-const hasOwn = (o, k) => Object.prototype.hasOwnProperty.call(o, k);
-const elements = (n) => (n === 1 ? "1 element" : `${n} elements`);
-const MISSING = Symbol("missing");
-
-// ---- json_at: typed, located reads ------------------------------------------------------------
-
-/** A JSON value and its location (`accessors[12].count`; "" for the root). */
-export class At {
-  constructor(value, where = "") {
-    this.value = value;
-    this.where = where;
-  }
-
-  error(message) {
-    return new LoadError(this.where || "glTF", message);
-  }
-
-  childWhere(name) {
-    return this.where ? `${this.where}.${name}` : String(name);
-  }
-
-  has(name) {
-    return isObject(this.value) && hasOwn(this.value, name);
-  }
-
-  key(name, fallback = MISSING) {
-    const obj = this.asDict();
-    const where = this.childWhere(name);
-    if (!hasOwn(obj, name)) {
-      if (fallback === MISSING) throw new LoadError(this.where || "glTF", `missing required field ${repr(name)}`);
-      return new At(fallback, where);
-    }
-    return new At(obj[name], where);
-  }
-
-  item(index, what = null) {
-    const items = this.asList();
-    if (typeof index !== "number" || !Number.isInteger(index) || index < 0 || index >= items.length) {
-      throw new LoadError(this.where || "glTF", `no ${what || "element"} ${index} (there are ${items.length})`);
-    }
-    return new At(items[index], `${this.where}[${index}]`);
-  }
-
-  items(minLen = 0, maxLen = null) {
-    const items = this.asList(minLen, maxLen);
-    return items.map((v, i) => new At(v, `${this.where}[${i}]`));
-  }
-
-  asDict() {
-    if (!isObject(this.value)) throw this.error(`expected an object, got ${kind(this.value)}`);
-    return this.value;
-  }
-
-  asList(minLen = 0, maxLen = null) {
-    if (!Array.isArray(this.value)) throw this.error(`expected a list, got ${kind(this.value)}`);
-    const n = this.value.length;
-    if (minLen === maxLen && n !== minLen) throw this.error(`expected ${elements(minLen)}, got ${n}`);
-    if (n < minLen) throw this.error(`expected at least ${elements(minLen)}, got ${n}`);
-    if (maxLen !== null && n > maxLen) throw this.error(`expected at most ${elements(maxLen)}, got ${n}`);
-    return this.value;
-  }
-
-  asInt(lo = null, hi = null) {
-    const v = this.value;
-    // JSON has one number type: 3 and 3.0 are the same integer (Python reads both as one).
-    if (typeof v !== "number" || !Number.isInteger(v)) throw this.error(`expected an integer, got ${kind(v)}`);
-    if (Math.abs(v) >= 2 ** 53) throw this.error("too large an integer (2^53 or more)");
-    if (lo !== null && v < lo) throw this.error(`must be at least ${lo}, got ${v}`);
-    if (hi !== null && v > hi) throw this.error(`must be at most ${hi}, got ${v}`);
-    return v;
-  }
-
-  asIndex(table, doc) {
-    const i = this.asInt(0);
-    const items = doc.key(table, []).asList();
-    if (i >= items.length) throw this.error(`${table} index ${i} out of range (the file has ${items.length} ${table})`);
-    return i;
-  }
-
-  /** A finite number in [lo, hi] (inclusive), and above `over` / below `under` (exclusive). */
-  asNumber(lo = null, hi = null, over = null, under = null) {
-    const v = this.value;
-    if (typeof v !== "number") throw this.error(`expected a number, got ${kind(v)}`);
-    if (!Number.isFinite(v)) throw this.error(`expected a finite number, got ${v}`);
-    if (lo !== null && v < lo) throw this.error(`must be at least ${fmtG(lo)}, got ${fmtG(v)}`);
-    if (hi !== null && v > hi) throw this.error(`must be at most ${fmtG(hi)}, got ${fmtG(v)}`);
-    if (over !== null && !(v > over)) throw this.error(`must be over ${fmtG(over)}, got ${fmtG(v)}`);
-    if (under !== null && !(v < under)) throw this.error(`must be under ${fmtG(under)}, got ${fmtG(v)}`);
-    return v;
-  }
-
-  asNumbers(n) {
-    return this.items(n, n).map((a) => a.asNumber());
-  }
-
-  asStr(choices = null) {
-    if (typeof this.value !== "string") throw this.error(`expected a string, got ${kind(this.value)}`);
-    if (choices !== null && !choices.includes(this.value)) {
-      throw this.error(`expected one of ${choices.map(repr).join(", ")}, got ${repr(this.value)}`);
-    }
-    return this.value;
-  }
-
-  asBool() {
-    if (typeof this.value !== "boolean") throw this.error(`expected true or false, got ${kind(this.value)}`);
-    return this.value;
-  }
-}
-
-// ---- glb_container ------------------------------------------------------------------------------
-
-function jsonDepth(root) {
-  // Iterative: a hostile document must not overflow the stack here either.
-  const stack = [[root, 1]];
-  while (stack.length) {
-    const [v, d] = stack.pop();
-    if (d > MAX_JSON_DEPTH) return d;
-    if (v !== null && typeof v === "object") {
-      for (const c of Array.isArray(v) ? v : Object.values(v)) {
-        if (c !== null && typeof c === "object") stack.push([c, d + 1]);
-      }
-    }
-  }
-  return 0;
-}
-
-/** The glTF JSON object from bytes (UTF-8, no NaN, an object at the top). */
-export function parseJson(bytes, where = "JSON chunk") {
-  let text;
-  try {
-    text = new TextDecoder("utf-8", { fatal: true, ignoreBOM: true }).decode(bytes);
-  } catch {
-    throw new LoadError(where, "not UTF-8 text");
-  }
-  text = text.replace(/[ \t\r\n\x00]+$/, ""); // the spec pads the chunk with spaces
-  let doc;
-  try {
-    doc = JSON.parse(text);
-  } catch (e) {
-    if (e instanceof RangeError) throw new LoadError(where, "JSON nested too deeply");
-    throw new LoadError(where, `not valid JSON: ${e.message}`);
-  }
-  if (jsonDepth(doc)) throw new LoadError(where, "JSON nested too deeply");
-  if (!isObject(doc)) {
-    const name = doc === null ? "NoneType" : Array.isArray(doc) ? "list" : typeof doc === "string" ? "str"
-      : typeof doc === "boolean" ? "bool" : Number.isInteger(doc) ? "int" : "float";
-    throw new LoadError(where, `the top level must be a JSON object, got ${name}`);
-  }
-  return doc;
-}
-
-/** [JSON document, BIN chunk (Uint8Array) or null] of a GLB. */
-export function parseGlb(bytes) {
-  const size = bytes.length;
-  if (size > MAX_FILE_BYTES) throw new LoadError("header", `file is ${size} bytes, over the ${MAX_FILE_BYTES}-byte limit`);
-  if (size < 12) throw new LoadError("header", `file is ${size} bytes, too short for a GLB header (12 bytes)`);
-  const view = new DataView(bytes.buffer, bytes.byteOffset, bytes.byteLength);
-  const magic = view.getUint32(0, true);
-  const version = view.getUint32(4, true);
-  const length = view.getUint32(8, true);
-  if (magic !== MAGIC) {
-    const head = Array.from(bytes.subarray(0, 4), (b) => String.fromCharCode(b)).join("");
-    throw new LoadError("header", `not a GLB file (magic ${JSON.stringify(head)}, expected "glTF")`);
-  }
-  if (version !== 2) throw new LoadError("header", `GLB version ${version}, only version 2 is supported`);
-  if (length !== size) {
-    const what = length > size ? "truncated" : "has trailing bytes";
-    throw new LoadError("header", `length field says ${length} bytes but the file has ${size} (${what})`);
-  }
-  const chunks = [];
-  let offset = 12;
-  while (offset < size) {
-    const n = chunks.length;
-    if (size - offset < 8) {
-      throw new LoadError(`chunk ${n}`, `header at byte ${offset} cut off (${size - offset} bytes left, need 8)`);
-    }
-    const chunkLength = view.getUint32(offset, true);
-    const chunkType = view.getUint32(offset + 4, true);
-    const start = offset + 8;
-    if (chunkLength > size - start) {
-      throw new LoadError(`chunk ${n}`, `length ${chunkLength} at byte ${offset} runs past the end of the file (${size - start} bytes left)`);
-    }
-    chunks.push([chunkType, bytes.subarray(start, start + chunkLength)]);
-    offset = start + chunkLength;
-  }
-  if (!chunks.length || chunks[0][0] !== CHUNK_JSON) throw new LoadError("JSON chunk", "the first chunk must be the JSON chunk");
-  const jsonBytes = chunks[0][1];
-  if (jsonBytes.length > MAX_JSON_BYTES) {
-    throw new LoadError("JSON chunk", `${jsonBytes.length} bytes, over the ${MAX_JSON_BYTES}-byte limit`);
-  }
-  const doc = parseJson(jsonBytes);
-  let bin = null;
-  for (let n = 1; n < chunks.length; n++) {
-    const [type, payload] = chunks[n];
-    if (type === CHUNK_JSON) throw new LoadError(`chunk ${n}`, "a second JSON chunk");
-    if (type === CHUNK_BIN) {
-      if (n !== 1) throw new LoadError(`chunk ${n}`, "the BIN chunk must come right after the JSON chunk");
-      bin = payload;
-    }
-    // Chunks of other types are ignored, as the spec says.
-  }
-  return [doc, bin];
-}
-
-// ---- gltf_data: buffers, buffer views, accessors ----------------------------------------------
-
-/** Strict base64 (Python's b64decode(validate=True)): the alphabet, padding only at the end. */
-function decodeBase64(text) {
-  if (!/^[A-Za-z0-9+/]*={0,2}$/.test(text) || text.length % 4 !== 0) return null;
-  const raw = atob(text);
-  const out = new Uint8Array(raw.length);
-  for (let i = 0; i < raw.length; i++) out[i] = raw.charCodeAt(i);
-  return out;
-}
-
-/** A values array of `count * ncomp` numbers with its shape. */
-class Values {
-  constructor(data, count, ncomp) {
-    this.data = data;
-    this.count = count;
-    this.ncomp = ncomp;
-  }
-}
-
-class GltfData {
-  constructor(doc, bin) {
-    this.doc = doc;
-    this.bin = bin;
-    this.buffers = new Map();
-    this.elementsRead = 0;
-  }
-
-  buffer(index) {
-    if (this.buffers.has(index)) return this.buffers.get(index);
-    const b = this.doc.key("buffers").item(index, "buffer");
-    const length = b.key("byteLength").asInt(1);
-    if (length > MAX_BUFFER_BYTES) throw b.error(`byteLength ${length} is over the ${MAX_BUFFER_BYTES}-byte limit`);
-    let data;
-    if (!b.has("uri")) {
-      if (index !== 0 || this.bin === null) throw b.error("has no uri and is not the GLB's BIN chunk (only buffer 0 can be)");
-      data = this.bin;
-      if (data.length < length) throw b.error(`byteLength ${length} is more than the BIN chunk's ${data.length} bytes`);
-    } else {
-      data = this.external(b.key("uri"), length);
-    }
-    data = data.subarray(0, length);
-    this.buffers.set(index, data);
-    return data;
-  }
-
-  external(uriAt, length) {
-    const uri = uriAt.asStr();
-    if (uri.startsWith("data:")) {
-      const comma = uri.indexOf(",");
-      const head = comma < 0 ? uri : uri.slice(0, comma);
-      if (comma < 0 || !head.endsWith(";base64")) throw uriAt.error("data URI must be base64 (data:...;base64,...)");
-      const payload = uri.slice(comma + 1);
-      if (payload.length > 4 * Math.floor(MAX_BUFFER_BYTES / 3) + 4) throw uriAt.error("data URI is over the size limit");
-      const data = decodeBase64(payload);
-      if (data === null) throw uriAt.error("data URI is not valid base64");
-      if (data.length < length) throw uriAt.error(`data URI holds ${data.length} bytes, byteLength says ${length}`);
-      return data;
-    }
-    if (SCHEME.test(uri) || uri.startsWith("//")) {
-      throw uriAt.error(`refusing ${repr(uri)}: only files next to the .glb can be read (no network, no URL schemes)`);
-    }
-    let path = uri;
-    try {
-      path = decodeURIComponent(uri);
-    } catch {
-      // Python's unquote leaves a malformed escape as it is.
-    }
-    if (path.includes("\x00") || path.startsWith("/") || path.startsWith("\\")) {
-      throw uriAt.error(`refusing ${repr(uri)}: absolute paths are not allowed`);
-    }
-    if (path.includes("\\")) {
-      throw uriAt.error(`refusing ${repr(uri)}: a backslash is not a path separator in a URI (use /)`);
-    }
-    throw uriAt.error(`refusing ${repr(uri)}: the page reads the .glb alone, never a file beside it (use data: URIs)`);
-  }
-
-  bufferView(index) {
-    const bv = this.doc.key("bufferViews").item(index, "bufferView");
-    const bufferIndex = bv.key("buffer").asInt(0);
-    const offset = bv.key("byteOffset", 0).asInt(0);
-    const length = bv.key("byteLength").asInt(1);
-    let stride = null;
-    if (bv.has("byteStride")) {
-      stride = bv.key("byteStride").asInt(4, 252);
-      if (stride % 4) throw bv.key("byteStride").error(`must be a multiple of 4, got ${stride}`);
-    }
-    const data = this.buffer(bufferIndex);
-    if (offset + length > data.length) {
-      throw bv.error(`byteOffset ${offset} + byteLength ${length} runs past the end of buffer ${bufferIndex} (${data.length} bytes)`);
-    }
-    return [data.subarray(offset, offset + length), stride];
-  }
-
-  /**
-   * Accessor `index` as Values (Float64Array, count x ncomp), checked against its use.
-   * opts: types, components, count, maxCount, usedAs, allowNormalized.
-   */
-  accessor(index, types, opts = {}) {
-    const { components = [FLOAT], count = null, maxCount = null, usedAs = "", allowNormalized = false } = opts;
-    const acc = this.doc.key("accessors").item(index, "accessor");
-    const suffix = usedAs ? ` (used as ${usedAs})` : "";
-    const type = acc.key("type").asStr();
-    if (!types.includes(type)) throw acc.error(`type ${type} where ${types.join(" or ")} is needed${suffix}`);
-    const comp = acc.key("componentType").asInt();
-    if (!hasOwn(COMPONENTS, comp) || !components.includes(comp)) {
-      const names = components.map((c) => COMPONENTS[c][1]).join(" or ");
-      const got = hasOwn(COMPONENTS, comp) ? COMPONENTS[comp][1] : comp;
-      throw acc.error(`componentType ${got} where ${names} is needed${suffix}`);
-    }
-    const normalized = acc.key("normalized", false).asBool();
-    if (normalized && (comp === FLOAT || !allowNormalized)) throw acc.error(`normalized components are not allowed here${suffix}`);
-    if (acc.has("sparse")) throw acc.error("sparse accessors are not supported");
-    const ncomp = TYPES[type];
-    const n = acc.key("count").asInt(1);
-    if (n * ncomp > MAX_ELEMENTS) {
-      throw acc.key("count").error(`${n} elements is over the ${Math.floor(MAX_ELEMENTS / ncomp)}-element limit`);
-    }
-    if (maxCount !== null && n > maxCount) throw acc.key("count").error(`${n} elements is over the ${maxCount}-element limit${suffix}`);
-    if (count !== null && n !== count) throw acc.key("count").error(`expected ${count} elements, got ${n}${suffix}`);
-    this.elementsRead += n * ncomp;
-    if (this.elementsRead > MAX_TOTAL_ELEMENTS) throw acc.error("the file's accessors add up to more data than the player will read");
-    const [size, , getter, intMax] = COMPONENTS[comp];
-    const out = new Float64Array(n * ncomp);
-    if (!acc.has("bufferView")) return new Values(out, n, ncomp); // glTF: no buffer view means zeros
-    const bvIndex = acc.key("bufferView").asInt(0);
-    const [data, viewStride] = this.bufferView(bvIndex);
-    const offset = acc.key("byteOffset", 0).asInt(0);
-    const element = size * ncomp;
-    const stride = viewStride === null ? element : viewStride;
-    if (stride < element) throw acc.error(`bufferView ${bvIndex}'s byteStride ${stride} is less than the element size ${element}`);
-    if (offset >= data.length) {
-      throw acc.key("byteOffset").error(`${offset} is past the end of bufferView ${bvIndex} (${data.length} bytes)`);
-    }
-    const end = offset + stride * (n - 1) + element;
-    if (end > data.length) {
-      throw acc.error(`${n} elements from byteOffset ${offset} need ${end} bytes, bufferView ${bvIndex} has ${data.length}`);
-    }
-    const dv = new DataView(data.buffer, data.byteOffset, data.byteLength);
-    if (comp === FLOAT && stride === element && (data.byteOffset + offset) % 4 === 0) {
-      out.set(new Float32Array(data.buffer, data.byteOffset + offset, n * ncomp)); // the common case, fast
-    } else {
-      for (let e = 0; e < n; e++) {
-        const at = offset + e * stride;
-        for (let c = 0; c < ncomp; c++) out[e * ncomp + c] = dv[getter](at + c * size, true);
-      }
-    }
-    if (normalized) {
-      for (let k = 0; k < out.length; k++) out[k] = Math.max(out[k] / intMax, -1.0);
-    }
-    if (comp === FLOAT) {
-      for (let k = 0; k < out.length; k++) {
-        if (!Number.isFinite(out[k])) throw acc.error(`holds NaN or infinite values${suffix}`);
-      }
-    }
-    return new Values(out, n, ncomp);
-  }
-}
 
 // ---- node matrices (column-major 4x4 as Float64Array(16), glTF's layout) ----------------------
 
@@ -510,74 +95,6 @@ function nodeMatrix(node) {
   }
   m[12] = t[0]; m[13] = t[1]; m[14] = t[2];
   return m;
-}
-
-// ---- view_cells: a refined axis's rules ---------------------------------------------------------
-
-/** Python's round() of a float to an integer: halves go to the even neighbour. */
-function pyRound(x) {
-  const r = Math.round(x); // halves up
-  return r - x === 0.5 && r % 2 !== 0 ? r - 1 : r;
-}
-
-/** The first index i with values[i] >= x (Python's bisect_left); values ascending. */
-function bisectLeft(values, x) {
-  let lo = 0, hi = values.length;
-  while (lo < hi) {
-    const mid = (lo + hi) >> 1;
-    if (values[mid] < x) lo = mid + 1;
-    else hi = mid;
-  }
-  return lo;
-}
-
-/**
- * Check a refined axis's node angles against the format's rules (view_cells.coarse_nodes, message for message);
- * the index of each coarse node: coarse[m] is the i with values[i] == start + m * step (within NODE_TOLERANCE).
- * A broken rule throws a RangeError saying which value and how (the reader locates it at the axis's "values").
- */
-export function coarseNodes(start, step, count, wrap, values) {
-  if (values.length !== count) throw new RangeError(`${values.length} values for ${count} cells (one per cell)`);
-  if (values[0] !== start) {
-    throw new RangeError(`values[0] is ${fmtG(values[0])}, but the axis starts at ${fmtG(start)}`);
-  }
-  for (let i = 1; i < count; i++) {
-    if (!(values[i] > values[i - 1])) {
-      throw new RangeError(`values must increase: values[${i}] = ${fmtG(values[i])} after ${fmtG(values[i - 1])}`);
-    }
-  }
-  let nCoarse;
-  if (wrap) {
-    if (!(values[count - 1] < start + 360.0)) {
-      throw new RangeError(`a wrapping axis's values must stay under start + 360 = ${fmtG(start + 360.0)}, `
-        + `values[${count - 1}] is ${fmtG(values[count - 1])}`);
-    }
-    nCoarse = pyRound(360.0 / step);
-    if (Math.abs(nCoarse * step - 360.0) > 1e-6) {
-      throw new RangeError(`a wrapping axis must cover 360 degrees, ${nCoarse} coarse steps x ${fmtG(step)} does not`);
-    }
-  } else {
-    nCoarse = pyRound((values[count - 1] - start) / step) + 1;
-    const end = start + (nCoarse - 1) * step;
-    if (Math.abs(values[count - 1] - end) > NODE_TOLERANCE) {
-      const last = fmtG(values[count - 1]);
-      throw new RangeError(`the last value ${last} is not a coarse node (start + m x ${fmtG(step)})`);
-    }
-  }
-  if (nCoarse > count) { // (strictly increasing values cannot hold more coarse nodes than cells)
-    throw new RangeError(`${nCoarse} coarse nodes of step ${fmtG(step)} do not fit in ${count} values`);
-  }
-  const coarse = [];
-  for (let m = 0; m < nCoarse; m++) {
-    const node = start + m * step;
-    let i = bisectLeft(values, node - NODE_TOLERANCE);
-    if (i + 1 < count && Math.abs(values[i + 1] - node) < Math.abs(values[i] - node)) i += 1; // the nearer of two
-    if (i >= count || Math.abs(values[i] - node) > NODE_TOLERANCE) {
-      throw new RangeError(`the coarse node ${fmtG(node)} (start + ${m} x ${fmtG(step)}) is not one of the values`);
-    }
-    coarse.push(i);
-  }
-  return coarse;
 }
 
 // ---- the reader -------------------------------------------------------------------------------
@@ -852,10 +369,9 @@ class Reader {
       throw axes.key("roll").error("in inPlane roll mode the roll axis must be the single value 0");
     }
     if (mode === "baked" && !out.roll.wrap) throw axes.key("roll").error("in baked roll mode the roll axis must wrap");
+    // (The cell limit and cellCount are checked once, in `fields`, which runs first: grid.count is
+    // the same product of the axes' counts.)
     const grid = { yaw: out.yaw, pitch: out.pitch, roll: out.roll, rollMode: mode, count: out.yaw.count * out.pitch.count * out.roll.count };
-    if (grid.count > MAX_CELLS) throw axes.error(`${grid.count} cells is over the ${MAX_CELLS}-cell limit`);
-    const count = ext.key("cellCount").asInt(1);
-    if (count !== grid.count) throw ext.key("cellCount").error(`${count}, but the axes make ${grid.count} cells`);
     this.cellDuration = ext.key("cellDuration").asNumber(null, null, 0.0);
     return grid;
   }
