@@ -18,3 +18,20 @@ from .polar_2x2 import polar_2x2, rotation_2x2, sym_exp_2x2, sym_log_2x2
 from .solve import ModelSolver, PoseSolver, SolveOptions, ViewSolution, model_precompute
 from .unwrap_angles import unwrap_triangle_angles
 from .view_weights import view_weights
+
+__all__ = [
+    "NAMED_VIEWS",
+    "FLIPPED_DRAWING", "PROBLEM_CODES", "ModelError", "Problem",
+    "KeyView", "Model", "Part", "Pose",
+    "parse_model", "read_model", "validate_model",
+    "euler_to_matrix", "matrix_to_euler", "rotation_error", "snap_rotation", "wrap_degrees",
+    "tol",
+    "anchor_depths", "anchor_distortions", "blend_anchors", "estimate_anchors_3d",
+    "ArapBlend", "ArapSystem", "arap_blend_precompute", "arap_system_precompute",
+    "koyama_weights", "rademacher_weights", "rivers_weights",
+    "area_centroid", "triangle_adjacency", "triangle_gradient_operator", "triangle_signed_areas", "vertex_components",
+    "polar_2x2", "rotation_2x2", "sym_exp_2x2", "sym_log_2x2",
+    "ModelSolver", "PoseSolver", "SolveOptions", "ViewSolution", "model_precompute",
+    "unwrap_triangle_angles",
+    "view_weights",
+]

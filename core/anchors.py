@@ -1,10 +1,11 @@
 """3D anchors, eq. (1); distortions, eq. (2); anchor blending, eq. (4) and the baselines."""
 import numpy as np
+from numpy.typing import ArrayLike
 
 from .tol import tol
 
 
-def estimate_anchors_3d(key_rotations, key_anchors):
+def estimate_anchors_3d(key_rotations: ArrayLike, key_anchors: np.ndarray) -> np.ndarray:
     """Eq. (1): ``v = argmin sum_j ||v_j - Pi(R_j v)||^2``, minimum-norm.
 
     Directions no key view observes get 0: one key view, or key views that
@@ -28,7 +29,7 @@ def estimate_anchors_3d(key_rotations, key_anchors):
     return v.T
 
 
-def anchor_distortions(key_rotations, key_anchors, anchors_3d):
+def anchor_distortions(key_rotations: np.ndarray, key_anchors: np.ndarray, anchors_3d: np.ndarray) -> np.ndarray:
     """Eq. (2): ``d_j = v_j - Pi(R_j v)``.
 
     Parameters
@@ -45,7 +46,8 @@ def anchor_distortions(key_rotations, key_anchors, anchors_3d):
     return key_anchors - projected
 
 
-def blend_anchors(R, weights, anchors_3d, distortions, key_rotations, key_anchors, method="distorted"):
+def blend_anchors(R: np.ndarray, weights: np.ndarray, anchors_3d: np.ndarray, distortions: np.ndarray,
+                  key_rotations: np.ndarray, key_anchors: np.ndarray, method: str = "distorted") -> np.ndarray:
     """2D anchors in many views.
 
     Parameters
@@ -77,6 +79,6 @@ def blend_anchors(R, weights, anchors_3d, distortions, key_rotations, key_anchor
     return np.einsum("nab,npb->npa", R[:, :2, :], anchors_3d[None] + offset)
 
 
-def anchor_depths(R, anchors_3d):
+def anchor_depths(R: np.ndarray, anchors_3d: np.ndarray) -> np.ndarray:
     """Depth of every anchor, ``(R v)_z``: (N, 3, 3), (P, 3) -> (N, P)."""
     return np.einsum("nb,pb->np", R[:, 2, :], anchors_3d)

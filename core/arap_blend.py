@@ -27,8 +27,10 @@ Design notes
 * Timings: see benchmarks/bench_solve.py and the figures at its top.
 """
 from dataclasses import dataclass
+from typing import Callable, Optional
 
 import numpy as np
+from numpy.typing import ArrayLike
 import scipy.linalg
 import scipy.sparse
 import scipy.sparse.linalg
@@ -69,14 +71,14 @@ class ArapSystem:
     labels: np.ndarray
     pinned: np.ndarray
     free: np.ndarray
-    factor: object
+    factor: Callable[[np.ndarray], np.ndarray]
     method: str
 
     @property
-    def n_pieces(self):
+    def n_pieces(self) -> int:
         return len(self.pinned)
 
-    def solve(self, rhs_maps, piece_means):
+    def solve(self, rhs_maps: np.ndarray, piece_means: np.ndarray) -> np.ndarray:
         """Vertices whose triangle maps best fit the target maps (least squares, area weighted).
 
         Parameters
@@ -106,7 +108,7 @@ class ArapSystem:
         return P + shift[:, self.labels]
 
 
-def arap_system_precompute(rest, triangles, method="auto"):
+def arap_system_precompute(rest: ArrayLike, triangles: ArrayLike, method: str = "auto") -> ArapSystem:
     """Factor the global step of eq. (5) for one rest mesh.
 
     Parameters
@@ -141,7 +143,9 @@ def arap_system_precompute(rest, triangles, method="auto"):
         # SPD and well conditioned (a pinned mesh Laplacian), so nothing is lost.
         cho = scipy.linalg.cho_factor(L_free.toarray(), lower=True, check_finite=False)
         L_inv = scipy.linalg.cho_solve(cho, np.eye(len(free)), check_finite=False)
-        factor = lambda b: L_inv @ b
+
+        def factor(b):
+            return L_inv @ b
     elif method == "sparse":
         lu = scipy.sparse.linalg.splu(L_free.tocsc())
         factor = lu.solve
@@ -181,21 +185,21 @@ class ArapBlend:
     log_stretch: np.ndarray
     piece_means: np.ndarray
     key_turns: np.ndarray
-    key_sides: np.ndarray = None
+    key_sides: Optional[np.ndarray] = None
 
     @property
-    def turns_over(self):
+    def turns_over(self) -> bool:
         """Whether some key shape is the part turned over."""
         return self.key_sides is not None and bool(np.any(self.key_sides < 0))
 
-    def sides(self, weights):
+    def sides(self, weights: ArrayLike) -> np.ndarray:
         """The signed width factor of every view: (N, K) weights -> (N,); 1 as drawn, 0 edge-on, -1 turned over."""
         weights = np.atleast_2d(np.asarray(weights, dtype=float))
         if self.key_sides is None:
             return np.ones(len(weights))
         return weights @ self.key_sides
 
-    def turns(self, weights):
+    def turns(self, weights: ArrayLike) -> np.ndarray:
         """The rigid turn of the blended shape for every view: (N, K) weights -> (N,) radians.
 
         The local step blends each triangle's angle linearly in the weights, so
@@ -206,7 +210,7 @@ class ArapBlend:
         """
         return np.atleast_2d(np.asarray(weights, dtype=float)) @ self.key_turns
 
-    def blend_maps(self, weights):
+    def blend_maps(self, weights: np.ndarray) -> np.ndarray:
         """The local step: A_f for every view, in the global step's layout.
 
         Parameters
@@ -238,7 +242,7 @@ class ArapBlend:
             maps[:, 0] *= (weights @ self.key_sides)[None, None, :]
         return maps
 
-    def solve(self, weights):
+    def solve(self, weights: ArrayLike) -> np.ndarray:
         """Blended shapes for every view.
 
         Parameters
@@ -254,13 +258,13 @@ class ArapBlend:
         means = np.einsum("nk,kcd->ncd", weights, self.piece_means)
         return self.system.solve(self.blend_maps(weights), means)
 
-    def solve_linear(self, weights):
+    def solve_linear(self, weights: ArrayLike) -> np.ndarray:
         """Linear vertex blending, ``sum_j w_j P_j`` (Rivers et al., Live2D): (N, K) -> (N, n, 2)."""
         weights = np.atleast_2d(np.asarray(weights, dtype=float))
         return np.einsum("nk,kvd->nvd", weights, self.key_shapes)
 
 
-def arap_blend_precompute(system, key_shapes, turn_over=False):
+def arap_blend_precompute(system: ArapSystem, key_shapes: ArrayLike, turn_over: bool = False) -> ArapBlend:
     """Polar-decompose every key triangle's map from the rest shape.
 
     Parameters

@@ -4,13 +4,14 @@ None of them sees the camera's roll, which is the paper's point: key views that
 differ only by roll get the same weights whatever the current roll is.
 """
 import numpy as np
+from numpy.typing import ArrayLike
 from scipy.spatial import ConvexHull, Delaunay, QhullError
 
 from .rotation import matrix_to_euler
 from .tol import tol
 
 
-def camera_directions(R):
+def camera_directions(R: ArrayLike) -> np.ndarray:
     """Unit vectors from the model toward the camera, in model space: (N, 3, 3) -> (N, 3).
 
     The camera looks down its -z, so the viewer sits along ``R^T e_z``.
@@ -63,7 +64,7 @@ def _nearest_on_segments(points, queries):
     return w
 
 
-def rivers_weights(R, key_rotations):
+def rivers_weights(R: ArrayLike, key_rotations: ArrayLike) -> np.ndarray:
     """Rivers et al.: barycentric weights in a Delaunay triangulation of the key views' (yaw, pitch).
 
     Outside the triangulation the nearest point of its edges is used. Key
@@ -110,7 +111,7 @@ def _planar_scheme(keys, queries, scale):
     return w
 
 
-def rademacher_weights(R, key_rotations):
+def rademacher_weights(R: ArrayLike, key_rotations: ArrayLike) -> np.ndarray:
     """Rademacher: barycentric weights on the convex hull of the key camera directions.
 
     The current camera direction's ray is intersected with the hull's
@@ -161,7 +162,7 @@ def rademacher_weights(R, key_rotations):
     return w
 
 
-def koyama_weights(R, key_rotations, alpha=-4.0):
+def koyama_weights(R: ArrayLike, key_rotations: ArrayLike, alpha: float = -4.0) -> np.ndarray:
     """Koyama et al.: weights from the angle between the current and key view directions.
 
     ``phi_j = angle(d, d_j) ^ alpha``; key views whose directions coincide with

@@ -4,7 +4,7 @@ import json
 import re
 
 
-def document_json(document):
+def document_json(document: dict) -> str:
     """The source document as text: one line per point list, stable bytes."""
     text = json.dumps(document, indent=1, allow_nan=False)
     # Collapse [x, y] pairs and [i, j, k] triples onto one line each: a quarter of the size, same data.

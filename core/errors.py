@@ -1,6 +1,7 @@
 """Located problems in a source model, each with a code that says what kind of problem it is."""
 import unicodedata
 from dataclasses import dataclass
+from typing import Iterable, Optional
 
 PROBLEM_CODES = {
     # The file and its JSON.
@@ -88,7 +89,7 @@ def _one_line(text):
 class ModelError(ValueError):
     """A source model that cannot be used; `problems` lists every located problem found."""
 
-    def __init__(self, problems, source=None):
+    def __init__(self, problems: Iterable[Problem], source: Optional[str] = None):
         self.problems = list(problems)
         self.source = source
         prefix = f"{source}: " if source else ""

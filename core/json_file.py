@@ -8,6 +8,7 @@ A source model is read only when the path is a regular file of at most `MAX_FILE
 import os
 import re
 import stat
+from typing import NoReturn
 
 import numpy as np
 
@@ -88,7 +89,7 @@ def read_regular_file(path: str, limit: int) -> bytes:
         os.close(fd)
 
 
-def reject_constant(name: str):
+def reject_constant(name: str) -> NoReturn:
     """`json.loads`'s `parse_constant`: NaN, Infinity and -Infinity are not JSON, so they are refused."""
     raise ValueError(f"invalid JSON: {name} is not a number in JSON")
 

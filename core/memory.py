@@ -10,13 +10,14 @@ tests that must give the same answer on any machine.
 """
 import os
 import re
+from typing import Optional
 
 FRACTION = 0.8
 ENV = "TOON25D_MEMORY_LIMIT"
 _UNITS = {"": 1, "k": 1 << 10, "m": 1 << 20, "g": 1 << 30, "t": 1 << 40}
 
 
-def parse_bytes(text):
+def parse_bytes(text: str) -> int:
     """``"8G"``, ``"8GiB"``, ``"512 MB"``, ``"1000000"`` -> bytes (binary units); ValueError otherwise."""
     m = re.fullmatch(r"\s*([0-9]*\.?[0-9]+(?:[eE][+-]?[0-9]+)?)\s*([kKmMgGtT]?)(?:i?[bB])?\s*", str(text))
     if not m:
@@ -27,7 +28,7 @@ def parse_bytes(text):
     return int(value)
 
 
-def format_bytes(n):
+def format_bytes(n: float) -> str:
     """Bytes as ``1.5 GiB``, ``300 MiB`` or ``12 KiB``."""
     n = float(n)
     for unit, size in (("TiB", 1 << 40), ("GiB", 1 << 30), ("MiB", 1 << 20), ("KiB", 1 << 10)):
@@ -74,13 +75,13 @@ def _cgroup_room():
     return None
 
 
-def available_memory():
+def available_memory() -> Optional[int]:
     """Bytes this process can still allocate without swapping, as well as can be told; None if unknown."""
     found = [m for m in (_meminfo_available() or _sysconf_available(), _cgroup_room()) if m is not None]
     return min(found) if found else None
 
 
-def memory_limit():
+def memory_limit() -> tuple[Optional[int], str]:
     """(bytes, how it was set) that one command may ask for: see the module notes.
 
     Returns

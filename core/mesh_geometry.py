@@ -1,8 +1,12 @@
 """Small array functions on 2D triangle meshes."""
 import numpy as np
+import scipy.sparse
+from numpy.typing import ArrayLike
+from scipy.sparse import coo_matrix
+from scipy.sparse.csgraph import connected_components
 
 
-def triangle_signed_areas(vertices, triangles):
+def triangle_signed_areas(vertices: np.ndarray, triangles: np.ndarray) -> np.ndarray:
     """Signed areas, positive for counter-clockwise triangles.
 
     Parameters
@@ -21,7 +25,7 @@ def triangle_signed_areas(vertices, triangles):
     return 0.5 * (e1[..., 0] * e2[..., 1] - e1[..., 1] * e2[..., 0])
 
 
-def area_centroid(vertices, triangles):
+def area_centroid(vertices: np.ndarray, triangles: np.ndarray) -> np.ndarray:
     """Area-weighted centroid of a triangle mesh (the default 2D anchor).
 
     Parameters
@@ -42,7 +46,7 @@ def area_centroid(vertices, triangles):
     return np.where(total == 0, vertices.mean(axis=-2), weighted)
 
 
-def triangle_adjacency(triangles):
+def triangle_adjacency(triangles: np.ndarray) -> np.ndarray:
     """Pairs of triangles that share an edge.
 
     Parameters
@@ -65,7 +69,7 @@ def triangle_adjacency(triangles):
     return np.sort(pairs, axis=1)
 
 
-def vertex_components(n_vertices, triangles):
+def vertex_components(n_vertices: int, triangles: np.ndarray) -> tuple[np.ndarray, int]:
     """Connected components of the vertices through triangles.
 
     Returns
@@ -74,9 +78,6 @@ def vertex_components(n_vertices, triangles):
         Component index per vertex, numbered in order of first vertex.
     count : int
     """
-    from scipy.sparse import coo_matrix
-    from scipy.sparse.csgraph import connected_components
-
     i = triangles[:, [0, 1, 2]].ravel()
     j = triangles[:, [1, 2, 0]].ravel()
     graph = coo_matrix((np.ones(len(i)), (i, j)), shape=(n_vertices, n_vertices))
@@ -87,7 +88,7 @@ def vertex_components(n_vertices, triangles):
     return rank[labels], int(count)
 
 
-def triangle_gradient_operator(rest, triangles):
+def triangle_gradient_operator(rest: ArrayLike, triangles: ArrayLike) -> tuple[scipy.sparse.csr_matrix, np.ndarray]:
     """The sparse map from vertex positions to every triangle's 2x2 map from its rest shape.
 
     Parameters
@@ -104,8 +105,6 @@ def triangle_gradient_operator(rest, triangles):
     area : (F,) array
         Unsigned rest areas, the weights of ARAP energies.
     """
-    import scipy.sparse
-
     rest = np.asarray(rest, dtype=float)
     triangles = np.asarray(triangles)
     n, F = len(rest), len(triangles)

@@ -127,23 +127,23 @@ class Model:
     source: str = field(default="", compare=False)
 
     @property
-    def base_index(self):
+    def base_index(self) -> int:
         """Index in the first pose of the base view: the one `base_view` names, else the first."""
         names = [v.name for v in self.poses[0].views]
         return names.index(self.base_view) if self.base_view in names else 0
 
     @property
-    def base_key_view(self):
+    def base_key_view(self) -> KeyView:
         """The base view (of the first pose): its drawing is the rest shape of every part."""
         return self.poses[0].views[self.base_index]
 
     @property
-    def key_views(self):
+    def key_views(self) -> list[KeyView]:
         """The first pose's key views (all of a model without poses)."""
         return self.poses[0].views
 
     @property
-    def height(self):
+    def height(self) -> float:
         """Height of the base-view drawing, over all parts (model units)."""
         ys = np.concatenate([p.vertices[:, 1] for p in self.parts])
         return float(ys.max() - ys.min())

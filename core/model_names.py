@@ -87,7 +87,7 @@ def _character(ch):
     return f"U+{code:04X} ({name.lower()})" if name else f"U+{code:04X}"
 
 
-def name_of(item) -> str | None:
+def name_of(item: object) -> str | None:
     """An item's ``name`` when it is a non-empty string, else None."""
     name = item.get("name") if isinstance(item, dict) else None
     return name if isinstance(name, str) and name else None

@@ -1,4 +1,6 @@
 """The rules of the source format's ``parts``: names, meshes, vertex colors, line records, and the base orientation."""
+from typing import Optional
+
 import numpy as np
 
 from .json_checks import Invalid, join_path, kind_of, some_indices
@@ -16,7 +18,7 @@ _LINE_CAPS = ("butt", "round", "square")
 _MESH_FIELDS = {"vertices", "triangles", "colors"}
 
 
-class _Parts:
+class CheckedParts:
     """What the views' checks need to know of the top-level parts, even when some are invalid.
 
     Attributes
@@ -42,12 +44,12 @@ class PartChecks(ValueChecker):
         # The whole-mesh-clockwise problems, summed up when every part has one.
         self.mirrored_meshes = []
 
-    def parts(self, value):
+    def parts(self, value: object) -> Optional[CheckedParts]:
         """Check the top-level parts; the result is None only where the list itself is unusable."""
         parts_list = self._try(self.list, value, "parts")
         if parts_list is None:
             return None
-        out = _Parts()
+        out = CheckedParts()
         labels = path_labels(parts_list, "part")
         meshes = []
         for i, p in enumerate(parts_list):
@@ -87,7 +89,7 @@ class PartChecks(ValueChecker):
                                "(SVG/screen coordinates) or flipped? Source models use y up", "mirrored-model")
         return out
 
-    def line(self, value, path):
+    def line(self, value: object, path: str) -> dict:
         """A part's ``line`` record (line art: what export-svg writes back as a stroke), as a dict."""
         self.obj(value, path, _LINE_FIELDS, required=("width",))
         out = {"width": self.number(value["width"], join_path(path, "width"), MAX_COORDINATE, "(model units)")}
@@ -111,7 +113,7 @@ class PartChecks(ValueChecker):
                 out[key] = list(items)
         return out
 
-    def mesh(self, value, path):
+    def mesh(self, value: object, path: str) -> tuple[np.ndarray, np.ndarray, Optional[np.ndarray]]:
         start = len(self.problems)
         self.obj(value, path, _MESH_FIELDS, required=("vertices", "triangles"))
         vpath, tpath = join_path(path, "vertices"), join_path(path, "triangles")
@@ -130,7 +132,7 @@ class PartChecks(ValueChecker):
             raise Invalid
         return vertices, triangles, colors
 
-    def vertex_colors(self, value, path, n):
+    def vertex_colors(self, value: object, path: str, n: Optional[int]) -> np.ndarray:
         """A mesh's ``colors``: one color a vertex (as a part's color is written), as (n, 4) sRGB straight alpha."""
         if not isinstance(value, list):
             self.fail(path, f"expected a list of colors, one a vertex, got {kind_of(value)}", "wrong-type")
@@ -147,7 +149,7 @@ class PartChecks(ValueChecker):
             raise Invalid
         return out
 
-    def triangles(self, value, path, n):
+    def triangles(self, value: object, path: str, n: Optional[int]) -> np.ndarray:
         if not isinstance(value, list) or not value:
             self.fail(path, f"expected a non-empty list of [i, j, k], got {kind_of(value)}", "wrong-type")
         start = len(self.problems)
@@ -176,7 +178,7 @@ class PartChecks(ValueChecker):
                 self.fail(path, f"vertices {some_indices(unused)} are in no triangle (every vertex must be)", "unused-vertex")
         return out
 
-    def repeated_triangles(self, triangles, path):
+    def repeated_triangles(self, triangles: np.ndarray, path: str) -> None:
         """Note every triangle on the same three vertices as an earlier one (in any order: a copy,
         rotated or turned over); the mesh would hold the same area twice."""
         corners = np.sort(triangles, axis=1)
@@ -187,7 +189,7 @@ class PartChecks(ValueChecker):
                                       f"({triangles[k].tolist()} and {triangles[original[k]].tolist()}): "
                                       f"give each triangle once", "duplicate-triangle")
 
-    def base_orientation(self, vertices, triangles, path):
+    def base_orientation(self, vertices: np.ndarray, triangles: np.ndarray, path: str) -> None:
         areas = triangle_signed_areas(vertices, triangles)
         extent = np.ptp(vertices, axis=0)
         floor = tol.degenerate_area * float(extent @ extent)
@@ -207,6 +209,6 @@ class PartChecks(ValueChecker):
         self.cap(start, path)
 
 
-def share_clockwise(clockwise):
+def share_clockwise(clockwise: np.ndarray) -> str:
     n, k = len(clockwise), int(clockwise.sum())
     return "every triangle is clockwise" if k == n else f"{k} of {n} triangles are clockwise"

@@ -5,9 +5,10 @@ every (view, triangle) pair, up to ~2e8 of them, and these are exact to
 rounding for 2x2 symmetric matrices.
 """
 import numpy as np
+from numpy.typing import ArrayLike
 
 
-def polar_2x2(M):
+def polar_2x2(M: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Polar decomposition ``M = R(theta) @ S`` of 2x2 matrices with det > 0.
 
     Parameters
@@ -31,7 +32,7 @@ def polar_2x2(M):
     return theta, np.stack([s00, s01, s11], axis=-1)
 
 
-def signed_polar_2x2(M):
+def signed_polar_2x2(M: ArrayLike) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """``M = R(theta) @ S @ diag(side, 1)`` for 2x2 maps of either orientation.
 
     A map with det < 0 (a triangle turned over) is read as the reflection
@@ -71,7 +72,7 @@ def _eig_parts(X):
     return p, q, r, m, s
 
 
-def sym_log_2x2(S):
+def sym_log_2x2(S: np.ndarray) -> np.ndarray:
     """Matrix logarithm of symmetric positive-definite 2x2 matrices.
 
     Parameters
@@ -96,7 +97,7 @@ def sym_log_2x2(S):
     return np.stack([alpha + beta * (p - m), beta * q, alpha + beta * (r - m)], axis=-1)
 
 
-def sym_exp_2x2(L):
+def sym_exp_2x2(L: np.ndarray) -> np.ndarray:
     """Matrix exponential of symmetric 2x2 matrices.
 
     Parameters
@@ -112,7 +113,7 @@ def sym_exp_2x2(L):
     return np.stack(sym_exp_2x2_planes(L[..., 0], L[..., 1], L[..., 2]), axis=-1)
 
 
-def sym_exp_2x2_planes(p, q, r):
+def sym_exp_2x2_planes(p: np.ndarray, q: np.ndarray, r: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """`sym_exp_2x2` on separate component arrays (the bake's layout).
 
     Parameters
@@ -139,7 +140,7 @@ def sym_exp_2x2_planes(p, q, r):
     return c + k * h, k * q, c - k * h
 
 
-def rotation_2x2(theta):
+def rotation_2x2(theta: ArrayLike) -> np.ndarray:
     """2x2 rotation matrices for angles in radians: (...) -> (..., 2, 2)."""
     c, s = np.cos(theta), np.sin(theta)
     return np.stack([np.stack([c, -s], axis=-1), np.stack([s, c], axis=-1)], axis=-2)

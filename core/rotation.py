@@ -7,11 +7,12 @@ view at a time, in pure Python, is `toon25d.file_format.angles`; the named
 views are `toon25d.file_format.named_views`.
 """
 import numpy as np
+from numpy.typing import ArrayLike
 
 from .tol import tol
 
 
-def euler_to_matrix(yaw, pitch, roll):
+def euler_to_matrix(yaw: ArrayLike, pitch: ArrayLike, roll: ArrayLike) -> np.ndarray:
     """Rotation matrices from Euler angles in degrees.
 
     Parameters
@@ -40,7 +41,7 @@ def euler_to_matrix(yaw, pitch, roll):
     return R
 
 
-def matrix_to_euler(R):
+def matrix_to_euler(R: ArrayLike) -> tuple[float, float, float] | tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Euler angles in degrees from rotation matrices (inverse of `euler_to_matrix`).
 
     Parameters
@@ -70,12 +71,12 @@ def matrix_to_euler(R):
     return out
 
 
-def wrap_degrees(a):
+def wrap_degrees(a: ArrayLike) -> np.ndarray:
     """Angles wrapped into [-180, 180)."""
     return (np.asarray(a, dtype=float) + 180.0) % 360.0 - 180.0
 
 
-def snap_rotation(R, step=10.0):
+def snap_rotation(R: ArrayLike, step: float = 10.0) -> np.ndarray:
     """The paper's limited-style camera: snap yaw, pitch and roll to multiples of `step`.
 
     Parameters
@@ -91,11 +92,14 @@ def snap_rotation(R, step=10.0):
     if not step > 0:
         raise ValueError(f"snap_rotation: step must be > 0 degrees, got {step!r}")
     yaw, pitch, roll = matrix_to_euler(R)
-    snap = lambda a: np.round(np.asarray(a) / step) * step
+
+    def snap(a):
+        return np.round(np.asarray(a) / step) * step
+
     return euler_to_matrix(snap(yaw), np.clip(snap(pitch), -90.0, 90.0), snap(roll))
 
 
-def rotation_error(R):
+def rotation_error(R: ArrayLike) -> np.ndarray:
     """How far matrices are from a proper rotation: max(||R^T R - I||_F, |det R - 1|).
 
     Parameters

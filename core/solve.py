@@ -6,17 +6,20 @@ factored ARAP system of every part. `ModelSolver.evaluate` then takes an array
 of view rotations (thousands for a bake) and returns every part's anchor,
 depth, color and shape, in chunks so memory stays bounded.
 """
-from collections.abc import Sequence
+from collections.abc import Iterator, Sequence
 from dataclasses import dataclass, field
 from functools import cached_property
+from typing import Optional
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from toon25d.file_format.pose_timeline import pose_shares
 
 from .anchors import anchor_depths, anchor_distortions, blend_anchors, estimate_anchors_3d
-from .arap_blend import arap_blend_precompute, arap_system_precompute
+from .arap_blend import ArapBlend, ArapSystem, arap_blend_precompute, arap_system_precompute
 from .comparison_weights import koyama_weights, rademacher_weights, rivers_weights
+from .model import Model
 from .polar_2x2 import rotation_2x2
 from .rotation import matrix_to_euler
 from .view_weights import view_weights
@@ -113,7 +116,7 @@ class PoseSolver:
     anchors_3d: np.ndarray
     distortions: np.ndarray
     blends: list
-    key_depth_offsets: np.ndarray = None
+    key_depth_offsets: Optional[np.ndarray] = None
 
 
 @dataclass
@@ -151,10 +154,10 @@ class ViewSolution:
     colors: np.ndarray
     rolls: np.ndarray
     local_shapes: list
-    turns: np.ndarray = None
+    turns: Optional[np.ndarray] = None
 
     @cached_property
-    def shapes(self):
+    def shapes(self) -> list[np.ndarray]:
         """Every part's vertices in model units, placed: list of P (N, n_i, 2) arrays."""
         rot = rotation_2x2(np.radians(self.rolls))  # (N, 2, 2)
         return [self.anchors[:, i, None, :] + local @ np.swapaxes(rot, -1, -2)
@@ -177,14 +180,17 @@ class ViewSolution:
         """
         if not solutions:
             raise ValueError("ViewSolution.concat: no solutions to join")
-        cat = lambda name: np.concatenate([getattr(s, name) for s in solutions])
+
+        def cat(name):
+            return np.concatenate([getattr(s, name) for s in solutions])
+
         turns = cat("turns") if all(s.turns is not None for s in solutions) else None
         return cls(rotations=cat("rotations"), weights=cat("weights"), anchors=cat("anchors"), depths=cat("depths"),
                    colors=cat("colors"), rolls=cat("rolls"), turns=turns,
                    local_shapes=[np.concatenate([s.local_shapes[i] for s in solutions])
                                  for i in range(len(solutions[0].local_shapes))])
 
-    def take(self, rows) -> "ViewSolution":
+    def take(self, rows: np.ndarray | slice) -> "ViewSolution":
         """Some of the views: `rows` is an index array or a slice (a slice's arrays are views of these).
 
         Returns
@@ -202,29 +208,29 @@ class ViewSolution:
 class ModelSolver:
     """A model with its view-independent work done; see `model_precompute`."""
 
-    model: object
+    model: Model
     options: SolveOptions
     poses: list
     rest_shapes: list = field(repr=False)
     systems: list = field(default=None, repr=False)  # per part, the factored ARAP global step
 
     @property
-    def key_names(self):
+    def key_names(self) -> list[str]:
         """Names of every key view, pose by pose, in weight-column order."""
         return [name for pose in self.poses for name in pose.key_names]
 
     @cached_property
-    def key_colors(self):
+    def key_colors(self) -> np.ndarray:
         """Every key view's part colors, pose by pose, in weight-column order: (K_total, P, 4), sRGB,
         straight alpha (0 where the view hides or leaves out the part)."""
         return np.concatenate([pose.key_colors for pose in self.poses])
 
-    def key_shapes(self, part):
+    def key_shapes(self, part: int) -> np.ndarray:
         """Part `part`'s key shapes of every pose, in weight-column order: (K_total, n, 2), the
         roll-compensated frame of `ViewSolution.local_shapes`."""
         return np.concatenate([pose.blends[part].key_shapes for pose in self.poses])
 
-    def key_turns(self, part):
+    def key_turns(self, part: int) -> np.ndarray:
         """Part `part`'s rigid turn in each key shape, in weight-column order: (K_total,) radians."""
         return np.concatenate([pose.blends[part].key_turns for pose in self.poses])
 
@@ -237,7 +243,7 @@ class ModelSolver:
         m = self.model
         return pose_shares(float(time), [p.time for p in self.poses], m.loop, m.duration)
 
-    def evaluate(self, R, time=0.0):
+    def evaluate(self, R: ArrayLike, time: float = 0.0) -> ViewSolution:
         """Evaluate the model in many views.
 
         Parameters
@@ -257,7 +263,7 @@ class ModelSolver:
             return chunks[0]
         return ViewSolution.concat(chunks)
 
-    def iter_evaluate(self, R, time=0.0):
+    def iter_evaluate(self, R: ArrayLike, time: float = 0.0) -> Iterator[tuple[int, ViewSolution]]:
         """Evaluate the model chunk by chunk, for consumers that stream (the bake).
 
         A full three-axis grid of a large model is over a gigabyte of shapes;
@@ -350,7 +356,7 @@ class ModelSolver:
         return koyama_weights(R, pose.key_rotations, self.model.alpha)
 
 
-def blend_colors(weights, key_colors, visibility="cut"):
+def blend_colors(weights: ArrayLike, key_colors: ArrayLike, visibility: str = "cut") -> np.ndarray:
     """Every part's color in many views from the key views' colors (eq. (7), or its cut form).
 
     With ``"cut"`` a key view *draws* a part where its alpha there is over 0 (a view that hides
@@ -407,7 +413,9 @@ def _unroll(points, center, roll_degrees):
     return (points - center) @ rot.T
 
 
-def model_precompute(model, options=None, systems=None, blends=None):
+def model_precompute(model: Model, options: Optional[SolveOptions] = None,
+                     systems: Optional[Sequence[Optional[ArapSystem]]] = None,
+                     blends: Optional[Sequence[Sequence[Optional[ArapBlend]]]] = None) -> ModelSolver:
     """Do all view-independent work of the method for a model.
 
     Parameters
@@ -443,7 +451,7 @@ def model_precompute(model, options=None, systems=None, blends=None):
         anchors_3d = estimate_anchors_3d(key_rotations, key_anchors)
         pose_blends = []
         given_blends = blends[len(poses)] if blends is not None else [None] * len(model.parts)
-        for i, part in enumerate(model.parts):
+        for i, _part in enumerate(model.parts):
             if given_blends[i] is not None:
                 pose_blends.append(given_blends[i])
                 continue
@@ -469,7 +477,8 @@ def _depth_offsets(views):
     return np.stack([np.zeros(P) if o is None else o for o in offsets])
 
 
-def stacked_depths(anchor_depth, weights, key_rotations, anchors_3d, key_offsets):
+def stacked_depths(anchor_depth: np.ndarray, weights: np.ndarray, key_rotations: np.ndarray, anchors_3d: np.ndarray,
+                   key_offsets: np.ndarray) -> np.ndarray:
     """Depths of a model with per-view depth offsets (the importer's stacking as drawn).
 
     Near a key view the stacking is that view's: the key views' depths (anchor

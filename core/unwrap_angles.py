@@ -1,12 +1,14 @@
-"""Making per-triangle rotation angles consistent over a mesh (eq. 5's local step needs angles that neighbouring triangles agree on)."""
+"""Making per-triangle rotation angles consistent over a mesh (eq. 5's local step needs angles that
+neighbouring triangles agree on)."""
 import numpy as np
+from numpy.typing import ArrayLike
 from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import breadth_first_order
 
 from .mesh_geometry import triangle_adjacency
 
 
-def unwrap_triangle_angles(theta, triangles):
+def unwrap_triangle_angles(theta: ArrayLike, triangles: np.ndarray) -> np.ndarray:
     """Unwrap polar angles so that neighbouring triangles differ by less than pi.
 
     The first triangle of each connected piece keeps its angle in [-pi, pi];

@@ -1,4 +1,6 @@
 """The source format's value types, checked: names, points, colors, rotations, and the reach from the origin."""
+from typing import Optional
+
 import numpy as np
 
 from toon25d.file_format.named_views import NAMED_VIEWS
@@ -20,7 +22,7 @@ class ValueChecker(JsonChecker):
         # checked against MAX_HEIGHTS of it.
         self.height = None
 
-    def name(self, value, path, kind, top_level=True):
+    def name(self, value: object, path: str, kind: str, top_level: bool = True) -> str:
         """A non-empty string that can name a `kind` (`name_problem`)."""
         name = self.string(value, path)
         problem = name_problem(name, kind, top_level)
@@ -28,7 +30,8 @@ class ValueChecker(JsonChecker):
             self.fail(path, problem, "bad-name")
         return name
 
-    def far(self, points, path, index=None, verb=None):
+    def far(self, points: Optional[np.ndarray], path: str, index: Optional[bool] = None,
+            verb: Optional[str] = None) -> bool:
         """Note where (n, 2) `points` go past `MAX_HEIGHTS` model heights from the origin (what a float32
         file cannot hold within the tolerance); True when they do. `index`: the path names the point
         (``path[k]``); `verb`: the path names what put it there (a transform)."""
@@ -48,7 +51,7 @@ class ValueChecker(JsonChecker):
                          f"inside the 0.1% tolerance", "far-from-origin")
         return True
 
-    def point(self, value, path):
+    def point(self, value: object, path: str) -> np.ndarray:
         if not isinstance(value, list) or len(value) != 2:
             self.fail(path, f"expected [x, y], got {kind_of(value)}", "wrong-type")
         xy = [self._try(self.number, value[k], f"{path}[{k}]") for k in (0, 1)]
@@ -58,7 +61,7 @@ class ValueChecker(JsonChecker):
             self.fail(path, f"coordinate too large (over {MAX_COORDINATE:g} in magnitude): {value}", "out-of-range")
         return np.array(xy)
 
-    def points(self, value, path, count=None):
+    def points(self, value: object, path: str, count: Optional[int] = None) -> np.ndarray:
         if not isinstance(value, list):
             self.fail(path, f"expected a list of [x, y] points, got {kind_of(value)}", "wrong-type")
         start = len(self.problems)
@@ -74,7 +77,7 @@ class ValueChecker(JsonChecker):
             raise Invalid
         return out
 
-    def color(self, value, path):
+    def color(self, value: object, path: str) -> np.ndarray:
         if isinstance(value, str):
             try:
                 return parse_hex_color(value)
@@ -91,7 +94,7 @@ class ValueChecker(JsonChecker):
             return rgba
         self.fail(path, f"expected '#rrggbb', '#rrggbbaa' or [r, g, b, a] in 0..1, got {kind_of(value)}", "wrong-type")
 
-    def rotation(self, value, path):
+    def rotation(self, value: object, path: str) -> np.ndarray:
         self.obj(value, path, {"preset", "yaw", "pitch", "roll", "matrix"})
         kinds = [k for k in ("preset", "matrix") if k in value]
         euler = [k for k in ("yaw", "pitch", "roll") if k in value]

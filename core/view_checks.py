@@ -1,14 +1,15 @@
 """The rules of the source format's key views and poses: each view's entries for the parts, their shapes and orientation."""
 import math
+from typing import Optional
 
 import numpy as np
 
 from .json_checks import Invalid, did_you_mean, join_path, kind_of, some_indices
 from .mesh_geometry import area_centroid, triangle_signed_areas
-from .model import KeyView
+from .model import KeyView, Part
 from .model_limits import MAX_COORDINATE, MAX_TIME, MIRRORED_SHARE, TIME_SPACING, times_apart
 from .model_names import name_of, name_problem, path_labels
-from .part_checks import share_clockwise
+from .part_checks import CheckedParts, share_clockwise
 from .rotation import matrix_to_euler
 from .tol import tol
 from .value_checks import ValueChecker
@@ -33,7 +34,8 @@ class _Entry:
 class ViewChecks(ValueChecker):
     """The checks of ``views`` and of ``poses`` (each a list of views)."""
 
-    def poses(self, pose_list, parts, base_view):
+    def poses(self, pose_list: list, parts: Optional[CheckedParts], base_view: str | object | None
+              ) -> list[tuple[Optional[str], Optional[float], Optional[list[KeyView]]]]:
         """Check every pose; returns (name, time, views) for each pose that is an object."""
         out, last, seen = [], None, set()
         labels = path_labels(pose_list, "pose")
@@ -63,7 +65,8 @@ class ViewChecks(ValueChecker):
             out.append((name, time, views))
         return out
 
-    def views(self, view_list, vpath, parts, base_view, first_pose=True, base_path=None, in_pose=False):
+    def views(self, view_list: list, vpath: str, parts: Optional[CheckedParts], base_view: str | object | None,
+              first_pose: bool = True, base_path: Optional[str] = None, in_pose: bool = False) -> Optional[list[KeyView]]:
         """Check one list of key views; returns the views, or None when anything so far is wrong.
 
         `base_view` is the base view's name (None: the first view; `UNKNOWN_BASE`: no view is the
@@ -167,7 +170,7 @@ class ViewChecks(ValueChecker):
                 hidden=hidden))
         return views
 
-    def part_map(self, value, path, parts):
+    def part_map(self, value: object, path: str, parts: Optional[CheckedParts]) -> dict:
         """A view's ``parts``: an entry for every part, and only for parts."""
         if not isinstance(value, dict):
             self.fail(path, f"expected an object, got {kind_of(value)}", "wrong-type")
@@ -182,7 +185,8 @@ class ViewChecks(ValueChecker):
                                 "{} keeps the base shape)", "missing-part")
         return value
 
-    def entry(self, entry, path, part, base_anchor, is_base):
+    def entry(self, entry: object, path: str, part: Optional[Part], base_anchor: Optional[np.ndarray],
+              is_base: bool) -> _Entry:
         """Check one part's entry in one view; `part` is None where the part's mesh is invalid."""
         self.obj(entry, path, _ENTRY_FIELDS)
         n = None if part is None else len(part.vertices)
@@ -228,7 +232,7 @@ class ViewChecks(ValueChecker):
         e.line_width, e.depth_offset = width, offset
         return e
 
-    def orientation(self, path, parts, got):
+    def orientation(self, path: str, parts: CheckedParts, got: dict[str, _Entry]) -> None:
         """Report flipped triangles of one non-base view: per triangle, per part, or for the whole view."""
         flips = {}
         for pname, e in got.items():
@@ -264,7 +268,7 @@ class ViewChecks(ValueChecker):
                 tri = parts.meshes[pname].triangles[k].tolist()
                 self.note(where, f"triangle {k} {tri} is flipped in this view (det <= 0){more}", "flipped-triangle")
 
-    def transform(self, value, path, part, anchor):
+    def transform(self, value: object, path: str, part: Optional[Part], anchor: Optional[np.ndarray]) -> np.ndarray:
         """The shape `value` makes of `part`; with `part` None only the fields are checked."""
         self.obj(value, path, _TRANSFORM_FIELDS)
         start = len(self.problems)

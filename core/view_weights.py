@@ -1,10 +1,11 @@
 """View weights, eq. (3): ``phi_j = ||R - R_j||_F ^ alpha``, normalised."""
 import numpy as np
+from numpy.typing import ArrayLike
 
 from .tol import tol
 
 
-def view_weights(R, key_rotations, alpha=-4.0):
+def view_weights(R: ArrayLike, key_rotations: ArrayLike, alpha: float = -4.0) -> np.ndarray:
     """The paper's view weights for many views at once.
 
     Parameters

@@ -6,6 +6,7 @@ floats, for one view a frame: the players call these without numpy's per-call
 overhead (the solver's vectorized form is `toon25d.core.rotation`).
 """
 import math
+from typing import Sequence
 
 import numpy as np
 
@@ -23,7 +24,7 @@ def euler_to_matrix(yaw: float, pitch: float, roll: float) -> np.ndarray:
     ])
 
 
-def matrix_angles(R) -> tuple[float, float, float]:
+def matrix_angles(R: np.ndarray | Sequence[Sequence[float]]) -> tuple[float, float, float]:
     """Canonical (yaw, pitch, roll) in degrees of a (3, 3) rotation.
 
     yaw and roll in (-180, 180], pitch in [-90, 90]; at pitch +-90 (gimbal

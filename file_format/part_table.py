@@ -17,7 +17,10 @@ RGBA texels), so a frame is one weighted sum of a few rows (`numpy.dot`), and th
 exactly what the renderer uploads: the vertex shader reads a part's values
 from the same layout.
 """
+from typing import Protocol, Sequence
+
 import numpy as np
+from numpy.typing import DTypeLike
 
 X, Y, Z, COS, SIN, R, G, B, A, W0 = range(10)
 FIXED = 9  # columns before the weights
@@ -28,7 +31,17 @@ def row_width(max_targets: int) -> int:
     return -(-(FIXED + max_targets) // 4) * 4
 
 
-def pack_tables(character, dtype=np.float32) -> np.ndarray:
+class PackedCharacter(Protocol):
+    """What `pack_tables` reads of a character: `toon25d.runtime.Character` is one (this leaf
+    names the shape it needs instead of importing the runtime)."""
+
+    cell_count: int
+    part_count: int
+    max_targets: int
+    poses: Sequence  # each with (C, P) tables translation, roll, colors, visible, weights
+
+
+def pack_tables(character: PackedCharacter, dtype: DTypeLike = np.float32) -> np.ndarray:
     """Every pose's cells packed into one table.
 
     Parameters
