@@ -16,7 +16,7 @@ import time
 from typing import Callable, Optional, TextIO
 
 from toon25d.core import ModelError
-from toon25d.core.read_model import file_kind
+from toon25d.core.json_file import file_kind
 from toon25d.exporter import WriteError
 from toon25d.runtime import LoadError, RenderError
 from toon25d.errors import InputError

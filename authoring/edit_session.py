@@ -27,7 +27,7 @@ import numpy as np
 from toon25d.core import (KeyView, Model, ModelError, Part, Pose, SolveOptions, area_centroid, estimate_anchors_3d,
                           euler_to_matrix, matrix_to_euler, model_precompute, parse_model, tol,
                           triangle_signed_areas, validate_model)
-from toon25d.core.read_model import name_problem
+from toon25d.core.model_names import name_problem
 
 from .boundary_loops import boundary_loops
 from .edit_colors import checked_color

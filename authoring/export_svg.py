@@ -8,7 +8,7 @@ imports back to the same model and an edited outline changes only its own
 part in its own view. Numbers are written with ``repr`` (exact doubles).
 
 Names are written as they are: the model reader refuses every name the drawing could
-not carry back (`toon25d.core.read_model.name_problem`). Element ids are made of the
+not carry back (`toon25d.core.model_names.name_problem`). Element ids are made of the
 names; where two come out the same (``a/b`` and ``a_b``), the later ones get ``-2``,
 ``-3``... (document order), so every id is unique and the same model gives the same ids.
 """
@@ -17,10 +17,12 @@ from xml.sax.saxutils import quoteattr
 
 import numpy as np
 
-from toon25d.core import NAMED_VIEWS, area_centroid, euler_to_matrix, model_precompute
-from toon25d.core.read_model import name_problem
+from toon25d.core import NAMED_VIEWS, Model, area_centroid, euler_to_matrix, model_precompute
+from toon25d.core.hex_color import format_hex_color
+from toon25d.core.model_names import name_problem
 
 from .boundary_loops import boundary_loops, nest_loops
+from .line_art import cap_vertex_count
 
 MARGIN = 0.1  # of the drawing's size, around the page
 
@@ -34,7 +36,8 @@ def _points(points):
 
 
 def _hex(rgba):
-    return "#" + "".join(f"{int(round(float(v) * 255)):02x}" for v in rgba[:3])
+    # SVG carries the opacity apart (fill-opacity, stroke-opacity): the color is #rrggbb.
+    return format_hex_color(rgba, alpha=False)
 
 
 def _label(view):
@@ -45,11 +48,11 @@ def _label(view):
 
 def _ordered_loops(vertices, triangles):
     loops = boundary_loops(triangles)
-    polygons = nest_loops([vertices[l] for l in loops])
+    polygons = nest_loops([vertices[loop] for loop in loops])
     return [loops[i] for outer, holes in polygons for i in [outer] + holes]
 
 
-def export_svg(model):
+def export_svg(model: Model) -> bytes:
     """The SVG text of a model.
 
     Parameters
@@ -125,7 +128,7 @@ def export_svg(model):
                 if part.line is not None:
                     d = _line_path(pts, part.line)
                 else:
-                    d = " ".join("M " + " L ".join(f"{_f(x)},{_f(y)}" for x, y in pts[l]) + " Z" for l in loops[i])
+                    d = " ".join("M " + " L ".join(f"{_f(x)},{_f(y)}" for x, y in pts[loop]) + " Z" for loop in loops[i])
                 color = view.colors[i]
                 alpha = part.color[3] if view.hidden[i] else color[3]
                 if part.vertex_colors is not None:
@@ -180,8 +183,6 @@ def _stroke_style(part, view, i, color, alpha):
 
 def _line_path(pts, line):
     """A line part's centre lines as path data: the middle of each pair of its strip's side vertices."""
-    from .line_art import cap_vertex_count
-
     out, base = [], 0
     for m, closed in zip(line.get("samples", []), line.get("closed", [])):
         centre = 0.5 * (pts[base:base + m] + pts[base + m:base + 2 * m])

@@ -12,13 +12,11 @@ JSON values), `value_checks` (the format's value types), `part_checks` (``parts`
 holds the top level and the entry points.
 """
 import json
+import os
 
 from .errors import ModelError, Problem
 from .json_checks import kind_of
 from .json_file import MAX_FILE_BYTES, MAX_NESTING, NotARegularFile, read_regular_file, reject_constant, too_deep
-# Still importable from here, where callers found them before the rules were split up.
-from .json_file import file_kind as file_kind
-from .model_names import name_problem as name_problem
 from .model import Model, Pose
 from .model_limits import MAX_TIME, MIN_ALPHA, TIME_SPACING, times_apart
 from .model_names import name_of
@@ -32,7 +30,7 @@ VERSION = 1
 _TOP_FIELDS = {"format", "version", "name", "base_view", "alpha", "parts", "views", "poses", "loop", "duration"}
 
 
-def read_model(path):
+def read_model(path: str | os.PathLike) -> Model:
     """Read and validate a ``*.toon.json`` file.
 
     Parameters
@@ -74,7 +72,7 @@ def read_model(path):
     return parse_model(data, source=path)
 
 
-def parse_model(data, source=""):
+def parse_model(data: object, source: str = "") -> Model:
     """Validate a decoded JSON document and build a `Model`.
 
     Parameters
@@ -99,7 +97,7 @@ def parse_model(data, source=""):
     return model
 
 
-def validate_model(data):
+def validate_model(data: object) -> list[Problem]:
     """Every located problem of a decoded document; empty when it is valid.
 
     Returns
