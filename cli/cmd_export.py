@@ -23,7 +23,6 @@ digits>.tmp next to its target; only a hard kill can leave one behind, and the n
 folder removes it once its writer is gone, and nothing else.
 """
 import argparse
-import difflib
 import os
 import sys
 
@@ -31,6 +30,7 @@ from toon25d.cli.advice import advised
 from toon25d.cli.argtypes import positive_number, whole_number
 from toon25d.cli.errors import Terminated, UserError
 from toon25d.cli.output_paths import check_not_inputs
+from toon25d.core.closest_name import closest_name
 from toon25d.file_names import model_stem
 
 
@@ -167,8 +167,8 @@ def _check_hide_parts(args, models):
     known = {p.name for m in models for p in m.parts}
     for name, _ in args.hide_threshold:
         if name is not None and name not in known:
-            close = difflib.get_close_matches(name, sorted(known), n=1)
-            hint = f" (did you mean {close[0]!r}?)" if close else ""
+            close = closest_name(name, sorted(known))
+            hint = f" (did you mean {close!r}?)" if close is not None else ""
             raise UserError(f"--hide-threshold {name}=...: no model has a part named {name!r}{hint}")
 
 

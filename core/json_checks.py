@@ -5,10 +5,10 @@ such as ``views[right].parts.ear_l``; each problem is a `Problem` with a code. A
 cannot go on raises `Invalid`, which stops only the checks that need that value (`_try`), so one
 run reports everything that is wrong.
 """
-import difflib
 import math
 import sys
 
+from .closest_name import closest_name
 from .errors import Problem
 
 # The largest integer a float64 holds (an integer past it cannot be a coordinate or a time).
@@ -103,10 +103,8 @@ def join_path(path: str, key) -> str:
 
 def did_you_mean(word, choices) -> str:
     """``"; did you mean 'x'?"`` for the closest of `choices` to `word`, or "" when none is close."""
-    choices = [c for c in choices if isinstance(c, str)]
-    lower = {c.lower(): c for c in choices}
-    close = difflib.get_close_matches(str(word).lower(), list(lower), n=1, cutoff=0.6)
-    return f"; did you mean {lower[close[0]]!r}?" if close else ""
+    close = closest_name(word, choices, ignore_case=True)
+    return f"; did you mean {close!r}?" if close is not None else ""
 
 
 def unknown_key(what: str, word, allowed) -> str:
