@@ -23,6 +23,6 @@ from .match_outline import MatchError, match_outline
 from .outline_geometry import counter_clockwise, polygon_area, resample_closed
 from .polygon_mesh import Mesh, MeshingError, outline_mesh, polygon_mesh
 
-__all__ = ["ArapDeform", "DrawingError", "DrawingProblem", "DrawingWarning", "ImportOptions", "ImportResult", "MatchError", "Mesh",
-           "MeshingError", "arap_deform_precompute", "counter_clockwise", "export_svg", "import_drawing",
+__all__ = ["ArapDeform", "DrawingError", "DrawingProblem", "DrawingWarning", "ImportOptions", "ImportResult", "MatchError",
+           "Mesh", "MeshingError", "arap_deform_precompute", "counter_clockwise", "export_svg", "import_drawing",
            "match_outline", "mirror_partner", "outline_mesh", "polygon_area", "polygon_mesh", "resample_closed"]

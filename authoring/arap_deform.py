@@ -15,8 +15,10 @@ Design notes
   iterations then remove shear and stretch.
 """
 from dataclasses import dataclass
+from typing import Optional
 
 import numpy as np
+from numpy.typing import ArrayLike
 import scipy.sparse
 import scipy.sparse.linalg
 
@@ -44,7 +46,7 @@ class ArapDeform:
     _coupling: object
     _factor: object
 
-    def solve(self, pinned_positions, iterations=20, initial=None):
+    def solve(self, pinned_positions: np.ndarray, iterations: int = 20, initial: Optional[np.ndarray] = None) -> np.ndarray:
         """Vertices with the pinned ones placed and the rest as rigid as possible.
 
         Parameters
@@ -92,7 +94,7 @@ class ArapDeform:
         return out
 
 
-def arap_deform_precompute(rest, triangles, pinned):
+def arap_deform_precompute(rest: np.ndarray, triangles: np.ndarray, pinned: ArrayLike) -> ArapDeform:
     """Factor the ARAP system of a rest mesh for a set of pinned vertices.
 
     Parameters
@@ -133,7 +135,7 @@ def arap_deform_precompute(rest, triangles, pinned):
                       _weighted_gradient_t=GtW, _coupling=L[free][:, pinned].tocsr(), _factor=factor)
 
 
-def flipped_triangles(vertices, triangles):
+def flipped_triangles(vertices: np.ndarray, triangles: np.ndarray) -> np.ndarray:
     """Indices of triangles that are clockwise or degenerate in a shape.
 
     Returns

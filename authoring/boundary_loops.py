@@ -1,5 +1,8 @@
 """The boundary loops of a triangle mesh, and their nesting into outlines and holes."""
+from collections.abc import Sequence
+
 import numpy as np
+import shapely
 
 from .outline_geometry import distance_to_loops, inside_loops, polygon_area
 
@@ -9,7 +12,7 @@ from .outline_geometry import distance_to_loops, inside_loops, polygon_area
 MAX_LOOPS = 1_000
 
 
-def boundary_loops(triangles):
+def boundary_loops(triangles: np.ndarray) -> list[np.ndarray]:
     """Closed chains of boundary edges (edges with one triangle), in their triangles' direction.
 
     Parameters
@@ -50,7 +53,7 @@ class LoopLimitError(ValueError):
     """More loops than `nest_loops` takes (`MAX_LOOPS`)."""
 
 
-def nest_loops(loops, rule="evenodd"):
+def nest_loops(loops: Sequence[np.ndarray], rule: str = "evenodd") -> list[tuple[int, list[int]]]:
     """Group closed polylines into outlines with their holes, by a fill rule.
 
     Parameters
@@ -122,8 +125,6 @@ def nest_loops(loops, rule="evenodd"):
 
 def _containing_pairs(loops):
     """Every pair (a, b) with loop b inside loop a, as two int arrays (see `nest_loops`'s notes)."""
-    import shapely  # on first use, as drawing_to_document does: most commands never nest loops
-
     n = len(loops)
     if n < 2:
         return np.zeros(0, dtype=np.int64), np.zeros(0, dtype=np.int64)

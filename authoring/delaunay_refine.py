@@ -12,6 +12,8 @@ barycentric coordinates would be off by more than rounding), so this finds the
 same triangle as testing them all, in time that grows with the mesh only
 through four comparisons a triangle.
 """
+from typing import Optional
+
 import numpy as np
 
 # The most in-circle tests `polygon_mesh` lets one `flip_to_delaunay` make: 5 times what a square of
@@ -41,11 +43,11 @@ def _incircle(a, b, c, d):
 class FlipTriangulation:
     """A mutable triangle set with directed-edge lookup, for insertion and flips."""
 
-    def __init__(self, points, triangles):
+    def __init__(self, points: np.ndarray, triangles: np.ndarray) -> None:
         self.p = points
         self.tris = [list(t) for t in triangles]
         self.edge = {}
-        for k, t in enumerate(self.tris):
+        for k, _tri in enumerate(self.tris):
             self._register(k)
         # Point location's copy of the triangles, their boxes and near-flat marks (see `insert`); built on
         # the first insertion and dropped by anything else that changes the triangles.
@@ -65,7 +67,7 @@ class FlipTriangulation:
             if self.edge.get(e) == k:
                 del self.edge[e]
 
-    def insert(self, index):
+    def insert(self, index: int) -> bool:
         """Split the triangle that strictly contains point `index` into three.
 
         The first triangle (in index order) whose test passes, as if every
@@ -133,7 +135,7 @@ class FlipTriangulation:
         longest2 = np.maximum(np.maximum((u * u).sum(1), (v * v).sum(1)), (w * w).sum(1))
         near_flat[changed] = ~(area2 >= NEAR_FLAT * longest2)
 
-    def insert_on_boundary(self, index):
+    def insert_on_boundary(self, index: int) -> bool:
         """Split the boundary edge that point `index` lies on (earcut leaves out collinear outline points).
 
         The first boundary edge (in the edge table's order) that the point lies
@@ -195,7 +197,7 @@ class FlipTriangulation:
         off = abs(float(ab[0] * (q[1] - pa[1]) - ab[1] * (q[0] - pa[0])))
         return off <= 1e-9 * length2
 
-    def flip_to_delaunay(self, max_tests=None):
+    def flip_to_delaunay(self, max_tests: Optional[int] = None) -> bool:
         """Lawson flips until every interior edge is locally Delaunay.
 
         Parameters
@@ -227,7 +229,7 @@ class FlipTriangulation:
             stack.extend([(u, x), (x, v), (v, w), (w, u)])
         return True
 
-    def flip_degenerate(self):
+    def flip_degenerate(self) -> None:
         """Flip the long edge of every zero-area triangle (three collinear outline points from earcut).
 
         The long edge of such a triangle is interior, and the triangle beyond
@@ -264,7 +266,7 @@ class FlipTriangulation:
         self._register(k)
         self._register(m)
 
-    def array(self):
+    def array(self) -> np.ndarray:
         """(F, 3) int array, each row rotated to start at its smallest index, rows sorted."""
         tri = np.array(self.tris, dtype=np.int64)
         shift = np.argmin(tri, axis=1)

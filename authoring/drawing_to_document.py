@@ -37,6 +37,7 @@ from .mirror_views import mirror_correspondence, mirror_missing_side, mirror_par
 from .model_document import model_document
 from .part_geometry import LineGeometry, PartGeometry, outline_distance
 from .part_meshes import mesh_parts
+from .read_svg import Drawing
 
 __all__ = ["Conversion", "DEPTH_MODES", "FACING_DEPTH", "ImportOptions", "InferredPart", "LineGeometry",
            "MAX_MODEL_VERTICES", "MAX_VIEW_VERTICES", "PartGeometry", "convert_drawing", "drawing_to_document",
@@ -75,7 +76,7 @@ class Conversion:
         return self.drawing.inferred
 
 
-def convert_drawing(drawing, options: ImportOptions = None) -> Conversion:
+def convert_drawing(drawing: Drawing, options: ImportOptions = None) -> Conversion:
     """Convert a read drawing into a source-format document, leaving the drawing as it is.
 
     Parameters
@@ -109,7 +110,7 @@ def convert_drawing(drawing, options: ImportOptions = None) -> Conversion:
     return Conversion(document, geometry, state.problems, state.drawing)
 
 
-def drawing_to_document(drawing, options: ImportOptions = None) -> tuple:
+def drawing_to_document(drawing: Drawing, options: ImportOptions = None) -> tuple:
     """Build the source-format document of a drawing (`convert_drawing`, less its warnings).
 
     Parameters

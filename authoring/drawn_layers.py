@@ -5,7 +5,6 @@ order, the origin and height, every part's loops moved to the origin, and one
 list of every drawn part (pose, view, stacking order) that every later step
 reads instead of walking poses, views and parts again.
 """
-import difflib
 import json
 import math
 from dataclasses import dataclass, field
@@ -13,6 +12,10 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from toon25d.core import euler_to_matrix
+from toon25d.core.closest_name import closest_name
+
+from .import_state import ImportState
+from .read_svg import DrawnView
 
 
 @dataclass
@@ -44,10 +47,11 @@ class DrawnLayers:
     _by_name: dict = field(default=None, repr=False)
 
     @property
-    def base_view(self):
+    def base_view(self) -> DrawnView:
+        """The base view (of the first pose)."""
         return self.poses[0].views[self.base_index]
 
-    def add_view(self, p: int, view) -> None:
+    def add_view(self, p: int, view: DrawnView) -> None:
         """Add a view (made by mirroring) to pose `p`, after its drawn ones."""
         pose = self.poses[p]
         j = len(pose.views)
@@ -66,7 +70,7 @@ class DrawnLayers:
         return self._by_name.get(name, [])
 
 
-def drawn_layers(state) -> DrawnLayers:
+def drawn_layers(state: ImportState) -> DrawnLayers:
     """Check the drawing's views and parts and organise them, or None with the problems recorded.
 
     Parameters
@@ -192,5 +196,5 @@ def _to_model(points, origin):
 
 
 def _did_you_mean(word, options):
-    close = difflib.get_close_matches(word, list(options), n=1)
-    return f" (did you mean {close[0]!r}?)" if close else ""
+    close = closest_name(word, options)
+    return f" (did you mean {close!r}?)" if close is not None else ""

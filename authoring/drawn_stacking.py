@@ -20,10 +20,13 @@ Design notes
   a millisecond a view), then one push in drawn order makes every constraint
   hold exactly, whatever SLSQP's tolerance left.
 """
+import graphlib
+from typing import Union
+
 import numpy as np
 
 
-def drawn_depths(z, pairs, gap):
+def drawn_depths(z: np.ndarray, pairs: np.ndarray, gap: Union[float, np.ndarray]) -> np.ndarray:
     """The depths nearest to `z` that stack every overlapping pair as drawn.
 
     Parameters
@@ -43,7 +46,9 @@ def drawn_depths(z, pairs, gap):
         ``d[b] - d[a] >= gap`` for every pair; ``d == z`` where `z` already
         satisfies every pair.
     """
-    from scipy.optimize import minimize
+    # scipy.optimize adds about 0.2 s to every load of toon25d.authoring (export-svg, the editor, the
+    # mesher); only this step of an import uses it.
+    from scipy.optimize import minimize  # noqa: PLC0415  heavy, loaded by the one step that needs it
 
     z = np.asarray(z, dtype=float)
     pairs = np.asarray(pairs, dtype=np.int64).reshape(-1, 2)
@@ -68,22 +73,20 @@ def drawn_depths(z, pairs, gap):
     return d
 
 
-def back_to_front(count, pairs):
+def back_to_front(count: int, pairs: np.ndarray) -> list[int]:
     """The parts in an order where each pair's lower part comes first (`pairs` must have no cycle).
 
     Raises
     ------
     graphlib.CycleError
     """
-    import graphlib
-
     graph = {k: set() for k in range(count)}
     for a, b in np.asarray(pairs, dtype=np.int64).reshape(-1, 2):
         graph[int(b)].add(int(a))
     return list(graphlib.TopologicalSorter(graph).static_order())
 
 
-def stacking_margins(z, pairs, later, gap):
+def stacking_margins(z: np.ndarray, pairs: np.ndarray, later: np.ndarray, gap: float) -> np.ndarray:
     """The least depth each overlapping pair must keep: (Q,) array.
 
     A pair the anchors stack the other way round, or closer than `gap`
@@ -110,7 +113,7 @@ def stacking_margins(z, pairs, later, gap):
     return np.where(wrong, gap, np.maximum(have, gap))
 
 
-def disagreeing_pairs(z, pairs):
+def disagreeing_pairs(z: np.ndarray, pairs: np.ndarray) -> np.ndarray:
     """The pairs whose anchors stack them the other way round from the drawing: (k, 2) int array."""
     z = np.asarray(z, dtype=float)
     pairs = np.asarray(pairs, dtype=np.int64).reshape(-1, 2)

@@ -1,4 +1,5 @@
 """Located problems in a drawing: the file, the view, the element, its line, and a code for each kind."""
+from collections.abc import Iterable
 from dataclasses import dataclass, field
 
 
@@ -57,7 +58,7 @@ class DrawingError(ValueError):
     """A drawing that cannot become a model; `problems` lists every located problem, `warnings` (str)
     what the import found before it stopped (a failed import reports them too)."""
 
-    def __init__(self, problems, warnings=()):
+    def __init__(self, problems: Iterable[DrawingProblem], warnings: Iterable[str] = ()) -> None:
         self.problems = list(problems)
         self.warnings = list(warnings)
         super().__init__("\n".join(str(p) for p in self.problems))

@@ -1,7 +1,9 @@
 """A drawing (SVG) into a validated model: read, mesh, match, validate; nothing written."""
+import os
 import re
 import time
 from dataclasses import dataclass, field
+from typing import Optional, Union
 
 from toon25d.core import validate_model
 from toon25d.core.read_model import parse_model
@@ -35,7 +37,8 @@ class ImportResult:
     inferred: list = field(default_factory=list)
     seconds: float = 0.0
 
-    def summary(self, source, output=None):
+    def summary(self, source: Union[str, os.PathLike], output: Optional[Union[str, os.PathLike]] = None) -> str:
+        """One line of what was made (parts, views, poses, triangles, outline distance, time), as the import command prints it."""
         m = self.model
         views = sum(len(p.views) for p in m.poses)
         triangles = sum(len(p.triangles) for p in m.parts)
@@ -45,7 +48,7 @@ class ImportResult:
                 f"{self.seconds:.2f} s")
 
 
-def import_drawing(source, options=None):
+def import_drawing(source: Union[str, os.PathLike, bytes], options: Optional[ImportOptions] = None) -> ImportResult:
     """Import an SVG drawing as a model.
 
     Parameters

@@ -10,13 +10,16 @@ argument and read or add to it; nothing else is shared between them.
 """
 import math
 from dataclasses import replace
+from typing import Optional
 
 import numpy as np
 
 
 from .boundary_loops import nest_loops
 from .errors import DrawingProblem, DrawingWarning
+from .import_options import ImportOptions
 from .mirror_views import mirror_partner
+from .read_svg import Drawing, DrawnPart, DrawnPose, DrawnView
 
 # Vertices of all the parts' meshes together, and those times the key views (every view holds every
 # vertex: the model's size): the mesher's own limit is one mesh's. Meshing costs about 0.7 ms a
@@ -55,7 +58,7 @@ class ImportState:
         Set when a part's mesh would pass `vertex_limit`: every part after it would too.
     """
 
-    def __init__(self, drawing, options):
+    def __init__(self, drawing: Drawing, options: ImportOptions) -> None:
         self.options = options
         self.problems = []
         self.warnings = list(drawing.warnings)
@@ -69,25 +72,25 @@ class ImportState:
         self.over_limit = False
         self._nestings = {}
 
-    def problem(self, where: str, message: str, line: int = None, code: str = "", **data) -> None:
+    def problem(self, where: str, message: str, line: int = None, code: str = "", **data: object) -> None:
         """Record a located problem (`code` and `data` let the command line add its own advice)."""
         self.problems.append(DrawingProblem(self.drawing.source, where, message, line, code, data))
 
-    def warn(self, message: str, code: str, **data) -> None:
+    def warn(self, message: str, code: str, **data: object) -> None:
         """Record a warning that has a code (the command line may word its hint in terms of its flags)."""
         self.warnings.append(DrawingWarning(message, code, data))
 
-    def where(self, pose, view, part) -> str:
+    def where(self, pose: DrawnPose, view: DrawnView, part: Optional[DrawnPart]) -> str:
         """``pose 'walk' > view 'right' > part 'ear_l' (#path12)``: a view or part as messages name it."""
         return where_of(pose, view, part, self.drawing.posed)
 
-    def base_view(self):
+    def base_view(self) -> DrawnView:
         """The base view of the first pose (``data-toon25d-base``, else the first view)."""
         base_name = self.drawing.root.get("base")
         views = self.drawing.poses[0].views
         return next((v for v in views if v.name == base_name), views[0])
 
-    def nesting(self, loops, rule="evenodd"):
+    def nesting(self, loops: list[tuple[np.ndarray, np.ndarray]], rule: str = "evenodd") -> list[tuple[int, list[int]]]:
         """`nest_loops` of a part's (points, nodes) loops, found once for each list of loops.
 
         Every step that reads a drawn part's outlines and holes (meshing, matching, the mirror
@@ -120,7 +123,7 @@ class ImportState:
         self.over_limit = True
         return False
 
-    def number(self, text: str, where: str, attribute: str, line: int = None):
+    def number(self, text: str, where: str, attribute: str, line: int = None) -> Optional[float]:
         """A finite number from an attribute's text, or None with a located problem."""
         try:
             value = float(text)
@@ -132,7 +135,7 @@ class ImportState:
             return None
 
 
-def where_of(pose, view, part, posed: bool) -> str:
+def where_of(pose: DrawnPose, view: DrawnView, part: Optional[DrawnPart], posed: bool) -> str:
     """Where a view (`part` None) or a part in it is, as messages say it."""
     text = (f"pose {pose.name!r} > " if posed else "") + f"view {view.name!r}"
     mirror_of = getattr(view, "mirror_of", None)

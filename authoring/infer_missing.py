@@ -5,20 +5,24 @@ import numpy as np
 
 from toon25d.core import area_centroid, estimate_anchors_3d, euler_to_matrix
 
+from .import_state import ImportState
+from .read_svg import DrawnPose
+
 
 # A part left out of a view whose inferred anchor is this fraction of the height or more in front of the
 # turning point (toward that view's camera) is on the side the view shows: likely forgotten, not covered.
 FACING_DEPTH = 0.05
 
 
-def infer_missing(state, pose, views: list, part_names: list, geometry: dict, p: int, base_parts: dict) -> None:
+def infer_missing(state: ImportState, pose: DrawnPose, views: list, part_names: list, geometry: dict, p: int,
+                  base_parts: dict) -> None:
     """Fill in every part a view of pose `p` leaves out: hidden there, its anchor where its 3D anchor
     (from the views that draw it) projects, its shape the nearest drawn view's, turned by the
     difference of the views' rolls; each one is recorded as an `InferredPart`."""
     rotations = [euler_to_matrix(*v.angles) for v in pose.views]
     ys = np.concatenate([pts[:, 1] for part in base_parts.values() for pts, _ in part.model_loops])
     height = float(ys.max() - ys.min()) or 1.0
-    for i, name in enumerate(part_names):
+    for name in part_names:
         missing = [j for j, v in enumerate(views) if v["parts"][name] is None]
         if not missing:
             continue
@@ -85,19 +89,21 @@ class InferredPart(tuple):
         return self
 
     @property
-    def likely_forgotten(self):
+    def likely_forgotten(self) -> bool:
         """Left out on the side the view faces, of a drawn view (a mirrored one follows its source's warning)."""
         return self.facing and self.mirror_of is None
 
     @property
-    def view(self):
+    def view(self) -> str:
+        """The view's name."""
         return self[0]
 
     @property
-    def part(self):
+    def part(self) -> str:
+        """The part's name."""
         return self[1]
 
-    def where(self):
+    def where(self) -> str:
         """``view 'back'``, ``pose 'walk' > view 'back'`` in a posed drawing, ``view 'left' (mirrored from
         'right')`` for a view made by mirroring."""
         mirrored = f" (mirrored from {self.mirror_of!r})" if self.mirror_of is not None else ""

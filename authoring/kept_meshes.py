@@ -5,12 +5,16 @@ and each view's vertices (``data-toon25d-vertices``): an outline that is
 unchanged keeps them exactly (`same_loops`), so a model survives a round trip
 through a drawing editor vertex for vertex.
 """
+from typing import Optional
+
 import numpy as np
 
 from toon25d.core import triangle_signed_areas
 
 from .boundary_loops import MAX_LOOPS, LoopLimitError, boundary_loops, nest_loops
+from .import_state import ImportState
 from .polygon_mesh import MAX_MESH_VERTICES, Mesh
+from .read_svg import DrawnPart
 
 # An outline within this fraction of the drawing's height of a kept mesh's
 # boundary is "unchanged": far below a pixel, far above the 8 significant
@@ -18,7 +22,7 @@ from .polygon_mesh import MAX_MESH_VERTICES, Mesh
 UNCHANGED = 1e-5
 
 
-def kept_mesh(state, part, origin, where: str):
+def kept_mesh(state: ImportState, part: DrawnPart, origin: np.ndarray, where: str) -> Optional[Mesh]:
     """The mesh an `export-svg` kept in ``data-toon25d-mesh``, in model units, or None.
 
     A kept mesh that does not parse, or is over the mesher's limits
@@ -53,21 +57,21 @@ def kept_mesh(state, part, origin, where: str):
     loops = boundary_loops(triangles)
     # Order the loops as the outline's subpaths are ordered (outlines, each followed by its holes).
     try:
-        polygons = nest_loops([vertices[l] for l in loops])
+        polygons = nest_loops([vertices[loop] for loop in loops])
     except LoopLimitError:
         state.warnings.append(f"{where}: data-toon25d-mesh has over {MAX_LOOPS:,} boundary loops, the limit; the part "
                               "is meshed anew")
         return None
     ordered = [loops[i] for outer, holes in polygons for i in [outer] + holes]
-    params = [np.arange(len(l), dtype=float) for l in ordered]
-    return Mesh(vertices, triangles, sum(len(l) for l in ordered), ordered, params)
+    params = [np.arange(len(loop), dtype=float) for loop in ordered]
+    return Mesh(vertices, triangles, sum(len(loop) for loop in ordered), ordered, params)
 
 
 class _KeptMeshTooLarge(ValueError):
     """A ``data-toon25d-mesh`` over `MAX_MESH_VERTICES`."""
 
 
-def parse_points(text: str, matrix) -> np.ndarray:
+def parse_points(text: str, matrix: np.ndarray) -> np.ndarray:
     """Points written ``x,y x,y ...`` in an element's own units, through its 2x3 `matrix` to page units."""
     values = np.array([float(v) for v in text.replace(",", " ").split()], dtype=float)
     if len(values) % 2 or not np.all(np.isfinite(values)):
@@ -76,7 +80,7 @@ def parse_points(text: str, matrix) -> np.ndarray:
     return pts @ matrix[:, :2].T + matrix[:, 2]
 
 
-def same_loops(mesh, drawn: list, vertices, height: float) -> bool:
+def same_loops(mesh: Mesh, drawn: list, vertices: np.ndarray, height: float) -> bool:
     """Whether drawn loops are exactly the polygons through a shape's boundary loops (node for node)."""
     if len(drawn) != len(mesh.loops):
         return False

@@ -21,8 +21,12 @@ Design notes
 * Everything here is pure numpy on (n, 2) arrays in model units (y up).
 """
 import math
+from collections.abc import Sequence
+from typing import Optional, Union
 
 import numpy as np
+
+from toon25d.core import triangle_signed_areas
 
 # A round cap is a half-disc of this many segments (the topology is fixed, so the
 # count cannot follow the width; 8 segments differ from a true semicircle by 2% of
@@ -115,7 +119,7 @@ def _flags(closed, count):
     return [bool(closed)] * count if isinstance(closed, (bool, np.bool_)) else [bool(c) for c in closed]
 
 
-def cap_vertex_count(cap):
+def cap_vertex_count(cap: str) -> int:
     """How many vertices one cap of an open line adds (the strip's layout)."""
     return {"round": ROUND_CAP_SEGMENTS - 1, "square": 2}.get(cap, 0)
 
@@ -135,7 +139,7 @@ def _caps(pts, half, cap, side=1.0):
     return np.zeros((0, 2)), np.zeros((0, 2))
 
 
-def line_triangles(sizes, closed, cap="butt"):
+def line_triangles(sizes: Sequence[int], closed: Union[bool, Sequence[bool]], cap: str = "butt") -> np.ndarray:
     """The triangles of strips along polylines: the same in every view.
 
     Vertex layout, per polyline of m points: its m left-side vertices, its m
@@ -175,7 +179,9 @@ def line_triangles(sizes, closed, cap="butt"):
     return np.vstack(tris).astype(np.int64) if tris else np.zeros((0, 3), dtype=np.int64)
 
 
-def line_vertices(polylines, closed, width, join="miter", cap="butt", miter_limit=4.0, scale=None, side=1.0):
+def line_vertices(polylines: Sequence[np.ndarray], closed: Union[bool, Sequence[bool]], width: float, join: str = "miter",
+                  cap: str = "butt", miter_limit: float = 4.0, scale: Optional[Sequence[np.ndarray]] = None,
+                  side: float = 1.0) -> np.ndarray:
     """A strip's vertices in one view (the layout of `line_triangles`).
 
     Parameters
@@ -216,7 +222,8 @@ def line_vertices(polylines, closed, width, join="miter", cap="butt", miter_limi
     return np.vstack(out) if out else np.zeros((0, 2))
 
 
-def line_mesh(polylines, closed, width, join="miter", cap="butt", miter_limit=4.0):
+def line_mesh(polylines: Sequence[np.ndarray], closed: Union[bool, Sequence[bool]], width: float, join: str = "miter",
+              cap: str = "butt", miter_limit: float = 4.0) -> tuple[np.ndarray, np.ndarray, list[np.ndarray]]:
     """The strip of the base view: vertices, counter-clockwise triangles, and the offset factors.
 
     Where a triangle would be clockwise or degenerate (a tight turn folds the
@@ -229,8 +236,6 @@ def line_mesh(polylines, closed, width, join="miter", cap="butt", miter_limit=4.
     triangles : (F, 3) int array
     scale : list of (m_i,) arrays
     """
-    from toon25d.core import triangle_signed_areas
-
     sizes = [len(p) for p in polylines]
     triangles = line_triangles(sizes, closed, cap)
     vertices = line_vertices(polylines, closed, width, join, cap, miter_limit)
@@ -278,7 +283,7 @@ def _node_spans(nodes, closed, m):
     return idx, ends
 
 
-def line_plan(points, nodes, closed, spacing):
+def line_plan(points: np.ndarray, nodes: np.ndarray, closed: bool, spacing: float) -> np.ndarray:
     """How many samples each span between two nodes gets, from the base view's drawing.
 
     Parameters
@@ -310,7 +315,7 @@ def line_plan(points, nodes, closed, spacing):
     return plan
 
 
-def resample_line(points, nodes, closed, plan):
+def resample_line(points: np.ndarray, nodes: np.ndarray, closed: bool, plan: np.ndarray) -> np.ndarray:
     """The centre line's samples in one view.
 
     Node to node when this drawing has as many spans as `plan` (each span
@@ -335,8 +340,9 @@ def resample_line(points, nodes, closed, plan):
     return _at_lengths(points, closed, s)
 
 
-def view_line_vertices(polylines, closed, width, triangles, join="miter", cap="butt", miter_limit=4.0, scale=None,
-                       side=1.0):
+def view_line_vertices(polylines: Sequence[np.ndarray], closed: Union[bool, Sequence[bool]], width: float,
+                       triangles: np.ndarray, join: str = "miter", cap: str = "butt", miter_limit: float = 4.0,
+                       scale: Optional[Sequence[np.ndarray]] = None, side: float = 1.0) -> np.ndarray:
     """`line_vertices` in a view other than the base, with no triangle turned over.
 
     A tight turn in this view can fold the strip where the base view's did
@@ -373,8 +379,6 @@ def _unfolded(polylines, closed, width, triangles, join, cap, miter_limit, scale
     scale : list of (m_i,) arrays
         The offset factors used.
     """
-    from toon25d.core import triangle_signed_areas
-
     sizes = [len(p) for p in polylines]
     vertices = line_vertices(polylines, closed, width, join, cap, miter_limit, scale, side)
     extent = np.ptp(vertices, axis=0)

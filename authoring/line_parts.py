@@ -10,11 +10,13 @@ from toon25d.core import area_centroid, triangle_signed_areas
 
 from .document_colors import color_text
 from .line_art import LINE_SPACING, line_mesh, line_plan, line_vertices, resample_line, view_line_vertices
+from .import_state import ImportState
 from .part_geometry import LineGeometry, PartGeometry
 from .polygon_mesh import Mesh
+from .read_svg import DrawnPart, DrawnStroke
 
 
-def line_geometry(state, base_part, height: float, others: list) -> PartGeometry:
+def line_geometry(state: ImportState, base_part: DrawnPart, height: float, others: list) -> PartGeometry:
     """A line part's strip: its centre line resampled alike in every view, then widened.
 
     The base view fixes the samples per span between nodes (`line_plan`); a
@@ -59,7 +61,7 @@ def _describe_lines(closed):
     return " and ".join(text)
 
 
-def line_entry(stroke, of: str = None, closed: list = None, samples: list = None) -> dict:
+def line_entry(stroke: DrawnStroke, of: str = None, closed: list = None, samples: list = None) -> dict:
     """A part's ``line`` record: what `export-svg` needs to write the stroke back."""
     entry = {"of": of} if of is not None else {}
     entry.update({"width": stroke.width, "join": stroke.join, "cap": stroke.cap, "miter_limit": stroke.miter_limit})
@@ -75,7 +77,8 @@ def outline_name(name: str) -> str:
     return f"{name}_outline"
 
 
-def add_outlines(state, poses: list, out_poses: list, parts: list, base_index: int, geometry: dict, origin) -> None:
+def add_outlines(state: ImportState, poses: list, out_poses: list, parts: list, base_index: int, geometry: dict,
+                 origin: np.ndarray) -> None:
     """Give every stroked filled part an outline part, right after it (so drawn just over it).
 
     The outline's vertices in every view come from its fill's vertices there
@@ -101,7 +104,7 @@ def add_outlines(state, poses: list, out_poses: list, parts: list, base_index: i
         g = geometry[name]
         loops = list(g.mesh.loops)
         stroke = bp.stroke
-        vertices, triangles, scale = line_mesh([g.mesh.vertices[l] for l in loops], True, stroke.width, stroke.join,
+        vertices, triangles, scale = line_mesh([g.mesh.vertices[loop] for loop in loops], True, stroke.width, stroke.join,
                                                "butt", stroke.miter_limit)
         mesh = Mesh(vertices, triangles, len(vertices), [np.arange(len(vertices))], [np.zeros(len(vertices))])
         og = PartGeometry(mesh, line=LineGeometry(None, [True] * len(loops), stroke, scale))
@@ -125,7 +128,7 @@ def add_outlines(state, poses: list, out_poses: list, parts: list, base_index: i
                 # through edge-on with it; with its sides swapped instead, each triangle would turn by up to
                 # 180 degrees between the views and the outline would leave its fill there.
                 side = -1.0 if fill.get("mirrored") else 1.0
-                og.shapes[(p, j)] = view_line_vertices([shape[l] for l in loops], True, width, triangles,
+                og.shapes[(p, j)] = view_line_vertices([shape[loop] for loop in loops], True, width, triangles,
                                                        stroke.join, "butt", stroke.miter_limit, scale, side)
                 e = {}
                 if not (p == 0 and j == base_index):

@@ -25,12 +25,15 @@ Design notes
   without a turn while the plain one needs a half turn), then the element's
   transform (a flip Inkscape kept as ``scale(-1,1)``).
 """
+from collections.abc import Sequence
 from dataclasses import dataclass
+from typing import Optional
 
 import numpy as np
 
-from .arap_deform import arap_deform_precompute, flipped_triangles
+from .arap_deform import ArapDeform, arap_deform_precompute, flipped_triangles
 from .outline_geometry import closed_arc_length, point_at_arc_length
+from .polygon_mesh import Mesh
 
 # Shift-vertex pairs `best_cyclic_shift` compares at once (each shift's cost is the same for any split).
 SHIFT_PAIRS_AT_ONCE = 1 << 18
@@ -55,13 +58,14 @@ class MatchError(ValueError):
         The best attempt.
     """
 
-    def __init__(self, message, flipped, vertices):
+    def __init__(self, message: str, flipped: np.ndarray, vertices: np.ndarray) -> None:
         super().__init__(message)
         self.flipped = flipped
         self.vertices = vertices
 
 
-def match_outline(mesh, drawn_loops, deform=None, iterations=30, by_arc_length=False, mirrored=False):
+def match_outline(mesh: Mesh, drawn_loops: Sequence[tuple[np.ndarray, np.ndarray]], deform: Optional[ArapDeform] = None,
+                  iterations: int = 30, by_arc_length: bool = False, mirrored: bool = False) -> np.ndarray:
     """Vertices of `mesh` laid onto newly drawn loops.
 
     Parameters
@@ -135,7 +139,7 @@ def match_outline(mesh, drawn_loops, deform=None, iterations=30, by_arc_length=F
 MIRROR = np.array([-1.0, 1.0])
 
 
-def mirror_loops(drawn_loops):
+def mirror_loops(drawn_loops: Sequence[tuple[np.ndarray, np.ndarray]]) -> list[tuple[np.ndarray, np.ndarray]]:
     """Drawn loops reflected x -> -x, each turned back to its direction and still starting at its first node.
 
     Parameters
@@ -186,7 +190,8 @@ EVIDENCE_COARSE = 120
 EVIDENCE_FINE = 16
 
 
-def mirror_evidence(mesh, drawn_loops, transform_flipped=False):
+def mirror_evidence(mesh: Mesh, drawn_loops: Sequence[tuple[np.ndarray, np.ndarray]],
+                    transform_flipped: bool = False) -> MirrorEvidence:
     """Whether newly drawn loops are the mirror image of the mesh's outline (the part turned over).
 
     Parameters
@@ -247,12 +252,13 @@ def _start_fit(mesh_points, params, points, nodes):
     return costs[0] / len(costs), turns[0]
 
 
-def loop_node_count(params):
+def loop_node_count(params: np.ndarray) -> int:
     """How many drawing nodes a mesh loop was made from (its parameters run over 0 .. count)."""
     return int(np.floor(np.max(params))) + 1
 
 
-def match_loop(mesh_points, params, points, nodes, by_arc_length=False):
+def match_loop(mesh_points: np.ndarray, params: np.ndarray, points: np.ndarray, nodes: np.ndarray,
+               by_arc_length: bool = False) -> np.ndarray:
     """Where each boundary vertex of one mesh loop lands on a drawn loop.
 
     Parameters
@@ -285,7 +291,7 @@ def match_loop(mesh_points, params, points, nodes, by_arc_length=False):
     return point_at_arc_length(points, snap_to_nodes((u + shift) * total, node_s, total))
 
 
-def snap_to_nodes(s, node_s, total):
+def snap_to_nodes(s: np.ndarray, node_s: np.ndarray, total: float) -> np.ndarray:
     """Arc positions with the nearest one to each drawn node moved onto it (so corners stay sharp).
 
     Parameters
@@ -318,7 +324,8 @@ def snap_to_nodes(s, node_s, total):
     return s
 
 
-def best_cyclic_shift(mesh_points, points, u, coarse=360, fine=64, turn_penalty=1e-3):
+def best_cyclic_shift(mesh_points: np.ndarray, points: np.ndarray, u: np.ndarray, coarse: int = 360, fine: int = 64,
+                      turn_penalty: float = 1e-3) -> float:
     """The arc-length shift (a fraction of the loop) that best lays one loop onto another.
 
     Both are centred and scaled to unit RMS radius and the best rotation
@@ -373,7 +380,7 @@ def _shift_fit(mesh_points, points, u, coarse=360, fine=64, turn_penalty=1e-3):
     return float(np.mod(refine[k], 1.0)), float(refined[k])
 
 
-def start_node_offset(mesh_points, params, points, nodes):
+def start_node_offset(mesh_points: np.ndarray, params: np.ndarray, points: np.ndarray, nodes: np.ndarray) -> int:
     """Whether a drawn loop with the base loop's node count seems to start at another node.
 
     The drawn nodes are compared with the mesh loop's nodes under every cyclic

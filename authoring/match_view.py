@@ -13,18 +13,22 @@ import numpy as np
 
 from toon25d.core import euler_to_matrix
 
+from .import_state import ImportState
 from .kept_meshes import parse_points, same_loops
 from .match_outline import (MatchError, loop_node_count, match_outline, mirror_evidence, mirror_loops,
                             start_node_offset)
 from .outline_nesting import (all_clockwise, describe_structure, drawn_loops, part_structure, reversed_loops,
                               simple_loops)
+from .part_geometry import PartGeometry
+from .read_svg import DrawnPart, DrawnPose, DrawnView
 
 # The code of the problem of an outline that cannot be laid onto the mesh without flipping triangles
 # (a finer mesh may follow it: `part_meshes.mesh_part`).
 FLIPS = "import.outline_flips"
 
 
-def match_view(state, g, part, origin, height: float, pose, view, key: tuple) -> None:
+def match_view(state: ImportState, g: PartGeometry, part: DrawnPart, origin: np.ndarray, height: float, pose: DrawnPose,
+               view: DrawnView, key: tuple) -> None:
     """Lay part `part`'s drawing in one view onto its mesh: ``g.shapes[key]``, or a located problem.
 
     A view's kept vertices (``data-toon25d-vertices``) that still fit its outline are taken as
@@ -73,8 +77,7 @@ def match_view(state, g, part, origin, height: float, pose, view, key: tuple) ->
         turned, by_arc_length = forced, part.mirrored
     if not part.mirrored and not by_arc_length:
         # The start is checked in the reading's own frame: a mirrored outline against the mirrored base.
-        for k, ((pts, nodes), idx, params) in enumerate(zip(mirror_loops(drawn) if turned else drawn, g.mesh.loops,
-                                                            g.mesh.loop_params)):
+        for (pts, nodes), idx, params in zip(mirror_loops(drawn) if turned else drawn, g.mesh.loops, g.mesh.loop_params):
             if int(nodes.sum()) == loop_node_count(params):
                 off = start_node_offset(g.mesh.vertices[idx], params, pts, nodes)
                 if off:

@@ -7,11 +7,20 @@ round) gets the missing side so when its parts pair up unambiguously
 source view, mirrored, where the base drawing is symmetric enough
 (`mirror_correspondence`).
 """
+from __future__ import annotations
+
+from collections.abc import Collection, Sequence
+from typing import TYPE_CHECKING
+
 import numpy as np
 
 from toon25d.core import triangle_signed_areas
 
 from .read_svg import PRESET_ANGLES, DrawnPart, DrawnView
+
+if TYPE_CHECKING:  # for the hints only: import_state imports this module
+    from .drawn_layers import DrawnLayers
+    from .import_state import ImportState
 
 # A view made by mirroring takes its parts' vertices from their partners' mirrored (see
 # `mirror_correspondence`) where the base drawing is symmetric to within this fraction of the
@@ -24,7 +33,7 @@ _SIDES = (("_l", "_r"), ("_L", "_R"), (".l", ".r"), (".L", ".R"), ("-l", "-r"), 
           ("Left", "Right"), ("LEFT", "RIGHT"))
 
 
-def mirror_partner(name: str, names) -> str:
+def mirror_partner(name: str, names: Collection[str]) -> str:
     """The part that `name` becomes in a mirrored view: its other side, or itself.
 
     Parameters
@@ -46,7 +55,7 @@ def mirror_partner(name: str, names) -> str:
     return name
 
 
-def side_pairing(names) -> tuple:
+def side_pairing(names: Sequence[str]) -> tuple:
     """Whether the parts pair up left/right unambiguously, and the pairs.
 
     Parameters
@@ -77,7 +86,7 @@ def side_pairing(names) -> tuple:
     return (None if unpaired else pairs), unpaired
 
 
-def mirror_missing_side(state, layers) -> None:
+def mirror_missing_side(state: ImportState, layers: DrawnLayers) -> None:
     """A drawing with a ``right`` view and no ``left`` (or the other way round): the missing side, mirrored."""
     poses = layers.poses
     names = [v.name for v in poses[0].views]
@@ -157,7 +166,7 @@ def mirror_correspondence(poses: list, base_index: int, geometry: dict, height: 
                     g.shapes[(p, j)] = shape
 
 
-def mirror_views(state, layers, src: str, dst: str) -> None:
+def mirror_views(state: ImportState, layers: DrawnLayers, src: str, dst: str) -> None:
     """Add view `dst` to every pose: view `src` mirrored left-right about the origin, sides swapped."""
     flip = np.array([[-1.0, 0.0], [0.0, 1.0]])
     for p, pose in enumerate(layers.poses):

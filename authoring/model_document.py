@@ -4,6 +4,7 @@ import os
 import numpy as np
 
 from .document_colors import color_text, hex_color
+from .import_state import ImportState
 from .infer_missing import infer_missing
 from .kept_meshes import parse_points
 from .line_parts import add_outlines, line_entry
@@ -20,8 +21,8 @@ ORDER_STEP = 0.01
 GRADIENT_DIFFERS = 5.0 / 255.0
 
 
-def model_document(state, poses: list, base_index: int, part_names: list, geometry: dict, origin,
-                   height: float) -> dict:
+def model_document(state: ImportState, poses: list, base_index: int, part_names: list, geometry: dict,
+                   origin: np.ndarray, height: float) -> dict:
     """The source-format document: parts (their meshes, colors, lines, outlines), then every pose's views
     (vertices, anchors, depths; left-out parts inferred, stacking as drawn for depth mode "drawn")."""
     base_view = poses[0].views[base_index]

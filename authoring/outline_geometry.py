@@ -1,4 +1,6 @@
 """Plain array functions on closed outlines (polygons as (m, 2) point arrays, no repeated last point)."""
+from collections.abc import Sequence
+
 import numpy as np
 
 # Point-edge pairs compared at once: the (points, edges) temporaries stay near 32 MB each however
@@ -6,7 +8,7 @@ import numpy as np
 PAIRS_AT_ONCE = 2048 * 2048
 
 
-def polygon_area(outline):
+def polygon_area(outline: np.ndarray) -> float:
     """Signed area of a closed polygon (positive when counter-clockwise).
 
     Parameters
@@ -21,7 +23,7 @@ def polygon_area(outline):
     return 0.5 * float(np.sum(x * np.roll(y, -1) - np.roll(x, -1) * y))
 
 
-def counter_clockwise(outline):
+def counter_clockwise(outline: np.ndarray) -> np.ndarray:
     """The outline, reversed if needed so that it runs counter-clockwise.
 
     Parameters
@@ -36,7 +38,7 @@ def counter_clockwise(outline):
     return outline if polygon_area(outline) > 0 else outline[::-1].copy()
 
 
-def resample_closed(outline, count):
+def resample_closed(outline: np.ndarray, count: int) -> np.ndarray:
     """Points evenly spaced by arc length along a closed polyline.
 
     Parameters
@@ -60,7 +62,7 @@ def resample_closed(outline, count):
     return np.stack([x, y], axis=1)
 
 
-def closed_arc_length(outline):
+def closed_arc_length(outline: np.ndarray) -> tuple[np.ndarray, float]:
     """Cumulative arc length at every point of a closed polyline, and the total.
 
     Parameters
@@ -80,7 +82,7 @@ def closed_arc_length(outline):
     return s[:-1], float(s[-1])
 
 
-def point_at_arc_length(outline, s):
+def point_at_arc_length(outline: np.ndarray, s: np.ndarray) -> np.ndarray:
     """Points at given arc lengths along a closed polyline (wrapping).
 
     Parameters
@@ -100,7 +102,7 @@ def point_at_arc_length(outline, s):
     return np.stack([np.interp(s, cum, closed[:, 0]), np.interp(s, cum, closed[:, 1])], axis=1)
 
 
-def distance_to_loops(points, loops):
+def distance_to_loops(points: np.ndarray, loops: Sequence[np.ndarray]) -> np.ndarray:
     """Distance from each point to the nearest edge of any closed polyline.
 
     Parameters
@@ -135,7 +137,7 @@ def _rows_at_once(edges):
     return max(1, min(2048, PAIRS_AT_ONCE // max(1, edges)))
 
 
-def inside_loops(points, loops):
+def inside_loops(points: np.ndarray, loops: Sequence[np.ndarray]) -> np.ndarray:
     """Even-odd point-in-polygon test against a set of closed polylines (an outline and its holes).
 
     Parameters

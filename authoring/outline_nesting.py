@@ -7,11 +7,16 @@ holes per outline (what two drawings of one part must share), and whether
 the loops are simple.
 """
 import numpy as np
+import shapely
+from shapely.geometry import LinearRing, Polygon
 
 from toon25d.core import triangle_signed_areas
 
 from .boundary_loops import nest_loops
+from .import_state import ImportState
 from .outline_geometry import polygon_area
+from .polygon_mesh import Mesh
+from .read_svg import DrawnPart
 
 
 def organize_loops(loops: list, polygons: list) -> list:
@@ -33,28 +38,24 @@ def loop_structure(polygons: list) -> list:
     return [len(h) for _, h in polygons]
 
 
-def mesh_structure(mesh) -> list:
+def mesh_structure(mesh: Mesh) -> list:
     """`loop_structure` of a mesh's boundary loops."""
-    return loop_structure(nest_loops([mesh.vertices[l] for l in mesh.loops]))
+    return loop_structure(nest_loops([mesh.vertices[loop] for loop in mesh.loops]))
 
 
-def drawn_loops(state, part) -> list:
+def drawn_loops(state: ImportState, part: DrawnPart) -> list:
     """A drawn part's loops in model units as (points, nodes): outlines each followed by its holes, oriented."""
     loops = part.model_loops
     return [(pts, nodes) for pts, nodes, _ in organize_loops(loops, state.nesting(loops, part.fill_rule))]
 
 
-def part_structure(state, part) -> list:
+def part_structure(state: ImportState, part: DrawnPart) -> list:
     """`loop_structure` of a drawn part's loops."""
     return loop_structure(state.nesting(part.model_loops, part.fill_rule))
 
 
-def simple_loops(state, where: str, line: int, loops: list, rule: str = "evenodd") -> bool:
+def simple_loops(state: ImportState, where: str, line: int, loops: list, rule: str = "evenodd") -> bool:
     """Whether loops are simple: else located problems for loops that cross themselves or each other."""
-    # shapely on first use (as boundary_loops does): importing it costs most commands that never mesh.
-    import shapely
-    from shapely.geometry import LinearRing, Polygon
-
     ok = True
     for pts, _ in loops:
         ring = LinearRing(pts)
@@ -103,6 +104,6 @@ def reversed_loops(drawn: list) -> list:
     return [(np.vstack([pts[:1], pts[:0:-1]]), np.concatenate([nodes[:1], nodes[:0:-1]])) for pts, nodes in drawn]
 
 
-def all_clockwise(vertices, triangles) -> bool:
+def all_clockwise(vertices: np.ndarray, triangles: np.ndarray) -> bool:
     """Whether a shape is the mesh turned over (every triangle clockwise)."""
     return len(triangles) > 0 and bool(np.all(triangle_signed_areas(vertices, triangles) < 0))

@@ -68,7 +68,7 @@ def outline_distance(geometry: dict, height: float) -> float:
             shape = g.shapes.get(key)
             if shape is None:
                 continue
-            boundary = [shape[l] for l in g.mesh.loops]
+            boundary = [shape[loop] for loop in g.mesh.loops]
             drawn = [pts for pts, _ in loops]
             d1 = distance_to_loops(np.vstack(drawn), boundary).max()
             d2 = distance_to_loops(np.vstack(boundary), drawn).max()

@@ -7,10 +7,13 @@ onto the mesh (`match_view`); with the default edge length, a part is meshed
 again finer while a view's boundary strays from its drawing.
 """
 import math
+from typing import Optional
 
 import numpy as np
 
 from .arap_deform import arap_deform_precompute
+from .drawn_layers import DrawnLayers
+from .import_state import ImportState
 from .kept_meshes import kept_mesh, same_loops
 from .line_parts import line_geometry
 from .match_outline import MatchError, match_outline
@@ -19,6 +22,7 @@ from .outline_nesting import mesh_structure, organize_loops, part_structure, sim
 from .outline_geometry import polygon_area
 from .part_geometry import PartGeometry, outline_distance
 from .polygon_mesh import Mesh, MeshingError, estimate_mesh_vertices, outline_mesh
+from .read_svg import DrawnPart
 
 # Default meshing refines a part until its boundary is this close to the drawn
 # outline (a fraction of the height): half the 0.5% a key view may differ from
@@ -32,7 +36,7 @@ OUTLINE_TOLERANCE = 0.0025
 RADIAL_EDGE = 0.2
 
 
-def mesh_parts(state, layers) -> dict:
+def mesh_parts(state: ImportState, layers: DrawnLayers) -> dict:
     """Every part's geometry, in the parts' order: its mesh and its vertices in every view.
 
     Stops at the first part over the model's vertex limit (every part after it would be over
@@ -56,7 +60,7 @@ def mesh_parts(state, layers) -> dict:
     return geometry
 
 
-def mesh_part(state, layers, name: str, base_part):
+def mesh_part(state: ImportState, layers: DrawnLayers, name: str, base_part: DrawnPart) -> Optional[PartGeometry]:
     """Mesh a part and match every view's drawing onto it, refining the mesh while an outline strays.
 
     With the default edge length a part is meshed again with edges 0.7 times
@@ -67,7 +71,7 @@ def mesh_part(state, layers, name: str, base_part):
     origin, height, poses, base_index = layers.origin, layers.height, layers.poses, layers.base_index
     others = layers.drawings_of(name)
     mixed = False
-    for p, j, pose, view, part in others:
+    for _p, _j, pose, view, part in others:
         if part.is_line != base_part.is_line:
             mixed = True
             drawn, base = ("a line (a stroke without a fill)", "a filled shape") if part.is_line else \
@@ -127,7 +131,7 @@ def _base_mesh(state, part, origin, height, poses, base_index, scale=1.0):
             g.shapes[(0, base_index)] = mesh.vertices
             g.drawn[(0, base_index)] = loops
             return g
-        if [len(l) for l in mesh.loops] == [int(n.sum()) for _, n in drawn] and \
+        if [len(loop) for loop in mesh.loops] == [int(n.sum()) for _, n in drawn] and \
                 part_structure(state, part) == mesh_structure(mesh):
             try:
                 moved = match_outline(mesh, drawn, deform)
@@ -142,7 +146,7 @@ def _base_mesh(state, part, origin, height, poses, base_index, scale=1.0):
     edge = state.options.edge_length
     polygons = state.nesting(loops, rule)
     k, plan = 0, []
-    for outer, holes in polygons:
+    for _outer, holes in polygons:
         poly = organized[k:k + 1 + len(holes)]
         k += 1 + len(holes)
         # Each loop's area about its own first point: about the origin, a tiny loop far from it
@@ -195,7 +199,7 @@ def _concatenate(pieces):
     for m in pieces:
         vertices.append(m.vertices)
         triangles.append(m.triangles + offset)
-        loops.extend(l + offset for l in m.loops)
+        loops.extend(loop + offset for loop in m.loops)
         params.extend(m.loop_params)
         offset += len(m.vertices)
     return Mesh(np.vstack(vertices), np.vstack(triangles), sum(m.boundary for m in pieces), loops, params)

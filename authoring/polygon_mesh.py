@@ -21,10 +21,13 @@ Design notes
   larger than its area (a sliver under a skew) costs what its mesh costs.
 """
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass, field
+from typing import Optional
 
 import mapbox_earcut
 import numpy as np
+from scipy.spatial import cKDTree
 
 from toon25d.core import area_centroid, triangle_signed_areas
 
@@ -53,7 +56,7 @@ class MeshingError(ValueError):
         The figures the message names (``data["hint"]``: its hint).
     """
 
-    def __init__(self, message, code="", **data):
+    def __init__(self, message: str, code: str = "", **data: object) -> None:
         super().__init__(message)
         self.code = code
         self.data = data
@@ -93,23 +96,23 @@ class Mesh:
             self.loops = [np.arange(self.boundary)]
             self.loop_params = [np.arange(self.boundary) / max(self.boundary, 1)]
 
-    def moved(self, offset=(0.0, 0.0), scale=1.0):
+    def moved(self, offset: Sequence[float] = (0.0, 0.0), scale: float = 1.0) -> "Mesh":
         """A copy scaled about the origin, then translated."""
         return Mesh(self.vertices * scale + np.asarray(offset, dtype=float), self.triangles, self.boundary,
                     self.loops, self.loop_params)
 
     @property
-    def centroid(self):
+    def centroid(self) -> np.ndarray:
         """(2,) area-weighted centroid."""
         return area_centroid(self.vertices, self.triangles)
 
 
-def signed_areas(vertices, triangles):
+def signed_areas(vertices: np.ndarray, triangles: np.ndarray) -> np.ndarray:
     """Signed triangle areas, positive for counter-clockwise (``(F,)`` array)."""
     return triangle_signed_areas(vertices, triangles)
 
 
-def polygon_mesh(outline, triangles=200, smoothing=4):
+def polygon_mesh(outline: np.ndarray, triangles: int = 200, smoothing: int = 4) -> Mesh:
     """A well-shaped mesh of a simple closed outline, sized by a triangle count.
 
     Parameters
@@ -149,7 +152,8 @@ def polygon_mesh(outline, triangles=200, smoothing=4):
     return mesh
 
 
-def outline_mesh(loops, edge_length, nodes=None, smoothing=4):
+def outline_mesh(loops: Sequence[np.ndarray], edge_length: float, nodes: Optional[Sequence[np.ndarray]] = None,
+                 smoothing: int = 4) -> Mesh:
     """A well-shaped mesh of an outline with holes, sized by a target edge length.
 
     Parameters
@@ -198,7 +202,8 @@ def outline_mesh(loops, edge_length, nodes=None, smoothing=4):
     return mesh
 
 
-def estimate_mesh_vertices(loops, edge_length, nodes=None):
+def estimate_mesh_vertices(loops: Sequence[np.ndarray], edge_length: float,
+                           nodes: Optional[Sequence[np.ndarray]] = None) -> float:
     """About how many vertices `outline_mesh` makes of these loops, from their lengths and area alone.
 
     Boundary: each loop cut into pieces of about the edge length h between its
@@ -243,7 +248,7 @@ def _mesh_terms(loops, nodes):
     return np.array(marks, dtype=float), np.array(lengths, dtype=float), max(area, 0.0)
 
 
-def check_mesh_size(loops, edge_length, nodes=None):
+def check_mesh_size(loops: Sequence[np.ndarray], edge_length: float, nodes: Optional[Sequence[np.ndarray]] = None) -> None:
     """Refuse an outline whose mesh would have more than `MAX_MESH_VERTICES` vertices (before meshing it).
 
     Raises
@@ -269,7 +274,7 @@ def check_mesh_size(loops, edge_length, nodes=None):
     raise MeshingError(f"{head} (hint: {hint})", "mesh.edge_length", hint=hint, edge=_round_up(fits))
 
 
-def shortest_edge_length(loops, nodes=None):
+def shortest_edge_length(loops: Sequence[np.ndarray], nodes: Optional[Sequence[np.ndarray]] = None) -> Optional[float]:
     """An edge length at which `estimate_mesh_vertices` is surely within `MAX_MESH_VERTICES`.
 
     Solves ``N + L / h + A / (h^2 sqrt(3) / 2) = limit`` for h, with N the
@@ -516,8 +521,6 @@ def _clear_of_loops(points, a, b, clearance, spacing):
     edges that could be that near: a k-d tree of points along every edge, at
     most an edge length apart, finds them.
     """
-    from scipy.spatial import cKDTree  # on first use: it adds a third of a second to every command's start
-
     ab = b - a
     length2 = np.maximum((ab * ab).sum(-1), 1e-300)
     length = np.sqrt((ab * ab).sum(-1))

@@ -23,6 +23,7 @@ Design notes
   an editor shows and writes; a length in mm inside is converted at 96 per
   inch, as SVG says) with y up (y negated); the caller moves the origin.
 """
+import copy
 import io
 import itertools
 import math
@@ -30,10 +31,15 @@ import os
 import re
 import stat
 from dataclasses import dataclass, field
+from typing import Optional, Union
 
 import numpy as np
+import shapely
+import svgelements as se
+from lxml import etree
 
 from toon25d.core import NAMED_VIEWS
+from toon25d.core.closest_name import closest_name
 
 from .boundary_loops import MAX_LOOPS
 from .errors import DrawingProblem
@@ -142,7 +148,7 @@ class DrawnPart:
     gradient: object = None
 
     @property
-    def is_line(self):
+    def is_line(self) -> bool:
         """A stroke without a fill: the part is its line."""
         return self.closed is not None
 
@@ -237,7 +243,7 @@ class _Reader:
         self.problems.append(DrawingProblem(self.source, where, message, line))
 
 
-def read_svg(data, source="<drawing>"):
+def read_svg(data: bytes, source: str = "<drawing>") -> Drawing:
     """Read an SVG drawing's views and parts.
 
     Parameters
@@ -252,8 +258,6 @@ def read_svg(data, source="<drawing>"):
     drawing : Drawing
         `problems` lists what is wrong; the caller stops when it is not empty.
     """
-    from lxml import etree
-
     r = _Reader(source)
     if len(data) > MAX_BYTES:
         r.problem("", f"file too large for a drawing ({len(data)} bytes, the limit is {MAX_BYTES})")
@@ -321,7 +325,7 @@ def read_svg(data, source="<drawing>"):
     return Drawing(source, poses, posed, root_data, r.problems, r.warnings)
 
 
-def read_svg_file(path):
+def read_svg_file(path: Union[str, os.PathLike]) -> Drawing:
     """`read_svg` of a file (only regular files are read).
 
     The file is opened without blocking and checked once open, so a FIFO, a
@@ -356,7 +360,7 @@ PRESET_ANGLES = {name: tuple(float(a) for a in angles) for name, angles in NAMED
 _ANGLE_KEYS = ("yaw", "pitch", "roll")
 
 
-def parse_view_label(label):
+def parse_view_label(label: str) -> tuple[str, tuple[float, float, float], Optional[str]]:
     """A view label into its name, angles and preset.
 
     ``NAME`` (a preset: front, right, left, back, top, bottom) or
@@ -407,10 +411,8 @@ def parse_view_label(label):
 
 
 def _did_you_mean(word, options):
-    import difflib
-
-    close = difflib.get_close_matches(word, list(options), n=1)
-    return f" (did you mean {close[0]!r}?)" if close else ""
+    close = closest_name(word, options)
+    return f" (did you mean {close!r}?)" if close is not None else ""
 
 
 def _label(element):
@@ -435,8 +437,6 @@ def _part_name(element):
 
 
 def _describe(element):
-    from lxml import etree
-
     tag = etree.QName(element).localname
     ident = element.get("id")
     return f"<{tag} id={ident!r}>" if ident else f"<{tag}>"
@@ -463,8 +463,6 @@ def _within_limits(root, r):
     over a limit becomes one located problem (the first found), and the
     reading stops there.
     """
-    from lxml import etree
-
     numbers = classes = sheets = 0
     for count, element in enumerate(root.iter(), 1):
         if count > MAX_ELEMENTS:
@@ -518,8 +516,6 @@ def _within_view_limits(root, r):
     The groups are found as `read_svg` finds them; every shape under a view
     counts (an upper bound on its parts).
     """
-    from lxml import etree
-
     poses, loose = [], []
     for child in root:
         if not isinstance(child.tag, str) or etree.QName(child).localname != "g":
@@ -608,8 +604,6 @@ def _part_elements(group, r, hidden=False, opacity=1.0):
 
     `outline` is the stroke-shaped path of Inkscape's Stroke to Path (`_stroke_to_path_pair`), or None.
     """
-    from lxml import etree
-
     for child in group:
         if not isinstance(child.tag, str):
             continue
@@ -651,8 +645,6 @@ def _stroke_to_path_pair(group, inner):
     two unlabelled paths: the fill, then the stroke's area as a filled path of two or more subpaths
     (outside and inside edges). Read back as one part with its outline.
     """
-    from lxml import etree
-
     if not (_label(group) or group.get("data-name")) or len(inner) != 2:
         return None
     fill, outline = inner
@@ -666,8 +658,6 @@ def _stroke_to_path_pair(group, inner):
 
 
 def _not_drawn(element, r):
-    from lxml import etree
-
     entry = f"{_describe(element)} (line {element.sourceline}"
     if etree.QName(element).localname == "use":
         r.clones = True
@@ -841,8 +831,6 @@ def _apply_stylesheets(doc, names):
     property winning; nothing for an element under ``display:none`` (nor for
     the sheets there). The class attributes go too.
     """
-    from lxml import etree
-
     rules = {}
     joined = {}  # (the * rules, a tag's rules) -> what they set run together
     hidden = set()  # elements svgelements does not look into (display:none)
@@ -912,8 +900,6 @@ def _svgelements_tag(element):
 
 def _svgelements_names():
     """The attribute (and style property) names svgelements reads, and the ones read here from its shapes."""
-    import svgelements as se
-
     names = {value for name, value in vars(se).items() if name.startswith("SVG_ATTR_") and isinstance(value, str)}
     return frozenset(names | {se.SVG_HREF, se.XLINK_HREF, "fill-rule", _KEY})
 
@@ -929,11 +915,6 @@ def _geometry(root, r):
     cost time); and the stylesheets, applied here once (`_apply_stylesheets`)
     instead of there for every element.
     """
-    import copy
-
-    import svgelements as se
-    from lxml import etree
-
     names = _svgelements_names()
     doc = copy.deepcopy(root)
     clones = []
@@ -975,7 +956,7 @@ def _geometry(root, r):
             # `values` inherit from groups, so only the shape's own key counts.
             if key is not None and e.values.get("tag") in SHAPE_TAGS:
                 parsed[key] = e
-    except Exception as e:  # svgelements raises plain ValueError, IndexError... on malformed geometry
+    except Exception as e:  # noqa: BLE001  svgelements raises plain ValueError, IndexError... on malformed geometry
         r.problem("", f"the SVG's geometry does not parse: {type(e).__name__}: {e}")
         return None
     return {element: parsed.get(key) for element, key in keyed.items()}
@@ -1007,8 +988,6 @@ def _within_transform_limit(doc, names, r):
 
 
 def _part(element, name_from, hidden, opacity, order, where, r, shapes, outline=None):
-    import svgelements as se
-
     name = _part_name(name_from)
     line = element.sourceline
     label = f"{where}{_describe(element)}"
@@ -1061,9 +1040,6 @@ def _stroke_from_outline(element, outline, loops, opacity, where, line, r, shape
     Its color is the outline's fill; its width the one Inkscape leaves in the fill's style, else the
     outline's area over the fill's perimeter (exact for a straight-sided shape but for its corners).
     """
-    import shapely
-    import svgelements as se
-
     element_outline, outline_opacity = outline
     ring = shapes.get(element_outline)
     if ring is None:
@@ -1177,8 +1153,6 @@ def _fill(element, shape, where, line, r):
 
 def _color_of(value, what, where, line, r):
     """svgelements' Color of a paint value, or None after a located problem ("fill '...' is not a color")."""
-    import svgelements as se
-
     try:
         c = se.Color(value)
         if c.value is None:
@@ -1192,8 +1166,6 @@ def _color_of(value, what, where, line, r):
 def _gradient_fill(element, shape, url, fill_opacity, where, line, r):
     """A ``url(#id)`` fill's gradient placed on its element (`svg_gradients.PlacedGradient`), or None after a
     located problem."""
-    import svgelements as se
-
     ident = gradient_id(url)
     if ident is None:
         r.problem(where, f"fill {url[:80]!r} is not a gradient reference (expected url(#id))", line)
@@ -1283,8 +1255,6 @@ def _loops(shape, matrix, where, line, r, allow_open=False):
     With `allow_open` (a line part), open subpaths too, each entry then
     ``(points, nodes, closed)``.
     """
-    import svgelements as se
-
     path = se.Path(shape)
     path.transform = se.Matrix(matrix)
     path = abs(path)  # abs() applies the transform

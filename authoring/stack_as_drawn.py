@@ -4,11 +4,14 @@ import graphlib
 import math
 
 import numpy as np
+import shapely
 
 from toon25d.core import area_centroid, estimate_anchors_3d, euler_to_matrix
 
 from .drawn_stacking import back_to_front, disagreeing_pairs, drawn_depths, stacking_margins
+from .import_state import ImportState
 from .outline_geometry import polygon_area
+from .read_svg import DrawnPose
 
 
 # Depth mode "drawn": two overlapping parts are at least this fraction of the height apart in
@@ -22,7 +25,7 @@ DRAWN_GAP = 0.005
 OVERLAP_AREA = 1e-5
 
 
-def stack_as_drawn(state, pose, p: int, views: list, part_names: list, geometry: dict, base_parts: dict,
+def stack_as_drawn(state: ImportState, pose: DrawnPose, p: int, views: list, part_names: list, geometry: dict, base_parts: dict,
                    height: float) -> None:
     """Depth mode "drawn": every part's depth in every view, the anchors' moved to keep the drawn stacking.
 
@@ -114,16 +117,14 @@ def _bias_of(part):
 
 def _footprint(g, key):
     """The part's shape in one view as a shapely geometry (its outline loops, or its strip's triangles)."""
-    import shapely  # on first use, as outline_nesting does: importing it costs commands that never import
-
     shape = g.shapes.get(key)
     if shape is None:
         return None
     if g.line is not None or not g.mesh.loops:
         tris = shapely.polygons(shape[g.mesh.triangles])
         return shapely.union_all(tris[shapely.area(tris) > 0])
-    solid = [shapely.Polygon(shape[l]) for l in g.mesh.loops if polygon_area(shape[l]) > 0]
-    holes = [shapely.Polygon(shape[l]) for l in g.mesh.loops if polygon_area(shape[l]) < 0]
+    solid = [shapely.Polygon(shape[loop]) for loop in g.mesh.loops if polygon_area(shape[loop]) > 0]
+    holes = [shapely.Polygon(shape[loop]) for loop in g.mesh.loops if polygon_area(shape[loop]) < 0]
     out = shapely.union_all([shapely.make_valid(q) for q in solid])
     if holes:
         out = out.difference(shapely.union_all([shapely.make_valid(q) for q in holes]))

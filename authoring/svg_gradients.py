@@ -24,9 +24,12 @@ Design notes
 """
 import math
 import re
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
+from typing import Optional
 
 import numpy as np
+import svgelements as se
 
 SVG_NS = "http://www.w3.org/2000/svg"
 XLINK_NS = "http://www.w3.org/1999/xlink"
@@ -48,7 +51,7 @@ _RADIAL_KEYS = ("cx", "cy", "r", "fx", "fy")
 class GradientError(ValueError):
     """A gradient that cannot be read; the message says what is wrong (`chain_too_long` for an over-long chain)."""
 
-    def __init__(self, message, chain_too_long=False):
+    def __init__(self, message: str, chain_too_long: bool = False) -> None:
         super().__init__(message)
         self.chain_too_long = chain_too_long
 
@@ -85,7 +88,7 @@ class Gradient:
     offsets: np.ndarray
     colors: np.ndarray
 
-    def colors_at(self, points, bbox=None):
+    def colors_at(self, points: np.ndarray, bbox: Optional[np.ndarray] = None) -> np.ndarray:
         """The gradient's colors at points of the painted element's user space.
 
         Parameters
@@ -123,7 +126,7 @@ class Gradient:
         q = p @ inverse[:2, :2].T + inverse[:2, 2]
         return self.colors_of(_spread(self.parameter(q), self.spread))
 
-    def parameter(self, q):
+    def parameter(self, q: np.ndarray) -> np.ndarray:
         """The gradient parameter t (before the spread method) at points of gradient space: (n, 2) -> (n,)."""
         g = self.geometry
         if self.kind == "linear":
@@ -153,7 +156,7 @@ class Gradient:
         c = np.einsum("ij,ij->i", d, d)
         return (b - np.sqrt(np.maximum(b * b - a * c, 0.0))) / a
 
-    def colors_of(self, t):
+    def colors_of(self, t: np.ndarray) -> np.ndarray:
         """Stop colors at parameters t in [0, 1] (piecewise linear in sRGB, straight alpha): (n,) -> (n, 4)."""
         t = np.asarray(t, dtype=float)
         offsets, colors = self.offsets, self.colors
@@ -183,13 +186,14 @@ def _spread(t, method):
     return np.clip(t, 0.0, 1.0)
 
 
-def gradient_id(fill):
+def gradient_id(fill: str) -> Optional[str]:
     """The id a ``url(#id)`` fill names, or None when it is not such a fill."""
     m = _URL.fullmatch(str(fill).strip())
     return m.group(1) if m else None
 
 
-def read_gradient(ids, ident, max_links, viewport=None, parse_color=None):
+def read_gradient(ids: dict, ident: str, max_links: int, viewport: Optional[np.ndarray] = None,
+                  parse_color: Optional[Callable[[str], Sequence[float]]] = None) -> Gradient:
     """A gradient and its href chain as one `Gradient`.
 
     Parameters
@@ -332,7 +336,7 @@ def _length(text, box, size, ident, key):
     return value * (1.0 if box else UNIT_LENGTHS[unit])
 
 
-def parse_transform(text, ident=""):
+def parse_transform(text: str, ident: str = "") -> np.ndarray:
     """An SVG transform list (``matrix``, ``translate``, ``scale``, ``rotate``, ``skewX``, ``skewY``) as (2, 3)."""
     m = np.eye(3)
     if not text:
@@ -382,7 +386,7 @@ def _transform_step(name, v):
     return None
 
 
-def parse_css_color(text):
+def parse_css_color(text: str) -> tuple[float, float, float, float]:
     """A CSS color (svgelements' parser: #rgb, #rrggbb, rgb(), hsl(), names) as (r, g, b, a) in 0..1.
 
     Raises
@@ -390,8 +394,6 @@ def parse_css_color(text):
     ValueError
         Not a color.
     """
-    import svgelements as se
-
     try:
         c = se.Color(text)
     except (ValueError, TypeError):
@@ -422,7 +424,7 @@ class PlacedGradient:
     bbox: np.ndarray
     fill_opacity: float = 1.0
 
-    def colors(self, page_points):
+    def colors(self, page_points: np.ndarray) -> np.ndarray:
         """Colors at page points (the drawing's user units, y up: `DrawnPart.loops`' space).
 
         Parameters
