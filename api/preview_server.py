@@ -1,17 +1,15 @@
-"""The preview page written or served: a web page that plays a character in any browser.
+"""The web preview: a page that plays a character in any browser, written or served.
 
-FILE is a `.glb`, a source model (``*.toon.json``) or an SVG drawing (exported in memory). The
-page is one self-contained HTML file: the player in JavaScript and three.js are inside it, and it
-requests nothing. The `.glb` goes beside the page (``NAME.glb``, and ``NAME.glb.js``, the same
-bytes for a page opened from file://) or, with --embed, into it. With --serve the page is served
-on 127.0.0.1 and reloads whenever FILE is saved (a drawing or model is exported again); a save
-that fails keeps the last good version on screen and shows the error in the page. See
-docs/preview.md.
+`glb_of` turns a `.glb`, a source model or a drawing into the bytes a page plays (a source is
+baked in memory); `write_page` writes the page, one self-contained HTML file that requests
+nothing, with the `.glb` embedded or beside it (``NAME.glb``, and ``NAME.glb.js`` for a page
+opened from file://). `serve` serves the page on 127.0.0.1 and reloads it whenever the file is
+saved; a save that fails keeps the last good version on screen and shows the error in the page.
 
 The server (`PreviewServer`) is an asyncio event loop on its own thread, with a deadline for each
 request's head: slow or idle clients cannot hold what other requests need. The reloads are the
 watcher's (`toon25d.source_watcher.SourceWatcher`), in a loader process the server's loop never
-waits on.
+waits on. The page itself is `toon25d.runtime.preview_page`'s.
 """
 import asyncio
 import functools
