@@ -12,7 +12,6 @@ import re
 import sys
 from pathlib import Path
 
-from toon25d.cli.atomic_text import write_bytes_atomically
 from toon25d.cli.errors import UserError
 
 ADDON = "toon25d"
@@ -92,6 +91,8 @@ def enable_plugin(text):
 
 
 def run(args):
+    from toon25d.cli.atomic_text import write_bytes_atomically
+
     project = Path(args.project)
     if not project.exists():
         raise UserError(f"{project}: no such directory")
