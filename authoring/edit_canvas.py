@@ -7,7 +7,18 @@ millisecond. Colors are the files' sRGB, drawn as they are (an sRGB image
 viewer's blend). Overlays (outlines, points) are line strips and points in
 the same pixel space, so they work in a window or offscreen alike.
 """
+from collections.abc import Sequence
+from typing import TYPE_CHECKING
+
 import numpy as np
+from PIL import Image
+
+from toon25d.runtime import headless_context
+
+from .editor_controls import EditorControls
+
+if TYPE_CHECKING:  # (for the annotation only: moderngl stays optional, see EditCanvas)
+    import moderngl
 
 _VERT = """
 #version 330
@@ -37,8 +48,8 @@ ANCHOR = (0.0, 0.6, 0.3, 1.0)
 class EditCanvas:
     """Draws `EditorControls` frames into the current framebuffer of a moderngl context."""
 
-    def __init__(self, ctx):
-        import moderngl
+    def __init__(self, ctx: "moderngl.Context"):
+        import moderngl  # noqa: PLC0415  optional GL (toon25d[runtime]): the package imports without it
 
         self.ctx = ctx
         self.moderngl = moderngl
@@ -59,7 +70,7 @@ class EditCanvas:
         self.program["color"].value = tuple(float(c) for c in color)
         self.vao.render(mode, vertices=len(points))
 
-    def draw(self, controls, size):
+    def draw(self, controls: EditorControls, size: Sequence[int]) -> None:
         """Draw everything the editor shows at its camera into a framebuffer of `size` pixels."""
         mgl = self.moderngl
         ctx = self.ctx
@@ -109,17 +120,13 @@ def _closed(points):
     return np.vstack([points, points[:1]])
 
 
-def render_image(controls, size=(600, 600), samples=4):
+def render_image(controls: EditorControls, size: Sequence[int] = (600, 600), samples: int = 4) -> Image.Image:
     """The editor's frame as an RGB PIL image, drawn headless (EGL): for tests, docs and benchmarks.
 
     Returns
     -------
     image : PIL.Image.Image
     """
-    from PIL import Image
-
-    from toon25d.runtime import headless_context
-
     ctx = headless_context()
     w, h = int(size[0]), int(size[1])
     color = ctx.renderbuffer((w, h), 4, samples=samples)

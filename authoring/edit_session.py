@@ -20,13 +20,16 @@ Design notes
 """
 import copy
 import math
+import re
 from dataclasses import replace
+from typing import Optional
 
 import numpy as np
+from numpy.typing import ArrayLike
 
-from toon25d.core import (KeyView, Model, ModelError, Part, Pose, SolveOptions, area_centroid, estimate_anchors_3d,
-                          euler_to_matrix, matrix_to_euler, model_precompute, parse_model, tol,
-                          triangle_signed_areas, validate_model)
+from toon25d.core import (FLIPPED_DRAWING, KeyView, Model, ModelError, ModelSolver, Part, Pose, Problem, SolveOptions,
+                          area_centroid, estimate_anchors_3d, euler_to_matrix, matrix_to_euler, model_precompute,
+                          parse_model, tol, triangle_signed_areas, validate_model)
 from toon25d.core.model_names import name_problem
 
 from .boundary_loops import boundary_loops
@@ -59,7 +62,7 @@ class EditSession:
         The document is not valid.
     """
 
-    def __init__(self, document, source=""):
+    def __init__(self, document: dict, source: str = ""):
         self.original = copy.deepcopy(document)
         model = parse_model(document, source=source)
         self.source = source
@@ -77,7 +80,7 @@ class EditSession:
         self.revision = 0  # every change ever (autosaves compare it; it never goes back)
 
     @classmethod
-    def recover(cls, document, source=""):
+    def recover(cls, document: dict, source: str = "") -> tuple["EditSession", list[str]]:
         """Open a document whose only problems are flipped drawings (an autosave of unfinished work).
 
         The flipped entries are read as they are, so the artist can fix them; saving stays refused
@@ -94,10 +97,6 @@ class EditSession:
         toon25d.core.ModelError
             Any other problem.
         """
-        import re
-
-        from toon25d.core import FLIPPED_DRAWING, validate_model
-
         problems = validate_model(document)
         pattern = re.compile(r"^(?:poses\[([^\]]+)\]\.)?views\[([^\]]+)\]\.parts\.([^.]+)\.vertices$")
         flips, other = [], []
@@ -111,7 +110,7 @@ class EditSession:
             return cls(document, source), []
         patched = copy.deepcopy(document)
         raw = {}
-        for (pose_key, view_key, part), path in flips:
+        for (pose_key, view_key, part), _path in flips:
             entry = _find_entry(patched, pose_key, view_key, part)
             if entry is None or "vertices" not in entry:
                 return cls(document, source), []
@@ -134,46 +133,46 @@ class EditSession:
     # -- queries ---------------------------------------------------------------------
 
     @property
-    def base_index(self):
+    def base_index(self) -> int:
         """Index of the base view in the first pose."""
         return [v.name for v in self.poses[0].views].index(self.base_view)
 
-    def entry(self, pose, view, part):
+    def entry(self, pose: int, view: int, part: int) -> Entry:
         return self.poses[pose].views[view].entries[part]
 
-    def part_index(self, name):
+    def part_index(self, name: str) -> int:
         return [p.name for p in self.parts].index(name)
 
-    def view_index(self, pose, name):
+    def view_index(self, pose: int, name: str) -> int:
         names = [v.name for v in self.poses[pose].views]
         if name not in names:
             raise EditError(f"no key view named {name!r} in pose {self.poses[pose].name!r} (views: {', '.join(names)})")
         return names.index(name)
 
-    def key_view_at(self, pose, rotation):
+    def key_view_at(self, pose: int, rotation: ArrayLike) -> Optional[int]:
         """Index of the key view of `pose` at this rotation (within the solver's key-view tolerance), or None."""
         for j, v in enumerate(self.poses[pose].views):
             if np.linalg.norm(np.asarray(rotation) - v.rotation) < tol.key_view * 100:
                 return j
         return None
 
-    def anchor_of(self, pose, view, part):
+    def anchor_of(self, pose: int, view: int, part: int) -> np.ndarray:
         """The 2D anchor the solver uses for a part in a key view: given, or the area centroid."""
         e = self.entry(pose, view, part)
         return e.anchor if e.anchor is not None else area_centroid(e.vertices, self.parts[part].triangles)
 
-    def color_of(self, pose, view, part):
+    def color_of(self, pose: int, view: int, part: int) -> np.ndarray:
         """The straight-alpha sRGB color of a part in a key view (the drawn color, even where hidden)."""
         e = self.entry(pose, view, part)
         return e.color if e.color is not None else self.parts[part].color
 
-    def model(self):
+    def model(self) -> Model:
         """The current state as a core `Model` (cached until the next edit)."""
         if self._model is None:
             self._model = self._build_model()
         return self._model
 
-    def flipped(self):
+    def flipped(self) -> list[tuple[int, int, int, int]]:
         """Every (pose, view, part, triangle) whose drawing is flipped (clockwise or flat) now.
 
         Returns
@@ -184,13 +183,13 @@ class EditSession:
         out = []
         for p, pose in enumerate(self.poses):
             for j, v in enumerate(pose.views):
-                for i, e in enumerate(v.entries):
+                for i in range(len(v.entries)):
                     bad = self.flipped_triangles(p, j, i)
                     if len(bad):
                         out.append((p, j, i, int(bad[0])))
         return out
 
-    def flipped_triangles(self, pose, view, part, vertices=None):
+    def flipped_triangles(self, pose: int, view: int, part: int, vertices: Optional[ArrayLike] = None) -> np.ndarray:
         """The triangles of a part's drawing in a key view that face the wrong way.
 
         Counter-clockwise is right, but in a drawing marked mirrored (the part turned
@@ -210,7 +209,7 @@ class EditSession:
         areas = triangle_signed_areas(e.vertices if vertices is None else vertices, self.parts[part].triangles)
         return np.flatnonzero(areas >= 0) if e.mirrored else np.flatnonzero(areas <= 0)
 
-    def solver(self):
+    def solver(self) -> ModelSolver:
         """The exact solver of the current state ("Calc"), reusing the factored systems of unchanged parts.
 
         Raises
@@ -319,7 +318,7 @@ class EditSession:
         self.changes += 1
         self.revision += 1
 
-    def undo(self):
+    def undo(self) -> Optional[str]:
         """Undo the last edit; returns its name, or None when there is nothing to undo."""
         if not self._history.can_undo:
             return None
@@ -327,7 +326,7 @@ class EditSession:
         self._changed()
         return name
 
-    def redo(self):
+    def redo(self) -> Optional[str]:
         """Redo the last undone edit; returns its name, or None."""
         if not self._history.can_redo:
             return None
@@ -336,16 +335,16 @@ class EditSession:
         return name
 
     @property
-    def can_undo(self):
+    def can_undo(self) -> bool:
         return self._history.can_undo
 
     @property
-    def can_redo(self):
+    def can_redo(self) -> bool:
         return self._history.can_redo
 
     # -- edits --------------------------------------------------------------------------
 
-    def set_vertices(self, pose, view, part, vertices, name="edit shape"):
+    def set_vertices(self, pose: int, view: int, part: int, vertices: ArrayLike, name: str = "edit shape") -> None:
         """Replace a part's vertices in one key view (a finished drag, say)."""
         vertices = np.array(vertices, dtype=float)
         e = self.entry(pose, view, part)
@@ -367,7 +366,8 @@ class EditSession:
                     out.append(("entry", (p, j, part), replace(e, source=None)))
         return out
 
-    def transform_part(self, pose, view, part, translate=(0.0, 0.0), rotate=0.0, scale=1.0):
+    def transform_part(self, pose: int, view: int, part: int, translate: ArrayLike = (0.0, 0.0), rotate: float = 0.0,
+                       scale: float = 1.0) -> None:
         """Move, turn (degrees, counter-clockwise) and scale a whole part about its anchor in one key view.
 
         Raises
@@ -389,7 +389,7 @@ class EditSession:
             changes += self._base_dependents(part)
         self._edit("transform part", changes + self._follow_outlines(pose, view, part, new))
 
-    def outlines_of(self, part):
+    def outlines_of(self, part: int) -> list[int]:
         """The indices of the outline parts of fill part `part` (whose ``line.of`` names it)."""
         name = self.parts[part].name
         return [o for o, info in enumerate(self.parts) if info.line is not None and info.line.get("of") == name]
@@ -456,31 +456,31 @@ class EditSession:
                 changes += self._base_dependents(o)
         return changes
 
-    def set_anchor(self, pose, view, part, anchor):
+    def set_anchor(self, pose: int, view: int, part: int, anchor: Optional[ArrayLike]) -> None:
         """Give a part's anchor in one key view (None: back to the area centroid)."""
         e = self.entry(pose, view, part)
         value = None if anchor is None else np.array(anchor, dtype=float)
         self._edit("move anchor", [("entry", (pose, view, part), replace(e, anchor=value, source=None))])
 
-    def set_color(self, pose, view, part, color):
+    def set_color(self, pose: int, view: int, part: int, color: Optional[ArrayLike]) -> None:
         """A part's sRGB straight-alpha color in one key view (None: the part's own color)."""
         e = self.entry(pose, view, part)
         value = None if color is None else checked_color(color)
         self._edit("color", [("entry", (pose, view, part), replace(e, color=value, source=None))])
 
-    def set_hidden(self, pose, view, part, hidden):
+    def set_hidden(self, pose: int, view: int, part: int, hidden: bool) -> None:
         e = self.entry(pose, view, part)
         self._edit("hide" if hidden else "show", [("entry", (pose, view, part), replace(e, hidden=bool(hidden),
                                                                                          source=None))])
 
-    def set_depth_bias(self, part, value):
+    def set_depth_bias(self, part: int, value: float) -> None:
         value = float(value)
         if not math.isfinite(value):
             raise EditError(f"depth bias: expected a finite number, got {value}")
         # The part's JSON stays (its mesh colors, its line art): `document` writes the new bias into it.
         self._edit("depth bias", [("part", part, replace(self.parts[part], depth_bias=value))])
 
-    def add_key_view(self, pose, yaw, pitch, roll, name=None):
+    def add_key_view(self, pose: int, yaw: float, pitch: float, roll: float, name: Optional[str] = None) -> int:
         """Add a key view at a camera, drawn as the exact solver shows it there (nothing jumps).
 
         Returns
@@ -554,7 +554,7 @@ class EditSession:
         self._edit("add key view", [("views", pose, views + [new])])
         return len(views)
 
-    def delete_key_view(self, pose, view):
+    def delete_key_view(self, pose: int, view: int) -> None:
         views = self.poses[pose].views
         if pose == 0 and view == self.base_index:
             raise EditError(f"delete key view: {views[view].name!r} is the base view (its drawing is the parts' mesh)")
@@ -562,7 +562,7 @@ class EditSession:
             raise EditError("delete key view: a pose needs one key view at least")
         self._edit("delete key view", [("views", pose, views[:view] + views[view + 1:])])
 
-    def rename_key_view(self, pose, view, name):
+    def rename_key_view(self, pose: int, view: int, name: str) -> None:
         views = self.poses[pose].views
         _check_view_name("rename key view", name, {v.name for k, v in enumerate(views) if k != view}, self.posed)
         renamed = [copy.copy(v) for v in views]
@@ -574,11 +574,11 @@ class EditSession:
 
     # -- the document ------------------------------------------------------------------
 
-    def document(self):
+    def document(self) -> dict:
         """The source document of the current state (untouched entries as they were read: `write_document`)."""
         return write_document(self)
 
-    def validate(self):
+    def validate(self) -> list[Problem]:
         """Every located problem of the current document (empty when it can be saved).
 
         Returns
@@ -587,7 +587,7 @@ class EditSession:
         """
         return validate_model(self.document())
 
-    def check(self):
+    def check(self) -> None:
         """Raise `ModelError` with every problem of the current document, if any."""
         problems = self.validate()
         if problems:

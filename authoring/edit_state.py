@@ -7,6 +7,7 @@ per-view depth, depth offset, line width and hidden and mirrored flags; and per 
 the old objects and restores them (`edit_history`).
 """
 from dataclasses import dataclass
+from typing import Optional
 
 import numpy as np
 
@@ -38,15 +39,15 @@ class Entry:
     """
 
     vertices: np.ndarray
-    anchor: np.ndarray = None
-    color: np.ndarray = None
-    depth: float = None
+    anchor: Optional[np.ndarray] = None
+    color: Optional[np.ndarray] = None
+    depth: Optional[float] = None
     hidden: bool = False
-    depth_offset: float = None
-    line_width: float = None
+    depth_offset: Optional[float] = None
+    line_width: Optional[float] = None
     mirrored: bool = False
-    keys: tuple = ()
-    source: dict = None
+    keys: tuple[str, ...] = ()
+    source: Optional[dict] = None
 
 
 @dataclass
@@ -55,8 +56,8 @@ class EditView:
 
     name: str
     rotation: np.ndarray
-    entries: list
-    source: dict = None  # the view's JSON as read (None for a view the session added)
+    entries: list[Entry]
+    source: Optional[dict] = None  # the view's JSON as read (None for a view the session added)
 
 
 @dataclass
@@ -65,8 +66,8 @@ class EditPose:
 
     name: str
     time: float
-    views: list
-    source: dict = None  # the pose's JSON as read (None in a document without poses)
+    views: list[EditView]
+    source: Optional[dict] = None  # the pose's JSON as read (None in a document without poses)
 
 
 @dataclass(frozen=True)
@@ -91,6 +92,6 @@ class PartInfo:
     color: np.ndarray
     depth_bias: float
     triangles: np.ndarray
-    source: dict = None
-    vertex_colors: np.ndarray = None
-    line: dict = None
+    source: Optional[dict] = None
+    vertex_colors: Optional[np.ndarray] = None
+    line: Optional[dict] = None

@@ -21,9 +21,12 @@ Design notes
 """
 import math
 import time
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
+from typing import Optional
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from toon25d.core import euler_to_matrix, matrix_to_euler
 from toon25d.core.hex_color import format_hex_color
@@ -32,6 +35,7 @@ from toon25d.runtime.view_controls import KEYMAP, ViewControls
 from .boundary_loops import boundary_loops
 from .edit_colors import parse_color
 from .edit_error import EditError
+from .edit_session import EditSession
 from .vertex_drag import drag_vertex_precompute
 
 TOOLS = {"v": "vertex", "g": "move", "r": "rotate", "f": "scale", "n": "anchor"}
@@ -133,7 +137,7 @@ class PlacedParts:
     depths: np.ndarray
     order: np.ndarray
     weights: np.ndarray
-    key_view: int = None
+    key_view: Optional[int] = None
     exact: bool = True
 
 
@@ -151,13 +155,13 @@ class Prompt:
     action: str
     selected: bool = True
 
-    def type(self, text):
+    def type(self, text: str) -> None:
         """Typed characters: they replace a selected value, else go at the end."""
         if self.selected and text:
             self.text, self.selected = "", False
         self.text += text
 
-    def key(self, name):
+    def key(self, name: str) -> bool:
         """Backspace, Delete and the keys that keep the value; returns whether the key was one of them."""
         if name in ("backspace", "delete"):
             self.text = "" if self.selected else self.text[:-1]
@@ -176,14 +180,14 @@ class ScreenMap:
     size: tuple
 
     @property
-    def scale(self):
+    def scale(self) -> float:
         return min(self.size) / (2.0 * self.half)
 
-    def to_pixels(self, points):
+    def to_pixels(self, points: ArrayLike) -> np.ndarray:
         p = np.asarray(points, dtype=float)
         return (p - self.center) * self.scale + np.array(self.size, dtype=float) / 2.0
 
-    def to_model(self, px, py):
+    def to_model(self, px: float, py: float) -> np.ndarray:
         return (np.array([px, py], dtype=float) - np.array(self.size, dtype=float) / 2.0) / self.scale + self.center
 
 
@@ -201,7 +205,8 @@ class EditorControls:
         refused. Default: nothing is saved.
     """
 
-    def __init__(self, session, size=(800, 800), start=(0.0, 0.0, 0.0), save=None):
+    def __init__(self, session: EditSession, size: Sequence[int] = (800, 800), start: Sequence[float] = (0.0, 0.0, 0.0),
+                 save: Optional[Callable[[EditSession], str]] = None):
         self.session = session
         self.camera = ViewControls(_CameraCharacter(session), start)
         self.pose = 0
@@ -233,20 +238,20 @@ class EditorControls:
         lo, hi = pts.min(axis=0), pts.max(axis=0)
         return (lo + hi) / 2.0, float(max(hi - lo)) / 2.0 * 1.35
 
-    def resize(self, w, h):
+    def resize(self, w: int, h: int) -> None:
         self.screen = ScreenMap(self.screen.center, self.screen.half, (int(w), int(h)))
 
     @property
-    def rotation(self):
+    def rotation(self) -> np.ndarray:
         s = self.camera.state
         return euler_to_matrix(s.yaw, s.pitch, s.roll)
 
     @property
-    def key_view(self):
+    def key_view(self) -> Optional[int]:
         """The key view of the pose being edited that the camera is at, or None."""
         return self.session.key_view_at(self.pose, self.rotation)
 
-    def frame(self):
+    def frame(self) -> PlacedParts:
         """The current `PlacedParts` (cached until the camera, the pose or the model changes)."""
         s = self.camera.state
         key = (round(s.yaw, 9), round(s.pitch, 9), round(s.roll, 9), self.pose, self.session.changes,
@@ -335,7 +340,7 @@ class EditorControls:
         return PlacedParts([s[0] for s in sol.shapes], sol.colors[0], sol.depths[0],
                            np.argsort(sol.depths[0], kind="stable"), weights, key_view=None)
 
-    def calc(self):
+    def calc(self) -> None:
         """Re-solve now (F5)."""
         self._frame = None
         self._stale = False
@@ -361,7 +366,7 @@ class EditorControls:
 
     # -- picking ----------------------------------------------------------------------
 
-    def part_at(self, px, py):
+    def part_at(self, px: float, py: float) -> Optional[int]:
         """The topmost visible part under a pixel, or None."""
         f = self.frame()
         q = self.screen.to_model(px, py)
@@ -378,7 +383,7 @@ class EditorControls:
                 return int(i)
         return None
 
-    def vertex_at(self, part, px, py):
+    def vertex_at(self, part: int, px: float, py: float) -> Optional[int]:
         """The part's outline vertex (`handles`) nearest a pixel, within `PICK_PIXELS`, or None."""
         handles = self.handles(part)
         v = self.screen.to_pixels(self.frame().shapes[part][handles])
@@ -386,7 +391,7 @@ class EditorControls:
         k = int(np.argmin(d))
         return int(handles[k]) if d[k] <= PICK_PIXELS else None
 
-    def handles(self, part):
+    def handles(self, part: int) -> np.ndarray:
         """The vertices the vertex tool shows and grabs: the part's outline (boundary) vertices, sorted.
 
         A drag moves the grabbed vertex and lets the part follow as rigidly as possible
@@ -401,13 +406,13 @@ class EditorControls:
             self._handles[part] = np.unique(np.concatenate(self.loops(part)))
         return self._handles[part]
 
-    def loops(self, part):
+    def loops(self, part: int) -> list[np.ndarray]:
         """Boundary loops of a part (cached)."""
         if part not in self._loops:
             self._loops[part] = boundary_loops(self.session.parts[part].triangles)
         return self._loops[part]
 
-    def onion_shapes(self):
+    def onion_shapes(self) -> Optional[tuple[str, list[np.ndarray]]]:
         """The outlines under the edited view: the base view's, or the nearest other key view's drawings."""
         if self.onion == "off":
             return None
@@ -426,7 +431,7 @@ class EditorControls:
 
     # -- mouse -------------------------------------------------------------------------
 
-    def press(self, px, py, button="left", ctrl=False, shift=False):
+    def press(self, px: float, py: float, button: str = "left", ctrl: bool = False, shift: bool = False) -> Optional[str]:
         """A mouse press; returns what it started: "edit", "camera", "roll" or None."""
         if self.prompt is not None:
             return None
@@ -484,7 +489,7 @@ class EditorControls:
                                "vertices": self.session.entry(self.pose, j, self.selected).vertices})
         return "edit"
 
-    def drag(self, px, py, dx, dy):
+    def drag(self, px: float, py: float, dx: float, dy: float) -> None:
         """The mouse moved with a button held (after `press`)."""
         d = self._drag
         if d is None:
@@ -502,7 +507,7 @@ class EditorControls:
         d.move(self.screen.to_model(px, py))
         self._frame = None
 
-    def part_tool_preview(self):
+    def part_tool_preview(self) -> Optional[np.ndarray]:
         """The selected part's vertices while a move/rotate/scale/anchor drag is on, else None."""
         d = self._drag
         if not (isinstance(d, tuple) and d[0] == "part" and "now" in d[1]):
@@ -530,7 +535,7 @@ class EditorControls:
             return center + s * (v - center), dict(scale=s)
         return v, dict(anchor=tuple(center + move))
 
-    def release(self, px, py):
+    def release(self, px: float, py: float) -> None:
         """The button came up: a finished edit becomes one undo step."""
         d, self._drag = self._drag, None
         if d is None or isinstance(d, tuple) and d[0] in ("camera", "select"):
@@ -554,7 +559,7 @@ class EditorControls:
             self._edited(f"dragged vertex {d.vertex} of {self.session.parts[d.key[2]].name}"
                          + (f" ({flips} triangles flipped: saving will refuse it)" if flips else ""))
 
-    def drag_preview(self):
+    def drag_preview(self) -> Optional[tuple[int, np.ndarray]]:
         """(part, vertices) of a vertex drag in progress, or None."""
         d = self._drag
         if d is None or isinstance(d, tuple) or d.vertices is None:
@@ -563,7 +568,7 @@ class EditorControls:
 
     # -- keys ----------------------------------------------------------------------------
 
-    def key(self, name, ctrl=False, shift=False):
+    def key(self, name: str, ctrl: bool = False, shift: bool = False) -> bool:
         """A key press by pyglet symbol name (lower case); returns whether it did something."""
         name = name.lower()
         if self.prompt is not None:
@@ -721,7 +726,7 @@ class EditorControls:
         self.events.append("quit")
         return True
 
-    def text(self, text):
+    def text(self, text: str) -> bool:
         """Typed characters (for the prompt): they replace the value it opened with (`Prompt`)."""
         if self.prompt is not None:
             self.prompt.type("".join(ch for ch in text if ch.isprintable()))
@@ -773,7 +778,7 @@ class EditorControls:
 
     # -- saving ----------------------------------------------------------------------------
 
-    def save(self):
+    def save(self) -> bool:
         """Ctrl+S: validate and write through `save_fn`; a refusal shows its located error."""
         if self.save_fn is None:
             self.error = "saving is off"
@@ -789,7 +794,7 @@ class EditorControls:
 
     # -- what the HUD and the trace show ---------------------------------------------------------
 
-    def status(self):
+    def status(self) -> dict:
         """A dict of the state, for the HUD and for tests' traces."""
         s = self.camera.state
         ses = self.session

@@ -8,6 +8,8 @@ import json
 import os
 import time
 import traceback
+from collections.abc import Callable, Sequence
+from typing import Optional
 
 import numpy as np
 
@@ -15,7 +17,8 @@ from toon25d.core import matrix_to_euler
 from toon25d.runtime.pyglet_window import create_window, run_app
 
 from .edit_canvas import EditCanvas
-from .editor_controls import HELP, SHORT_HELP
+from .edit_session import EditSession
+from .editor_controls import HELP, SHORT_HELP, EditorControls
 
 AUTOSAVE_SECONDS = 3.0
 PANEL = (180, 92)  # the view panel: yaw across (-180..180), pitch up (-90..90)
@@ -30,8 +33,10 @@ HUD_BACKDROP = (246, 244, 240, 200)  # under the HUD's text: it stays legible ov
 ERROR_COLOR = (200, 30, 30, 255)
 
 
-def open_editor(controls, size=(900, 800), title="toon25d edit", trace=None, screenshot_dir=".", max_frames=None,
-                max_fps=60.0, samples=4, autosave=None):
+def open_editor(controls: EditorControls, size: Sequence[int] = (900, 800), title: str = "toon25d edit",
+                trace: Optional[str] = None, screenshot_dir: str = ".", max_frames: Optional[int] = None,
+                max_fps: float = 60.0, samples: int = 4,
+                autosave: Optional[Callable[[EditSession], None]] = None) -> int:
     """Open the editor and run pyglet's event loop until the window closes.
 
     Parameters
@@ -59,7 +64,9 @@ def open_editor(controls, size=(900, 800), title="toon25d edit", trace=None, scr
 
 
 class EditorWindow:
-    def __init__(self, controls, size, title, trace, screenshot_dir, max_frames, samples, autosave):
+    def __init__(self, controls: EditorControls, size: Sequence[int], title: str, trace: Optional[str],
+                 screenshot_dir: str, max_frames: Optional[int], samples: int,
+                 autosave: Optional[Callable[[EditSession], None]]):
         import moderngl  # noqa: PLC0415  optional GL (toon25d[runtime]): the package imports without it
         import pyglet  # noqa: PLC0415  needs a display: the package imports without one
 
@@ -107,7 +114,7 @@ class EditorWindow:
                         self.autosave(self.controls.session)
                         self._autosaved = self.controls.session.revision
                         saved = " (your work is in the autosave copy)"
-                    except Exception:  # noqa: BLE001
+                    except Exception:  # noqa: BLE001  a failed autosave must not hide the error being reported
                         pass
                 self.controls.error = f"internal error: {type(e).__name__}: {e}{saved}"
                 return self.pyglet.event.EVENT_HANDLED
@@ -175,7 +182,7 @@ class EditorWindow:
         dots = [self._panel_xy(*matrix_to_euler(v.rotation)[:2]) for v in c.session.poses[c.pose].views]
         boxes = panel_label_boxes(dots, [(label.content_width, label.content_height) for label in self.dot_labels],
                                   (x0, y0, PANEL[0], PANEL[1]))
-        for dot, label, xy, (bx, by, bw, bh) in zip(self.dots, self.dot_labels, dots, boxes):
+        for dot, label, xy, (bx, by, bw, _bh) in zip(self.dots, self.dot_labels, dots, boxes):
             dot.position = xy
             label.position = (bx + bw / 2, by, 0)
         self._overlay = {"window": [w, h], "panel": [x0, y0, PANEL[0], PANEL[1]],
@@ -185,7 +192,7 @@ class EditorWindow:
                          "labels": {name: [round(float(v), 2) for v in box] for name, box in zip(names, boxes)}}
 
     # -- events ------------------------------------------------------------------------
-    def on_resize(self, width, height):
+    def on_resize(self, width: int, height: int) -> bool:
         w, h = self.window.get_framebuffer_size()
         self.controls.resize(w, h)
         self.ctx.viewport = (0, 0, w, h)
@@ -196,7 +203,7 @@ class EditorWindow:
         fw, fh = self.window.get_framebuffer_size()
         return fw / max(w, 1), fh / max(h, 1)
 
-    def on_mouse_press(self, x, y, button, modifiers):
+    def on_mouse_press(self, x: int, y: int, button: int, modifiers: int) -> None:
         key = self.pyglet.window.key
         mouse = self.pyglet.window.mouse
         x0, y0 = self._panel_origin()
@@ -223,7 +230,7 @@ class EditorWindow:
         if where is not None and where < len(ids):
             c.camera.jump_to_key(ids[where])
 
-    def on_mouse_drag(self, x, y, dx, dy, buttons, modifiers):
+    def on_mouse_drag(self, x: int, y: int, dx: int, dy: int, buttons: int, modifiers: int) -> None:
         c = self.controls
         if self._mode == "camera":
             c.camera.drag(dx, dy)
@@ -233,12 +240,12 @@ class EditorWindow:
             sx, sy = self._scale()
             c.drag(x * sx, y * sy, dx * sx, dy * sy)
 
-    def on_mouse_release(self, x, y, button, modifiers):
+    def on_mouse_release(self, x: int, y: int, button: int, modifiers: int) -> None:
         sx, sy = self._scale()
         self.controls.release(x * sx, y * sy)
         self._mode = None
 
-    def on_key_press(self, symbol, modifiers):
+    def on_key_press(self, symbol: int, modifiers: int) -> bool:
         key = self.pyglet.window.key
         name = key.symbol_string(symbol).lower()
         c = self.controls
@@ -253,13 +260,13 @@ class EditorWindow:
             self._quit_armed = False
         return self.pyglet.event.EVENT_HANDLED  # Esc must not close the window behind pyglet's back
 
-    def on_text(self, text):
+    def on_text(self, text: str) -> None:
         if self._skip_text:
             self._skip_text = False
             return
         self.controls.text(text)
 
-    def on_close(self):
+    def on_close(self) -> bool:
         # The window's close button: like Esc, unsaved edits first ask (their copy is autosaved on close).
         c = self.controls
         if c.session.changes and not self._quit_armed:
@@ -292,7 +299,7 @@ class EditorWindow:
         self.pyglet.app.exit()
 
     # -- the loop -----------------------------------------------------------------------
-    def tick(self, dt):
+    def tick(self, dt: float) -> None:
         c = self.controls
         c.camera.tick(dt)
         for ev in c.events:
@@ -318,7 +325,7 @@ class EditorWindow:
                     c.error = f"autosave failed: {e}"
                 self._last_edit_time = None
 
-    def on_draw(self):
+    def on_draw(self) -> None:
         w, h = self.window.get_framebuffer_size()
         self.ctx.viewport = (0, 0, w, h)
         self.canvas.draw(self.controls, (w, h))
@@ -367,7 +374,7 @@ class EditorWindow:
             self._last_trace = text
 
 
-def hud_lines(status, name, fps, short=False, poses=1):
+def hud_lines(status: dict, name: str, fps: float, short: bool = False, poses: int = 1) -> list[str]:
     """The HUD's lines for a status (`EditorControls.status`).
 
     Parameters
@@ -416,7 +423,8 @@ def hud_lines(status, name, fps, short=False, poses=1):
     return lines
 
 
-def panel_label_boxes(dots, sizes, panel):
+def panel_label_boxes(dots: Sequence[Sequence[float]], sizes: Sequence[Sequence[float]],
+                      panel: Sequence[float]) -> list[tuple[float, float, float, float]]:
     """Where the view panel's key-view labels go: each over its dot, inside the panel, none on another.
 
     A label sits centred just above its dot, moved sideways to stay inside the panel; one that

@@ -6,11 +6,11 @@ the result as one edit.
 """
 from collections.abc import Collection, Sequence
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Optional
 
 import numpy as np
 
-from .arap_deform import arap_deform_precompute
+from .arap_deform import ArapDeform, arap_deform_precompute
 
 if TYPE_CHECKING:  # (for the annotations only: the session module imports nothing from here)
     from .edit_session import EditSession
@@ -53,11 +53,11 @@ class VertexDrag:
     """A vertex drag in progress (`drag_vertex_precompute`): `move` previews, `commit` makes one undo step."""
 
     session: "EditSession"
-    key: tuple
+    key: tuple[int, int, int]
     vertex: int
     rest: np.ndarray
-    deform: object
-    vertices: np.ndarray = None
+    deform: ArapDeform
+    vertices: Optional[np.ndarray] = None
 
     def move(self, target: Sequence[float], iterations: int = 8) -> np.ndarray:
         """The part's vertices with the dragged vertex at `target` (model units)."""

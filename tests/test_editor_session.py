@@ -3,7 +3,6 @@
 Tolerances: 1e-9 of the model height where an answer is exact up to rounding
 (a rigid move, the solver at its own key view).
 """
-import copy
 import json
 from pathlib import Path
 
@@ -108,14 +107,14 @@ def test_undo_and_redo_over_a_hundred_steps():
     i, j = s.part_index("tail"), s.view_index(0, "back")
     rng = np.random.default_rng(1)
     states = []
-    for k in range(120):
+    for _ in range(120):
         s.transform_part(0, j, i, translate=rng.normal(0, 0.5, 2))
         states.append(s.entry(0, j, i).vertices.copy())
-    for k in range(120):
+    for _ in range(120):
         assert s.undo() == "transform part"
     assert s.undo() is None
     assert s.document() == doc
-    for k in range(120):
+    for _ in range(120):
         assert s.redo() == "transform part"
     assert s.redo() is None
     assert np.array_equal(s.entry(0, j, i).vertices, states[-1])
