@@ -28,6 +28,7 @@ copy, the problems and warnings):
 """
 from dataclasses import dataclass
 
+from .drawing_records import Drawing
 from .drawn_layers import drawn_layers
 from .import_options import DEPTH_MODES, ImportOptions
 from .import_state import MAX_MODEL_VERTICES, MAX_VIEW_VERTICES, ImportState
@@ -37,7 +38,6 @@ from .mirror_views import mirror_correspondence, mirror_missing_side, mirror_par
 from .model_document import model_document
 from .part_geometry import LineGeometry, PartGeometry, outline_distance
 from .part_meshes import mesh_parts
-from .read_svg import Drawing
 
 __all__ = ["Conversion", "DEPTH_MODES", "FACING_DEPTH", "ImportOptions", "InferredPart", "LineGeometry",
            "MAX_MODEL_VERTICES", "MAX_VIEW_VERTICES", "PartGeometry", "convert_drawing", "drawing_to_document",
@@ -56,7 +56,7 @@ class Conversion:
         Part name -> PartGeometry (for the import report), for the parts done.
     problems : list of DrawingProblem
         Empty when the document is complete.
-    drawing : read_svg.Drawing
+    drawing : drawing_records.Drawing
         The drawing as converted (a copy: the caller's is not changed): its parts' loops in model
         units, the views made by mirroring added, its ``warnings`` (the reader's, then the
         conversion's) and ``inferred`` parts (`InferredPart`).
@@ -81,7 +81,7 @@ def convert_drawing(drawing: Drawing, options: ImportOptions = None) -> Conversi
 
     Parameters
     ----------
-    drawing : read_svg.Drawing
+    drawing : drawing_records.Drawing
         Without problems.
     options : ImportOptions, optional
 
@@ -115,7 +115,7 @@ def drawing_to_document(drawing: Drawing, options: ImportOptions = None) -> tupl
 
     Parameters
     ----------
-    drawing : read_svg.Drawing
+    drawing : drawing_records.Drawing
         Without problems; not changed.
     options : ImportOptions, optional
 

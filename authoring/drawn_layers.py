@@ -14,8 +14,8 @@ import numpy as np
 from toon25d.core import euler_to_matrix
 from toon25d.core.closest_name import closest_name
 
+from .drawing_records import DrawnView
 from .import_state import ImportState
-from .read_svg import DrawnView
 
 
 @dataclass
@@ -24,7 +24,7 @@ class DrawnLayers:
 
     Attributes
     ----------
-    poses : list of read_svg.DrawnPose
+    poses : list of drawing_records.DrawnPose
     base_index : int
         The base view's index in the first pose.
     part_names : list of str

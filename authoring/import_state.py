@@ -16,10 +16,10 @@ import numpy as np
 
 
 from .boundary_loops import nest_loops
+from .drawing_records import Drawing, DrawnPart, DrawnPose, DrawnView
 from .errors import DrawingProblem, DrawingWarning
 from .import_options import ImportOptions
 from .mirror_views import mirror_partner
-from .read_svg import Drawing, DrawnPart, DrawnPose, DrawnView
 
 # Vertices of all the parts' meshes together, and those times the key views (every view holds every
 # vertex: the model's size): the mesher's own limit is one mesh's. Meshing costs about 0.7 ms a
@@ -34,14 +34,14 @@ class ImportState:
 
     Parameters
     ----------
-    drawing : read_svg.Drawing
+    drawing : drawing_records.Drawing
         Not changed: its poses, views and parts are copied (the parts' loops, data and
         strokes are shared, and never written to).
     options : ImportOptions
 
     Attributes
     ----------
-    drawing : read_svg.Drawing
+    drawing : drawing_records.Drawing
         The copy: its ``warnings`` and ``inferred`` are this state's lists.
     options : ImportOptions
     problems : list of DrawingProblem

@@ -5,8 +5,8 @@ import numpy as np
 
 from toon25d.core import area_centroid, estimate_anchors_3d, euler_to_matrix
 
+from .drawing_records import DrawnPose
 from .import_state import ImportState
-from .read_svg import DrawnPose
 
 
 # A part left out of a view whose inferred anchor is this fraction of the height or more in front of the

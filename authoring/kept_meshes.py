@@ -12,9 +12,9 @@ import numpy as np
 from toon25d.core import triangle_signed_areas
 
 from .boundary_loops import MAX_LOOPS, LoopLimitError, boundary_loops, nest_loops
+from .drawing_records import DrawnPart
 from .import_state import ImportState
 from .polygon_mesh import MAX_MESH_VERTICES, Mesh
-from .read_svg import DrawnPart
 
 # An outline within this fraction of the drawing's height of a kept mesh's
 # boundary is "unchanged": far below a pixel, far above the 8 significant

@@ -9,11 +9,11 @@ import numpy as np
 from toon25d.core import area_centroid, triangle_signed_areas
 
 from .document_colors import color_text
+from .drawing_records import DrawnPart, DrawnStroke
 from .line_art import LINE_SPACING, line_mesh, line_plan, line_vertices, resample_line, view_line_vertices
 from .import_state import ImportState
 from .part_geometry import LineGeometry, PartGeometry
 from .polygon_mesh import Mesh
-from .read_svg import DrawnPart, DrawnStroke
 
 
 def line_geometry(state: ImportState, base_part: DrawnPart, height: float, others: list) -> PartGeometry:

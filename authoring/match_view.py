@@ -13,6 +13,7 @@ import numpy as np
 
 from toon25d.core import euler_to_matrix
 
+from .drawing_records import DrawnPart, DrawnPose, DrawnView
 from .import_state import ImportState
 from .kept_meshes import parse_points, same_loops
 from .match_outline import (MatchError, loop_node_count, match_outline, mirror_evidence, mirror_loops,
@@ -20,7 +21,6 @@ from .match_outline import (MatchError, loop_node_count, match_outline, mirror_e
 from .outline_nesting import (all_clockwise, describe_structure, drawn_loops, part_structure, reversed_loops,
                               simple_loops)
 from .part_geometry import PartGeometry
-from .read_svg import DrawnPart, DrawnPose, DrawnView
 
 # The code of the problem of an outline that cannot be laid onto the mesh without flipping triangles
 # (a finer mesh may follow it: `part_meshes.mesh_part`).

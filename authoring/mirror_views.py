@@ -16,7 +16,8 @@ import numpy as np
 
 from toon25d.core import triangle_signed_areas
 
-from .read_svg import PRESET_ANGLES, DrawnPart, DrawnView
+from .drawing_records import DrawnPart, DrawnView
+from .svg_labels import PRESET_ANGLES
 
 if TYPE_CHECKING:  # for the hints only: import_state imports this module
     from .drawn_layers import DrawnLayers

@@ -13,10 +13,10 @@ from shapely.geometry import LinearRing, Polygon
 from toon25d.core import triangle_signed_areas
 
 from .boundary_loops import nest_loops
+from .drawing_records import DrawnPart
 from .import_state import ImportState
 from .outline_geometry import polygon_area
 from .polygon_mesh import Mesh
-from .read_svg import DrawnPart
 
 
 def organize_loops(loops: list, polygons: list) -> list:

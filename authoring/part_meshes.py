@@ -12,6 +12,7 @@ from typing import Optional
 import numpy as np
 
 from .arap_deform import arap_deform_precompute
+from .drawing_records import DrawnPart
 from .drawn_layers import DrawnLayers
 from .import_state import ImportState
 from .kept_meshes import kept_mesh, same_loops
@@ -22,7 +23,6 @@ from .outline_nesting import mesh_structure, organize_loops, part_structure, sim
 from .outline_geometry import polygon_area
 from .part_geometry import PartGeometry, outline_distance
 from .polygon_mesh import Mesh, MeshingError, estimate_mesh_vertices, outline_mesh
-from .read_svg import DrawnPart
 
 # Default meshing refines a part until its boundary is this close to the drawn
 # outline (a fraction of the height): half the 0.5% a key view may differ from

@@ -8,10 +8,10 @@ import shapely
 
 from toon25d.core import area_centroid, estimate_anchors_3d, euler_to_matrix
 
+from .drawing_records import DrawnPose
 from .drawn_stacking import back_to_front, disagreeing_pairs, drawn_depths, stacking_margins
 from .import_state import ImportState
 from .outline_geometry import polygon_area
-from .read_svg import DrawnPose
 
 
 # Depth mode "drawn": two overlapping parts are at least this fraction of the height apart in
