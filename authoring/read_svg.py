@@ -23,7 +23,7 @@ Design notes
   skips them otherwise) and each shape is keyed back to its XML element.
   That copy holds no clones (``<use>`` is never expanded: a clone is not a
   part), only the attributes svgelements reads, and the stylesheets already
-  applied (`svg_stylesheets._apply_stylesheets`): svgelements' own handling
+  applied (`svg_stylesheets.apply_stylesheets`): svgelements' own handling
   of those costs time that grows with their product.
 * Every limit (the ``MAX_*`` constants of `svg_limits`, docs/authoring.md
   "Limits") is checked before the work it bounds, most in one pass over the
@@ -43,14 +43,14 @@ from lxml import etree
 
 from .drawing_records import Drawing, DrawnPart, DrawnPose, DrawnStroke, DrawnView
 from .errors import DrawingProblem
-from .svg_geometry import _geometry
-from .svg_labels import PRESET_ANGLES, _describe, _group_label, parse_view_label
+from .svg_geometry import read_shapes
+from .svg_labels import PRESET_ANGLES, describe, group_label, parse_view_label
 from .svg_limits import (MAX_ATTRIBUTES, MAX_BYTES, MAX_CLASS_NAMES, MAX_COORDINATE, MAX_DRAWING_NUMBERS,
                          MAX_DRAWING_POINTS, MAX_DRAWN_PARTS, MAX_ELEMENTS, MAX_GRADIENT_LINKS, MAX_KEY_VIEWS,
                          MAX_PART_LOOPS, MAX_PART_POINTS, MAX_PARTS, MAX_SHAPE_NUMBERS, MAX_STYLESHEET, MAX_TAGS,
-                         MAX_TRANSFORM_NUMBERS, MAX_VIEWS, _within_limits)
-from .svg_properties import _data_attributes
-from .svg_structure import _pose, _view
+                         MAX_TRANSFORM_NUMBERS, MAX_VIEWS, within_limits)
+from .svg_properties import data_attributes
+from .svg_structure import read_pose, read_view
 from .svg_vocabulary import SHAPE_TAGS, SVG_NS
 
 __all__ = ["MAX_ATTRIBUTES", "MAX_BYTES", "MAX_CLASS_NAMES", "MAX_COORDINATE", "MAX_DRAWING_NUMBERS", "MAX_DRAWING_POINTS",
@@ -116,12 +116,12 @@ def read_svg(data: bytes, source: str = "<drawing>") -> Drawing:
                       f"in the SVG namespace")
         return Drawing(source, [], False, {}, r.problems, r.warnings)
 
-    if not _within_limits(root, r):
+    if not within_limits(root, r):
         return Drawing(source, [], False, {}, r.problems, r.warnings)
-    shapes = _geometry(root, r)
+    shapes = read_shapes(root, r)
     if shapes is None:
         return Drawing(source, [], False, {}, r.problems, r.warnings)
-    root_data = _data_attributes(root)
+    root_data = data_attributes(root)
     poses, loose, posed = [], [], False
     for child in root:
         if not isinstance(child.tag, str):
@@ -129,18 +129,18 @@ def read_svg(data: bytes, source: str = "<drawing>") -> Drawing:
         tag = etree.QName(child).localname
         if tag != "g":
             if tag in SHAPE_TAGS:
-                r.warnings.append(f"{_describe(child)} (line {child.sourceline}) is outside every view layer: ignored")
+                r.warnings.append(f"{describe(child)} (line {child.sourceline}) is outside every view layer: ignored")
             continue
-        label = _group_label(child)
+        label = group_label(child)
         if label.startswith("#"):
             continue
         if label.split()[:1] == ["pose"]:
             posed = True
-            pose = _pose(child, label, r, shapes)
+            pose = read_pose(child, label, r, shapes)
             if pose is not None:
                 poses.append(pose)
             continue
-        view = _view(child, label, r, shapes)
+        view = read_view(child, label, r, shapes)
         if view is not None:
             loose.append(view)
     if posed and loose:

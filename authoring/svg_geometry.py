@@ -8,22 +8,26 @@ stylesheets applied, and each of its shapes is found again by its element's key.
 import copy
 import io
 import re
+from typing import TYPE_CHECKING, Optional
 
 import svgelements as se
 from lxml import etree
 
-from .svg_limits import _within_transform_limit
-from .svg_stylesheets import _apply_stylesheets, _svgelements_tag
-from .svg_vocabulary import _KEY, SHAPE_TAGS
+from .svg_limits import within_transform_limit
+from .svg_stylesheets import apply_stylesheets, svgelements_tag
+from .svg_vocabulary import KEY_ATTRIBUTE, SHAPE_TAGS
+
+if TYPE_CHECKING:  # for the hints only: read_svg imports this module
+    from .read_svg import _Reader
 
 
 def _svgelements_names():
     """The attribute (and style property) names svgelements reads, and the ones read here from its shapes."""
     names = {value for name, value in vars(se).items() if name.startswith("SVG_ATTR_") and isinstance(value, str)}
-    return frozenset(names | {se.SVG_HREF, se.XLINK_HREF, "fill-rule", _KEY})
+    return frozenset(names | {se.SVG_HREF, se.XLINK_HREF, "fill-rule", KEY_ATTRIBUTE})
 
 
-def _geometry(root, r):
+def read_shapes(root: etree._Element, r: "_Reader") -> Optional[dict[etree._Element, Optional[se.Shape]]]:
     """svgelements' shapes for every shape element, by key (hidden ones included).
 
     svgelements reads a copy of the tree without what it must not see:
@@ -31,7 +35,7 @@ def _geometry(root, r):
     them, exponentially for nested ones, giving each copy the key of the shape
     it clones); the attributes and style properties it does not read (every
     element inherits its groups' attributes there, so unread ones would only
-    cost time); and the stylesheets, applied here once (`_apply_stylesheets`)
+    cost time); and the stylesheets, applied here once (`apply_stylesheets`)
     instead of there for every element.
     """
     names = _svgelements_names()
@@ -40,11 +44,11 @@ def _geometry(root, r):
     for k, element in enumerate(doc.iter()):
         if not isinstance(element.tag, str):
             continue
-        if _svgelements_tag(element) == "use":  # what svgelements would expand (no namespace too)
+        if svgelements_tag(element) == "use":  # what svgelements would expand (no namespace too)
             clones.append(element)
         for name in [name for name in element.attrib.keys() if name not in names]:
             del element.attrib[name]
-        element.set(_KEY, str(k))
+        element.set(KEY_ATTRIBUTE, str(k))
         # svgelements skips what is not rendered; hidden parts still have shapes.
         style = element.get("style")
         if style is not None:
@@ -56,8 +60,8 @@ def _geometry(root, r):
             del element.attrib["visibility"]
     for element in clones:
         element.getparent().remove(element)
-    _apply_stylesheets(doc, names)
-    if not _within_transform_limit(doc, names, r):
+    apply_stylesheets(doc, names)
+    if not within_transform_limit(doc, names, r):
         return None
     keyed = {}
     for k, element in enumerate(root.iter()):
@@ -71,7 +75,7 @@ def _geometry(root, r):
         r.user_units = ~viewport
         parsed = {}
         for e in svg.elements():
-            key = e.values.get(_KEY) if isinstance(e, se.Shape) else None
+            key = e.values.get(KEY_ATTRIBUTE) if isinstance(e, se.Shape) else None
             # `values` inherit from groups, so only the shape's own key counts.
             if key is not None and e.values.get("tag") in SHAPE_TAGS:
                 parsed[key] = e

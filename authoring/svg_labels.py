@@ -75,28 +75,28 @@ def _did_you_mean(word, options):
     return f" (did you mean {close!r}?)" if close is not None else ""
 
 
-def _label(element):
+def inkscape_label(element: etree._Element) -> Optional[str]:
     return element.get(f"{{{INKSCAPE_NS}}}label")
 
 
-def _group_label(group):
+def group_label(group: etree._Element) -> str:
     """A view or pose group's label: Inkscape's label, else ``data-name`` (Illustrator's; it survives
     Inkscape's plain-SVG export, which drops Inkscape's labels), else its id."""
-    for value in (_label(group), group.get("data-name"), group.get("id")):
+    for value in (inkscape_label(group), group.get("data-name"), group.get("id")):
         if value is not None and value.strip():
             return value.strip()
     return ""
 
 
-def _part_name(element):
+def part_name(element: etree._Element) -> Optional[str]:
     """A part's name: its Inkscape label, else ``data-name`` (Illustrator's), else its id."""
-    for value in (_label(element), element.get("data-name"), element.get("id")):
+    for value in (inkscape_label(element), element.get("data-name"), element.get("id")):
         if value is not None and value.strip():
             return value.strip()
     return None
 
 
-def _describe(element):
+def describe(element: etree._Element) -> str:
     tag = etree.QName(element).localname
     ident = element.get("id")
     return f"<{tag} id={ident!r}>" if ident else f"<{tag}>"

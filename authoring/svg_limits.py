@@ -4,20 +4,24 @@ Each ``MAX_*`` constant bounds time or memory that grows with it, far above
 a real character (docs/authoring.md, "Limits"); each is checked before the
 work it bounds: the tags before parsing (`read_svg`), the elements,
 attributes, class names, stylesheets, path numbers, views and shapes in one
-pass over the XML tree before svgelements reads anything (`_within_limits`),
-the transforms once the stylesheets are applied (`_within_transform_limit`),
+pass over the XML tree before svgelements reads anything (`within_limits`),
+the transforms once the stylesheets are applied (`within_transform_limit`),
 and the flattened points as each outline is flattened (`svg_outlines`).
 What is over a limit becomes one located problem.
 """
 import itertools
 import re
+from typing import TYPE_CHECKING
 
 from lxml import etree
 
 from .boundary_loops import MAX_LOOPS
-from .svg_labels import _describe, _group_label
-from .svg_stylesheets import _declarations_of, _svgelements_tag
-from .svg_vocabulary import _SHAPE_PATTERNS, SHAPE_TAGS, SVG_NS
+from .svg_labels import describe, group_label
+from .svg_stylesheets import declarations_of, svgelements_tag
+from .svg_vocabulary import SHAPE_PATTERNS, SHAPE_TAGS, SVG_NS
+
+if TYPE_CHECKING:  # for the hints only: read_svg imports this module
+    from .read_svg import _Reader
 
 
 # Drawings bigger than this are refused before parsing (a character is kilobytes to a few megabytes).
@@ -74,7 +78,7 @@ def _count_at_most(items, limit):
     return sum(1 for _ in itertools.islice(items, limit + 1))
 
 
-def _within_limits(root, r):
+def within_limits(root: etree._Element, r: "_Reader") -> bool:
     """Whether the drawing is within the limits on elements, attributes, class names, stylesheets, path
     numbers (then `_within_view_limits`' on views and parts).
 
@@ -93,21 +97,21 @@ def _within_limits(root, r):
         line = element.sourceline
         attributes = len(element.attrib)
         if attributes > MAX_ATTRIBUTES:
-            r.problem(_describe(element), f"{attributes:,} attributes, over the limit of {MAX_ATTRIBUTES} on one "
+            r.problem(describe(element), f"{attributes:,} attributes, over the limit of {MAX_ATTRIBUTES} on one "
                                           "element (hint: delete the ones the drawing does not need)", line)
             return False
         names = element.get("class")
         if names is not None:
             classes += names.count(" ") + 1  # svgelements splits at every space
             if classes > MAX_CLASS_NAMES:
-                r.problem(_describe(element), f"over {MAX_CLASS_NAMES:,} class names in the drawing's class "
+                r.problem(describe(element), f"over {MAX_CLASS_NAMES:,} class names in the drawing's class "
                                               "attributes together, the limit (editors write one or two an element)",
                           line)
                 return False
-        if _svgelements_tag(element) == "style" and element.text:
+        if svgelements_tag(element) == "style" and element.text:
             sheets += len(element.text)
             if sheets > MAX_STYLESHEET:
-                r.problem(_describe(element), f"over {MAX_STYLESHEET:,} characters in the drawing's <style> sheets "
+                r.problem(describe(element), f"over {MAX_STYLESHEET:,} characters in the drawing's <style> sheets "
                                               "together, the limit (editors write a few thousand)", line)
                 return False
         tag = etree.QName(element).localname
@@ -116,13 +120,13 @@ def _within_limits(root, r):
         if tag in SHAPE_TAGS and geometry:
             found = _count_at_most(_NUMBER.finditer(geometry), MAX_SHAPE_NUMBERS)
             if found > MAX_SHAPE_NUMBERS:
-                r.problem(_describe(element), f"over {MAX_SHAPE_NUMBERS:,} numbers in its "
+                r.problem(describe(element), f"over {MAX_SHAPE_NUMBERS:,} numbers in its "
                                               f"{'path data' if tag == 'path' else 'points'}, the limit for one shape "
                                               "(hint: Inkscape's Path > Simplify, or split the shape)", line)
                 return False
             numbers += found
             if numbers > MAX_DRAWING_NUMBERS:
-                r.problem(_describe(element), f"over {MAX_DRAWING_NUMBERS:,} numbers in the path data and points of "
+                r.problem(describe(element), f"over {MAX_DRAWING_NUMBERS:,} numbers in the path data and points of "
                                               "every shape up to here, the limit for a drawing (hint: Path > "
                                               "Simplify, or delete shapes the drawing does not need)", line)
                 return False
@@ -139,17 +143,17 @@ def _within_view_limits(root, r):
     for child in root:
         if not isinstance(child.tag, str) or etree.QName(child).localname != "g":
             continue
-        label = _group_label(child)
+        label = group_label(child)
         if label.startswith("#"):
             continue
         if label.split()[:1] == ["pose"]:
             poses.append((child, [g for g in child if isinstance(g.tag, str) and g.tag == f"{{{SVG_NS}}}g"
-                                  and not _group_label(g).startswith("#")]))
+                                  and not group_label(g).startswith("#")]))
         else:
             loose.append(child)
     key_views = 0
     for group, views in ([(None, loose)] if loose else []) + poses:
-        where = f"pose group {_group_label(group)!r}" if group is not None else ""
+        where = f"pose group {group_label(group)!r}" if group is not None else ""
         if len(views) > MAX_VIEWS:
             r.problem(where, f"{len(views):,} views, over the limit of {MAX_VIEWS} in one pose (a turnaround has "
                              "up to about 16)", group.sourceline if group is not None else None)
@@ -161,21 +165,21 @@ def _within_view_limits(root, r):
             return False
     drawn = 0
     for view in loose + [v for _, views in poses for v in views]:
-        shapes = _count_at_most(view.iter(*_SHAPE_PATTERNS), MAX_PARTS)
+        shapes = _count_at_most(view.iter(*SHAPE_PATTERNS), MAX_PARTS)
         if shapes > MAX_PARTS:
-            r.problem(f"layer {_describe(view)}", f"over {MAX_PARTS:,} shapes in one view, the limit for its parts "
+            r.problem(f"layer {describe(view)}", f"over {MAX_PARTS:,} shapes in one view, the limit for its parts "
                                                   "(hint: join the shapes of one part into one path with Path > "
                                                   "Combine)", view.sourceline)
             return False
         drawn += shapes
         if drawn > MAX_DRAWN_PARTS:
-            r.problem(f"layer {_describe(view)}", f"over {MAX_DRAWN_PARTS:,} shapes in the views up to here, the limit "
+            r.problem(f"layer {describe(view)}", f"over {MAX_DRAWN_PARTS:,} shapes in the views up to here, the limit "
                                                   "for the parts of every view and pose together", view.sourceline)
             return False
     return True
 
 
-def _within_transform_limit(doc, names, r):
+def within_transform_limit(doc: etree._Element, names: frozenset[str], r: "_Reader") -> bool:
     """Whether no element of svgelements' copy has over `MAX_TRANSFORM_NUMBERS` numbers in its transforms
     and its groups' (svgelements joins them into one text for each element, and parses it there).
 
@@ -186,12 +190,12 @@ def _within_transform_limit(doc, names, r):
     for element in doc.iter():
         if not isinstance(element.tag, str):
             continue
-        transform = _declarations_of(element.get("style"), names).get("transform", element.get("transform"))
+        transform = declarations_of(element.get("style"), names).get("transform", element.get("transform"))
         chain = chains.get(element.getparent(), 0)
         if transform:
             chain += _count_at_most(_NUMBER.finditer(transform), MAX_TRANSFORM_NUMBERS)
         if chain > MAX_TRANSFORM_NUMBERS:
-            r.problem(_describe(element), f"its transforms and its groups' hold over {MAX_TRANSFORM_NUMBERS} numbers "
+            r.problem(describe(element), f"its transforms and its groups' hold over {MAX_TRANSFORM_NUMBERS} numbers "
                                           "together, the limit (hint: Inkscape's Object > Transform, or ungrouping, "
                                           "joins transforms)", element.sourceline)
             return False

@@ -6,14 +6,19 @@ are matched node to node across views. The points are counted against the
 limits before any curve is flattened.
 """
 import math
+from typing import TYPE_CHECKING, Optional
 
 import numpy as np
 import svgelements as se
 
 from .svg_limits import MAX_COORDINATE, MAX_DRAWING_POINTS, MAX_PART_LOOPS, MAX_PART_POINTS
 
+if TYPE_CHECKING:  # for the hints only: read_svg imports this module
+    from .read_svg import _Reader
 
-def _loops(shape, matrix, where, line, r, allow_open=False):
+
+def outline_loops(shape: se.Shape, matrix: se.Matrix, where: str, line: Optional[int], r: "_Reader",
+                  allow_open: bool = False) -> Optional[list[tuple]]:
     """Closed subpaths as dense y-up points (user units) with node marks.
 
     With `allow_open` (a line part), open subpaths too, each entry then

@@ -5,20 +5,27 @@ groups applied where the record says so (`drawing_records.DrawnPart`).
 """
 import math
 import re
+from typing import TYPE_CHECKING, Optional
 
 import numpy as np
 import shapely
 import svgelements as se
+from lxml import etree
 
 from .drawing_records import DrawnStroke
 from .svg_gradients import GradientError, PlacedGradient, gradient_id, read_gradient
 from .svg_limits import MAX_GRADIENT_LINKS
-from .svg_outlines import _loops
-from .svg_properties import _inherited, _property
+from .svg_outlines import outline_loops
+from .svg_properties import inherited_property, style_property
 from .svg_vocabulary import SVG_NS, XLINK_NS
 
+if TYPE_CHECKING:  # for the hints only: read_svg imports this module
+    from .read_svg import _Reader
 
-def _stroke_from_outline(element, outline, loops, opacity, where, line, r, shapes):
+
+def stroke_from_outline(element: etree._Element, outline: tuple[etree._Element, float], loops: list, opacity: float,
+                        where: str, line: Optional[int], r: "_Reader",
+                        shapes: dict[etree._Element, Optional[se.Shape]]) -> Optional[DrawnStroke]:
     """The `DrawnStroke` that Stroke to Path turned into the filled path `outline` (see `_stroke_to_path_pair`).
 
     Its color is the outline's fill; its width the one Inkscape leaves in the fill's style, else the
@@ -28,19 +35,19 @@ def _stroke_from_outline(element, outline, loops, opacity, where, line, r, shape
     ring = shapes.get(element_outline)
     if ring is None:
         return None
-    color, _ = _fill(element_outline, ring, where, line, r)  # a gradient stroke plays its mean: see _fill
+    color, _ = fill_of(element_outline, ring, where, line, r)  # a gradient stroke plays its mean: see fill_of
     if color is None:
         return None
     matrix = (ring.transform if ring.transform is not None else se.Matrix()) * r.user_units
     width = None
     try:
-        given = _property(element, "stroke-width")
+        given = style_property(element, "stroke-width")
         if given is not None:
             width = float(re.sub(r"px$", "", given.strip())) * math.sqrt(abs(matrix.a * matrix.d - matrix.b * matrix.c))
     except ValueError:
         width = None
     if width is None or not (math.isfinite(width) and width > 0):
-        ring_loops = _loops(ring, matrix, where, line, r)
+        ring_loops = outline_loops(ring, matrix, where, line, r)
         if ring_loops is None:
             return None
         area = shapely.Polygon()
@@ -57,7 +64,8 @@ _JOINS = ("miter", "round", "bevel")
 _CAPS = ("butt", "round", "square")
 
 
-def _stroke(element, shape, matrix, opacity, where, line, r):
+def stroke_of(element: etree._Element, shape: se.Shape, matrix: se.Matrix, opacity: float, where: str,
+              line: Optional[int], r: "_Reader") -> Optional[DrawnStroke]:
     """The shape's `DrawnStroke`, or None when it has none (or a zero width)."""
     value = shape.values.get("stroke")
     if value is None or str(value).strip() in ("none", "transparent", ""):
@@ -91,10 +99,10 @@ def _stroke(element, shape, matrix, opacity, where, line, r):
     except (TypeError, ValueError):
         stroke_opacity = 1.0
     # svgelements' copy keeps only the properties it reads: these come from the drawing's own tree.
-    join = str(_inherited(element, "stroke-linejoin") or "miter").strip()
-    cap = str(_inherited(element, "stroke-linecap") or "butt").strip()
+    join = str(inherited_property(element, "stroke-linejoin") or "miter").strip()
+    cap = str(inherited_property(element, "stroke-linecap") or "butt").strip()
     try:
-        limit = float(_inherited(element, "stroke-miterlimit") or 4.0)
+        limit = float(inherited_property(element, "stroke-miterlimit") or 4.0)
     except (TypeError, ValueError):
         limit = 4.0
     alpha = (c.alpha / 255.0) * stroke_opacity * stop_opacity * opacity
@@ -103,7 +111,8 @@ def _stroke(element, shape, matrix, opacity, where, line, r):
                        limit if math.isfinite(limit) and limit >= 1.0 else 4.0)
 
 
-def _fill(element, shape, where, line, r):
+def fill_of(element: etree._Element, shape: se.Shape, where: str, line: Optional[int],
+            r: "_Reader") -> tuple[Optional[np.ndarray], Optional[PlacedGradient]]:
     """The part's sRGB straight-alpha color (fill-opacity included, element opacity not) and its gradient.
 
     Returns
@@ -222,9 +231,9 @@ def _first_gradient_stop(element, url, r):
         stops = [s for s in grad if isinstance(s.tag, str) and s.tag == f"{{{SVG_NS}}}stop"]
         if stops:
             s = stops[0]
-            color = _property(s, "stop-color") or "black"
+            color = style_property(s, "stop-color") or "black"
             try:
-                opacity = float(_property(s, "stop-opacity") or 1.0)
+                opacity = float(style_property(s, "stop-opacity") or 1.0)
             except ValueError:
                 opacity = 1.0
             return color, opacity

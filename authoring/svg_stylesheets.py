@@ -3,8 +3,10 @@
 svgelements joins the text of every matching rule into each element's style
 and parses it again there, with patterns that take quadratic time on some
 text; here each rule is parsed once, in linear time, and every element gets
-the properties svgelements would have given it (`_apply_stylesheets`).
+the properties svgelements would have given it (`apply_stylesheets`).
 """
+from typing import Optional
+
 from lxml import etree
 
 
@@ -115,7 +117,7 @@ class _Rules:
         return {**self.but_last(names), **_declaration(self.last + other.first, names), **other.but_first(names)}
 
 
-def _apply_stylesheets(doc, names):
+def apply_stylesheets(doc: etree._Element, names: frozenset[str]) -> None:
     """Give every element of svgelements' copy its stylesheet properties inline, then empty the sheets.
 
     svgelements joins the text of every rule that matches an element into its
@@ -138,7 +140,7 @@ def _apply_stylesheets(doc, names):
             continue
         parent = element.getparent()
         if event == "end":
-            if element not in hidden and _svgelements_tag(element) == "style":
+            if element not in hidden and svgelements_tag(element) == "style":
                 text = _strip_css_comments(element.text or "").strip()
                 for selectors, body in _css_rules(text):
                     parsed = _Rules.of(body.strip(), names)
@@ -150,7 +152,7 @@ def _apply_stylesheets(doc, names):
             hidden.add(element)
             continue
         if rules:
-            tag = _svgelements_tag(element)
+            tag = svgelements_tag(element)
             star, own = rules.get("*"), rules.get(tag)
             if star is not None and own is not None:
                 if (star, own) not in joined:
@@ -172,23 +174,23 @@ def _apply_stylesheets(doc, names):
                 element.set("style", text + (";" + inline if inline else "") if inline is not None else text)
         if element.get("class") is not None:
             del element.attrib["class"]
-        own_display = _declarations_of(element.get("style"), names).get("display", element.get("display"))
+        own_display = declarations_of(element.get("style"), names).get("display", element.get("display"))
         display[element] = own_display if own_display is not None else display.get(parent)
         if display[element] is not None and display[element].lower() == "none":
             hidden.add(element)
     for element in doc.iter():
-        if isinstance(element.tag, str) and _svgelements_tag(element) == "style":
+        if isinstance(element.tag, str) and svgelements_tag(element) == "style":
             element.text = None
 
 
-def _declarations_of(style, names):
+def declarations_of(style: Optional[str], names: frozenset[str]) -> dict[str, str]:
     out = {}
     for item in (style or "").split(";"):
         out.update(_declaration(item, names))
     return out
 
 
-def _svgelements_tag(element):
+def svgelements_tag(element: etree._Element) -> str:
     """An element's tag as svgelements names it (it cuts 28 characters off what starts like the SVG namespace)."""
     tag = element.tag
     return tag[28:] if tag.startswith("{http://www.w3.org/2000/svg") else tag

@@ -248,7 +248,7 @@ def test_a_part_of_4000_subpaths_is_located(tmp_path):
 
 
 def test_an_arc_with_a_huge_radius_is_located(tmp_path):
-    """Was: ValueError (cannot convert float NaN to integer) from `read_svg._loops`."""
+    """Was: ValueError (cannot convert float NaN to integer) from `svg_outlines.outline_loops`."""
     d = "M 150,100 A 1e300 1e300 0 0 1 250,100 L 250,300 Z"
     refused(tmp_path, svg(layer("front", f'<path id="body" style="fill:#000" d="{d}"/>')),
             "view 'front' > part 'body'", "no finite points")
