@@ -150,7 +150,7 @@ def test_wheel_installs_under_toon25d_only(tmp_path):
     assert res.returncode == 0, res.stderr
     (wheel,) = tmp_path.glob("toon25d-*.whl")
     names = zipfile.ZipFile(wheel).namelist()
-    assert "toon25d/core/solve.py" in names and "toon25d/main.py" in names
+    assert "toon25d/core/solve.py" in names and "toon25d/cli/main.py" in names and "toon25d/__init__.py" in names
     assert "toon25d/exporter/__init__.py" in names and "toon25d/runtime/__init__.py" in names
     # Package data: the extension's schema, the shaders and the Godot addon.
     assert "toon25d/exporter/TOON25D_view_grid.schema.json" in names
